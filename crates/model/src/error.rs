@@ -1,0 +1,181 @@
+//! Errors raised while building or loading a platform model.
+
+use std::fmt;
+use std::path::PathBuf;
+
+/// Which part of the model a value belongs to (used in messages).
+#[derive(Debug, Clone, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Part {
+    /// The `[body]` table.
+    Body,
+    /// The `[environment]` table.
+    Environment,
+    /// The `index`-th `[[suspension]]` table (1-based), with its optional name.
+    Suspension {
+        /// 1-based position in the file or list.
+        index: usize,
+        /// The suspension's `name`, when it has one.
+        name: Option<String>,
+    },
+    /// A part of the actuator tower (`"co"` body or `"pr"` rotor).
+    Tower(&'static str),
+}
+
+impl fmt::Display for Part {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Part::Body => write!(f, "body"),
+            Part::Environment => write!(f, "environment"),
+            Part::Suspension { index, name: None } => write!(f, "suspension {index}"),
+            Part::Suspension {
+                index,
+                name: Some(name),
+            } => write!(f, "suspension {index} (\"{name}\")"),
+            Part::Tower(which) => write!(f, "tower part \"{which}\""),
+        }
+    }
+}
+
+/// Everything that can be wrong with a platform model.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ModelError {
+    /// A value is NaN or infinite.
+    #[error("{part}: `{key}` must be finite, got {value}")]
+    NotFinite {
+        /// Where the value sits.
+        part: Part,
+        /// The key of the value.
+        key: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// A value that must be strictly positive is not.
+    #[error("{part}: `{key}` must be > 0, got {value} {unit}")]
+    NotPositive {
+        /// Where the value sits.
+        part: Part,
+        /// The key of the value.
+        key: &'static str,
+        /// The offending value.
+        value: f64,
+        /// Its SI unit.
+        unit: &'static str,
+    },
+    /// A value that must be non-negative is negative.
+    #[error("{part}: `{key}` must be >= 0, got {value} {unit}")]
+    Negative {
+        /// Where the value sits.
+        part: Part,
+        /// The key of the value.
+        key: &'static str,
+        /// The offending value.
+        value: f64,
+        /// Its SI unit.
+        unit: &'static str,
+    },
+    /// The rotational inertia block `[[I_z, -p], [-p, I_x]]` is not positive definite.
+    #[error(
+        "body: mass matrix is not positive definite: roll_inertia * pitch_inertia = {product_of_inertias} kg^2 m^4 must exceed roll_pitch_product^2 = {product_squared} kg^2 m^4"
+    )]
+    MassMatrixNotPositiveDefinite {
+        /// I_x I_z.
+        product_of_inertias: f64,
+        /// p².
+        product_squared: f64,
+    },
+    /// Fewer than three suspensions.
+    #[error("at least 3 suspensions are needed, got {count}")]
+    TooFewSuspensions {
+        /// How many were given.
+        count: usize,
+    },
+    /// All suspension points lie on one line, so a rigid-body rotation is free.
+    #[error("suspension points are collinear: {freedom}")]
+    Collinear {
+        /// The free motion, e.g. `"roll is unrestrained"`.
+        freedom: &'static str,
+    },
+    /// The model file could not be read.
+    #[error("{}: cannot read the model file: {reason}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What the operating system said.
+        reason: String,
+    },
+    /// The model file is not valid TOML or does not have the expected keys and types.
+    #[error("{}: line {line}, column {column}: {reason}", path.display())]
+    Syntax {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line of the problem.
+        line: usize,
+        /// 1-based column of the problem.
+        column: usize,
+        /// What the parser said (names the key).
+        reason: String,
+    },
+    /// A value in a model file failed validation.
+    #[error("{}: {source}", path.display())]
+    InFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with the value.
+        source: Box<ModelError>,
+    },
+}
+
+/// Checks that `value` is finite.
+pub(crate) fn finite(part: &Part, key: &'static str, value: f64) -> Result<f64, ModelError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(ModelError::NotFinite {
+            part: part.clone(),
+            key,
+            value,
+        })
+    }
+}
+
+/// Checks that `value` is finite and > 0.
+pub(crate) fn positive(
+    part: &Part,
+    key: &'static str,
+    value: f64,
+    unit: &'static str,
+) -> Result<f64, ModelError> {
+    finite(part, key, value)?;
+    if value > 0.0 {
+        Ok(value)
+    } else {
+        Err(ModelError::NotPositive {
+            part: part.clone(),
+            key,
+            value,
+            unit,
+        })
+    }
+}
+
+/// Checks that `value` is finite and >= 0.
+pub(crate) fn non_negative(
+    part: &Part,
+    key: &'static str,
+    value: f64,
+    unit: &'static str,
+) -> Result<f64, ModelError> {
+    finite(part, key, value)?;
+    if value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(ModelError::Negative {
+            part: part.clone(),
+            key,
+            value,
+            unit,
+        })
+    }
+}

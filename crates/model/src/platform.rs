@@ -1,0 +1,211 @@
+//! The platform: one rigid body on N ≥ 3 suspensions in a homogeneous gravity field.
+
+use crate::body::Body;
+use crate::error::{ModelError, Part, non_negative};
+use crate::suspension::Suspension;
+
+/// Standard gravity used when a model does not give one [m/s²].
+pub const DEFAULT_GRAVITY: f64 = 9.81;
+
+/// Relative tolerance of the collinearity test on the suspension points: the points are
+/// collinear when the smaller principal second moment of their (x, z) cloud is below
+/// `COLLINEAR_TOLERANCE` times the larger one.
+pub const COLLINEAR_TOLERANCE: f64 = 1e-12;
+
+/// A validated platform: a [`Body`], at least three [`Suspension`]s whose points do not lie on
+/// one line (so K is positive definite), and gravity g ≥ 0 acting along −y.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Platform {
+    body: Body,
+    suspensions: Vec<Suspension>,
+    gravity: f64,
+}
+
+impl Platform {
+    /// A platform from its parts; `gravity` in m/s² (acts along −y).
+    ///
+    /// # Errors
+    /// [`ModelError::TooFewSuspensions`] for fewer than 3 suspensions,
+    /// [`ModelError::Collinear`] when every suspension point lies on one line (a rigid-body
+    /// mode would be free), [`ModelError::NotFinite`] / [`ModelError::Negative`] for gravity.
+    ///
+    /// # Example
+    /// ```
+    /// use roverdyn_model::{Body, Platform, Suspension};
+    /// let body = Body::new(100.0, 20.0, 50.0, 0.0)?;
+    /// let s = |i, x, z| Suspension::new(i, None, x, z, 1e4, 50.0);
+    /// let platform = Platform::new(body, vec![s(1, 1.0, 0.0)?, s(2, -1.0, 0.5)?, s(3, -1.0, -0.5)?], 9.81)?;
+    /// assert_eq!(platform.suspensions().len(), 3);
+    /// # Ok::<(), roverdyn_model::ModelError>(())
+    /// ```
+    pub fn new(
+        body: Body,
+        suspensions: Vec<Suspension>,
+        gravity: f64,
+    ) -> Result<Self, ModelError> {
+        non_negative(&Part::Environment, "gravity", gravity, "m/s^2")?;
+        if suspensions.len() < 3 {
+            return Err(ModelError::TooFewSuspensions {
+                count: suspensions.len(),
+            });
+        }
+        if let Some(freedom) = collinear_freedom(&suspensions) {
+            return Err(ModelError::Collinear { freedom });
+        }
+        Ok(Self {
+            body,
+            suspensions,
+            gravity,
+        })
+    }
+
+    /// The paper's platform (§7.1) in the frame of CONVENTIONS.md.
+    #[must_use]
+    pub fn paper() -> Self {
+        const TABLE: [(f64, f64, f64); 6] = [
+            (0.75, 0.5, 40000.0),
+            (0.75, -0.3, 40000.0),
+            (-0.10, 0.5, 50000.0),
+            (-0.10, -0.3, 50000.0),
+            (-0.75, 0.5, 50000.0),
+            (-0.75, -0.3, 50000.0),
+        ];
+        let suspensions = TABLE
+            .iter()
+            .enumerate()
+            .map(|(i, &(x, z, k))| Suspension::new(i + 1, Some((i + 1).to_string()), x, z, k, 80.0))
+            .collect::<Result<Vec<_>, _>>()
+            .expect("the paper's suspensions are valid");
+        let body = Body::new(144.0, 35.0, 110.0, 0.0).expect("the paper's body is valid");
+        Self::new(body, suspensions, DEFAULT_GRAVITY).expect("the paper's platform is valid")
+    }
+
+    /// The rigid body.
+    #[must_use]
+    pub fn body(&self) -> &Body {
+        &self.body
+    }
+
+    /// The suspensions, in input order.
+    #[must_use]
+    pub fn suspensions(&self) -> &[Suspension] {
+        &self.suspensions
+    }
+
+    /// Gravitational acceleration g [m/s²], acting along −y.
+    #[must_use]
+    pub fn gravity(&self) -> f64 {
+        self.gravity
+    }
+}
+
+/// Which rigid-body motion is free when all suspension points lie on one line, if they do.
+fn collinear_freedom(suspensions: &[Suspension]) -> Option<&'static str> {
+    let n = suspensions.len() as f64;
+    let (mx, mz) = suspensions
+        .iter()
+        .fold((0.0, 0.0), |(a, b), s| (a + s.x() / n, b + s.z() / n));
+    let (mut sxx, mut szz, mut sxz) = (0.0, 0.0, 0.0);
+    for s in suspensions {
+        let (dx, dz) = (s.x() - mx, s.z() - mz);
+        sxx += dx * dx;
+        szz += dz * dz;
+        sxz += dx * dz;
+    }
+    // Principal second moments of the point cloud.
+    let mean = 0.5 * (sxx + szz);
+    let radius = (0.25 * (sxx - szz).powi(2) + sxz * sxz).sqrt();
+    let (large, small) = (mean + radius, mean - radius);
+    if large <= 0.0 {
+        return Some("all points coincide, roll and pitch are unrestrained");
+    }
+    if small > COLLINEAR_TOLERANCE * large {
+        return None;
+    }
+    // Direction of the line: eigenvector of the larger moment.
+    let (dir_x, dir_z) = if sxz.abs() > 0.0 {
+        (large - szz, sxz)
+    } else if sxx >= szz {
+        (1.0, 0.0)
+    } else {
+        (0.0, 1.0)
+    };
+    let norm = dir_x.hypot(dir_z);
+    if (dir_z / norm).abs() < 1e-9 {
+        Some("roll is unrestrained")
+    } else if (dir_x / norm).abs() < 1e-9 {
+        Some("pitch is unrestrained")
+    } else {
+        Some("rotation about the line through the suspension points is unrestrained")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn at(points: &[(f64, f64)]) -> Vec<Suspension> {
+        points
+            .iter()
+            .enumerate()
+            .map(|(i, &(x, z))| Suspension::new(i + 1, None, x, z, 1e4, 10.0).unwrap())
+            .collect()
+    }
+
+    fn body() -> Body {
+        Body::new(100.0, 10.0, 20.0, 0.0).unwrap()
+    }
+
+    #[test]
+    fn collinear_along_x_frees_roll() {
+        let err = Platform::new(body(), at(&[(1.0, 0.2), (0.0, 0.2), (-1.0, 0.2)]), 9.81)
+            .unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "suspension points are collinear: roll is unrestrained"
+        );
+    }
+
+    #[test]
+    fn collinear_along_z_frees_pitch() {
+        let err = Platform::new(body(), at(&[(0.3, 1.0), (0.3, 0.0), (0.3, -1.0)]), 9.81)
+            .unwrap_err();
+        assert_eq!(
+            err,
+            ModelError::Collinear {
+                freedom: "pitch is unrestrained"
+            }
+        );
+    }
+
+    #[test]
+    fn oblique_line_and_single_point() {
+        let err = Platform::new(body(), at(&[(1.0, 1.0), (0.0, 0.0), (-2.0, -2.0)]), 9.81)
+            .unwrap_err();
+        assert!(err.to_string().contains("rotation about the line"));
+        let err = Platform::new(body(), at(&[(0.5, 0.5); 3]), 9.81).unwrap_err();
+        assert!(err.to_string().contains("roll and pitch are unrestrained"));
+    }
+
+    #[test]
+    fn too_few_and_bad_gravity() {
+        let err = Platform::new(body(), at(&[(1.0, 0.0), (0.0, 1.0)]), 9.81).unwrap_err();
+        assert_eq!(err, ModelError::TooFewSuspensions { count: 2 });
+        let err = Platform::new(body(), at(&[(1.0, 0.0), (0.0, 1.0), (0.0, -1.0)]), -1.0)
+            .unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "environment: `gravity` must be >= 0, got -1 m/s^2"
+        );
+    }
+
+    #[test]
+    fn paper_platform_matches_conventions_table() {
+        let p = Platform::paper();
+        assert_eq!(p.suspensions().len(), 6);
+        assert_eq!(p.suspensions()[3].z(), -0.3);
+        assert_eq!(p.suspensions()[4].x(), -0.75);
+        assert_eq!(p.suspensions()[0].stiffness(), 40000.0);
+        assert_eq!(p.body().pitch_inertia(), 110.0);
+    }
+}

@@ -1,0 +1,114 @@
+//! One Kelvin–Voigt suspension: a vertical spring and dashpot in parallel between the
+//! body point (x, z) and the road contact point.
+
+use crate::error::{ModelError, Part, finite, non_negative, positive};
+
+/// A vertical Kelvin–Voigt suspension at body point (x, z) relative to S.
+///
+/// Its deflection (CONVENTIONS.md) is δ = y + x θ − z φ − u, with u the road input at the
+/// contact point (up positive); it pushes on the body with −k δ − c δ'.
+/// A `Suspension` that exists has finite x, z, stiffness k > 0 and damping c ≥ 0.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Suspension {
+    name: Option<String>,
+    x: f64,
+    z: f64,
+    stiffness: f64,
+    damping: f64,
+}
+
+impl Suspension {
+    /// A suspension at `x` [m] (+ forward of S), `z` [m] (+ to the right) with stiffness
+    /// `stiffness` [N/m] and damping `damping` [N s/m].
+    ///
+    /// `index` (1-based) only labels error messages.
+    ///
+    /// # Errors
+    /// [`ModelError::NotFinite`], [`ModelError::NotPositive`] (stiffness ≤ 0),
+    /// [`ModelError::Negative`] (damping < 0).
+    ///
+    /// # Example
+    /// ```
+    /// let s = roverdyn_model::Suspension::new(1, Some("1".into()), 0.75, 0.5, 40000.0, 80.0)?;
+    /// assert_eq!(s.stiffness(), 40000.0);
+    /// # Ok::<(), roverdyn_model::ModelError>(())
+    /// ```
+    pub fn new(
+        index: usize,
+        name: Option<String>,
+        x: f64,
+        z: f64,
+        stiffness: f64,
+        damping: f64,
+    ) -> Result<Self, ModelError> {
+        let part = Part::Suspension {
+            index,
+            name: name.clone(),
+        };
+        finite(&part, "x", x)?;
+        finite(&part, "z", z)?;
+        positive(&part, "stiffness", stiffness, "N/m")?;
+        non_negative(&part, "damping", damping, "N s/m")?;
+        Ok(Self {
+            name,
+            x,
+            z,
+            stiffness,
+            damping,
+        })
+    }
+
+    /// The optional name given in the model file.
+    #[must_use]
+    pub fn name(&self) -> Option<&str> {
+        self.name.as_deref()
+    }
+
+    /// Longitudinal position x [m], + forward of S.
+    #[must_use]
+    pub fn x(&self) -> f64 {
+        self.x
+    }
+
+    /// Lateral position z [m], + to the right of S.
+    #[must_use]
+    pub fn z(&self) -> f64 {
+        self.z
+    }
+
+    /// Stiffness k [N/m].
+    #[must_use]
+    pub fn stiffness(&self) -> f64 {
+        self.stiffness
+    }
+
+    /// Damping coefficient c [N s/m].
+    #[must_use]
+    pub fn damping(&self) -> f64 {
+        self.damping
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn message_names_suspension_key_and_value() {
+        let err = Suspension::new(3, None, -0.1, 0.5, -5000.0, 80.0).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "suspension 3: `stiffness` must be > 0, got -5000 N/m"
+        );
+    }
+
+    #[test]
+    fn negative_damping_is_rejected_zero_is_not() {
+        assert!(Suspension::new(1, None, 0.0, 0.0, 1.0, 0.0).is_ok());
+        let err = Suspension::new(2, Some("rear".into()), 0.0, 0.0, 1.0, -1.0).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "suspension 2 (\"rear\"): `damping` must be >= 0, got -1 N s/m"
+        );
+    }
+}
