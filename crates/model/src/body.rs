@@ -112,6 +112,9 @@ mod tests {
     #[test]
     fn rejects_nan_inertia() {
         let err = Body::new(144.0, f64::NAN, 110.0, 0.0).unwrap_err();
-        assert_eq!(err.to_string(), "body: `roll_inertia` must be finite, got NaN");
+        assert_eq!(
+            err.to_string(),
+            "body: `roll_inertia` must be finite, got NaN"
+        );
     }
 }

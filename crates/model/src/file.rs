@@ -94,7 +94,12 @@ impl Platform {
 impl ModelFile {
     fn into_platform(self) -> Result<Platform, ModelError> {
         let b = self.body;
-        let body = Body::new(b.mass, b.roll_inertia, b.pitch_inertia, b.roll_pitch_product)?;
+        let body = Body::new(
+            b.mass,
+            b.roll_inertia,
+            b.pitch_inertia,
+            b.roll_pitch_product,
+        )?;
         let suspensions = self
             .suspension
             .into_iter()
@@ -163,33 +168,45 @@ damping = 80.0
         let text = GOOD.replace("mass = 144.0", "mass = 144.0\nmas = 1.0");
         let err = parse(&text).unwrap_err();
         let msg = err.to_string();
-        assert!(msg.starts_with("m.toml: line 4, column 1: unknown field `mas`"), "{msg}");
+        assert!(
+            msg.starts_with("m.toml: line 4, column 1: unknown field `mas`"),
+            "{msg}"
+        );
     }
 
     #[test]
     fn syntax_error_has_line_and_column() {
         let text = GOOD.replace("z = -0.3", "z = = -0.3");
         let err = parse(&text).unwrap_err();
-        assert!(
-            matches!(err, ModelError::Syntax { line: 15, .. }),
-            "{err}"
-        );
+        assert!(matches!(err, ModelError::Syntax { line: 15, .. }), "{err}");
     }
 
     #[test]
     fn bad_value_names_file_part_and_key() {
         let text = GOOD.replace("stiffness = 50000.0", "stiffness = -5000.0");
         let msg = parse(&text).unwrap_err().to_string();
-        assert_eq!(msg, "m.toml: suspension 3: `stiffness` must be > 0, got -5000 N/m");
-        let text = GOOD.replace("damping = 80.0\n\n[[suspension]]\nx = 0.75", "damping = nan\n\n[[suspension]]\nx = 0.75");
+        assert_eq!(
+            msg,
+            "m.toml: suspension 3: `stiffness` must be > 0, got -5000 N/m"
+        );
+        let text = GOOD.replace(
+            "damping = 80.0\n\n[[suspension]]\nx = 0.75",
+            "damping = nan\n\n[[suspension]]\nx = 0.75",
+        );
         let msg = parse(&text).unwrap_err().to_string();
-        assert_eq!(msg, "m.toml: suspension 1: `damping` must be finite, got NaN");
+        assert_eq!(
+            msg,
+            "m.toml: suspension 1: `damping` must be finite, got NaN"
+        );
     }
 
     #[test]
     fn missing_file_is_named() {
         let err = Platform::from_toml_file("/nonexistent/model.toml").unwrap_err();
-        assert!(err.to_string().starts_with("/nonexistent/model.toml: cannot read the model file"));
+        assert!(
+            err.to_string()
+                .starts_with("/nonexistent/model.toml: cannot read the model file")
+        );
     }
 
     #[test]

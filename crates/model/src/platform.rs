@@ -38,11 +38,7 @@ impl Platform {
     /// assert_eq!(platform.suspensions().len(), 3);
     /// # Ok::<(), roverdyn_model::ModelError>(())
     /// ```
-    pub fn new(
-        body: Body,
-        suspensions: Vec<Suspension>,
-        gravity: f64,
-    ) -> Result<Self, ModelError> {
+    pub fn new(body: Body, suspensions: Vec<Suspension>, gravity: f64) -> Result<Self, ModelError> {
         non_negative(&Part::Environment, "gravity", gravity, "m/s^2")?;
         if suspensions.len() < 3 {
             return Err(ModelError::TooFewSuspensions {
@@ -158,8 +154,8 @@ mod tests {
 
     #[test]
     fn collinear_along_x_frees_roll() {
-        let err = Platform::new(body(), at(&[(1.0, 0.2), (0.0, 0.2), (-1.0, 0.2)]), 9.81)
-            .unwrap_err();
+        let err =
+            Platform::new(body(), at(&[(1.0, 0.2), (0.0, 0.2), (-1.0, 0.2)]), 9.81).unwrap_err();
         assert_eq!(
             err.to_string(),
             "suspension points are collinear: roll is unrestrained"
@@ -168,8 +164,8 @@ mod tests {
 
     #[test]
     fn collinear_along_z_frees_pitch() {
-        let err = Platform::new(body(), at(&[(0.3, 1.0), (0.3, 0.0), (0.3, -1.0)]), 9.81)
-            .unwrap_err();
+        let err =
+            Platform::new(body(), at(&[(0.3, 1.0), (0.3, 0.0), (0.3, -1.0)]), 9.81).unwrap_err();
         assert_eq!(
             err,
             ModelError::Collinear {
@@ -180,8 +176,8 @@ mod tests {
 
     #[test]
     fn oblique_line_and_single_point() {
-        let err = Platform::new(body(), at(&[(1.0, 1.0), (0.0, 0.0), (-2.0, -2.0)]), 9.81)
-            .unwrap_err();
+        let err =
+            Platform::new(body(), at(&[(1.0, 1.0), (0.0, 0.0), (-2.0, -2.0)]), 9.81).unwrap_err();
         assert!(err.to_string().contains("rotation about the line"));
         let err = Platform::new(body(), at(&[(0.5, 0.5); 3]), 9.81).unwrap_err();
         assert!(err.to_string().contains("roll and pitch are unrestrained"));
@@ -191,8 +187,8 @@ mod tests {
     fn too_few_and_bad_gravity() {
         let err = Platform::new(body(), at(&[(1.0, 0.0), (0.0, 1.0)]), 9.81).unwrap_err();
         assert_eq!(err, ModelError::TooFewSuspensions { count: 2 });
-        let err = Platform::new(body(), at(&[(1.0, 0.0), (0.0, 1.0), (0.0, -1.0)]), -1.0)
-            .unwrap_err();
+        let err =
+            Platform::new(body(), at(&[(1.0, 0.0), (0.0, 1.0), (0.0, -1.0)]), -1.0).unwrap_err();
         assert_eq!(
             err.to_string(),
             "environment: `gravity` must be >= 0, got -1 m/s^2"
