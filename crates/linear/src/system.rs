@@ -1,0 +1,416 @@
+//! [`LinearSystem`]: M, C, K and the input matrices, checked; static equilibrium; state space.
+
+use nalgebra::{DMatrix, DVector, SymmetricEigen};
+use roverdyn_lagrange::{DerivationOptions, EquationsOfMotion, derive_equations};
+use roverdyn_model::Platform;
+
+use crate::error::LinearError;
+
+/// Relative tolerance of the symmetry check: |A_ij − A_ji| ≤ `SYMMETRY_TOLERANCE` · max |A|.
+/// The same relative tolerance bounds the negative eigenvalues C may have from rounding.
+pub const SYMMETRY_TOLERANCE: f64 = 1e-12;
+
+/// A checked linear system `M q'' + C q' + K q = B_u u + B_v u' + f_g` with n degrees of
+/// freedom and N road inputs.
+///
+/// Invariants: M, C, K are n × n, symmetric (to [`SYMMETRY_TOLERANCE`]) and finite; M and K
+/// are positive definite; C is positive semidefinite; B_u, B_v are n × N; f_g has n entries.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinearSystem {
+    mass: DMatrix<f64>,
+    damping: DMatrix<f64>,
+    stiffness: DMatrix<f64>,
+    road_displacement_input: DMatrix<f64>,
+    road_velocity_input: DMatrix<f64>,
+    gravity_load: DVector<f64>,
+    mass_factor: DMatrix<f64>,
+}
+
+/// The first-order form `x' = A x + B_u u + B_v u'` with x = (q, q').
+#[derive(Debug, Clone, PartialEq)]
+pub struct StateSpace {
+    /// `A = [[0, I], [−M⁻¹K, −M⁻¹C]]` (2n × 2n).
+    pub a: DMatrix<f64>,
+    /// `[0; M⁻¹ B_u]` (2n × N).
+    pub road_displacement_input: DMatrix<f64>,
+    /// `[0; M⁻¹ B_v]` (2n × N).
+    pub road_velocity_input: DMatrix<f64>,
+}
+
+impl LinearSystem {
+    /// The platform's linear system, with M, C, K and the input matrices derived from its
+    /// energies (`roverdyn-lagrange`, small-angle kinematics).
+    ///
+    /// # Errors
+    /// None for a valid [`Platform`] in practice; the checks of [`LinearSystem::new`] still run.
+    pub fn from_platform(platform: &Platform) -> Result<Self, LinearError> {
+        Self::from_equations(derive_equations(platform, &DerivationOptions::default()))
+    }
+
+    /// The linear system of derived or assembled equations of motion.
+    ///
+    /// # Errors
+    /// As [`LinearSystem::new`].
+    pub fn from_equations(e: EquationsOfMotion) -> Result<Self, LinearError> {
+        Self::new(
+            e.mass,
+            e.damping,
+            e.stiffness,
+            e.road_displacement_input,
+            e.road_velocity_input,
+            e.gravity_load,
+        )
+    }
+
+    /// A linear system from its matrices (any n ≥ 1, any N ≥ 0).
+    ///
+    /// # Errors
+    /// [`LinearError::Shape`], [`LinearError::NotFinite`], [`LinearError::NotSymmetric`],
+    /// [`LinearError::NotPositiveDefinite`] (M or K), [`LinearError::DampingNotSemidefinite`].
+    pub fn new(
+        mass: DMatrix<f64>,
+        damping: DMatrix<f64>,
+        stiffness: DMatrix<f64>,
+        road_displacement_input: DMatrix<f64>,
+        road_velocity_input: DMatrix<f64>,
+        gravity_load: DVector<f64>,
+    ) -> Result<Self, LinearError> {
+        let n = mass.nrows();
+        let n_u = road_displacement_input.ncols();
+        shape("mass", &mass, n, n)?;
+        shape("damping", &damping, n, n)?;
+        shape("stiffness", &stiffness, n, n)?;
+        shape("road_displacement_input", &road_displacement_input, n, n_u)?;
+        shape("road_velocity_input", &road_velocity_input, n, n_u)?;
+        shape(
+            "gravity_load",
+            &DMatrix::from_column_slice(gravity_load.len(), 1, gravity_load.as_slice()),
+            n,
+            1,
+        )?;
+        for (name, m) in [
+            ("mass", &mass),
+            ("damping", &damping),
+            ("stiffness", &stiffness),
+            ("road_displacement_input", &road_displacement_input),
+            ("road_velocity_input", &road_velocity_input),
+        ] {
+            finite(name, m)?;
+        }
+        finite(
+            "gravity_load",
+            &DMatrix::from_column_slice(n, 1, gravity_load.as_slice()),
+        )?;
+        for (name, m) in [
+            ("mass", &mass),
+            ("damping", &damping),
+            ("stiffness", &stiffness),
+        ] {
+            symmetric(name, m)?;
+        }
+        let mass_factor = positive_definite("mass", &mass)?;
+        positive_definite("stiffness", &stiffness)?;
+        let eig = SymmetricEigen::new(damping.clone()).eigenvalues;
+        let scale = eig.amax();
+        let min = eig.min();
+        if min < -SYMMETRY_TOLERANCE * scale {
+            return Err(LinearError::DampingNotSemidefinite {
+                min_eigenvalue: min,
+            });
+        }
+        Ok(Self {
+            mass,
+            damping,
+            stiffness,
+            road_displacement_input,
+            road_velocity_input,
+            gravity_load,
+            mass_factor,
+        })
+    }
+
+    /// Number of degrees of freedom n.
+    #[must_use]
+    pub fn dof(&self) -> usize {
+        self.mass.nrows()
+    }
+
+    /// Mass matrix M (symmetric positive definite).
+    #[must_use]
+    pub fn mass(&self) -> &DMatrix<f64> {
+        &self.mass
+    }
+
+    /// Damping matrix C (symmetric positive semidefinite).
+    #[must_use]
+    pub fn damping(&self) -> &DMatrix<f64> {
+        &self.damping
+    }
+
+    /// Stiffness matrix K (symmetric positive definite).
+    #[must_use]
+    pub fn stiffness(&self) -> &DMatrix<f64> {
+        &self.stiffness
+    }
+
+    /// Road-displacement input matrix B_u (n × N).
+    #[must_use]
+    pub fn road_displacement_input(&self) -> &DMatrix<f64> {
+        &self.road_displacement_input
+    }
+
+    /// Road-velocity input matrix B_v (n × N).
+    #[must_use]
+    pub fn road_velocity_input(&self) -> &DMatrix<f64> {
+        &self.road_velocity_input
+    }
+
+    /// Gravity load f_g (n).
+    #[must_use]
+    pub fn gravity_load(&self) -> &DVector<f64> {
+        &self.gravity_load
+    }
+
+    /// The lower-triangular Cholesky factor L of M = L Lᵀ.
+    #[must_use]
+    pub fn mass_cholesky_factor(&self) -> &DMatrix<f64> {
+        &self.mass_factor
+    }
+
+    /// The same system with C = 0: the conservative model of analysis I.
+    #[must_use]
+    pub fn conservative(&self) -> Self {
+        let mut copy = self.clone();
+        copy.damping.fill(0.0);
+        copy.road_velocity_input.fill(0.0);
+        copy
+    }
+
+    /// Static equilibrium q_st from `K q_st = f_g` (paper eq. 6): the displacement under
+    /// gravity from the unloaded configuration [m, rad, rad]; y_st < 0 (the platform sinks).
+    #[must_use]
+    pub fn static_equilibrium(&self) -> DVector<f64> {
+        // K is positive definite (checked in `new`), so the factorization exists.
+        match self.stiffness.clone().cholesky() {
+            Some(ch) => ch.solve(&self.gravity_load),
+            None => unreachable!("stiffness was checked positive definite"),
+        }
+    }
+
+    /// The first-order form with x = (q, q').
+    #[must_use]
+    pub fn state_space(&self) -> StateSpace {
+        let n = self.dof();
+        let n_u = self.road_displacement_input.ncols();
+        let l = &self.mass_factor;
+        let m_inv = |b: &DMatrix<f64>| {
+            let y = l
+                .solve_lower_triangular(b)
+                .expect("L has a positive diagonal");
+            l.transpose()
+                .solve_upper_triangular(&y)
+                .expect("L has a positive diagonal")
+        };
+        let mut a = DMatrix::zeros(2 * n, 2 * n);
+        a.view_mut((0, n), (n, n)).fill_with_identity();
+        a.view_mut((n, 0), (n, n))
+            .copy_from(&-m_inv(&self.stiffness));
+        a.view_mut((n, n), (n, n)).copy_from(&-m_inv(&self.damping));
+        let lift = |b: &DMatrix<f64>| {
+            let mut out = DMatrix::zeros(2 * n, n_u);
+            out.view_mut((n, 0), (n, n_u)).copy_from(&m_inv(b));
+            out
+        };
+        StateSpace {
+            a,
+            road_displacement_input: lift(&self.road_displacement_input),
+            road_velocity_input: lift(&self.road_velocity_input),
+        }
+    }
+}
+
+fn shape(
+    matrix: &'static str,
+    m: &DMatrix<f64>,
+    rows: usize,
+    cols: usize,
+) -> Result<(), LinearError> {
+    if m.nrows() == rows && m.ncols() == cols && rows > 0 {
+        Ok(())
+    } else {
+        Err(LinearError::Shape {
+            matrix,
+            expected_rows: rows.max(1),
+            expected_cols: cols,
+            rows: m.nrows(),
+            cols: m.ncols(),
+        })
+    }
+}
+
+fn finite(matrix: &'static str, m: &DMatrix<f64>) -> Result<(), LinearError> {
+    for col in 0..m.ncols() {
+        for row in 0..m.nrows() {
+            let value = m[(row, col)];
+            if !value.is_finite() {
+                return Err(LinearError::NotFinite {
+                    matrix,
+                    row,
+                    col,
+                    value,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+fn symmetric(matrix: &'static str, m: &DMatrix<f64>) -> Result<(), LinearError> {
+    let tolerance = SYMMETRY_TOLERANCE * m.amax();
+    let n = m.nrows();
+    for row in 0..n {
+        for col in row + 1..n {
+            let difference = (m[(row, col)] - m[(col, row)]).abs();
+            if difference > tolerance {
+                return Err(LinearError::NotSymmetric {
+                    matrix,
+                    row,
+                    col,
+                    difference,
+                    tolerance,
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Cholesky factor L of a symmetric positive definite matrix, or the error with its
+/// smallest eigenvalue.
+fn positive_definite(matrix: &'static str, m: &DMatrix<f64>) -> Result<DMatrix<f64>, LinearError> {
+    let min_eigenvalue = SymmetricEigen::new(m.clone()).eigenvalues.min();
+    match m.clone().cholesky() {
+        Some(ch) if min_eigenvalue > 0.0 => Ok(ch.l()),
+        _ => Err(LinearError::NotPositiveDefinite {
+            matrix,
+            min_eigenvalue,
+        }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn paper() -> LinearSystem {
+        LinearSystem::from_platform(&Platform::paper()).unwrap()
+    }
+
+    #[test]
+    fn static_equilibrium_of_the_paper_platform() {
+        // Reference: tests/reference/reference.py (mpmath, 30 digits).
+        let q = paper().static_equilibrium();
+        assert_relative_eq!(q[0], -0.005_473_058_975_438_06, max_relative = 1e-13);
+        assert_relative_eq!(q[1], -0.001_261_060_524_906_267, max_relative = 1e-13);
+        assert_relative_eq!(q[2], -0.003_153_214_285_714_286, max_relative = 1e-13);
+    }
+
+    #[test]
+    fn equilibrium_balances_weight_through_the_springs() {
+        let sys = paper();
+        let q = sys.static_equilibrium();
+        let residual = sys.stiffness() * &q - sys.gravity_load();
+        assert!(residual.norm() < 1e-10 * sys.gravity_load().norm());
+    }
+
+    #[test]
+    fn state_matrix_blocks() {
+        let sys = paper();
+        let ss = sys.state_space();
+        assert_relative_eq!(ss.a[(0, 3)], 1.0);
+        assert_relative_eq!(ss.a[(3, 0)], -280_000.0 / 144.0, max_relative = 1e-14);
+        assert_relative_eq!(
+            ss.a[(5, 5)],
+            -sys.damping()[(2, 2)] / 35.0,
+            max_relative = 1e-14
+        );
+        assert_relative_eq!(
+            ss.road_displacement_input[(3, 0)],
+            40_000.0 / 144.0,
+            max_relative = 1e-14
+        );
+    }
+
+    #[test]
+    fn rejects_asymmetric_indefinite_and_nan() {
+        let sys = paper();
+        let mut k = sys.stiffness().clone();
+        k[(0, 1)] += 1.0;
+        let err = LinearSystem::new(
+            sys.mass().clone(),
+            sys.damping().clone(),
+            k,
+            sys.road_displacement_input().clone(),
+            sys.road_velocity_input().clone(),
+            sys.gravity_load().clone(),
+        )
+        .unwrap_err();
+        assert!(
+            matches!(
+                err,
+                LinearError::NotSymmetric {
+                    matrix: "stiffness",
+                    row: 0,
+                    col: 1,
+                    ..
+                }
+            ),
+            "{err}"
+        );
+        let mut c = sys.damping().clone();
+        c[(1, 1)] = -1.0;
+        let err = LinearSystem::new(
+            sys.mass().clone(),
+            c,
+            sys.stiffness().clone(),
+            sys.road_displacement_input().clone(),
+            sys.road_velocity_input().clone(),
+            sys.gravity_load().clone(),
+        )
+        .unwrap_err();
+        assert!(
+            matches!(err, LinearError::DampingNotSemidefinite { .. }),
+            "{err}"
+        );
+        let mut m = sys.mass().clone();
+        m[(2, 2)] = f64::NAN;
+        let err = LinearSystem::new(
+            m,
+            sys.damping().clone(),
+            sys.stiffness().clone(),
+            sys.road_displacement_input().clone(),
+            sys.road_velocity_input().clone(),
+            sys.gravity_load().clone(),
+        )
+        .unwrap_err();
+        assert_eq!(err.to_string(), "mass[2, 2] must be finite, got NaN");
+        let k = -sys.stiffness().clone();
+        let err = LinearSystem::new(
+            sys.mass().clone(),
+            sys.damping().clone(),
+            k,
+            sys.road_displacement_input().clone(),
+            sys.road_velocity_input().clone(),
+            sys.gravity_load().clone(),
+        )
+        .unwrap_err();
+        assert!(matches!(
+            err,
+            LinearError::NotPositiveDefinite {
+                matrix: "stiffness",
+                ..
+            }
+        ));
+    }
+}

@@ -1,0 +1,81 @@
+//! The full modal analysis of a linear system: static equilibrium, analysis I and II.
+
+use nalgebra::DVector;
+use roverdyn_linear::LinearSystem;
+
+use crate::damped::{DampedMode, damped_modes_eigen, damped_modes_polynomial};
+use crate::error::ModalError;
+use crate::undamped::{UndampedMode, undamped_modes_eigen, undamped_modes_polynomial};
+
+/// Default of [`ModalOptions::critical_tolerance`].
+pub const DEFAULT_CRITICAL_TOLERANCE: f64 = 1e-6;
+/// Default of [`ModalOptions::normalization_tolerance`].
+pub const DEFAULT_NORMALIZATION_TOLERANCE: f64 = 1e-9;
+
+/// Which solver each analysis uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Route {
+    /// Symmetric generalized eigenproblem (I) and state-space Schur eigenvalues (II).
+    #[default]
+    Eigen,
+    /// Roots of the characteristic polynomials (the paper's route).
+    Polynomial,
+}
+
+/// Tolerances and the route of a modal analysis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModalOptions {
+    /// Relative tolerance τ under which an eigenvalue counts as real (|Im s| ≤ τ|s|) and two
+    /// real eigenvalues as one double root (critical damping). Default 1e-6.
+    pub critical_tolerance: f64,
+    /// A shape is scaled by its bounce component when that exceeds this fraction of the
+    /// largest component, else by the largest component ("max"). Default 1e-9.
+    pub normalization_tolerance: f64,
+    /// The solvers. Default [`Route::Eigen`].
+    pub route: Route,
+}
+
+impl Default for ModalOptions {
+    fn default() -> Self {
+        Self {
+            critical_tolerance: DEFAULT_CRITICAL_TOLERANCE,
+            normalization_tolerance: DEFAULT_NORMALIZATION_TOLERANCE,
+            route: Route::Eigen,
+        }
+    }
+}
+
+/// Results of the whole analysis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModalAnalysis {
+    /// Static equilibrium q_st (paper eq. 6) [m, rad, rad].
+    pub static_equilibrium: DVector<f64>,
+    /// Analysis I, modes in ascending frequency.
+    pub undamped: Vec<UndampedMode>,
+    /// Analysis II, one entry per conjugate pair or real eigenvalue, ascending ω_n.
+    pub damped: Vec<DampedMode>,
+}
+
+impl ModalAnalysis {
+    /// Static equilibrium, analysis I and analysis II of `system`.
+    ///
+    /// # Errors
+    /// Any [`ModalError`] of the chosen route.
+    pub fn of(system: &LinearSystem, options: &ModalOptions) -> Result<Self, ModalError> {
+        let (undamped, damped) = match options.route {
+            Route::Eigen => (
+                undamped_modes_eigen(system, options)?,
+                damped_modes_eigen(system, options)?,
+            ),
+            Route::Polynomial => (
+                undamped_modes_polynomial(system, options)?,
+                damped_modes_polynomial(system, options)?,
+            ),
+        };
+        Ok(Self {
+            static_equilibrium: system.static_equilibrium(),
+            undamped,
+            damped,
+        })
+    }
+}

@@ -1,0 +1,272 @@
+//! Analysis II: eigenvalues and complex modes of the damped system
+//! `M q'' + C q' + K q = 0` (paper §6.2, eqs. 11–17).
+
+use nalgebra::{Complex, DMatrix, DVector, Schur};
+use roverdyn_linear::LinearSystem;
+
+use crate::ModalOptions;
+use crate::error::ModalError;
+use crate::polynomial::MatrixPolynomial;
+use crate::shapes::{Normalization, normalize, null_vector};
+use crate::undamped::reduce;
+
+/// The damping regime of an eigenvalue (paper §6.2, cases I–III).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Regime {
+    /// Case I: a complex-conjugate pair s = −h ± iω*, ω_0 > h.
+    Subcritical,
+    /// Case II: a double real root.
+    Critical,
+    /// Case III: a simple real root.
+    Supercritical,
+}
+
+impl Regime {
+    /// `"subcritical"`, `"critical"` or `"supercritical"`, as written in JSON output.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Subcritical => "subcritical",
+            Self::Critical => "critical",
+            Self::Supercritical => "supercritical",
+        }
+    }
+}
+
+/// One eigenvalue of the damped system with its complex mode: an entry per conjugate pair
+/// (the member with Im s > 0) or per real eigenvalue.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DampedMode {
+    /// The eigenvalue s = −h + iω* [1/s].
+    pub eigenvalue: Complex<f64>,
+    /// Its regime.
+    pub regime: Regime,
+    /// Complex mode coefficients μ* (eqs. 15–17), scaled as `normalization` says; for the pair's
+    /// other member s̄ the shape is the conjugate.
+    pub shape: DVector<Complex<f64>>,
+    /// How `shape` is scaled.
+    pub normalization: Normalization,
+}
+
+impl DampedMode {
+    /// Undamped natural frequency of the pair, ω_n = |s| [rad/s].
+    #[must_use]
+    pub fn omega_n(&self) -> f64 {
+        self.eigenvalue.norm()
+    }
+
+    /// Damping ratio ζ = −Re s / |s| (1 for a real eigenvalue).
+    #[must_use]
+    pub fn zeta(&self) -> f64 {
+        -self.eigenvalue.re / self.eigenvalue.norm()
+    }
+
+    /// Decay rate h = −Re s [1/s].
+    #[must_use]
+    pub fn decay_rate(&self) -> f64 {
+        -self.eigenvalue.re
+    }
+
+    /// Damped circular frequency ω* = Im s [rad/s] (0 for a real eigenvalue).
+    #[must_use]
+    pub fn damped_frequency(&self) -> f64 {
+        self.eigenvalue.im
+    }
+
+    /// The state-space eigenvector (μ*, s μ*) of `A = [[0, I], [−M⁻¹K, −M⁻¹C]]`.
+    #[must_use]
+    pub fn state_vector(&self) -> DVector<Complex<f64>> {
+        let n = self.shape.len();
+        DVector::from_fn(2 * n, |i, _| {
+            if i < n {
+                self.shape[i]
+            } else {
+                self.shape[i - n] * self.eigenvalue
+            }
+        })
+    }
+}
+
+/// Route (a): the eigenvalues of the state matrix by the real Schur decomposition, then each
+/// mode as the null vector of M s² + C s + K at that eigenvalue (the paper's eqs. 15–17;
+/// nalgebra gives no eigenvectors of non-symmetric matrices).
+///
+/// The state matrix is balanced first: with M = L Lᵀ, K̃ = L⁻¹KL⁻ᵀ, C̃ = L⁻¹CL⁻ᵀ and
+/// ρ = √(tr K̃ / n), `[[0, ρ I], [−K̃/ρ, −C̃]]` has the same eigenvalues as A and entries of
+/// one scale.
+///
+/// # Errors
+/// [`ModalError::NoConvergence`] if the Schur iteration fails, [`ModalError::UnpairedEigenvalues`].
+pub fn damped_modes_eigen(
+    system: &LinearSystem,
+    options: &ModalOptions,
+) -> Result<Vec<DampedMode>, ModalError> {
+    let n = system.dof();
+    let l = system.mass_cholesky_factor();
+    let k = reduce(l, system.stiffness());
+    let c = reduce(l, system.damping());
+    let rho = (k.trace() / n as f64).sqrt();
+    let mut a = DMatrix::zeros(2 * n, 2 * n);
+    a.view_mut((0, n), (n, n)).fill_with_identity();
+    a.view_mut((0, n), (n, n)).scale_mut(rho);
+    a.view_mut((n, 0), (n, n)).copy_from(&(-&k / rho));
+    a.view_mut((n, n), (n, n)).copy_from(&-c);
+    let iterations = 200 * n;
+    let schur = Schur::try_new(a, f64::EPSILON, iterations).ok_or(ModalError::NoConvergence {
+        solver: "real Schur decomposition",
+        iterations,
+        last_correction: f64::NAN,
+    })?;
+    let eigenvalues: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
+    modes_from_eigenvalues(system, eigenvalues, "state-space eigenproblem", options)
+}
+
+/// Route (b), the paper's: the 2n roots of det(M s² + C s + K) (eq. 11; closed form for
+/// 3 DOF, sampled otherwise), polished on the determinant itself, and the mode coefficients
+/// as null vectors (eqs. 15–17).
+///
+/// # Errors
+/// [`ModalError::NoConvergence`] from the root finder, [`ModalError::UnpairedEigenvalues`].
+pub fn damped_modes_polynomial(
+    system: &LinearSystem,
+    options: &ModalOptions,
+) -> Result<Vec<DampedMode>, ModalError> {
+    let quadratic = MatrixPolynomial::damped(system.mass(), system.damping(), system.stiffness());
+    let roots = quadratic.determinant_roots()?;
+    modes_from_eigenvalues(system, roots, "characteristic polynomial", options)
+}
+
+/// Classifies 2n eigenvalues (see [`classify`]) and attaches the null-vector modes.
+fn modes_from_eigenvalues(
+    system: &LinearSystem,
+    eigenvalues: Vec<Complex<f64>>,
+    route: &'static str,
+    options: &ModalOptions,
+) -> Result<Vec<DampedMode>, ModalError> {
+    let classified = classify(eigenvalues, options.critical_tolerance, route)?;
+    let quadratic = MatrixPolynomial::damped(system.mass(), system.damping(), system.stiffness());
+    Ok(classified
+        .into_iter()
+        .map(|(eigenvalue, regime)| {
+            let raw = null_vector(quadratic.eval(eigenvalue));
+            let (shape, normalization) = normalize(&raw, options.normalization_tolerance);
+            DampedMode {
+                eigenvalue,
+                regime,
+                shape,
+                normalization,
+            }
+        })
+        .collect())
+}
+
+/// Sorts 2n eigenvalues into one entry per conjugate pair (Im s > 0) and one per real
+/// eigenvalue, with its regime, in ascending ω_n = |s|.
+///
+/// With τ = `tolerance`: |Im s| ≤ τ |s| counts as real (Im set to 0; a critically damped
+/// double root splits into a pair or two reals ~√ε |s| apart under rounding), and a real
+/// eigenvalue within τ |s| of another real one is a double root (critical), otherwise
+/// supercritical.
+///
+/// # Errors
+/// [`ModalError::UnpairedEigenvalues`] when the complex ones do not pair up.
+pub fn classify(
+    eigenvalues: Vec<Complex<f64>>,
+    tolerance: f64,
+    route: &'static str,
+) -> Result<Vec<(Complex<f64>, Regime)>, ModalError> {
+    let mut upper = Vec::new();
+    let mut lower = 0;
+    let mut real = Vec::new();
+    for s in eigenvalues {
+        if s.im.abs() <= tolerance * s.norm() {
+            real.push(s.re);
+        } else if s.im > 0.0 {
+            upper.push(s);
+        } else {
+            lower += 1;
+        }
+    }
+    if upper.len() != lower {
+        return Err(ModalError::UnpairedEigenvalues {
+            route,
+            upper: upper.len(),
+            lower,
+        });
+    }
+    real.sort_by(|a, b| b.total_cmp(a));
+    let mut out: Vec<(Complex<f64>, Regime)> = upper
+        .into_iter()
+        .map(|s| (s, Regime::Subcritical))
+        .collect();
+    for (i, &r) in real.iter().enumerate() {
+        let near = |j: usize| {
+            real.get(j)
+                .is_some_and(|&o: &f64| (o - r).abs() <= tolerance * r.abs().max(o.abs()))
+        };
+        let double = (i > 0 && near(i - 1)) || near(i + 1);
+        out.push((
+            Complex::new(r, 0.0),
+            if double {
+                Regime::Critical
+            } else {
+                Regime::Supercritical
+            },
+        ));
+    }
+    out.sort_by(|a, b| {
+        a.0.norm()
+            .total_cmp(&b.0.norm())
+            .then(a.0.im.total_cmp(&b.0.im))
+    });
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn classification_of_pairs_doubles_and_simple_roots() {
+        let eig = vec![
+            Complex::new(-1.0, 30.0),
+            Complex::new(-1.0, -30.0),
+            Complex::new(-5.0, 1e-9),
+            Complex::new(-5.0, -1e-9),
+            Complex::new(-2.0, 0.0),
+            Complex::new(-80.0, 0.0),
+        ];
+        let c = classify(eig, 1e-6, "test").unwrap();
+        let regimes: Vec<Regime> = c.iter().map(|x| x.1).collect();
+        assert_eq!(
+            regimes,
+            [
+                Regime::Supercritical,
+                Regime::Critical,
+                Regime::Critical,
+                Regime::Subcritical,
+                Regime::Supercritical
+            ]
+        );
+        assert!(c.iter().all(|x| x.0.im >= 0.0));
+        assert_eq!(c[1].0.im.to_bits(), 0.0_f64.to_bits());
+    }
+
+    #[test]
+    fn unpaired_complex_eigenvalue_is_an_error() {
+        let err = classify(
+            vec![Complex::new(-1.0, 3.0), Complex::new(-1.0, 2.0)],
+            1e-6,
+            "test",
+        )
+        .unwrap_err();
+        assert_eq!(
+            err,
+            ModalError::UnpairedEigenvalues {
+                route: "test",
+                upper: 2,
+                lower: 0
+            }
+        );
+    }
+}

@@ -1,0 +1,39 @@
+//! Errors of the modal analysis.
+
+/// Why a modal analysis could not be completed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ModalError {
+    /// An iterative solver did not reach its tolerance.
+    #[error(
+        "{solver} did not converge in {iterations} iterations (last relative correction {last_correction:e})"
+    )]
+    NoConvergence {
+        /// Which solver.
+        solver: &'static str,
+        /// Iterations spent.
+        iterations: usize,
+        /// The last relative change of the iterate.
+        last_correction: f64,
+    },
+    /// The eigenvalues did not come as complex-conjugate pairs and real values.
+    #[error(
+        "{route}: eigenvalues are not closed under conjugation ({upper} above the real axis, {lower} below)"
+    )]
+    UnpairedEigenvalues {
+        /// Which route.
+        route: &'static str,
+        /// How many eigenvalues have Im s > 0.
+        upper: usize,
+        /// How many have Im s < 0.
+        lower: usize,
+    },
+    /// An undamped eigenvalue ω² came out non-positive or complex (K or M not definite).
+    #[error("{route}: eigenvalue omega^2 = {value:e} rad^2/s^2 is not positive")]
+    NonPositiveEigenvalue {
+        /// Which route.
+        route: &'static str,
+        /// The offending ω².
+        value: f64,
+    },
+}

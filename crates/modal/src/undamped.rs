@@ -1,0 +1,142 @@
+//! Analysis I: natural frequencies and mode shapes of the conservative system
+//! `M q'' + K q = 0` (paper §6.1, eqs. 7–10).
+
+use nalgebra::{Complex, DMatrix, DVector, SymmetricEigen};
+use roverdyn_linear::LinearSystem;
+
+use crate::ModalOptions;
+use crate::error::ModalError;
+use crate::polynomial::MatrixPolynomial;
+use crate::shapes::{Normalization, normalize, null_vector};
+
+/// One natural mode of the conservative system.
+#[derive(Debug, Clone, PartialEq)]
+pub struct UndampedMode {
+    /// Natural circular frequency ω_0 [rad/s].
+    pub omega: f64,
+    /// Mode shape μ scaled as [`UndampedMode::normalization`] says (paper: μ_1j = 1).
+    pub shape: DVector<f64>,
+    /// How `shape` is scaled.
+    pub normalization: Normalization,
+    /// The same shape scaled so that φᵀ M φ = 1 (same sign as `shape`).
+    pub mass_normalized: DVector<f64>,
+}
+
+impl UndampedMode {
+    /// Natural frequency f = ω / 2π [Hz].
+    #[must_use]
+    pub fn frequency_hz(&self) -> f64 {
+        self.omega / (2.0 * std::f64::consts::PI)
+    }
+
+    fn from_shape(
+        omega: f64,
+        raw: &DVector<f64>,
+        mass: &DMatrix<f64>,
+        options: &ModalOptions,
+    ) -> Self {
+        let (shape, normalization) = normalize(raw, options.normalization_tolerance);
+        let modal_mass = (shape.transpose() * mass * &shape)[0];
+        let mass_normalized = &shape / modal_mass.sqrt();
+        Self {
+            omega,
+            shape,
+            normalization,
+            mass_normalized,
+        }
+    }
+}
+
+/// Route (a): the symmetric generalized eigenproblem K φ = ω² M φ, reduced with the Cholesky
+/// factor M = L Lᵀ to the symmetric standard problem (L⁻¹ K L⁻ᵀ) v = ω² v, φ = L⁻ᵀ v.
+/// Modes in ascending frequency.
+///
+/// # Errors
+/// [`ModalError::NonPositiveEigenvalue`] if rounding makes an eigenvalue ≤ 0 (it cannot for a
+/// checked [`LinearSystem`] of sane scale).
+pub fn undamped_modes_eigen(
+    system: &LinearSystem,
+    options: &ModalOptions,
+) -> Result<Vec<UndampedMode>, ModalError> {
+    let l = system.mass_cholesky_factor();
+    let reduced = reduce(l, system.stiffness());
+    let eig = SymmetricEigen::new(reduced);
+    let mut order: Vec<usize> = (0..system.dof()).collect();
+    order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
+    order
+        .into_iter()
+        .map(|j| {
+            let lambda = eig.eigenvalues[j];
+            if lambda <= 0.0 {
+                return Err(ModalError::NonPositiveEigenvalue {
+                    route: "symmetric eigenproblem",
+                    value: lambda,
+                });
+            }
+            let v = eig.eigenvectors.column(j).into_owned();
+            let phi = l
+                .transpose()
+                .solve_upper_triangular(&v)
+                .expect("L has a positive diagonal");
+            Ok(UndampedMode::from_shape(
+                lambda.sqrt(),
+                &phi,
+                system.mass(),
+                options,
+            ))
+        })
+        .collect()
+}
+
+/// `L⁻¹ A L⁻ᵀ`, symmetrized against rounding.
+pub(crate) fn reduce(l: &DMatrix<f64>, a: &DMatrix<f64>) -> DMatrix<f64> {
+    let y = l
+        .solve_lower_triangular(a)
+        .expect("L has a positive diagonal");
+    let r = l
+        .solve_lower_triangular(&y.transpose())
+        .expect("L has a positive diagonal");
+    (&r + r.transpose()) * 0.5
+}
+
+/// Route (b), the paper's: the roots λ = ω² of the characteristic polynomial
+/// det(K − λ M) = b0 − b1 λ + b2 λ² − b3 λ³ (eq. 7 with signs corrected; closed form for 3 DOF,
+/// sampled for other sizes), each polished by Newton on the determinant itself, and the mode
+/// coefficients as the null vector of K − ω² M (eq. 10). Modes in ascending frequency.
+///
+/// For a repeated frequency the null space is more than one-dimensional and this route
+/// returns one vector of it for each copy; use route (a) for an orthogonal basis.
+///
+/// # Errors
+/// [`ModalError::NoConvergence`] from the root finder, [`ModalError::NonPositiveEigenvalue`].
+pub fn undamped_modes_polynomial(
+    system: &LinearSystem,
+    options: &ModalOptions,
+) -> Result<Vec<UndampedMode>, ModalError> {
+    let pencil = MatrixPolynomial::undamped(system.mass(), system.stiffness());
+    let mut lambdas: Vec<f64> = pencil
+        .determinant_roots()?
+        .into_iter()
+        .map(|z| z.re)
+        .collect();
+    lambdas.sort_by(f64::total_cmp);
+    lambdas
+        .into_iter()
+        .map(|lambda| {
+            if lambda <= 0.0 {
+                return Err(ModalError::NonPositiveEigenvalue {
+                    route: "characteristic polynomial",
+                    value: lambda,
+                });
+            }
+            let a = system.stiffness() - system.mass() * lambda;
+            let phi = null_vector(a.map(|x| Complex::new(x, 0.0))).map(|z| z.re);
+            Ok(UndampedMode::from_shape(
+                lambda.sqrt(),
+                &phi,
+                system.mass(),
+                options,
+            ))
+        })
+        .collect()
+}

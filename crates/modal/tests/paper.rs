@@ -1,0 +1,65 @@
+//! Analyses I and II of the paper's platform against its printed figures (§7.2) and
+//! against each other.
+
+use approx::assert_relative_eq;
+use roverdyn_linear::LinearSystem;
+use roverdyn_modal::*;
+use roverdyn_model::Platform;
+
+fn paper() -> LinearSystem {
+    LinearSystem::from_platform(&Platform::paper()).unwrap()
+}
+
+#[test]
+fn undamped_frequencies_and_shapes_match_the_paper() {
+    let sys = paper();
+    let modes = undamped_modes_eigen(&sys, &ModalOptions::default()).unwrap();
+    // Paper numbering is descending: ω01 = 46.624917, ω02 = 34.226910, ω03 = 29.809825.
+    // Each printed figure must be the computed value rounded to the printed decimals:
+    // half a unit in the last printed place (6 decimals for ω, 7 for μ).
+    assert_relative_eq!(modes[2].omega, 46.624917, epsilon = 5e-7);
+    assert_relative_eq!(modes[1].omega, 34.226910, epsilon = 5e-7);
+    assert_relative_eq!(modes[0].omega, 29.809825, epsilon = 5e-7);
+    assert_relative_eq!(modes[2].shape[1], -0.2009206, epsilon = 5e-8);
+    assert_relative_eq!(modes[1].shape[1], -0.5221652, epsilon = 5e-8);
+    assert_relative_eq!(modes[1].shape[2], 4.4414576, epsilon = 5e-8);
+    assert!(
+        modes
+            .iter()
+            .all(|m| m.normalization == Normalization::Bounce)
+    );
+}
+
+#[test]
+fn undamped_routes_agree() {
+    let sys = paper();
+    let o = ModalOptions::default();
+    let a = undamped_modes_eigen(&sys, &o).unwrap();
+    let b = undamped_modes_polynomial(&sys, &o).unwrap();
+    for (x, y) in a.iter().zip(&b) {
+        assert_relative_eq!(x.omega, y.omega, max_relative = 1e-13);
+        assert_relative_eq!(x.shape, y.shape, max_relative = 1e-11);
+    }
+}
+
+#[test]
+fn damped_routes_agree_and_are_subcritical() {
+    let sys = paper();
+    let o = ModalOptions::default();
+    let a = damped_modes_eigen(&sys, &o).unwrap();
+    let b = damped_modes_polynomial(&sys, &o).unwrap();
+    assert_eq!(a.len(), 3);
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(x.regime, Regime::Subcritical);
+        assert!((x.eigenvalue - y.eigenvalue).norm() < 1e-12 * x.eigenvalue.norm());
+        assert!((&x.shape - &y.shape).norm() < 1e-10 * x.shape.norm());
+        // The state-space eigenvector really is one.
+        let ss = sys.state_space();
+        let v = x.state_vector();
+        let av = ss.a.map(|r| nalgebra::Complex::new(r, 0.0)) * &v;
+        assert!((av - &v * x.eigenvalue).norm() < 1e-10 * v.norm() * x.eigenvalue.norm());
+    }
+    // Light damping: ζ of about 0.03 and ω_n close to ω_0 (issue 2 example: ω_n = 29.810).
+    assert_relative_eq!(a[0].omega_n(), 29.810, epsilon = 1e-3);
+    assert!(a.iter().all(|m| m.zeta() > 0.0 && m.zeta() < 0.05));
+}
