@@ -1,1 +1,59 @@
-//! placeholder
+//! # roverdyn-excitation
+//!
+//! Kinematic road excitation (paper §4): for time t [s], the vertical displacement u_i(t) [m]
+//! of every suspension's contact point (up positive) and its exact rate u_i'(t) [m/s]. The
+//! forcing on the platform is then `Q = Σ g_i (k_i u_i + c_i u_i')` (CONVENTIONS.md), applied
+//! by the linear system's input matrices.
+//!
+//! This crate stands beside the model → kinematics → lagrange → linear → modal chain and
+//! depends on none of it. It holds the paper's options 1 and 2:
+//!
+//! - [`SmoothRoad`] (option 1): u_i = u_i' = 0, the platform in basic motion s = v t;
+//! - [`Harmonic`] (option 2, standing still): u_i = A_i sin(ω_i t + α_i),
+//!   u_i' = A_i ω_i cos(ω_i t + α_i) — the paper prints sin(ω_i + α_i) and drops ω_6 from the
+//!   last rate; these are its errata (CONVENTIONS.md).
+//!
+//! ```
+//! use roverdyn_excitation::{Harmonic, RoadInput};
+//! let road = Harmonic::uniform(6, 0.02, 46.624917, 0.0)?;
+//! let (mut u, mut u_dot) = (vec![0.0; 6], vec![0.0; 6]);
+//! road.inputs(0.0, &mut u, &mut u_dot);
+//! assert_eq!(u[0], 0.0);
+//! assert!((u_dot[5] - 0.02 * 46.624917).abs() < 1e-12);
+//! # Ok::<(), roverdyn_excitation::ExcitationError>(())
+//! ```
+#![deny(missing_docs)]
+
+mod error;
+mod harmonic;
+
+pub use error::ExcitationError;
+pub use harmonic::{Harmonic, HarmonicInput};
+
+/// A road excitation: the input at every suspension's contact point as a function of time.
+pub trait RoadInput {
+    /// Number of suspensions the excitation drives.
+    fn suspensions(&self) -> usize;
+
+    /// Writes u_i(t) [m] into `u` and u_i'(t) [m/s] into `u_dot` (both of length
+    /// [`RoadInput::suspensions`]).
+    fn inputs(&self, t: f64, u: &mut [f64], u_dot: &mut [f64]);
+}
+
+/// The paper's option 1: a perfectly smooth road, no input at any suspension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct SmoothRoad {
+    /// Number of suspensions.
+    pub suspensions: usize,
+}
+
+impl RoadInput for SmoothRoad {
+    fn suspensions(&self) -> usize {
+        self.suspensions
+    }
+
+    fn inputs(&self, _t: f64, u: &mut [f64], u_dot: &mut [f64]) {
+        u.fill(0.0);
+        u_dot.fill(0.0);
+    }
+}

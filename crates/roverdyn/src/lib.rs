@@ -1,1 +1,80 @@
-//! placeholder
+//! # roverdyn
+//!
+//! The facade of the roverdyn workspace: vibration dynamics of a wheeled land-robot platform
+//! (a rigid body on N Kelvin–Voigt suspensions, q = (y, θ, φ), CONVENTIONS.md). It only
+//! re-exports the crates and shows how they fit:
+//!
+//! model ([`model`]) → kinematics ([`kinematics`]) → Lagrange derivation ([`lagrange`]) →
+//! linear system ([`linear`]) → modal analysis I and II ([`modal`]); road inputs
+//! ([`excitation`]) beside them.
+//!
+//! ```
+//! use roverdyn::prelude::*;
+//! let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/paper.toml");
+//! let analysis = Platform::from_toml_file(path)?.modal()?;
+//! let highest = analysis.undamped.last().unwrap();
+//! assert!((highest.omega - 46.624917).abs() < 5e-7); // the paper's ω01
+//! # Ok::<(), roverdyn::Error>(())
+//! ```
+#![deny(missing_docs)]
+
+pub use roverdyn_excitation as excitation;
+pub use roverdyn_kinematics as kinematics;
+pub use roverdyn_lagrange as lagrange;
+pub use roverdyn_linear as linear;
+pub use roverdyn_modal as modal;
+pub use roverdyn_model as model;
+
+/// Any error of the pipeline from model file to modal analysis.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// The model is invalid or its file unreadable.
+    #[error(transparent)]
+    Model(#[from] model::ModelError),
+    /// The linear system failed its checks.
+    #[error(transparent)]
+    Linear(#[from] linear::LinearError),
+    /// A modal solver failed.
+    #[error(transparent)]
+    Modal(#[from] modal::ModalError),
+}
+
+/// The one-line entry points on a [`model::Platform`].
+pub trait PlatformExt {
+    /// The platform's linear system, derived from its energies.
+    ///
+    /// # Errors
+    /// [`Error::Linear`] if the derived matrices fail the checks.
+    fn linear_system(&self) -> Result<linear::LinearSystem, Error>;
+
+    /// Static equilibrium and analyses I and II with default options.
+    ///
+    /// # Errors
+    /// [`Error::Linear`] or [`Error::Modal`].
+    fn modal(&self) -> Result<modal::ModalAnalysis, Error>;
+}
+
+impl PlatformExt for model::Platform {
+    fn linear_system(&self) -> Result<linear::LinearSystem, Error> {
+        Ok(linear::LinearSystem::from_platform(self)?)
+    }
+
+    fn modal(&self) -> Result<modal::ModalAnalysis, Error> {
+        let system = self.linear_system()?;
+        Ok(modal::ModalAnalysis::of(
+            &system,
+            &modal::ModalOptions::default(),
+        )?)
+    }
+}
+
+/// The types most programs need.
+pub mod prelude {
+    pub use crate::{Error, PlatformExt};
+    pub use roverdyn_linear::LinearSystem;
+    pub use roverdyn_modal::{
+        DampedMode, ModalAnalysis, ModalOptions, Normalization, Regime, UndampedMode,
+    };
+    pub use roverdyn_model::Platform;
+}

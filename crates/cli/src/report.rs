@@ -1,0 +1,156 @@
+//! Text tables and the JSON document of `roverdyn modal` (format: README, "CLI reference").
+
+use std::fmt::Write;
+use std::path::Path;
+
+use roverdyn::kinematics::DOF_NAMES;
+use roverdyn::prelude::*;
+use serde_json::{Value, json};
+
+const UNITS: [&str; 3] = ["m", "rad", "rad"];
+
+/// Every number about to be printed is finite (JSON cannot carry NaN; text must not show it).
+pub fn check_finite(a: &ModalAnalysis) -> Result<(), String> {
+    let mut values: Vec<f64> = a.static_equilibrium.iter().copied().collect();
+    for m in &a.undamped {
+        values.push(m.omega);
+        values.extend(m.shape.iter());
+    }
+    for m in &a.damped {
+        values.extend([m.eigenvalue.re, m.eigenvalue.im]);
+        values.extend(m.shape.iter().flat_map(|z| [z.re, z.im]));
+    }
+    match values.iter().find(|v| !v.is_finite()) {
+        Some(v) => Err(format!(
+            "the analysis produced a non-finite value ({v}); the model is too ill-conditioned"
+        )),
+        None => Ok(()),
+    }
+}
+
+/// The JSON document.
+pub fn json(a: &ModalAnalysis) -> String {
+    let undamped: Vec<Value> = a
+        .undamped
+        .iter()
+        .map(|m| {
+            json!({
+                "omega": m.omega,
+                "frequency_hz": m.frequency_hz(),
+                "shape": m.shape.as_slice(),
+                "normalization": m.normalization.as_str(),
+                "mass_normalized_shape": m.mass_normalized.as_slice(),
+            })
+        })
+        .collect();
+    let damped: Vec<Value> = a
+        .damped
+        .iter()
+        .map(|m| {
+            json!({
+                "re": m.eigenvalue.re,
+                "im": m.eigenvalue.im,
+                "omega_n": m.omega_n(),
+                "zeta": m.zeta(),
+                "h": m.decay_rate(),
+                "regime": m.regime.as_str(),
+                "shape_abs": m.shape.iter().map(|z| z.norm()).collect::<Vec<f64>>(),
+                "shape_arg": m.shape.iter().map(|z| z.arg()).collect::<Vec<f64>>(),
+                "normalization": m.normalization.as_str(),
+            })
+        })
+        .collect();
+    let doc = json!({
+        "dof": DOF_NAMES,
+        "static_equilibrium": a.static_equilibrium.as_slice(),
+        "undamped": undamped,
+        "damped": damped,
+    });
+    let mut out = serde_json::to_string_pretty(&doc).unwrap_or_default();
+    out.push('\n');
+    out
+}
+
+/// The readable tables.
+pub fn text(path: &Path, platform: &Platform, a: &ModalAnalysis) -> String {
+    let mut out = String::new();
+    let n = a.static_equilibrium.len();
+    let _ = writeln!(
+        out,
+        "roverdyn modal: {} ({n} DOF, {} suspensions, m = {} kg)\n",
+        path.display(),
+        platform.suspensions().len(),
+        platform.body().mass()
+    );
+    let _ = writeln!(
+        out,
+        "Static equilibrium (paper eq. 6, K q_st = -[m g, 0, 0])"
+    );
+    for (i, v) in a.static_equilibrium.iter().enumerate() {
+        let _ = writeln!(out, "  {:<6} {:>+15.9e} {}", DOF_NAMES[i], v, UNITS[i]);
+    }
+    let _ = writeln!(
+        out,
+        "\nAnalysis I: undamped natural modes, ascending (the paper numbers them from the highest)"
+    );
+    let _ = writeln!(
+        out,
+        "  {:<4} {:>14} {:>11}   {:>12} {:>12} {:>12}   scaling",
+        "mode", "omega [rad/s]", "f [Hz]", "mu_y", "mu_theta", "mu_phi"
+    );
+    for (j, m) in a.undamped.iter().enumerate() {
+        let _ = write!(
+            out,
+            "  {:<4} {:>14.6} {:>11.6}  ",
+            j + 1,
+            m.omega,
+            m.frequency_hz()
+        );
+        for v in &m.shape {
+            let _ = write!(out, " {v:>12.7}");
+        }
+        let _ = writeln!(out, "   {}", m.normalization.as_str());
+    }
+    let _ = writeln!(
+        out,
+        "\nAnalysis II: damped eigenvalues s = -h + i omega*, one per conjugate pair, ascending omega_n"
+    );
+    let _ = writeln!(
+        out,
+        "  {:<4} {:>12} {:>13} {:>13} {:>10}  {:<13}",
+        "mode", "Re s [1/s]", "Im s [rad/s]", "omega_n", "zeta", "regime"
+    );
+    for (j, m) in a.damped.iter().enumerate() {
+        let _ = writeln!(
+            out,
+            "  {:<4} {:>12.6} {:>13.6} {:>13.6} {:>10.6}  {:<13}",
+            j + 1,
+            m.eigenvalue.re,
+            m.eigenvalue.im,
+            m.omega_n(),
+            m.zeta(),
+            m.regime.as_str()
+        );
+    }
+    let _ = writeln!(
+        out,
+        "\n  complex mode coefficients mu* = |mu*| exp(i arg mu*) (eqs. 15-17)"
+    );
+    let _ = writeln!(
+        out,
+        "  {:<4} {:>12} {:>12} {:>12}   {:>12} {:>12} {:>12}   scaling",
+        "mode", "|mu_y|", "|mu_theta|", "|mu_phi|", "arg mu_y", "arg mu_th", "arg mu_phi"
+    );
+    for (j, m) in a.damped.iter().enumerate() {
+        let _ = write!(out, "  {:<4}", j + 1);
+        for z in &m.shape {
+            let _ = write!(out, " {:>12.7}", z.norm());
+        }
+        let _ = write!(out, "  ");
+        for z in &m.shape {
+            let _ = write!(out, " {:>12.7}", z.arg());
+        }
+        let _ = writeln!(out, "   {}", m.normalization.as_str());
+    }
+    out
+}
