@@ -1,1 +1,144 @@
-//! placeholder
+//! Cross-crate tests: the whole pipeline on the committed model files against the
+//! independent mpmath reference (tests/reference/reference.py → modal_reference.json).
+
+use std::path::Path;
+
+use approx::assert_relative_eq;
+use nalgebra::Complex;
+use roverdyn::kinematics::{Coordinates, static_deflections};
+use roverdyn::prelude::*;
+use serde_json::Value;
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn reference() -> Value {
+    let text =
+        std::fs::read_to_string(root().join("tests/reference/modal_reference.json")).unwrap();
+    serde_json::from_str(&text).unwrap()
+}
+
+fn num(v: &Value) -> f64 {
+    v.as_str().unwrap().parse().unwrap()
+}
+
+/// Both routes of both analyses agree with the 40-digit reference to 1e-9 relative.
+#[test]
+fn every_model_matches_the_independent_reference() {
+    let reference = reference();
+    let models = reference.as_object().unwrap();
+    assert_eq!(models.len(), 4);
+    for (file, expected) in models {
+        let platform = Platform::from_toml_file(root().join(file)).unwrap();
+        let system = platform.linear_system().unwrap();
+        for route in [Route::Eigen, Route::Polynomial] {
+            let options = ModalOptions {
+                route,
+                ..ModalOptions::default()
+            };
+            let a = ModalAnalysis::of(&system, &options).unwrap();
+            for (i, v) in expected["static_equilibrium"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .enumerate()
+            {
+                assert_relative_eq!(a.static_equilibrium[i], num(v), max_relative = 1e-12);
+            }
+            for (mode, e) in a
+                .undamped
+                .iter()
+                .zip(expected["undamped"].as_array().unwrap())
+            {
+                assert_relative_eq!(mode.omega, num(&e["omega"]), max_relative = 1e-12);
+                assert_eq!(mode.normalization.as_str(), e["normalization"]);
+                for (i, v) in e["shape"].as_array().unwrap().iter().enumerate() {
+                    assert!(
+                        (mode.shape[i] - num(v)).abs() <= 1e-9 * mode.shape.amax(),
+                        "{file} {route:?} shape"
+                    );
+                }
+            }
+            let eigenvalues: Vec<Complex<f64>> = a
+                .damped
+                .iter()
+                .flat_map(|m| {
+                    if m.eigenvalue.im > 0.0 {
+                        vec![m.eigenvalue, m.eigenvalue.conj()]
+                    } else {
+                        vec![m.eigenvalue]
+                    }
+                })
+                .collect();
+            let expected_eigs = expected["eigenvalues"].as_array().unwrap();
+            assert_eq!(eigenvalues.len(), expected_eigs.len());
+            for e in expected_eigs {
+                let s = Complex::new(num(&e["re"]), num(&e["im"]));
+                let closest = eigenvalues
+                    .iter()
+                    .map(|z| (z - s).norm())
+                    .fold(f64::INFINITY, f64::min);
+                assert!(
+                    closest <= 1e-9 * s.norm(),
+                    "{file} {route:?}: {s} off by {closest:e}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn example_file_is_the_papers_platform() {
+    let from_file = Platform::from_toml_file(root().join("examples/paper.toml")).unwrap();
+    assert_eq!(from_file, Platform::paper());
+}
+
+#[test]
+fn static_deflections_carry_the_weight() {
+    let platform = Platform::paper();
+    let q = platform.linear_system().unwrap().static_equilibrium();
+    let deflections = static_deflections(&platform, &Coordinates::new(q[0], q[1], q[2]));
+    let force: f64 = platform
+        .suspensions()
+        .iter()
+        .zip(&deflections)
+        .map(|(s, d)| s.stiffness() * d)
+        .sum();
+    assert_relative_eq!(force, -144.0 * 9.81, max_relative = 1e-12);
+    // Moments about S vanish too.
+    let pitch: f64 = platform
+        .suspensions()
+        .iter()
+        .zip(&deflections)
+        .map(|(s, d)| s.stiffness() * d * s.x())
+        .sum();
+    assert!(pitch.abs() < 1e-9 * 144.0 * 9.81);
+    assert!(
+        deflections.iter().all(|d| *d < 0.0),
+        "every suspension is compressed"
+    );
+}
+
+#[test]
+fn symmetric_platform_roll_mode_has_zero_bounce_and_finite_shape() {
+    let platform = Platform::from_toml_file(root().join("tests/data/symmetric.toml")).unwrap();
+    let a = platform.modal().unwrap();
+    let roll = &a.undamped[1];
+    assert_eq!(roll.normalization, Normalization::Max);
+    assert!(roll.shape.iter().all(|v| v.is_finite()));
+    assert_relative_eq!(roll.shape[2], 1.0);
+    assert!(roll.shape[0].abs() < 1e-12 && roll.shape[1].abs() < 1e-12);
+    let damped_roll = a
+        .damped
+        .iter()
+        .find(|m| m.normalization == Normalization::Max)
+        .unwrap();
+    assert!(
+        damped_roll
+            .shape
+            .iter()
+            .all(|z| z.re.is_finite() && z.im.is_finite())
+    );
+    assert_relative_eq!(damped_roll.shape[2].re, 1.0);
+}

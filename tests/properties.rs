@@ -1,1 +1,235 @@
-//! placeholder
+//! Property tests over random valid platforms and linear systems: symmetry, definiteness,
+//! orthogonality, energy conservation and agreement of independent routes.
+
+use approx::assert_relative_eq;
+use nalgebra::{Complex, DMatrix, DVector};
+use proptest::prelude::*;
+use roverdyn::lagrange::{DerivationOptions, assemble_equations, derive_equations};
+use roverdyn::linear::LinearSystem;
+use roverdyn::modal::*;
+use roverdyn_suite as support;
+
+fn config() -> ProptestConfig {
+    ProptestConfig {
+        cases: 96,
+        ..ProptestConfig::default()
+    }
+}
+
+/// Largest relative entry difference, scaled by the larger matrix's largest entry.
+fn matrix_rel(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
+    (a - b).amax() / a.amax().max(b.amax())
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    #[test]
+    fn derived_matrices_are_symmetric_and_equal_the_assembled_ones(p in support::platform()) {
+        let d = derive_equations(&p, &DerivationOptions::default());
+        let a = assemble_equations(&p);
+        for m in [&d.mass, &d.damping, &d.stiffness] {
+            prop_assert!((m - m.transpose()).amax() == 0.0);
+        }
+        prop_assert!(matrix_rel(&d.mass, &a.mass) < 1e-14);
+        prop_assert!(matrix_rel(&d.stiffness, &a.stiffness) < 1e-13);
+        prop_assert!(d.damping.amax() == 0.0 || matrix_rel(&d.damping, &a.damping) < 1e-13);
+        prop_assert!(matrix_rel(&d.road_displacement_input, &a.road_displacement_input) < 1e-13);
+        // K positive definite for non-collinear layouts, C semidefinite: the checked system exists.
+        prop_assert!(LinearSystem::from_platform(&p).is_ok());
+    }
+
+    #[test]
+    fn undamped_modes_are_m_orthonormal_k_orthogonal_and_routes_agree(p in support::platform()) {
+        let sys = LinearSystem::from_platform(&p).unwrap();
+        let o = ModalOptions::default();
+        let modes = undamped_modes_eigen(&sys, &o).unwrap();
+        let phi = DMatrix::from_columns(&modes.iter().map(|m| m.mass_normalized.clone()).collect::<Vec<_>>());
+        let identity = DMatrix::<f64>::identity(3, 3);
+        prop_assert!((phi.transpose() * sys.mass() * &phi - identity).amax() < 1e-10);
+        let omega2 = DMatrix::from_diagonal(&DVector::from_iterator(3, modes.iter().map(|m| m.omega * m.omega)));
+        let k_modal = phi.transpose() * sys.stiffness() * &phi;
+        prop_assert!((&k_modal - &omega2).amax() < 1e-10 * omega2.amax());
+        let poly = undamped_modes_polynomial(&sys, &o).unwrap();
+        let omega_max = modes[2].omega;
+        for (a, b) in modes.iter().zip(&poly) {
+            // Both routes determine ω² to about ε λ_max absolutely, so the relative
+            // tolerance grows as (ω_max/ω)² for a nearly collinear layout's soft mode.
+            let tolerance = 1e-9 + 1e-12 * (omega_max / a.omega).powi(2);
+            prop_assert!((a.omega - b.omega).abs() <= tolerance * a.omega, "{} vs {}", a.omega, b.omega);
+        }
+    }
+
+    #[test]
+    fn rayleigh_quotient_lies_between_the_extreme_eigenvalues(
+        p in support::platform(),
+        v in proptest::collection::vec(-1.0..1.0f64, 3),
+    ) {
+        let sys = LinearSystem::from_platform(&p).unwrap();
+        let modes = undamped_modes_eigen(&sys, &ModalOptions::default()).unwrap();
+        let v = DVector::from_vec(v);
+        prop_assume!(v.norm() > 1e-3);
+        let r = (v.transpose() * sys.stiffness() * &v)[0] / (v.transpose() * sys.mass() * &v)[0];
+        let (lo, hi) = (modes[0].omega.powi(2), modes[2].omega.powi(2));
+        prop_assert!(r >= lo * (1.0 - 1e-12) && r <= hi * (1.0 + 1e-12), "{lo} <= {r} <= {hi}");
+    }
+
+    #[test]
+    fn energy_of_a_free_modal_superposition_is_constant(
+        p in support::platform(),
+        amplitudes in proptest::collection::vec(-0.05..0.05f64, 3),
+        phases in proptest::collection::vec(0.0..6.3f64, 3),
+    ) {
+        let sys = LinearSystem::from_platform(&p).unwrap().conservative();
+        let modes = undamped_modes_eigen(&sys, &ModalOptions::default()).unwrap();
+        let state = |t: f64| {
+            let mut q = DVector::zeros(3);
+            let mut q_dot = DVector::zeros(3);
+            for ((m, a), b) in modes.iter().zip(&amplitudes).zip(&phases) {
+                q += &m.mass_normalized * (a * (m.omega * t + b).cos());
+                q_dot -= &m.mass_normalized * (a * m.omega * (m.omega * t + b).sin());
+            }
+            (q, q_dot)
+        };
+        let energy = |t: f64| {
+            let (q, q_dot) = state(t);
+            0.5 * (q_dot.transpose() * sys.mass() * &q_dot)[0] + 0.5 * (q.transpose() * sys.stiffness() * &q)[0]
+        };
+        let e0 = energy(0.0);
+        // Closed form: E = ½ Σ a_j² ω_j² for mass-normalized modes.
+        let expected: f64 = modes.iter().zip(&amplitudes).map(|(m, a)| 0.5 * a * a * m.omega * m.omega).sum();
+        prop_assert!((e0 - expected).abs() <= 1e-10 * expected.max(f64::MIN_POSITIVE));
+        for t in [0.013, 0.4, 1.7, 9.3] {
+            prop_assert!((energy(t) - e0).abs() <= 1e-10 * e0.max(f64::MIN_POSITIVE));
+        }
+    }
+
+    #[test]
+    fn damped_eigenvalues_are_stable_classified_and_agree_across_routes(p in support::platform()) {
+        let sys = LinearSystem::from_platform(&p).unwrap();
+        let o = ModalOptions::default();
+        let eigen = damped_modes_eigen(&sys, &o).unwrap();
+        let poly = damped_modes_polynomial(&sys, &o).unwrap();
+        check_damped(&sys, &eigen, &poly, &o)?;
+    }
+
+    #[test]
+    fn any_size_system_routes_agree(sys in support::linear_system()) {
+        let o = ModalOptions::default();
+        let n = sys.dof();
+        let a = undamped_modes_eigen(&sys, &o).unwrap();
+        let b = undamped_modes_polynomial(&sys, &o).unwrap();
+        prop_assert_eq!(a.len(), n);
+        for (x, y) in a.iter().zip(&b) {
+            prop_assert!((x.omega - y.omega).abs() <= 1e-9 * x.omega, "{} vs {}", x.omega, y.omega);
+        }
+        let eigen = damped_modes_eigen(&sys, &o).unwrap();
+        let poly = damped_modes_polynomial(&sys, &o).unwrap();
+        check_damped(&sys, &eigen, &poly, &o)?;
+    }
+}
+
+/// Expands one-per-pair entries back to all 2n eigenvalues.
+fn all_eigenvalues(modes: &[DampedMode]) -> Vec<Complex<f64>> {
+    modes
+        .iter()
+        .flat_map(|m| {
+            if m.eigenvalue.im > 0.0 {
+                vec![m.eigenvalue, m.eigenvalue.conj()]
+            } else {
+                vec![m.eigenvalue]
+            }
+        })
+        .collect()
+}
+
+fn check_damped(
+    sys: &LinearSystem,
+    eigen: &[DampedMode],
+    poly: &[DampedMode],
+    o: &ModalOptions,
+) -> Result<(), TestCaseError> {
+    let n = sys.dof();
+    let all = all_eigenvalues(eigen);
+    prop_assert_eq!(all.len(), 2 * n);
+    prop_assert_eq!(all_eigenvalues(poly).len(), 2 * n);
+    let scale = all.iter().map(|s| s.norm()).fold(0.0, f64::max);
+    let quadratic = MatrixPolynomial::damped(sys.mass(), sys.damping(), sys.stiffness());
+    for m in eigen {
+        // C positive semidefinite: no eigenvalue in the right half-plane.
+        prop_assert!(
+            m.eigenvalue.re <= 1e-12 * scale,
+            "Re s = {}",
+            m.eigenvalue.re
+        );
+        match m.regime {
+            Regime::Subcritical => {
+                prop_assert!(m.eigenvalue.im > o.critical_tolerance * m.omega_n())
+            }
+            Regime::Critical | Regime::Supercritical => prop_assert!(m.eigenvalue.im == 0.0),
+        }
+        // The mode really is a null vector of M s² + C s + K (eq. 15).
+        let p = quadratic.eval(m.eigenvalue);
+        let residual = (&p * &m.shape).norm() / (p.norm() * m.shape.norm());
+        prop_assert!(residual < 1e-9, "residual {residual:e}");
+        // The other route finds the same eigenvalue. Near a double root the eigenvalues are
+        // only determined to about √ε |s|, so the tolerance widens there.
+        let nearest_other = all
+            .iter()
+            .filter(|s| (*s - m.eigenvalue).norm() > 0.0)
+            .map(|s| (s - m.eigenvalue).norm())
+            .fold(f64::INFINITY, f64::min);
+        let tolerance = 1e-9 * scale + 1e-15 * scale * scale / nearest_other.max(1e-300);
+        let closest = all_eigenvalues(poly)
+            .iter()
+            .map(|s| (s - m.eigenvalue).norm())
+            .fold(f64::INFINITY, f64::min);
+        prop_assert!(
+            closest <= tolerance.min(1e-6 * scale),
+            "{} not matched: {closest:e} > {tolerance:e}",
+            m.eigenvalue
+        );
+    }
+    Ok(())
+}
+
+#[test]
+fn critically_damped_coordinate_is_classified_critical() {
+    // Decoupled: DOF 0 has c = 2√(k m) exactly, DOF 1 light damping, DOF 2 heavy damping.
+    let m = DMatrix::from_diagonal(&DVector::from_vec(vec![4.0, 2.0, 1.0]));
+    let k = DMatrix::from_diagonal(&DVector::from_vec(vec![400.0, 800.0, 100.0]));
+    let c = DMatrix::from_diagonal(&DVector::from_vec(vec![80.0, 1.0, 50.0]));
+    let sys = LinearSystem::new(
+        m,
+        c,
+        k,
+        DMatrix::zeros(3, 0),
+        DMatrix::zeros(3, 0),
+        DVector::zeros(3),
+    )
+    .unwrap();
+    for route in [damped_modes_eigen, damped_modes_polynomial] {
+        let modes = route(&sys, &ModalOptions::default()).unwrap();
+        let critical: Vec<&DampedMode> = modes
+            .iter()
+            .filter(|m| m.regime == Regime::Critical)
+            .collect();
+        assert_eq!(critical.len(), 2, "{modes:?}");
+        for m in critical {
+            assert_relative_eq!(m.eigenvalue.re, -10.0, max_relative = 1e-6);
+            assert_relative_eq!(m.shape[0].norm(), 1.0);
+        }
+        let supercritical = modes
+            .iter()
+            .filter(|m| m.regime == Regime::Supercritical)
+            .count();
+        assert_eq!(supercritical, 2);
+        assert_eq!(
+            modes
+                .iter()
+                .filter(|m| m.regime == Regime::Subcritical)
+                .count(),
+            1
+        );
+    }
+}

@@ -74,7 +74,7 @@ pub mod prelude {
     pub use crate::{Error, PlatformExt};
     pub use roverdyn_linear::LinearSystem;
     pub use roverdyn_modal::{
-        DampedMode, ModalAnalysis, ModalOptions, Normalization, Regime, UndampedMode,
+        DampedMode, ModalAnalysis, ModalOptions, Normalization, Regime, Route, UndampedMode,
     };
     pub use roverdyn_model::Platform;
 }
