@@ -27,6 +27,7 @@
 mod analysis;
 mod damped;
 mod error;
+mod fixed;
 mod polynomial;
 mod shapes;
 mod undamped;
@@ -36,6 +37,7 @@ pub use analysis::{
 };
 pub use damped::{DampedMode, Regime, classify, damped_modes_eigen, damped_modes_polynomial};
 pub use error::ModalError;
+pub use fixed::{DampedMode3, DampedModes3, ModalAnalysis3, System3, UndampedMode3};
 pub use polynomial::{MAX_ROOT_ITERATIONS, MatrixPolynomial, aberth};
 pub use shapes::Normalization;
 pub use undamped::{UndampedMode, undamped_modes_eigen, undamped_modes_polynomial};

@@ -262,6 +262,7 @@ pub fn aberth(coefficients: &[f64]) -> Result<Vec<Complex<f64>>, ModalError> {
         .collect();
     let mut last = f64::INFINITY;
     for _ in 0..MAX_ROOT_ITERATIONS {
+        let previous = last;
         last = aberth_sweep(&mut roots, |z| {
             let (p, dp) = eval_with_derivative(&monic, z);
             if dp.norm() > 0.0 {
@@ -270,7 +271,8 @@ pub fn aberth(coefficients: &[f64]) -> Result<Vec<Complex<f64>>, ModalError> {
                 Complex::new(0.0, 0.0)
             }
         });
-        if last <= 4.0 * f64::EPSILON {
+        // Converged, or at the rounding floor where corrections stop shrinking.
+        if last <= 4.0 * f64::EPSILON || (last <= 1e-11 && last >= 0.5 * previous) {
             return Ok(roots);
         }
     }

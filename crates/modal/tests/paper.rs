@@ -63,3 +63,47 @@ fn damped_routes_agree_and_are_subcritical() {
     assert_relative_eq!(a[0].omega_n(), 29.810, epsilon = 1e-3);
     assert!(a.iter().all(|m| m.zeta() > 0.0 && m.zeta() < 0.05));
 }
+
+#[test]
+fn fixed_size_path_equals_the_general_path() {
+    let sys = paper();
+    let fixed = System3::from_linear(&sys).unwrap();
+    let o = ModalOptions::default();
+    let general = ModalAnalysis::of(&sys, &o).unwrap();
+    let full = fixed.analyze(&o).unwrap();
+    for i in 0..3 {
+        assert_relative_eq!(
+            full.static_equilibrium[i],
+            general.static_equilibrium[i],
+            max_relative = 1e-13
+        );
+    }
+    for route in [
+        fixed.undamped_eigen(&o).unwrap(),
+        fixed.undamped_polynomial(&o).unwrap(),
+        full.undamped,
+    ] {
+        for (a, b) in route.iter().zip(&general.undamped) {
+            assert_relative_eq!(a.omega, b.omega, max_relative = 1e-13);
+            for i in 0..3 {
+                assert_relative_eq!(a.shape[i], b.shape[i], max_relative = 1e-11);
+            }
+        }
+    }
+    let undamped = fixed.undamped_eigen(&o).unwrap();
+    for route in [
+        fixed.damped_eigen(&o).unwrap(),
+        fixed.damped_polynomial(&o).unwrap(),
+        fixed.damped_newton(&undamped, &o).unwrap(),
+        full.damped,
+    ] {
+        assert_eq!(route.as_slice().len(), general.damped.len());
+        for (a, b) in route.as_slice().iter().zip(&general.damped) {
+            assert!((a.eigenvalue - b.eigenvalue).norm() < 1e-12 * b.eigenvalue.norm());
+            assert_eq!(a.regime, b.regime);
+            for i in 0..3 {
+                assert!((a.shape[i] - b.shape[i]).norm() < 1e-10);
+            }
+        }
+    }
+}
