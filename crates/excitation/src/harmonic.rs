@@ -146,7 +146,7 @@ mod tests {
         let road = crate::SmoothRoad { suspensions: 3 };
         let (mut u, mut v) = ([1.0; 3], [1.0; 3]);
         road.inputs(2.0, &mut u, &mut v);
-        assert_eq!(u, [0.0; 3]);
-        assert_eq!(v, [0.0; 3]);
+        assert!(u.iter().all(|x| x.to_bits() == 0));
+        assert!(v.iter().all(|x| x.to_bits() == 0));
     }
 }

@@ -158,8 +158,8 @@ damping = 80.0
     #[test]
     fn default_gravity_and_product() {
         let p = parse(GOOD).unwrap();
-        assert_eq!(p.gravity(), DEFAULT_GRAVITY);
-        assert_eq!(p.body().roll_pitch_product(), 0.0);
+        assert_eq!(p.gravity().to_bits(), DEFAULT_GRAVITY.to_bits());
+        assert_eq!(p.body().roll_pitch_product().to_bits(), 0.0_f64.to_bits());
         assert_eq!(p.suspensions()[1].name(), None);
     }
 

@@ -199,9 +199,12 @@ mod tests {
     fn paper_platform_matches_conventions_table() {
         let p = Platform::paper();
         assert_eq!(p.suspensions().len(), 6);
-        assert_eq!(p.suspensions()[3].z(), -0.3);
-        assert_eq!(p.suspensions()[4].x(), -0.75);
-        assert_eq!(p.suspensions()[0].stiffness(), 40000.0);
-        assert_eq!(p.body().pitch_inertia(), 110.0);
+        assert_eq!(p.suspensions()[3].z().to_bits(), (-0.3_f64).to_bits());
+        assert_eq!(p.suspensions()[4].x().to_bits(), (-0.75_f64).to_bits());
+        assert_eq!(
+            p.suspensions()[0].stiffness().to_bits(),
+            40000.0_f64.to_bits()
+        );
+        assert_eq!(p.body().pitch_inertia().to_bits(), 110.0_f64.to_bits());
     }
 }
