@@ -69,6 +69,11 @@ impl PlatformExt for model::Platform {
     }
 }
 
+/// The README's examples, compiled and run as doc tests.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeDoctests;
+
 /// The types most programs need.
 pub mod prelude {
     pub use crate::{Error, PlatformExt};
