@@ -179,7 +179,8 @@ pub fn classify(
     let mut lower = 0;
     let mut real = Vec::new();
     for s in eigenvalues {
-        if s.im.abs() <= tolerance * s.norm() {
+        // Squared magnitudes: no square roots (hypot) in this hot path.
+        if s.im * s.im <= tolerance * tolerance * s.norm_sqr() {
             real.push(s.re);
         } else if s.im > 0.0 {
             upper.push(s);
@@ -215,8 +216,8 @@ pub fn classify(
         ));
     }
     out.sort_by(|a, b| {
-        a.0.norm()
-            .total_cmp(&b.0.norm())
+        a.0.norm_sqr()
+            .total_cmp(&b.0.norm_sqr())
             .then(a.0.im.total_cmp(&b.0.im))
     });
     Ok(out)

@@ -217,7 +217,7 @@ impl System3 {
             let dp = m * (s * 2.0) + d;
             let det = p.determinant();
             let trace = (adjugate(&p) * dp).trace();
-            if trace.norm() > 0.0 {
+            if trace.norm_sqr() > 0.0 {
                 det / trace
             } else {
                 Complex::new(0.0, 0.0)
@@ -279,7 +279,7 @@ impl System3 {
                 }
             }
             let det = p[(0, 0)] * adj[(0, 0)] + p[(0, 1)] * adj[(1, 0)] + p[(0, 2)] * adj[(2, 0)];
-            if trace.norm() > 0.0 {
+            if trace.norm_sqr() > 0.0 {
                 det / trace
             } else {
                 Complex::new(0.0, 0.0)
@@ -301,7 +301,7 @@ impl System3 {
                 let w = n / (Complex::new(1.0, 0.0) - n * repulsion);
                 if w.re.is_finite() && w.im.is_finite() {
                     upper[j] = z - w;
-                    largest = largest.max(w.norm() / upper[j].norm());
+                    largest = largest.max((w.norm_sqr() / upper[j].norm_sqr()).sqrt());
                 }
             }
             // Converged, or at the rounding floor where corrections stop shrinking.
@@ -325,12 +325,42 @@ impl System3 {
             && (product.re - det_ratio).abs() <= 1e-9 * det_ratio;
         let complex = upper
             .iter()
-            .all(|s| s.im > options.critical_tolerance * s.norm());
+            .all(|s| s.im * s.im > options.critical_tolerance.powi(2) * s.norm_sqr());
         if converged && vieta && complex {
-            self.modes_from(all, "fixed-size Newton from the undamped modes", options)
+            // Three clearly complex pairs: all subcritical, no classification needed.
+            upper.sort_by(|a, b| a.norm_sqr().total_cmp(&b.norm_sqr()));
+            Ok(self.modes_from_subcritical(&upper, options))
         } else {
             self.damped_eigen(options)
         }
+    }
+
+    /// Entries for three subcritical pairs (upper members, already sorted), with their shapes.
+    fn modes_from_subcritical(
+        &self,
+        upper: &[Complex<f64>; 3],
+        options: &ModalOptions,
+    ) -> DampedModes3 {
+        let m = self.mass.map(|x| Complex::new(x, 0.0));
+        let d = self.damping.map(|x| Complex::new(x, 0.0));
+        let k = self.stiffness.map(|x| Complex::new(x, 0.0));
+        let mut entries = [DampedMode3 {
+            eigenvalue: Complex::new(0.0, 0.0),
+            regime: Regime::Subcritical,
+            shape: Vector3::zeros(),
+            normalization: Normalization::Bounce,
+        }; 6];
+        for (slot, &s) in entries.iter_mut().zip(upper) {
+            let raw = null_vector3(&(m * (s * s) + d * s + k));
+            let (shape, normalization) = normalize3(&raw, options.normalization_tolerance);
+            *slot = DampedMode3 {
+                eigenvalue: s,
+                regime: Regime::Subcritical,
+                shape,
+                normalization,
+            };
+        }
+        DampedModes3 { entries, len: 3 }
     }
 
     fn modes_from(
@@ -473,7 +503,7 @@ fn aberth6(c: &[f64; 7]) -> Result<[Complex<f64>; 6], ModalError> {
                 dp = dp * z + p;
                 p = p * z + ck;
             }
-            if dp.norm() > 0.0 {
+            if dp.norm_sqr() > 0.0 {
                 p / dp
             } else {
                 Complex::new(0.0, 0.0)
@@ -508,7 +538,7 @@ fn sweep<const N: usize>(
             }
         }
         let denominator = Complex::new(1.0, 0.0) - ratio * repulsion;
-        let w = if denominator.norm() > 0.0 {
+        let w = if denominator.norm_sqr() > 0.0 {
             ratio / denominator
         } else {
             ratio
@@ -548,7 +578,7 @@ fn null_vector3<T: ComplexField<RealField = f64> + Copy>(a: &Matrix3<T>) -> Vect
     ];
     let mut best = candidates[0];
     for v in candidates {
-        if v.norm() > best.norm() {
+        if v.norm_squared() > best.norm_squared() {
             best = v;
         }
     }
@@ -561,14 +591,14 @@ fn normalize3<T: ComplexField<RealField = f64> + Copy>(
 ) -> (Vector3<T>, Normalization) {
     let mut imax = 0;
     for i in 1..3 {
-        if v[i].modulus() > v[imax].modulus() {
+        if v[i].modulus_squared() > v[imax].modulus_squared() {
             imax = i;
         }
     }
-    let largest = v[imax].modulus();
+    let largest = v[imax].modulus_squared();
     if largest == 0.0 {
         (*v, Normalization::Max)
-    } else if v[0].modulus() > tolerance * largest {
+    } else if v[0].modulus_squared() > tolerance * tolerance * largest {
         (v.map(|x| x / v[0]), Normalization::Bounce)
     } else {
         (v.map(|x| x / v[imax]), Normalization::Max)
