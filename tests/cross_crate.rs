@@ -60,17 +60,7 @@ fn every_model_matches_the_independent_reference() {
                     );
                 }
             }
-            let eigenvalues: Vec<Complex<f64>> = a
-                .damped
-                .iter()
-                .flat_map(|m| {
-                    if m.eigenvalue.im > 0.0 {
-                        vec![m.eigenvalue, m.eigenvalue.conj()]
-                    } else {
-                        vec![m.eigenvalue]
-                    }
-                })
-                .collect();
+            let eigenvalues = roverdyn_suite::all_eigenvalues(&a.damped);
             let expected_eigs = expected["eigenvalues"].as_array().unwrap();
             assert_eq!(eigenvalues.len(), expected_eigs.len());
             for e in expected_eigs {

@@ -2,12 +2,13 @@
 //! orthogonality, energy conservation and agreement of independent routes.
 
 use approx::assert_relative_eq;
-use nalgebra::{Complex, DMatrix, DVector};
+use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 use roverdyn::lagrange::{DerivationOptions, assemble_equations, derive_equations};
 use roverdyn::linear::LinearSystem;
 use roverdyn::modal::*;
 use roverdyn_suite as support;
+use support::all_eigenvalues;
 
 fn config() -> ProptestConfig {
     ProptestConfig {
@@ -127,20 +128,6 @@ proptest! {
         let poly = damped_modes_polynomial(&sys, &o).unwrap();
         check_damped(&sys, &eigen, &poly, &o)?;
     }
-}
-
-/// Expands one-per-pair entries back to all 2n eigenvalues.
-fn all_eigenvalues(modes: &[DampedMode]) -> Vec<Complex<f64>> {
-    modes
-        .iter()
-        .flat_map(|m| {
-            if m.eigenvalue.im > 0.0 {
-                vec![m.eigenvalue, m.eigenvalue.conj()]
-            } else {
-                vec![m.eigenvalue]
-            }
-        })
-        .collect()
 }
 
 fn check_damped(

@@ -95,3 +95,18 @@ pub fn linear_system() -> impl Strategy<Value = LinearSystem> {
             .expect("SPD matrices make a valid system")
         })
 }
+
+/// All 2n eigenvalues from the one-entry-per-pair list of the damped analysis: each entry with
+/// Im s > 0 stands for itself and its conjugate.
+pub fn all_eigenvalues(modes: &[roverdyn::modal::DampedMode]) -> Vec<nalgebra::Complex<f64>> {
+    modes
+        .iter()
+        .flat_map(|m| {
+            if m.eigenvalue.im > 0.0 {
+                vec![m.eigenvalue, m.eigenvalue.conj()]
+            } else {
+                vec![m.eigenvalue]
+            }
+        })
+        .collect()
+}

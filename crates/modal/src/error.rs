@@ -28,6 +28,12 @@ pub enum ModalError {
         /// How many have Im s < 0.
         lower: usize,
     },
+    /// A matrix of an unchecked fixed-size system ([`crate::System3`]) is not positive definite.
+    #[error("fixed-size system: {matrix} matrix is not positive definite")]
+    NotPositiveDefinite {
+        /// Which matrix.
+        matrix: &'static str,
+    },
     /// An undamped eigenvalue ω² came out non-positive or complex (K or M not definite).
     #[error("{route}: eigenvalue omega^2 = {value:e} rad^2/s^2 is not positive")]
     NonPositiveEigenvalue {

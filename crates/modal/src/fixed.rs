@@ -88,23 +88,21 @@ impl System3 {
         })
     }
 
+    /// L⁻¹ for the Cholesky factor M = L Lᵀ.
+    fn inverse_mass_factor(&self) -> Result<Matrix3<f64>, ModalError> {
+        self.mass
+            .cholesky()
+            .and_then(|ch| ch.l().try_inverse())
+            .ok_or(ModalError::NotPositiveDefinite { matrix: "mass" })
+    }
+
     /// Route (a) of analysis I: Cholesky reduction and the symmetric eigenproblem.
     ///
     /// # Errors
-    /// [`ModalError::NonPositiveEigenvalue`] if M or K is not positive definite.
+    /// [`ModalError::NotPositiveDefinite`] for M, [`ModalError::NonPositiveEigenvalue`] if K is
+    /// not positive definite.
     pub fn undamped_eigen(&self, options: &ModalOptions) -> Result<[UndampedMode3; 3], ModalError> {
-        let l = self
-            .mass
-            .cholesky()
-            .ok_or(ModalError::NonPositiveEigenvalue {
-                route: "fixed-size Cholesky of M",
-                value: f64::NAN,
-            })?
-            .l();
-        let l_inv = l.try_inverse().ok_or(ModalError::NonPositiveEigenvalue {
-            route: "fixed-size Cholesky of M",
-            value: 0.0,
-        })?;
+        let l_inv = self.inverse_mass_factor()?;
         let reduced = l_inv * self.stiffness * l_inv.transpose();
         let eig = SymmetricEigen::new((reduced + reduced.transpose()) * 0.5);
         let mut order = [0, 1, 2];
@@ -167,18 +165,7 @@ impl System3 {
     /// # Errors
     /// [`ModalError::NoConvergence`], [`ModalError::UnpairedEigenvalues`].
     pub fn damped_eigen(&self, options: &ModalOptions) -> Result<DampedModes3, ModalError> {
-        let l = self
-            .mass
-            .cholesky()
-            .ok_or(ModalError::NonPositiveEigenvalue {
-                route: "fixed-size Cholesky of M",
-                value: f64::NAN,
-            })?
-            .l();
-        let l_inv = l.try_inverse().ok_or(ModalError::NonPositiveEigenvalue {
-            route: "fixed-size Cholesky of M",
-            value: 0.0,
-        })?;
+        let l_inv = self.inverse_mass_factor()?;
         let k = l_inv * self.stiffness * l_inv.transpose();
         let c = l_inv * self.damping * l_inv.transpose();
         let rho = (k.trace() / 3.0).sqrt();
@@ -408,9 +395,8 @@ impl System3 {
             .stiffness
             .cholesky()
             .map(|ch| ch.solve(&self.gravity_load))
-            .ok_or(ModalError::NonPositiveEigenvalue {
-                route: "fixed-size Cholesky of K",
-                value: f64::NAN,
+            .ok_or(ModalError::NotPositiveDefinite {
+                matrix: "stiffness",
             })?;
         // The closed-form cubic is the fastest undamped route; a (nearly) repeated frequency,
         // where one null vector does not span the eigenspace, goes to the eigen route.

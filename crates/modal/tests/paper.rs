@@ -107,3 +107,18 @@ fn fixed_size_path_equals_the_general_path() {
         }
     }
 }
+
+#[test]
+fn fixed_size_path_rejects_an_indefinite_mass_matrix() {
+    let mut fixed = System3::from_linear(&paper()).unwrap();
+    fixed.mass[(2, 2)] = -1.0;
+    let o = ModalOptions::default();
+    assert_eq!(
+        fixed.undamped_eigen(&o).unwrap_err(),
+        ModalError::NotPositiveDefinite { matrix: "mass" }
+    );
+    assert_eq!(
+        fixed.damped_eigen(&o).unwrap_err().to_string(),
+        "fixed-size system: mass matrix is not positive definite"
+    );
+}
