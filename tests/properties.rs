@@ -2,7 +2,7 @@
 //! orthogonality, energy conservation and agreement of independent routes.
 
 use approx::assert_relative_eq;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{Complex, DMatrix, DVector};
 use proptest::prelude::*;
 use roverdyn::lagrange::{DerivationOptions, assemble_equations, derive_equations};
 use roverdyn::linear::LinearSystem;
@@ -112,6 +112,35 @@ proptest! {
         let eigen = damped_modes_eigen(&sys, &o).unwrap();
         let poly = damped_modes_polynomial(&sys, &o).unwrap();
         check_damped(&sys, &eigen, &poly, &o)?;
+    }
+
+    #[test]
+    fn fixed_size_path_agrees_with_the_general_path(p in support::platform()) {
+        let sys = LinearSystem::from_platform(&p).unwrap();
+        let o = ModalOptions::default();
+        let general = ModalAnalysis::of(&sys, &o).unwrap();
+        let fixed = System3::from_linear(&sys).unwrap().analyze(&o).unwrap();
+        let scale = general.static_equilibrium.amax();
+        for i in 0..3 {
+            prop_assert!((fixed.static_equilibrium[i] - general.static_equilibrium[i]).abs() <= 1e-11 * scale);
+        }
+        let omega_max = general.undamped[2].omega;
+        for (a, b) in fixed.undamped.iter().zip(&general.undamped) {
+            let tolerance = 1e-9 + 1e-12 * (omega_max / b.omega).powi(2);
+            prop_assert!((a.omega - b.omega).abs() <= tolerance * b.omega, "{} vs {}", a.omega, b.omega);
+        }
+        let fixed_eigs: Vec<Complex<f64>> = fixed.damped.as_slice().iter().map(|m| m.eigenvalue).collect();
+        let general_eigs: Vec<Complex<f64>> = general.damped.iter().map(|m| m.eigenvalue).collect();
+        prop_assert_eq!(fixed_eigs.len(), general_eigs.len());
+        let scale = all_eigenvalues(&general.damped).iter().map(|s| s.norm()).fold(0.0, f64::max);
+        for (a, b) in fixed.damped.as_slice().iter().zip(&general.damped) {
+            // Same tolerance logic as check_damped: widen only near a double root.
+            let gap = general_eigs.iter().filter(|s| (*s - b.eigenvalue).norm() > 0.0)
+                .map(|s| (s - b.eigenvalue).norm()).fold(f64::INFINITY, f64::min);
+            let tolerance = (1e-9 * scale + 1e-15 * scale * scale / gap.max(1e-300)).min(1e-6 * scale);
+            prop_assert!((a.eigenvalue - b.eigenvalue).norm() <= tolerance, "{} vs {}", a.eigenvalue, b.eigenvalue);
+            prop_assert_eq!(a.regime, b.regime);
+        }
     }
 
     #[test]

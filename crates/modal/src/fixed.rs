@@ -88,6 +88,43 @@ impl System3 {
         })
     }
 
+    /// P(s) = M s² + C s + K, entry by entry in scalar arithmetic.
+    fn quadratic_at(&self, s: Complex<f64>) -> Matrix3<Complex<f64>> {
+        let s2 = s * s;
+        Matrix3::from_fn(|i, j| {
+            let (m, c, k) = (
+                self.mass[(i, j)],
+                self.damping[(i, j)],
+                self.stiffness[(i, j)],
+            );
+            Complex::new(m * s2.re + c * s.re + k, m * s2.im + c * s.im)
+        })
+    }
+
+    /// The Newton ratio det P(s) / (det P)'(s) = det P / tr(adj(P) P'), P' = 2 M s + C
+    /// (Jacobi's formula), in scalar complex arithmetic; 0 where the trace vanishes.
+    fn newton_ratio(&self, s: Complex<f64>) -> Complex<f64> {
+        let p = self.quadratic_at(s);
+        let adj = adjugate(&p);
+        let two_s = s * 2.0;
+        let mut trace = Complex::new(0.0, 0.0);
+        for i in 0..3 {
+            for j in 0..3 {
+                let dp = Complex::new(
+                    self.mass[(j, i)] * two_s.re + self.damping[(j, i)],
+                    self.mass[(j, i)] * two_s.im,
+                );
+                trace += adj[(i, j)] * dp;
+            }
+        }
+        let det = p[(0, 0)] * adj[(0, 0)] + p[(0, 1)] * adj[(1, 0)] + p[(0, 2)] * adj[(2, 0)];
+        if trace.norm_sqr() > 0.0 {
+            det / trace
+        } else {
+            Complex::new(0.0, 0.0)
+        }
+    }
+
     /// L⁻¹ for the Cholesky factor M = L Lᵀ.
     fn inverse_mass_factor(&self) -> Result<Matrix3<f64>, ModalError> {
         self.mass
@@ -196,20 +233,7 @@ impl System3 {
     pub fn damped_polynomial(&self, options: &ModalOptions) -> Result<DampedModes3, ModalError> {
         let c = determinant_coefficients(&[self.stiffness, self.damping, self.mass]);
         let mut roots = aberth6(&c)?;
-        let m = self.mass.map(|x| Complex::new(x, 0.0));
-        let d = self.damping.map(|x| Complex::new(x, 0.0));
-        let k = self.stiffness.map(|x| Complex::new(x, 0.0));
-        sweep(&mut roots, |s| {
-            let p = m * (s * s) + d * s + k;
-            let dp = m * (s * 2.0) + d;
-            let det = p.determinant();
-            let trace = (adjugate(&p) * dp).trace();
-            if trace.norm_sqr() > 0.0 {
-                det / trace
-            } else {
-                Complex::new(0.0, 0.0)
-            }
-        });
+        sweep(&mut roots, |s| self.newton_ratio(s));
         self.modes_from(roots, "fixed-size characteristic polynomial", options)
     }
 
@@ -251,29 +275,8 @@ impl System3 {
             let omega2 = undamped[j].omega * undamped[j].omega;
             Complex::new(-h, (omega2 - h * h).max(0.0).sqrt())
         });
-        let m = self.mass.map(|x| Complex::new(x, 0.0));
-        let d = self.damping.map(|x| Complex::new(x, 0.0));
-        let k = self.stiffness.map(|x| Complex::new(x, 0.0));
-        let ratio = |s: Complex<f64>| {
-            let p = m * (s * s) + d * s + k;
-            let dp = m * (s * 2.0) + d;
-            // tr(adj(P) P') = Σ_ij adj_ij P'_ji, without forming the product.
-            let adj = adjugate(&p);
-            let mut trace = Complex::new(0.0, 0.0);
-            for i in 0..3 {
-                for j in 0..3 {
-                    trace += adj[(i, j)] * dp[(j, i)];
-                }
-            }
-            let det = p[(0, 0)] * adj[(0, 0)] + p[(0, 1)] * adj[(1, 0)] + p[(0, 2)] * adj[(2, 0)];
-            if trace.norm_sqr() > 0.0 {
-                det / trace
-            } else {
-                Complex::new(0.0, 0.0)
-            }
-        };
+        let ratio = |s: Complex<f64>| self.newton_ratio(s);
         let mut converged = false;
-        let mut previous = f64::INFINITY;
         for _ in 0..12 {
             let mut largest: f64 = 0.0;
             for j in 0..3 {
@@ -291,12 +294,18 @@ impl System3 {
                     largest = largest.max((w.norm_sqr() / upper[j].norm_sqr()).sqrt());
                 }
             }
-            // Converged, or at the rounding floor where corrections stop shrinking.
-            if largest <= 4.0 * f64::EPSILON || (largest <= 1e-11 && largest >= 0.5 * previous) {
+            // The iteration converges at least quadratically near simple roots, so once a
+            // sweep corrects by ≤ 1e-9 (relative) the updated roots are at rounding level.
+            if largest <= 1e-9 {
                 converged = true;
                 break;
             }
-            previous = largest;
+        }
+        // A start may converge to the conjugate of its pair; the set of six is what counts.
+        for z in &mut upper {
+            if z.im < 0.0 {
+                *z = z.conj();
+            }
         }
         let all: [Complex<f64>; 6] =
             std::array::from_fn(|i| if i < 3 { upper[i] } else { upper[i - 3].conj() });
@@ -312,7 +321,7 @@ impl System3 {
             && (product.re - det_ratio).abs() <= 1e-9 * det_ratio;
         let complex = upper
             .iter()
-            .all(|s| s.im * s.im > options.critical_tolerance.powi(2) * s.norm_sqr());
+            .all(|s| s.im > 0.0 && s.im * s.im > options.critical_tolerance.powi(2) * s.norm_sqr());
         if converged && vieta && complex {
             // Three clearly complex pairs: all subcritical, no classification needed.
             upper.sort_by(|a, b| a.norm_sqr().total_cmp(&b.norm_sqr()));
@@ -328,9 +337,6 @@ impl System3 {
         upper: &[Complex<f64>; 3],
         options: &ModalOptions,
     ) -> DampedModes3 {
-        let m = self.mass.map(|x| Complex::new(x, 0.0));
-        let d = self.damping.map(|x| Complex::new(x, 0.0));
-        let k = self.stiffness.map(|x| Complex::new(x, 0.0));
         let mut entries = [DampedMode3 {
             eigenvalue: Complex::new(0.0, 0.0),
             regime: Regime::Subcritical,
@@ -338,7 +344,7 @@ impl System3 {
             normalization: Normalization::Bounce,
         }; 6];
         for (slot, &s) in entries.iter_mut().zip(upper) {
-            let raw = null_vector3(&(m * (s * s) + d * s + k));
+            let raw = null_vector3(&self.quadratic_at(s));
             let (shape, normalization) = normalize3(&raw, options.normalization_tolerance);
             *slot = DampedMode3 {
                 eigenvalue: s,
@@ -365,11 +371,8 @@ impl System3 {
             normalization: Normalization::Bounce,
         };
         let mut entries = [blank; 6];
-        let m = self.mass.map(|x| Complex::new(x, 0.0));
-        let d = self.damping.map(|x| Complex::new(x, 0.0));
-        let k = self.stiffness.map(|x| Complex::new(x, 0.0));
         for (slot, &(s, regime)) in entries.iter_mut().zip(&classified) {
-            let raw = null_vector3(&(m * (s * s) + d * s + k));
+            let raw = null_vector3(&self.quadratic_at(s));
             let (shape, normalization) = normalize3(&raw, options.normalization_tolerance);
             *slot = DampedMode3 {
                 eigenvalue: s,
