@@ -1,10 +1,12 @@
 //! Errors of the excitation models.
 
-/// Why an excitation model cannot be built.
+use std::path::PathBuf;
+
+/// Why an excitation model cannot be built or used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum ExcitationError {
-    /// A parameter is NaN or infinite.
+    /// A per-suspension parameter is NaN or infinite.
     #[error("suspension {suspension}: `{key}` must be finite, got {value}")]
     NotFinite {
         /// 1-based suspension index.
@@ -21,5 +23,50 @@ pub enum ExcitationError {
         suspension: usize,
         /// The offending value.
         value: f64,
+    },
+    /// A road parameter is out of its range.
+    #[error("`{key}` must be {requirement}, got {value}")]
+    OutOfRange {
+        /// The parameter's key.
+        key: &'static str,
+        /// What it must be, e.g. "> 0 m".
+        requirement: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// An ISO 8608 class letter outside A–H.
+    #[error("`class` must be one of A, B, C, D, E, F, G, H, got {0:?}")]
+    UnknownClass(String),
+    /// A measured-profile CSV file is malformed.
+    #[error("{}: line {line}: {reason}", path.display())]
+    Csv {
+        /// The file.
+        path: PathBuf,
+        /// 1-based line.
+        line: usize,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A measured profile does not cover the ground the suspensions travel over.
+    #[error(
+        "the road profile covers {start} m to {end} m, but the run reads it from {needed_start} m to {needed_end} m"
+    )]
+    ProfileTooShort {
+        /// First distance of the profile.
+        start: f64,
+        /// Last distance of the profile.
+        end: f64,
+        /// First distance the run needs.
+        needed_start: f64,
+        /// Last distance the run needs.
+        needed_end: f64,
+    },
+    /// The inputs of a superposition drive different numbers of suspensions.
+    #[error("superposed excitations must drive the same suspensions: {expected} and {got}")]
+    SuspensionCount {
+        /// The first part's count.
+        expected: usize,
+        /// The offending part's count.
+        got: usize,
     },
 }

@@ -6,12 +6,17 @@
 //! by the linear system's input matrices.
 //!
 //! This crate stands beside the model → kinematics → lagrange → linear → modal chain and
-//! depends on none of it. It holds the paper's options 1 and 2:
+//! depends on none of it (suspension positions come in as plain (x, z) pairs). Models:
 //!
 //! - [`SmoothRoad`] (option 1): u_i = u_i' = 0, the platform in basic motion s = v t;
 //! - [`Harmonic`] (option 2, standing still): u_i = A_i sin(ω_i t + α_i),
 //!   u_i' = A_i ω_i cos(ω_i t + α_i) — the paper prints sin(ω_i + α_i) and drops ω_6 from the
-//!   last rate; these are its errata (CONVENTIONS.md).
+//!   last rate; these are its errata (CONVENTIONS.md);
+//! - [`MovingRoad`] at speed v over two [`Profile`]s: suspension i reads its track at
+//!   s = x_i + v t, u_i = h(s), u_i' = v h'(s). Profiles: [`Obstacle`] (half-sine bump or ramp
+//!   curb), the ISO 8608 random road [`Iso8608`] (harmonic superposition with seeded phases) and
+//!   [`MeasuredProfile`] (a `distance,left,right` CSV, linearly interpolated);
+//! - [`Superposition`] of any of them.
 //!
 //! ```
 //! use roverdyn_excitation::{Harmonic, RoadInput};
@@ -26,12 +31,17 @@
 
 mod error;
 mod harmonic;
+mod profile;
 
 pub use error::ExcitationError;
 pub use harmonic::{Harmonic, HarmonicInput};
+pub use profile::{
+    Flat, HarmonicProfile, ISO8608_N0, Iso8608, MeasuredProfile, MovingRoad, Obstacle,
+    ObstacleShape, Profile, check_coverage, read_profile_csv,
+};
 
 /// A road excitation: the input at every suspension's contact point as a function of time.
-pub trait RoadInput {
+pub trait RoadInput: std::fmt::Debug + Send + Sync {
     /// Number of suspensions the excitation drives.
     fn suspensions(&self) -> usize;
 
@@ -55,5 +65,49 @@ impl RoadInput for SmoothRoad {
     fn inputs(&self, _t: f64, u: &mut [f64], u_dot: &mut [f64]) {
         u.fill(0.0);
         u_dot.fill(0.0);
+    }
+}
+
+/// The sum of several excitations driving the same suspensions.
+#[derive(Debug)]
+pub struct Superposition {
+    parts: Vec<Box<dyn RoadInput>>,
+}
+
+impl Superposition {
+    /// The sum of `parts`.
+    ///
+    /// # Errors
+    /// [`ExcitationError::SuspensionCount`] when the parts drive different numbers of suspensions.
+    pub fn new(parts: Vec<Box<dyn RoadInput>>) -> Result<Self, ExcitationError> {
+        if let Some(first) = parts.first() {
+            let expected = first.suspensions();
+            if let Some(bad) = parts.iter().find(|p| p.suspensions() != expected) {
+                return Err(ExcitationError::SuspensionCount {
+                    expected,
+                    got: bad.suspensions(),
+                });
+            }
+        }
+        Ok(Self { parts })
+    }
+}
+
+impl RoadInput for Superposition {
+    fn suspensions(&self) -> usize {
+        self.parts.first().map_or(0, |p| p.suspensions())
+    }
+
+    fn inputs(&self, t: f64, u: &mut [f64], u_dot: &mut [f64]) {
+        u.fill(0.0);
+        u_dot.fill(0.0);
+        let (mut a, mut b) = (vec![0.0; u.len()], vec![0.0; u.len()]);
+        for part in &self.parts {
+            part.inputs(t, &mut a, &mut b);
+            for i in 0..u.len() {
+                u[i] += a[i];
+                u_dot[i] += b[i];
+            }
+        }
     }
 }

@@ -1,0 +1,645 @@
+//! Road profiles along the ground coordinate s [m] and the moving platform that reads them:
+//! discrete obstacles, ISO 8608 random roads and measured profiles.
+
+use std::f64::consts::PI;
+use std::path::Path;
+
+use crate::RoadInput;
+use crate::error::ExcitationError;
+
+/// A road height h(s) [m] along one wheel track, with its slope dh/ds.
+pub trait Profile: std::fmt::Debug + Send + Sync {
+    /// Height h(s) [m] (up positive) and slope dh/ds [m/m] at ground distance `s` [m].
+    fn height(&self, s: f64) -> (f64, f64);
+}
+
+/// A flat track, h = 0.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Flat;
+
+impl Profile for Flat {
+    fn height(&self, _s: f64) -> (f64, f64) {
+        (0.0, 0.0)
+    }
+}
+
+/// Shape of a discrete obstacle.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ObstacleShape {
+    /// Half-sine bump: h = H sin(π (s − s0)/L) on [s0, s0 + L], 0 elsewhere.
+    HalfSine,
+    /// Ramp (curb): h = H (s − s0)/L on [s0, s0 + L], H beyond.
+    Ramp,
+}
+
+/// A discrete obstacle on a track: height H [m] (negative: a pothole or a step down), length
+/// L [m] (the bump length or the ramp's rise length), start s0 [m] ahead of the centre of
+/// mass's initial position.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Obstacle {
+    shape: ObstacleShape,
+    height: f64,
+    length: f64,
+    start: f64,
+}
+
+impl Obstacle {
+    /// A checked obstacle.
+    ///
+    /// # Errors
+    /// [`ExcitationError::OutOfRange`] for a non-finite height or start or a length ≤ 0.
+    pub fn new(
+        shape: ObstacleShape,
+        height: f64,
+        length: f64,
+        start: f64,
+    ) -> Result<Self, ExcitationError> {
+        finite("height", height)?;
+        finite("start", start)?;
+        if !(length.is_finite() && length > 0.0) {
+            return Err(ExcitationError::OutOfRange {
+                key: "length",
+                requirement: "finite and > 0 m",
+                value: length,
+            });
+        }
+        Ok(Self {
+            shape,
+            height,
+            length,
+            start,
+        })
+    }
+}
+
+impl Profile for Obstacle {
+    fn height(&self, s: f64) -> (f64, f64) {
+        let xi = (s - self.start) / self.length;
+        match self.shape {
+            ObstacleShape::HalfSine if (0.0..=1.0).contains(&xi) => {
+                let (sin, cos) = (PI * xi).sin_cos();
+                (self.height * sin, self.height * PI / self.length * cos)
+            }
+            ObstacleShape::Ramp if (0.0..=1.0).contains(&xi) => {
+                (self.height * xi, self.height / self.length)
+            }
+            ObstacleShape::Ramp if xi > 1.0 => (self.height, 0.0),
+            _ => (0.0, 0.0),
+        }
+    }
+}
+
+/// A sum of spatial harmonics h(s) = Σ a_j sin(2π n_j s + φ_j) (the ISO 8608 generator's output).
+#[derive(Debug, Clone, PartialEq)]
+pub struct HarmonicProfile {
+    /// (amplitude a_j [m], spatial frequency n_j [cycles/m], phase φ_j [rad]).
+    pub components: Vec<(f64, f64, f64)>,
+}
+
+impl Profile for HarmonicProfile {
+    fn height(&self, s: f64) -> (f64, f64) {
+        self.components
+            .iter()
+            .fold((0.0, 0.0), |(h, dh), &(a, n, phase)| {
+                let k = 2.0 * PI * n;
+                let (sin, cos) = (k * s + phase).sin_cos();
+                (h + a * sin, dh + a * k * cos)
+            })
+    }
+}
+
+/// ISO 8608 road classes A–H: displacement PSD G_d(n) = G_d(n0) (n/n0)^−2, n0 = 0.1 cycles/m,
+/// G_d(n0) = 16 · 4^k · 10⁻⁶ m³ for class k = 0 (A) … 7 (H) (geometric class means).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Iso8608 {
+    /// Class index k (0 = A … 7 = H).
+    pub class: u8,
+    /// Lowest spatial frequency of the band [cycles/m]. Default 0.011 (ISO 8608's band).
+    pub n_min: f64,
+    /// Highest spatial frequency [cycles/m]. Default 2.83 (ISO 8608's band).
+    pub n_max: f64,
+    /// Number of harmonics (equal Δn). Default 1000.
+    pub components: usize,
+    /// Correlation ρ ∈ [0, 1] of the right track with the left: h_R = ρ h_L + √(1 − ρ²) h'.
+    /// Default 0 (independent tracks).
+    pub correlation: f64,
+    /// Seed of the phases.
+    pub seed: u64,
+}
+
+/// The reference spatial frequency n0 of ISO 8608 [cycles/m].
+pub const ISO8608_N0: f64 = 0.1;
+
+impl Iso8608 {
+    /// Class from its letter with the default band, 1000 harmonics, independent tracks.
+    ///
+    /// # Errors
+    /// [`ExcitationError::UnknownClass`].
+    pub fn class(letter: &str, seed: u64) -> Result<Self, ExcitationError> {
+        let class = match letter.trim().to_ascii_uppercase().as_str() {
+            "A" => 0,
+            "B" => 1,
+            "C" => 2,
+            "D" => 3,
+            "E" => 4,
+            "F" => 5,
+            "G" => 6,
+            "H" => 7,
+            _ => return Err(ExcitationError::UnknownClass(letter.to_string())),
+        };
+        Ok(Self {
+            class,
+            n_min: 0.011,
+            n_max: 2.83,
+            components: 1000,
+            correlation: 0.0,
+            seed,
+        })
+    }
+
+    /// G_d(n0) of the class [m³].
+    #[must_use]
+    pub fn reference_psd(&self) -> f64 {
+        16e-6 * 4f64.powi(i32::from(self.class))
+    }
+
+    /// The one-sided displacement PSD G_d(n) [m³] at spatial frequency `n` [cycles/m].
+    #[must_use]
+    pub fn psd(&self, n: f64) -> f64 {
+        self.reference_psd() * (n / ISO8608_N0).powi(-2)
+    }
+
+    /// The left and right track profiles: harmonics at the centres n_j of `components` equal
+    /// bins of [n_min, n_max], amplitude a_j = √(2 G_d(n_j) Δn), seeded uniform phases.
+    ///
+    /// # Errors
+    /// [`ExcitationError::OutOfRange`] for a bad band, count or correlation.
+    pub fn tracks(&self) -> Result<(HarmonicProfile, HarmonicProfile), ExcitationError> {
+        if !(self.n_min > 0.0 && self.n_max > self.n_min && self.n_max.is_finite()) {
+            return Err(ExcitationError::OutOfRange {
+                key: "n_max",
+                requirement: "finite and > n_min > 0 cycles/m",
+                value: self.n_max,
+            });
+        }
+        if self.components == 0 {
+            return Err(ExcitationError::OutOfRange {
+                key: "components",
+                requirement: ">= 1",
+                value: 0.0,
+            });
+        }
+        if !(0.0..=1.0).contains(&self.correlation) {
+            return Err(ExcitationError::OutOfRange {
+                key: "correlation",
+                requirement: "in [0, 1]",
+                value: self.correlation,
+            });
+        }
+        let mut rng = SplitMix64(self.seed);
+        let dn = (self.n_max - self.n_min) / self.components as f64;
+        let (rho, rest) = (
+            self.correlation,
+            (1.0 - self.correlation * self.correlation).sqrt(),
+        );
+        let mut left = Vec::with_capacity(self.components);
+        let mut right = Vec::with_capacity(2 * self.components);
+        for j in 0..self.components {
+            let n = self.n_min + (j as f64 + 0.5) * dn;
+            let a = (2.0 * self.psd(n) * dn).sqrt();
+            let (phase_l, phase_r) = (rng.phase(), rng.phase());
+            left.push((a, n, phase_l));
+            if rho > 0.0 {
+                right.push((rho * a, n, phase_l));
+            }
+            if rest > 0.0 {
+                right.push((rest * a, n, phase_r));
+            }
+        }
+        Ok((
+            HarmonicProfile { components: left },
+            HarmonicProfile { components: right },
+        ))
+    }
+}
+
+/// SplitMix64 (Steele, Lea, Flood 2014): a small, well-mixed seeded generator for phases.
+#[derive(Debug, Clone)]
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in [0, 2π).
+    fn phase(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64 * 2.0 * PI
+    }
+}
+
+/// A measured track, linearly interpolated between strictly increasing distances.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeasuredProfile {
+    distance: Vec<f64>,
+    height: Vec<f64>,
+}
+
+impl MeasuredProfile {
+    /// First and last distance [m].
+    #[must_use]
+    pub fn range(&self) -> (f64, f64) {
+        (self.distance[0], self.distance[self.distance.len() - 1])
+    }
+}
+
+impl Profile for MeasuredProfile {
+    fn height(&self, s: f64) -> (f64, f64) {
+        let d = &self.distance;
+        // Index of the segment [d_i, d_{i+1}] holding s (the run checks the range first).
+        let i = d.partition_point(|&x| x <= s).clamp(1, d.len() - 1) - 1;
+        let slope = (self.height[i + 1] - self.height[i]) / (d[i + 1] - d[i]);
+        (self.height[i] + slope * (s - d[i]), slope)
+    }
+}
+
+/// Reads a `distance,left,right` CSV [m] (a header line, then numbers) into left and right
+/// measured tracks.
+///
+/// # Errors
+/// [`ExcitationError::Csv`] for an unreadable file, missing columns, non-numbers, NaN or
+/// infinity, fewer than two rows, or distances that do not strictly increase.
+pub fn read_profile_csv(
+    path: &Path,
+) -> Result<(MeasuredProfile, MeasuredProfile), ExcitationError> {
+    let err = |line: usize, reason: String| ExcitationError::Csv {
+        path: path.to_path_buf(),
+        line,
+        reason,
+    };
+    let text =
+        std::fs::read_to_string(path).map_err(|e| err(0, format!("cannot read the file: {e}")))?;
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty());
+    let (_, header) = lines
+        .next()
+        .ok_or_else(|| err(1, "the file is empty".into()))?;
+    let names: Vec<String> = header
+        .split(',')
+        .map(|h| h.trim().to_ascii_lowercase())
+        .collect();
+    if names != ["distance", "left", "right"] {
+        return Err(err(
+            1,
+            format!(
+                "the header must be `distance,left,right`, got `{}`",
+                header.trim()
+            ),
+        ));
+    }
+    let (mut distance, mut left, mut right) = (Vec::new(), Vec::new(), Vec::new());
+    for (index, line) in lines {
+        let number = index + 1;
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        if fields.len() != 3 {
+            return Err(err(
+                number,
+                format!(
+                    "expected 3 columns (distance,left,right), got {}",
+                    fields.len()
+                ),
+            ));
+        }
+        let mut values = [0.0; 3];
+        for (k, (field, name)) in fields.iter().zip(["distance", "left", "right"]).enumerate() {
+            let v: f64 = field
+                .parse()
+                .map_err(|_| err(number, format!("`{name}` is not a number: `{field}`")))?;
+            if !v.is_finite() {
+                return Err(err(number, format!("`{name}` must be finite, got {v}")));
+            }
+            values[k] = v;
+        }
+        if let Some(&last) = distance.last() {
+            if values[0] <= last {
+                return Err(err(
+                    number,
+                    format!(
+                        "`distance` must increase strictly: {} after {last}",
+                        values[0]
+                    ),
+                ));
+            }
+        }
+        distance.push(values[0]);
+        left.push(values[1]);
+        right.push(values[2]);
+    }
+    if distance.len() < 2 {
+        return Err(err(
+            1,
+            format!("at least 2 rows are needed, got {}", distance.len()),
+        ));
+    }
+    Ok((
+        MeasuredProfile {
+            distance: distance.clone(),
+            height: left,
+        },
+        MeasuredProfile {
+            distance,
+            height: right,
+        },
+    ))
+}
+
+/// The platform moving at speed v over two tracks: suspension i at (x_i, z_i) reads ground
+/// point s = x_i + v t of the left track (z_i < 0), the right track (z_i > 0), or their mean
+/// (z_i = 0), so rear suspensions follow the front ones with delay (x_front − x_i)/v:
+/// u_i = h(x_i + v t), u_i' = v h'(x_i + v t).
+#[derive(Debug)]
+pub struct MovingRoad {
+    points: Vec<(f64, f64)>,
+    speed: f64,
+    left: Box<dyn Profile>,
+    right: Box<dyn Profile>,
+}
+
+impl MovingRoad {
+    /// `points` are the suspensions' (x, z) [m]; `speed` v [m/s] (≥ 0).
+    ///
+    /// # Errors
+    /// [`ExcitationError::OutOfRange`] for a negative or non-finite speed.
+    pub fn new(
+        points: Vec<(f64, f64)>,
+        speed: f64,
+        left: Box<dyn Profile>,
+        right: Box<dyn Profile>,
+    ) -> Result<Self, ExcitationError> {
+        if !(speed.is_finite() && speed >= 0.0) {
+            return Err(ExcitationError::OutOfRange {
+                key: "speed",
+                requirement: "finite and >= 0 m/s",
+                value: speed,
+            });
+        }
+        Ok(Self {
+            points,
+            speed,
+            left,
+            right,
+        })
+    }
+
+    /// The ground interval [m] the suspensions read during `duration` [s].
+    #[must_use]
+    pub fn ground_span(&self, duration: f64) -> (f64, f64) {
+        let lo = self
+            .points
+            .iter()
+            .map(|p| p.0)
+            .fold(f64::INFINITY, f64::min);
+        let hi = self
+            .points
+            .iter()
+            .map(|p| p.0)
+            .fold(f64::NEG_INFINITY, f64::max);
+        (lo, hi + self.speed * duration)
+    }
+}
+
+impl RoadInput for MovingRoad {
+    fn suspensions(&self) -> usize {
+        self.points.len()
+    }
+
+    fn inputs(&self, t: f64, u: &mut [f64], u_dot: &mut [f64]) {
+        for ((&(x, z), ui), vi) in self.points.iter().zip(u.iter_mut()).zip(u_dot.iter_mut()) {
+            let s = x + self.speed * t;
+            let (h, slope) = if z < 0.0 {
+                self.left.height(s)
+            } else if z > 0.0 {
+                self.right.height(s)
+            } else {
+                let (a, b) = (self.left.height(s), self.right.height(s));
+                (0.5 * (a.0 + b.0), 0.5 * (a.1 + b.1))
+            };
+            *ui = h;
+            *vi = self.speed * slope;
+        }
+    }
+}
+
+/// Checks that a measured profile covers the ground a run reads.
+///
+/// # Errors
+/// [`ExcitationError::ProfileTooShort`].
+pub fn check_coverage(
+    profile: &MeasuredProfile,
+    needed: (f64, f64),
+) -> Result<(), ExcitationError> {
+    let (start, end) = profile.range();
+    if needed.0 < start || needed.1 > end {
+        return Err(ExcitationError::ProfileTooShort {
+            start,
+            end,
+            needed_start: needed.0,
+            needed_end: needed.1,
+        });
+    }
+    Ok(())
+}
+
+fn finite(key: &'static str, value: f64) -> Result<f64, ExcitationError> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(ExcitationError::OutOfRange {
+            key,
+            requirement: "finite",
+            value,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    fn slope_by_difference(p: &dyn Profile, s: f64) -> f64 {
+        let h = 1e-6;
+        (p.height(s + h).0 - p.height(s - h).0) / (2.0 * h)
+    }
+
+    #[test]
+    fn obstacle_heights_and_slopes() {
+        let bump = Obstacle::new(ObstacleShape::HalfSine, 0.05, 0.4, 1.0).unwrap();
+        assert_relative_eq!(bump.height(1.2).0, 0.05, epsilon = 1e-15);
+        assert_relative_eq!(
+            bump.height(1.1).1,
+            slope_by_difference(&bump, 1.1),
+            max_relative = 1e-7
+        );
+        assert_eq!(bump.height(0.9).0.to_bits(), 0.0_f64.to_bits());
+        let curb = Obstacle::new(ObstacleShape::Ramp, -0.1, 0.2, 0.0).unwrap();
+        assert_relative_eq!(curb.height(0.1).0, -0.05);
+        assert_relative_eq!(curb.height(0.1).1, -0.5);
+        assert_relative_eq!(curb.height(3.0).0, -0.1);
+        assert!(Obstacle::new(ObstacleShape::Ramp, 0.1, 0.0, 0.0).is_err());
+    }
+
+    #[test]
+    fn rear_suspensions_follow_the_front_with_the_travel_delay() {
+        let bump = Obstacle::new(ObstacleShape::HalfSine, 0.05, 0.4, 2.0).unwrap();
+        let road = MovingRoad::new(
+            vec![(0.75, 0.5), (-0.75, 0.5), (0.75, -0.3)],
+            2.0,
+            Box::new(Flat),
+            Box::new(bump),
+        )
+        .unwrap();
+        let (mut u, mut v) = ([0.0; 3], [0.0; 3]);
+        // Front right reaches the bump's crest (s = 2.2) at t = (2.2 − 0.75)/2.
+        road.inputs((2.2 - 0.75) / 2.0, &mut u, &mut v);
+        assert_relative_eq!(u[0], 0.05, epsilon = 1e-12);
+        assert_eq!(u[2].to_bits(), 0.0_f64.to_bits(), "left track is flat");
+        // The rear right gets there 1.5 m / 2 m/s later.
+        road.inputs((2.2 - 0.75) / 2.0 + 0.75, &mut u, &mut v);
+        assert_relative_eq!(u[1], 0.05, epsilon = 1e-12);
+        // u' = v dh/ds.
+        road.inputs(0.7, &mut u, &mut v);
+        let (_, slope) = road.right.height(0.75 + 1.4);
+        assert_relative_eq!(v[0], 2.0 * slope);
+    }
+
+    /// Averaged periodogram (Hann window, 50 % overlap) of a generated track against the class
+    /// PSD in octave bands: within ±25 % in every band inside the generated range.
+    #[test]
+    fn iso8608_profile_has_the_class_psd() {
+        let road = Iso8608 {
+            components: 400,
+            ..Iso8608::class("C", 7).unwrap()
+        };
+        let (left, _) = road.tracks().unwrap();
+        let (ds, seg) = (0.1, 1024usize); // 0.1 m sampling, 102.4 m segments
+        let segments = 31;
+        let samples: Vec<f64> = (0..seg / 2 * (segments + 1))
+            .map(|i| left.height(i as f64 * ds).0)
+            .collect();
+        let window: Vec<f64> = (0..seg)
+            .map(|i| 0.5 - 0.5 * (2.0 * PI * i as f64 / seg as f64).cos())
+            .collect();
+        let w2: f64 = window.iter().map(|w| w * w).sum();
+        let bins = seg / 2;
+        let mut psd = vec![0.0; bins];
+        for k in 0..segments {
+            let x = &samples[k * seg / 2..k * seg / 2 + seg];
+            for (b, p) in psd.iter_mut().enumerate().skip(1) {
+                let (mut re, mut im) = (0.0, 0.0);
+                for (i, (xi, wi)) in x.iter().zip(&window).enumerate() {
+                    let angle = -2.0 * PI * (b * i) as f64 / seg as f64;
+                    re += xi * wi * angle.cos();
+                    im += xi * wi * angle.sin();
+                }
+                // One-sided PSD [m³]: 2 |X|² ds / Σ w².
+                *p += 2.0 * (re * re + im * im) * ds / w2 / segments as f64;
+            }
+        }
+        let dn = 1.0 / (seg as f64 * ds);
+        let mut lo = 0.04;
+        while lo * 2.0 <= 2.5 {
+            let hi = lo * 2.0;
+            let in_band: Vec<usize> = (1..bins)
+                .filter(|&b| (lo..hi).contains(&(b as f64 * dn)))
+                .collect();
+            let measured: f64 = in_band.iter().map(|&b| psd[b]).sum::<f64>() / in_band.len() as f64;
+            let expected: f64 = in_band
+                .iter()
+                .map(|&b| road.psd(b as f64 * dn))
+                .sum::<f64>()
+                / in_band.len() as f64;
+            assert!(
+                (measured / expected - 1.0).abs() < 0.25,
+                "band {lo}-{hi}: {measured:e} vs {expected:e}"
+            );
+            lo = hi;
+        }
+    }
+
+    #[test]
+    fn correlated_tracks_and_bad_classes() {
+        let same = Iso8608 {
+            correlation: 1.0,
+            components: 50,
+            ..Iso8608::class("b", 1).unwrap()
+        };
+        let (l, r) = same.tracks().unwrap();
+        assert_relative_eq!(l.height(3.3).0, r.height(3.3).0, epsilon = 1e-15);
+        assert!(matches!(
+            Iso8608::class("J", 0),
+            Err(ExcitationError::UnknownClass(_))
+        ));
+        let a = Iso8608::class("A", 0).unwrap();
+        assert_relative_eq!(a.reference_psd(), 16e-6);
+        assert_relative_eq!(
+            Iso8608::class("H", 0).unwrap().reference_psd(),
+            16e-6 * 16384.0
+        );
+    }
+
+    #[test]
+    fn measured_profile_csv() {
+        let dir = std::env::temp_dir().join(format!("roverdyn-excitation-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let good = dir.join("road.csv");
+        std::fs::write(
+            &good,
+            "distance,left,right\n0,0,0\n1,0.01,-0.02\n3,0.03,0\n",
+        )
+        .unwrap();
+        let (l, r) = read_profile_csv(&good).unwrap();
+        assert_relative_eq!(l.height(2.0).0, 0.02);
+        assert_relative_eq!(r.height(0.5).1, -0.02);
+        assert!(check_coverage(&l, (0.0, 3.0)).is_ok());
+        assert!(matches!(
+            check_coverage(&l, (-0.75, 3.0)),
+            Err(ExcitationError::ProfileTooShort { .. })
+        ));
+        for (name, text, needle) in [
+            (
+                "back.csv",
+                "distance,left,right\n0,0,0\n2,0,0\n1,0,0\n",
+                "line 4: `distance` must increase strictly",
+            ),
+            (
+                "nan.csv",
+                "distance,left,right\n0,0,0\n1,nan,0\n",
+                "line 3: `left` must be finite",
+            ),
+            (
+                "cols.csv",
+                "distance,left\n0,0\n",
+                "line 1: the header must be",
+            ),
+            (
+                "short.csv",
+                "distance,left,right\n0,0\n",
+                "expected 3 columns",
+            ),
+        ] {
+            let p = dir.join(name);
+            std::fs::write(&p, text).unwrap();
+            let msg = read_profile_csv(&p).unwrap_err().to_string();
+            assert!(msg.contains(needle), "{name}: {msg}");
+            assert!(msg.contains(name));
+        }
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}
