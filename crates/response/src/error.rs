@@ -1,0 +1,79 @@
+//! Errors of the time-response and frequency-response solvers.
+
+/// Why a response cannot be computed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum ResponseError {
+    /// A setting that must be finite and positive is not.
+    #[error("`{key}` must be finite and > 0, got {value}")]
+    NotPositive {
+        /// The setting.
+        key: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// An initial condition is not finite or has the wrong length.
+    #[error("`{key}` must hold {expected} finite values, got {got:?}")]
+    BadInitialCondition {
+        /// `initial` or `initial_velocity`.
+        key: &'static str,
+        /// Number of degrees of freedom.
+        expected: usize,
+        /// What was given.
+        got: Vec<f64>,
+    },
+    /// The excitation drives another number of suspensions than the system has inputs.
+    #[error("the excitation drives {got} suspensions, the system has {expected}")]
+    InputCount {
+        /// Inputs of the system.
+        expected: usize,
+        /// Suspensions of the excitation.
+        got: usize,
+    },
+    /// A fixed-step explicit method would be unstable.
+    #[error(
+        "{method}: time step dt = {dt} s exceeds the stability limit {limit:.6e} s of the stiffest mode (|s| = {eigenvalue:.6} 1/s)"
+    )]
+    StabilityLimit {
+        /// The method.
+        method: &'static str,
+        /// The requested step.
+        dt: f64,
+        /// The largest stable step.
+        limit: f64,
+        /// Magnitude of the most restrictive eigenvalue.
+        eigenvalue: f64,
+    },
+    /// The adaptive method's step fell below its minimum.
+    #[error(
+        "dopri5: step size fell to {step:e} s at t = {t} s; the tolerances rtol = {rtol:e}, atol = {atol:e} cannot be met"
+    )]
+    StepTooSmall {
+        /// Time of failure.
+        t: f64,
+        /// The step size.
+        step: f64,
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance.
+        atol: f64,
+    },
+    /// A frequency sweep's settings are invalid.
+    #[error(
+        "frequency range must satisfy 0 < from < to and points >= 2, got from = {from}, to = {to}, points = {points}"
+    )]
+    BadFrequencyRange {
+        /// Lowest frequency.
+        from: f64,
+        /// Highest frequency.
+        to: f64,
+        /// Number of points.
+        points: usize,
+    },
+    /// The solution became non-finite.
+    #[error("the solution became non-finite at t = {t} s")]
+    NonFinite {
+        /// Time.
+        t: f64,
+    },
+}

@@ -1,0 +1,340 @@
+//! Time integrators: classical RK4, Dormand–Prince 5(4) with dense output, Newmark-β.
+
+use nalgebra::{Complex, DVector, Schur};
+use roverdyn_linear::LinearSystem;
+
+use crate::dense::{Problem, Recorder};
+use crate::{Response, ResponseError};
+
+/// The largest stable RK4 step for eigenvalue λ: the boundary of |R(hλ)| ≤ 1 along the ray,
+/// R(z) = 1 + z + z²/2 + z³/6 + z⁴/24, by bisection.
+fn rk4_limit(lambda: Complex<f64>) -> f64 {
+    let r = |h: f64| {
+        let z = lambda * h;
+        (Complex::new(1.0, 0.0) + z + z * z / 2.0 + z * z * z / 6.0 + z * z * z * z / 24.0).norm()
+    };
+    let scale = lambda.norm();
+    if scale == 0.0 {
+        return f64::INFINITY;
+    }
+    let (mut lo, mut hi) = (0.0, 3.2 / scale);
+    if r(hi) <= 1.0 {
+        return hi;
+    }
+    for _ in 0..80 {
+        let mid = 0.5 * (lo + hi);
+        if r(mid) <= 1.0 + 1e-15 {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    lo
+}
+
+/// Checks Δt against the RK4 stability limit of every eigenvalue of A.
+fn check_rk4_step(system: &LinearSystem, dt: f64) -> Result<(), ResponseError> {
+    let a = system.state_space().a;
+    let eigenvalues = Schur::new(a).complex_eigenvalues();
+    let (limit, eigenvalue) = eigenvalues.iter().map(|&l| (rk4_limit(l), l.norm())).fold(
+        (f64::INFINITY, 0.0),
+        |acc, x| if x.0 < acc.0 { x } else { acc },
+    );
+    if dt > limit {
+        return Err(ResponseError::StabilityLimit {
+            method: "rk4",
+            dt,
+            limit,
+            eigenvalue,
+        });
+    }
+    Ok(())
+}
+
+pub(crate) fn rk4(
+    p: &Problem<'_>,
+    system: &LinearSystem,
+    x0: &[f64],
+    dt: f64,
+    steps: usize,
+) -> Result<Response, ResponseError> {
+    check_rk4_step(system, dt)?;
+    let (n, m) = (p.n, 2 * p.n);
+    let mut rec = Recorder::new(n, p.inputs, steps + 1);
+    let (mut u, mut u_dot) = (vec![0.0; p.inputs], vec![0.0; p.inputs]);
+    let mut force = vec![0.0; n];
+    let mut x = x0.to_vec();
+    let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (
+        vec![0.0; m],
+        vec![0.0; m],
+        vec![0.0; m],
+        vec![0.0; m],
+        vec![0.0; m],
+    );
+    p.forcing(0.0, &mut u, &mut u_dot, &mut force);
+    p.derivative(&x, &force, &mut k1);
+    rec.push(0.0, &x, &k1[n..], &u, &u_dot)?;
+    let mut evaluations = 1;
+    for k in 0..steps {
+        let t = k as f64 * dt;
+        // k1 holds f(t, x) from the previous sample.
+        for i in 0..m {
+            tmp[i] = x[i] + 0.5 * dt * k1[i];
+        }
+        p.forcing(t + 0.5 * dt, &mut u, &mut u_dot, &mut force);
+        p.derivative(&tmp, &force, &mut k2);
+        for i in 0..m {
+            tmp[i] = x[i] + 0.5 * dt * k2[i];
+        }
+        p.derivative(&tmp, &force, &mut k3);
+        for i in 0..m {
+            tmp[i] = x[i] + dt * k3[i];
+        }
+        p.forcing(t + dt, &mut u, &mut u_dot, &mut force);
+        p.derivative(&tmp, &force, &mut k4);
+        for i in 0..m {
+            x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+        p.derivative(&x, &force, &mut k1);
+        evaluations += 4;
+        rec.push((k + 1) as f64 * dt, &x, &k1[n..], &u, &u_dot)?;
+    }
+    Ok(rec.finish(evaluations))
+}
+
+// Dormand–Prince 5(4) coefficients (Dormand & Prince 1980; Hairer, Nørsett, Wanner, Solving
+// ODEs I, Table 5.2) and Hairer's dense-output coefficients (routine DOPRI5, CONTD5).
+const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
+const A: [[f64; 6]; 7] = [
+    [0.0; 6],
+    [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+    [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
+    [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
+    [
+        19372.0 / 6561.0,
+        -25360.0 / 2187.0,
+        64448.0 / 6561.0,
+        -212.0 / 729.0,
+        0.0,
+        0.0,
+    ],
+    [
+        9017.0 / 3168.0,
+        -355.0 / 33.0,
+        46732.0 / 5247.0,
+        49.0 / 176.0,
+        -5103.0 / 18656.0,
+        0.0,
+    ],
+    [
+        35.0 / 384.0,
+        0.0,
+        500.0 / 1113.0,
+        125.0 / 192.0,
+        -2187.0 / 6784.0,
+        11.0 / 84.0,
+    ],
+];
+/// 5th-order weights minus 4th-order weights (the error estimate).
+const E: [f64; 7] = [
+    71.0 / 57600.0,
+    0.0,
+    -71.0 / 16695.0,
+    71.0 / 1920.0,
+    -17253.0 / 339200.0,
+    22.0 / 525.0,
+    -1.0 / 40.0,
+];
+const D: [f64; 7] = [
+    -12715105075.0 / 11282082432.0,
+    0.0,
+    87487479700.0 / 32700410799.0,
+    -10690763975.0 / 1880347072.0,
+    701980252875.0 / 199316789632.0,
+    -1453857185.0 / 822651844.0,
+    69997945.0 / 29380423.0,
+];
+
+/// Smallest step dopri5 accepts, relative to the output interval.
+const MIN_RELATIVE_STEP: f64 = 1e-14;
+
+pub(crate) fn dopri5(
+    p: &Problem<'_>,
+    x0: &[f64],
+    dt: f64,
+    steps: usize,
+    rtol: f64,
+    atol: f64,
+) -> Result<Response, ResponseError> {
+    let (n, m) = (p.n, 2 * p.n);
+    let t_end = steps as f64 * dt;
+    let mut rec = Recorder::new(n, p.inputs, steps + 1);
+    let (mut u, mut u_dot) = (vec![0.0; p.inputs], vec![0.0; p.inputs]);
+    let mut force = vec![0.0; n];
+    let mut k = vec![vec![0.0; m]; 7];
+    let mut x = x0.to_vec();
+    let mut stage = vec![0.0; m];
+    let mut x_new = vec![0.0; m];
+    let mut sample = vec![0.0; m];
+    let mut deriv = vec![0.0; m];
+    let mut f = |t: f64, x: &[f64], out: &mut [f64], u: &mut [f64], ud: &mut [f64]| {
+        p.forcing(t, u, ud, &mut force);
+        p.derivative(x, &force, out);
+    };
+    f(0.0, &x, &mut k[0], &mut u, &mut u_dot);
+    rec.push(0.0, &x, &k[0][n..], &u, &u_dot)?;
+    let mut evaluations = 1;
+    let scale = |a: f64, b: f64| atol + rtol * a.abs().max(b.abs());
+    // Initial step (Hairer, Nørsett, Wanner II.4).
+    let d0 = (x.iter().map(|v| (v / scale(*v, *v)).powi(2)).sum::<f64>() / m as f64).sqrt();
+    let d1 = (k[0]
+        .iter()
+        .zip(&x)
+        .map(|(f, v)| (f / scale(*v, *v)).powi(2))
+        .sum::<f64>()
+        / m as f64)
+        .sqrt();
+    let mut h = if d0 < 1e-5 || d1 < 1e-5 {
+        1e-6
+    } else {
+        0.01 * d0 / d1
+    };
+    h = h.min(dt);
+    let (mut t, mut next_sample) = (0.0, 1usize);
+    let mut factor_limit = 10.0;
+    while next_sample <= steps {
+        if h < MIN_RELATIVE_STEP * dt.max(t) {
+            return Err(ResponseError::StepTooSmall {
+                t,
+                step: h,
+                rtol,
+                atol,
+            });
+        }
+        let h_step = h.min(t_end - t).max(f64::MIN_POSITIVE);
+        for s in 1..7 {
+            for i in 0..m {
+                let mut acc = x[i];
+                for (j, kj) in k.iter().enumerate().take(s) {
+                    acc += h_step * A[s][j] * kj[i];
+                }
+                stage[i] = acc;
+            }
+            let (_, tail) = k.split_at_mut(s);
+            f(t + C[s] * h_step, &stage, &mut tail[0], &mut u, &mut u_dot);
+        }
+        evaluations += 6;
+        // Stage 7 was evaluated at the 5th-order solution itself (FSAL).
+        x_new.copy_from_slice(&stage);
+        let mut err = 0.0;
+        for i in 0..m {
+            let e: f64 = (0..7).map(|j| E[j] * k[j][i]).sum::<f64>() * h_step;
+            err += (e / scale(x[i], x_new[i])).powi(2);
+        }
+        let err = (err / m as f64).sqrt();
+        if err <= 1.0 {
+            let t_new = t + h_step;
+            // Dense output for every sample inside (t, t_new].
+            while next_sample <= steps && next_sample as f64 * dt <= t_new * (1.0 + 1e-15) {
+                let ts = (next_sample as f64 * dt).min(t_new);
+                let theta = (ts - t) / h_step;
+                let theta1 = 1.0 - theta;
+                for i in 0..m {
+                    let ydiff = x_new[i] - x[i];
+                    let bspl = h_step * k[0][i] - ydiff;
+                    let r5 = h_step * (0..7).map(|j| D[j] * k[j][i]).sum::<f64>();
+                    let r4 = ydiff - h_step * k[6][i] - bspl;
+                    sample[i] =
+                        x[i] + theta * (ydiff + theta1 * (bspl + theta * (r4 + theta1 * r5)));
+                }
+                f(ts, &sample, &mut deriv, &mut u, &mut u_dot);
+                evaluations += 1;
+                rec.push(ts, &sample, &deriv[n..], &u, &u_dot)?;
+                next_sample += 1;
+            }
+            x.copy_from_slice(&x_new);
+            let last = k[6].clone();
+            k[0].copy_from_slice(&last);
+            t = t_new;
+            let factor = (0.9 * err.max(1e-10).powf(-0.2)).clamp(0.2, factor_limit);
+            h = h_step * factor;
+            factor_limit = 10.0;
+        } else {
+            h = h_step * (0.9 * err.powf(-0.2)).clamp(0.2, 1.0);
+            factor_limit = 1.0;
+        }
+    }
+    Ok(rec.finish(evaluations))
+}
+
+/// Newmark-β with β = ¼, γ = ½ (average acceleration), in acceleration form:
+/// (M + γΔt C + βΔt² K) a_{k+1} = w_{k+1} − C (v_k + (1−γ)Δt a_k) − K (x_k + Δt v_k + (½−β)Δt² a_k),
+/// then x_{k+1} = x_k + Δt v_k + Δt² ((½−β) a_k + β a_{k+1}), v_{k+1} = v_k + Δt ((1−γ) a_k + γ a_{k+1}).
+pub(crate) fn newmark(
+    p: &Problem<'_>,
+    system: &LinearSystem,
+    x0: &[f64],
+    dt: f64,
+    steps: usize,
+) -> Result<Response, ResponseError> {
+    const BETA: f64 = 0.25;
+    const GAMMA: f64 = 0.5;
+    let n = p.n;
+    let (mm, cc, kk) = (system.mass(), system.damping(), system.stiffness());
+    let bu = system.road_displacement_input();
+    let bv = system.road_velocity_input();
+    let effective = mm + cc * (GAMMA * dt) + kk * (BETA * dt * dt);
+    let Some(factor) = effective.cholesky() else {
+        return Err(ResponseError::NotPositive {
+            key: "dt",
+            value: dt,
+        });
+    };
+    let mut rec = Recorder::new(n, p.inputs, steps + 1);
+    let (mut u, mut u_dot) = (vec![0.0; p.inputs], vec![0.0; p.inputs]);
+    let load = |u: &[f64], ud: &[f64]| {
+        bu * DVector::from_column_slice(u) + bv * DVector::from_column_slice(ud)
+    };
+    let mut q = DVector::from_column_slice(&x0[..n]);
+    let mut v = DVector::from_column_slice(&x0[n..]);
+    p.road.inputs(0.0, &mut u, &mut u_dot);
+    let Some(m_factor) = mm.clone().cholesky() else {
+        return Err(ResponseError::NotPositive {
+            key: "mass",
+            value: f64::NAN,
+        });
+    };
+    let mut a = m_factor.solve(&(load(&u, &u_dot) - cc * &v - kk * &q));
+    let mut x = vec![0.0; 2 * n];
+    let write = |x: &mut Vec<f64>, q: &DVector<f64>, v: &DVector<f64>| {
+        x[..n].copy_from_slice(q.as_slice());
+        x[n..].copy_from_slice(v.as_slice());
+    };
+    write(&mut x, &q, &v);
+    rec.push(0.0, &x, a.as_slice(), &u, &u_dot)?;
+    for k in 1..=steps {
+        let t = k as f64 * dt;
+        p.road.inputs(t, &mut u, &mut u_dot);
+        let predictor_v = &v + &a * ((1.0 - GAMMA) * dt);
+        let predictor_q = &q + &v * dt + &a * ((0.5 - BETA) * dt * dt);
+        let a_new = factor.solve(&(load(&u, &u_dot) - cc * &predictor_v - kk * &predictor_q));
+        q = predictor_q + &a_new * (BETA * dt * dt);
+        v = predictor_v + &a_new * (GAMMA * dt);
+        a = a_new;
+        write(&mut x, &q, &v);
+        rec.push(t, &x, a.as_slice(), &u, &u_dot)?;
+    }
+    Ok(rec.finish(steps))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rk4_limit_on_the_axes() {
+        // Imaginary axis: 2√2; negative real axis: 2.785293563…
+        assert!((rk4_limit(Complex::new(0.0, 1.0)) - 2.0 * 2f64.sqrt()).abs() < 1e-9);
+        assert!((rk4_limit(Complex::new(-1.0, 0.0)) - 2.785_293_563_405_282).abs() < 1e-9);
+    }
+}

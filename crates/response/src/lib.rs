@@ -1,0 +1,251 @@
+//! # roverdyn-response
+//!
+//! Free and forced vibration of the platform's linear system (paper §8) in the state
+//! x = (q, q') relative to static equilibrium:
+//!
+//! `x' = A x + b(t)`, `A = [[0, I], [−M⁻¹K, −M⁻¹C]]`, `b = [0; M⁻¹ (B_u u(t) + B_v u'(t))]`,
+//!
+//! with u(t), u'(t) from any [`roverdyn_excitation::RoadInput`]. Four solvers ([`Method`]):
+//!
+//! - **exact**: x_{k+1} = Φ x_k + Γ_a b_k + Γ_b (b_{k+1} − b_k), with Φ = e^{A Δt} and Γ_a, Γ_b
+//!   from one matrix exponential of the augmented matrix [[AΔt, IΔt, 0], [0, 0, I], [0, 0, 0]]
+//!   (Van Loan). Exact for free vibration; with input it holds b(t) linear between samples
+//!   (first-order hold), an error of order Δt² ‖b''‖ — for a harmonic input of frequency ω the
+//!   relative error of the forced amplitude is about (ω Δt)²/12 (measured in the tests);
+//! - **rk4**: the classical Runge–Kutta method with fixed step Δt; refused with
+//!   [`ResponseError::StabilityLimit`] when Δt leaves the stability region for an eigenvalue;
+//! - **dopri5**: adaptive Dormand–Prince 5(4) with error control (rtol, atol) and Hairer's
+//!   4th-order dense output at the requested times;
+//! - **newmark**: Newmark-β average acceleration (β = ¼, γ = ½), unconditionally stable.
+//!
+//! [`energy`] gives the energy account (kinetic + elastic, dissipated, work of the road) and
+//! [`suspension_outputs`] the deflection and force of every suspension; [`frf`] the frequency
+//! response (transmissibility) from road-input patterns.
+//!
+//! ```
+//! use roverdyn_excitation::SmoothRoad;
+//! use roverdyn_response::{Method, SimulationOptions, simulate};
+//! let platform = roverdyn_model::Platform::paper();
+//! let system = roverdyn_linear::LinearSystem::from_platform(&platform)?;
+//! let options = SimulationOptions { duration: 1.0, dt: 1e-3, initial: vec![0.02, 0.0, 0.0], ..SimulationOptions::default() };
+//! let response = simulate(&system, &SmoothRoad { suspensions: 6 }, &options)?;
+//! assert_eq!(response.len(), 1001);
+//! assert!((response.q(0)[0] - 0.02).abs() < 1e-15);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+#![deny(missing_docs)]
+
+mod accounting;
+mod dense;
+mod error;
+mod exact;
+pub mod frf;
+mod integrators;
+
+pub use accounting::{Energies, SuspensionOutputs, energy, suspension_outputs};
+pub use error::ResponseError;
+
+use nalgebra::DVector;
+use roverdyn_excitation::RoadInput;
+use roverdyn_linear::LinearSystem;
+
+/// The time-integration method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Method {
+    /// Matrix-exponential discretization with first-order hold on the inputs.
+    #[default]
+    Exact,
+    /// Classical fixed-step Runge–Kutta of order 4.
+    Rk4,
+    /// Adaptive Dormand–Prince 5(4) with dense output.
+    Dopri5,
+    /// Newmark-β average acceleration.
+    Newmark,
+}
+
+impl Method {
+    /// The method's name as the CLI spells it.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Exact => "exact",
+            Self::Rk4 => "rk4",
+            Self::Dopri5 => "dopri5",
+            Self::Newmark => "newmark",
+        }
+    }
+}
+
+/// Default relative tolerance of dopri5.
+pub const DEFAULT_RTOL: f64 = 1e-9;
+/// Default absolute tolerance of dopri5.
+pub const DEFAULT_ATOL: f64 = 1e-12;
+
+/// Settings of a simulation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimulationOptions {
+    /// Duration [s], > 0. Default 10.
+    pub duration: f64,
+    /// Output interval (and fixed step of exact, rk4, newmark) [s], > 0. Default 1e-3.
+    pub dt: f64,
+    /// The solver. Default [`Method::Exact`].
+    pub method: Method,
+    /// dopri5 relative tolerance. Default [`DEFAULT_RTOL`].
+    pub rtol: f64,
+    /// dopri5 absolute tolerance. Default [`DEFAULT_ATOL`].
+    pub atol: f64,
+    /// Initial q relative to static equilibrium [m, rad, …]; empty means zero.
+    pub initial: Vec<f64>,
+    /// Initial q' [m/s, rad/s, …]; empty means zero.
+    pub initial_velocity: Vec<f64>,
+}
+
+impl Default for SimulationOptions {
+    fn default() -> Self {
+        Self {
+            duration: 10.0,
+            dt: 1e-3,
+            method: Method::Exact,
+            rtol: DEFAULT_RTOL,
+            atol: DEFAULT_ATOL,
+            initial: Vec::new(),
+            initial_velocity: Vec::new(),
+        }
+    }
+}
+
+/// A computed response: samples at t_k = k Δt from 0 to the duration inclusive.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Response {
+    dof: usize,
+    inputs: usize,
+    /// Sample times [s].
+    pub t: Vec<f64>,
+    q: Vec<f64>,
+    q_dot: Vec<f64>,
+    q_ddot: Vec<f64>,
+    u: Vec<f64>,
+    u_dot: Vec<f64>,
+    /// Right-hand-side evaluations (rk4, dopri5) or steps (exact, newmark).
+    pub evaluations: usize,
+}
+
+impl Response {
+    /// Number of samples.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// Whether there are no samples.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// Degrees of freedom n.
+    #[must_use]
+    pub fn dof(&self) -> usize {
+        self.dof
+    }
+
+    /// q at sample k (relative to static equilibrium).
+    #[must_use]
+    pub fn q(&self, k: usize) -> &[f64] {
+        &self.q[k * self.dof..(k + 1) * self.dof]
+    }
+
+    /// q' at sample k.
+    #[must_use]
+    pub fn q_dot(&self, k: usize) -> &[f64] {
+        &self.q_dot[k * self.dof..(k + 1) * self.dof]
+    }
+
+    /// q'' at sample k.
+    #[must_use]
+    pub fn q_ddot(&self, k: usize) -> &[f64] {
+        &self.q_ddot[k * self.dof..(k + 1) * self.dof]
+    }
+
+    /// Road inputs u at sample k.
+    #[must_use]
+    pub fn u(&self, k: usize) -> &[f64] {
+        &self.u[k * self.inputs..(k + 1) * self.inputs]
+    }
+
+    /// Road input rates u' at sample k.
+    #[must_use]
+    pub fn u_dot(&self, k: usize) -> &[f64] {
+        &self.u_dot[k * self.inputs..(k + 1) * self.inputs]
+    }
+}
+
+/// Simulates `system` under `road` (see the crate docs for the methods).
+///
+/// # Errors
+/// [`ResponseError::NotPositive`] (duration, dt, tolerances), [`ResponseError::BadInitialCondition`],
+/// [`ResponseError::InputCount`], [`ResponseError::StabilityLimit`] (rk4),
+/// [`ResponseError::StepTooSmall`] (dopri5), [`ResponseError::NonFinite`].
+pub fn simulate(
+    system: &LinearSystem,
+    road: &dyn RoadInput,
+    options: &SimulationOptions,
+) -> Result<Response, ResponseError> {
+    for (key, value) in [("duration", options.duration), ("dt", options.dt)] {
+        if !(value.is_finite() && value > 0.0) {
+            return Err(ResponseError::NotPositive { key, value });
+        }
+    }
+    if options.method == Method::Dopri5 {
+        for (key, value) in [("rtol", options.rtol), ("atol", options.atol)] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(ResponseError::NotPositive { key, value });
+            }
+        }
+    }
+    let n = system.dof();
+    let inputs = system.road_displacement_input().ncols();
+    if road.suspensions() != inputs {
+        return Err(ResponseError::InputCount {
+            expected: inputs,
+            got: road.suspensions(),
+        });
+    }
+    let initial = |key: &'static str, v: &[f64]| {
+        if v.is_empty() {
+            Ok(vec![0.0; n])
+        } else if v.len() == n && v.iter().all(|x| x.is_finite()) {
+            Ok(v.to_vec())
+        } else {
+            Err(ResponseError::BadInitialCondition {
+                key,
+                expected: n,
+                got: v.to_vec(),
+            })
+        }
+    };
+    let q0 = initial("initial", &options.initial)?;
+    let v0 = initial("initial_velocity", &options.initial_velocity)?;
+    let x0: Vec<f64> = q0.into_iter().chain(v0).collect();
+    // Samples 0..=steps; rounding keeps t = duration as the last sample.
+    let steps = (options.duration / options.dt - 1e-9).ceil().max(1.0) as usize;
+    let problem = dense::Problem::new(system, road);
+    let response = match options.method {
+        Method::Exact => exact::run(&problem, &x0, options.dt, steps)?,
+        Method::Rk4 => integrators::rk4(&problem, system, &x0, options.dt, steps)?,
+        Method::Dopri5 => {
+            integrators::dopri5(&problem, &x0, options.dt, steps, options.rtol, options.atol)?
+        }
+        Method::Newmark => integrators::newmark(&problem, system, &x0, options.dt, steps)?,
+    };
+    Ok(response)
+}
+
+/// The 2n state x = (q, q') at sample k of a response, as a vector.
+#[must_use]
+pub fn state(response: &Response, k: usize) -> DVector<f64> {
+    DVector::from_iterator(
+        2 * response.dof,
+        response.q(k).iter().chain(response.q_dot(k)).copied(),
+    )
+}

@@ -1,0 +1,363 @@
+//! Time response against independent closed forms: modal superposition of the free vibration,
+//! phasor + modal solution of the harmonic forcing; energy balance; errors.
+
+use nalgebra::{Complex, DMatrix, DVector};
+use roverdyn_excitation::{Harmonic, RoadInput, SmoothRoad};
+use roverdyn_linear::LinearSystem;
+use roverdyn_modal::{ModalOptions, damped_modes_eigen};
+use roverdyn_model::{Body, Platform, Suspension};
+use roverdyn_response::frf::{InputPattern, frequency_response};
+use roverdyn_response::*;
+
+fn paper() -> (Platform, LinearSystem) {
+    let p = Platform::paper();
+    let s = LinearSystem::from_platform(&p).unwrap();
+    (p, s)
+}
+
+/// The free response x(t) = Re Σ_j c_j v_j e^{s_j t} over all 2n eigenpairs (v_j the
+/// state-space eigenvectors of the damped modes and their conjugates), V c = x0.
+fn modal_free_response(system: &LinearSystem, x0: &[f64], times: &[f64]) -> Vec<DVector<f64>> {
+    let modes = damped_modes_eigen(system, &ModalOptions::default()).unwrap();
+    let mut pairs: Vec<(Complex<f64>, DVector<Complex<f64>>)> = Vec::new();
+    for m in &modes {
+        pairs.push((m.eigenvalue, m.state_vector()));
+        if m.eigenvalue.im > 0.0 {
+            pairs.push((m.eigenvalue.conj(), m.state_vector().conjugate()));
+        }
+    }
+    let v = DMatrix::from_columns(&pairs.iter().map(|p| p.1.clone()).collect::<Vec<_>>());
+    let x0c = DVector::from_iterator(x0.len(), x0.iter().map(|&x| Complex::new(x, 0.0)));
+    let c = v.clone().lu().solve(&x0c).unwrap();
+    times
+        .iter()
+        .map(|&t| {
+            let mut x = DVector::<Complex<f64>>::zeros(x0.len());
+            for (j, (s, vj)) in pairs.iter().enumerate() {
+                x += vj * (c[j] * (s * t).exp());
+            }
+            x.map(|z| z.re)
+        })
+        .collect()
+}
+
+fn max_state_error(r: &Response, reference: &[DVector<f64>]) -> f64 {
+    (0..r.len())
+        .map(|k| (state(r, k) - &reference[k]).amax())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn exact_free_vibration_matches_the_modal_closed_form() {
+    let (_, sys) = paper();
+    let options = SimulationOptions {
+        duration: 10.0,
+        dt: 1e-3,
+        initial: vec![0.02, 0.0, 0.0],
+        ..SimulationOptions::default()
+    };
+    let r = simulate(&sys, &SmoothRoad { suspensions: 6 }, &options).unwrap();
+    assert_eq!(r.len(), 10_001);
+    assert!((r.t[10_000] - 10.0).abs() < 1e-12);
+    let reference = modal_free_response(&sys, &[0.02, 0.0, 0.0, 0.0, 0.0, 0.0], &r.t);
+    let scale = reference.iter().map(|x| x.amax()).fold(0.0, f64::max);
+    let error = max_state_error(&r, &reference);
+    assert!(
+        error < 1e-10 * scale.max(1.0),
+        "exact vs modal: {error:e} (scale {scale:e})"
+    );
+}
+
+#[test]
+fn integrators_converge_to_the_exact_free_response() {
+    let (_, sys) = paper();
+    let road = SmoothRoad { suspensions: 6 };
+    let base = SimulationOptions {
+        duration: 3.0,
+        dt: 1e-3,
+        initial: vec![0.02, 0.0, 0.0],
+        ..SimulationOptions::default()
+    };
+    let exact = simulate(&sys, &road, &base).unwrap();
+    let reference: Vec<DVector<f64>> = (0..exact.len()).map(|k| state(&exact, k)).collect();
+    // Measured errors (max over the state, velocities dominate): rk4 ~ 1e-7, dopri5 at the
+    // default tolerances ~ 1e-9, newmark (2nd order) ~ 5e-3 of the 0.6 m/s velocity scale.
+    for (method, tolerance) in [
+        (Method::Rk4, 1e-6),
+        (Method::Dopri5, 1e-7),
+        (Method::Newmark, 2e-2),
+    ] {
+        let r = simulate(
+            &sys,
+            &road,
+            &SimulationOptions {
+                method,
+                ..base.clone()
+            },
+        )
+        .unwrap();
+        let e = max_state_error(&r, &reference);
+        assert!(e < tolerance, "{method:?}: {e:e}");
+    }
+}
+
+#[test]
+fn conservative_exact_solution_conserves_energy() {
+    let (platform, _) = paper();
+    let undamped: Vec<Suspension> = platform
+        .suspensions()
+        .iter()
+        .enumerate()
+        .map(|(i, s)| Suspension::new(i + 1, None, s.x(), s.z(), s.stiffness(), 0.0).unwrap())
+        .collect();
+    let p = Platform::new(Body::new(144.0, 35.0, 110.0, 0.0).unwrap(), undamped, 9.81).unwrap();
+    let sys = LinearSystem::from_platform(&p).unwrap();
+    let options = SimulationOptions {
+        initial: vec![0.02, 0.01, -0.02],
+        initial_velocity: vec![0.1, 0.0, 0.3],
+        ..SimulationOptions::default()
+    };
+    let r = simulate(&sys, &SmoothRoad { suspensions: 6 }, &options).unwrap();
+    let e = energy(&p, &r);
+    let e0 = e.kinetic[0] + e.elastic[0];
+    for k in (0..r.len()).step_by(97) {
+        assert!(
+            ((e.kinetic[k] + e.elastic[k]) - e0).abs() <= 1e-9 * e0,
+            "t = {}",
+            r.t[k]
+        );
+    }
+}
+
+#[test]
+fn damped_energy_balance_per_integrator() {
+    let (platform, sys) = paper();
+    let road = SmoothRoad { suspensions: 6 };
+    let base = SimulationOptions {
+        duration: 5.0,
+        initial: vec![0.02, 0.0, 0.0],
+        ..SimulationOptions::default()
+    };
+    // Tolerances relative to E(0): the Simpson quadrature of the dissipation (measured 9e-8 at
+    // Δt = 1 ms: the dissipated power oscillates at up to 2ω01 = 93 rad/s) plus each method's
+    // own error.
+    for (method, tolerance) in [
+        (Method::Exact, 3e-7),
+        (Method::Rk4, 3e-7),
+        (Method::Dopri5, 3e-7),
+        (Method::Newmark, 1e-3),
+    ] {
+        let r = simulate(
+            &sys,
+            &road,
+            &SimulationOptions {
+                method,
+                ..base.clone()
+            },
+        )
+        .unwrap();
+        let e = energy(&platform, &r);
+        let e0 = e.kinetic[0] + e.elastic[0];
+        let worst = (0..r.len()).map(|k| e.balance(k).abs()).fold(0.0, f64::max);
+        assert!(
+            worst <= tolerance * e0,
+            "{method:?}: balance off by {:e} of E(0)",
+            worst / e0
+        );
+        assert!(
+            e.dissipated[r.len() - 1] > 0.5 * e0,
+            "most of the energy is gone after 5 s"
+        );
+    }
+}
+
+/// Independent exact solution of the harmonic forcing u_i = A sin(ωt): the particular
+/// solution Im[H(ω) A e^{iωt}] plus the free response of the initial mismatch.
+fn harmonic_reference(
+    sys: &LinearSystem,
+    platform: &Platform,
+    amplitude: f64,
+    omega: f64,
+    times: &[f64],
+) -> Vec<DVector<f64>> {
+    let p = InputPattern::Bounce.weights(platform);
+    let h = &frequency_response(sys, &[p], &[omega])[0];
+    let particular = |t: f64| {
+        let e = Complex::new(0.0, omega * t).exp() * amplitude;
+        let q: Vec<f64> = h.iter().map(|hj| (hj * e).im).collect();
+        let v: Vec<f64> = h
+            .iter()
+            .map(|hj| (hj * e * Complex::new(0.0, omega)).im)
+            .collect();
+        DVector::from_iterator(6, q.into_iter().chain(v))
+    };
+    let x0 = -particular(0.0);
+    let homogeneous = modal_free_response(sys, x0.as_slice(), times);
+    times
+        .iter()
+        .zip(homogeneous)
+        .map(|(&t, xh)| particular(t) + xh)
+        .collect()
+}
+
+#[test]
+fn harmonic_resonance_dopri5_matches_the_exact_solution_and_foh_error_is_as_documented() {
+    let (platform, sys) = paper();
+    for omega in [46.624917, 34.226910, 29.809825] {
+        let road = Harmonic::uniform(6, 0.02, omega, 0.0).unwrap();
+        let options = SimulationOptions {
+            duration: 4.0,
+            method: Method::Dopri5,
+            rtol: 1e-10,
+            atol: 1e-12,
+            ..SimulationOptions::default()
+        };
+        let r = simulate(&sys, &road, &options).unwrap();
+        let reference = harmonic_reference(&sys, &platform, 0.02, omega, &r.t);
+        for dof in 0..3 {
+            let peak = reference.iter().map(|x| x[dof].abs()).fold(0.0, f64::max);
+            let error = (0..r.len())
+                .map(|k| (r.q(k)[dof] - reference[k][dof]).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                error <= 1e-6 * peak,
+                "ω = {omega}, dof {dof}: {error:e} vs peak {peak:e}"
+            );
+        }
+        // First-order hold: the exact method's error is of order (ωΔt)²/12 of the peak.
+        let foh = simulate(
+            &sys,
+            &road,
+            &SimulationOptions {
+                method: Method::Exact,
+                ..options.clone()
+            },
+        )
+        .unwrap();
+        let peak = reference.iter().map(|x| x[0].abs()).fold(0.0, f64::max);
+        let error = (0..foh.len())
+            .map(|k| (foh.q(k)[0] - reference[k][0]).abs())
+            .fold(0.0, f64::max);
+        let estimate = (omega * 1e-3).powi(2) / 12.0;
+        assert!(
+            error / peak < 2.0 * estimate && error / peak > 0.01 * estimate,
+            "ω = {omega}: FOH error {:e} vs estimate {estimate:e}",
+            error / peak
+        );
+    }
+}
+
+#[test]
+fn road_work_balances_with_input() {
+    let (platform, sys) = paper();
+    let road = Harmonic::uniform(6, 0.01, 30.0, 0.3).unwrap();
+    let r = simulate(
+        &sys,
+        &road,
+        &SimulationOptions {
+            duration: 2.0,
+            method: Method::Dopri5,
+            ..SimulationOptions::default()
+        },
+    )
+    .unwrap();
+    let e = energy(&platform, &r);
+    let scale = e.road_work.iter().map(|w| w.abs()).fold(0.0, f64::max);
+    let worst = (0..r.len()).map(|k| e.balance(k).abs()).fold(0.0, f64::max);
+    assert!(worst < 1e-6 * scale, "{worst:e} vs {scale:e}");
+}
+
+#[test]
+fn errors_name_the_problem() {
+    let (_, sys) = paper();
+    let road = SmoothRoad { suspensions: 6 };
+    let err = simulate(
+        &sys,
+        &road,
+        &SimulationOptions {
+            dt: 0.0,
+            ..SimulationOptions::default()
+        },
+    )
+    .unwrap_err();
+    assert_eq!(err.to_string(), "`dt` must be finite and > 0, got 0");
+    let err = simulate(
+        &sys,
+        &road,
+        &SimulationOptions {
+            duration: f64::NAN,
+            ..SimulationOptions::default()
+        },
+    )
+    .unwrap_err();
+    assert!(matches!(
+        err,
+        ResponseError::NotPositive {
+            key: "duration",
+            ..
+        }
+    ));
+    let err = simulate(
+        &sys,
+        &road,
+        &SimulationOptions {
+            initial: vec![0.1],
+            ..SimulationOptions::default()
+        },
+    )
+    .unwrap_err();
+    assert!(matches!(
+        err,
+        ResponseError::BadInitialCondition { key: "initial", .. }
+    ));
+    let err = simulate(
+        &sys,
+        &SmoothRoad { suspensions: 4 },
+        &SimulationOptions::default(),
+    )
+    .unwrap_err();
+    assert_eq!(
+        err,
+        ResponseError::InputCount {
+            expected: 6,
+            got: 4
+        }
+    );
+    // RK4 at 0.1 s: far beyond 2√2/46.6 ≈ 0.06 s.
+    let err = simulate(
+        &sys,
+        &road,
+        &SimulationOptions {
+            dt: 0.1,
+            method: Method::Rk4,
+            ..SimulationOptions::default()
+        },
+    )
+    .unwrap_err();
+    match err {
+        ResponseError::StabilityLimit {
+            limit, eigenvalue, ..
+        } => {
+            assert!(
+                (limit - 2.0 * 2f64.sqrt() / eigenvalue).abs() < 0.05 * limit,
+                "{limit} {eigenvalue}"
+            );
+        }
+        other => panic!("unexpected {other}"),
+    }
+    let err = simulate(
+        &sys,
+        &road,
+        &SimulationOptions {
+            method: Method::Dopri5,
+            rtol: -1.0,
+            ..SimulationOptions::default()
+        },
+    )
+    .unwrap_err();
+    assert!(matches!(
+        err,
+        ResponseError::NotPositive { key: "rtol", .. }
+    ));
+    let _ = road.suspensions();
+}
