@@ -2,7 +2,10 @@
 //!
 //! Exit codes: 0 success, 2 bad input or usage (one message on stderr, nothing on stdout).
 
+mod frf;
+mod plot;
 mod report;
+mod simulate;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -32,6 +35,11 @@ enum Command {
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
+    /// Free or forced vibration under a road excitation: CSV of t, q, q', q'' and per
+    /// suspension deflection and force (and energies with --energy).
+    Simulate(Box<simulate::SimulateArgs>),
+    /// Frequency response (transmissibility) from road-input patterns to y, theta, phi.
+    Frf(frf::FrfArgs),
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -75,5 +83,7 @@ fn run(cli: &Cli) -> Result<String, String> {
                 Format::Json => report::json(&analysis),
             })
         }
+        Command::Simulate(args) => simulate::run(args),
+        Command::Frf(args) => frf::run(args),
     }
 }

@@ -5,8 +5,8 @@
 //! re-exports the crates and shows how they fit:
 //!
 //! model ([`model`]) → kinematics ([`kinematics`]) → Lagrange derivation ([`lagrange`]) →
-//! linear system ([`linear`]) → modal analysis I and II ([`modal`]); road inputs
-//! ([`excitation`]) beside them.
+//! linear system ([`linear`]) → modal analysis I and II ([`modal`]) and time and frequency
+//! response ([`response`]); road inputs ([`excitation`]) beside them.
 //!
 //! ```
 //! use roverdyn::prelude::*;
@@ -24,6 +24,7 @@ pub use roverdyn_lagrange as lagrange;
 pub use roverdyn_linear as linear;
 pub use roverdyn_modal as modal;
 pub use roverdyn_model as model;
+pub use roverdyn_response as response;
 
 /// Any error of the pipeline from model file to modal analysis.
 #[derive(Debug, thiserror::Error)]
@@ -38,6 +39,12 @@ pub enum Error {
     /// A modal solver failed.
     #[error(transparent)]
     Modal(#[from] modal::ModalError),
+    /// An excitation model is invalid.
+    #[error(transparent)]
+    Excitation(#[from] excitation::ExcitationError),
+    /// A time or frequency response failed.
+    #[error(transparent)]
+    Response(#[from] response::ResponseError),
 }
 
 /// The one-line entry points on a [`model::Platform`].

@@ -1,0 +1,131 @@
+//! `roverdyn frf`: transmissibility from road-input patterns to y, θ, φ.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use clap::Args;
+use roverdyn::kinematics::DOF_NAMES;
+use roverdyn::prelude::*;
+use roverdyn::response::frf::{InputPattern, frequency_response, log_frequencies};
+
+use crate::plot;
+
+#[derive(Debug, Args)]
+pub struct FrfArgs {
+    /// The TOML model file.
+    model: PathBuf,
+    /// Lowest circular frequency [rad/s].
+    #[arg(long, default_value_t = 0.1)]
+    from: f64,
+    /// Highest circular frequency [rad/s].
+    #[arg(long, default_value_t = 100.0)]
+    to: f64,
+    /// Number of log-spaced frequencies.
+    #[arg(long, default_value_t = 2000)]
+    points: usize,
+    /// The suspension (1-based) of the single-suspension pattern.
+    #[arg(long, default_value_t = 1)]
+    suspension: usize,
+    /// Write the CSV here instead of stdout.
+    #[arg(long)]
+    output: Option<PathBuf>,
+    /// Write the magnitude plot to this .svg file.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+}
+
+pub fn run(args: &FrfArgs) -> Result<String, String> {
+    if let Some(p) = &args.plot {
+        plot::check_extension(p).map_err(|e| format!("--plot {}: {e}", p.display()))?;
+    }
+    let platform = Platform::from_toml_file(&args.model).map_err(|e| e.to_string())?;
+    let n_susp = platform.suspensions().len();
+    if args.suspension == 0 || args.suspension > n_susp {
+        return Err(format!(
+            "--suspension must be in 1..={n_susp}, got {}",
+            args.suspension
+        ));
+    }
+    let system = platform
+        .linear_system()
+        .map_err(|e| format!("{}: {e}", args.model.display()))?;
+    let omegas = log_frequencies(args.from, args.to, args.points).map_err(|e| e.to_string())?;
+    let patterns = [
+        InputPattern::Bounce,
+        InputPattern::Roll,
+        InputPattern::Pitch,
+        InputPattern::Single(args.suspension - 1),
+    ];
+    let weights: Vec<Vec<f64>> = patterns.iter().map(|p| p.weights(&platform)).collect();
+    let h = frequency_response(&system, &weights, &omegas);
+    let n = system.dof();
+    let mut csv = String::from("omega,frequency_hz");
+    for p in &patterns {
+        for dof in DOF_NAMES {
+            let _ = write!(csv, ",{0}_{dof}_mag,{0}_{dof}_phase", p.name());
+        }
+    }
+    csv.push('\n');
+    for (k, w) in omegas.iter().enumerate() {
+        let _ = write!(csv, "{w:e},{:e}", w / std::f64::consts::TAU);
+        for hp in &h {
+            for z in &hp[k * n..(k + 1) * n] {
+                if !(z.re.is_finite() && z.im.is_finite()) {
+                    return Err(format!(
+                        "{}: the frequency response is singular at omega = {w} rad/s",
+                        args.model.display()
+                    ));
+                }
+                let _ = write!(csv, ",{:e},{:e}", z.norm(), z.arg());
+            }
+        }
+        csv.push('\n');
+    }
+    let mut summary = String::new();
+    if let Some(path) = &args.plot {
+        let natural: Vec<f64> = platform
+            .modal()
+            .map_err(|e| e.to_string())?
+            .undamped
+            .iter()
+            .map(|m| m.omega)
+            .collect();
+        let curves: Vec<(String, Vec<[f64; 3]>)> = patterns
+            .iter()
+            .zip(&h)
+            .map(|(p, hp)| {
+                (
+                    p.name(),
+                    (0..omegas.len())
+                        .map(|k| [hp[k * n].norm(), hp[k * n + 1].norm(), hp[k * n + 2].norm()])
+                        .collect(),
+                )
+            })
+            .collect();
+        let svg = plot::frequency_response(
+            &omegas,
+            &curves,
+            &natural,
+            &format!(
+                "{} — transmissibility from road input",
+                args.model.display()
+            ),
+        );
+        std::fs::write(path, svg)
+            .map_err(|e| format!("{}: cannot write the plot: {e}", path.display()))?;
+        let _ = writeln!(summary, "wrote {}", path.display());
+    }
+    match &args.output {
+        Some(path) => {
+            std::fs::write(path, &csv)
+                .map_err(|e| format!("{}: cannot write the CSV: {e}", path.display()))?;
+            Ok(format!(
+                "wrote {} ({} frequencies, {} patterns)\n{summary}",
+                path.display(),
+                omegas.len(),
+                patterns.len()
+            ))
+        }
+        None => Ok(csv),
+    }
+}

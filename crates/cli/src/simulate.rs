@@ -1,0 +1,630 @@
+//! `roverdyn simulate`: flags and scenario files → excitation and options → CSV, plot, summary.
+
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+use clap::{Args, ValueEnum};
+use roverdyn::excitation::{
+    Flat, Harmonic, HarmonicInput, Iso8608, MovingRoad, Obstacle, ObstacleShape, Profile,
+    RoadInput, SmoothRoad, check_coverage, read_profile_csv,
+};
+use roverdyn::kinematics::DOF_NAMES;
+use roverdyn::prelude::*;
+use roverdyn::response::{
+    Method, Response, SimulationOptions, energy, simulate, suspension_outputs,
+};
+use serde::Deserialize;
+
+use crate::plot;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MethodArg {
+    /// Matrix exponential with first-order hold (default).
+    Exact,
+    /// Classical Runge-Kutta 4, fixed step.
+    Rk4,
+    /// Adaptive Dormand-Prince 5(4).
+    Dopri5,
+    /// Newmark average acceleration.
+    Newmark,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RoadArg {
+    /// No input (default).
+    Smooth,
+    /// u_i = A sin(omega t + phase), standing still.
+    Harmonic,
+    /// Half-sine bump at speed V.
+    Bump,
+    /// Ramp (curb) at speed V.
+    Curb,
+    /// ISO 8608 random road at speed V.
+    Iso8608,
+    /// Measured distance,left,right CSV at speed V.
+    Profile,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum TrackArg {
+    /// z < 0.
+    Left,
+    /// z > 0.
+    Right,
+    /// Both tracks.
+    Both,
+}
+
+#[derive(Debug, Args)]
+pub struct SimulateArgs {
+    /// The TOML model file (or `model` in the scenario's [simulation] table).
+    model: Option<PathBuf>,
+    /// A scenario TOML file with [simulation] and [excitation] tables; flags override it.
+    #[arg(long)]
+    scenario: Option<PathBuf>,
+    /// Duration [s] (default 10).
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Output interval and fixed step [s] (default 0.001).
+    #[arg(long)]
+    dt: Option<f64>,
+    /// Integration method.
+    #[arg(long, value_enum)]
+    method: Option<MethodArg>,
+    /// dopri5 relative tolerance (default 1e-9).
+    #[arg(long)]
+    rtol: Option<f64>,
+    /// dopri5 absolute tolerance (default 1e-12).
+    #[arg(long)]
+    atol: Option<f64>,
+    /// Initial displacement relative to static equilibrium, e.g. y=0.02,theta=0,phi=0 [m, rad].
+    #[arg(long)]
+    initial: Option<String>,
+    /// Initial velocity, e.g. y=0.1 [m/s, rad/s].
+    #[arg(long = "initial-velocity")]
+    initial_velocity: Option<String>,
+    /// Road excitation.
+    #[arg(long, value_enum)]
+    road: Option<RoadArg>,
+    /// harmonic: amplitude A [m] at every suspension.
+    #[arg(long)]
+    amplitude: Option<f64>,
+    /// harmonic: circular frequency [rad/s].
+    #[arg(long)]
+    omega: Option<f64>,
+    /// harmonic: phase [rad] (default 0).
+    #[arg(long)]
+    phase: Option<f64>,
+    /// bump/curb: height [m] (negative: pothole or step down).
+    #[arg(long, allow_hyphen_values = true)]
+    height: Option<f64>,
+    /// bump/curb: bump length or rise length [m].
+    #[arg(long)]
+    length: Option<f64>,
+    /// bump/curb/iso8608/profile: forward speed [m/s].
+    #[arg(long)]
+    speed: Option<f64>,
+    /// bump/curb: ground distance of the obstacle's start ahead of the centre of mass [m] (default 1).
+    #[arg(long, allow_hyphen_values = true)]
+    start: Option<f64>,
+    /// bump/curb: which wheel track (default both).
+    #[arg(long, value_enum)]
+    track: Option<TrackArg>,
+    /// iso8608: road class A..H.
+    #[arg(long)]
+    class: Option<String>,
+    /// iso8608: seed of the random phases (default 1).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// profile: the distance,left,right CSV [m].
+    #[arg(long)]
+    profile: Option<PathBuf>,
+    /// Write the CSV here instead of stdout.
+    #[arg(long)]
+    output: Option<PathBuf>,
+    /// Write a six-panel figure (y, theta, phi and their rates) to this .svg file.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    /// Add the energy columns (kinetic, elastic, dissipated, road_work, energy_balance).
+    #[arg(long)]
+    energy: bool,
+    /// Report q, deflections and forces absolute (static equilibrium added).
+    #[arg(long)]
+    absolute: bool,
+}
+
+/// A per-suspension value in a scenario file: one number for all, or one per suspension.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+enum PerSuspension {
+    One(f64),
+    Many(Vec<f64>),
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ScenarioFile {
+    #[serde(default)]
+    simulation: ScenarioSimulation,
+    #[serde(default)]
+    excitation: ScenarioExcitation,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ScenarioSimulation {
+    model: Option<PathBuf>,
+    duration: Option<f64>,
+    dt: Option<f64>,
+    method: Option<MethodArg>,
+    rtol: Option<f64>,
+    atol: Option<f64>,
+    initial: Option<toml::Table>,
+    initial_velocity: Option<toml::Table>,
+    output: Option<PathBuf>,
+    plot: Option<PathBuf>,
+    energy: Option<bool>,
+    absolute: Option<bool>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ScenarioExcitation {
+    road: Option<RoadArg>,
+    amplitude: Option<PerSuspension>,
+    omega: Option<PerSuspension>,
+    phase: Option<PerSuspension>,
+    height: Option<f64>,
+    length: Option<f64>,
+    speed: Option<f64>,
+    start: Option<f64>,
+    track: Option<TrackArg>,
+    class: Option<String>,
+    seed: Option<u64>,
+    correlation: Option<f64>,
+    profile: Option<PathBuf>,
+}
+
+fn read_scenario(path: &Path) -> Result<ScenarioFile, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("{}: cannot read the scenario file: {e}", path.display()))?;
+    toml::from_str(&text).map_err(|e| {
+        let (line, column) = e.span().map_or((1, 1), |s| {
+            let before = &text[..s.start.min(text.len())];
+            (
+                before.matches('\n').count() + 1,
+                before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1,
+            )
+        });
+        format!(
+            "{}: line {line}, column {column}: {}",
+            path.display(),
+            e.message().trim()
+        )
+    })
+}
+
+/// Parses `y=0.02,theta=0` (CLI) into a full q vector.
+fn parse_coordinates(flag: &str, text: &str) -> Result<Vec<f64>, String> {
+    let mut q = vec![0.0; DOF_NAMES.len()];
+    for item in text.split(',').filter(|s| !s.trim().is_empty()) {
+        let (name, value) = item.split_once('=').ok_or_else(|| {
+            format!("{flag}: expected name=value pairs like y=0.02, got `{item}`")
+        })?;
+        let index = DOF_NAMES
+            .iter()
+            .position(|n| *n == name.trim())
+            .ok_or_else(|| {
+                format!(
+                    "{flag}: unknown coordinate `{}`, expected one of y, theta, phi",
+                    name.trim()
+                )
+            })?;
+        let v: f64 = value
+            .trim()
+            .parse()
+            .map_err(|_| format!("{flag}: `{}` is not a number", value.trim()))?;
+        if !v.is_finite() {
+            return Err(format!("{flag}: {} must be finite, got {v}", name.trim()));
+        }
+        q[index] = v;
+    }
+    Ok(q)
+}
+
+/// Scenario `initial = { y = 0.02 }` tables into a q vector.
+fn table_coordinates(file: &Path, key: &str, table: &toml::Table) -> Result<Vec<f64>, String> {
+    let mut q = vec![0.0; DOF_NAMES.len()];
+    for (name, value) in table {
+        let index = DOF_NAMES
+            .iter()
+            .position(|n| n == name)
+            .ok_or_else(|| format!("{}: [simulation] {key}: unknown coordinate `{name}`, expected one of y, theta, phi", file.display()))?;
+        let v = value
+            .as_float()
+            .or_else(|| value.as_integer().map(|i| i as f64))
+            .ok_or_else(|| {
+                format!(
+                    "{}: [simulation] {key}.{name} must be a number",
+                    file.display()
+                )
+            })?;
+        q[index] = v;
+    }
+    Ok(q)
+}
+
+/// Resolves a path in a scenario file relative to the scenario's folder.
+fn relative_to(scenario: Option<&Path>, path: &Path) -> PathBuf {
+    match scenario.and_then(Path::parent) {
+        Some(dir) if path.is_relative() => dir.join(path),
+        _ => path.to_path_buf(),
+    }
+}
+
+fn per_suspension(
+    file: &str,
+    key: &str,
+    value: Option<&PerSuspension>,
+    n: usize,
+) -> Result<Option<Vec<f64>>, String> {
+    match value {
+        None => Ok(None),
+        Some(PerSuspension::One(v)) => Ok(Some(vec![*v; n])),
+        Some(PerSuspension::Many(v)) if v.len() == n => Ok(Some(v.clone())),
+        Some(PerSuspension::Many(v)) => Err(format!(
+            "{file}: [excitation] {key} must hold {n} values (one per suspension), got {}",
+            v.len()
+        )),
+    }
+}
+
+pub fn run(args: &SimulateArgs) -> Result<String, String> {
+    let scenario = match &args.scenario {
+        Some(path) => read_scenario(path)?,
+        None => ScenarioFile::default(),
+    };
+    let scenario_path = args.scenario.as_deref();
+    let scenario_name =
+        scenario_path.map_or_else(|| "--scenario".to_string(), |p| p.display().to_string());
+    let (sim, exc) = (&scenario.simulation, &scenario.excitation);
+    let model =
+        match (&args.model, &sim.model) {
+            (Some(m), _) => m.clone(),
+            (None, Some(m)) => relative_to(scenario_path, m),
+            (None, None) => return Err(
+                "simulate needs a MODEL.toml argument or a scenario whose [simulation] has `model`"
+                    .into(),
+            ),
+        };
+    let platform = Platform::from_toml_file(&model).map_err(|e| e.to_string())?;
+    let system = platform
+        .linear_system()
+        .map_err(|e| format!("{}: {e}", model.display()))?;
+    let n_susp = platform.suspensions().len();
+
+    let method = match args.method.or(sim.method).unwrap_or(MethodArg::Exact) {
+        MethodArg::Exact => Method::Exact,
+        MethodArg::Rk4 => Method::Rk4,
+        MethodArg::Dopri5 => Method::Dopri5,
+        MethodArg::Newmark => Method::Newmark,
+    };
+    let initial = match (&args.initial, &sim.initial) {
+        (Some(text), _) => parse_coordinates("--initial", text)?,
+        (None, Some(t)) => table_coordinates(Path::new(&scenario_name), "initial", t)?,
+        (None, None) => Vec::new(),
+    };
+    let initial_velocity = match (&args.initial_velocity, &sim.initial_velocity) {
+        (Some(text), _) => parse_coordinates("--initial-velocity", text)?,
+        (None, Some(t)) => table_coordinates(Path::new(&scenario_name), "initial_velocity", t)?,
+        (None, None) => Vec::new(),
+    };
+    let options = SimulationOptions {
+        duration: args.duration.or(sim.duration).unwrap_or(10.0),
+        dt: args.dt.or(sim.dt).unwrap_or(1e-3),
+        method,
+        rtol: args
+            .rtol
+            .or(sim.rtol)
+            .unwrap_or(roverdyn::response::DEFAULT_RTOL),
+        atol: args
+            .atol
+            .or(sim.atol)
+            .unwrap_or(roverdyn::response::DEFAULT_ATOL),
+        initial,
+        initial_velocity,
+    };
+    let plot_given = args
+        .plot
+        .clone()
+        .or_else(|| sim.plot.as_ref().map(|p| relative_to(scenario_path, p)));
+    if let Some(p) = &plot_given {
+        plot::check_extension(p).map_err(|e| format!("--plot {}: {e}", p.display()))?;
+    }
+    let road = build_road(
+        args,
+        exc,
+        &scenario_name,
+        scenario_path,
+        &platform,
+        n_susp,
+        options.duration,
+    )?;
+    let response = simulate(&system, road.as_ref(), &options).map_err(|e| e.to_string())?;
+
+    let absolute = args.absolute || sim.absolute.unwrap_or(false);
+    let with_energy = args.energy || sim.energy.unwrap_or(false);
+    let q_st: Vec<f64> = system.static_equilibrium().iter().copied().collect();
+    let csv = csv_text(
+        &platform,
+        &response,
+        absolute.then_some(q_st.as_slice()),
+        with_energy,
+    );
+    let mut summary = String::new();
+    let output = args
+        .output
+        .clone()
+        .or_else(|| sim.output.as_ref().map(|p| relative_to(scenario_path, p)));
+    let plot_path = args
+        .plot
+        .clone()
+        .or_else(|| sim.plot.as_ref().map(|p| relative_to(scenario_path, p)));
+    if let Some(path) = &plot_path {
+        let svg = plot::time_history(
+            &response,
+            absolute.then_some(q_st.as_slice()),
+            &format!("{} — {}", model.display(), method.as_str()),
+        )
+        .map_err(|e| format!("--plot {}: {e}", path.display()))?;
+        std::fs::write(path, svg)
+            .map_err(|e| format!("{}: cannot write the plot: {e}", path.display()))?;
+    }
+    match &output {
+        Some(path) => {
+            let mut file = std::fs::File::create(path)
+                .map_err(|e| format!("{}: cannot write the CSV: {e}", path.display()))?;
+            file.write_all(csv.as_bytes())
+                .map_err(|e| format!("{}: cannot write the CSV: {e}", path.display()))?;
+            let _ = writeln!(
+                summary,
+                "wrote {} ({} samples, t = 0..{} s, method {}, {} evaluations)",
+                path.display(),
+                response.len(),
+                response.t[response.len() - 1],
+                method.as_str(),
+                response.evaluations
+            );
+            if let Some(p) = &plot_path {
+                let _ = writeln!(summary, "wrote {}", p.display());
+            }
+            Ok(summary)
+        }
+        None => Ok(csv),
+    }
+}
+
+fn build_road(
+    args: &SimulateArgs,
+    exc: &ScenarioExcitation,
+    scenario_name: &str,
+    scenario_path: Option<&Path>,
+    platform: &Platform,
+    n: usize,
+    duration: f64,
+) -> Result<Box<dyn RoadInput>, String> {
+    let kind = args.road.or(exc.road).unwrap_or(RoadArg::Smooth);
+    let need = |flag: &str, value: Option<f64>| {
+        value.ok_or_else(|| format!("--road {} needs --{flag}", road_name(kind)))
+    };
+    let points: Vec<(f64, f64)> = platform
+        .suspensions()
+        .iter()
+        .map(|s| (s.x(), s.z()))
+        .collect();
+    let speed = || need("speed", args.speed.or(exc.speed));
+    let map = |e: roverdyn::excitation::ExcitationError| format!("--road {}: {e}", road_name(kind));
+    let misplaced: Vec<&str> = [
+        (
+            "amplitude",
+            args.amplitude.is_some(),
+            matches!(kind, RoadArg::Harmonic),
+        ),
+        (
+            "omega",
+            args.omega.is_some(),
+            matches!(kind, RoadArg::Harmonic),
+        ),
+        (
+            "height",
+            args.height.is_some(),
+            matches!(kind, RoadArg::Bump | RoadArg::Curb),
+        ),
+        (
+            "length",
+            args.length.is_some(),
+            matches!(kind, RoadArg::Bump | RoadArg::Curb),
+        ),
+        (
+            "class",
+            args.class.is_some(),
+            matches!(kind, RoadArg::Iso8608),
+        ),
+        (
+            "profile",
+            args.profile.is_some(),
+            matches!(kind, RoadArg::Profile),
+        ),
+        (
+            "speed",
+            args.speed.is_some(),
+            !matches!(kind, RoadArg::Smooth | RoadArg::Harmonic),
+        ),
+    ]
+    .iter()
+    .filter(|(_, given, applies)| *given && !applies)
+    .map(|(name, _, _)| *name)
+    .collect();
+    if let Some(flag) = misplaced.first() {
+        return Err(format!(
+            "--{flag} does not apply to --road {}",
+            road_name(kind)
+        ));
+    }
+    Ok(match kind {
+        RoadArg::Smooth => Box::new(SmoothRoad { suspensions: n }),
+        RoadArg::Harmonic => {
+            let from_file =
+                |key: &str, v: Option<&PerSuspension>| per_suspension(scenario_name, key, v, n);
+            let amplitude = match args.amplitude {
+                Some(a) => vec![a; n],
+                None => from_file("amplitude", exc.amplitude.as_ref())?
+                    .ok_or("--road harmonic needs --amplitude")?,
+            };
+            let omega = match args.omega {
+                Some(w) => vec![w; n],
+                None => from_file("omega", exc.omega.as_ref())?
+                    .ok_or("--road harmonic needs --omega")?,
+            };
+            let phase = match args.phase {
+                Some(p) => vec![p; n],
+                None => from_file("phase", exc.phase.as_ref())?.unwrap_or_else(|| vec![0.0; n]),
+            };
+            let inputs = (0..n)
+                .map(|i| HarmonicInput {
+                    amplitude: amplitude[i],
+                    omega: omega[i],
+                    phase: phase[i],
+                })
+                .collect();
+            Box::new(Harmonic::new(inputs).map_err(map)?)
+        }
+        RoadArg::Bump | RoadArg::Curb => {
+            let shape = if kind == RoadArg::Bump {
+                ObstacleShape::HalfSine
+            } else {
+                ObstacleShape::Ramp
+            };
+            let obstacle = Obstacle::new(
+                shape,
+                need("height", args.height.or(exc.height))?,
+                need("length", args.length.or(exc.length))?,
+                args.start.or(exc.start).unwrap_or(1.0),
+            )
+            .map_err(map)?;
+            let track = args.track.or(exc.track).unwrap_or(TrackArg::Both);
+            let on = |side: TrackArg| -> Box<dyn Profile> {
+                if track == TrackArg::Both || track == side {
+                    Box::new(obstacle)
+                } else {
+                    Box::new(Flat)
+                }
+            };
+            Box::new(
+                MovingRoad::new(points, speed()?, on(TrackArg::Left), on(TrackArg::Right))
+                    .map_err(map)?,
+            )
+        }
+        RoadArg::Iso8608 => {
+            let class = args
+                .class
+                .clone()
+                .or_else(|| exc.class.clone())
+                .ok_or("--road iso8608 needs --class")?;
+            let mut iso =
+                Iso8608::class(&class, args.seed.or(exc.seed).unwrap_or(1)).map_err(map)?;
+            if let Some(rho) = exc.correlation {
+                iso.correlation = rho;
+            }
+            let (left, right) = iso.tracks().map_err(map)?;
+            Box::new(
+                MovingRoad::new(points, speed()?, Box::new(left), Box::new(right)).map_err(map)?,
+            )
+        }
+        RoadArg::Profile => {
+            let path = match (&args.profile, &exc.profile) {
+                (Some(p), _) => p.clone(),
+                (None, Some(p)) => relative_to(scenario_path, p),
+                (None, None) => return Err("--road profile needs --profile road.csv".into()),
+            };
+            let (left, right) = read_profile_csv(&path).map_err(|e| e.to_string())?;
+            let road = MovingRoad::new(points, speed()?, Box::new(left.clone()), Box::new(right))
+                .map_err(map)?;
+            check_coverage(&left, road.ground_span(duration))
+                .map_err(|e| format!("{}: {e}", path.display()))?;
+            Box::new(road)
+        }
+    })
+}
+
+fn road_name(kind: RoadArg) -> &'static str {
+    match kind {
+        RoadArg::Smooth => "smooth",
+        RoadArg::Harmonic => "harmonic",
+        RoadArg::Bump => "bump",
+        RoadArg::Curb => "curb",
+        RoadArg::Iso8608 => "iso8608",
+        RoadArg::Profile => "profile",
+    }
+}
+
+/// The CSV: `t,y,theta,phi,y_dot,theta_dot,phi_dot` first (the contract), then accelerations,
+/// per-suspension deflection and force, and the energies.
+fn csv_text(
+    platform: &Platform,
+    r: &Response,
+    static_equilibrium: Option<&[f64]>,
+    with_energy: bool,
+) -> String {
+    let names: Vec<String> = platform
+        .suspensions()
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            s.name()
+                .map_or_else(|| (i + 1).to_string(), |n| n.replace([',', ' ', '"'], "_"))
+        })
+        .collect();
+    let mut out = String::with_capacity(r.len() * 300);
+    out.push_str("t,y,theta,phi,y_dot,theta_dot,phi_dot,y_ddot,theta_ddot,phi_ddot");
+    for name in &names {
+        let _ = write!(out, ",deflection_{name},force_{name}");
+    }
+    if with_energy {
+        out.push_str(",kinetic,elastic,dissipated,road_work,energy_balance");
+    }
+    out.push('\n');
+    let sus = suspension_outputs(platform, r, static_equilibrium);
+    let energies = with_energy.then(|| energy(platform, r));
+    let offset = static_equilibrium.unwrap_or(&[0.0, 0.0, 0.0]);
+    for k in 0..r.len() {
+        let _ = write!(out, "{}", r.t[k]);
+        for (i, v) in r.q(k).iter().enumerate() {
+            let _ = write!(out, ",{:e}", v + offset[i]);
+        }
+        for v in r.q_dot(k).iter().chain(r.q_ddot(k)) {
+            let _ = write!(out, ",{v:e}");
+        }
+        for i in 0..sus.suspensions {
+            let j = k * sus.suspensions + i;
+            let _ = write!(out, ",{:e},{:e}", sus.deflection[j], sus.force[j]);
+        }
+        if let Some(e) = &energies {
+            let _ = write!(
+                out,
+                ",{:e},{:e},{:e},{:e},{:e}",
+                e.kinetic[k],
+                e.elastic[k],
+                e.dissipated[k],
+                e.road_work[k],
+                e.balance(k)
+            );
+        }
+        out.push('\n');
+    }
+    out
+}
