@@ -256,3 +256,289 @@ fn missing_file_and_bad_flag_exit_2() {
     assert!(out.stdout.is_empty());
     assert!(String::from_utf8(out.stderr).unwrap().contains("xml"));
 }
+
+fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap().split(',').map(String::from).collect();
+    let rows = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
+#[test]
+fn simulate_writes_the_contract_csv_equal_to_the_library_response() {
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("free.csv");
+    let o = out.to_str().unwrap();
+    let run = roverdyn(&[
+        "simulate",
+        "examples/paper.toml",
+        "--initial",
+        "y=0.02",
+        "--duration",
+        "10",
+        "--dt",
+        "0.001",
+        "--output",
+        o,
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let (header, rows) = read_csv(&out);
+    assert_eq!(
+        header[..7],
+        ["t", "y", "theta", "phi", "y_dot", "theta_dot", "phi_dot"]
+    );
+    assert_eq!(rows.len(), 10_001);
+    assert_relative_eq!(rows[10_000][0], 10.0, epsilon = 1e-12);
+    // The CLI prints shortest round-trip numbers: the library's response, bit for bit.
+    use roverdyn::prelude::*;
+    use roverdyn::response::{SimulationOptions, simulate};
+    let system = Platform::paper().linear_system().unwrap();
+    let options = SimulationOptions {
+        initial: vec![0.02, 0.0, 0.0],
+        ..SimulationOptions::default()
+    };
+    let r = simulate(
+        &system,
+        &roverdyn::excitation::SmoothRoad { suspensions: 6 },
+        &options,
+    )
+    .unwrap();
+    for k in [0, 1, 777, 10_000] {
+        for i in 0..3 {
+            assert_eq!(rows[k][1 + i].to_bits(), r.q(k)[i].to_bits());
+            assert_eq!(rows[k][4 + i].to_bits(), r.q_dot(k)[i].to_bits());
+        }
+    }
+}
+
+#[test]
+fn simulate_scenario_with_per_suspension_harmonics_and_energy_columns() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("scenario");
+    std::fs::create_dir_all(&dir).unwrap();
+    let model = root().join("examples/paper.toml");
+    let scenario = dir.join("run.toml");
+    std::fs::write(
+        &scenario,
+        format!(
+            "[simulation]\nmodel = {:?}\nduration = 1.0\ndt = 0.002\nmethod = \"newmark\"\noutput = \"run.csv\"\nplot = \"run.svg\"\nenergy = true\n\n[excitation]\nroad = \"harmonic\"\namplitude = [0.02, 0.0, 0.02, 0.0, 0.02, 0.0]\nomega = 30.0\nphase = [0.0, 0.0, 1.0, 0.0, 2.0, 0.0]\n",
+            model.to_str().unwrap()
+        ),
+    )
+    .unwrap();
+    let run = roverdyn(&["simulate", "--scenario", scenario.to_str().unwrap()]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let (header, rows) = read_csv(&dir.join("run.csv"));
+    assert_eq!(rows.len(), 501);
+    assert_eq!(header.last().unwrap(), "energy_balance");
+    assert!(header.contains(&"force_6".to_string()));
+    let svg = std::fs::read_to_string(dir.join("run.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("θ [rad]") && svg.contains("t [s]"));
+}
+
+#[test]
+fn simulate_moving_roads_run() {
+    let profile = Path::new(env!("CARGO_TARGET_TMPDIR")).join("road.csv");
+    std::fs::write(
+        &profile,
+        "distance,left,right\n-2,0,0\n5,0.01,0.0\n20,0,0.02\n",
+    )
+    .unwrap();
+    for args in [
+        vec![
+            "--road", "bump", "--height", "0.05", "--length", "0.3", "--speed", "2", "--track",
+            "left",
+        ],
+        vec![
+            "--road", "curb", "--height", "-0.04", "--length", "0.1", "--speed", "1.5", "--start",
+            "0.5",
+        ],
+        vec![
+            "--road", "iso8608", "--class", "C", "--speed", "3", "--seed", "42",
+        ],
+        vec![
+            "--road",
+            "profile",
+            "--profile",
+            profile.to_str().unwrap(),
+            "--speed",
+            "2",
+        ],
+    ] {
+        let mut all = vec![
+            "simulate",
+            "examples/paper.toml",
+            "--duration",
+            "2",
+            "--dt",
+            "0.005",
+        ];
+        all.extend(args.iter().copied());
+        let out = roverdyn(&all);
+        assert!(
+            out.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = String::from_utf8(out.stdout).unwrap();
+        assert_eq!(text.lines().count(), 402, "{args:?}");
+        let moved = text.lines().skip(1).any(|l| {
+            l.split(',')
+                .nth(1)
+                .is_some_and(|y| y.parse::<f64>().unwrap().abs() > 1e-5)
+        });
+        assert!(moved, "{args:?}: the road should move the platform");
+    }
+}
+
+#[test]
+fn simulate_bad_inputs_exit_2() {
+    let profile = Path::new(env!("CARGO_TARGET_TMPDIR")).join("short_road.csv");
+    std::fs::write(&profile, "distance,left,right\n0,0,0\n1,0.01,0.0\n").unwrap();
+    let bad_profile = Path::new(env!("CARGO_TARGET_TMPDIR")).join("bad_road.csv");
+    std::fs::write(&bad_profile, "distance,left,right\n0,0,0\n1,nan,0.0\n").unwrap();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["--dt", "0"], "`dt` must be finite and > 0, got 0"),
+        (
+            vec!["--duration", "-1"],
+            "`duration` must be finite and > 0, got -1",
+        ),
+        (
+            vec!["--initial", "z=1"],
+            "--initial: unknown coordinate `z`",
+        ),
+        (
+            vec!["--initial", "y=abc"],
+            "--initial: `abc` is not a number",
+        ),
+        (
+            vec!["--road", "harmonic", "--amplitude", "0.02"],
+            "--road harmonic needs --omega",
+        ),
+        (
+            vec!["--road", "bump", "--amplitude", "0.02"],
+            "--amplitude does not apply to --road bump",
+        ),
+        (
+            vec![
+                "--road", "bump", "--height", "0.1", "--length", "0", "--speed", "1",
+            ],
+            "`length` must be finite and > 0 m",
+        ),
+        (
+            vec!["--road", "iso8608", "--class", "J", "--speed", "1"],
+            "`class` must be one of A",
+        ),
+        (
+            vec!["--method", "rk4", "--dt", "0.1"],
+            "exceeds the stability limit",
+        ),
+        (vec!["--plot", "x.png"], "PNG output is not supported yet"),
+        (
+            vec![
+                "--road",
+                "profile",
+                "--profile",
+                profile.to_str().unwrap(),
+                "--speed",
+                "2",
+            ],
+            "the road profile covers 0 m to 1 m",
+        ),
+        (
+            vec![
+                "--road",
+                "profile",
+                "--profile",
+                bad_profile.to_str().unwrap(),
+                "--speed",
+                "2",
+            ],
+            "line 3: `left` must be finite",
+        ),
+        (
+            vec!["--method", "dopri5", "--rtol", "0"],
+            "`rtol` must be finite and > 0",
+        ),
+    ];
+    for (args, needle) in cases {
+        let mut all = vec!["simulate", "examples/paper.toml", "--duration", "0.5"];
+        all.extend(args.iter().copied());
+        let out = roverdyn(&all);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(out.stdout.is_empty(), "{args:?}");
+        let stderr = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(stderr.lines().count(), 1, "{args:?}: {stderr}");
+        assert!(
+            stderr.contains(needle),
+            "{args:?}: {needle:?} not in {stderr}"
+        );
+    }
+    let scenario = Path::new(env!("CARGO_TARGET_TMPDIR")).join("bad_scenario.toml");
+    std::fs::write(
+        &scenario,
+        "[simulation]\nmodel = \"x.toml\"\ndurtion = 1.0\n",
+    )
+    .unwrap();
+    let out = roverdyn(&["simulate", "--scenario", scenario.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        stderr.contains("bad_scenario.toml: line 3") && stderr.contains("unknown field `durtion`"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn frf_csv_peaks_at_the_natural_frequencies() {
+    let out = roverdyn(&[
+        "frf",
+        "examples/paper.toml",
+        "--from",
+        "20",
+        "--to",
+        "60",
+        "--points",
+        "4001",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(
+        header[..4],
+        ["omega", "frequency_hz", "bounce_y_mag", "bounce_y_phase"]
+    );
+    assert_eq!(header.len(), 2 + 4 * 3 * 2);
+    let rows: Vec<Vec<f64>> = lines
+        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), 4001);
+    // Pitch response to the pitch pattern peaks at the lowest mode (ω03 = 29.81, pitch-dominated).
+    let col = header.iter().position(|h| *h == "pitch_theta_mag").unwrap();
+    let peak = rows
+        .iter()
+        .max_by(|a, b| a[col].total_cmp(&b[col]))
+        .unwrap();
+    assert!((peak[0] - 29.8).abs() < 0.2, "peak at {}", peak[0]);
+    let out = roverdyn(&["frf", "examples/paper.toml", "--from", "10", "--to", "1"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8(out.stderr)
+            .unwrap()
+            .contains("0 < from < to")
+    );
+}

@@ -37,8 +37,10 @@ enum Command {
     },
     /// Free or forced vibration under a road excitation: CSV of t, q, q', q'' and per
     /// suspension deflection and force (and energies with --energy).
+    #[command(allow_negative_numbers = true, args_override_self = true)]
     Simulate(Box<simulate::SimulateArgs>),
     /// Frequency response (transmissibility) from road-input patterns to y, theta, phi.
+    #[command(allow_negative_numbers = true, args_override_self = true)]
     Frf(frf::FrfArgs),
 }
 

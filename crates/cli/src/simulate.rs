@@ -100,7 +100,7 @@ pub struct SimulateArgs {
     #[arg(long)]
     phase: Option<f64>,
     /// bump/curb: height [m] (negative: pothole or step down).
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long)]
     height: Option<f64>,
     /// bump/curb: bump length or rise length [m].
     #[arg(long)]
@@ -109,7 +109,7 @@ pub struct SimulateArgs {
     #[arg(long)]
     speed: Option<f64>,
     /// bump/curb: ground distance of the obstacle's start ahead of the centre of mass [m] (default 1).
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long)]
     start: Option<f64>,
     /// bump/curb: which wheel track (default both).
     #[arg(long, value_enum)]
