@@ -4,6 +4,7 @@
 //!   other, and the errata of the printed formulas; exit 1 when a check fails.
 //! - `ci`: what `.ci/run` runs (fmt, clippy, tests, validate), via `$CARGO`.
 
+mod figures;
 mod validate;
 
 use std::path::PathBuf;

@@ -246,6 +246,7 @@ fn validate(root: &Path) -> Result<bool, roverdyn::Error> {
     );
 
     errata(&system, &analysis);
+    ok &= crate::figures::run(&platform, &system, &analysis)?;
     if ok {
         println!("\nvalidate: all checks passed");
     }
