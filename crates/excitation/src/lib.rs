@@ -48,6 +48,11 @@ pub trait RoadInput: std::fmt::Debug + Send + Sync {
     /// Writes u_i(t) [m] into `u` and u_i'(t) [m/s] into `u_dot` (both of length
     /// [`RoadInput::suspensions`]).
     fn inputs(&self, t: f64, u: &mut [f64], u_dot: &mut [f64]);
+
+    /// Whether the inputs are zero at all times (lets solvers skip them). Default `false`.
+    fn is_silent(&self) -> bool {
+        false
+    }
 }
 
 /// The paper's option 1: a perfectly smooth road, no input at any suspension.
@@ -65,6 +70,10 @@ impl RoadInput for SmoothRoad {
     fn inputs(&self, _t: f64, u: &mut [f64], u_dot: &mut [f64]) {
         u.fill(0.0);
         u_dot.fill(0.0);
+    }
+
+    fn is_silent(&self) -> bool {
+        true
     }
 }
 
@@ -96,6 +105,10 @@ impl Superposition {
 impl RoadInput for Superposition {
     fn suspensions(&self) -> usize {
         self.parts.first().map_or(0, |p| p.suspensions())
+    }
+
+    fn is_silent(&self) -> bool {
+        self.parts.iter().all(|p| p.is_silent())
     }
 
     fn inputs(&self, t: f64, u: &mut [f64], u_dot: &mut [f64]) {

@@ -20,6 +20,8 @@ pub(crate) struct Problem<'a> {
     pub bv: Vec<f64>,
     /// The excitation.
     pub road: &'a dyn RoadInput,
+    /// The road never moves (its inputs are zero at all times).
+    pub silent: bool,
 }
 
 impl<'a> Problem<'a> {
@@ -41,12 +43,16 @@ impl<'a> Problem<'a> {
             bu: rows(&ss.road_displacement_input, n, n),
             bv: rows(&ss.road_velocity_input, n, n),
             road,
+            silent: road.is_silent(),
         }
     }
 
     /// Road inputs at t into `u`, `u_dot`, and the state forcing's lower half
     /// M⁻¹(B_u u + B_v u') into `force` (length n). Returns whether the forcing is zero.
     pub fn forcing(&self, t: f64, u: &mut [f64], u_dot: &mut [f64], force: &mut [f64]) -> bool {
+        if self.silent {
+            return true;
+        }
         self.road.inputs(t, u, u_dot);
         let silent = u.iter().chain(u_dot.iter()).all(|v| *v == 0.0);
         if silent {
@@ -76,53 +82,80 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-/// Collects samples into a [`Response`].
-pub(crate) struct Recorder {
-    response: Response,
+/// Collects samples into a [`Response`], reusing its buffers (inputs kept only for a road
+/// that is not silent).
+pub(crate) struct Recorder<'r> {
+    response: &'r mut Response,
+    store_inputs: bool,
 }
 
-impl Recorder {
-    pub fn new(n: usize, inputs: usize, samples: usize) -> Self {
+impl<'r> Recorder<'r> {
+    pub fn new(
+        response: &'r mut Response,
+        n: usize,
+        inputs: usize,
+        samples: usize,
+        store_inputs: bool,
+    ) -> Self {
+        response.dof = n;
+        response.inputs = inputs;
+        response.zeros.clear();
+        response.zeros.resize(inputs, 0.0);
+        response.evaluations = 0;
+        let stored = if store_inputs { samples * inputs } else { 0 };
+        for (v, len) in [
+            (&mut response.t, samples),
+            (&mut response.q, samples * n),
+            (&mut response.q_dot, samples * n),
+            (&mut response.q_ddot, samples * n),
+            (&mut response.u, stored),
+            (&mut response.u_dot, stored),
+        ] {
+            v.clear();
+            v.reserve(len);
+        }
         Self {
-            response: Response {
-                dof: n,
-                inputs,
-                t: Vec::with_capacity(samples),
-                q: Vec::with_capacity(samples * n),
-                q_dot: Vec::with_capacity(samples * n),
-                q_ddot: Vec::with_capacity(samples * n),
-                u: Vec::with_capacity(samples * inputs),
-                u_dot: Vec::with_capacity(samples * inputs),
-                evaluations: 0,
-            },
+            response,
+            store_inputs,
         }
     }
 
-    /// Records sample (t, x, q'') with the inputs; errors if anything is non-finite.
-    pub fn push(
-        &mut self,
-        t: f64,
-        x: &[f64],
-        q_ddot: &[f64],
-        u: &[f64],
-        u_dot: &[f64],
-    ) -> Result<(), ResponseError> {
+    /// Records the next sample (t, x = (q, q'), q'') with the inputs.
+    #[inline]
+    pub fn push(&mut self, t: f64, x: &[f64], q_ddot: &[f64], u: &[f64], u_dot: &[f64]) {
         let n = self.response.dof;
-        if !x.iter().chain(q_ddot).all(|v| v.is_finite()) {
-            return Err(ResponseError::NonFinite { t });
-        }
-        let r = &mut self.response;
+        let r = &mut *self.response;
         r.t.push(t);
-        r.q.extend_from_slice(&x[..n]);
-        r.q_dot.extend_from_slice(&x[n..]);
-        r.q_ddot.extend_from_slice(q_ddot);
-        r.u.extend_from_slice(u);
-        r.u_dot.extend_from_slice(u_dot);
-        Ok(())
+        r.q.extend(x[..n].iter().copied());
+        r.q_dot.extend(x[n..2 * n].iter().copied());
+        r.q_ddot.extend(q_ddot.iter().copied());
+        if self.store_inputs {
+            r.u.extend(u.iter().copied());
+            r.u_dot.extend(u_dot.iter().copied());
+        }
     }
 
-    pub fn finish(mut self, evaluations: usize) -> Response {
-        self.response.evaluations = evaluations;
-        self.response
+    /// Finishes the response, or reports the time of the first non-finite sample.
+    pub fn finish(self, evaluations: usize) -> Result<(), ResponseError> {
+        let r = &mut *self.response;
+        let n = r.dof;
+        // v · 0 is 0 for every finite v and NaN otherwise; the sample is searched only when
+        // something is non-finite.
+        let probe = |v: &[f64]| v.iter().map(|x| x * 0.0).sum::<f64>();
+        let all_finite = (probe(&r.q) + probe(&r.q_dot) + probe(&r.q_ddot)).is_finite();
+        if !all_finite {
+            let bad = (0..r.t.len())
+                .find(|&k| {
+                    r.q[k * n..(k + 1) * n]
+                        .iter()
+                        .chain(&r.q_dot[k * n..(k + 1) * n])
+                        .chain(&r.q_ddot[k * n..(k + 1) * n])
+                        .any(|v| !v.is_finite())
+                })
+                .unwrap_or(0);
+            return Err(ResponseError::NonFinite { t: r.t[bad] });
+        }
+        r.evaluations = evaluations;
+        Ok(())
     }
 }

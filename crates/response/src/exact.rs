@@ -8,7 +8,14 @@ use crate::{Response, ResponseError};
 /// Φ = e^{AΔt}, Γ_a and Γ_b (each 2n × 2n, row-major) of the first-order-hold step
 /// x_{k+1} = Φ x_k + Γ_a b_k + Γ_b (b_{k+1} − b_k), from the exponential of
 /// [[AΔt, IΔt, 0], [0, 0, I], [0, 0, 0]].
-pub(crate) fn discretize(a: &[f64], m: usize, dt: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+/// The first-order-hold step matrices, row-major 2n × 2n.
+pub(crate) struct Discrete {
+    phi: Vec<f64>,
+    gamma_a: Vec<f64>,
+    gamma_b: Vec<f64>,
+}
+
+pub(crate) fn discretize(a: &[f64], m: usize, dt: f64) -> Discrete {
     let mut big = DMatrix::zeros(3 * m, 3 * m);
     for i in 0..m {
         for j in 0..m {
@@ -27,18 +34,99 @@ pub(crate) fn discretize(a: &[f64], m: usize, dt: f64) -> (Vec<f64>, Vec<f64>, V
         }
         out
     };
-    (block(0), block(m), block(2 * m))
+    Discrete {
+        phi: block(0),
+        gamma_a: block(m),
+        gamma_b: block(2 * m),
+    }
 }
 
 pub(crate) fn run(
     p: &Problem<'_>,
+    out: &mut Response,
     x0: &[f64],
     dt: f64,
     steps: usize,
-) -> Result<Response, ResponseError> {
+) -> Result<(), ResponseError> {
+    let discrete = discretize(&p.a, 2 * p.n, dt);
+    if p.n == 3 {
+        run_fixed::<6, 3>(p, out, &discrete, x0, dt, steps)
+    } else {
+        run_dynamic(p, out, &discrete, x0, dt, steps)
+    }
+}
+
+/// The stepping loop on fixed-size arrays (state size `M` = 2 `N`), which the compiler
+/// unrolls: the hot path for the 3-DOF platform.
+fn run_fixed<const M: usize, const N: usize>(
+    p: &Problem<'_>,
+    out: &mut Response,
+    d: &Discrete,
+    x0: &[f64],
+    dt: f64,
+    steps: usize,
+) -> Result<(), ResponseError> {
+    // Column-major copies, so that the products below are sums of scaled columns, which the
+    // compiler turns into packed (SIMD) arithmetic.
+    let phi: [[f64; M]; M] = std::array::from_fn(|j| std::array::from_fn(|i| d.phi[i * M + j]));
+    // Only the lower half of b is non-zero: columns N..M of Γ_a and Γ_b act.
+    let ga: [[f64; M]; N] =
+        std::array::from_fn(|j| std::array::from_fn(|i| d.gamma_a[i * M + N + j]));
+    let gb: [[f64; M]; N] =
+        std::array::from_fn(|j| std::array::from_fn(|i| d.gamma_b[i * M + N + j]));
+    let lower: [[f64; N]; M] =
+        std::array::from_fn(|j| std::array::from_fn(|i| p.a[(N + i) * M + j]));
+    let mut rec = Recorder::new(out, N, p.inputs, steps + 1, !p.silent);
+    let (mut u, mut u_dot) = (vec![0.0; p.inputs], vec![0.0; p.inputs]);
+    let (mut force, mut next_force) = ([0.0; N], [0.0; N]);
+    let mut x: [f64; M] = std::array::from_fn(|i| x0[i]);
+    let acceleration = |x: &[f64; M], force: &[f64; N]| -> [f64; N] {
+        let mut a = *force;
+        for (column, &xj) in lower.iter().zip(x) {
+            for i in 0..N {
+                a[i] += column[i] * xj;
+            }
+        }
+        a
+    };
+    let mut silent = p.forcing(0.0, &mut u, &mut u_dot, &mut force);
+    rec.push(0.0, &x, &acceleration(&x, &force), &u, &u_dot);
+    for k in 1..=steps {
+        let t = k as f64 * dt;
+        let next_silent = p.forcing(t, &mut u, &mut u_dot, &mut next_force);
+        let mut next = [0.0; M];
+        for (column, &xj) in phi.iter().zip(&x) {
+            for i in 0..M {
+                next[i] += column[i] * xj;
+            }
+        }
+        if !(silent && next_silent) {
+            for j in 0..N {
+                let (a, b) = (force[j], next_force[j] - force[j]);
+                for i in 0..M {
+                    next[i] += ga[j][i] * a + gb[j][i] * b;
+                }
+            }
+        }
+        x = next;
+        force = next_force;
+        silent = next_silent;
+        rec.push(t, &x, &acceleration(&x, &force), &u, &u_dot);
+    }
+    rec.finish(steps)
+}
+
+/// The stepping loop for any size.
+fn run_dynamic(
+    p: &Problem<'_>,
+    out: &mut Response,
+    d: &Discrete,
+    x0: &[f64],
+    dt: f64,
+    steps: usize,
+) -> Result<(), ResponseError> {
     let (n, m) = (p.n, 2 * p.n);
-    let (phi, gamma_a, gamma_b) = discretize(&p.a, m, dt);
-    let mut rec = Recorder::new(n, p.inputs, steps + 1);
+    let mut rec = Recorder::new(out, n, p.inputs, steps + 1, !p.silent);
     let (mut u, mut u_dot) = (vec![0.0; p.inputs], vec![0.0; p.inputs]);
     let (mut force, mut next_force) = (vec![0.0; n], vec![0.0; n]);
     let mut x = x0.to_vec();
@@ -46,27 +134,56 @@ pub(crate) fn run(
     let mut derivative = vec![0.0; m];
     let mut silent = p.forcing(0.0, &mut u, &mut u_dot, &mut force);
     p.derivative(&x, &force, &mut derivative);
-    rec.push(0.0, &x, &derivative[n..], &u, &u_dot)?;
+    rec.push(0.0, &x, &derivative[n..], &u, &u_dot);
     for k in 1..=steps {
         let t = k as f64 * dt;
         let next_silent = p.forcing(t, &mut u, &mut u_dot, &mut next_force);
-        for i in 0..m {
-            let mut v = dot(&phi[i * m..(i + 1) * m], &x);
+        for (i, slot) in next.iter_mut().enumerate() {
+            let mut v = dot(&d.phi[i * m..(i + 1) * m], &x);
             if !(silent && next_silent) {
                 // b has zero upper half: only the columns n..2n of Γ_a, Γ_b act.
-                let ga = &gamma_a[i * m + n..(i + 1) * m];
-                let gb = &gamma_b[i * m + n..(i + 1) * m];
+                let ga = &d.gamma_a[i * m + n..(i + 1) * m];
+                let gb = &d.gamma_b[i * m + n..(i + 1) * m];
                 for j in 0..n {
                     v += ga[j] * force[j] + gb[j] * (next_force[j] - force[j]);
                 }
             }
-            next[i] = v;
+            *slot = v;
         }
         std::mem::swap(&mut x, &mut next);
         std::mem::swap(&mut force, &mut next_force);
         silent = next_silent;
         p.derivative(&x, &force, &mut derivative);
-        rec.push(t, &x, &derivative[n..], &u, &u_dot)?;
+        rec.push(t, &x, &derivative[n..], &u, &u_dot);
     }
-    Ok(rec.finish(steps))
+    rec.finish(steps)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use roverdyn_excitation::Harmonic;
+    use roverdyn_linear::LinearSystem;
+    use roverdyn_model::Platform;
+
+    #[test]
+    fn fixed_and_dynamic_loops_agree() {
+        let system = LinearSystem::from_platform(&Platform::paper()).unwrap();
+        let road = Harmonic::uniform(6, 0.01, 31.0, 0.2).unwrap();
+        let p = Problem::new(&system, &road);
+        let x0 = [0.01, 0.0, 0.002, 0.0, 0.1, 0.0];
+        let d = discretize(&p.a, 6, 1e-3);
+        let mut a = Response::default();
+        run_fixed::<6, 3>(&p, &mut a, &d, &x0, 1e-3, 500).unwrap();
+        let mut b = Response::default();
+        run_dynamic(&p, &mut b, &d, &x0, 1e-3, 500).unwrap();
+        for k in 0..a.len() {
+            for i in 0..3 {
+                assert!((a.q(k)[i] - b.q(k)[i]).abs() <= 1e-15 + 1e-12 * b.q(k)[i].abs());
+                assert!(
+                    (a.q_ddot(k)[i] - b.q_ddot(k)[i]).abs() <= 1e-12 * (1.0 + b.q_ddot(k)[i].abs())
+                );
+            }
+        }
+    }
 }

@@ -53,14 +53,15 @@ fn check_rk4_step(system: &LinearSystem, dt: f64) -> Result<(), ResponseError> {
 
 pub(crate) fn rk4(
     p: &Problem<'_>,
+    out: &mut Response,
     system: &LinearSystem,
     x0: &[f64],
     dt: f64,
     steps: usize,
-) -> Result<Response, ResponseError> {
+) -> Result<(), ResponseError> {
     check_rk4_step(system, dt)?;
     let (n, m) = (p.n, 2 * p.n);
-    let mut rec = Recorder::new(n, p.inputs, steps + 1);
+    let mut rec = Recorder::new(out, n, p.inputs, steps + 1, !p.silent);
     let (mut u, mut u_dot) = (vec![0.0; p.inputs], vec![0.0; p.inputs]);
     let mut force = vec![0.0; n];
     let mut x = x0.to_vec();
@@ -73,7 +74,7 @@ pub(crate) fn rk4(
     );
     p.forcing(0.0, &mut u, &mut u_dot, &mut force);
     p.derivative(&x, &force, &mut k1);
-    rec.push(0.0, &x, &k1[n..], &u, &u_dot)?;
+    rec.push(0.0, &x, &k1[n..], &u, &u_dot);
     let mut evaluations = 1;
     for k in 0..steps {
         let t = k as f64 * dt;
@@ -97,9 +98,9 @@ pub(crate) fn rk4(
         }
         p.derivative(&x, &force, &mut k1);
         evaluations += 4;
-        rec.push((k + 1) as f64 * dt, &x, &k1[n..], &u, &u_dot)?;
+        rec.push((k + 1) as f64 * dt, &x, &k1[n..], &u, &u_dot);
     }
-    Ok(rec.finish(evaluations))
+    rec.finish(evaluations)
 }
 
 // Dormand–Prince 5(4) coefficients (Dormand & Prince 1980; Hairer, Nørsett, Wanner, Solving
@@ -160,15 +161,16 @@ const MIN_RELATIVE_STEP: f64 = 1e-14;
 
 pub(crate) fn dopri5(
     p: &Problem<'_>,
+    out: &mut Response,
     x0: &[f64],
     dt: f64,
     steps: usize,
     rtol: f64,
     atol: f64,
-) -> Result<Response, ResponseError> {
+) -> Result<(), ResponseError> {
     let (n, m) = (p.n, 2 * p.n);
     let t_end = steps as f64 * dt;
-    let mut rec = Recorder::new(n, p.inputs, steps + 1);
+    let mut rec = Recorder::new(out, n, p.inputs, steps + 1, !p.silent);
     let (mut u, mut u_dot) = (vec![0.0; p.inputs], vec![0.0; p.inputs]);
     let mut force = vec![0.0; n];
     let mut k = vec![vec![0.0; m]; 7];
@@ -182,7 +184,7 @@ pub(crate) fn dopri5(
         p.derivative(x, &force, out);
     };
     f(0.0, &x, &mut k[0], &mut u, &mut u_dot);
-    rec.push(0.0, &x, &k[0][n..], &u, &u_dot)?;
+    rec.push(0.0, &x, &k[0][n..], &u, &u_dot);
     let mut evaluations = 1;
     let scale = |a: f64, b: f64| atol + rtol * a.abs().max(b.abs());
     // Initial step (Hairer, Nørsett, Wanner II.4).
@@ -249,7 +251,7 @@ pub(crate) fn dopri5(
                 }
                 f(ts, &sample, &mut deriv, &mut u, &mut u_dot);
                 evaluations += 1;
-                rec.push(ts, &sample, &deriv[n..], &u, &u_dot)?;
+                rec.push(ts, &sample, &deriv[n..], &u, &u_dot);
                 next_sample += 1;
             }
             x.copy_from_slice(&x_new);
@@ -264,7 +266,7 @@ pub(crate) fn dopri5(
             factor_limit = 1.0;
         }
     }
-    Ok(rec.finish(evaluations))
+    rec.finish(evaluations)
 }
 
 /// Newmark-β with β = ¼, γ = ½ (average acceleration), in acceleration form:
@@ -272,11 +274,12 @@ pub(crate) fn dopri5(
 /// then x_{k+1} = x_k + Δt v_k + Δt² ((½−β) a_k + β a_{k+1}), v_{k+1} = v_k + Δt ((1−γ) a_k + γ a_{k+1}).
 pub(crate) fn newmark(
     p: &Problem<'_>,
+    out: &mut Response,
     system: &LinearSystem,
     x0: &[f64],
     dt: f64,
     steps: usize,
-) -> Result<Response, ResponseError> {
+) -> Result<(), ResponseError> {
     const BETA: f64 = 0.25;
     const GAMMA: f64 = 0.5;
     let n = p.n;
@@ -290,7 +293,7 @@ pub(crate) fn newmark(
             value: dt,
         });
     };
-    let mut rec = Recorder::new(n, p.inputs, steps + 1);
+    let mut rec = Recorder::new(out, n, p.inputs, steps + 1, !p.silent);
     let (mut u, mut u_dot) = (vec![0.0; p.inputs], vec![0.0; p.inputs]);
     let load = |u: &[f64], ud: &[f64]| {
         bu * DVector::from_column_slice(u) + bv * DVector::from_column_slice(ud)
@@ -311,7 +314,7 @@ pub(crate) fn newmark(
         x[n..].copy_from_slice(v.as_slice());
     };
     write(&mut x, &q, &v);
-    rec.push(0.0, &x, a.as_slice(), &u, &u_dot)?;
+    rec.push(0.0, &x, a.as_slice(), &u, &u_dot);
     for k in 1..=steps {
         let t = k as f64 * dt;
         p.road.inputs(t, &mut u, &mut u_dot);
@@ -322,9 +325,9 @@ pub(crate) fn newmark(
         v = predictor_v + &a_new * (GAMMA * dt);
         a = a_new;
         write(&mut x, &q, &v);
-        rec.push(t, &x, a.as_slice(), &u, &u_dot)?;
+        rec.push(t, &x, a.as_slice(), &u, &u_dot);
     }
-    Ok(rec.finish(steps))
+    rec.finish(steps)
 }
 
 #[cfg(test)]

@@ -115,7 +115,7 @@ impl Default for SimulationOptions {
 }
 
 /// A computed response: samples at t_k = k Δt from 0 to the duration inclusive.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Default)]
 pub struct Response {
     dof: usize,
     inputs: usize,
@@ -126,6 +126,8 @@ pub struct Response {
     q_ddot: Vec<f64>,
     u: Vec<f64>,
     u_dot: Vec<f64>,
+    /// Inputs of a silent road (all zero), returned by [`Response::u`] when none are stored.
+    zeros: Vec<f64>,
     /// Right-hand-side evaluations (rk4, dopri5) or steps (exact, newmark).
     pub evaluations: usize,
 }
@@ -170,13 +172,17 @@ impl Response {
     /// Road inputs u at sample k.
     #[must_use]
     pub fn u(&self, k: usize) -> &[f64] {
-        &self.u[k * self.inputs..(k + 1) * self.inputs]
+        self.u
+            .get(k * self.inputs..(k + 1) * self.inputs)
+            .unwrap_or(&self.zeros)
     }
 
     /// Road input rates u' at sample k.
     #[must_use]
     pub fn u_dot(&self, k: usize) -> &[f64] {
-        &self.u_dot[k * self.inputs..(k + 1) * self.inputs]
+        self.u_dot
+            .get(k * self.inputs..(k + 1) * self.inputs)
+            .unwrap_or(&self.zeros)
     }
 }
 
@@ -191,6 +197,22 @@ pub fn simulate(
     road: &dyn RoadInput,
     options: &SimulationOptions,
 ) -> Result<Response, ResponseError> {
+    let mut response = Response::default();
+    simulate_into(system, road, options, &mut response)?;
+    Ok(response)
+}
+
+/// As [`simulate`], writing into `response` and reusing its buffers (for parameter sweeps and
+/// repeated runs: no allocation once the buffers are large enough).
+///
+/// # Errors
+/// As [`simulate`]; `response` then holds no meaningful samples.
+pub fn simulate_into(
+    system: &LinearSystem,
+    road: &dyn RoadInput,
+    options: &SimulationOptions,
+    response: &mut Response,
+) -> Result<(), ResponseError> {
     for (key, value) in [("duration", options.duration), ("dt", options.dt)] {
         if !(value.is_finite() && value > 0.0) {
             return Err(ResponseError::NotPositive { key, value });
@@ -230,15 +252,21 @@ pub fn simulate(
     // Samples 0..=steps; rounding keeps t = duration as the last sample.
     let steps = (options.duration / options.dt - 1e-9).ceil().max(1.0) as usize;
     let problem = dense::Problem::new(system, road);
-    let response = match options.method {
-        Method::Exact => exact::run(&problem, &x0, options.dt, steps)?,
-        Method::Rk4 => integrators::rk4(&problem, system, &x0, options.dt, steps)?,
-        Method::Dopri5 => {
-            integrators::dopri5(&problem, &x0, options.dt, steps, options.rtol, options.atol)?
-        }
-        Method::Newmark => integrators::newmark(&problem, system, &x0, options.dt, steps)?,
-    };
-    Ok(response)
+    let out = response;
+    match options.method {
+        Method::Exact => exact::run(&problem, out, &x0, options.dt, steps),
+        Method::Rk4 => integrators::rk4(&problem, out, system, &x0, options.dt, steps),
+        Method::Dopri5 => integrators::dopri5(
+            &problem,
+            out,
+            &x0,
+            options.dt,
+            steps,
+            options.rtol,
+            options.atol,
+        ),
+        Method::Newmark => integrators::newmark(&problem, out, system, &x0, options.dt, steps),
+    }
 }
 
 /// The 2n state x = (q, q') at sample k of a response, as a vector.

@@ -1,0 +1,63 @@
+//! Criterion benchmarks of the time-response methods and the frequency response on the
+//! paper's platform (group `response`): 10 s of free vibration from y0 = 0.02 m with 1 kHz
+//! output, and the transmissibility at 10,000 frequencies. Before timing, each method's largest
+//! state error against the exact solution is printed (README, "Benchmarks").
+//! Run: `cargo bench --bench response`.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use roverdyn::excitation::SmoothRoad;
+use roverdyn::prelude::*;
+use roverdyn::response::frf::{InputPattern, frequency_response, log_frequencies};
+use roverdyn::response::{Method, Response, SimulationOptions, simulate, simulate_into, state};
+use std::hint::black_box;
+
+fn response(c: &mut Criterion) {
+    let platform = Platform::paper();
+    let system = platform.linear_system().expect("valid");
+    let road = SmoothRoad { suspensions: 6 };
+    let options = |method| SimulationOptions {
+        duration: 10.0,
+        dt: 1e-3,
+        method,
+        initial: vec![0.02, 0.0, 0.0],
+        ..SimulationOptions::default()
+    };
+    let exact = simulate(&system, &road, &options(Method::Exact)).expect("exact");
+    for method in [Method::Exact, Method::Rk4, Method::Dopri5, Method::Newmark] {
+        let r = simulate(&system, &road, &options(method)).expect("runs");
+        let q_err = (0..r.len())
+            .map(|k| {
+                (0..3)
+                    .map(|i| (r.q(k)[i] - exact.q(k)[i]).abs())
+                    .fold(0.0, f64::max)
+            })
+            .fold(0.0, f64::max);
+        let x_err = (0..r.len())
+            .map(|k| (state(&r, k) - state(&exact, k)).amax())
+            .fold(0.0, f64::max);
+        eprintln!(
+            "response/{}: max |q - q_exact| = {q_err:.2e}, max |x - x_exact| = {x_err:.2e}, {} evaluations",
+            method.as_str(),
+            r.evaluations
+        );
+    }
+    let mut group = c.benchmark_group("response");
+    for method in [Method::Exact, Method::Rk4, Method::Dopri5, Method::Newmark] {
+        let o = options(method);
+        // The output buffers are reused between runs, as in a parameter sweep: what is timed is
+        // the computation, not the page faults of a fresh 1 MB allocation.
+        let mut out = Response::default();
+        group.bench_function(method.as_str(), |b| {
+            b.iter(|| simulate_into(black_box(&system), &road, black_box(&o), &mut out))
+        });
+    }
+    let omegas = log_frequencies(0.1, 1000.0, 10_000).expect("range");
+    let patterns = vec![InputPattern::Bounce.weights(&platform)];
+    group.bench_function("frf_10000", |b| {
+        b.iter(|| frequency_response(black_box(&system), &patterns, black_box(&omegas)))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, response);
+criterion_main!(benches);
