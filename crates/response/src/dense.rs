@@ -87,6 +87,7 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
 pub(crate) struct Recorder<'r> {
     response: &'r mut Response,
     store_inputs: bool,
+    next: usize,
 }
 
 impl<'r> Recorder<'r> {
@@ -111,34 +112,66 @@ impl<'r> Recorder<'r> {
             (&mut response.u, stored),
             (&mut response.u_dot, stored),
         ] {
+            // Sized once; samples are then written in place (cheaper than growing the vectors).
             v.clear();
-            v.reserve(len);
+            v.resize(len, 0.0);
         }
         Self {
             response,
             store_inputs,
+            next: 0,
         }
+    }
+
+    /// As [`Recorder::push`] for a state of compile-time size (the 3-DOF hot path).
+    #[inline]
+    pub fn push_array<const N: usize>(
+        &mut self,
+        t: f64,
+        q: &[f64],
+        q_dot: &[f64],
+        q_ddot: &[f64; N],
+        u: &[f64],
+        u_dot: &[f64],
+    ) {
+        let (k, r) = (self.next, &mut *self.response);
+        r.t[k] = t;
+        r.q[k * N..(k + 1) * N].copy_from_slice(&q[..N]);
+        r.q_dot[k * N..(k + 1) * N].copy_from_slice(&q_dot[..N]);
+        r.q_ddot[k * N..(k + 1) * N].copy_from_slice(q_ddot);
+        if self.store_inputs {
+            let m = r.inputs;
+            r.u[k * m..(k + 1) * m].copy_from_slice(u);
+            r.u_dot[k * m..(k + 1) * m].copy_from_slice(u_dot);
+        }
+        self.next += 1;
     }
 
     /// Records the next sample (t, x = (q, q'), q'') with the inputs.
     #[inline]
     pub fn push(&mut self, t: f64, x: &[f64], q_ddot: &[f64], u: &[f64], u_dot: &[f64]) {
-        let n = self.response.dof;
-        let r = &mut *self.response;
-        r.t.push(t);
-        r.q.extend(x[..n].iter().copied());
-        r.q_dot.extend(x[n..2 * n].iter().copied());
-        r.q_ddot.extend(q_ddot.iter().copied());
+        let (n, k, r) = (self.response.dof, self.next, &mut *self.response);
+        r.t[k] = t;
+        r.q[k * n..(k + 1) * n].copy_from_slice(&x[..n]);
+        r.q_dot[k * n..(k + 1) * n].copy_from_slice(&x[n..2 * n]);
+        r.q_ddot[k * n..(k + 1) * n].copy_from_slice(q_ddot);
         if self.store_inputs {
-            r.u.extend(u.iter().copied());
-            r.u_dot.extend(u_dot.iter().copied());
+            let m = r.inputs;
+            r.u[k * m..(k + 1) * m].copy_from_slice(u);
+            r.u_dot[k * m..(k + 1) * m].copy_from_slice(u_dot);
         }
+        self.next += 1;
     }
 
     /// Finishes the response, or reports the time of the first non-finite sample.
     pub fn finish(self, evaluations: usize) -> Result<(), ResponseError> {
         let r = &mut *self.response;
         let n = r.dof;
+        // Drop samples never written (none, unless a solver stopped early).
+        r.t.truncate(self.next);
+        for v in [&mut r.q, &mut r.q_dot, &mut r.q_ddot] {
+            v.truncate(self.next * n);
+        }
         // v · 0 is 0 for every finite v and NaN otherwise; the sample is searched only when
         // something is non-finite.
         let probe = |v: &[f64]| v.iter().map(|x| x * 0.0).sum::<f64>();

@@ -90,7 +90,7 @@ fn run_fixed<const M: usize, const N: usize>(
         a
     };
     let mut silent = p.forcing(0.0, &mut u, &mut u_dot, &mut force);
-    rec.push(0.0, &x, &acceleration(&x, &force), &u, &u_dot);
+    rec.push_array::<N>(0.0, &x[..N], &x[N..], &acceleration(&x, &force), &u, &u_dot);
     for k in 1..=steps {
         let t = k as f64 * dt;
         let next_silent = p.forcing(t, &mut u, &mut u_dot, &mut next_force);
@@ -111,7 +111,7 @@ fn run_fixed<const M: usize, const N: usize>(
         x = next;
         force = next_force;
         silent = next_silent;
-        rec.push(t, &x, &acceleration(&x, &force), &u, &u_dot);
+        rec.push_array::<N>(t, &x[..N], &x[N..], &acceleration(&x, &force), &u, &u_dot);
     }
     rec.finish(steps)
 }
