@@ -91,6 +91,29 @@ fn run_fixed<const M: usize, const N: usize>(
     };
     let mut silent = p.forcing(0.0, &mut u, &mut u_dot, &mut force);
     rec.push_array::<N>(0.0, &x[..N], &x[N..], &acceleration(&x, &force), &u, &u_dot);
+    if p.silent {
+        // Free vibration: x_{k+1} = Φ x_k, nothing else in the loop.
+        let rows: [[f64; M]; M] = std::array::from_fn(|i| std::array::from_fn(|j| phi[j][i]));
+        for k in 1..=steps {
+            x = std::array::from_fn(|i| {
+                let r = &rows[i];
+                let mut v = 0.0;
+                for j in 0..M {
+                    v += r[j] * x[j];
+                }
+                v
+            });
+            rec.push_array::<N>(
+                k as f64 * dt,
+                &x[..N],
+                &x[N..],
+                &acceleration(&x, &force),
+                &u,
+                &u_dot,
+            );
+        }
+        return rec.finish(steps);
+    }
     for k in 1..=steps {
         let t = k as f64 * dt;
         let next_silent = p.forcing(t, &mut u, &mut u_dot, &mut next_force);
