@@ -4,9 +4,11 @@
 use approx::assert_relative_eq;
 use nalgebra::{Complex, DMatrix, DVector};
 use proptest::prelude::*;
+use roverdyn::excitation::SmoothRoad;
 use roverdyn::lagrange::{DerivationOptions, assemble_equations, derive_equations};
 use roverdyn::linear::LinearSystem;
 use roverdyn::modal::*;
+use roverdyn::response::{Method, SimulationOptions, energy, simulate};
 use roverdyn_suite as support;
 use support::all_eigenvalues;
 
@@ -207,6 +209,53 @@ fn check_damped(
         );
     }
     Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    /// With c = 0 and no input the exact method conserves T + V to 1e-9 over 10 s.
+    #[test]
+    fn exact_method_conserves_energy_without_damping(
+        p in support::platform(),
+        q0 in proptest::collection::vec(-0.02..0.02f64, 3),
+        v0 in proptest::collection::vec(-0.2..0.2f64, 3),
+    ) {
+        let undamped = support::without_damping(&p);
+        let sys = LinearSystem::from_platform(&undamped).unwrap();
+        let options = SimulationOptions { initial: q0, initial_velocity: v0, ..SimulationOptions::default() };
+        let r = simulate(&sys, &SmoothRoad { suspensions: undamped.suspensions().len() }, &options).unwrap();
+        let e = energy(&undamped, &r);
+        let e0 = e.kinetic[0] + e.elastic[0];
+        prop_assume!(e0 > 1e-12);
+        for k in (0..r.len()).step_by(101) {
+            prop_assert!((e.kinetic[k] + e.elastic[k] - e0).abs() <= 1e-9 * e0, "t = {}", r.t[k]);
+        }
+    }
+
+    /// With damping and no input, E(t) + dissipated(t) = E(0) for every method within its
+    /// tolerance (the Simpson quadrature of the dissipation bounds the exact ones).
+    #[test]
+    fn damped_free_vibration_balances_energy(
+        p in support::platform(),
+        q0 in proptest::collection::vec(-0.02..0.02f64, 3),
+    ) {
+        let sys = LinearSystem::from_platform(&p).unwrap();
+        let road = SmoothRoad { suspensions: p.suspensions().len() };
+        // Resolve the fastest eigenvalue: 240 steps per 2π/|s|max, so that the Simpson rule's
+        // error on the dissipated power (which varies at up to 2|s|) stays below 1e-6.
+        let fastest = damped_modes_eigen(&sys, &ModalOptions::default()).unwrap().iter().map(|m| m.omega_n()).fold(0.0, f64::max);
+        let dt = (std::f64::consts::TAU / fastest / 240.0).min(1e-3);
+        let options = SimulationOptions { duration: 400.0 * dt, dt, initial: q0, ..SimulationOptions::default() };
+        for (method, tolerance) in [(Method::Exact, 1e-5), (Method::Dopri5, 1e-5), (Method::Rk4, 1e-4), (Method::Newmark, 2e-2)] {
+            let r = simulate(&sys, &road, &SimulationOptions { method, ..options.clone() }).unwrap();
+            let e = energy(&p, &r);
+            let e0 = e.kinetic[0] + e.elastic[0];
+            prop_assume!(e0 > 1e-12);
+            let worst = (0..r.len()).map(|k| e.balance(k).abs()).fold(0.0, f64::max);
+            prop_assert!(worst <= tolerance * e0, "{method:?}: {:e} of E(0)", worst / e0);
+        }
+    }
 }
 
 #[test]

@@ -110,3 +110,16 @@ pub fn all_eigenvalues(modes: &[roverdyn::modal::DampedMode]) -> Vec<nalgebra::C
         })
         .collect()
 }
+
+/// The same platform with every damping coefficient set to zero.
+pub fn without_damping(p: &Platform) -> Platform {
+    let suspensions = p
+        .suspensions()
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            Suspension::new(i + 1, None, s.x(), s.z(), s.stiffness(), 0.0).expect("valid")
+        })
+        .collect();
+    Platform::new(p.body().clone(), suspensions, p.gravity()).expect("valid")
+}
