@@ -343,6 +343,26 @@ fn simulate_scenario_with_per_suspension_harmonics_and_energy_columns() {
     assert!(header.contains(&"force_6".to_string()));
     let svg = std::fs::read_to_string(dir.join("run.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("θ [rad]") && svg.contains("t [s]"));
+    // The same figure as PNG, chosen by the extension.
+    let png = dir.join("run.png");
+    let run = roverdyn(&[
+        "simulate",
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--plot",
+        png.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(
+        &bytes[..8],
+        &[0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a]
+    );
+    assert_eq!(&bytes[12..16], b"IHDR");
 }
 
 #[test]
@@ -442,7 +462,10 @@ fn simulate_bad_inputs_exit_2() {
             vec!["--method", "rk4", "--dt", "0.1"],
             "exceeds the stability limit",
         ),
-        (vec!["--plot", "x.png"], "PNG output is not supported yet"),
+        (
+            vec!["--plot", "x.pdf"],
+            "unknown plot format \"pdf\", use .svg or .png",
+        ),
         (
             vec![
                 "--road",

@@ -29,7 +29,7 @@ pub struct FrfArgs {
     /// Write the CSV here instead of stdout.
     #[arg(long)]
     output: Option<PathBuf>,
-    /// Write the magnitude plot to this .svg file.
+    /// Write the magnitude plot to this .svg or .png file.
     #[arg(long)]
     plot: Option<PathBuf>,
 }
@@ -102,17 +102,14 @@ pub fn run(args: &FrfArgs) -> Result<String, String> {
                 )
             })
             .collect();
-        let svg = plot::frequency_response(
-            &omegas,
-            &curves,
-            &natural,
-            &format!(
-                "{} — transmissibility from road input",
-                args.model.display()
-            ),
+        let (width, height) = plot::frequency_response_size();
+        let title = format!(
+            "{} — transmissibility from road input",
+            args.model.display()
         );
-        std::fs::write(path, svg)
-            .map_err(|e| format!("{}: cannot write the plot: {e}", path.display()))?;
+        plot::write(path, width, height, |c| {
+            plot::frequency_response(c, &omegas, &curves, &natural, &title)
+        })?;
         let _ = writeln!(summary, "wrote {}", path.display());
     }
     match &args.output {

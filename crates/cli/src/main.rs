@@ -2,6 +2,8 @@
 //!
 //! Exit codes: 0 success, 2 bad input or usage (one message on stderr, nothing on stdout).
 
+mod canvas;
+mod font;
 mod frf;
 mod plot;
 mod report;

@@ -1,48 +1,90 @@
-//! Figures as SVG: the six-panel time history (like the paper's Figs. 7–10) and the frequency
-//! response with the natural frequencies marked.
+//! The figures: the six-panel time history (like the paper's Figs. 7–10) and the frequency
+//! response with the natural frequencies marked, drawn on a [`Canvas`] and written as SVG or
+//! PNG by the file's extension.
 
-use std::fmt::Write as _;
+use std::path::Path;
 
 use roverdyn::response::Response;
 
+use crate::canvas::{Anchor, Canvas, Color, Raster, Svg, TextStyle};
+
 const PANEL_W: f64 = 460.0;
 const PANEL_H: f64 = 190.0;
-const MARGIN_L: f64 = 78.0;
+const MARGIN_L: f64 = 84.0;
 const MARGIN_T: f64 = 34.0;
-const GAP_X: f64 = 95.0;
+const GAP_X: f64 = 100.0;
 const GAP_Y: f64 = 56.0;
-const COLORS: [&str; 4] = ["#1f5fa8", "#c4432b", "#2a8a3e", "#8a4fb0"];
+const INK: Color = Color(0x33, 0x33, 0x33);
+const GRID: Color = Color(0xdd, 0xdd, 0xdd);
+const WHITE: Color = Color(0xff, 0xff, 0xff);
+const PAPER: Color = Color(0xfa, 0xfa, 0xfa);
+const MARK: Color = Color(0x88, 0x88, 0x88);
+const COLORS: [Color; 4] = [
+    Color(0x1f, 0x5f, 0xa8),
+    Color(0xc4, 0x43, 0x2b),
+    Color(0x2a, 0x8a, 0x3e),
+    Color(0x8a, 0x4f, 0xb0),
+];
 
-/// Checks the plot file's extension: `.svg` is written; other formats are refused by name.
-pub fn check_extension(path: &std::path::Path) -> Result<(), String> {
+/// The output format of a plot file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Format {
+    Svg,
+    Png,
+}
+
+/// The plot format from the file's extension (`.svg` or `.png`).
+pub fn check_extension(path: &Path) -> Result<Format, String> {
     match path
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase)
         .as_deref()
     {
-        Some("svg") => Ok(()),
-        Some("png") => Err("PNG output is not supported yet, use an .svg file".into()),
+        Some("svg") => Ok(Format::Svg),
+        Some("png") => Ok(Format::Png),
         other => Err(format!(
-            "unknown plot format {:?}, use an .svg file",
+            "unknown plot format {:?}, use .svg or .png",
             other.unwrap_or("")
         )),
     }
 }
 
+/// Draws with `draw` on a canvas of the file's format and writes it.
+pub fn write(
+    path: &Path,
+    width: f64,
+    height: f64,
+    draw: impl FnOnce(&mut dyn Canvas),
+) -> Result<(), String> {
+    let bytes = match check_extension(path)? {
+        Format::Svg => {
+            let mut svg = Svg::new(width, height);
+            draw(&mut svg);
+            svg.finish().into_bytes()
+        }
+        Format::Png => {
+            let mut raster = Raster::new(width, height);
+            draw(&mut raster);
+            raster.png()
+        }
+    };
+    std::fs::write(path, bytes)
+        .map_err(|e| format!("{}: cannot write the plot: {e}", path.display()))
+}
+
 /// "Nice" tick values covering [lo, hi].
 fn ticks(lo: f64, hi: f64) -> Vec<f64> {
-    let span = (hi - lo).max(1e-300);
-    let raw = span / 5.0;
+    let raw = (hi - lo).max(1e-300) / 5.0;
     let mag = 10f64.powf(raw.log10().floor());
     let step = [1.0, 2.0, 2.5, 5.0, 10.0]
         .iter()
         .map(|m| m * mag)
         .find(|s| *s >= raw)
         .unwrap_or(10.0 * mag);
-    let first = (lo / step).ceil() as i64;
-    let last = (hi / step).floor() as i64;
-    (first..=last).map(|k| k as f64 * step).collect()
+    ((lo / step).ceil() as i64..=(hi / step).floor() as i64)
+        .map(|k| k as f64 * step)
+        .collect()
 }
 
 fn label(v: f64) -> String {
@@ -54,12 +96,6 @@ fn label(v: f64) -> String {
     } else {
         format!("{v:.2e}")
     }
-}
-
-struct Panel {
-    x0: f64,
-    y0: f64,
-    width: f64,
 }
 
 /// Data range with a little headroom, never empty.
@@ -78,77 +114,6 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-impl Panel {
-    fn frame(&self, svg: &mut String, title: &str, xlabel: &str, ylabel: &str) {
-        let _ = writeln!(
-            svg,
-            r##"<rect x="{:.1}" y="{:.1}" width="{PANEL_W}" height="{PANEL_H}" fill="white" stroke="#333"/>"##,
-            self.x0, self.y0
-        );
-        let _ = writeln!(
-            svg,
-            r#"<text x="{:.1}" y="{:.1}" font-size="14" font-weight="bold">{title}</text>"#,
-            self.x0,
-            self.y0 - 8.0
-        );
-        let _ = writeln!(
-            svg,
-            r#"<text x="{:.1}" y="{:.1}" font-size="12" text-anchor="middle">{xlabel}</text>"#,
-            self.x0 + PANEL_W / 2.0,
-            self.y0 + PANEL_H + 34.0
-        );
-        let _ = writeln!(
-            svg,
-            r#"<text x="{:.1}" y="{:.1}" font-size="12" text-anchor="middle" transform="rotate(-90 {:.1} {:.1})">{ylabel}</text>"#,
-            self.x0 - 60.0,
-            self.y0 + PANEL_H / 2.0,
-            self.x0 - 60.0,
-            self.y0 + PANEL_H / 2.0
-        );
-    }
-
-    /// Axis ticks and grid; `fx`, `fy` map data to pixels; `xs`, `ys` the tick values.
-    fn grid(&self, svg: &mut String, xs: &[(f64, String)], ys: &[(f64, String)]) {
-        for (px, text) in xs {
-            let _ = writeln!(
-                svg,
-                r##"<line x1="{px:.1}" y1="{:.1}" x2="{px:.1}" y2="{:.1}" stroke="#ddd"/>"##,
-                self.y0,
-                self.y0 + PANEL_H
-            );
-            let _ = writeln!(
-                svg,
-                r#"<text x="{px:.1}" y="{:.1}" font-size="11" text-anchor="middle">{text}</text>"#,
-                self.y0 + PANEL_H + 15.0
-            );
-        }
-        for (py, text) in ys {
-            let _ = writeln!(
-                svg,
-                r##"<line x1="{:.1}" y1="{py:.1}" x2="{:.1}" y2="{py:.1}" stroke="#ddd"/>"##,
-                self.x0,
-                self.x0 + self.width
-            );
-            let _ = writeln!(
-                svg,
-                r#"<text x="{:.1}" y="{:.1}" font-size="11" text-anchor="end">{text}</text>"#,
-                self.x0 - 5.0,
-                py + 4.0
-            );
-        }
-    }
-}
-
-fn polyline(svg: &mut String, points: &[(f64, f64)], color: &str) {
-    svg.push_str(r#"<polyline fill="none" stroke-width="1.2" stroke=""#);
-    svg.push_str(color);
-    svg.push_str(r#"" points=""#);
-    for (x, y) in points {
-        let _ = write!(svg, "{x:.2},{y:.2} ");
-    }
-    svg.push_str("\"/>\n");
-}
-
 /// Keeps the envelope of a long series: min and max of each of `buckets` runs of samples.
 fn decimate(t: &[f64], v: &[f64], buckets: usize) -> Vec<(f64, f64)> {
     if t.len() <= 2 * buckets {
@@ -156,9 +121,10 @@ fn decimate(t: &[f64], v: &[f64], buckets: usize) -> Vec<(f64, f64)> {
     }
     let per = t.len().div_ceil(buckets);
     let mut out = Vec::with_capacity(2 * buckets);
-    for chunk in (0..t.len()).collect::<Vec<_>>().chunks(per) {
-        let (mut imin, mut imax) = (chunk[0], chunk[0]);
-        for &i in chunk {
+    for start in (0..t.len()).step_by(per) {
+        let end = (start + per).min(t.len());
+        let (mut imin, mut imax) = (start, start);
+        for i in start..end {
             if v[i] < v[imin] {
                 imin = i;
             }
@@ -166,11 +132,7 @@ fn decimate(t: &[f64], v: &[f64], buckets: usize) -> Vec<(f64, f64)> {
                 imax = i;
             }
         }
-        let (a, b) = if imin < imax {
-            (imin, imax)
-        } else {
-            (imax, imin)
-        };
+        let (a, b) = (imin.min(imax), imin.max(imax));
         out.push((t[a], v[a]));
         if b != a {
             out.push((t[b], v[b]));
@@ -179,40 +141,115 @@ fn decimate(t: &[f64], v: &[f64], buckets: usize) -> Vec<(f64, f64)> {
     out
 }
 
-fn header(width: f64, height: f64, title: &str) -> String {
-    let mut svg = String::new();
-    let _ = writeln!(
-        svg,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{width}" height="{height}" viewBox="0 0 {width} {height}" font-family="Helvetica, Arial, sans-serif">"#
-    );
-    let _ = writeln!(
-        svg,
-        r##"<rect width="100%" height="100%" fill="#fafafa"/>"##
-    );
-    let _ = writeln!(
-        svg,
-        r#"<text x="{:.1}" y="20" font-size="15" text-anchor="middle">{}</text>"#,
-        width / 2.0,
-        escape(title)
-    );
-    svg
+/// One panel: frame, title, axis labels, ticks with grid lines.
+struct Panel {
+    x0: f64,
+    y0: f64,
+    width: f64,
 }
 
-fn escape(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
+impl Panel {
+    fn frame(&self, c: &mut dyn Canvas, title: &str, xlabel: &str, ylabel: &str) {
+        c.rect(self.x0, self.y0, self.width, PANEL_H, WHITE, Some(INK));
+        c.text(
+            self.x0,
+            self.y0 - 8.0,
+            title,
+            &TextStyle {
+                size: 14.0,
+                anchor: Anchor::Start,
+                vertical: false,
+                color: INK,
+            },
+        );
+        c.text(
+            self.x0 + self.width / 2.0,
+            self.y0 + PANEL_H + 34.0,
+            xlabel,
+            &TextStyle {
+                size: 12.0,
+                anchor: Anchor::Middle,
+                vertical: false,
+                color: INK,
+            },
+        );
+        c.text(
+            self.x0 - 62.0,
+            self.y0 + PANEL_H / 2.0,
+            ylabel,
+            &TextStyle {
+                size: 12.0,
+                anchor: Anchor::Middle,
+                vertical: true,
+                color: INK,
+            },
+        );
+    }
+
+    fn grid(&self, c: &mut dyn Canvas, xs: &[(f64, String)], ys: &[(f64, String)]) {
+        for (px, text) in xs {
+            c.line(*px, self.y0, *px, self.y0 + PANEL_H, GRID, false);
+            c.text(
+                *px,
+                self.y0 + PANEL_H + 15.0,
+                text,
+                &TextStyle {
+                    size: 11.0,
+                    anchor: Anchor::Middle,
+                    vertical: false,
+                    color: INK,
+                },
+            );
+        }
+        for (py, text) in ys {
+            c.line(self.x0, *py, self.x0 + self.width, *py, GRID, false);
+            c.text(
+                self.x0 - 5.0,
+                py + 4.0,
+                text,
+                &TextStyle {
+                    size: 11.0,
+                    anchor: Anchor::End,
+                    vertical: false,
+                    color: INK,
+                },
+            );
+        }
+    }
+}
+
+fn page(c: &mut dyn Canvas, width: f64, height: f64, title: &str) {
+    c.rect(0.0, 0.0, width, height, PAPER, None);
+    c.text(
+        width / 2.0,
+        20.0,
+        title,
+        &TextStyle {
+            size: 15.0,
+            anchor: Anchor::Middle,
+            vertical: false,
+            color: INK,
+        },
+    );
+}
+
+/// Width and height of [`time_history`] [px].
+pub fn time_history_size() -> (f64, f64) {
+    (
+        MARGIN_L + 2.0 * PANEL_W + GAP_X + 20.0,
+        MARGIN_T + 3.0 * (PANEL_H + GAP_Y) + 10.0,
+    )
 }
 
 /// Six panels: y, θ, φ (left) and their rates (right) against time.
 pub fn time_history(
+    c: &mut dyn Canvas,
     r: &Response,
     static_equilibrium: Option<&[f64]>,
     title: &str,
-) -> Result<String, String> {
-    let width = MARGIN_L + 2.0 * PANEL_W + GAP_X + 20.0;
-    let height = MARGIN_T + 3.0 * (PANEL_H + GAP_Y) + 10.0;
-    let mut svg = header(width, height, title);
+) {
+    let (width, height) = time_history_size();
+    page(c, width, height, title);
     let names = [
         ("y", "y [m]"),
         ("θ (pitch)", "θ [rad]"),
@@ -245,7 +282,7 @@ pub fn time_history(
             let fx = |t: f64| panel.x0 + (t - t0) / (t1 - t0).max(1e-300) * PANEL_W;
             let fy = |v: f64| panel.y0 + PANEL_H - (v - lo) / (hi - lo) * PANEL_H;
             let (name, unit) = if col == 0 { names[dof] } else { rates[dof] };
-            panel.frame(&mut svg, name, "t [s]", unit);
+            panel.frame(c, name, "t [s]", unit);
             let xs: Vec<(f64, String)> = ticks(t0, t1)
                 .into_iter()
                 .map(|t| (fx(t), label(t)))
@@ -254,29 +291,35 @@ pub fn time_history(
                 .into_iter()
                 .map(|v| (fy(v), label(v)))
                 .collect();
-            panel.grid(&mut svg, &xs, &ys);
+            panel.grid(c, &xs, &ys);
             let points: Vec<(f64, f64)> = decimate(&r.t, &values, 1500)
                 .into_iter()
                 .map(|(t, v)| (fx(t), fy(v)))
                 .collect();
-            polyline(&mut svg, &points, COLORS[0]);
+            c.polyline(&points, COLORS[0]);
         }
     }
-    svg.push_str("</svg>\n");
-    Ok(svg)
+}
+
+/// Width and height of [`frequency_response`] [px].
+pub fn frequency_response_size() -> (f64, f64) {
+    (
+        MARGIN_L + PANEL_W * 1.6 + 180.0,
+        MARGIN_T + 3.0 * (PANEL_H + GAP_Y) + 10.0,
+    )
 }
 
 /// Three panels (|H| of y, θ, φ, log–log) with one curve per input pattern and dashed lines
 /// at the natural frequencies (`natural` ascending, labelled in the paper's numbering).
 pub fn frequency_response(
+    c: &mut dyn Canvas,
     omegas: &[f64],
     curves: &[(String, Vec<[f64; 3]>)],
     natural: &[f64],
     title: &str,
-) -> String {
-    let width = MARGIN_L + PANEL_W * 1.6 + 180.0;
-    let height = MARGIN_T + 3.0 * (PANEL_H + GAP_Y) + 10.0;
-    let mut svg = header(width, height, title);
+) {
+    let (width, height) = frequency_response_size();
+    page(c, width, height, title);
     let w = PANEL_W * 1.6;
     let units = ["|y/u| [m/m]", "|θ/u| [rad/m]", "|φ/u| [rad/m]"];
     let (lx0, lx1) = (omegas[0].log10(), omegas[omegas.len() - 1].log10());
@@ -288,87 +331,112 @@ pub fn frequency_response(
         };
         let logs = curves
             .iter()
-            .flat_map(|(_, c)| c.iter().map(move |v| v[dof]))
+            .flat_map(|(_, v)| v.iter().map(move |h| h[dof]))
             .filter(|v| *v > 0.0)
             .map(f64::log10);
         let (lo, hi) = range(logs);
-        let (lo, hi) = (lo.max(hi - 8.0), hi);
+        let lo = lo.max(hi - 8.0);
         let fx = |om: f64| panel.x0 + (om.log10() - lx0) / (lx1 - lx0) * w;
         let fy = |v: f64| {
-            panel.y0 + PANEL_H - ((v.max(1e-300).log10()).clamp(lo, hi) - lo) / (hi - lo) * PANEL_H
+            panel.y0 + PANEL_H - (v.max(1e-300).log10().clamp(lo, hi) - lo) / (hi - lo) * PANEL_H
         };
-        let _ = writeln!(
-            svg,
-            r##"<rect x="{:.1}" y="{:.1}" width="{w}" height="{PANEL_H}" fill="white" stroke="#333"/>"##,
-            panel.x0, panel.y0
+        panel.frame(
+            c,
+            ["y", "θ (pitch)", "φ (roll)"][dof],
+            "ω [rad/s]",
+            units[dof],
         );
-        let _ = writeln!(
-            svg,
-            r#"<text x="{:.1}" y="{:.1}" font-size="14" font-weight="bold">{}</text>"#,
-            panel.x0,
-            panel.y0 - 8.0,
-            ["y", "θ (pitch)", "φ (roll)"][dof]
-        );
-        let _ = writeln!(
-            svg,
-            r#"<text x="{:.1}" y="{:.1}" font-size="12" text-anchor="middle">ω [rad/s]</text>"#,
-            panel.x0 + w / 2.0,
-            panel.y0 + PANEL_H + 34.0
-        );
-        let _ = writeln!(
-            svg,
-            r#"<text x="{:.1}" y="{:.1}" font-size="12" text-anchor="middle" transform="rotate(-90 {:.1} {:.1})">{}</text>"#,
-            panel.x0 - 60.0,
-            panel.y0 + PANEL_H / 2.0,
-            panel.x0 - 60.0,
-            panel.y0 + PANEL_H / 2.0,
-            units[dof]
-        );
-        let decades_x: Vec<(f64, String)> = (lx0.ceil() as i32..=lx1.floor() as i32)
+        let xs: Vec<(f64, String)> = (lx0.ceil() as i32..=lx1.floor() as i32)
             .map(|d| (fx(10f64.powi(d)), label(10f64.powi(d))))
             .collect();
-        let decades_y: Vec<(f64, String)> = (lo.ceil() as i32..=hi.floor() as i32)
+        let ys: Vec<(f64, String)> = (lo.ceil() as i32..=hi.floor() as i32)
             .map(|d| (fy(10f64.powi(d)), format!("1e{d}")))
             .collect();
-        panel.grid(&mut svg, &decades_x, &decades_y);
+        panel.grid(c, &xs, &ys);
         for (j, wn) in natural.iter().enumerate() {
             let px = fx(*wn);
-            let _ = writeln!(
-                svg,
-                r##"<line x1="{px:.1}" y1="{:.1}" x2="{px:.1}" y2="{:.1}" stroke="#888" stroke-dasharray="4 3"/>"##,
-                panel.y0,
-                panel.y0 + PANEL_H
-            );
+            c.line(px, panel.y0, px, panel.y0 + PANEL_H, MARK, true);
             if dof == 0 {
                 // The paper's numbering: ω01 is the highest.
-                let _ = writeln!(
-                    svg,
-                    r#"<text x="{:.1}" y="{:.1}" font-size="10">ω0{} = {:.3}</text>"#,
+                let text = format!("ω0{} = {wn:.3}", natural.len() - j);
+                c.text(
                     px + 3.0,
                     panel.y0 + 12.0 + 12.0 * j as f64,
-                    natural.len() - j,
-                    wn
+                    &text,
+                    &TextStyle {
+                        size: 10.0,
+                        anchor: Anchor::Start,
+                        vertical: false,
+                        color: INK,
+                    },
                 );
             }
         }
-        for (c, (name, values)) in curves.iter().enumerate() {
-            let series: Vec<f64> = values.iter().map(|v| v[dof]).collect();
+        for (k, (name, values)) in curves.iter().enumerate() {
+            let series: Vec<f64> = values.iter().map(|h| h[dof]).collect();
             let points: Vec<(f64, f64)> = decimate(omegas, &series, 1500)
                 .into_iter()
                 .map(|(om, v)| (fx(om), fy(v)))
                 .collect();
-            polyline(&mut svg, &points, COLORS[c % COLORS.len()]);
+            let color = COLORS[k % COLORS.len()];
+            c.polyline(&points, color);
             if dof == 0 {
-                let _ = writeln!(
-                    svg,
-                    r#"<text x="{:.1}" y="{:.1}" font-size="12" fill="{}">— {name}</text>"#,
+                c.text(
                     panel.x0 + w + 12.0,
-                    panel.y0 + 16.0 + 16.0 * c as f64,
-                    COLORS[c % COLORS.len()]
+                    panel.y0 + 16.0 + 16.0 * k as f64,
+                    &format!("— {name}"),
+                    &TextStyle {
+                        size: 12.0,
+                        anchor: Anchor::Start,
+                        vertical: false,
+                        color,
+                    },
                 );
             }
         }
     }
-    svg.push_str("</svg>\n");
-    svg
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::canvas::crc32;
+
+    #[test]
+    fn png_is_well_formed() {
+        let mut r = Raster::new(30.0, 20.0);
+        r.line(0.0, 0.0, 29.0, 19.0, COLORS[0], false);
+        r.text(
+            2.0,
+            15.0,
+            "θ 1.5",
+            &TextStyle {
+                size: 12.0,
+                anchor: Anchor::Start,
+                vertical: false,
+                color: INK,
+            },
+        );
+        let png = r.png();
+        assert_eq!(&png[..8], &[0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a]);
+        // IHDR: length 13, then the type, then width 30 and height 20.
+        assert_eq!(&png[8..16], &[0, 0, 0, 13, b'I', b'H', b'D', b'R']);
+        assert_eq!(u32::from_be_bytes([png[16], png[17], png[18], png[19]]), 30);
+        assert_eq!(u32::from_be_bytes([png[20], png[21], png[22], png[23]]), 20);
+        let crc = u32::from_be_bytes([png[29], png[30], png[31], png[32]]);
+        assert_eq!(crc, crc32(&png[12..29]));
+        assert!(png.ends_with(&[0, 0, 0, 0, b'I', b'E', b'N', b'D', 0xAE, 0x42, 0x60, 0x82]));
+    }
+
+    #[test]
+    fn crc32_check_value() {
+        assert_eq!(crc32(b"123456789"), 0xCBF4_3926);
+    }
+
+    #[test]
+    fn ticks_are_nice() {
+        assert_eq!(ticks(0.0, 10.0), vec![0.0, 2.0, 4.0, 6.0, 8.0, 10.0]);
+        assert_eq!(label(0.25), "0.25");
+        assert_eq!(label(0.0025), "2.50e-3");
+    }
 }

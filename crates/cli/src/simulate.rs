@@ -126,7 +126,7 @@ pub struct SimulateArgs {
     /// Write the CSV here instead of stdout.
     #[arg(long)]
     output: Option<PathBuf>,
-    /// Write a six-panel figure (y, theta, phi and their rates) to this .svg file.
+    /// Write a six-panel figure (y, theta, phi and their rates) to this .svg or .png file.
     #[arg(long)]
     plot: Option<PathBuf>,
     /// Add the energy columns (kinetic, elastic, dissipated, road_work, energy_balance).
@@ -375,14 +375,12 @@ pub fn run(args: &SimulateArgs) -> Result<String, String> {
         .clone()
         .or_else(|| sim.plot.as_ref().map(|p| relative_to(scenario_path, p)));
     if let Some(path) = &plot_path {
-        let svg = plot::time_history(
-            &response,
-            absolute.then_some(q_st.as_slice()),
-            &format!("{} — {}", model.display(), method.as_str()),
-        )
+        let (width, height) = plot::time_history_size();
+        let title = format!("{} — {}", model.display(), method.as_str());
+        plot::write(path, width, height, |c| {
+            plot::time_history(c, &response, absolute.then_some(q_st.as_slice()), &title)
+        })
         .map_err(|e| format!("--plot {}: {e}", path.display()))?;
-        std::fs::write(path, svg)
-            .map_err(|e| format!("{}: cannot write the plot: {e}", path.display()))?;
     }
     match &output {
         Some(path) => {
