@@ -91,15 +91,17 @@ pub(crate) struct Recorder<'r> {
 }
 
 impl<'r> Recorder<'r> {
-    pub fn new(
-        response: &'r mut Response,
-        n: usize,
-        inputs: usize,
-        samples: usize,
-        store_inputs: bool,
-    ) -> Self {
+    pub fn new(response: &'r mut Response, p: &Problem<'_>, samples: usize) -> Self {
+        let (n, inputs, store_inputs) = (p.n, p.inputs, !p.silent);
         response.dof = n;
         response.inputs = inputs;
+        response.q_ddot = std::sync::OnceLock::new();
+        response.lower.clear();
+        response.lower.extend_from_slice(&p.a[n * 2 * n..]);
+        response.bu.clear();
+        response.bu.extend_from_slice(&p.bu);
+        response.bv.clear();
+        response.bv.extend_from_slice(&p.bv);
         response.zeros.clear();
         response.zeros.resize(inputs, 0.0);
         response.evaluations = 0;
@@ -108,7 +110,6 @@ impl<'r> Recorder<'r> {
             (&mut response.t, samples),
             (&mut response.q, samples * n),
             (&mut response.q_dot, samples * n),
-            (&mut response.q_ddot, samples * n),
             (&mut response.u, stored),
             (&mut response.u_dot, stored),
         ] {
@@ -130,7 +131,6 @@ impl<'r> Recorder<'r> {
         t: f64,
         q: &[f64],
         q_dot: &[f64],
-        q_ddot: &[f64; N],
         u: &[f64],
         u_dot: &[f64],
     ) {
@@ -138,7 +138,6 @@ impl<'r> Recorder<'r> {
         r.t[k] = t;
         r.q[k * N..(k + 1) * N].copy_from_slice(&q[..N]);
         r.q_dot[k * N..(k + 1) * N].copy_from_slice(&q_dot[..N]);
-        r.q_ddot[k * N..(k + 1) * N].copy_from_slice(q_ddot);
         if self.store_inputs {
             let m = r.inputs;
             r.u[k * m..(k + 1) * m].copy_from_slice(u);
@@ -147,14 +146,26 @@ impl<'r> Recorder<'r> {
         self.next += 1;
     }
 
-    /// Records the next sample (t, x = (q, q'), q'') with the inputs.
+    /// The buffers of the next `count` samples (t, q, q'), to be filled by the caller (a
+    /// silent road: no inputs are stored).
+    pub fn fill_rest(&mut self, count: usize) -> (&mut [f64], &mut [f64], &mut [f64]) {
+        let (k, n) = (self.next, self.response.dof);
+        self.next += count;
+        let r = &mut *self.response;
+        (
+            &mut r.t[k..k + count],
+            &mut r.q[k * n..(k + count) * n],
+            &mut r.q_dot[k * n..(k + count) * n],
+        )
+    }
+
+    /// Records the next sample (t, x = (q, q')) with the inputs.
     #[inline]
-    pub fn push(&mut self, t: f64, x: &[f64], q_ddot: &[f64], u: &[f64], u_dot: &[f64]) {
+    pub fn push(&mut self, t: f64, x: &[f64], u: &[f64], u_dot: &[f64]) {
         let (n, k, r) = (self.response.dof, self.next, &mut *self.response);
         r.t[k] = t;
         r.q[k * n..(k + 1) * n].copy_from_slice(&x[..n]);
         r.q_dot[k * n..(k + 1) * n].copy_from_slice(&x[n..2 * n]);
-        r.q_ddot[k * n..(k + 1) * n].copy_from_slice(q_ddot);
         if self.store_inputs {
             let m = r.inputs;
             r.u[k * m..(k + 1) * m].copy_from_slice(u);
@@ -169,20 +180,28 @@ impl<'r> Recorder<'r> {
         let n = r.dof;
         // Drop samples never written (none, unless a solver stopped early).
         r.t.truncate(self.next);
-        for v in [&mut r.q, &mut r.q_dot, &mut r.q_ddot] {
+        for v in [&mut r.q, &mut r.q_dot] {
             v.truncate(self.next * n);
         }
         // v · 0 is 0 for every finite v and NaN otherwise; the sample is searched only when
         // something is non-finite.
-        let probe = |v: &[f64]| v.iter().map(|x| x * 0.0).sum::<f64>();
-        let all_finite = (probe(&r.q) + probe(&r.q_dot) + probe(&r.q_ddot)).is_finite();
+        let probe = |v: &[f64]| {
+            // Four independent lanes, so the compiler can vectorize the pass.
+            let mut lanes = [0.0; 4];
+            for chunk in v.chunks(4) {
+                for (lane, x) in lanes.iter_mut().zip(chunk) {
+                    *lane += x * 0.0;
+                }
+            }
+            lanes.iter().sum::<f64>()
+        };
+        let all_finite = (probe(&r.q) + probe(&r.q_dot)).is_finite();
         if !all_finite {
             let bad = (0..r.t.len())
                 .find(|&k| {
                     r.q[k * n..(k + 1) * n]
                         .iter()
                         .chain(&r.q_dot[k * n..(k + 1) * n])
-                        .chain(&r.q_ddot[k * n..(k + 1) * n])
                         .any(|v| !v.is_finite())
                 })
                 .unwrap_or(0);

@@ -74,27 +74,22 @@ fn run_fixed<const M: usize, const N: usize>(
         std::array::from_fn(|j| std::array::from_fn(|i| d.gamma_a[i * M + N + j]));
     let gb: [[f64; M]; N] =
         std::array::from_fn(|j| std::array::from_fn(|i| d.gamma_b[i * M + N + j]));
-    let lower: [[f64; N]; M] =
-        std::array::from_fn(|j| std::array::from_fn(|i| p.a[(N + i) * M + j]));
-    let mut rec = Recorder::new(out, N, p.inputs, steps + 1, !p.silent);
+    let mut rec = Recorder::new(out, p, steps + 1);
     let (mut u, mut u_dot) = (vec![0.0; p.inputs], vec![0.0; p.inputs]);
     let (mut force, mut next_force) = ([0.0; N], [0.0; N]);
     let mut x: [f64; M] = std::array::from_fn(|i| x0[i]);
-    let acceleration = |x: &[f64; M], force: &[f64; N]| -> [f64; N] {
-        let mut a = *force;
-        for (column, &xj) in lower.iter().zip(x) {
-            for i in 0..N {
-                a[i] += column[i] * xj;
-            }
-        }
-        a
-    };
     let mut silent = p.forcing(0.0, &mut u, &mut u_dot, &mut force);
-    rec.push_array::<N>(0.0, &x[..N], &x[N..], &acceleration(&x, &force), &u, &u_dot);
+    rec.push_array::<N>(0.0, &x[..N], &x[N..], &u, &u_dot);
     if p.silent {
-        // Free vibration: x_{k+1} = Φ x_k, nothing else in the loop.
+        // Free vibration: x_{k+1} = Φ x_k written straight into the output buffers.
         let rows: [[f64; M]; M] = std::array::from_fn(|i| std::array::from_fn(|j| phi[j][i]));
-        for k in 1..=steps {
+        let (t_out, q_out, v_out) = rec.fill_rest(steps);
+        for (k, ((t, q), v)) in t_out
+            .iter_mut()
+            .zip(q_out.chunks_exact_mut(N))
+            .zip(v_out.chunks_exact_mut(N))
+            .enumerate()
+        {
             x = std::array::from_fn(|i| {
                 let r = &rows[i];
                 let mut v = 0.0;
@@ -103,14 +98,9 @@ fn run_fixed<const M: usize, const N: usize>(
                 }
                 v
             });
-            rec.push_array::<N>(
-                k as f64 * dt,
-                &x[..N],
-                &x[N..],
-                &acceleration(&x, &force),
-                &u,
-                &u_dot,
-            );
+            *t = (k + 1) as f64 * dt;
+            q.copy_from_slice(&x[..N]);
+            v.copy_from_slice(&x[N..]);
         }
         return rec.finish(steps);
     }
@@ -134,7 +124,7 @@ fn run_fixed<const M: usize, const N: usize>(
         x = next;
         force = next_force;
         silent = next_silent;
-        rec.push_array::<N>(t, &x[..N], &x[N..], &acceleration(&x, &force), &u, &u_dot);
+        rec.push_array::<N>(t, &x[..N], &x[N..], &u, &u_dot);
     }
     rec.finish(steps)
 }
@@ -149,15 +139,13 @@ fn run_dynamic(
     steps: usize,
 ) -> Result<(), ResponseError> {
     let (n, m) = (p.n, 2 * p.n);
-    let mut rec = Recorder::new(out, n, p.inputs, steps + 1, !p.silent);
+    let mut rec = Recorder::new(out, p, steps + 1);
     let (mut u, mut u_dot) = (vec![0.0; p.inputs], vec![0.0; p.inputs]);
     let (mut force, mut next_force) = (vec![0.0; n], vec![0.0; n]);
     let mut x = x0.to_vec();
     let mut next = vec![0.0; m];
-    let mut derivative = vec![0.0; m];
     let mut silent = p.forcing(0.0, &mut u, &mut u_dot, &mut force);
-    p.derivative(&x, &force, &mut derivative);
-    rec.push(0.0, &x, &derivative[n..], &u, &u_dot);
+    rec.push(0.0, &x, &u, &u_dot);
     for k in 1..=steps {
         let t = k as f64 * dt;
         let next_silent = p.forcing(t, &mut u, &mut u_dot, &mut next_force);
@@ -176,8 +164,7 @@ fn run_dynamic(
         std::mem::swap(&mut x, &mut next);
         std::mem::swap(&mut force, &mut next_force);
         silent = next_silent;
-        p.derivative(&x, &force, &mut derivative);
-        rec.push(t, &x, &derivative[n..], &u, &u_dot);
+        rec.push(t, &x, &u, &u_dot);
     }
     rec.finish(steps)
 }

@@ -61,7 +61,7 @@ pub(crate) fn rk4(
 ) -> Result<(), ResponseError> {
     check_rk4_step(system, dt)?;
     let (n, m) = (p.n, 2 * p.n);
-    let mut rec = Recorder::new(out, n, p.inputs, steps + 1, !p.silent);
+    let mut rec = Recorder::new(out, p, steps + 1);
     let (mut u, mut u_dot) = (vec![0.0; p.inputs], vec![0.0; p.inputs]);
     let mut force = vec![0.0; n];
     let mut x = x0.to_vec();
@@ -74,7 +74,7 @@ pub(crate) fn rk4(
     );
     p.forcing(0.0, &mut u, &mut u_dot, &mut force);
     p.derivative(&x, &force, &mut k1);
-    rec.push(0.0, &x, &k1[n..], &u, &u_dot);
+    rec.push(0.0, &x, &u, &u_dot);
     let mut evaluations = 1;
     for k in 0..steps {
         let t = k as f64 * dt;
@@ -98,7 +98,7 @@ pub(crate) fn rk4(
         }
         p.derivative(&x, &force, &mut k1);
         evaluations += 4;
-        rec.push((k + 1) as f64 * dt, &x, &k1[n..], &u, &u_dot);
+        rec.push((k + 1) as f64 * dt, &x, &u, &u_dot);
     }
     rec.finish(evaluations)
 }
@@ -170,7 +170,7 @@ pub(crate) fn dopri5(
 ) -> Result<(), ResponseError> {
     let (n, m) = (p.n, 2 * p.n);
     let t_end = steps as f64 * dt;
-    let mut rec = Recorder::new(out, n, p.inputs, steps + 1, !p.silent);
+    let mut rec = Recorder::new(out, p, steps + 1);
     let (mut u, mut u_dot) = (vec![0.0; p.inputs], vec![0.0; p.inputs]);
     let mut force = vec![0.0; n];
     let mut k = vec![vec![0.0; m]; 7];
@@ -178,13 +178,13 @@ pub(crate) fn dopri5(
     let mut stage = vec![0.0; m];
     let mut x_new = vec![0.0; m];
     let mut sample = vec![0.0; m];
-    let mut deriv = vec![0.0; m];
+    let mut sample_force = vec![0.0; n];
     let mut f = |t: f64, x: &[f64], out: &mut [f64], u: &mut [f64], ud: &mut [f64]| {
         p.forcing(t, u, ud, &mut force);
         p.derivative(x, &force, out);
     };
     f(0.0, &x, &mut k[0], &mut u, &mut u_dot);
-    rec.push(0.0, &x, &k[0][n..], &u, &u_dot);
+    rec.push(0.0, &x, &u, &u_dot);
     let mut evaluations = 1;
     let scale = |a: f64, b: f64| atol + rtol * a.abs().max(b.abs());
     // Initial step (Hairer, Nørsett, Wanner II.4).
@@ -249,9 +249,9 @@ pub(crate) fn dopri5(
                     sample[i] =
                         x[i] + theta * (ydiff + theta1 * (bspl + theta * (r4 + theta1 * r5)));
                 }
-                f(ts, &sample, &mut deriv, &mut u, &mut u_dot);
-                evaluations += 1;
-                rec.push(ts, &sample, &deriv[n..], &u, &u_dot);
+                // The inputs at the sample (q'' follows from them and the state).
+                p.forcing(ts, &mut u, &mut u_dot, &mut sample_force);
+                rec.push(ts, &sample, &u, &u_dot);
                 next_sample += 1;
             }
             x.copy_from_slice(&x_new);
@@ -293,7 +293,7 @@ pub(crate) fn newmark(
             value: dt,
         });
     };
-    let mut rec = Recorder::new(out, n, p.inputs, steps + 1, !p.silent);
+    let mut rec = Recorder::new(out, p, steps + 1);
     let (mut u, mut u_dot) = (vec![0.0; p.inputs], vec![0.0; p.inputs]);
     let load = |u: &[f64], ud: &[f64]| {
         bu * DVector::from_column_slice(u) + bv * DVector::from_column_slice(ud)
@@ -314,7 +314,7 @@ pub(crate) fn newmark(
         x[n..].copy_from_slice(v.as_slice());
     };
     write(&mut x, &q, &v);
-    rec.push(0.0, &x, a.as_slice(), &u, &u_dot);
+    rec.push(0.0, &x, &u, &u_dot);
     for k in 1..=steps {
         let t = k as f64 * dt;
         p.road.inputs(t, &mut u, &mut u_dot);
@@ -325,7 +325,7 @@ pub(crate) fn newmark(
         v = predictor_v + &a_new * (GAMMA * dt);
         a = a_new;
         write(&mut x, &q, &v);
-        rec.push(t, &x, a.as_slice(), &u, &u_dot);
+        rec.push(t, &x, &u, &u_dot);
     }
     rec.finish(steps)
 }

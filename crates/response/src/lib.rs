@@ -123,7 +123,12 @@ pub struct Response {
     pub t: Vec<f64>,
     q: Vec<f64>,
     q_dot: Vec<f64>,
-    q_ddot: Vec<f64>,
+    /// q'' = A_lower x + M⁻¹(B_u u + B_v u'), computed from the samples on first use.
+    q_ddot: std::sync::OnceLock<Vec<f64>>,
+    /// The lower n rows of A (row-major), and M⁻¹B_u, M⁻¹B_v (row-major), for q''.
+    lower: Vec<f64>,
+    bu: Vec<f64>,
+    bv: Vec<f64>,
     u: Vec<f64>,
     u_dot: Vec<f64>,
     /// Inputs of a silent road (all zero), returned by [`Response::u`] when none are stored.
@@ -166,7 +171,38 @@ impl Response {
     /// q'' at sample k.
     #[must_use]
     pub fn q_ddot(&self, k: usize) -> &[f64] {
-        &self.q_ddot[k * self.dof..(k + 1) * self.dof]
+        &self.accelerations()[k * self.dof..(k + 1) * self.dof]
+    }
+
+    /// Every sample's q'' from the equation of motion, q'' = A_lower x + M⁻¹(B_u u + B_v u'),
+    /// which each method satisfies at its samples; computed once, on first use.
+    fn accelerations(&self) -> &[f64] {
+        self.q_ddot.get_or_init(|| {
+            let (n, m) = (self.dof, self.inputs);
+            let mut out = Vec::with_capacity(self.t.len() * n);
+            for k in 0..self.t.len() {
+                let (q, qd, u, ud) = (self.q(k), self.q_dot(k), self.u(k), self.u_dot(k));
+                for i in 0..n {
+                    let row = &self.lower[i * 2 * n..(i + 1) * 2 * n];
+                    let mut a: f64 = row[..n].iter().zip(q).map(|(r, x)| r * x).sum::<f64>()
+                        + row[n..].iter().zip(qd).map(|(r, x)| r * x).sum::<f64>();
+                    if !self.u.is_empty() {
+                        a += self.bu[i * m..(i + 1) * m]
+                            .iter()
+                            .zip(u)
+                            .map(|(b, x)| b * x)
+                            .sum::<f64>()
+                            + self.bv[i * m..(i + 1) * m]
+                                .iter()
+                                .zip(ud)
+                                .map(|(b, x)| b * x)
+                                .sum::<f64>();
+                    }
+                    out.push(a);
+                }
+            }
+            out
+        })
     }
 
     /// Road inputs u at sample k.
