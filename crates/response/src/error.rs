@@ -12,6 +12,16 @@ pub enum ResponseError {
         /// Its value.
         value: f64,
     },
+    /// The duration is not a whole number of output intervals.
+    #[error(
+        "`duration` = {duration} s must be a whole multiple of `dt` = {dt} s (samples run from 0 to the duration)"
+    )]
+    NotMultiple {
+        /// The duration.
+        duration: f64,
+        /// The output interval.
+        dt: f64,
+    },
     /// An initial condition is not finite or has the wrong length.
     #[error("`{key}` must hold {expected} finite values, got {got:?}")]
     BadInitialCondition {

@@ -225,7 +225,8 @@ impl Response {
 /// Simulates `system` under `road` (see the crate docs for the methods).
 ///
 /// # Errors
-/// [`ResponseError::NotPositive`] (duration, dt, tolerances), [`ResponseError::BadInitialCondition`],
+/// [`ResponseError::NotPositive`] (duration, dt, tolerances), [`ResponseError::NotMultiple`],
+/// [`ResponseError::BadInitialCondition`],
 /// [`ResponseError::InputCount`], [`ResponseError::StabilityLimit`] (rk4),
 /// [`ResponseError::StepTooSmall`] (dopri5), [`ResponseError::NonFinite`].
 pub fn simulate(
@@ -285,8 +286,16 @@ pub fn simulate_into(
     let q0 = initial("initial", &options.initial)?;
     let v0 = initial("initial_velocity", &options.initial_velocity)?;
     let x0: Vec<f64> = q0.into_iter().chain(v0).collect();
-    // Samples 0..=steps; rounding keeps t = duration as the last sample.
-    let steps = (options.duration / options.dt - 1e-9).ceil().max(1.0) as usize;
+    // Samples at k Δt, k = 0..=steps, the last one at the duration itself.
+    let ratio = options.duration / options.dt;
+    let steps = ratio.round();
+    if steps < 1.0 || (steps - ratio).abs() > 1e-9 * ratio.max(1.0) {
+        return Err(ResponseError::NotMultiple {
+            duration: options.duration,
+            dt: options.dt,
+        });
+    }
+    let steps = steps as usize;
     let problem = dense::Problem::new(system, road);
     let out = response;
     match options.method {

@@ -361,3 +361,35 @@ fn errors_name_the_problem() {
     ));
     let _ = road.suspensions();
 }
+
+#[test]
+fn duration_must_be_a_whole_number_of_intervals() {
+    let (_, sys) = paper();
+    let road = SmoothRoad { suspensions: 6 };
+    for (duration, dt) in [(1.0, 0.3), (1e-4, 1e-3)] {
+        let err = simulate(
+            &sys,
+            &road,
+            &SimulationOptions {
+                duration,
+                dt,
+                ..SimulationOptions::default()
+            },
+        )
+        .unwrap_err();
+        assert_eq!(err, ResponseError::NotMultiple { duration, dt });
+    }
+    // 0.1 / 0.001 is 100 up to rounding: accepted, the last sample at the duration.
+    let r = simulate(
+        &sys,
+        &road,
+        &SimulationOptions {
+            duration: 0.1,
+            dt: 0.001,
+            ..SimulationOptions::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(r.len(), 101);
+    assert!((r.t[100] - 0.1).abs() < 1e-15);
+}
