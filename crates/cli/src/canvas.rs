@@ -184,22 +184,23 @@ impl Raster {
         }
     }
 
-    /// The PNG file: 8-bit RGB, filter 0, zlib with stored (uncompressed) deflate blocks.
+    /// The PNG file: 8-bit RGB; each row filtered with "Sub" (difference to the pixel on the
+    /// left, so flat areas become runs of zeros) and compressed by [`deflate_runs`].
     pub fn png(&self) -> Vec<u8> {
-        let mut raw = Vec::with_capacity(self.height * (self.width * 3 + 1));
-        for row in self.pixels.chunks(self.width * 3) {
-            raw.push(0);
-            raw.extend_from_slice(row);
+        let stride = self.width * 3;
+        let mut raw = Vec::with_capacity(self.height * (stride + 1));
+        for row in self.pixels.chunks(stride) {
+            raw.push(1);
+            for (i, &byte) in row.iter().enumerate() {
+                raw.push(if i >= 3 {
+                    byte.wrapping_sub(row[i - 3])
+                } else {
+                    byte
+                });
+            }
         }
         let mut z = vec![0x78, 0x01];
-        let mut blocks = raw.chunks(65_535).peekable();
-        while let Some(block) = blocks.next() {
-            z.push(u8::from(blocks.peek().is_none()));
-            let len = block.len() as u16;
-            z.extend_from_slice(&len.to_le_bytes());
-            z.extend_from_slice(&(!len).to_le_bytes());
-            z.extend_from_slice(block);
-        }
+        z.extend_from_slice(&deflate_runs(&raw));
         z.extend_from_slice(&adler32(&raw).to_be_bytes());
         let mut ihdr = Vec::new();
         ihdr.extend_from_slice(&(self.width as u32).to_be_bytes());
@@ -220,6 +221,92 @@ impl Raster {
         }
         out
     }
+}
+
+/// Bits written least-significant first, as deflate packs them.
+struct BitWriter {
+    bytes: Vec<u8>,
+    bit: u32,
+    acc: u32,
+}
+
+impl BitWriter {
+    fn bits(&mut self, value: u32, count: u32) {
+        for i in 0..count {
+            self.acc |= ((value >> i) & 1) << self.bit;
+            self.bit += 1;
+            if self.bit == 8 {
+                self.bytes.push(self.acc as u8);
+                self.acc = 0;
+                self.bit = 0;
+            }
+        }
+    }
+
+    /// A Huffman code, which deflate stores most-significant bit first.
+    fn code(&mut self, code: u32, length: u32) {
+        for i in (0..length).rev() {
+            self.bits((code >> i) & 1, 1);
+        }
+    }
+
+    /// Fixed-Huffman literal/length symbol (RFC 1951 §3.2.6).
+    fn symbol(&mut self, s: u32) {
+        match s {
+            0..=143 => self.code(0x30 + s, 8),
+            144..=255 => self.code(0x190 + s - 144, 9),
+            256..=279 => self.code(s - 256, 7),
+            _ => self.code(0xC0 + s - 280, 8),
+        }
+    }
+}
+
+/// Base lengths of the length symbols 257..=285 and their extra bits (RFC 1951 §3.2.5).
+pub const LENGTH_BASE: [u32; 29] = [
+    3, 4, 5, 6, 7, 8, 9, 10, 11, 13, 15, 17, 19, 23, 27, 31, 35, 43, 51, 59, 67, 83, 99, 115, 131,
+    163, 195, 227, 258,
+];
+pub const LENGTH_EXTRA: [u32; 29] = [
+    0, 0, 0, 0, 0, 0, 0, 0, 1, 1, 1, 1, 2, 2, 2, 2, 3, 3, 3, 3, 4, 4, 4, 4, 5, 5, 5, 5, 0,
+];
+
+/// One final fixed-Huffman deflate block whose only back-references are runs (distance 1):
+/// enough for plots, whose filtered rows are mostly zeros.
+pub fn deflate_runs(data: &[u8]) -> Vec<u8> {
+    let mut w = BitWriter {
+        bytes: Vec::with_capacity(data.len() / 8),
+        bit: 0,
+        acc: 0,
+    };
+    w.bits(1, 1); // final block
+    w.bits(1, 2); // fixed Huffman codes
+    let mut i = 0;
+    while i < data.len() {
+        let mut run = 0;
+        if i > 0 {
+            while run < 258 && i + run < data.len() && data[i + run] == data[i - 1] {
+                run += 1;
+            }
+        }
+        if run >= 3 {
+            let index = LENGTH_BASE
+                .iter()
+                .rposition(|&b| b as usize <= run)
+                .unwrap_or(0);
+            w.symbol(257 + index as u32);
+            w.bits(run as u32 - LENGTH_BASE[index], LENGTH_EXTRA[index]);
+            w.code(0, 5); // distance code 0: distance 1
+            i += run;
+        } else {
+            w.symbol(u32::from(data[i]));
+            i += 1;
+        }
+    }
+    w.symbol(256);
+    if w.bit > 0 {
+        w.bytes.push(w.acc as u8);
+    }
+    w.bytes
 }
 
 fn adler32(data: &[u8]) -> u32 {

@@ -428,6 +428,65 @@ mod tests {
         assert!(png.ends_with(&[0, 0, 0, 0, b'I', b'E', b'N', b'D', 0xAE, 0x42, 0x60, 0x82]));
     }
 
+    /// A minimal inflater for fixed-Huffman blocks with distance-1 runs: the round trip of
+    /// [`crate::canvas::deflate_runs`].
+    fn inflate_runs(z: &[u8]) -> Vec<u8> {
+        let mut pos = 0usize;
+        let mut bit = |count: u32| -> u32 {
+            let mut v = 0;
+            for i in 0..count {
+                v |= u32::from((z[pos / 8] >> (pos % 8)) & 1) << i;
+                pos += 1;
+            }
+            v
+        };
+        assert_eq!(bit(1), 1);
+        assert_eq!(bit(2), 1);
+        let mut out: Vec<u8> = Vec::new();
+        loop {
+            // Read a fixed-Huffman symbol MSB first.
+            let mut code = 0u32;
+            let mut len = 0;
+            let symbol = loop {
+                code = (code << 1) | bit(1);
+                len += 1;
+                match len {
+                    7 if code <= 0x17 => break code + 256,
+                    8 if (0x30..=0xBF).contains(&code) => break code - 0x30,
+                    8 if (0xC0..=0xC7).contains(&code) => break code - 0xC0 + 280,
+                    9 if code >= 0x190 => break code - 0x190 + 144,
+                    _ => {}
+                }
+            };
+            match symbol {
+                0..=255 => out.push(symbol as u8),
+                256 => return out,
+                _ => {
+                    let index = (symbol - 257) as usize;
+                    let length =
+                        crate::canvas::LENGTH_BASE[index] + bit(crate::canvas::LENGTH_EXTRA[index]);
+                    let mut distance_code = 0;
+                    for _ in 0..5 {
+                        distance_code = (distance_code << 1) | bit(1);
+                    }
+                    assert_eq!(distance_code, 0, "only distance 1 is written");
+                    let last = *out.last().unwrap();
+                    out.extend(std::iter::repeat_n(last, length as usize));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn deflate_round_trip() {
+        let mut data = vec![7u8, 7, 7, 7, 1, 2, 3];
+        data.extend(std::iter::repeat_n(0u8, 1000));
+        data.extend((0..=255u8).cycle().take(700));
+        data.extend(std::iter::repeat_n(200u8, 259));
+        assert_eq!(inflate_runs(&crate::canvas::deflate_runs(&data)), data);
+        assert!(crate::canvas::deflate_runs(&vec![0u8; 100_000]).len() < 1000);
+    }
+
     #[test]
     fn crc32_check_value() {
         assert_eq!(crc32(b"123456789"), 0xCBF4_3926);
