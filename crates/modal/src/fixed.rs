@@ -232,8 +232,9 @@ impl System3 {
     /// [`ModalError::NoConvergence`], [`ModalError::UnpairedEigenvalues`].
     pub fn damped_polynomial(&self, options: &ModalOptions) -> Result<DampedModes3, ModalError> {
         let c = determinant_coefficients(&[self.stiffness, self.damping, self.mass]);
-        let mut roots = aberth6(&c)?;
-        sweep(&mut roots, |s| self.newton_ratio(s));
+        let found = crate::polynomial::aberth(&c)?;
+        let mut roots: [Complex<f64>; 6] = std::array::from_fn(|i| found[i]);
+        crate::polynomial::aberth_sweep(&mut roots, |s| self.newton_ratio(s));
         self.modes_from(roots, "fixed-size characteristic polynomial", options)
     }
 
@@ -476,68 +477,6 @@ fn cubic_real_roots(c: [f64; 4]) -> [f64; 3] {
         let df = (3.0 * c[3] * x + 2.0 * c[2]) * x + c[1];
         if df != 0.0 { x - f / df } else { x }
     })
-}
-
-fn aberth6(c: &[f64; 7]) -> Result<[Complex<f64>; 6], ModalError> {
-    let monic: [f64; 7] = std::array::from_fn(|k| c[k] / c[6]);
-    let radius = monic[0].abs().powf(1.0 / 6.0).max(f64::MIN_POSITIVE);
-    let mut roots: [Complex<f64>; 6] =
-        std::array::from_fn(|k| Complex::from_polar(radius, 2.0 * PI * k as f64 / 6.0 + 0.4));
-    let mut last = f64::INFINITY;
-    for _ in 0..crate::MAX_ROOT_ITERATIONS {
-        let previous = last;
-        last = sweep(&mut roots, |z| {
-            let (mut p, mut dp) = (Complex::new(0.0, 0.0), Complex::new(0.0, 0.0));
-            for &ck in monic.iter().rev() {
-                dp = dp * z + p;
-                p = p * z + ck;
-            }
-            if dp.norm_sqr() > 0.0 {
-                p / dp
-            } else {
-                Complex::new(0.0, 0.0)
-            }
-        });
-        if last <= 4.0 * f64::EPSILON || (last <= 1e-11 && last >= 0.5 * previous) {
-            return Ok(roots);
-        }
-    }
-    if last <= 1e-7 {
-        return Ok(roots);
-    }
-    Err(ModalError::NoConvergence {
-        solver: "fixed-size Aberth-Ehrlich",
-        iterations: crate::MAX_ROOT_ITERATIONS,
-        last_correction: last,
-    })
-}
-
-fn sweep<const N: usize>(
-    roots: &mut [Complex<f64>; N],
-    newton: impl Fn(Complex<f64>) -> Complex<f64>,
-) -> f64 {
-    let mut largest: f64 = 0.0;
-    for k in 0..N {
-        let z = roots[k];
-        let ratio = newton(z);
-        let mut repulsion = Complex::new(0.0, 0.0);
-        for (j, &zj) in roots.iter().enumerate() {
-            if j != k {
-                repulsion += (z - zj).inv();
-            }
-        }
-        let denominator = Complex::new(1.0, 0.0) - ratio * repulsion;
-        let w = if denominator.norm_sqr() > 0.0 {
-            ratio / denominator
-        } else {
-            ratio
-        };
-        if w.re.is_finite() && w.im.is_finite() {
-            roots[k] = z - w;
-            largest = largest.max(w.norm() / roots[k].norm().max(f64::MIN_POSITIVE));
-        }
-    }
-    largest
 }
 
 fn adjugate(p: &Matrix3<Complex<f64>>) -> Matrix3<Complex<f64>> {

@@ -221,7 +221,10 @@ fn eval_with_derivative(coefficients: &[f64], z: Complex<f64>) -> (Complex<f64>,
 
 /// One Gauss–Seidel Aberth sweep: z_k ← z_k − w_k, w_k = N_k / (1 − N_k Σ_{j≠k} 1/(z_k − z_j)),
 /// N_k the Newton ratio at z_k. Returns the largest relative correction.
-fn aberth_sweep(roots: &mut [Complex<f64>], newton: impl Fn(Complex<f64>) -> Complex<f64>) -> f64 {
+pub(crate) fn aberth_sweep(
+    roots: &mut [Complex<f64>],
+    newton: impl Fn(Complex<f64>) -> Complex<f64>,
+) -> f64 {
     let mut largest: f64 = 0.0;
     for k in 0..roots.len() {
         let z = roots[k];
