@@ -14,7 +14,7 @@ use support::all_eigenvalues;
 
 fn config() -> ProptestConfig {
     ProptestConfig {
-        cases: 96,
+        cases: 256,
         ..ProptestConfig::default()
     }
 }

@@ -295,9 +295,10 @@ impl System3 {
                     largest = largest.max((w.norm_sqr() / upper[j].norm_sqr()).sqrt());
                 }
             }
-            // The iteration converges at least quadratically near simple roots, so once a
-            // sweep corrects by ≤ 1e-9 (relative) the updated roots are at rounding level.
-            if largest <= 1e-9 {
+            // Aberth's iteration converges cubically near simple roots: a sweep that corrects
+            // by δ leaves an error of order δ³, so δ ≤ 1e-5 (relative) means the updated roots
+            // are at rounding level (on the paper's platform: δ = 1.5e-5, then 2e-14).
+            if largest <= 1e-5 {
                 converged = true;
                 break;
             }
