@@ -342,19 +342,35 @@ mod tests {
         );
     }
 
-    #[test]
-    fn rejects_asymmetric_indefinite_and_nan() {
+    /// The paper's system with M, C, K changed by `edit` (matrix index 0, 1, 2).
+    fn with_changed(edit: impl Fn(usize, &mut DMatrix<f64>)) -> Result<LinearSystem, LinearError> {
         let sys = paper();
-        let mut k = sys.stiffness().clone();
-        k[(0, 1)] += 1.0;
-        let err = LinearSystem::new(
+        let mut m = [
             sys.mass().clone(),
             sys.damping().clone(),
-            k,
+            sys.stiffness().clone(),
+        ];
+        for (i, a) in m.iter_mut().enumerate() {
+            edit(i, a);
+        }
+        let [mass, damping, stiffness] = m;
+        LinearSystem::new(
+            mass,
+            damping,
+            stiffness,
             sys.road_displacement_input().clone(),
             sys.road_velocity_input().clone(),
             sys.gravity_load().clone(),
         )
+    }
+
+    #[test]
+    fn rejects_asymmetric_indefinite_and_nan() {
+        let err = with_changed(|i, a| {
+            if i == 2 {
+                a[(0, 1)] += 1.0
+            }
+        })
         .unwrap_err();
         assert!(
             matches!(
@@ -368,42 +384,28 @@ mod tests {
             ),
             "{err}"
         );
-        let mut c = sys.damping().clone();
-        c[(1, 1)] = -1.0;
-        let err = LinearSystem::new(
-            sys.mass().clone(),
-            c,
-            sys.stiffness().clone(),
-            sys.road_displacement_input().clone(),
-            sys.road_velocity_input().clone(),
-            sys.gravity_load().clone(),
-        )
+        let err = with_changed(|i, a| {
+            if i == 1 {
+                a[(1, 1)] = -1.0
+            }
+        })
         .unwrap_err();
         assert!(
             matches!(err, LinearError::DampingNotSemidefinite { .. }),
             "{err}"
         );
-        let mut m = sys.mass().clone();
-        m[(2, 2)] = f64::NAN;
-        let err = LinearSystem::new(
-            m,
-            sys.damping().clone(),
-            sys.stiffness().clone(),
-            sys.road_displacement_input().clone(),
-            sys.road_velocity_input().clone(),
-            sys.gravity_load().clone(),
-        )
+        let err = with_changed(|i, a| {
+            if i == 0 {
+                a[(2, 2)] = f64::NAN
+            }
+        })
         .unwrap_err();
         assert_eq!(err.to_string(), "mass[2, 2] must be finite, got NaN");
-        let k = -sys.stiffness().clone();
-        let err = LinearSystem::new(
-            sys.mass().clone(),
-            sys.damping().clone(),
-            k,
-            sys.road_displacement_input().clone(),
-            sys.road_velocity_input().clone(),
-            sys.gravity_load().clone(),
-        )
+        let err = with_changed(|i, a| {
+            if i == 2 {
+                *a = -a.clone()
+            }
+        })
         .unwrap_err();
         assert!(matches!(
             err,
