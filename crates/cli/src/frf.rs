@@ -72,7 +72,7 @@ pub fn run(args: &FrfArgs) -> Result<String, String> {
             for z in &hp[k * n..(k + 1) * n] {
                 if !(z.re.is_finite() && z.im.is_finite()) {
                     return Err(format!(
-                        "{}: the frequency response is singular at omega = {w} rad/s",
+                        "{}: the frequency response is not finite at omega = {w} rad/s (singular, or beyond floating-point range)",
                         args.model.display()
                     ));
                 }

@@ -108,9 +108,19 @@ pub fn frequency_response(
             ]
         };
         let (m, c, k) = (e(m), e(c), e(k));
+        let largest =
+            |a: &[[f64; 3]; 3]| a.iter().flatten().fold(0.0_f64, |acc, v| acc.max(v.abs()));
+        let (k_max, m_max, c_max) = (largest(&k), largest(&m), largest(&c));
         for &w in omegas {
+            // Z and the load are scaled alike by 1 / (‖K‖ + ω²‖M‖ + ω‖C‖), so that the cofactors
+            // cannot overflow for any units (H is unchanged).
+            let scale = (k_max + w * w * m_max + w * c_max)
+                .max(f64::MIN_POSITIVE)
+                .recip();
             let z: [[Complex<f64>; 3]; 3] = std::array::from_fn(|i| {
-                std::array::from_fn(|j| Complex::new(k[i][j] - w * w * m[i][j], w * c[i][j]))
+                std::array::from_fn(|j| {
+                    Complex::new((k[i][j] - w * w * m[i][j]) * scale, w * c[i][j] * scale)
+                })
             });
             let cof = |i: usize, j: usize| {
                 let (r0, r1, c0, c1) = ((i + 1) % 3, (i + 2) % 3, (j + 1) % 3, (j + 2) % 3);
@@ -122,7 +132,8 @@ pub fn frequency_response(
             let det = z[0][0] * adj[0][0] + z[0][1] * adj[1][0] + z[0][2] * adj[2][0];
             let inv_det = det.inv();
             for (slot, (fu, fv)) in out.iter_mut().zip(&loads) {
-                let f: [Complex<f64>; 3] = std::array::from_fn(|i| Complex::new(fu[i], w * fv[i]));
+                let f: [Complex<f64>; 3] =
+                    std::array::from_fn(|i| Complex::new(fu[i], w * fv[i]) * scale);
                 for row in &adj {
                     slot.push((row[0] * f[0] + row[1] * f[1] + row[2] * f[2]) * inv_det);
                 }

@@ -393,3 +393,28 @@ fn duration_must_be_a_whole_number_of_intervals() {
     assert_eq!(r.len(), 101);
     assert!((r.t[100] - 0.1).abs() < 1e-15);
 }
+
+#[test]
+fn frf_is_unchanged_by_the_scale_of_the_matrices() {
+    let (platform, sys) = paper();
+    let p = vec![
+        InputPattern::Bounce.weights(&platform),
+        InputPattern::Single(2).weights(&platform),
+    ];
+    let omegas = [0.1, 29.8, 46.6, 500.0];
+    let reference = frequency_response(&sys, &p, &omegas);
+    let big = 1e150;
+    let scaled = LinearSystem::new(
+        sys.mass() * big,
+        sys.damping() * big,
+        sys.stiffness() * big,
+        sys.road_displacement_input() * big,
+        sys.road_velocity_input() * big,
+        sys.gravity_load() * big,
+    )
+    .unwrap();
+    let h = frequency_response(&scaled, &p, &omegas);
+    for (a, b) in reference.iter().flatten().zip(h.iter().flatten()) {
+        assert!((a - b).norm() <= 1e-12 * a.norm().max(1e-300), "{a} vs {b}");
+    }
+}
