@@ -414,7 +414,14 @@ fn frf_is_unchanged_by_the_scale_of_the_matrices() {
     )
     .unwrap();
     let h = frequency_response(&scaled, &p, &omegas);
-    for (a, b) in reference.iter().flatten().zip(h.iter().flatten()) {
-        assert!((a - b).norm() <= 1e-12 * a.norm().max(1e-300), "{a} vs {b}");
+    // Per frequency, relative to the largest of the three amplitudes (small ones come from
+    // cancellation and carry the same absolute rounding).
+    for (a, b) in reference.iter().zip(&h) {
+        for (x, y) in a.chunks(3).zip(b.chunks(3)) {
+            let size = x.iter().map(|v| v.norm()).fold(0.0, f64::max);
+            for (u, v) in x.iter().zip(y) {
+                assert!((u - v).norm() <= 1e-12 * size, "{u} vs {v}");
+            }
+        }
     }
 }
