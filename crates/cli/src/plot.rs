@@ -26,6 +26,23 @@ const COLORS: [Color; 4] = [
     Color(0x8a, 0x4f, 0xb0),
 ];
 
+const fn style(size: f64, anchor: Anchor, vertical: bool) -> TextStyle {
+    TextStyle {
+        size,
+        anchor,
+        vertical,
+        color: INK,
+    }
+}
+const PAGE_TITLE: TextStyle = style(15.0, Anchor::Middle, false);
+const PANEL_TITLE: TextStyle = style(14.0, Anchor::Start, false);
+const AXIS_LABEL: TextStyle = style(12.0, Anchor::Middle, false);
+const Y_LABEL: TextStyle = style(12.0, Anchor::Middle, true);
+const X_TICK: TextStyle = style(11.0, Anchor::Middle, false);
+const Y_TICK: TextStyle = style(11.0, Anchor::End, false);
+const NOTE: TextStyle = style(10.0, Anchor::Start, false);
+const LEGEND: TextStyle = style(12.0, Anchor::Start, false);
+
 /// The output format of a plot file.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Format {
@@ -151,86 +168,31 @@ struct Panel {
 impl Panel {
     fn frame(&self, c: &mut dyn Canvas, title: &str, xlabel: &str, ylabel: &str) {
         c.rect(self.x0, self.y0, self.width, PANEL_H, WHITE, Some(INK));
-        c.text(
-            self.x0,
-            self.y0 - 8.0,
-            title,
-            &TextStyle {
-                size: 14.0,
-                anchor: Anchor::Start,
-                vertical: false,
-                color: INK,
-            },
-        );
+        c.text(self.x0, self.y0 - 8.0, title, &PANEL_TITLE);
         c.text(
             self.x0 + self.width / 2.0,
             self.y0 + PANEL_H + 34.0,
             xlabel,
-            &TextStyle {
-                size: 12.0,
-                anchor: Anchor::Middle,
-                vertical: false,
-                color: INK,
-            },
+            &AXIS_LABEL,
         );
-        c.text(
-            self.x0 - 62.0,
-            self.y0 + PANEL_H / 2.0,
-            ylabel,
-            &TextStyle {
-                size: 12.0,
-                anchor: Anchor::Middle,
-                vertical: true,
-                color: INK,
-            },
-        );
+        c.text(self.x0 - 62.0, self.y0 + PANEL_H / 2.0, ylabel, &Y_LABEL);
     }
 
     fn grid(&self, c: &mut dyn Canvas, xs: &[(f64, String)], ys: &[(f64, String)]) {
         for (px, text) in xs {
             c.line(*px, self.y0, *px, self.y0 + PANEL_H, GRID, false);
-            c.text(
-                *px,
-                self.y0 + PANEL_H + 15.0,
-                text,
-                &TextStyle {
-                    size: 11.0,
-                    anchor: Anchor::Middle,
-                    vertical: false,
-                    color: INK,
-                },
-            );
+            c.text(*px, self.y0 + PANEL_H + 15.0, text, &X_TICK);
         }
         for (py, text) in ys {
             c.line(self.x0, *py, self.x0 + self.width, *py, GRID, false);
-            c.text(
-                self.x0 - 5.0,
-                py + 4.0,
-                text,
-                &TextStyle {
-                    size: 11.0,
-                    anchor: Anchor::End,
-                    vertical: false,
-                    color: INK,
-                },
-            );
+            c.text(self.x0 - 5.0, py + 4.0, text, &Y_TICK);
         }
     }
 }
 
 fn page(c: &mut dyn Canvas, width: f64, height: f64, title: &str) {
     c.rect(0.0, 0.0, width, height, PAPER, None);
-    c.text(
-        width / 2.0,
-        20.0,
-        title,
-        &TextStyle {
-            size: 15.0,
-            anchor: Anchor::Middle,
-            vertical: false,
-            color: INK,
-        },
-    );
+    c.text(width / 2.0, 20.0, title, &PAGE_TITLE);
 }
 
 /// Width and height of [`time_history`] [px].
@@ -359,17 +321,7 @@ pub fn frequency_response(
             if dof == 0 {
                 // The paper's numbering: ω01 is the highest.
                 let text = format!("ω0{} = {wn:.3}", natural.len() - j);
-                c.text(
-                    px + 3.0,
-                    panel.y0 + 12.0 + 12.0 * j as f64,
-                    &text,
-                    &TextStyle {
-                        size: 10.0,
-                        anchor: Anchor::Start,
-                        vertical: false,
-                        color: INK,
-                    },
-                );
+                c.text(px + 3.0, panel.y0 + 12.0 + 12.0 * j as f64, &text, &NOTE);
             }
         }
         for (k, (name, values)) in curves.iter().enumerate() {
@@ -385,12 +337,7 @@ pub fn frequency_response(
                     panel.x0 + w + 12.0,
                     panel.y0 + 16.0 + 16.0 * k as f64,
                     &format!("— {name}"),
-                    &TextStyle {
-                        size: 12.0,
-                        anchor: Anchor::Start,
-                        vertical: false,
-                        color,
-                    },
+                    &TextStyle { color, ..LEGEND },
                 );
             }
         }
@@ -406,17 +353,7 @@ mod tests {
     fn png_is_well_formed() {
         let mut r = Raster::new(30.0, 20.0);
         r.line(0.0, 0.0, 29.0, 19.0, COLORS[0], false);
-        r.text(
-            2.0,
-            15.0,
-            "θ 1.5",
-            &TextStyle {
-                size: 12.0,
-                anchor: Anchor::Start,
-                vertical: false,
-                color: INK,
-            },
-        );
+        r.text(2.0, 15.0, "θ 1.5", &LEGEND);
         let png = r.png();
         assert_eq!(&png[..8], &[0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a]);
         // IHDR: length 13, then the type, then width 30 and height 20.
