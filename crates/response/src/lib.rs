@@ -115,7 +115,7 @@ impl Default for SimulationOptions {
 }
 
 /// A computed response: samples at t_k = k Δt from 0 to the duration inclusive.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, Default)]
 pub struct Response {
     dof: usize,
     inputs: usize,
@@ -135,6 +135,22 @@ pub struct Response {
     zeros: Vec<f64>,
     /// Right-hand-side evaluations (rk4, dopri5) or steps (exact, newmark).
     pub evaluations: usize,
+}
+
+/// Equal when the samples and the model behind q'' are equal; whether q'' has been computed yet
+/// (a cache) does not matter.
+impl PartialEq for Response {
+    fn eq(&self, other: &Self) -> bool {
+        (self.dof, self.inputs, self.evaluations) == (other.dof, other.inputs, other.evaluations)
+            && self.t == other.t
+            && self.q == other.q
+            && self.q_dot == other.q_dot
+            && self.u == other.u
+            && self.u_dot == other.u_dot
+            && self.lower == other.lower
+            && self.bu == other.bu
+            && self.bv == other.bv
+    }
 }
 
 impl Response {

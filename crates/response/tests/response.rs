@@ -425,3 +425,28 @@ fn frf_is_unchanged_by_the_scale_of_the_matrices() {
         }
     }
 }
+
+#[test]
+fn equality_ignores_whether_accelerations_were_computed() {
+    let (_, sys) = paper();
+    let road = SmoothRoad { suspensions: 6 };
+    let options = SimulationOptions {
+        duration: 0.05,
+        initial: vec![0.01, 0.0, 0.0],
+        ..SimulationOptions::default()
+    };
+    let a = simulate(&sys, &road, &options).unwrap();
+    let b = simulate(&sys, &road, &options).unwrap();
+    let _ = a.q_ddot(3);
+    assert_eq!(a, b);
+    let c = simulate(
+        &sys,
+        &road,
+        &SimulationOptions {
+            initial: vec![0.02, 0.0, 0.0],
+            ..options
+        },
+    )
+    .unwrap();
+    assert_ne!(a, c);
+}
