@@ -203,5 +203,45 @@ pub fn run(
             }
         );
     }
+    // The paper also sees beating in the forced runs started from rest: theta at omega_02
+    // (Fig. 9, "slightly") and phi at omega_03 (Fig. 10). Measure the envelope over 5 s.
+    println!("  beating in the forced runs from rest (first 5 s, exact method):");
+    for (j, dof, name, words) in [
+        (2usize, 1usize, "theta", "'slightly visible' (Fig. 9)"),
+        (3, 2, "phi", "'visible' (Fig. 10)"),
+    ] {
+        let road = Harmonic::uniform(platform.suspensions().len(), 0.02, omega(j), 0.0)?;
+        let run = simulate(
+            system,
+            &road,
+            &SimulationOptions {
+                duration: 5.0,
+                ..SimulationOptions::default()
+            },
+        )?;
+        let series: Vec<f64> = (0..run.len()).map(|k| run.q(k)[dof]).collect();
+        let p = peaks(&run.t, &series);
+        let minima = envelope_minima(&p);
+        // Modulation depth of the envelope after the first 0.2 s: (max - min) / (max + min).
+        let late: Vec<f64> = p.iter().filter(|x| x.0 > 0.2).map(|x| x.1).collect();
+        let (lo, hi) = late
+            .iter()
+            .fold((f64::INFINITY, 0.0_f64), |(a, b), &v| (a.min(v), b.max(v)));
+        // A forced run from rest beats at |omega_forcing - omega_free| of the other modes.
+        let mut spacing: Vec<f64> = minima.windows(2).map(|w| w[1].0 - w[0].0).collect();
+        spacing.sort_by(f64::total_cmp);
+        let median = spacing.get(spacing.len() / 2).copied().unwrap_or(f64::NAN);
+        println!(
+            "    {name} at omega_0{j}: envelope minima at {} s (median spacing {median:.3} s; 2 pi / (omega_02 - omega_03) = {:.3} s), modulation depth {:.2}; paper: {words}",
+            minima
+                .iter()
+                .take(4)
+                .map(|m| format!("{:.2}", m.0))
+                .collect::<Vec<_>>()
+                .join(", "),
+            std::f64::consts::TAU / (omega(2) - omega(3)),
+            (hi - lo) / (hi + lo)
+        );
+    }
     Ok(ok)
 }
