@@ -6,12 +6,12 @@ use proptest::prelude::*;
 use roverdyn::linear::LinearSystem;
 use roverdyn::model::{Body, Platform, Suspension};
 
-/// log-uniform values in [lo, hi].
+/// log-uniform values in \[lo, hi\].
 pub fn log_uniform(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
     (lo.ln()..hi.ln()).prop_map(f64::exp)
 }
 
-/// A random rigid body: m in [10, 2000] kg, inertias in [0.5, 2000] kg m², a product of
+/// A random rigid body: m in \[10, 2000\] kg, inertias in \[0.5, 2000\] kg m², a product of
 /// inertia up to half of √(I_x I_z).
 pub fn body() -> impl Strategy<Value = Body> {
     (
@@ -23,7 +23,7 @@ pub fn body() -> impl Strategy<Value = Body> {
         .prop_map(|(m, ix, iz, f)| Body::new(m, ix, iz, f * (ix * iz).sqrt()).expect("valid body"))
 }
 
-/// A random valid platform: 3–12 suspensions at x ∈ [−2, 2] m, z ∈ [−1, 1] m, stiffness
+/// A random valid platform: 3–12 suspensions at x ∈ \[−2, 2\] m, z ∈ \[−1, 1\] m, stiffness
 /// 1e3–1e6 N/m, damping from none through light to heavy (up to about three times the
 /// critical value of the suspension carrying its share of the mass alone).
 pub fn platform() -> impl Strategy<Value = Platform> {
@@ -66,7 +66,7 @@ pub fn platform() -> impl Strategy<Value = Platform> {
         )
 }
 
-/// A random symmetric positive definite n × n matrix with eigenvalues in [lo, hi].
+/// A random symmetric positive definite n × n matrix with eigenvalues in \[lo, hi\].
 pub fn spd(n: usize, lo: f64, hi: f64) -> impl Strategy<Value = DMatrix<f64>> {
     (
         proptest::collection::vec(-1.0..1.0f64, n * n),

@@ -2,7 +2,7 @@
 //!
 //! - `validate`: roverdyn against the paper's printed values, independent routes against each
 //!   other, and the errata of the printed formulas; exit 1 when a check fails.
-//! - `ci`: what `.ci/run` runs (fmt, clippy, tests, validate), via `$CARGO`.
+//! - `ci`: what `.ci/run` runs (fmt, clippy, tests, validate, docs), via `$CARGO`.
 
 mod figures;
 mod validate;
@@ -30,7 +30,7 @@ fn root() -> PathBuf {
 
 fn ci() -> ExitCode {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let steps: [&[&str]; 4] = [
+    let steps: [&[&str]; 5] = [
         &["fmt", "--all", "--", "--check"],
         &[
             "clippy",
@@ -42,11 +42,22 @@ fn ci() -> ExitCode {
         ],
         &["test", "--workspace"],
         &["xtask", "validate"],
+        &[
+            "doc",
+            "--workspace",
+            "--no-deps",
+            "--exclude",
+            "roverdyn-cli",
+            "--exclude",
+            "xtask",
+            "--quiet",
+        ],
     ];
     for args in steps {
         eprintln!("$ cargo {}", args.join(" "));
         let ok = Command::new(&cargo)
             .args(args)
+            .env("RUSTDOCFLAGS", "-D warnings")
             .current_dir(root())
             .status()
             .is_ok_and(|s| s.success());

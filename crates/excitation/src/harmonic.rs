@@ -6,11 +6,11 @@ use crate::error::ExcitationError;
 /// One suspension's harmonic input u = A sin(ω t + α).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct HarmonicInput {
-    /// Amplitude A [m].
+    /// Amplitude A \[m\].
     pub amplitude: f64,
-    /// Circular frequency ω [rad/s], ≥ 0.
+    /// Circular frequency ω \[rad/s\], ≥ 0.
     pub omega: f64,
-    /// Phase α [rad].
+    /// Phase α \[rad\].
     pub phase: f64,
 }
 

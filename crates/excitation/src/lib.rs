@@ -1,7 +1,7 @@
 //! # roverdyn-excitation
 //!
-//! Kinematic road excitation (paper §4): for time t [s], the vertical displacement u_i(t) [m]
-//! of every suspension's contact point (up positive) and its exact rate u_i'(t) [m/s]. The
+//! Kinematic road excitation (paper §4): for time t \[s\], the vertical displacement u_i(t) \[m\]
+//! of every suspension's contact point (up positive) and its exact rate u_i'(t) \[m/s\]. The
 //! forcing on the platform is then `Q = Σ g_i (k_i u_i + c_i u_i')` (CONVENTIONS.md), applied
 //! by the linear system's input matrices.
 //!
@@ -45,7 +45,7 @@ pub trait RoadInput: std::fmt::Debug + Send + Sync {
     /// Number of suspensions the excitation drives.
     fn suspensions(&self) -> usize;
 
-    /// Writes u_i(t) [m] into `u` and u_i'(t) [m/s] into `u_dot` (both of length
+    /// Writes u_i(t) \[m\] into `u` and u_i'(t) \[m/s\] into `u_dot` (both of length
     /// [`RoadInput::suspensions`]).
     fn inputs(&self, t: f64, u: &mut [f64], u_dot: &mut [f64]);
 

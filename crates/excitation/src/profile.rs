@@ -1,4 +1,4 @@
-//! Road profiles along the ground coordinate s [m] and the moving platform that reads them:
+//! Road profiles along the ground coordinate s \[m\] and the moving platform that reads them:
 //! discrete obstacles, ISO 8608 random roads and measured profiles.
 
 use std::f64::consts::PI;
@@ -7,9 +7,9 @@ use std::path::Path;
 use crate::RoadInput;
 use crate::error::ExcitationError;
 
-/// A road height h(s) [m] along one wheel track, with its slope dh/ds.
+/// A road height h(s) \[m\] along one wheel track, with its slope dh/ds.
 pub trait Profile: std::fmt::Debug + Send + Sync {
-    /// Height h(s) [m] (up positive) and slope dh/ds [m/m] at ground distance `s` [m].
+    /// Height h(s) \[m\] (up positive) and slope dh/ds \[m/m\] at ground distance `s` \[m\].
     fn height(&self, s: f64) -> (f64, f64);
 }
 
@@ -26,14 +26,14 @@ impl Profile for Flat {
 /// Shape of a discrete obstacle.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ObstacleShape {
-    /// Half-sine bump: h = H sin(π (s − s0)/L) on [s0, s0 + L], 0 elsewhere.
+    /// Half-sine bump: h = H sin(π (s − s0)/L) on \[s0, s0 + L\], 0 elsewhere.
     HalfSine,
-    /// Ramp (curb): h = H (s − s0)/L on [s0, s0 + L], H beyond.
+    /// Ramp (curb): h = H (s − s0)/L on \[s0, s0 + L\], H beyond.
     Ramp,
 }
 
-/// A discrete obstacle on a track: height H [m] (negative: a pothole or a step down), length
-/// L [m] (the bump length or the ramp's rise length), start s0 [m] ahead of the centre of
+/// A discrete obstacle on a track: height H \[m\] (negative: a pothole or a step down), length
+/// L \[m\] (the bump length or the ramp's rise length), start s0 \[m\] ahead of the centre of
 /// mass's initial position.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Obstacle {
@@ -92,7 +92,7 @@ impl Profile for Obstacle {
 /// A sum of spatial harmonics h(s) = Σ a_j sin(2π n_j s + φ_j) (the ISO 8608 generator's output).
 #[derive(Debug, Clone, PartialEq)]
 pub struct HarmonicProfile {
-    /// (amplitude a_j [m], spatial frequency n_j [cycles/m], phase φ_j [rad]).
+    /// (amplitude a_j \[m\], spatial frequency n_j \[cycles/m\], phase φ_j \[rad\]).
     pub components: Vec<(f64, f64, f64)>,
 }
 
@@ -114,20 +114,20 @@ impl Profile for HarmonicProfile {
 pub struct Iso8608 {
     /// Class index k (0 = A … 7 = H).
     pub class: u8,
-    /// Lowest spatial frequency of the band [cycles/m]. Default 0.011 (ISO 8608's band).
+    /// Lowest spatial frequency of the band \[cycles/m\]. Default 0.011 (ISO 8608's band).
     pub n_min: f64,
-    /// Highest spatial frequency [cycles/m]. Default 2.83 (ISO 8608's band).
+    /// Highest spatial frequency \[cycles/m\]. Default 2.83 (ISO 8608's band).
     pub n_max: f64,
     /// Number of harmonics (equal Δn). Default 1000.
     pub components: usize,
-    /// Correlation ρ ∈ [0, 1] of the right track with the left: h_R = ρ h_L + √(1 − ρ²) h'.
+    /// Correlation ρ ∈ \[0, 1\] of the right track with the left: h_R = ρ h_L + √(1 − ρ²) h'.
     /// Default 0 (independent tracks).
     pub correlation: f64,
     /// Seed of the phases.
     pub seed: u64,
 }
 
-/// The reference spatial frequency n0 of ISO 8608 [cycles/m].
+/// The reference spatial frequency n0 of ISO 8608 \[cycles/m\].
 pub const ISO8608_N0: f64 = 0.1;
 
 impl Iso8608 {
@@ -157,20 +157,20 @@ impl Iso8608 {
         })
     }
 
-    /// G_d(n0) of the class [m³].
+    /// G_d(n0) of the class \[m³\].
     #[must_use]
     pub fn reference_psd(&self) -> f64 {
         16e-6 * 4f64.powi(i32::from(self.class))
     }
 
-    /// The one-sided displacement PSD G_d(n) [m³] at spatial frequency `n` [cycles/m].
+    /// The one-sided displacement PSD G_d(n) \[m³\] at spatial frequency `n` \[cycles/m\].
     #[must_use]
     pub fn psd(&self, n: f64) -> f64 {
         self.reference_psd() * (n / ISO8608_N0).powi(-2)
     }
 
     /// The left and right track profiles: harmonics at the centres n_j of `components` equal
-    /// bins of [n_min, n_max], amplitude a_j = √(2 G_d(n_j) Δn), seeded uniform phases.
+    /// bins of \[n_min, n_max\], amplitude a_j = √(2 G_d(n_j) Δn), seeded uniform phases.
     ///
     /// # Errors
     /// [`ExcitationError::OutOfRange`] for a bad band, count or correlation.
@@ -250,7 +250,7 @@ pub struct MeasuredProfile {
 }
 
 impl MeasuredProfile {
-    /// First and last distance [m].
+    /// First and last distance \[m\].
     #[must_use]
     pub fn range(&self) -> (f64, f64) {
         (self.distance[0], self.distance[self.distance.len() - 1])
@@ -267,7 +267,7 @@ impl Profile for MeasuredProfile {
     }
 }
 
-/// Reads a `distance,left,right` CSV [m] (a header line, then numbers) into left and right
+/// Reads a `distance,left,right` CSV \[m\] (a header line, then numbers) into left and right
 /// measured tracks.
 ///
 /// # Errors
@@ -372,7 +372,7 @@ pub struct MovingRoad {
 }
 
 impl MovingRoad {
-    /// `points` are the suspensions' (x, z) [m]; `speed` v [m/s] (≥ 0).
+    /// `points` are the suspensions' (x, z) \[m\]; `speed` v \[m/s\] (≥ 0).
     ///
     /// # Errors
     /// [`ExcitationError::OutOfRange`] for a negative or non-finite speed.
@@ -397,7 +397,7 @@ impl MovingRoad {
         })
     }
 
-    /// The ground interval [m] the suspensions read during `duration` [s].
+    /// The ground interval \[m\] the suspensions read during `duration` \[s\].
     #[must_use]
     pub fn ground_span(&self, duration: f64) -> (f64, f64) {
         let lo = self

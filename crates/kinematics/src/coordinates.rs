@@ -14,11 +14,11 @@ pub const DOF_NAMES: [&str; 3] = ["y", "theta", "phi"];
 /// Generalized coordinates (or their rates) of the platform, CONVENTIONS.md order.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Coordinates<D> {
-    /// Bounce: vertical displacement of S [m] (or its rate, m/s), + up.
+    /// Bounce: vertical displacement of S \[m\] (or its rate, m/s), + up.
     pub y: D,
-    /// Pitch about z [rad] (or rad/s), + raises the front.
+    /// Pitch about z \[rad\] (or rad/s), + raises the front.
     pub theta: D,
-    /// Roll about x [rad] (or rad/s), + lowers the right side.
+    /// Roll about x \[rad\] (or rad/s), + lowers the right side.
     pub phi: D,
 }
 

@@ -12,7 +12,7 @@ pub enum Rotation {
     Exact,
 }
 
-/// Vertical displacement [m] of the body point at (x, z) [m] (in the plane of S) for
+/// Vertical displacement \[m\] of the body point at (x, z) \[m\] (in the plane of S) for
 /// coordinates `q`.
 ///
 /// Small angle: `y + x θ − z φ`; exact: `y + x sin θ − z cos θ sin φ`, the y component of
@@ -30,7 +30,7 @@ pub fn vertical_displacement<D: Scalar>(
     }
 }
 
-/// Vertical velocity [m/s] of the body point at (x, z) for coordinates `q` and rates `q_dot`:
+/// Vertical velocity \[m/s\] of the body point at (x, z) for coordinates `q` and rates `q_dot`:
 /// the time derivative of [`vertical_displacement`].
 ///
 /// Small angle: `y' + x θ' − z φ'` (independent of `q`); exact:
@@ -54,7 +54,7 @@ pub fn vertical_velocity<D: Scalar>(
     }
 }
 
-/// Position [m] of the body point r = (x, y, z) (body axes, from S) in the frame that
+/// Position \[m\] of the body point r = (x, y, z) (body axes, from S) in the frame that
 /// follows the basic motion: `(0, y, 0) + R_z(θ) R_x(φ) r` (exact rotation).
 #[must_use]
 pub fn point_position<D: Scalar>(q: &Coordinates<D>, r: [f64; 3]) -> [D; 3] {
@@ -65,7 +65,7 @@ pub fn point_position<D: Scalar>(q: &Coordinates<D>, r: [f64; 3]) -> [D; 3] {
     [c_t * rx - s_t * ry, q.y + s_t * rx + c_t * ry, rz]
 }
 
-/// Small-angle velocity [m/s] of the body point r = (x, y, z) from S for rates q':
+/// Small-angle velocity \[m/s\] of the body point r = (x, y, z) from S for rates q':
 /// `(−θ' y, y' + θ' x − φ' z, φ' y)` (CONVENTIONS.md, actuator tower).
 #[must_use]
 pub fn point_velocity<D: Scalar>(q_dot: &Coordinates<D>, r: [f64; 3]) -> [D; 3] {

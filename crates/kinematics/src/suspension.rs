@@ -5,7 +5,7 @@ use roverdyn_model::{Platform, Suspension};
 use crate::coordinates::{Coordinates, Scalar};
 use crate::points::{Rotation, vertical_displacement, vertical_velocity};
 
-/// Deflection δ [m] of `suspension` for coordinates `q` and road input `u` [m] at its
+/// Deflection δ \[m\] of `suspension` for coordinates `q` and road input `u` \[m\] at its
 /// contact point: `δ = (vertical displacement of (x, z)) − u`; negative is compression.
 #[must_use]
 pub fn deflection<D: Scalar>(
@@ -17,7 +17,7 @@ pub fn deflection<D: Scalar>(
     vertical_displacement(q, suspension.x(), suspension.z(), rotation) - u
 }
 
-/// Deflection rate δ' [m/s] of `suspension`: `(vertical velocity of (x, z)) − u'`.
+/// Deflection rate δ' \[m/s\] of `suspension`: `(vertical velocity of (x, z)) − u'`.
 #[must_use]
 pub fn deflection_rate<D: Scalar>(
     suspension: &Suspension,
@@ -29,7 +29,7 @@ pub fn deflection_rate<D: Scalar>(
     vertical_velocity(q, q_dot, suspension.x(), suspension.z(), rotation) - u_dot
 }
 
-/// Static deflection [m] of every suspension at the static equilibrium `q_static` (paper
+/// Static deflection \[m\] of every suspension at the static equilibrium `q_static` (paper
 /// eq. 6, computed by the linear crate), with no road input: δ_st,i = y_st + x_i θ_st − z_i φ_st.
 #[must_use]
 pub fn static_deflections(platform: &Platform, q_static: &Coordinates<f64>) -> Vec<f64> {

@@ -11,17 +11,17 @@ use crate::energy::{dissipation, kinetic_energy, potential_energy};
 /// u the road inputs at the N contact points.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EquationsOfMotion {
-    /// Mass matrix M = ∂²T/∂q'² (3 × 3) [kg, kg m²].
+    /// Mass matrix M = ∂²T/∂q'² (3 × 3) \[kg, kg m²\].
     pub mass: DMatrix<f64>,
-    /// Damping matrix C = ∂²D/∂q'² (3 × 3) [N s/m, N s, N m s].
+    /// Damping matrix C = ∂²D/∂q'² (3 × 3) \[N s/m, N s, N m s\].
     pub damping: DMatrix<f64>,
-    /// Stiffness matrix K = ∂²V/∂q² (3 × 3) [N/m, N, N m].
+    /// Stiffness matrix K = ∂²V/∂q² (3 × 3) \[N/m, N, N m\].
     pub stiffness: DMatrix<f64>,
     /// Road-displacement input matrix B_u = −∂²V/∂q∂u (3 × N); column i is k_i g_i.
     pub road_displacement_input: DMatrix<f64>,
     /// Road-velocity input matrix B_v = −∂²D/∂q'∂u' (3 × N); column i is c_i g_i.
     pub road_velocity_input: DMatrix<f64>,
-    /// Gravity load f_g = −∂V/∂q at rest [N, N m, N m].
+    /// Gravity load f_g = −∂V/∂q at rest \[N, N m, N m\].
     pub gravity_load: DVector<f64>,
 }
 

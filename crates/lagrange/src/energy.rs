@@ -4,7 +4,7 @@
 use roverdyn_kinematics::{Coordinates, Rotation, Scalar, deflection, deflection_rate};
 use roverdyn_model::{Body, Platform};
 
-/// Kinetic energy T [J] of the body for rates `q_dot` = (y', θ', φ'):
+/// Kinetic energy T \[J\] of the body for rates `q_dot` = (y', θ', φ'):
 /// `T = ½ m y'² + ½ ωᵀ J ω` with angular velocity ω = (φ', 0, θ') in body axes and
 /// J_xx = I_x, J_zz = I_z, J_xz = J_zx = −p.
 #[must_use]
@@ -17,7 +17,7 @@ pub fn kinetic_energy<D: Scalar>(body: &Body, q_dot: &Coordinates<D>) -> D {
     (q_dot.y * q_dot.y * body.mass() + rotational) * 0.5
 }
 
-/// Potential energy V [J] for coordinates `q` and road inputs `u` [m] (one per suspension):
+/// Potential energy V \[J\] for coordinates `q` and road inputs `u` \[m\] (one per suspension):
 /// elastic `Σ ½ k_i δ_i²` plus gravity `m g y` (y up). Zero at the unloaded configuration.
 ///
 /// # Panics
@@ -45,8 +45,8 @@ pub fn potential_energy<D: Scalar>(
     elastic + q.y * (platform.body().mass() * platform.gravity())
 }
 
-/// Rayleigh dissipation function D [W/2] = `Σ ½ c_i δ_i'²` for coordinates `q`, rates
-/// `q_dot` and road input rates `u_dot` [m/s]; 2D is the power the dampers dissipate.
+/// Rayleigh dissipation function D \[W/2\] = `Σ ½ c_i δ_i'²` for coordinates `q`, rates
+/// `q_dot` and road input rates `u_dot` \[m/s\]; 2D is the power the dampers dissipate.
 ///
 /// # Panics
 /// If `u_dot` does not hold one value per suspension.
@@ -73,7 +73,7 @@ pub fn dissipation<D: Scalar>(
         })
 }
 
-/// Generalized non-potential forces of the road input [N, N m, N m]:
+/// Generalized non-potential forces of the road input \[N, N m, N m\]:
 /// `Q = B_u u + B_v u' = Σ g_i (k_i u_i + c_i u_i')`, `g_i = (1, x_i, −z_i)`, evaluated with the
 /// derived input matrices of [`crate::derive_equations`].
 ///

@@ -187,7 +187,7 @@ impl LinearSystem {
     }
 
     /// Static equilibrium q_st from `K q_st = f_g` (paper eq. 6): the displacement under
-    /// gravity from the unloaded configuration [m, rad, rad]; y_st < 0 (the platform sinks).
+    /// gravity from the unloaded configuration \[m, rad, rad\]; y_st < 0 (the platform sinks).
     #[must_use]
     pub fn static_equilibrium(&self) -> DVector<f64> {
         // K is positive definite (checked in `new`), so the factorization exists.

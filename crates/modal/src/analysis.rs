@@ -48,7 +48,7 @@ impl Default for ModalOptions {
 /// Results of the whole analysis.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModalAnalysis {
-    /// Static equilibrium q_st (paper eq. 6) [m, rad, rad].
+    /// Static equilibrium q_st (paper eq. 6) \[m, rad, rad\].
     pub static_equilibrium: DVector<f64>,
     /// Analysis I, modes in ascending frequency.
     pub undamped: Vec<UndampedMode>,

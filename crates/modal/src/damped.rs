@@ -37,7 +37,7 @@ impl Regime {
 /// (the member with Im s > 0) or per real eigenvalue.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DampedMode {
-    /// The eigenvalue s = −h + iω* [1/s].
+    /// The eigenvalue s = −h + iω* \[1/s\].
     pub eigenvalue: Complex<f64>,
     /// Its regime.
     pub regime: Regime,
@@ -49,7 +49,7 @@ pub struct DampedMode {
 }
 
 impl DampedMode {
-    /// Undamped natural frequency of the pair, ω_n = |s| [rad/s].
+    /// Undamped natural frequency of the pair, ω_n = |s| \[rad/s\].
     #[must_use]
     pub fn omega_n(&self) -> f64 {
         self.eigenvalue.norm()
@@ -61,13 +61,13 @@ impl DampedMode {
         -self.eigenvalue.re / self.eigenvalue.norm()
     }
 
-    /// Decay rate h = −Re s [1/s].
+    /// Decay rate h = −Re s \[1/s\].
     #[must_use]
     pub fn decay_rate(&self) -> f64 {
         -self.eigenvalue.re
     }
 
-    /// Damped circular frequency ω* = Im s [rad/s] (0 for a real eigenvalue).
+    /// Damped circular frequency ω* = Im s \[rad/s\] (0 for a real eigenvalue).
     #[must_use]
     pub fn damped_frequency(&self) -> f64 {
         self.eigenvalue.im

@@ -27,7 +27,7 @@ pub struct System3 {
 /// A natural mode of [`System3`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct UndampedMode3 {
-    /// ω_0 [rad/s].
+    /// ω_0 \[rad/s\].
     pub omega: f64,
     /// Shape, scaled as `normalization` says.
     pub shape: Vector3<f64>,

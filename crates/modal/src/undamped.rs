@@ -12,7 +12,7 @@ use crate::shapes::{Normalization, normalize, null_vector};
 /// One natural mode of the conservative system.
 #[derive(Debug, Clone, PartialEq)]
 pub struct UndampedMode {
-    /// Natural circular frequency ω_0 [rad/s].
+    /// Natural circular frequency ω_0 \[rad/s\].
     pub omega: f64,
     /// Mode shape μ scaled as [`UndampedMode::normalization`] says (paper: μ_1j = 1).
     pub shape: DVector<f64>,
@@ -23,7 +23,7 @@ pub struct UndampedMode {
 }
 
 impl UndampedMode {
-    /// Natural frequency f = ω / 2π [Hz].
+    /// Natural frequency f = ω / 2π \[Hz\].
     #[must_use]
     pub fn frequency_hz(&self) -> f64 {
         self.omega / (2.0 * std::f64::consts::PI)

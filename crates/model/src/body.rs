@@ -24,9 +24,9 @@ pub struct Body {
 }
 
 impl Body {
-    /// A body with mass `mass` [kg], roll inertia I_x `roll_inertia` [kg m²] about x,
-    /// pitch inertia I_z `pitch_inertia` [kg m²] about z and product of inertia
-    /// p = ∫ x z dm `roll_pitch_product` [kg m²].
+    /// A body with mass `mass` \[kg\], roll inertia I_x `roll_inertia` \[kg m²\] about x,
+    /// pitch inertia I_z `pitch_inertia` \[kg m²\] about z and product of inertia
+    /// p = ∫ x z dm `roll_pitch_product` \[kg m²\].
     ///
     /// # Errors
     /// [`ModelError::NotFinite`], [`ModelError::NotPositive`] for a non-positive mass or
@@ -65,25 +65,25 @@ impl Body {
         })
     }
 
-    /// Mass m [kg].
+    /// Mass m \[kg\].
     #[must_use]
     pub fn mass(&self) -> f64 {
         self.mass
     }
 
-    /// Roll inertia I_x about the x axis through S [kg m²].
+    /// Roll inertia I_x about the x axis through S \[kg m²\].
     #[must_use]
     pub fn roll_inertia(&self) -> f64 {
         self.roll_inertia
     }
 
-    /// Pitch inertia I_z about the z axis through S [kg m²].
+    /// Pitch inertia I_z about the z axis through S \[kg m²\].
     #[must_use]
     pub fn pitch_inertia(&self) -> f64 {
         self.pitch_inertia
     }
 
-    /// Product of inertia p = ∫ x z dm [kg m²]; the mass matrix holds −p at (θ, φ).
+    /// Product of inertia p = ∫ x z dm \[kg m²\]; the mass matrix holds −p at (θ, φ).
     #[must_use]
     pub fn roll_pitch_product(&self) -> f64 {
         self.roll_pitch_product

@@ -4,7 +4,7 @@ use crate::body::Body;
 use crate::error::{ModelError, Part, non_negative};
 use crate::suspension::Suspension;
 
-/// Standard gravity used when a model does not give one [m/s²].
+/// Standard gravity used when a model does not give one \[m/s²\].
 pub const DEFAULT_GRAVITY: f64 = 9.81;
 
 /// Relative tolerance of the collinearity test on the suspension points: the points are
@@ -88,7 +88,7 @@ impl Platform {
         &self.suspensions
     }
 
-    /// Gravitational acceleration g [m/s²], acting along −y.
+    /// Gravitational acceleration g \[m/s²\], acting along −y.
     #[must_use]
     pub fn gravity(&self) -> f64 {
         self.gravity

@@ -18,8 +18,8 @@ pub struct Suspension {
 }
 
 impl Suspension {
-    /// A suspension at `x` [m] (+ forward of S), `z` [m] (+ to the right) with stiffness
-    /// `stiffness` [N/m] and damping `damping` [N s/m].
+    /// A suspension at `x` \[m\] (+ forward of S), `z` \[m\] (+ to the right) with stiffness
+    /// `stiffness` \[N/m\] and damping `damping` \[N s/m\].
     ///
     /// `index` (1-based) only labels error messages.
     ///
@@ -64,25 +64,25 @@ impl Suspension {
         self.name.as_deref()
     }
 
-    /// Longitudinal position x [m], + forward of S.
+    /// Longitudinal position x \[m\], + forward of S.
     #[must_use]
     pub fn x(&self) -> f64 {
         self.x
     }
 
-    /// Lateral position z [m], + to the right of S.
+    /// Lateral position z \[m\], + to the right of S.
     #[must_use]
     pub fn z(&self) -> f64 {
         self.z
     }
 
-    /// Stiffness k [N/m].
+    /// Stiffness k \[N/m\].
     #[must_use]
     pub fn stiffness(&self) -> f64 {
         self.stiffness
     }
 
-    /// Damping coefficient c [N s/m].
+    /// Damping coefficient c \[N s/m\].
     #[must_use]
     pub fn damping(&self) -> f64 {
         self.damping

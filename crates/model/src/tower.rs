@@ -16,7 +16,7 @@ pub struct RigidPart {
 }
 
 impl RigidPart {
-    /// A part of mass `mass` [kg] with principal central inertias I_ξ, I_η, I_ζ [kg m²];
+    /// A part of mass `mass` \[kg\] with principal central inertias I_ξ, I_η, I_ζ \[kg m²\];
     /// `which` (`"co"` or `"pr"`) labels error messages.
     ///
     /// # Errors
@@ -41,13 +41,13 @@ impl RigidPart {
         })
     }
 
-    /// Mass [kg].
+    /// Mass \[kg\].
     #[must_use]
     pub fn mass(&self) -> f64 {
         self.mass
     }
 
-    /// The central inertia tensor in the part's own axes, diag(I_ξ, I_η, I_ζ) [kg m²].
+    /// The central inertia tensor in the part's own axes, diag(I_ξ, I_η, I_ζ) \[kg m²\].
     #[must_use]
     pub fn principal_tensor(&self) -> Matrix3<f64> {
         Matrix3::from_diagonal(&nalgebra::Vector3::new(
@@ -58,7 +58,7 @@ impl RigidPart {
     }
 }
 
-/// The tower's inertias in the paper's notation (§3, corrected per CONVENTIONS.md) [kg m²].
+/// The tower's inertias in the paper's notation (§3, corrected per CONVENTIONS.md) \[kg m²\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TowerInertias {
     /// I_wx, about the platform's x axis (roll).
@@ -83,16 +83,16 @@ impl ActuatorTower {
         Self { body, rotor }
     }
 
-    /// Total mass m_w = m_co + m_pr [kg].
+    /// Total mass m_w = m_co + m_pr \[kg\].
     #[must_use]
     pub fn mass(&self) -> f64 {
         self.body.mass + self.rotor.mass
     }
 
-    /// The tower's central inertia tensor in platform axes [kg m²] at azimuth ψ and
-    /// elevation ϑ [rad]:
+    /// The tower's central inertia tensor in platform axes \[kg m²\] at azimuth ψ and
+    /// elevation ϑ \[rad\]:
     ///
-    /// J_w = R_y(ψ) [J_co + R_z(ϑ) J_pr R_z(ϑ)ᵀ] R_y(ψ)ᵀ,
+    /// J_w = R_y(ψ) \[J_co + R_z(ϑ) J_pr R_z(ϑ)ᵀ\] R_y(ψ)ᵀ,
     ///
     /// with ψ a right-handed rotation about the vertical y axis and ϑ a right-handed
     /// rotation of the rotor about its ζ axis (CONVENTIONS.md). Both parts are taken to

@@ -7,9 +7,9 @@ use crate::Response;
 /// Deflection and force of every suspension at every sample.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SuspensionOutputs {
-    /// Deflection δ_i = y + x_i θ − z_i φ − u_i [m] (negative: compressed), sample-major.
+    /// Deflection δ_i = y + x_i θ − z_i φ − u_i \[m\] (negative: compressed), sample-major.
     pub deflection: Vec<f64>,
-    /// Force on the body F_i = −(k_i δ_i + c_i δ_i') [N] (up positive), sample-major.
+    /// Force on the body F_i = −(k_i δ_i + c_i δ_i') \[N\] (up positive), sample-major.
     pub force: Vec<f64>,
     /// Number of suspensions per sample.
     pub suspensions: usize,
@@ -50,7 +50,7 @@ pub fn suspension_outputs(
     }
 }
 
-/// The energy account of a response, relative to static equilibrium, per sample [J].
+/// The energy account of a response, relative to static equilibrium, per sample \[J\].
 ///
 /// With f_i = k_i δ_i + c_i δ_i' the suspension's tension and δ_i the deflection relative to
 /// static equilibrium, M q'' = −Σ g_i f_i gives d/dt (T + V) = −Σ c_i δ_i'² − Σ f_i u_i':

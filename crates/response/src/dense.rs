@@ -67,7 +67,7 @@ impl<'a> Problem<'a> {
         silent
     }
 
-    /// x' = A x + [0; force] into `out`.
+    /// x' = A x + \[0; force\] into `out`.
     pub fn derivative(&self, x: &[f64], force: &[f64], out: &mut [f64]) {
         let m = 2 * self.n;
         for (i, o) in out.iter_mut().enumerate() {

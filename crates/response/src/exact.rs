@@ -7,7 +7,7 @@ use crate::{Response, ResponseError};
 
 /// Φ = e^{AΔt}, Γ_a and Γ_b (each 2n × 2n, row-major) of the first-order-hold step
 /// x_{k+1} = Φ x_k + Γ_a b_k + Γ_b (b_{k+1} − b_k), from the exponential of
-/// [[AΔt, IΔt, 0], [0, 0, I], [0, 0, 0]].
+/// [\[AΔt, IΔt, 0\], \[0, 0, I\], \[0, 0, 0\]].
 /// The first-order-hold step matrices, row-major 2n × 2n.
 pub(crate) struct Discrete {
     phi: Vec<f64>,

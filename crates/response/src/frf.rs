@@ -1,7 +1,7 @@
 //! Frequency response (transmissibility) from road-input patterns to q.
 //!
 //! For u_i = p_i e^{iωt} the steady response is q = H(ω) e^{iωt} with
-//! `H(ω) = (K − ω² M + iω C)⁻¹ (B_u + iω B_v) p` [m/m, rad/m].
+//! `H(ω) = (K − ω² M + iω C)⁻¹ (B_u + iω B_v) p` \[m/m, rad/m\].
 
 use nalgebra::{Complex, DMatrix, DVector};
 use roverdyn_linear::LinearSystem;
@@ -60,7 +60,7 @@ impl InputPattern {
     }
 }
 
-/// `points` circular frequencies [rad/s] log-spaced from `from` to `to` inclusive.
+/// `points` circular frequencies \[rad/s\] log-spaced from `from` to `to` inclusive.
 ///
 /// # Errors
 /// [`ResponseError::BadFrequencyRange`].

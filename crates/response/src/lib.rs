@@ -8,7 +8,7 @@
 //! with u(t), u'(t) from any [`roverdyn_excitation::RoadInput`]. Four solvers ([`Method`]):
 //!
 //! - **exact**: x_{k+1} = Φ x_k + Γ_a b_k + Γ_b (b_{k+1} − b_k), with Φ = e^{A Δt} and Γ_a, Γ_b
-//!   from one matrix exponential of the augmented matrix [[AΔt, IΔt, 0], [0, 0, I], [0, 0, 0]]
+//!   from one matrix exponential of the augmented matrix [\[AΔt, IΔt, 0\], \[0, 0, I\], \[0, 0, 0\]]
 //!   (Van Loan). Exact for free vibration; with input it holds b(t) linear between samples
 //!   (first-order hold), an error of order Δt² ‖b''‖ — for a harmonic input of frequency ω the
 //!   relative error of the forced amplitude is about (ω Δt)²/12 (measured in the tests);
@@ -84,9 +84,9 @@ pub const DEFAULT_ATOL: f64 = 1e-12;
 /// Settings of a simulation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimulationOptions {
-    /// Duration [s], > 0. Default 10.
+    /// Duration \[s\], > 0. Default 10.
     pub duration: f64,
-    /// Output interval (and fixed step of exact, rk4, newmark) [s], > 0. Default 1e-3.
+    /// Output interval (and fixed step of exact, rk4, newmark) \[s\], > 0. Default 1e-3.
     pub dt: f64,
     /// The solver. Default [`Method::Exact`].
     pub method: Method,
@@ -94,9 +94,9 @@ pub struct SimulationOptions {
     pub rtol: f64,
     /// dopri5 absolute tolerance. Default [`DEFAULT_ATOL`].
     pub atol: f64,
-    /// Initial q relative to static equilibrium [m, rad, …]; empty means zero.
+    /// Initial q relative to static equilibrium \[m, rad, …\]; empty means zero.
     pub initial: Vec<f64>,
-    /// Initial q' [m/s, rad/s, …]; empty means zero.
+    /// Initial q' \[m/s, rad/s, …\]; empty means zero.
     pub initial_velocity: Vec<f64>,
 }
 
@@ -119,7 +119,7 @@ impl Default for SimulationOptions {
 pub struct Response {
     dof: usize,
     inputs: usize,
-    /// Sample times [s].
+    /// Sample times \[s\].
     pub t: Vec<f64>,
     q: Vec<f64>,
     q_dot: Vec<f64>,

@@ -172,7 +172,7 @@ fn damped_energy_balance_per_integrator() {
 }
 
 /// Independent exact solution of the harmonic forcing u_i = A sin(ωt): the particular
-/// solution Im[H(ω) A e^{iωt}] plus the free response of the initial mismatch.
+/// solution Im\[H(ω) A e^{iωt}\] plus the free response of the initial mismatch.
 fn harmonic_reference(
     sys: &LinearSystem,
     platform: &Platform,
