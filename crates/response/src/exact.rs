@@ -66,9 +66,10 @@ fn run_fixed<const M: usize, const N: usize>(
     dt: f64,
     steps: usize,
 ) -> Result<(), ResponseError> {
-    // Column-major copies, so that the products below are sums of scaled columns, which the
-    // compiler turns into packed (SIMD) arithmetic.
-    let phi: [[f64; M]; M] = std::array::from_fn(|j| std::array::from_fn(|i| d.phi[i * M + j]));
+    let phi: [[f64; M]; M] = std::array::from_fn(|i| std::array::from_fn(|j| d.phi[i * M + j]));
+    let propagate = |x: &[f64; M]| -> [f64; M] {
+        std::array::from_fn(|i| (0..M).map(|j| phi[i][j] * x[j]).sum())
+    };
     // Only the lower half of b is non-zero: columns N..M of Γ_a and Γ_b act.
     let ga: [[f64; M]; N] =
         std::array::from_fn(|j| std::array::from_fn(|i| d.gamma_a[i * M + N + j]));
@@ -82,7 +83,6 @@ fn run_fixed<const M: usize, const N: usize>(
     rec.push_array::<N>(0.0, &x[..N], &x[N..], &u, &u_dot);
     if p.silent {
         // Free vibration: x_{k+1} = Φ x_k written straight into the output buffers.
-        let rows: [[f64; M]; M] = std::array::from_fn(|i| std::array::from_fn(|j| phi[j][i]));
         let (t_out, q_out, v_out) = rec.fill_rest(steps);
         for (k, ((t, q), v)) in t_out
             .iter_mut()
@@ -90,14 +90,7 @@ fn run_fixed<const M: usize, const N: usize>(
             .zip(v_out.chunks_exact_mut(N))
             .enumerate()
         {
-            x = std::array::from_fn(|i| {
-                let r = &rows[i];
-                let mut v = 0.0;
-                for j in 0..M {
-                    v += r[j] * x[j];
-                }
-                v
-            });
+            x = propagate(&x);
             *t = (k + 1) as f64 * dt;
             q.copy_from_slice(&x[..N]);
             v.copy_from_slice(&x[N..]);
@@ -107,12 +100,7 @@ fn run_fixed<const M: usize, const N: usize>(
     for k in 1..=steps {
         let t = k as f64 * dt;
         let next_silent = p.forcing(t, &mut u, &mut u_dot, &mut next_force);
-        let mut next = [0.0; M];
-        for (column, &xj) in phi.iter().zip(&x) {
-            for i in 0..M {
-                next[i] += column[i] * xj;
-            }
-        }
+        let mut next = propagate(&x);
         if !(silent && next_silent) {
             for j in 0..N {
                 let (a, b) = (force[j], next_force[j] - force[j]);
