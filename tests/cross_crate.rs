@@ -5,7 +5,7 @@ use std::path::Path;
 
 use approx::assert_relative_eq;
 use nalgebra::Complex;
-use roverdyn::kinematics::{Coordinates, static_deflections};
+use roverdyn::kinematics::Layout;
 use roverdyn::prelude::*;
 use serde_json::Value;
 
@@ -88,7 +88,7 @@ fn example_file_is_the_papers_platform() {
 fn static_deflections_carry_the_weight() {
     let platform = Platform::paper();
     let q = platform.linear_system().unwrap().static_equilibrium();
-    let deflections = static_deflections(&platform, &Coordinates::new(q[0], q[1], q[2]));
+    let deflections = Layout::of(&platform).deflections(q.as_slice());
     let force: f64 = platform
         .suspensions()
         .iter()

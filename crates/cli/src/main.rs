@@ -13,6 +13,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
+use roverdyn::kinematics::Layout;
 use roverdyn::prelude::*;
 
 #[derive(Debug, Parser)]
@@ -27,12 +28,19 @@ struct Cli {
 }
 
 #[derive(Debug, Subcommand)]
+#[command(allow_negative_numbers = true)]
 enum Command {
     /// Static equilibrium, undamped natural modes (analysis I) and damped eigenvalues and
     /// complex modes (analysis II) of a platform model.
     Modal {
         /// The TOML model file.
         model: PathBuf,
+        /// Tower azimuth [deg] (overrides the file's tower.azimuth_deg).
+        #[arg(long)]
+        azimuth: Option<f64>,
+        /// Tower elevation [deg] (overrides the file's tower.elevation_deg).
+        #[arg(long)]
+        elevation: Option<f64>,
         /// Output format.
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
@@ -75,19 +83,53 @@ fn main() -> ExitCode {
 /// Runs the command and returns what to print, or the one error message.
 fn run(cli: &Cli) -> Result<String, String> {
     match &cli.command {
-        Command::Modal { model, format } => {
-            let platform = Platform::from_toml_file(model).map_err(|e| e.to_string())?;
+        Command::Modal {
+            model,
+            azimuth,
+            elevation,
+            format,
+        } => {
+            let platform = load_model(model, *azimuth, *elevation)?;
+            let layout = Layout::of(&platform);
             let analysis = platform
                 .modal()
                 .map_err(|e| format!("{}: {e}", model.display()))?;
             report::check_finite(&analysis)
                 .map_err(|what| format!("{}: {what}", model.display()))?;
             Ok(match format {
-                Format::Text => report::text(model, &platform, &analysis),
-                Format::Json => report::json(&analysis),
+                Format::Text => report::text(model, &platform, &layout, &analysis),
+                Format::Json => report::json(&layout, &analysis),
             })
         }
         Command::Simulate(args) => simulate::run(args),
         Command::Frf(args) => frf::run(args),
     }
+}
+
+/// Loads a model file and applies `--azimuth` / `--elevation` \[deg\] to its tower.
+fn load_model(
+    path: &std::path::Path,
+    azimuth: Option<f64>,
+    elevation: Option<f64>,
+) -> Result<Platform, String> {
+    let platform = Platform::from_toml_file(path).map_err(|e| e.to_string())?;
+    if azimuth.is_none() && elevation.is_none() {
+        return Ok(platform);
+    }
+    let Some(tower) = platform.tower() else {
+        return Err(format!(
+            "{}: --azimuth and --elevation need a [tower] table in the model",
+            path.display()
+        ));
+    };
+    for (flag, value) in [("--azimuth", azimuth), ("--elevation", elevation)] {
+        if let Some(v) = value.filter(|v| !v.is_finite()) {
+            return Err(format!("{flag} must be finite, got {v}"));
+        }
+    }
+    let azimuth = azimuth.map_or(tower.azimuth(), f64::to_radians);
+    let elevation = elevation.map_or(tower.elevation(), f64::to_radians);
+    platform
+        .with_tower_angles(azimuth, elevation)
+        .map_err(|e| format!("{}: {e}", path.display()))
 }

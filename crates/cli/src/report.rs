@@ -3,11 +3,9 @@
 use std::fmt::Write;
 use std::path::Path;
 
-use roverdyn::kinematics::DOF_NAMES;
+use roverdyn::kinematics::Layout;
 use roverdyn::prelude::*;
 use serde_json::{Value, json};
-
-const UNITS: [&str; 3] = ["m", "rad", "rad"];
 
 /// Every number about to be printed is finite (JSON cannot carry NaN; text must not show it).
 pub fn check_finite(a: &ModalAnalysis) -> Result<(), String> {
@@ -29,7 +27,7 @@ pub fn check_finite(a: &ModalAnalysis) -> Result<(), String> {
 }
 
 /// The JSON document.
-pub fn json(a: &ModalAnalysis) -> String {
+pub fn json(layout: &Layout, a: &ModalAnalysis) -> String {
     let undamped: Vec<Value> = a
         .undamped
         .iter()
@@ -61,7 +59,7 @@ pub fn json(a: &ModalAnalysis) -> String {
         })
         .collect();
     let doc = json!({
-        "dof": DOF_NAMES,
+        "dof": layout.names(),
         "static_equilibrium": a.static_equilibrium.as_slice(),
         "undamped": undamped,
         "damped": damped,
@@ -72,9 +70,11 @@ pub fn json(a: &ModalAnalysis) -> String {
 }
 
 /// The readable tables.
-pub fn text(path: &Path, platform: &Platform, a: &ModalAnalysis) -> String {
+pub fn text(path: &Path, platform: &Platform, layout: &Layout, a: &ModalAnalysis) -> String {
     let mut out = String::new();
     let n = a.static_equilibrium.len();
+    let names = layout.names();
+    let width = names.iter().map(|s| s.len()).max().unwrap_or(0).max(6);
     let _ = writeln!(
         out,
         "roverdyn modal: {} ({n} DOF, {} suspensions, m = {} kg)\n",
@@ -82,22 +82,39 @@ pub fn text(path: &Path, platform: &Platform, a: &ModalAnalysis) -> String {
         platform.suspensions().len(),
         platform.body().mass()
     );
-    let _ = writeln!(
-        out,
-        "Static equilibrium (paper eq. 6, K q_st = -[m g, 0, 0])"
-    );
-    for (i, v) in a.static_equilibrium.iter().enumerate() {
-        let _ = writeln!(out, "  {:<6} {:>+15.9e} {}", DOF_NAMES[i], v, UNITS[i]);
+    if let Some(t) = platform.tower() {
+        let _ = writeln!(
+            out,
+            "Tower: m_w = {} kg on {} mounts, azimuth {} deg, elevation {} deg\n",
+            t.mass(),
+            t.mounts().len(),
+            t.azimuth().to_degrees(),
+            t.elevation().to_degrees()
+        );
+    }
+    let _ = writeln!(out, "Static equilibrium (paper eq. 6, K q_st = f_g)");
+    for (c, v) in layout.coordinates().iter().zip(&a.static_equilibrium) {
+        let _ = writeln!(
+            out,
+            "  {:<width$} {:>+15.9e} {}",
+            c.name,
+            v,
+            c.quantity.unit()
+        );
     }
     let _ = writeln!(
         out,
         "\nAnalysis I: undamped natural modes, ascending (the paper numbers them from the highest)"
     );
-    let _ = writeln!(
+    let _ = write!(
         out,
-        "  {:<4} {:>14} {:>11}   {:>12} {:>12} {:>12}   scaling",
-        "mode", "omega [rad/s]", "f [Hz]", "mu_y", "mu_theta", "mu_phi"
+        "  {:<4} {:>14} {:>11}  ",
+        "mode", "omega [rad/s]", "f [Hz]"
     );
+    for name in &names {
+        let _ = write!(out, " {:>12}", format!("mu_{name}"));
+    }
+    let _ = writeln!(out, "   scaling");
     for (j, m) in a.undamped.iter().enumerate() {
         let _ = write!(
             out,
@@ -136,11 +153,15 @@ pub fn text(path: &Path, platform: &Platform, a: &ModalAnalysis) -> String {
         out,
         "\n  complex mode coefficients mu* = |mu*| exp(i arg mu*) (eqs. 15-17)"
     );
-    let _ = writeln!(
-        out,
-        "  {:<4} {:>12} {:>12} {:>12}   {:>12} {:>12} {:>12}   scaling",
-        "mode", "|mu_y|", "|mu_theta|", "|mu_phi|", "arg mu_y", "arg mu_th", "arg mu_phi"
-    );
+    let _ = write!(out, "  {:<4}", "mode");
+    for name in &names {
+        let _ = write!(out, " {:>12}", format!("|mu_{name}|"));
+    }
+    let _ = write!(out, "  ");
+    for name in &names {
+        let _ = write!(out, " {:>12}", format!("arg mu_{name}"));
+    }
+    let _ = writeln!(out, "   scaling");
     for (j, m) in a.damped.iter().enumerate() {
         let _ = write!(out, "  {:<4}", j + 1);
         for z in &m.shape {

@@ -1,4 +1,5 @@
-//! Generalized coordinates q = (y, θ, φ) and the scalar type the kinematics is written over.
+//! Generalized coordinates: their names and kinds, and the scalar type the kinematics is
+//! written over.
 
 use num_dual::DualNum;
 
@@ -8,37 +9,48 @@ pub trait Scalar: DualNum<Primitive = f64> + Copy {}
 
 impl<D: DualNum<Primitive = f64> + Copy> Scalar for D {}
 
-/// Names of the generalized coordinates, in their order.
+/// Names of the platform's own coordinates, always the first three (CONVENTIONS.md):
+/// bounce `y`, pitch `theta`, roll `phi`.
 pub const DOF_NAMES: [&str; 3] = ["y", "theta", "phi"];
 
-/// Generalized coordinates (or their rates) of the platform, CONVENTIONS.md order.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Coordinates<D> {
-    /// Bounce: vertical displacement of S \[m\] (or its rate, m/s), + up.
-    pub y: D,
-    /// Pitch about z \[rad\] (or rad/s), + raises the front.
-    pub theta: D,
-    /// Roll about x \[rad\] (or rad/s), + lowers the right side.
-    pub phi: D,
+/// Names of the tower's coordinates, after the platform's when there is a tower.
+pub const TOWER_DOF_NAMES: [&str; 3] = ["y_w", "theta_w", "phi_w"];
+
+/// What a generalized coordinate measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Quantity {
+    /// A vertical displacement \[m\].
+    Length,
+    /// A rotation \[rad\].
+    Angle,
 }
 
-impl<D> Coordinates<D> {
-    /// Coordinates from bounce, pitch and roll.
-    pub const fn new(y: D, theta: D, phi: D) -> Self {
-        Self { y, theta, phi }
+impl Quantity {
+    /// The SI unit of the coordinate (`m` or `rad`).
+    #[must_use]
+    pub fn unit(self) -> &'static str {
+        match self {
+            Self::Length => "m",
+            Self::Angle => "rad",
+        }
+    }
+
+    /// The SI unit of its rate (`m/s` or `rad/s`).
+    #[must_use]
+    pub fn rate_unit(self) -> &'static str {
+        match self {
+            Self::Length => "m/s",
+            Self::Angle => "rad/s",
+        }
     }
 }
 
-impl<D: Copy> Coordinates<D> {
-    /// As an array `[y, θ, φ]`.
-    #[must_use]
-    pub fn to_array(&self) -> [D; 3] {
-        [self.y, self.theta, self.phi]
-    }
-
-    /// From an array `[y, θ, φ]`.
-    #[must_use]
-    pub fn from_array([y, theta, phi]: [D; 3]) -> Self {
-        Self { y, theta, phi }
-    }
+/// One generalized coordinate: the name that travels with it to JSON, CSV and plots, and its
+/// kind.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Coordinate {
+    /// `y`, `theta`, `phi`, `y_w`, `theta_w`, `phi_w` or `wheel_<label>`.
+    pub name: String,
+    /// What it measures.
+    pub quantity: Quantity,
 }

@@ -2,26 +2,27 @@
 
 use nalgebra::{DMatrix, DVector};
 use num_dual::HyperDual64;
-use roverdyn_kinematics::{Coordinates, Rotation};
+use roverdyn_kinematics::{Layout, Rotation};
 use roverdyn_model::Platform;
 
 use crate::energy::{dissipation, kinetic_energy, potential_energy};
 
-/// The linear equations of motion `M q'' + C q' + K q = B_u u + B_v u' + f_g`, q = (y, θ, φ),
-/// u the road inputs at the N contact points.
+/// The linear equations of motion `M q'' + C q' + K q = B_u u + B_v u' + f_g` for the n
+/// coordinates of [`Layout`] (q = (y, θ, φ, …)) and u the road inputs at the N contact points.
 #[derive(Debug, Clone, PartialEq)]
 pub struct EquationsOfMotion {
-    /// Mass matrix M = ∂²T/∂q'² (3 × 3) \[kg, kg m²\].
+    /// Mass matrix M = ∂²T/∂q'² (n × n) \[kg, kg m, kg m²\].
     pub mass: DMatrix<f64>,
-    /// Damping matrix C = ∂²D/∂q'² (3 × 3) \[N s/m, N s, N m s\].
+    /// Damping matrix C = ∂²D/∂q'² (n × n) \[N s/m, N s, N m s\].
     pub damping: DMatrix<f64>,
-    /// Stiffness matrix K = ∂²V/∂q² (3 × 3) \[N/m, N, N m\].
+    /// Stiffness matrix K = ∂²V/∂q² (n × n) \[N/m, N, N m\].
     pub stiffness: DMatrix<f64>,
-    /// Road-displacement input matrix B_u = −∂²V/∂q∂u (3 × N); column i is k_i g_i.
+    /// Road-displacement input matrix B_u = −∂²V/∂q∂u (n × N); column i is k_i g_i for a
+    /// suspension (or tire) on the road.
     pub road_displacement_input: DMatrix<f64>,
-    /// Road-velocity input matrix B_v = −∂²D/∂q'∂u' (3 × N); column i is c_i g_i.
+    /// Road-velocity input matrix B_v = −∂²D/∂q'∂u' (n × N); column i is c_i g_i.
     pub road_velocity_input: DMatrix<f64>,
-    /// Gravity load f_g = −∂V/∂q at rest \[N, N m, N m\].
+    /// Gravity load f_g = −∂V/∂q at rest \[N, N m, …\].
     pub gravity_load: DVector<f64>,
 }
 
@@ -35,48 +36,45 @@ pub struct DerivationOptions {
 }
 
 /// Derives M, C, K, B_u, B_v and f_g from T, V and D (see the crate docs) by exact
-/// second derivatives at q = q' = u = u' = 0.
+/// second derivatives at q = q' = u = u' = 0, for every body and element of `platform` (the
+/// tower frozen at its own azimuth and elevation).
 ///
 /// Each second partial ∂²f/∂a∂b is the ε₁ε₂ part of f evaluated with a = ε₁, b = ε₂
 /// (hyper-dual numbers), so the result is exact to rounding, with no step size.
 #[must_use]
 pub fn derive_equations(platform: &Platform, options: &DerivationOptions) -> EquationsOfMotion {
-    const N_Q: usize = 3;
-    let n_u = platform.suspensions().len();
+    let layout = Layout::of(platform);
+    let n_q = layout.dof();
+    let n_u = layout.inputs();
     let rotation = options.rotation;
-    let split = |v: &[HyperDual64]| (Coordinates::new(v[0], v[1], v[2]), v[N_Q..].to_vec());
+    let zeros = vec![HyperDual64::from(0.0); n_q];
 
-    let kinetic = |v: &[HyperDual64]| kinetic_energy(platform.body(), &split(v).0);
+    let kinetic = |v: &[HyperDual64]| kinetic_energy(platform, &layout, &zeros, v);
     let potential = |v: &[HyperDual64]| {
-        let (q, u) = split(v);
-        potential_energy(platform, &q, &u, rotation)
+        let (q, u) = v.split_at(n_q);
+        potential_energy(platform, &layout, q, u, rotation)
     };
     let dissipative = |v: &[HyperDual64]| {
-        let (q_dot, u_dot) = split(v);
-        let q = Coordinates::new(
-            HyperDual64::from(0.0),
-            HyperDual64::from(0.0),
-            HyperDual64::from(0.0),
-        );
-        dissipation(platform, &q, &q_dot, &u_dot, rotation)
+        let (q_dot, u_dot) = v.split_at(n_q);
+        dissipation(&layout, &zeros, q_dot, u_dot, rotation)
     };
 
-    let mass = hessian(kinetic, N_Q);
-    let v_hessian = hessian(potential, N_Q + n_u);
-    let d_hessian = hessian(dissipative, N_Q + n_u);
-    let gravity_load = -gradient(potential, N_Q + n_u).rows(0, N_Q).into_owned();
+    let mass = hessian(kinetic, n_q);
+    let v_hessian = hessian(potential, n_q + n_u);
+    let d_hessian = hessian(dissipative, n_q + n_u);
+    let gravity_load = -gradient(potential, n_q + n_u).rows(0, n_q).into_owned();
     EquationsOfMotion {
         mass,
-        stiffness: v_hessian.view((0, 0), (N_Q, N_Q)).into_owned(),
-        damping: d_hessian.view((0, 0), (N_Q, N_Q)).into_owned(),
-        road_displacement_input: -v_hessian.view((0, N_Q), (N_Q, n_u)).into_owned(),
-        road_velocity_input: -d_hessian.view((0, N_Q), (N_Q, n_u)).into_owned(),
+        stiffness: v_hessian.view((0, 0), (n_q, n_q)).into_owned(),
+        damping: d_hessian.view((0, 0), (n_q, n_q)).into_owned(),
+        road_displacement_input: -v_hessian.view((0, n_q), (n_q, n_u)).into_owned(),
+        road_velocity_input: -d_hessian.view((0, n_q), (n_q, n_u)).into_owned(),
         gravity_load,
     }
 }
 
 /// Hessian of `f` at the origin of R^n, entry by entry with hyper-dual numbers.
-fn hessian(f: impl Fn(&[HyperDual64]) -> HyperDual64, n: usize) -> DMatrix<f64> {
+pub(crate) fn hessian(f: impl Fn(&[HyperDual64]) -> HyperDual64, n: usize) -> DMatrix<f64> {
     let mut h = DMatrix::zeros(n, n);
     let mut vars = vec![HyperDual64::from(0.0); n];
     for a in 0..n {
@@ -93,7 +91,7 @@ fn hessian(f: impl Fn(&[HyperDual64]) -> HyperDual64, n: usize) -> DMatrix<f64> 
 }
 
 /// Gradient of `f` at the origin of R^n.
-fn gradient(f: impl Fn(&[HyperDual64]) -> HyperDual64, n: usize) -> DVector<f64> {
+pub(crate) fn gradient(f: impl Fn(&[HyperDual64]) -> HyperDual64, n: usize) -> DVector<f64> {
     let mut vars = vec![HyperDual64::from(0.0); n];
     DVector::from_fn(n, |a, _| {
         vars.fill(HyperDual64::from(0.0));

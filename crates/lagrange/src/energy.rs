@@ -1,81 +1,183 @@
 //! Kinetic and potential energy, Rayleigh's dissipation function and the road's generalized
-//! forces of the platform (paper §3, items 2.2 and 2.3).
+//! forces of the platform model (paper §3, items 2.2 and 2.3; CONVENTIONS.md "Several
+//! bodies"), summed over its bodies and elements.
 
-use roverdyn_kinematics::{Coordinates, Rotation, Scalar, deflection, deflection_rate};
-use roverdyn_model::{Body, Platform};
+use roverdyn_kinematics::{BodyFrame, Layout, Rotation, Scalar};
+use roverdyn_model::{Body, Platform, Tower};
 
-/// Kinetic energy T \[J\] of the body for rates `q_dot` = (y', θ', φ'):
-/// `T = ½ m y'² + ½ ωᵀ J ω` with angular velocity ω = (φ', 0, θ') in body axes and
-/// J_xx = I_x, J_zz = I_z, J_xz = J_zx = −p.
-#[must_use]
-pub fn kinetic_energy<D: Scalar>(body: &Body, q_dot: &Coordinates<D>) -> D {
-    let omega = [q_dot.phi, q_dot.theta];
+/// The tower's azimuth ψ, elevation ϑ \[rad\] and their rates \[rad/s\] at one instant.
+///
+/// The scalar is generic so that prescribed motions ψ(t), ϑ(t) can carry their own time
+/// derivatives (a dual number in t) into the energies.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TowerAngles<D> {
+    /// Azimuth ψ \[rad\].
+    pub azimuth: D,
+    /// Elevation ϑ \[rad\].
+    pub elevation: D,
+    /// ψ' \[rad/s\].
+    pub azimuth_rate: D,
+    /// ϑ' \[rad/s\].
+    pub elevation_rate: D,
+}
+
+impl<D: Scalar> TowerAngles<D> {
+    /// The tower's frozen angles (ψ' = ϑ' = 0).
+    #[must_use]
+    pub fn frozen(tower: &Tower) -> Self {
+        Self {
+            azimuth: D::from(tower.azimuth()),
+            elevation: D::from(tower.elevation()),
+            azimuth_rate: D::from(0.0),
+            elevation_rate: D::from(0.0),
+        }
+    }
+}
+
+/// Kinetic energy \[J\] of the platform's rigid body for rates (y', θ', φ'):
+/// `T = ½ m y'² + ½ ωᵀ J ω` with ω = (φ', 0, θ') in body axes and J_xx = I_x, J_zz = I_z,
+/// J_xz = J_zx = −p.
+fn platform_kinetic_energy<D: Scalar>(body: &Body, q_dot: &[D]) -> D {
+    let omega = [q_dot[2], q_dot[1]];
     let j_xz = -body.roll_pitch_product();
     let rotational = omega[0] * omega[0] * body.roll_inertia()
         + omega[1] * omega[1] * body.pitch_inertia()
         + omega[0] * omega[1] * (2.0 * j_xz);
-    (q_dot.y * q_dot.y * body.mass() + rotational) * 0.5
+    (q_dot[0] * q_dot[0] * body.mass() + rotational) * 0.5
+}
+
+/// Rotational kinetic energy \[J\] of the tower's two parts (CONVENTIONS.md, "Turning tower"):
+///
+/// ω_w = (φ_w', θ_w' sin φ_w, θ_w' cos φ_w), ω_co = R_y(ψ)ᵀ ω_w + (0, ψ', 0),
+/// ω_pr = R_z(ϑ)ᵀ ω_co + (0, 0, ϑ'), T_rot = ½ ω_coᵀ J_co ω_co + ½ ω_prᵀ J_pr ω_pr
+///
+/// with J_co, J_pr the parts' principal (diagonal) central inertias. At ψ' = ϑ' = 0 and to
+/// second order this is ½ Ωᵀ J_w Ω with Ω = (φ_w', 0, θ_w') and
+/// J_w = R_y(ψ) \[J_co + R_z(ϑ) J_pr R_z(ϑ)ᵀ\] R_y(ψ)ᵀ.
+#[must_use]
+pub fn tower_rotational_energy<D: Scalar>(
+    tower: &Tower,
+    frame: &BodyFrame,
+    q: &[D],
+    q_dot: &[D],
+    angles: &TowerAngles<D>,
+) -> D {
+    let w = frame.angular_velocity(q, q_dot);
+    let (s_a, c_a) = angles.azimuth.sin_cos();
+    let co = [
+        c_a * w[0] - s_a * w[2],
+        w[1] + angles.azimuth_rate,
+        s_a * w[0] + c_a * w[2],
+    ];
+    let (s_e, c_e) = angles.elevation.sin_cos();
+    let pr = [
+        c_e * co[0] + s_e * co[1],
+        c_e * co[1] - s_e * co[0],
+        co[2] + angles.elevation_rate,
+    ];
+    let quadratic = |inertia: [f64; 3], w: [D; 3]| {
+        w[0] * w[0] * inertia[0] + w[1] * w[1] * inertia[1] + w[2] * w[2] * inertia[2]
+    };
+    let parts = tower.parts();
+    (quadratic(parts.body().principal_inertias(), co)
+        + quadratic(parts.rotor().principal_inertias(), pr))
+        * 0.5
+}
+
+/// Kinetic energy T \[J\] of every body for coordinates `q` and rates `q_dot` (in the order of
+/// [`Layout`]), with the tower frozen at its own angles:
+///
+/// `T = ½ m y'² + ½ ωᵀ J ω` (platform) `+ ½ m_w |v_G|² + T_rot` (tower, v_G by the point
+/// velocity rule of [`BodyFrame::point_velocity`]) `+ Σ ½ m_u y_u'²` (wheels).
+#[must_use]
+pub fn kinetic_energy<D: Scalar>(platform: &Platform, layout: &Layout, q: &[D], q_dot: &[D]) -> D {
+    let angles = platform.tower().map(TowerAngles::frozen);
+    kinetic_energy_turning(platform, layout, q, q_dot, angles.as_ref())
+}
+
+/// As [`kinetic_energy`], with the tower at prescribed `angles` (and their rates); `None`
+/// freezes it at its own angles.
+#[must_use]
+pub fn kinetic_energy_turning<D: Scalar>(
+    platform: &Platform,
+    layout: &Layout,
+    q: &[D],
+    q_dot: &[D],
+    angles: Option<&TowerAngles<D>>,
+) -> D {
+    let mut t = platform_kinetic_energy(platform.body(), q_dot);
+    if let (Some(tower), Some(frame)) = (platform.tower(), layout.tower_frame()) {
+        let v = frame.point_velocity(q_dot, tower.centre_of_mass());
+        let translational = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) * (0.5 * tower.mass());
+        let frozen = TowerAngles::frozen(tower);
+        let angles = angles.unwrap_or(&frozen);
+        t += translational + tower_rotational_energy(tower, &frame, q, q_dot, angles);
+    }
+    for (i, s) in platform.suspensions().iter().enumerate() {
+        if let (Some(wheel), Some(k)) = (s.wheel(), layout.wheel_coordinate(i)) {
+            t += q_dot[k] * q_dot[k] * (0.5 * wheel.mass());
+        }
+    }
+    t
 }
 
 /// Potential energy V \[J\] for coordinates `q` and road inputs `u` \[m\] (one per suspension):
-/// elastic `Σ ½ k_i δ_i²` plus gravity `m g y` (y up). Zero at the unloaded configuration.
+/// elastic `Σ ½ k_e δ_e²` over the elements plus gravity `Σ m_b g y_b` over the bodies, y_b the
+/// vertical displacement of body b's centre of mass (y up; linear, CONVENTIONS.md). Zero at
+/// the unloaded configuration.
 ///
 /// # Panics
-/// If `u` does not hold one value per suspension.
+/// If `q` or `u` is shorter than the layout's coordinates or inputs.
 #[must_use]
 pub fn potential_energy<D: Scalar>(
     platform: &Platform,
-    q: &Coordinates<D>,
+    layout: &Layout,
+    q: &[D],
     u: &[D],
     rotation: Rotation,
 ) -> D {
-    assert_eq!(
-        u.len(),
-        platform.suspensions().len(),
-        "one road input per suspension"
-    );
-    let elastic = platform
-        .suspensions()
-        .iter()
-        .zip(u)
-        .fold(D::from(0.0), |acc, (s, &ui)| {
-            let d = deflection(s, q, ui, rotation);
-            acc + d * d * (0.5 * s.stiffness())
-        });
-    elastic + q.y * (platform.body().mass() * platform.gravity())
+    let elastic = layout.elements().iter().fold(D::from(0.0), |acc, e| {
+        let d = e.deflection(q, u, rotation);
+        acc + d * d * (0.5 * e.stiffness)
+    });
+    let g = platform.gravity();
+    let mut v = elastic + q[0] * (platform.body().mass() * g);
+    if let (Some(tower), Some(frame)) = (platform.tower(), layout.tower_frame()) {
+        let [x, _, z] = tower.centre_of_mass();
+        let height = frame.vertical_displacement(q, x, z, Rotation::SmallAngle);
+        v += height * (tower.mass() * g);
+    }
+    for (i, s) in platform.suspensions().iter().enumerate() {
+        if let (Some(wheel), Some(k)) = (s.wheel(), layout.wheel_coordinate(i)) {
+            v += q[k] * (wheel.mass() * g);
+        }
+    }
+    v
 }
 
-/// Rayleigh dissipation function D \[W/2\] = `Σ ½ c_i δ_i'²` for coordinates `q`, rates
-/// `q_dot` and road input rates `u_dot` \[m/s\]; 2D is the power the dampers dissipate.
+/// Rayleigh dissipation function D \[W/2\] = `Σ ½ c_e δ_e'²` over the elements, for
+/// coordinates `q`, rates `q_dot` and road input rates `u_dot` \[m/s\]; 2D is the power the
+/// dampers dissipate.
 ///
 /// # Panics
-/// If `u_dot` does not hold one value per suspension.
+/// If `q`, `q_dot` or `u_dot` is shorter than the layout's coordinates or inputs.
 #[must_use]
 pub fn dissipation<D: Scalar>(
-    platform: &Platform,
-    q: &Coordinates<D>,
-    q_dot: &Coordinates<D>,
+    layout: &Layout,
+    q: &[D],
+    q_dot: &[D],
     u_dot: &[D],
     rotation: Rotation,
 ) -> D {
-    assert_eq!(
-        u_dot.len(),
-        platform.suspensions().len(),
-        "one road input rate per suspension"
-    );
-    platform
-        .suspensions()
-        .iter()
-        .zip(u_dot)
-        .fold(D::from(0.0), |acc, (s, &ud)| {
-            let r = deflection_rate(s, q, q_dot, ud, rotation);
-            acc + r * r * (0.5 * s.damping())
-        })
+    layout.elements().iter().fold(D::from(0.0), |acc, e| {
+        let r = e.deflection_rate(q, q_dot, u_dot, rotation);
+        acc + r * r * (0.5 * e.damping)
+    })
 }
 
-/// Generalized non-potential forces of the road input \[N, N m, N m\]:
-/// `Q = B_u u + B_v u' = Σ g_i (k_i u_i + c_i u_i')`, `g_i = (1, x_i, −z_i)`, evaluated with the
-/// derived input matrices of [`crate::derive_equations`].
+/// Generalized non-potential forces of the road input \[N, N m, …\]:
+/// `Q = B_u u + B_v u'`, evaluated with the derived input matrices of
+/// [`crate::derive_equations`].
 ///
 /// # Panics
 /// If `u` or `u_dot` does not hold one value per suspension.
@@ -84,11 +186,11 @@ pub fn road_generalized_forces(
     equations: &crate::EquationsOfMotion,
     u: &[f64],
     u_dot: &[f64],
-) -> [f64; 3] {
+) -> Vec<f64> {
     let u = nalgebra::DVector::from_column_slice(u);
     let u_dot = nalgebra::DVector::from_column_slice(u_dot);
     let q = &equations.road_displacement_input * u + &equations.road_velocity_input * u_dot;
-    [q[0], q[1], q[2]]
+    q.iter().copied().collect()
 }
 
 #[cfg(test)]
@@ -99,39 +201,36 @@ mod tests {
     #[test]
     fn kinetic_energy_of_pure_motions() {
         let p = Platform::paper();
-        let b = p.body();
-        assert_relative_eq!(
-            kinetic_energy(b, &Coordinates::new(2.0, 0.0, 0.0)),
-            0.5 * 144.0 * 4.0
-        );
-        assert_relative_eq!(kinetic_energy(b, &Coordinates::new(0.0, 1.0, 0.0)), 55.0);
-        assert_relative_eq!(kinetic_energy(b, &Coordinates::new(0.0, 0.0, 1.0)), 17.5);
+        let l = Layout::of(&p);
+        let t = |qd: [f64; 3]| kinetic_energy(&p, &l, &[0.0; 3], &qd);
+        assert_relative_eq!(t([2.0, 0.0, 0.0]), 0.5 * 144.0 * 4.0);
+        assert_relative_eq!(t([0.0, 1.0, 0.0]), 55.0);
+        assert_relative_eq!(t([0.0, 0.0, 1.0]), 17.5);
     }
 
     #[test]
     fn potential_energy_of_a_uniform_sag() {
         let p = Platform::paper();
-        let q = Coordinates::new(-0.01, 0.0, 0.0);
-        let v = potential_energy(&p, &q, &[0.0; 6], Rotation::SmallAngle);
+        let l = Layout::of(&p);
+        let v = potential_energy(&p, &l, &[-0.01, 0.0, 0.0], &[0.0; 6], Rotation::SmallAngle);
         assert_relative_eq!(
             v,
             0.5 * 280_000.0 * 1e-4 - 144.0 * 9.81 * 0.01,
             epsilon = 1e-12
         );
         // Lifting every contact point by the same amount as the body leaves the springs free.
-        let q = Coordinates::new(0.02, 0.0, 0.0);
-        let v = potential_energy(&p, &q, &[0.02; 6], Rotation::Exact);
+        let v = potential_energy(&p, &l, &[0.02, 0.0, 0.0], &[0.02; 6], Rotation::Exact);
         assert_relative_eq!(v, 144.0 * 9.81 * 0.02, epsilon = 1e-12);
     }
 
     #[test]
     fn dissipation_is_half_the_damper_power() {
         let p = Platform::paper();
-        let q = Coordinates::new(0.0, 0.0, 0.0);
+        let l = Layout::of(&p);
         let d = dissipation(
-            &p,
-            &q,
-            &Coordinates::new(0.1, 0.0, 0.0),
+            &l,
+            &[0.0; 3],
+            &[0.1, 0.0, 0.0],
             &[0.0; 6],
             Rotation::SmallAngle,
         );

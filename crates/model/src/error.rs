@@ -18,8 +18,18 @@ pub enum Part {
         /// The suspension's `name`, when it has one.
         name: Option<String>,
     },
-    /// A part of the actuator tower (`"co"` body or `"pr"` rotor).
-    Tower(&'static str),
+    /// The `[tower]` table itself (its base, centre of mass and angles).
+    Tower,
+    /// A part of the actuator tower: `"body"` (the part "co", azimuth only) or `"rotor"` (the
+    /// part "pr", azimuth and elevation), the `[tower.body]` / `[tower.rotor]` tables.
+    TowerPart(&'static str),
+    /// The `index`-th `[[tower.mount]]` table (1-based), with its optional name.
+    Mount {
+        /// 1-based position in the file or list.
+        index: usize,
+        /// The mount's `name`, when it has one.
+        name: Option<String>,
+    },
 }
 
 impl fmt::Display for Part {
@@ -32,7 +42,13 @@ impl fmt::Display for Part {
                 index,
                 name: Some(name),
             } => write!(f, "suspension {index} (\"{name}\")"),
-            Part::Tower(which) => write!(f, "tower part \"{which}\""),
+            Part::Tower => write!(f, "tower"),
+            Part::TowerPart(which) => write!(f, "tower.{which}"),
+            Part::Mount { index, name: None } => write!(f, "tower.mount {index}"),
+            Part::Mount {
+                index,
+                name: Some(name),
+            } => write!(f, "tower.mount {index} (\"{name}\")"),
         }
     }
 }
@@ -96,6 +112,38 @@ pub enum ModelError {
     Collinear {
         /// The free motion, e.g. `"roll is unrestrained"`.
         freedom: &'static str,
+    },
+    /// Fewer than three tower mounts.
+    #[error("tower: at least 3 mounts are needed, got {count}")]
+    TooFewMounts {
+        /// How many were given.
+        count: usize,
+    },
+    /// All tower mount points lie on one line, so the tower could rotate freely about it.
+    #[error("tower: mount points are collinear: {freedom} of the tower")]
+    MountsCollinear {
+        /// The free motion, e.g. `"roll is unrestrained"`.
+        freedom: &'static str,
+    },
+    /// A suspension has tire data but no unsprung mass, or an unsprung mass but no tire.
+    #[error("{part}: `{key}` is required with `{with}`")]
+    Requires {
+        /// Where the value sits.
+        part: Part,
+        /// The missing key.
+        key: &'static str,
+        /// The key that needs it.
+        with: &'static str,
+    },
+    /// Two elements would write output columns of the same name.
+    #[error("{part}: name \"{name}\" is already used by {other}")]
+    DuplicateName {
+        /// The element with the repeated name.
+        part: Part,
+        /// The name.
+        name: String,
+        /// The element that has it first.
+        other: Part,
     },
     /// The model file could not be read.
     #[error("{}: cannot read the model file: {reason}", path.display())]

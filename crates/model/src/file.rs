@@ -5,9 +5,10 @@ use std::path::Path;
 use serde::Deserialize;
 
 use crate::body::Body;
-use crate::error::ModelError;
+use crate::error::{ModelError, Part};
 use crate::platform::{DEFAULT_GRAVITY, Platform};
-use crate::suspension::Suspension;
+use crate::suspension::{Suspension, Wheel};
+use crate::tower::{ActuatorTower, Mount, RigidPart, Tower};
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -16,6 +17,49 @@ struct ModelFile {
     environment: Option<EnvironmentTable>,
     #[serde(default)]
     suspension: Vec<SuspensionTable>,
+    tower: Option<TowerTable>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TowerTable {
+    #[serde(default)]
+    azimuth_deg: f64,
+    #[serde(default)]
+    elevation_deg: f64,
+    base: PointTable,
+    centre_of_mass: PointTable,
+    body: PartTable,
+    rotor: PartTable,
+    #[serde(default)]
+    mount: Vec<MountTable>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PointTable {
+    x: f64,
+    y: f64,
+    z: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PartTable {
+    mass: f64,
+    inertia_xi: f64,
+    inertia_eta: f64,
+    inertia_zeta: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MountTable {
+    name: Option<String>,
+    x: f64,
+    z: f64,
+    stiffness: f64,
+    damping: f64,
 }
 
 #[derive(Debug, Deserialize)]
@@ -42,14 +86,18 @@ struct SuspensionTable {
     z: f64,
     stiffness: f64,
     damping: f64,
+    unsprung_mass: Option<f64>,
+    tire_stiffness: Option<f64>,
+    tire_damping: Option<f64>,
 }
 
 impl Platform {
     /// Parses a platform from TOML text. `path` only labels error messages.
     ///
     /// # Errors
-    /// [`ModelError::Syntax`] (TOML syntax, unknown or missing keys, wrong types; with line
-    /// and column) or [`ModelError::InFile`] wrapping the validation error of a value.
+    /// [`ModelError::Syntax`] (TOML syntax, unknown or missing keys, wrong types; with line,
+    /// column and the key path, e.g. `body: \`mass\``) or [`ModelError::InFile`] wrapping the
+    /// validation error of a value.
     ///
     /// # Example
     /// ```
@@ -59,16 +107,28 @@ impl Platform {
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn from_toml_str(text: &str, path: &Path) -> Result<Self, ModelError> {
-        let file: ModelFile = toml::from_str(text).map_err(|e| {
+        let syntax = |e: &toml::de::Error, key: String| {
             let (line, column) = e
                 .span()
                 .map_or((1, 1), |span| line_and_column(text, span.start));
+            let message = e.message().trim();
             ModelError::Syntax {
                 path: path.to_path_buf(),
                 line,
                 column,
-                reason: e.message().trim().to_string(),
+                reason: if key.is_empty() {
+                    message.to_string()
+                } else {
+                    format!("{key}: {message}")
+                },
             }
+        };
+        let deserializer =
+            toml::Deserializer::parse(text).map_err(|e| syntax(&e, String::new()))?;
+        let file: ModelFile = serde_path_to_error::deserialize(deserializer).map_err(|e| {
+            // An unknown key is already named by the message: name only its table.
+            let unknown = e.inner().message().starts_with("unknown field");
+            syntax(e.inner(), key_path(e.path(), unknown))
         })?;
         file.into_platform().map_err(|source| ModelError::InFile {
             path: path.to_path_buf(),
@@ -104,13 +164,104 @@ impl ModelFile {
             .suspension
             .into_iter()
             .enumerate()
-            .map(|(i, s)| Suspension::new(i + 1, s.name, s.x, s.z, s.stiffness, s.damping))
+            .map(|(i, s)| s.into_suspension(i + 1))
             .collect::<Result<Vec<_>, _>>()?;
         let gravity = self
             .environment
             .and_then(|e| e.gravity)
             .unwrap_or(DEFAULT_GRAVITY);
-        Platform::new(body, suspensions, gravity)
+        let platform = Platform::new(body, suspensions, gravity)?;
+        match self.tower {
+            None => Ok(platform),
+            Some(t) => platform.with_tower(t.into_tower()?),
+        }
+    }
+}
+
+impl SuspensionTable {
+    fn into_suspension(self, index: usize) -> Result<Suspension, ModelError> {
+        let part = Part::Suspension {
+            index,
+            name: self.name.clone(),
+        };
+        let suspension = Suspension::new(
+            index,
+            self.name,
+            self.x,
+            self.z,
+            self.stiffness,
+            self.damping,
+        )?;
+        let requires = |key, with| ModelError::Requires {
+            part: part.clone(),
+            key,
+            with,
+        };
+        match (self.unsprung_mass, self.tire_stiffness) {
+            (None, None) if self.tire_damping.is_some() => {
+                Err(requires("unsprung_mass", "tire_damping"))
+            }
+            (None, None) => Ok(suspension),
+            (Some(_), None) => Err(requires("tire_stiffness", "unsprung_mass")),
+            (None, Some(_)) => Err(requires("unsprung_mass", "tire_stiffness")),
+            (Some(mass), Some(k)) => {
+                let wheel = Wheel::new(&part, mass, k, self.tire_damping.unwrap_or(0.0))?;
+                Ok(suspension.with_wheel(wheel))
+            }
+        }
+    }
+}
+
+impl TowerTable {
+    fn into_tower(self) -> Result<Tower, ModelError> {
+        let part = |which, t: PartTable| {
+            RigidPart::new(which, t.mass, t.inertia_xi, t.inertia_eta, t.inertia_zeta)
+        };
+        let parts = ActuatorTower::new(part("body", self.body)?, part("rotor", self.rotor)?);
+        let mounts = self
+            .mount
+            .into_iter()
+            .enumerate()
+            .map(|(j, m)| Mount::new(j + 1, m.name, m.x, m.z, m.stiffness, m.damping))
+            .collect::<Result<Vec<_>, _>>()?;
+        let point = |p: PointTable| [p.x, p.y, p.z];
+        Tower::new(
+            parts,
+            point(self.base),
+            point(self.centre_of_mass),
+            mounts,
+            self.azimuth_deg.to_radians(),
+            self.elevation_deg.to_radians(),
+        )
+    }
+}
+
+/// The key path of a deserialization error as the validation messages spell it:
+/// `body: \`mass\``, `tower.mount 2: \`stiffness\``, `suspension 3` (1-based positions).
+/// With `table_only`, the last key is left out.
+fn key_path(path: &serde_path_to_error::Path, table_only: bool) -> String {
+    use serde_path_to_error::Segment;
+    let mut table = String::new();
+    let mut key: Option<String> = None;
+    for segment in path.iter() {
+        if let Some(k) = key.take() {
+            if !table.is_empty() {
+                table.push('.');
+            }
+            table.push_str(&k);
+        }
+        match segment {
+            Segment::Seq { index } => table.push_str(&format!(" {}", index + 1)),
+            Segment::Map { key: k } => key = Some(k.clone()),
+            Segment::Enum { variant } => key = Some(variant.clone()),
+            Segment::Unknown => {}
+        }
+    }
+    match (table.is_empty(), key) {
+        (_, None) => table,
+        (_, Some(_)) if table_only => table,
+        (true, Some(k)) => format!("`{k}`"),
+        (false, Some(k)) => format!("{table}: `{k}`"),
     }
 }
 
@@ -169,9 +320,136 @@ damping = 80.0
         let err = parse(&text).unwrap_err();
         let msg = err.to_string();
         assert!(
-            msg.starts_with("m.toml: line 4, column 1: unknown field `mas`"),
+            msg.starts_with("m.toml: line 4, column 1: body: unknown field `mas`"),
             "{msg}"
         );
+    }
+
+    #[test]
+    fn wrong_type_names_the_key() {
+        let text = GOOD.replace("mass = 144.0", "mass = \"heavy\"");
+        let msg = parse(&text).unwrap_err().to_string();
+        assert_eq!(
+            msg,
+            "m.toml: line 3, column 8: body: `mass`: invalid type: string \"heavy\", expected f64"
+        );
+        let text = GOOD.replace("z = -0.3", "z = true");
+        let msg = parse(&text).unwrap_err().to_string();
+        assert!(
+            msg.contains("suspension 2: `z`: invalid type: boolean"),
+            "{msg}"
+        );
+        let text = format!("{GOOD}{TOWER}").replace(
+            "stiffness = 1.5e5\ndamping = 150.0\n\n[[tower.mount]]\nname = \"w2\"",
+            "stiffness = 1.5e5\ndamping = 150.0\n\n[[tower.mount]]\nname = 2",
+        );
+        let msg = parse(&text).unwrap_err().to_string();
+        assert!(
+            msg.contains("tower.mount 2: `name`: invalid type: integer"),
+            "{msg}"
+        );
+    }
+
+    const TOWER: &str = r#"
+[tower]
+azimuth_deg = 30.0
+base = { x = 0.05, y = 0.12, z = 0.0 }
+centre_of_mass = { x = 0.06, y = 0.45, z = 0.0 }
+[tower.body]
+mass = 18.0
+inertia_xi = 0.9
+inertia_eta = 1.2
+inertia_zeta = 0.8
+[tower.rotor]
+mass = 7.0
+inertia_xi = 0.15
+inertia_eta = 0.6
+inertia_zeta = 0.55
+[[tower.mount]]
+name = "w1"
+x = 0.25
+z = 0.15
+stiffness = 1.5e5
+damping = 150.0
+
+[[tower.mount]]
+name = "w2"
+x = 0.25
+z = -0.15
+stiffness = 1.5e5
+damping = 150.0
+
+[[tower.mount]]
+x = -0.15
+z = 0.0
+stiffness = 1.5e5
+damping = 150.0
+"#;
+
+    #[test]
+    fn tower_and_wheels_load() {
+        let text = format!("{GOOD}{TOWER}").replace(
+            "stiffness = 40000.0\ndamping = 80.0\n",
+            "stiffness = 40000.0\ndamping = 80.0\nunsprung_mass = 8.0\ntire_stiffness = 2e5\n",
+        );
+        let p = parse(&text).unwrap();
+        let t = p.tower().unwrap();
+        assert_eq!(t.mounts().len(), 3);
+        assert!((t.azimuth() - 30f64.to_radians()).abs() < 1e-15);
+        assert_eq!(t.elevation().to_bits(), 0.0_f64.to_bits());
+        assert_eq!(p.mount_label(2), "mount3");
+        let wheel = p.suspensions()[0].wheel().unwrap();
+        assert_eq!(wheel.tire_damping().to_bits(), 0.0_f64.to_bits());
+        assert!(p.suspensions()[2].wheel().is_none());
+    }
+
+    #[test]
+    fn tower_and_wheel_errors_name_the_table() {
+        let text = format!("{GOOD}{TOWER}").replace(
+            "x = -0.15\nz = 0.0\nstiffness = 1.5e5",
+            "x = -0.15\nz = 0.0\nstiffness = -1.5e5",
+        );
+        let msg = parse(&text).unwrap_err().to_string();
+        assert_eq!(
+            msg,
+            "m.toml: tower.mount 3: `stiffness` must be > 0, got -150000 N/m"
+        );
+        let text = format!("{GOOD}{TOWER}").replace("inertia_xi = 0.15", "inertia_xi = 0.0");
+        let msg = parse(&text).unwrap_err().to_string();
+        assert_eq!(
+            msg,
+            "m.toml: tower.rotor: `inertia_xi` must be > 0, got 0 kg m^2"
+        );
+        let text = format!("{GOOD}{TOWER}").replace("name = \"w2\"", "name = \"w1\"");
+        let msg = parse(&text).unwrap_err().to_string();
+        assert_eq!(
+            msg,
+            "m.toml: tower.mount 2 (\"w1\"): name \"w1\" is already used by tower.mount 1 (\"w1\")"
+        );
+        let text = GOOD.replacen(
+            "damping = 80.0\n",
+            "damping = 80.0\nunsprung_mass = 8.0\n",
+            1,
+        );
+        let msg = parse(&text).unwrap_err().to_string();
+        assert_eq!(
+            msg,
+            "m.toml: suspension 1: `tire_stiffness` is required with `unsprung_mass`"
+        );
+        let text = GOOD.replacen(
+            "damping = 80.0\n",
+            "damping = 80.0\nunsprung_mass = 8.0\ntire_stiffness = 0.0\n",
+            1,
+        );
+        let msg = parse(&text).unwrap_err().to_string();
+        assert_eq!(
+            msg,
+            "m.toml: suspension 1: `tire_stiffness` must be > 0, got 0 N/m"
+        );
+        let text =
+            format!("{GOOD}{TOWER}").replace("azimuth_deg = 30.0", "azimuth_deg = 30.0\nslew = 1");
+        let msg = parse(&text).unwrap_err().to_string();
+        assert!(msg.contains("tower: unknown field `slew`"), "{msg}");
     }
 
     #[test]

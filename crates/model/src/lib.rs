@@ -2,8 +2,10 @@
 //!
 //! The physical model of a wheeled land-robot platform (Dziopa, Zuska, Więckowski, §3 and
 //! §7.1): a rigid [`Body`] of mass m with roll inertia I_x and pitch inertia I_z, carried by
-//! N ≥ 3 vertical Kelvin–Voigt [`Suspension`]s at points (x_i, z_i), in gravity g; and the
-//! [`ActuatorTower`] whose inertia tensor varies with azimuth ψ and elevation ϑ.
+//! N ≥ 3 vertical Kelvin–Voigt [`Suspension`]s at points (x_i, z_i), each optionally on an
+//! unsprung [`Wheel`] with its tire, in gravity g; and optionally the actuator [`Tower`] on
+//! ≥ 3 Kelvin–Voigt [`Mount`]s, whose two parts ([`ActuatorTower`]) give an inertia tensor that
+//! varies with azimuth ψ and elevation ϑ.
 //!
 //! Frame (CONVENTIONS.md): body axes at the centre of mass S, x forward, y up, z to the right;
 //! SI units. Every type that exists has passed validation: masses and inertias are positive,
@@ -29,5 +31,5 @@ mod tower;
 pub use body::Body;
 pub use error::{ModelError, Part};
 pub use platform::{COLLINEAR_TOLERANCE, DEFAULT_GRAVITY, Platform};
-pub use suspension::Suspension;
-pub use tower::{ActuatorTower, RigidPart, TowerInertias};
+pub use suspension::{Suspension, Wheel};
+pub use tower::{ActuatorTower, Mount, Point, RigidPart, Tower, TowerInertias};

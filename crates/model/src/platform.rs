@@ -3,6 +3,7 @@
 use crate::body::Body;
 use crate::error::{ModelError, Part, non_negative};
 use crate::suspension::Suspension;
+use crate::tower::Tower;
 
 /// Standard gravity used when a model does not give one \[m/s²\].
 pub const DEFAULT_GRAVITY: f64 = 9.81;
@@ -13,12 +14,15 @@ pub const DEFAULT_GRAVITY: f64 = 9.81;
 pub const COLLINEAR_TOLERANCE: f64 = 1e-12;
 
 /// A validated platform: a [`Body`], at least three [`Suspension`]s whose points do not lie on
-/// one line (so K is positive definite), and gravity g ≥ 0 acting along −y.
+/// one line (so K is positive definite), gravity g ≥ 0 acting along −y, and optionally the
+/// actuator [`Tower`] on its mounts. Suspension and mount labels ([`Platform::suspension_label`],
+/// [`Platform::mount_label`]) are unique, so every output column has its own name.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Platform {
     body: Body,
     suspensions: Vec<Suspension>,
     gravity: f64,
+    tower: Option<Tower>,
 }
 
 impl Platform {
@@ -45,14 +49,103 @@ impl Platform {
                 count: suspensions.len(),
             });
         }
-        if let Some(freedom) = collinear_freedom(&suspensions) {
+        let points: Vec<(f64, f64)> = suspensions.iter().map(|s| (s.x(), s.z())).collect();
+        if let Some(freedom) = collinear_freedom(&points) {
             return Err(ModelError::Collinear { freedom });
         }
-        Ok(Self {
+        let platform = Self {
             body,
             suspensions,
             gravity,
-        })
+            tower: None,
+        };
+        platform.check_labels()?;
+        Ok(platform)
+    }
+
+    /// The same platform carrying `tower` (replacing any tower it had).
+    ///
+    /// # Errors
+    /// [`ModelError::DuplicateName`] when a mount's label repeats a suspension's or another
+    /// mount's.
+    pub fn with_tower(mut self, tower: Tower) -> Result<Self, ModelError> {
+        self.tower = Some(tower);
+        self.check_labels()?;
+        Ok(self)
+    }
+
+    /// The same platform with its tower frozen at azimuth ψ and elevation ϑ \[rad\]; a platform
+    /// without a tower is returned unchanged.
+    ///
+    /// # Errors
+    /// [`ModelError::NotFinite`] for a non-finite angle.
+    pub fn with_tower_angles(mut self, azimuth: f64, elevation: f64) -> Result<Self, ModelError> {
+        if let Some(tower) = self.tower.take() {
+            self.tower = Some(tower.at_angles(azimuth, elevation)?);
+        }
+        Ok(self)
+    }
+
+    /// The actuator tower, when the platform carries one.
+    #[must_use]
+    pub fn tower(&self) -> Option<&Tower> {
+        self.tower.as_ref()
+    }
+
+    /// The label of suspension `index` (0-based) in output names: its `name`, or its 1-based
+    /// position when it has none.
+    #[must_use]
+    pub fn suspension_label(&self, index: usize) -> String {
+        label(
+            self.suspensions.get(index).and_then(Suspension::name),
+            index,
+            "",
+        )
+    }
+
+    /// The label of tower mount `index` (0-based): its `name`, or `mount<j>` (j 1-based).
+    #[must_use]
+    pub fn mount_label(&self, index: usize) -> String {
+        let name = self
+            .tower
+            .as_ref()
+            .and_then(|t| t.mounts().get(index))
+            .and_then(|m| m.name());
+        label(name, index, "mount")
+    }
+
+    fn check_labels(&self) -> Result<(), ModelError> {
+        let mut seen: Vec<(String, Part)> = Vec::new();
+        let suspensions = self.suspensions.iter().enumerate().map(|(i, s)| {
+            let part = Part::Suspension {
+                index: i + 1,
+                name: s.name().map(str::to_string),
+            };
+            (self.suspension_label(i), part)
+        });
+        let mounts = self
+            .tower
+            .iter()
+            .flat_map(|t| t.mounts().iter())
+            .enumerate();
+        let mounts = mounts.map(|(j, m)| {
+            let part = Part::Mount {
+                index: j + 1,
+                name: m.name().map(str::to_string),
+            };
+            (self.mount_label(j), part)
+        });
+        for (name, part) in suspensions.chain(mounts) {
+            if let Some((_, other)) = seen.iter().find(|(n, _)| *n == name) {
+                return Err(ModelError::DuplicateName {
+                    part,
+                    name,
+                    other: other.clone(),
+                });
+            }
+            seen.push((name, part));
+        }
+        Ok(())
     }
 
     /// The paper's platform (§7.1) in the frame of CONVENTIONS.md.
@@ -95,15 +188,24 @@ impl Platform {
     }
 }
 
-/// Which rigid-body motion is free when all suspension points lie on one line, if they do.
-fn collinear_freedom(suspensions: &[Suspension]) -> Option<&'static str> {
-    let n = suspensions.len() as f64;
-    let (mx, mz) = suspensions
+/// An output label: `name` with the characters a CSV header cannot hold replaced by `_`, or
+/// `prefix` and the 1-based position.
+fn label(name: Option<&str>, index: usize, prefix: &str) -> String {
+    name.map_or_else(
+        || format!("{prefix}{}", index + 1),
+        |n| n.replace([',', ' ', '"'], "_"),
+    )
+}
+
+/// Which rigid-body motion is free when all support points (x, z) lie on one line, if they do.
+pub(crate) fn collinear_freedom(points: &[(f64, f64)]) -> Option<&'static str> {
+    let n = points.len() as f64;
+    let (mx, mz) = points
         .iter()
-        .fold((0.0, 0.0), |(a, b), s| (a + s.x() / n, b + s.z() / n));
+        .fold((0.0, 0.0), |(a, b), &(x, z)| (a + x / n, b + z / n));
     let (mut sxx, mut szz, mut sxz) = (0.0, 0.0, 0.0);
-    for s in suspensions {
-        let (dx, dz) = (s.x() - mx, s.z() - mz);
+    for &(x, z) in points {
+        let (dx, dz) = (x - mx, z - mz);
         sxx += dx * dx;
         szz += dz * dz;
         sxz += dx * dz;
@@ -206,5 +308,28 @@ mod tests {
             40000.0_f64.to_bits()
         );
         assert_eq!(p.body().pitch_inertia().to_bits(), 110.0_f64.to_bits());
+        assert_eq!(p.suspension_label(3), "4");
+        assert!(p.tower().is_none());
+    }
+
+    #[test]
+    fn labels_must_be_unique() {
+        let s = |i, name: &str, x, z| {
+            Suspension::new(i, Some(name.to_string()), x, z, 1e4, 10.0).unwrap()
+        };
+        let err = Platform::new(
+            body(),
+            vec![
+                s(1, "a", 1.0, 0.0),
+                s(2, "b", 0.0, 1.0),
+                s(3, "a", 0.0, -1.0),
+            ],
+            9.81,
+        )
+        .unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "suspension 3 (\"a\"): name \"a\" is already used by suspension 1 (\"a\")"
+        );
     }
 }

@@ -15,6 +15,75 @@ pub struct Suspension {
     z: f64,
     stiffness: f64,
     damping: f64,
+    wheel: Option<Wheel>,
+}
+
+/// An unsprung wheel under a suspension: mass m_u on a tire (k_t, c_t) that reaches the road.
+///
+/// With a wheel, the suspension acts between the platform point and the wheel centre,
+/// δ_s = (y + x θ − z φ) − y_u, and the tire between the wheel and the road, δ_t = y_u − u
+/// (CONVENTIONS.md). A `Wheel` that exists has m_u > 0, k_t > 0, c_t ≥ 0.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Wheel {
+    mass: f64,
+    tire_stiffness: f64,
+    tire_damping: f64,
+}
+
+impl Wheel {
+    /// A wheel of `mass` \[kg\] on a tire of `tire_stiffness` \[N/m\] and `tire_damping`
+    /// \[N s/m\]; `part` labels error messages (the suspension it belongs to).
+    ///
+    /// # Errors
+    /// [`ModelError::NotFinite`], [`ModelError::NotPositive`], [`ModelError::Negative`].
+    pub fn new(
+        part: &Part,
+        mass: f64,
+        tire_stiffness: f64,
+        tire_damping: f64,
+    ) -> Result<Self, ModelError> {
+        positive(part, "unsprung_mass", mass, "kg")?;
+        positive(part, "tire_stiffness", tire_stiffness, "N/m")?;
+        non_negative(part, "tire_damping", tire_damping, "N s/m")?;
+        Ok(Self {
+            mass,
+            tire_stiffness,
+            tire_damping,
+        })
+    }
+
+    /// Unsprung mass m_u \[kg\].
+    #[must_use]
+    pub fn mass(&self) -> f64 {
+        self.mass
+    }
+
+    /// Tire stiffness k_t \[N/m\].
+    #[must_use]
+    pub fn tire_stiffness(&self) -> f64 {
+        self.tire_stiffness
+    }
+
+    /// Tire damping c_t \[N s/m\].
+    #[must_use]
+    pub fn tire_damping(&self) -> f64 {
+        self.tire_damping
+    }
+}
+
+/// Validates the point and the Kelvin–Voigt constants of a vertical element.
+pub(crate) fn check_element(
+    part: &Part,
+    x: f64,
+    z: f64,
+    stiffness: f64,
+    damping: f64,
+) -> Result<(), ModelError> {
+    finite(part, "x", x)?;
+    finite(part, "z", z)?;
+    positive(part, "stiffness", stiffness, "N/m")?;
+    non_negative(part, "damping", damping, "N s/m")?;
+    Ok(())
 }
 
 impl Suspension {
@@ -45,17 +114,28 @@ impl Suspension {
             index,
             name: name.clone(),
         };
-        finite(&part, "x", x)?;
-        finite(&part, "z", z)?;
-        positive(&part, "stiffness", stiffness, "N/m")?;
-        non_negative(&part, "damping", damping, "N s/m")?;
+        check_element(&part, x, z, stiffness, damping)?;
         Ok(Self {
             name,
             x,
             z,
             stiffness,
             damping,
+            wheel: None,
         })
+    }
+
+    /// The same suspension on an unsprung wheel.
+    #[must_use]
+    pub fn with_wheel(mut self, wheel: Wheel) -> Self {
+        self.wheel = Some(wheel);
+        self
+    }
+
+    /// The unsprung wheel, when the suspension has one.
+    #[must_use]
+    pub fn wheel(&self) -> Option<&Wheel> {
+        self.wheel.as_ref()
     }
 
     /// The optional name given in the model file.
