@@ -5,6 +5,7 @@ use approx::assert_relative_eq;
 use nalgebra::{Complex, DMatrix, DVector};
 use proptest::prelude::*;
 use roverdyn::excitation::SmoothRoad;
+use roverdyn::kinematics::Layout;
 use roverdyn::lagrange::{DerivationOptions, assemble_equations, derive_equations};
 use roverdyn::linear::LinearSystem;
 use roverdyn::modal::*;
@@ -225,7 +226,7 @@ proptest! {
         let sys = LinearSystem::from_platform(&undamped).unwrap();
         let options = SimulationOptions { initial: q0, initial_velocity: v0, ..SimulationOptions::default() };
         let r = simulate(&sys, &SmoothRoad { suspensions: undamped.suspensions().len() }, &options).unwrap();
-        let e = energy(&undamped, &r);
+        let e = energy(&sys, &Layout::of(&undamped), &r);
         let e0 = e.kinetic[0] + e.elastic[0];
         prop_assume!(e0 > 1e-12);
         for k in (0..r.len()).step_by(101) {
@@ -249,7 +250,7 @@ proptest! {
         let options = SimulationOptions { duration: 400.0 * dt, dt, initial: q0, ..SimulationOptions::default() };
         for (method, tolerance) in [(Method::Exact, 1e-5), (Method::Dopri5, 1e-5), (Method::Rk4, 1e-4), (Method::Newmark, 2e-2)] {
             let r = simulate(&sys, &road, &SimulationOptions { method, ..options.clone() }).unwrap();
-            let e = energy(&p, &r);
+            let e = energy(&sys, &Layout::of(&p), &r);
             let e0 = e.kinetic[0] + e.elastic[0];
             prop_assume!(e0 > 1e-12);
             let worst = (0..r.len()).map(|k| e.balance(k).abs()).fold(0.0, f64::max);

@@ -4,7 +4,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use clap::Args;
-use roverdyn::kinematics::DOF_NAMES;
+use roverdyn::kinematics::Layout;
 use roverdyn::prelude::*;
 use roverdyn::response::frf::{InputPattern, frequency_response, log_frequencies};
 
@@ -32,13 +32,20 @@ pub struct FrfArgs {
     /// Write the magnitude plot to this .svg or .png file.
     #[arg(long)]
     plot: Option<PathBuf>,
+    /// Tower azimuth [deg] (overrides the model's tower.azimuth_deg).
+    #[arg(long)]
+    azimuth: Option<f64>,
+    /// Tower elevation [deg] (overrides the model's tower.elevation_deg).
+    #[arg(long)]
+    elevation: Option<f64>,
 }
 
 pub fn run(args: &FrfArgs) -> Result<String, String> {
     if let Some(p) = &args.plot {
         plot::check_extension(p).map_err(|e| format!("--plot {}: {e}", p.display()))?;
     }
-    let platform = Platform::from_toml_file(&args.model).map_err(|e| e.to_string())?;
+    let platform = crate::load_model(&args.model, args.azimuth, args.elevation)?;
+    let layout = Layout::of(&platform);
     let n_susp = platform.suspensions().len();
     if args.suspension == 0 || args.suspension > n_susp {
         return Err(format!(
@@ -61,7 +68,7 @@ pub fn run(args: &FrfArgs) -> Result<String, String> {
     let n = system.dof();
     let mut csv = String::from("omega,frequency_hz");
     for p in &patterns {
-        for dof in DOF_NAMES {
+        for dof in layout.names() {
             let _ = write!(csv, ",{0}_{dof}_mag,{0}_{dof}_phase", p.name());
         }
     }
@@ -90,25 +97,32 @@ pub fn run(args: &FrfArgs) -> Result<String, String> {
             .iter()
             .map(|m| m.omega)
             .collect();
-        let curves: Vec<(String, Vec<[f64; 3]>)> = patterns
+        // The platform's y, θ, φ, and the tower's θ_w, φ_w (the payload) when there is one.
+        let mut rows: Vec<usize> = vec![0, 1, 2];
+        let mut axes: Vec<&plot::Axis> = plot::PLATFORM_AXES.iter().collect();
+        if let Some(f) = layout.tower_frame() {
+            rows.extend([f.pitch, f.roll]);
+            axes.extend(plot::TOWER_AXES.iter());
+        }
+        let curves: Vec<(String, Vec<Vec<f64>>)> = patterns
             .iter()
             .zip(&h)
             .map(|(p, hp)| {
                 (
                     p.name(),
                     (0..omegas.len())
-                        .map(|k| [hp[k * n].norm(), hp[k * n + 1].norm(), hp[k * n + 2].norm()])
+                        .map(|k| rows.iter().map(|&i| hp[k * n + i].norm()).collect())
                         .collect(),
                 )
             })
             .collect();
-        let (width, height) = plot::frequency_response_size();
+        let (width, height) = plot::frequency_response_size(axes.len());
         let title = format!(
             "{} — transmissibility from road input",
             args.model.display()
         );
         plot::write(path, width, height, |c| {
-            plot::frequency_response(c, &omegas, &curves, &natural, &title)
+            plot::frequency_response(c, &omegas, &axes, &curves, &natural, &title)
         })?;
         let _ = writeln!(summary, "wrote {}", path.display());
     }

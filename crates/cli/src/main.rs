@@ -107,7 +107,7 @@ fn run(cli: &Cli) -> Result<String, String> {
 }
 
 /// Loads a model file and applies `--azimuth` / `--elevation` \[deg\] to its tower.
-fn load_model(
+pub(crate) fn load_model(
     path: &std::path::Path,
     azimuth: Option<f64>,
     elevation: Option<f64>,

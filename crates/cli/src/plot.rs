@@ -263,29 +263,66 @@ pub fn time_history(
     }
 }
 
-/// Width and height of [`frequency_response`] [px].
-pub fn frequency_response_size() -> (f64, f64) {
+/// Width and height of [`frequency_response`] with `panels` panels [px].
+pub fn frequency_response_size(panels: usize) -> (f64, f64) {
     (
         MARGIN_L + PANEL_W * 1.6 + 180.0,
-        MARGIN_T + 3.0 * (PANEL_H + GAP_Y) + 10.0,
+        MARGIN_T + panels as f64 * (PANEL_H + GAP_Y) + 10.0,
     )
 }
 
-/// Three panels (|H| of y, θ, φ, log–log) with one curve per input pattern and dashed lines
-/// at the natural frequencies (`natural` ascending, labelled in the paper's numbering).
+/// A panel's title and y-axis label.
+pub struct Axis {
+    /// Panel title, e.g. `θ (pitch)`.
+    pub title: &'static str,
+    /// Axis label with unit, e.g. `|θ/u| [rad/m]`.
+    pub unit: &'static str,
+}
+
+/// The FRF panels of the platform's y, θ, φ.
+pub const PLATFORM_AXES: [Axis; 3] = [
+    Axis {
+        title: "y",
+        unit: "|y/u| [m/m]",
+    },
+    Axis {
+        title: "θ (pitch)",
+        unit: "|θ/u| [rad/m]",
+    },
+    Axis {
+        title: "φ (roll)",
+        unit: "|φ/u| [rad/m]",
+    },
+];
+
+/// The FRF panels of the tower's (the payload's) pitch and roll.
+pub const TOWER_AXES: [Axis; 2] = [
+    Axis {
+        title: "θ_w (tower pitch)",
+        unit: "|θ_w/u| [rad/m]",
+    },
+    Axis {
+        title: "φ_w (tower roll)",
+        unit: "|φ_w/u| [rad/m]",
+    },
+];
+
+/// One panel per axis (|H| log–log) with one curve per input pattern (`values[k][panel]` at
+/// frequency k) and dashed lines at the natural frequencies (`natural` ascending, labelled in
+/// the paper's numbering).
 pub fn frequency_response(
     c: &mut dyn Canvas,
     omegas: &[f64],
-    curves: &[(String, Vec<[f64; 3]>)],
+    axes: &[&Axis],
+    curves: &[(String, Vec<Vec<f64>>)],
     natural: &[f64],
     title: &str,
 ) {
-    let (width, height) = frequency_response_size();
+    let (width, height) = frequency_response_size(axes.len());
     page(c, width, height, title);
     let w = PANEL_W * 1.6;
-    let units = ["|y/u| [m/m]", "|θ/u| [rad/m]", "|φ/u| [rad/m]"];
     let (lx0, lx1) = (omegas[0].log10(), omegas[omegas.len() - 1].log10());
-    for dof in 0..3 {
+    for (dof, axis) in axes.iter().enumerate() {
         let panel = Panel {
             x0: MARGIN_L,
             y0: MARGIN_T + 10.0 + dof as f64 * (PANEL_H + GAP_Y),
@@ -302,12 +339,7 @@ pub fn frequency_response(
         let fy = |v: f64| {
             panel.y0 + PANEL_H - (v.max(1e-300).log10().clamp(lo, hi) - lo) / (hi - lo) * PANEL_H
         };
-        panel.frame(
-            c,
-            ["y", "θ (pitch)", "φ (roll)"][dof],
-            "ω [rad/s]",
-            units[dof],
-        );
+        panel.frame(c, axis.title, "ω [rad/s]", axis.unit);
         let xs: Vec<(f64, String)> = (lx0.ceil() as i32..=lx1.floor() as i32)
             .map(|d| (fx(10f64.powi(d)), label(10f64.powi(d))))
             .collect();
@@ -315,7 +347,8 @@ pub fn frequency_response(
             .map(|d| (fy(10f64.powi(d)), format!("1e{d}")))
             .collect();
         panel.grid(c, &xs, &ys);
-        for (j, wn) in natural.iter().enumerate() {
+        let shown = |wn: &f64| (omegas[0]..=omegas[omegas.len() - 1]).contains(wn);
+        for (j, wn) in natural.iter().enumerate().filter(|(_, wn)| shown(wn)) {
             let px = fx(*wn);
             c.line(px, panel.y0, px, panel.y0 + PANEL_H, MARK, true);
             if dof == 0 {

@@ -9,11 +9,9 @@ use roverdyn::excitation::{
     Flat, Harmonic, HarmonicInput, Iso8608, MovingRoad, Obstacle, ObstacleShape, Profile,
     RoadInput, SmoothRoad, check_coverage, read_profile_csv,
 };
-use roverdyn::kinematics::DOF_NAMES;
+use roverdyn::kinematics::Layout;
 use roverdyn::prelude::*;
-use roverdyn::response::{
-    Method, Response, SimulationOptions, energy, simulate, suspension_outputs,
-};
+use roverdyn::response::{Method, Response, SimulationOptions, element_outputs, energy, simulate};
 use serde::Deserialize;
 
 use crate::plot;
@@ -135,6 +133,12 @@ pub struct SimulateArgs {
     /// Report q, deflections and forces absolute (static equilibrium added).
     #[arg(long)]
     absolute: bool,
+    /// Tower azimuth [deg] (overrides the model's tower.azimuth_deg).
+    #[arg(long)]
+    azimuth: Option<f64>,
+    /// Tower elevation [deg] (overrides the model's tower.elevation_deg).
+    #[arg(long)]
+    elevation: Option<f64>,
 }
 
 /// A per-suspension value in a scenario file: one number for all, or one per suspension.
@@ -208,22 +212,25 @@ fn read_scenario(path: &Path) -> Result<ScenarioFile, String> {
     })
 }
 
+/// The coordinate names as a message lists them.
+fn expected_names(layout: &Layout) -> String {
+    layout.names().join(", ")
+}
+
 /// Parses `y=0.02,theta=0` (CLI) into a full q vector.
-fn parse_coordinates(flag: &str, text: &str) -> Result<Vec<f64>, String> {
-    let mut q = vec![0.0; DOF_NAMES.len()];
+fn parse_coordinates(layout: &Layout, flag: &str, text: &str) -> Result<Vec<f64>, String> {
+    let mut q = vec![0.0; layout.dof()];
     for item in text.split(',').filter(|s| !s.trim().is_empty()) {
         let (name, value) = item.split_once('=').ok_or_else(|| {
             format!("{flag}: expected name=value pairs like y=0.02, got `{item}`")
         })?;
-        let index = DOF_NAMES
-            .iter()
-            .position(|n| *n == name.trim())
-            .ok_or_else(|| {
-                format!(
-                    "{flag}: unknown coordinate `{}`, expected one of y, theta, phi",
-                    name.trim()
-                )
-            })?;
+        let index = layout.index(name.trim()).ok_or_else(|| {
+            format!(
+                "{flag}: unknown coordinate `{}`, expected one of {}",
+                name.trim(),
+                expected_names(layout)
+            )
+        })?;
         let v: f64 = value
             .trim()
             .parse()
@@ -237,13 +244,21 @@ fn parse_coordinates(flag: &str, text: &str) -> Result<Vec<f64>, String> {
 }
 
 /// Scenario `initial = { y = 0.02 }` tables into a q vector.
-fn table_coordinates(file: &Path, key: &str, table: &toml::Table) -> Result<Vec<f64>, String> {
-    let mut q = vec![0.0; DOF_NAMES.len()];
+fn table_coordinates(
+    layout: &Layout,
+    file: &Path,
+    key: &str,
+    table: &toml::Table,
+) -> Result<Vec<f64>, String> {
+    let mut q = vec![0.0; layout.dof()];
     for (name, value) in table {
-        let index = DOF_NAMES
-            .iter()
-            .position(|n| n == name)
-            .ok_or_else(|| format!("{}: [simulation] {key}: unknown coordinate `{name}`, expected one of y, theta, phi", file.display()))?;
+        let index = layout.index(name).ok_or_else(|| {
+            format!(
+                "{}: [simulation] {key}: unknown coordinate `{name}`, expected one of {}",
+                file.display(),
+                expected_names(layout)
+            )
+        })?;
         let v = value
             .as_float()
             .or_else(|| value.as_integer().map(|i| i as f64))
@@ -301,7 +316,8 @@ pub fn run(args: &SimulateArgs) -> Result<String, String> {
                     .into(),
             ),
         };
-    let platform = Platform::from_toml_file(&model).map_err(|e| e.to_string())?;
+    let platform = crate::load_model(&model, args.azimuth, args.elevation)?;
+    let layout = Layout::of(&platform);
     let system = platform
         .linear_system()
         .map_err(|e| format!("{}: {e}", model.display()))?;
@@ -314,13 +330,15 @@ pub fn run(args: &SimulateArgs) -> Result<String, String> {
         MethodArg::Newmark => Method::Newmark,
     };
     let initial = match (&args.initial, &sim.initial) {
-        (Some(text), _) => parse_coordinates("--initial", text)?,
-        (None, Some(t)) => table_coordinates(Path::new(&scenario_name), "initial", t)?,
+        (Some(text), _) => parse_coordinates(&layout, "--initial", text)?,
+        (None, Some(t)) => table_coordinates(&layout, Path::new(&scenario_name), "initial", t)?,
         (None, None) => Vec::new(),
     };
     let initial_velocity = match (&args.initial_velocity, &sim.initial_velocity) {
-        (Some(text), _) => parse_coordinates("--initial-velocity", text)?,
-        (None, Some(t)) => table_coordinates(Path::new(&scenario_name), "initial_velocity", t)?,
+        (Some(text), _) => parse_coordinates(&layout, "--initial-velocity", text)?,
+        (None, Some(t)) => {
+            table_coordinates(&layout, Path::new(&scenario_name), "initial_velocity", t)?
+        }
         (None, None) => Vec::new(),
     };
     let options = SimulationOptions {
@@ -361,6 +379,8 @@ pub fn run(args: &SimulateArgs) -> Result<String, String> {
     let q_st: Vec<f64> = system.static_equilibrium().iter().copied().collect();
     let csv = csv_text(
         &platform,
+        &system,
+        &layout,
         &response,
         absolute.then_some(q_st.as_slice()),
         with_energy,
@@ -570,46 +590,75 @@ fn road_name(kind: RoadArg) -> &'static str {
     }
 }
 
-/// The CSV: `t,y,theta,phi,y_dot,theta_dot,phi_dot` first (the contract), then accelerations,
-/// per-suspension deflection and force, and the energies.
+/// The CSV: `t,y,theta,phi,y_dot,theta_dot,phi_dot` first (the contract), then `q,q_dot` for
+/// every further coordinate, the accelerations `q_ddot` of every coordinate, deflection and
+/// force of every element (suspensions, tires, mounts), the tower's angles, and the energies.
 fn csv_text(
     platform: &Platform,
+    system: &LinearSystem,
+    layout: &Layout,
     r: &Response,
     static_equilibrium: Option<&[f64]>,
     with_energy: bool,
 ) -> String {
-    let names: Vec<String> = platform
-        .suspensions()
-        .iter()
-        .enumerate()
-        .map(|(i, s)| {
-            s.name()
-                .map_or_else(|| (i + 1).to_string(), |n| n.replace([',', ' ', '"'], "_"))
-        })
-        .collect();
+    let names = layout.names();
+    let (own, further) = names.split_at(3);
     let mut out = String::with_capacity(r.len() * 300);
-    out.push_str("t,y,theta,phi,y_dot,theta_dot,phi_dot,y_ddot,theta_ddot,phi_ddot");
+    out.push('t');
+    for name in own {
+        let _ = write!(out, ",{name}");
+    }
+    for name in own {
+        let _ = write!(out, ",{name}_dot");
+    }
+    for name in further {
+        let _ = write!(out, ",{name},{name}_dot");
+    }
     for name in &names {
-        let _ = write!(out, ",deflection_{name},force_{name}");
+        let _ = write!(out, ",{name}_ddot");
+    }
+    for e in layout.elements() {
+        let (deflection, force) = e.columns();
+        let _ = write!(out, ",{deflection},{force}");
+    }
+    let tower = platform.tower();
+    if tower.is_some() {
+        out.push_str(",azimuth_deg,elevation_deg");
     }
     if with_energy {
         out.push_str(",kinetic,elastic,dissipated,road_work,energy_balance");
     }
     out.push('\n');
-    let sus = suspension_outputs(platform, r, static_equilibrium);
-    let energies = with_energy.then(|| energy(platform, r));
-    let offset = static_equilibrium.unwrap_or(&[0.0, 0.0, 0.0]);
+    let elements = element_outputs(layout, r, static_equilibrium);
+    let energies = with_energy.then(|| energy(system, layout, r));
+    let zeros = vec![0.0; layout.dof()];
+    let offset = static_equilibrium.unwrap_or(&zeros);
     for k in 0..r.len() {
         let _ = write!(out, "{}", r.t[k]);
-        for (i, v) in r.q(k).iter().enumerate() {
-            let _ = write!(out, ",{:e}", v + offset[i]);
+        let (q, q_dot) = (r.q(k), r.q_dot(k));
+        for i in 0..3 {
+            let _ = write!(out, ",{:e}", q[i] + offset[i]);
         }
-        for v in r.q_dot(k).iter().chain(r.q_ddot(k)) {
+        for v in &q_dot[..3] {
             let _ = write!(out, ",{v:e}");
         }
-        for i in 0..sus.suspensions {
-            let j = k * sus.suspensions + i;
-            let _ = write!(out, ",{:e},{:e}", sus.deflection[j], sus.force[j]);
+        for i in 3..q.len() {
+            let _ = write!(out, ",{:e},{:e}", q[i] + offset[i], q_dot[i]);
+        }
+        for v in r.q_ddot(k) {
+            let _ = write!(out, ",{v:e}");
+        }
+        for i in 0..elements.elements {
+            let j = k * elements.elements + i;
+            let _ = write!(out, ",{:e},{:e}", elements.deflection[j], elements.force[j]);
+        }
+        if let Some(t) = tower {
+            let _ = write!(
+                out,
+                ",{:e},{:e}",
+                t.azimuth().to_degrees(),
+                t.elevation().to_degrees()
+            );
         }
         if let Some(e) = &energies {
             let _ = write!(

@@ -130,11 +130,16 @@ impl Element {
                 value
             })
             .collect();
-        let road = [self.upper, self.lower].iter().find_map(|a| match a {
+        (g, self.road_input())
+    }
+
+    /// The road input (0-based suspension index) the element stands on, if it does.
+    #[must_use]
+    pub fn road_input(&self) -> Option<usize> {
+        [self.upper, self.lower].iter().find_map(|a| match a {
             Attachment::Road { input } => Some(*input),
             _ => None,
-        });
-        (g, road)
+        })
     }
 
     /// Output column names of its deflection and its force, e.g. `deflection_1`, `force_1`

@@ -1,33 +1,40 @@
-//! Per-suspension outputs and the energy account of a response.
+//! Per-element outputs and the energy account of a response.
 
-use roverdyn_model::Platform;
+use roverdyn_kinematics::{Layout, Rotation};
+use roverdyn_linear::LinearSystem;
 
 use crate::Response;
 
-/// Deflection and force of every suspension at every sample.
+/// Deflection and force of every element (suspensions, tires, mounts, in the order of
+/// [`Layout::elements`]) at every sample.
 #[derive(Debug, Clone, PartialEq)]
-pub struct SuspensionOutputs {
-    /// Deflection δ_i = y + x_i θ − z_i φ − u_i \[m\] (negative: compressed), sample-major.
+pub struct ElementOutputs {
+    /// Deflection δ_e \[m\] (negative: compressed), sample-major; e.g. y + x_i θ − z_i φ − u_i
+    /// for a suspension on the road.
     pub deflection: Vec<f64>,
-    /// Force on the body F_i = −(k_i δ_i + c_i δ_i') \[N\] (up positive), sample-major.
+    /// Force on the element's upper body F_e = −(k_e δ_e + c_e δ_e') \[N\] (up positive),
+    /// sample-major: on the platform for a suspension, on the wheel for a tire, on the tower
+    /// for a mount.
     pub force: Vec<f64>,
-    /// Number of suspensions per sample.
-    pub suspensions: usize,
+    /// Number of elements per sample.
+    pub elements: usize,
 }
 
-/// Deflections and forces of `platform`'s suspensions along `response`. With
+/// Deflections and forces of `layout`'s elements along `response`. With
 /// `static_equilibrium`, the static deflection (and so the preload carrying the weight) is
 /// added: absolute values; without it, values relative to static equilibrium.
 #[must_use]
-pub fn suspension_outputs(
-    platform: &Platform,
+pub fn element_outputs(
+    layout: &Layout,
     response: &Response,
     static_equilibrium: Option<&[f64]>,
-) -> SuspensionOutputs {
-    let s = platform.suspensions();
-    let mut deflection = Vec::with_capacity(response.len() * s.len());
-    let mut force = Vec::with_capacity(response.len() * s.len());
-    let q_st = static_equilibrium.unwrap_or(&[0.0, 0.0, 0.0]);
+) -> ElementOutputs {
+    let elements = layout.elements();
+    let mut deflection = Vec::with_capacity(response.len() * elements.len());
+    let mut force = Vec::with_capacity(response.len() * elements.len());
+    let zeros = vec![0.0; layout.dof().max(layout.inputs())];
+    let q_st = static_equilibrium.unwrap_or(&zeros);
+    let r = Rotation::SmallAngle;
     for k in 0..response.len() {
         let (q, qd, u, ud) = (
             response.q(k),
@@ -35,36 +42,38 @@ pub fn suspension_outputs(
             response.u(k),
             response.u_dot(k),
         );
-        for (i, sus) in s.iter().enumerate() {
-            let along = |v: &[f64]| v[0] + sus.x() * v[1] - sus.z() * v[2];
-            let d = along(q) + along(q_st) - u[i];
-            let rate = along(qd) - ud[i];
+        for e in elements {
+            let (upper, lower) = e.end_displacements(q, u, r);
+            let (upper_st, lower_st) = e.end_displacements(q_st, &zeros, r);
+            let d = (upper + upper_st) - (lower + lower_st);
+            let rate = e.deflection_rate(q, qd, ud, r);
             deflection.push(d);
-            force.push(-(sus.stiffness() * d + sus.damping() * rate));
+            force.push(-(e.stiffness * d + e.damping * rate));
         }
     }
-    SuspensionOutputs {
+    ElementOutputs {
         deflection,
         force,
-        suspensions: s.len(),
+        elements: elements.len(),
     }
 }
 
 /// The energy account of a response, relative to static equilibrium, per sample \[J\].
 ///
-/// With f_i = k_i δ_i + c_i δ_i' the suspension's tension and δ_i the deflection relative to
-/// static equilibrium, M q'' = −Σ g_i f_i gives d/dt (T + V) = −Σ c_i δ_i'² − Σ f_i u_i':
+/// With f_e = k_e δ_e + c_e δ_e' each element's tension and δ_e its deflection relative to
+/// static equilibrium, the equations of motion give d/dt (T + V) = −Σ c_e δ_e'² − Σ f_e u_e'
+/// (the last sum over the elements standing on the road):
 /// `kinetic + elastic + dissipated = E(0) + road_work` at every t.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Energies {
-    /// T = ½ q'ᵀ M q'.
+    /// T = ½ q'ᵀ M q' with the system's own mass matrix.
     pub kinetic: Vec<f64>,
-    /// V = ½ Σ k_i δ_i².
+    /// V = ½ Σ k_e δ_e².
     pub elastic: Vec<f64>,
-    /// ∫ Σ c_i δ_i'² dt = ∫ 2D dt (composite Simpson on the samples, trapezoid for a last odd
+    /// ∫ Σ c_e δ_e'² dt = ∫ 2D dt (composite Simpson on the samples, trapezoid for a last odd
     /// interval).
     pub dissipated: Vec<f64>,
-    /// ∫ −Σ f_i u_i' dt, the work the road does on the platform.
+    /// ∫ −Σ f_e u_e' dt, the work the road does on the model.
     pub road_work: Vec<f64>,
 }
 
@@ -80,20 +89,31 @@ impl Energies {
     }
 }
 
-/// The energy account of `response` (see [`Energies`]).
+/// ½ vᵀ M v for a symmetric M: half the diagonal terms plus the upper triangle once.
+fn kinetic(mass: &nalgebra::DMatrix<f64>, v: &[f64]) -> f64 {
+    let n = v.len();
+    let mut diagonal = 0.0;
+    let mut off = 0.0;
+    for i in 0..n {
+        diagonal += mass[(i, i)] * v[i] * v[i];
+        for j in i + 1..n {
+            off += mass[(i, j)] * v[i] * v[j];
+        }
+    }
+    0.5 * diagonal + off
+}
+
+/// The energy account of `response` of `system`, whose elements `layout` lists (see
+/// [`Energies`]).
 #[must_use]
-pub fn energy(platform: &Platform, response: &Response) -> Energies {
-    let b = platform.body();
-    let (m, iz, ix, p) = (
-        b.mass(),
-        b.pitch_inertia(),
-        b.roll_inertia(),
-        b.roll_pitch_product(),
-    );
+pub fn energy(system: &LinearSystem, layout: &Layout, response: &Response) -> Energies {
     let samples = response.len();
-    let (mut kinetic, mut elastic) = (Vec::with_capacity(samples), Vec::with_capacity(samples));
+    let (mut kinetic_energy, mut elastic) =
+        (Vec::with_capacity(samples), Vec::with_capacity(samples));
     let (mut dissipation_rate, mut road_power) =
         (Vec::with_capacity(samples), Vec::with_capacity(samples));
+    let on_road: Vec<Option<usize>> = layout.elements().iter().map(|e| e.road_input()).collect();
+    let r = Rotation::SmallAngle;
     for k in 0..samples {
         let (q, qd, u, ud) = (
             response.q(k),
@@ -101,24 +121,23 @@ pub fn energy(platform: &Platform, response: &Response) -> Energies {
             response.u(k),
             response.u_dot(k),
         );
-        kinetic.push(
-            0.5 * (m * qd[0] * qd[0] + iz * qd[1] * qd[1] + ix * qd[2] * qd[2]) - p * qd[1] * qd[2],
-        );
+        kinetic_energy.push(kinetic(system.mass(), qd));
         let (mut v, mut rate, mut power) = (0.0, 0.0, 0.0);
-        for (i, s) in platform.suspensions().iter().enumerate() {
-            let along = |w: &[f64]| w[0] + s.x() * w[1] - s.z() * w[2];
-            let d = along(q) - u[i];
-            let dd = along(qd) - ud[i];
-            v += 0.5 * s.stiffness() * d * d;
-            rate += s.damping() * dd * dd;
-            power -= (s.stiffness() * d + s.damping() * dd) * ud[i];
+        for (e, &road) in layout.elements().iter().zip(&on_road) {
+            let d = e.deflection(q, u, r);
+            let dd = e.deflection_rate(q, qd, ud, r);
+            v += 0.5 * e.stiffness * d * d;
+            rate += e.damping * dd * dd;
+            if let Some(i) = road {
+                power -= (e.stiffness * d + e.damping * dd) * ud[i];
+            }
         }
         elastic.push(v);
         dissipation_rate.push(rate);
         road_power.push(power);
     }
     Energies {
-        kinetic,
+        kinetic: kinetic_energy,
         elastic,
         dissipated: cumulative(&response.t, &dissipation_rate),
         road_work: cumulative(&response.t, &road_power),

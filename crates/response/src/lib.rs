@@ -19,7 +19,7 @@
 //! - **newmark**: Newmark-β average acceleration (β = ¼, γ = ½), unconditionally stable.
 //!
 //! [`energy`] gives the energy account (kinetic + elastic, dissipated, work of the road) and
-//! [`suspension_outputs`] the deflection and force of every suspension; [`frf`] the frequency
+//! [`element_outputs`] the deflection and force of every element (suspensions, tires, mounts); [`frf`] the frequency
 //! response (transmissibility) from road-input patterns.
 //!
 //! ```
@@ -42,7 +42,7 @@ mod exact;
 pub mod frf;
 mod integrators;
 
-pub use accounting::{Energies, SuspensionOutputs, energy, suspension_outputs};
+pub use accounting::{ElementOutputs, Energies, element_outputs, energy};
 pub use error::ResponseError;
 
 use nalgebra::DVector;

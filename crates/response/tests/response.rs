@@ -3,6 +3,7 @@
 
 use nalgebra::{Complex, DMatrix, DVector};
 use roverdyn_excitation::{Harmonic, RoadInput, SmoothRoad};
+use roverdyn_kinematics::Layout;
 use roverdyn_linear::LinearSystem;
 use roverdyn_modal::{ModalOptions, damped_modes_eigen};
 use roverdyn_model::{Body, Platform, Suspension};
@@ -118,7 +119,7 @@ fn conservative_exact_solution_conserves_energy() {
         ..SimulationOptions::default()
     };
     let r = simulate(&sys, &SmoothRoad { suspensions: 6 }, &options).unwrap();
-    let e = energy(&p, &r);
+    let e = energy(&sys, &Layout::of(&p), &r);
     let e0 = e.kinetic[0] + e.elastic[0];
     for k in (0..r.len()).step_by(97) {
         assert!(
@@ -156,7 +157,7 @@ fn damped_energy_balance_per_integrator() {
             },
         )
         .unwrap();
-        let e = energy(&platform, &r);
+        let e = energy(&sys, &Layout::of(&platform), &r);
         let e0 = e.kinetic[0] + e.elastic[0];
         let worst = (0..r.len()).map(|k| e.balance(k).abs()).fold(0.0, f64::max);
         assert!(
@@ -261,7 +262,7 @@ fn road_work_balances_with_input() {
         },
     )
     .unwrap();
-    let e = energy(&platform, &r);
+    let e = energy(&sys, &Layout::of(&platform), &r);
     let scale = e.road_work.iter().map(|w| w.abs()).fold(0.0, f64::max);
     let worst = (0..r.len()).map(|k| e.balance(k).abs()).fold(0.0, f64::max);
     assert!(worst < 1e-6 * scale, "{worst:e} vs {scale:e}");
