@@ -299,3 +299,37 @@ fn critically_damped_coordinate_is_classified_critical() {
         );
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 96, ..ProptestConfig::default() })]
+
+    /// Platform + tower on random layouts: the derived M, C, K equal the hand-assembled ones,
+    /// M(ψ, ϑ) is symmetric positive definite over a grid of angles, and the frequencies are
+    /// π-periodic in ψ.
+    #[test]
+    fn tower_mass_matrix_is_spd_over_the_angles_and_matches_the_assembly(p in support::tower_platform()) {
+        for i in 0..6 {
+            for j in 0..4 {
+                let az = -3.0 + 1.1 * f64::from(i);
+                let el = -1.4 + 0.9 * f64::from(j);
+                let q = p.clone().with_tower_angles(az, el).unwrap();
+                let d = derive_equations(&q, &DerivationOptions::default());
+                let a = assemble_equations(&q);
+                prop_assert!(matrix_rel(&d.mass, &a.mass) < 1e-13, "{}", matrix_rel(&d.mass, &a.mass));
+                prop_assert!(matrix_rel(&d.stiffness, &a.stiffness) < 1e-13);
+                prop_assert!(d.damping.amax() == 0.0 || matrix_rel(&d.damping, &a.damping) < 1e-13);
+                prop_assert!((&d.mass - d.mass.transpose()).amax() == 0.0);
+                let eig = nalgebra::SymmetricEigen::new(d.mass.clone()).eigenvalues;
+                prop_assert!(eig.min() > 0.0, "M not positive definite at ({az}, {el}): {eig}");
+            }
+        }
+        let freq = |az: f64| {
+            let sys = LinearSystem::from_platform(&p.clone().with_tower_angles(az, 0.3).unwrap()).unwrap();
+            undamped_modes_eigen(&sys, &ModalOptions::default()).unwrap().iter().map(|m| m.omega).collect::<Vec<_>>()
+        };
+        let (w0, w1) = (freq(0.4), freq(0.4 + std::f64::consts::PI));
+        for (a, b) in w0.iter().zip(&w1) {
+            prop_assert!((a - b).abs() <= 1e-9 * b, "{a} vs {b}");
+        }
+    }
+}

@@ -1,10 +1,12 @@
 //! Shared proptest strategies for the workspace-wide property tests: random valid platforms
 //! and random linear systems of any size.
 
+pub mod limits;
+
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 use roverdyn::linear::LinearSystem;
-use roverdyn::model::{Body, Platform, Suspension};
+use roverdyn::model::{ActuatorTower, Body, Mount, Platform, RigidPart, Suspension, Tower};
 
 /// log-uniform values in \[lo, hi\].
 pub fn log_uniform(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
@@ -122,4 +124,53 @@ pub fn without_damping(p: &Platform) -> Platform {
         })
         .collect();
     Platform::new(p.body().clone(), suspensions, p.gravity()).expect("valid")
+}
+
+/// A random rigid part of the tower: mass 1–100 kg, principal inertias 0.01–5 kg m².
+fn rigid_part(which: &'static str) -> impl Strategy<Value = RigidPart> {
+    (
+        log_uniform(1.0, 100.0),
+        log_uniform(0.01, 5.0),
+        log_uniform(0.01, 5.0),
+        log_uniform(0.01, 5.0),
+    )
+        .prop_map(move |(m, a, b, c)| RigidPart::new(which, m, a, b, c).expect("valid part"))
+}
+
+/// A random valid platform (as [`platform`]) carrying a random tower: base within the
+/// platform's footprint at 0–0.5 m height, centre of mass up to 0.6 m above it, 3–6 mounts
+/// of 1e4–1e6 N/m around it (not collinear), any azimuth and elevation.
+pub fn tower_platform() -> impl Strategy<Value = Platform> {
+    let mount = (
+        -0.4..0.4f64,
+        -0.4..0.4f64,
+        log_uniform(1e4, 1e6),
+        0.0..500.0f64,
+    );
+    (
+        platform(),
+        rigid_part("body"),
+        rigid_part("rotor"),
+        (-0.5..0.5f64, 0.0..0.5f64, -0.3..0.3f64),
+        (-0.2..0.2f64, 0.05..0.6f64, -0.2..0.2f64),
+        proptest::collection::vec(mount, 3..=6),
+        (-3.2..3.2f64, -1.5..1.5f64),
+    )
+        .prop_filter_map(
+            "mount points must not be collinear",
+            |(platform, body, rotor, (bx, by, bz), (dx, dy, dz), mounts, (az, el))| {
+                let mounts = mounts
+                    .into_iter()
+                    .enumerate()
+                    .map(|(j, (x, z, k, c))| {
+                        Mount::new(j + 1, None, bx + x, bz + z, k, c).expect("valid mount")
+                    })
+                    .collect();
+                let base = [bx, by, bz];
+                let centre = [bx + dx, by + dy, bz + dz];
+                let parts = ActuatorTower::new(body, rotor);
+                let tower = Tower::new(parts, base, centre, mounts, az, el).ok()?;
+                platform.with_tower(tower).ok()
+            },
+        )
 }

@@ -1,0 +1,117 @@
+//! The platform with its tower and wheels against independent limits: rigid mounts (one
+//! composite body), the two-mass quarter car, and the π-periodicity of the tower's inertia.
+
+use std::path::PathBuf;
+
+use roverdyn::prelude::*;
+use roverdyn_suite::limits::{
+    composite_frequencies, four_corner_platform, quarter_car_frequencies, stiffened_mounts,
+};
+
+fn tower_model() -> Platform {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    Platform::from_toml_file(root.join("examples/tower.toml")).unwrap()
+}
+
+fn lowest_three(p: &Platform) -> Vec<f64> {
+    let a = p.modal().unwrap();
+    a.undamped.iter().take(3).map(|m| m.omega).collect()
+}
+
+/// Largest relative gap between the lowest three frequencies and the composite body's.
+fn gap(p: &Platform) -> f64 {
+    let composite = composite_frequencies(p);
+    lowest_three(p)
+        .iter()
+        .zip(&composite)
+        .map(|(a, b)| ((a - b) / b).abs())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn rigid_mounts_converge_to_the_composite_body_at_rate_one_over_k() {
+    for (az, el) in [(0.0, 0.0), (35.0, 25.0), (120.0, -15.0)] {
+        let p = tower_model()
+            .with_tower_angles(f64::to_radians(az), f64::to_radians(el))
+            .unwrap();
+        let e2 = gap(&stiffened_mounts(&p, 1e2));
+        let e3 = gap(&stiffened_mounts(&p, 1e3));
+        let e4 = gap(&stiffened_mounts(&p, 1e4));
+        // With 100 times stiffer mounts the lowest three frequencies lie within about 2e-4 of
+        // the composite body's (measured 1.7e-4 to 1.8e-4); each further factor of ten leaves a
+        // tenth of the gap: the penalty error is O(1/k).
+        assert!(e2 < 1e-3 && e2 > 1e-6, "{e2:e}");
+        for (a, b) in [(e2, e3), (e3, e4)] {
+            let ratio = b / a;
+            assert!((0.08..0.12).contains(&ratio), "az {az}: {a:e} -> {b:e}");
+        }
+        assert!(e4 < 1e-5, "{e4:e}");
+    }
+}
+
+#[test]
+fn symmetric_four_corners_have_the_quarter_car_bounce_pair() {
+    let (m, k, m_u, k_t) = (120.0, 2.5e4, 7.0, 1.8e5);
+    let p = four_corner_platform(m, k, m_u, k_t);
+    let a = p.modal().unwrap();
+    assert_eq!(a.undamped.len(), 7);
+    let expected = quarter_car_frequencies(m / 4.0, k, m_u, k_t);
+    for w in expected {
+        let closest = a
+            .undamped
+            .iter()
+            .map(|mode| (mode.omega - w).abs() / w)
+            .fold(f64::INFINITY, f64::min);
+        assert!(
+            closest < 1e-12,
+            "quarter car {w}: nearest mode off by {closest:e}"
+        );
+    }
+    // The bounce modes are the ones with all four wheels in phase and no pitch or roll.
+    let bounce: Vec<_> = a
+        .undamped
+        .iter()
+        .filter(|mode| mode.shape[1].abs() < 1e-9 && mode.shape[2].abs() < 1e-9)
+        .collect();
+    assert!(bounce.len() >= 2);
+}
+
+#[test]
+fn tower_frequencies_are_pi_periodic_in_azimuth() {
+    let p = tower_model();
+    for (az, el) in [(10.0, 0.0), (47.0, 30.0), (-80.0, 60.0)] {
+        let at = |a: f64| {
+            let q = p
+                .clone()
+                .with_tower_angles(f64::to_radians(a), f64::to_radians(el))
+                .unwrap();
+            q.modal()
+                .unwrap()
+                .undamped
+                .iter()
+                .map(|m| m.omega)
+                .collect::<Vec<_>>()
+        };
+        let (w0, w1) = (at(az), at(az + 180.0));
+        for (a, b) in w0.iter().zip(&w1) {
+            assert!((a - b).abs() <= 1e-12 * b, "{a} vs {b}");
+        }
+        // …and not periodic with a shorter period: a quarter turn changes them.
+        let w2 = at(az + 90.0);
+        let change = w0
+            .iter()
+            .zip(&w2)
+            .map(|(a, b)| (a - b).abs() / b)
+            .fold(0.0, f64::max);
+        assert!(change > 1e-4, "{change:e}");
+    }
+}
+
+#[test]
+fn without_tower_and_wheels_nothing_changes() {
+    // The bare platform keeps its three coordinates and the paper's ω01.
+    let p = Platform::paper();
+    let a = p.modal().unwrap();
+    assert_eq!(a.undamped.len(), 3);
+    assert!((a.undamped[2].omega - 46.624917).abs() < 5e-7);
+}
