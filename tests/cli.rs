@@ -192,7 +192,7 @@ fn bad_inputs_exit_2_with_one_message_naming_file_and_key() {
         (
             "wrong_type.toml",
             GOOD.replace("mass = 144.0", "mass = \"heavy\""),
-            vec!["line 2", "invalid type"],
+            vec!["line 2", "body: `mass`: invalid type"],
         ),
         (
             "two.toml",
@@ -563,5 +563,219 @@ fn frf_csv_peaks_at_the_natural_frequencies() {
         String::from_utf8(out.stderr)
             .unwrap()
             .contains("0 < from < to")
+    );
+}
+
+/// The tower example with one line replaced.
+fn tower_with(from: &str, to: &str) -> String {
+    let text = std::fs::read_to_string(root().join("examples/tower.toml")).unwrap();
+    assert!(text.contains(from), "{from:?} not in examples/tower.toml");
+    text.replacen(from, to, 1)
+}
+
+#[test]
+fn modal_of_the_tower_names_every_coordinate() {
+    let out = roverdyn(&["modal", "examples/tower.toml", "--format", "json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        doc["dof"],
+        serde_json::json!(["y", "theta", "phi", "y_w", "theta_w", "phi_w"])
+    );
+    assert_eq!(doc["static_equilibrium"].as_array().unwrap().len(), 6);
+    let modes = doc["undamped"].as_array().unwrap();
+    assert_eq!(modes.len(), 6);
+    assert!(
+        modes
+            .iter()
+            .all(|m| m["shape"].as_array().unwrap().len() == 6)
+    );
+    // Flags override the file's angles; a quarter turn changes the frequencies.
+    let turned = roverdyn(&[
+        "modal",
+        "examples/tower.toml",
+        "--azimuth",
+        "90",
+        "--format",
+        "json",
+    ]);
+    let turned: Value = serde_json::from_slice(&turned.stdout).unwrap();
+    let w = |d: &Value, j: usize| d["undamped"][j]["omega"].as_f64().unwrap();
+    assert!((0..6).any(|j| (w(&doc, j) - w(&turned, j)).abs() > 1e-6 * w(&doc, j)));
+    let text = roverdyn(&["modal", "tests/data/tower_wheels.toml"]);
+    let text = String::from_utf8(text.stdout).unwrap();
+    assert!(text.contains("(12 DOF, 6 suspensions"), "{text}");
+    assert!(
+        text.contains("wheel_6") && text.contains("mu_theta_w"),
+        "{text}"
+    );
+    let bare = roverdyn(&["modal", "examples/paper.toml", "--azimuth", "10"]);
+    assert_eq!(bare.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bare.stderr).contains("need a [tower] table"));
+}
+
+#[test]
+fn bad_tower_and_wheel_values_exit_2_naming_the_key() {
+    let wheel_good = GOOD.replacen(
+        "damping = 80.0",
+        "damping = 80.0\nunsprung_mass = 6.0\ntire_stiffness = 2e5",
+        1,
+    );
+    let cases: Vec<(&str, String, Vec<&str>)> = vec![
+        (
+            "mount_stiffness.toml",
+            tower_with(
+                "name = \"w2\"                  # front left\nx = 0.25\nz = -0.15\nstiffness = 1.5e5",
+                "name = \"w2\"\nx = 0.25\nz = -0.15\nstiffness = -3.0",
+            ),
+            vec!["tower.mount 2 (\"w2\"): `stiffness` must be > 0, got -3 N/m"],
+        ),
+        (
+            "rotor_mass_type.toml",
+            tower_with("mass = 7.0", "mass = \"heavy\""),
+            vec!["tower.rotor: `mass`: invalid type: string \"heavy\""],
+        ),
+        (
+            "body_inertia.toml",
+            tower_with("inertia_eta = 1.2", "inertia_eta = -1.2"),
+            vec!["tower.body: `inertia_eta` must be > 0, got -1.2 kg m^2"],
+        ),
+        (
+            "azimuth_nan.toml",
+            tower_with("azimuth_deg = 0.0", "azimuth_deg = nan"),
+            vec!["tower: `azimuth_deg` must be finite, got NaN"],
+        ),
+        (
+            "base_missing.toml",
+            tower_with(
+                "base = { x = 0.05, y = 0.12, z = 0.0 }",
+                "base = { x = 0.05, z = 0.0 }",
+            ),
+            vec!["tower: `base`: missing field `y`"],
+        ),
+        (
+            "two_mounts.toml",
+            {
+                let t = tower_with(
+                    "[[tower.mount]]\nname = \"w3\"",
+                    "[[tower.mountx]]\nname = \"w3\"",
+                );
+                t.split("[[tower.mountx]]").next().unwrap().to_string()
+            },
+            vec!["tower: at least 3 mounts are needed, got 2"],
+        ),
+        (
+            "tower_unknown.toml",
+            tower_with("azimuth_deg = 0.0", "azimuth_deg = 0.0\nspin = 1.0"),
+            vec!["tower: unknown field `spin`"],
+        ),
+        (
+            "tire_missing.toml",
+            GOOD.replacen("damping = 80.0", "damping = 80.0\nunsprung_mass = 6.0", 1),
+            vec!["suspension 1: `tire_stiffness` is required with `unsprung_mass`"],
+        ),
+        (
+            "tire_negative.toml",
+            wheel_good.replace(
+                "tire_stiffness = 2e5",
+                "tire_stiffness = 2e5\ntire_damping = -4.0",
+            ),
+            vec!["suspension 1: `tire_damping` must be >= 0, got -4 N s/m"],
+        ),
+        (
+            "unsprung_zero.toml",
+            wheel_good.replace("unsprung_mass = 6.0", "unsprung_mass = 0.0"),
+            vec!["suspension 1: `unsprung_mass` must be > 0, got 0 kg"],
+        ),
+    ];
+    for (name, text, needles) in cases {
+        let (stderr, stdout) = bad(name, &text, &[]);
+        assert!(stdout.is_empty(), "{name}: stdout {stdout:?}");
+        assert_eq!(stderr.lines().count(), 1, "{name}: {stderr:?}");
+        assert!(stderr.contains(name), "{name}: file not named in {stderr}");
+        for needle in needles {
+            assert!(
+                stderr.contains(needle),
+                "{name}: {needle:?} not in {stderr}"
+            );
+        }
+    }
+    let (stderr, _) = bad(
+        "tower_ok.toml",
+        &tower_with("x", "x"),
+        &["--elevation", "inf"],
+    );
+    assert!(stderr.contains("--elevation must be finite"), "{stderr}");
+}
+
+#[test]
+fn simulate_tower_and_wheels_writes_every_coordinate_and_element() {
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("tower_wheels.csv");
+    let run = roverdyn(&[
+        "simulate",
+        "tests/data/tower_wheels.toml",
+        "--initial",
+        "y=0.01,theta_w=0.002,wheel_3=-0.004",
+        "--duration",
+        "1",
+        "--energy",
+        "--method",
+        "dopri5",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let (header, rows) = read_csv(&out);
+    assert_eq!(
+        header[..13].join(","),
+        "t,y,theta,phi,y_dot,theta_dot,phi_dot,y_w,y_w_dot,theta_w,theta_w_dot,phi_w,phi_w_dot"
+    );
+    for name in [
+        "wheel_3",
+        "wheel_3_dot",
+        "theta_w_ddot",
+        "tire_deflection_6",
+        "deflection_w4",
+        "force_w1",
+        "azimuth_deg",
+        "elevation_deg",
+        "energy_balance",
+    ] {
+        assert!(header.iter().any(|h| h == name), "{name} missing");
+    }
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    assert_relative_eq!(rows[0][col("theta_w")], 0.002);
+    assert_relative_eq!(rows[0][col("wheel_3")], -0.004);
+    // Mount w1's extension at t = 0 from its formula: tower up by the base's lift, less the platform point.
+    let (xj, zj, xb) = (0.25, 0.15, 0.05);
+    let expected = (xj - xb) * 0.002 - (0.01 + xj * 0.0 - zj * 0.0);
+    assert_relative_eq!(rows[0][col("deflection_w1")], expected, epsilon = 1e-15);
+    let e0 = rows[0][col("kinetic")] + rows[0][col("elastic")];
+    let worst = rows
+        .iter()
+        .map(|r| r[col("energy_balance")].abs())
+        .fold(0.0, f64::max);
+    assert!(worst < 1e-4 * e0, "{worst:e} of {e0:e}");
+    let bad = roverdyn(&[
+        "simulate",
+        "examples/tower.toml",
+        "--initial",
+        "wheel_1=0.1",
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
+    let msg = String::from_utf8(bad.stderr).unwrap();
+    assert!(
+        msg.contains(
+            "unknown coordinate `wheel_1`, expected one of y, theta, phi, y_w, theta_w, phi_w"
+        ),
+        "{msg}"
     );
 }
