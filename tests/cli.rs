@@ -779,3 +779,97 @@ fn simulate_tower_and_wheels_writes_every_coordinate_and_element() {
         "{msg}"
     );
 }
+
+#[test]
+fn map_writes_the_grid_and_names_the_closest_approach() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let (csv, svg) = (dir.join("map.csv"), dir.join("map.svg"));
+    let out = roverdyn(&[
+        "map",
+        "examples/tower.toml",
+        "--azimuth",
+        "0:180:30",
+        "--elevation",
+        "-10:20:15",
+        "--output",
+        csv.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary = String::from_utf8(out.stdout).unwrap();
+    assert!(summary.contains("closest approach: omega_"), "{summary}");
+    assert!(summary.contains("beat period 2 pi/gap = "), "{summary}");
+    let (header, rows) = read_csv(&csv);
+    assert_eq!(
+        header.join(","),
+        "azimuth_deg,elevation_deg,omega_1,omega_2,omega_3,omega_4,omega_5,omega_6,zeta_1,zeta_2,zeta_3,zeta_4,zeta_5,zeta_6"
+    );
+    assert_eq!(rows.len(), 7 * 3);
+    assert_relative_eq!(rows[20][0], 180.0);
+    assert_relative_eq!(rows[20][1], 20.0);
+    // The grid's first point equals `modal` at those angles; psi and psi + 180 deg agree.
+    let modal = roverdyn(&[
+        "modal",
+        "examples/tower.toml",
+        "--azimuth",
+        "0",
+        "--elevation",
+        "-10",
+        "--format",
+        "json",
+    ]);
+    let doc: Value = serde_json::from_slice(&modal.stdout).unwrap();
+    for j in 0..6 {
+        let w = doc["undamped"][j]["omega"].as_f64().unwrap();
+        assert_relative_eq!(rows[0][2 + j], w, max_relative = 1e-12);
+        assert_relative_eq!(rows[0][2 + j], rows[6][2 + j], max_relative = 1e-12);
+        assert!(rows[0][8 + j] > 0.0 && rows[0][8 + j] < 1.0);
+    }
+    // The smallest adjacent gap of the CSV is the one the summary names.
+    let gap = rows
+        .iter()
+        .flat_map(|r| (3..8).map(move |j| r[j] - r[j - 1]))
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        summary.contains(&format!("differ by {gap:.6} rad/s")),
+        "{gap} {summary}"
+    );
+    assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
+    for (args, needle) in [
+        (
+            vec!["map", "examples/paper.toml", "--azimuth", "0:90:10"],
+            "needs a [tower] table",
+        ),
+        (
+            vec!["map", "examples/tower.toml", "--azimuth", "0:90:7"],
+            "does not divide",
+        ),
+        (
+            vec!["map", "examples/tower.toml", "--azimuth", "90:0:10"],
+            "FROM <= TO",
+        ),
+        (
+            vec!["map", "examples/tower.toml", "--azimuth", "0:1e9:1e-3"],
+            "more than the 1000000",
+        ),
+        (
+            vec!["map", "examples/tower.toml", "--elevation", "0:x:1"],
+            "`x` is not a finite number",
+        ),
+        (
+            vec!["map", "examples/tower.toml", "--plot", "m.svg"],
+            "at least two points",
+        ),
+    ] {
+        let out = roverdyn(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(out.stdout.is_empty());
+        let msg = String::from_utf8(out.stderr).unwrap();
+        assert!(msg.contains(needle), "{args:?}: {msg}");
+    }
+}

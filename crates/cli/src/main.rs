@@ -5,6 +5,7 @@
 mod canvas;
 mod font;
 mod frf;
+mod map;
 mod plot;
 mod report;
 mod simulate;
@@ -28,10 +29,10 @@ struct Cli {
 }
 
 #[derive(Debug, Subcommand)]
-#[command(allow_negative_numbers = true)]
 enum Command {
     /// Static equilibrium, undamped natural modes (analysis I) and damped eigenvalues and
     /// complex modes (analysis II) of a platform model.
+    #[command(allow_negative_numbers = true)]
     Modal {
         /// The TOML model file.
         model: PathBuf,
@@ -49,7 +50,11 @@ enum Command {
     /// suspension deflection and force (and energies with --energy).
     #[command(allow_negative_numbers = true, args_override_self = true)]
     Simulate(Box<simulate::SimulateArgs>),
-    /// Frequency response (transmissibility) from road-input patterns to y, theta, phi.
+    /// Frozen-tower modal analysis over a grid of azimuth and elevation: CSV of the natural
+    /// frequencies and damping ratios, a figure, and the closest approach of two frequencies.
+    #[command(allow_negative_numbers = true)]
+    Map(map::MapArgs),
+    /// Frequency response (transmissibility) from road-input patterns to every coordinate.
     #[command(allow_negative_numbers = true, args_override_self = true)]
     Frf(frf::FrfArgs),
 }
@@ -103,6 +108,7 @@ fn run(cli: &Cli) -> Result<String, String> {
         }
         Command::Simulate(args) => simulate::run(args),
         Command::Frf(args) => frf::run(args),
+        Command::Map(args) => map::run(args),
     }
 }
 

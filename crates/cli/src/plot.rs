@@ -19,11 +19,12 @@ const GRID: Color = Color(0xdd, 0xdd, 0xdd);
 const WHITE: Color = Color(0xff, 0xff, 0xff);
 const PAPER: Color = Color(0xfa, 0xfa, 0xfa);
 const MARK: Color = Color(0x88, 0x88, 0x88);
-const COLORS: [Color; 4] = [
+const COLORS: [Color; 5] = [
     Color(0x1f, 0x5f, 0xa8),
     Color(0xc4, 0x43, 0x2b),
     Color(0x2a, 0x8a, 0x3e),
     Color(0x8a, 0x4f, 0xb0),
+    Color(0xd0, 0x8c, 0x10),
 ];
 
 const fn style(size: f64, anchor: Anchor, vertical: bool) -> TextStyle {
@@ -375,6 +376,85 @@ pub fn frequency_response(
             }
         }
     }
+}
+
+/// The modal map's curves: the azimuth grid \[deg\] and, per drawn elevation \[deg\], every
+/// frequency's values over it (`series[j][k]` = ω_j at azimuth k, rad/s).
+pub struct MapCurves {
+    pub azimuths: Vec<f64>,
+    pub curves: Vec<(f64, Vec<Vec<f64>>)>,
+}
+
+/// Width and height of [`modal_map`] for `n` frequencies [px].
+pub fn modal_map_size(n: usize) -> (f64, f64) {
+    let rows = n.div_ceil(2) as f64;
+    (
+        MARGIN_L + 2.0 * PANEL_W + GAP_X + 20.0,
+        MARGIN_T + rows * (PANEL_H + GAP_Y) + 40.0,
+    )
+}
+
+/// One panel per natural frequency (two columns): ω_j against azimuth, one colour per
+/// elevation (legend at the bottom), with the frequencies at the model file's angles marked
+/// (dashed line at its azimuth, a square per mode).
+pub fn modal_map(c: &mut dyn Canvas, map: &MapCurves, file: (f64, &[f64]), title: &str) {
+    let n = map.curves.first().map_or(0, |(_, s)| s.len());
+    let (width, height) = modal_map_size(n);
+    page(c, width, height, title);
+    let (a0, a1) = (map.azimuths[0], map.azimuths[map.azimuths.len() - 1]);
+    let (file_azimuth, file_omegas) = file;
+    for j in 0..n {
+        let panel = Panel {
+            x0: MARGIN_L + (j % 2) as f64 * (PANEL_W + GAP_X),
+            y0: MARGIN_T + 10.0 + (j / 2) as f64 * (PANEL_H + GAP_Y),
+            width: PANEL_W,
+        };
+        let values = map
+            .curves
+            .iter()
+            .flat_map(|(_, s)| s[j].iter().copied())
+            .chain(file_omegas.get(j).copied());
+        let (lo, hi) = range(values);
+        let fx = |a: f64| panel.x0 + (a - a0) / (a1 - a0).max(1e-300) * PANEL_W;
+        let fy = |v: f64| panel.y0 + PANEL_H - (v - lo) / (hi - lo) * PANEL_H;
+        panel.frame(c, &format!("ω{}", j + 1), "azimuth [deg]", "ω [rad/s]");
+        let xs: Vec<(f64, String)> = ticks(a0, a1)
+            .into_iter()
+            .map(|t| (fx(t), label(t)))
+            .collect();
+        let ys: Vec<(f64, String)> = ticks(lo, hi)
+            .into_iter()
+            .map(|v| (fy(v), label(v)))
+            .collect();
+        panel.grid(c, &xs, &ys);
+        for (k, (_, series)) in map.curves.iter().enumerate() {
+            let points: Vec<(f64, f64)> = decimate(&map.azimuths, &series[j], 1500)
+                .into_iter()
+                .map(|(a, v)| (fx(a), fy(v)))
+                .collect();
+            c.polyline(&points, COLORS[k % COLORS.len()]);
+        }
+        if let (true, Some(&v)) = ((a0..=a1).contains(&file_azimuth), file_omegas.get(j)) {
+            c.line(
+                fx(file_azimuth),
+                panel.y0,
+                fx(file_azimuth),
+                panel.y0 + PANEL_H,
+                MARK,
+                true,
+            );
+            c.rect(fx(file_azimuth) - 3.5, fy(v) - 3.5, 7.0, 7.0, INK, None);
+        }
+    }
+    let y = height - 16.0;
+    let mut x = MARGIN_L;
+    for (k, (elevation, _)) in map.curves.iter().enumerate() {
+        let color = COLORS[k % COLORS.len()];
+        let text = format!("— elevation {elevation} deg");
+        c.text(x, y, &text, &TextStyle { color, ..LEGEND });
+        x += 8.0 * text.chars().count() as f64 + 16.0;
+    }
+    c.text(x, y, "square: the model file's angles", &LEGEND);
 }
 
 #[cfg(test)]

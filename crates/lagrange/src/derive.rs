@@ -49,7 +49,6 @@ pub fn derive_equations(platform: &Platform, options: &DerivationOptions) -> Equ
     let rotation = options.rotation;
     let zeros = vec![HyperDual64::from(0.0); n_q];
 
-    let kinetic = |v: &[HyperDual64]| kinetic_energy(platform, &layout, &zeros, v);
     let potential = |v: &[HyperDual64]| {
         let (q, u) = v.split_at(n_q);
         potential_energy(platform, &layout, q, u, rotation)
@@ -59,7 +58,7 @@ pub fn derive_equations(platform: &Platform, options: &DerivationOptions) -> Equ
         dissipation(&layout, &zeros, q_dot, u_dot, rotation)
     };
 
-    let mass = hessian(kinetic, n_q);
+    let mass = derive_mass_matrix(platform, &layout);
     let v_hessian = hessian(potential, n_q + n_u);
     let d_hessian = hessian(dissipative, n_q + n_u);
     let gravity_load = -gradient(potential, n_q + n_u).rows(0, n_q).into_owned();
@@ -71,6 +70,17 @@ pub fn derive_equations(platform: &Platform, options: &DerivationOptions) -> Equ
         road_velocity_input: -d_hessian.view((0, n_q), (n_q, n_u)).into_owned(),
         gravity_load,
     }
+}
+
+/// The mass matrix M = ∂²T/∂q'² alone (n × n), with the tower at its frozen angles: what
+/// changes when only the tower turns (K, C, B_u, B_v and f_g do not depend on ψ, ϑ).
+#[must_use]
+pub fn derive_mass_matrix(platform: &Platform, layout: &Layout) -> DMatrix<f64> {
+    let zeros = vec![HyperDual64::from(0.0); layout.dof()];
+    hessian(
+        |v: &[HyperDual64]| kinetic_energy(platform, layout, &zeros, v),
+        layout.dof(),
+    )
 }
 
 /// Hessian of `f` at the origin of R^n, entry by entry with hyper-dual numbers.

@@ -42,7 +42,7 @@ mod derive;
 mod energy;
 
 pub use assembled::assemble_equations;
-pub use derive::{DerivationOptions, EquationsOfMotion, derive_equations};
+pub use derive::{DerivationOptions, EquationsOfMotion, derive_equations, derive_mass_matrix};
 pub use energy::{
     TowerAngles, dissipation, kinetic_energy, kinetic_energy_turning, potential_energy,
     road_generalized_forces, tower_rotational_energy,

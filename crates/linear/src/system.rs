@@ -129,6 +129,25 @@ impl LinearSystem {
         })
     }
 
+    /// The same system with the mass matrix replaced (e.g. the tower's inertia at other
+    /// angles: K, C and the inputs do not depend on them); only the new M is checked.
+    ///
+    /// # Errors
+    /// [`LinearError::Shape`], [`LinearError::NotFinite`], [`LinearError::NotSymmetric`],
+    /// [`LinearError::NotPositiveDefinite`] for the new M.
+    pub fn with_mass(&self, mass: DMatrix<f64>) -> Result<Self, LinearError> {
+        let n = self.dof();
+        shape("mass", &mass, n, n)?;
+        finite("mass", &mass)?;
+        symmetric("mass", &mass)?;
+        let mass_factor = positive_definite("mass", &mass)?;
+        Ok(Self {
+            mass,
+            mass_factor,
+            ..self.clone()
+        })
+    }
+
     /// Number of degrees of freedom n.
     #[must_use]
     pub fn dof(&self) -> usize {
