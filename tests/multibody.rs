@@ -115,3 +115,72 @@ fn without_tower_and_wheels_nothing_changes() {
     assert_eq!(a.undamped.len(), 3);
     assert!((a.undamped[2].omega - 46.624917).abs() < 5e-7);
 }
+
+#[test]
+fn turning_tower_terms_match_the_hand_formulas() {
+    use roverdyn::lagrange::{SlewState, TurningTower};
+    let p = tower_model();
+    let turning = TurningTower::new(&p).unwrap();
+    let frozen = p.linear_system().unwrap();
+    let states = [
+        ([0.3, 1.2, -0.8], [0.2, 0.0, 0.0]),
+        ([1.1, -0.4, 2.0], [0.5, 0.9, -1.5]),
+        ([-2.0, 2.5, 0.3], [-0.3, -0.6, 0.7]),
+        ([0.0, 0.0, 0.0], [0.9, 0.3, 4.0]),
+    ];
+    for (azimuth, elevation) in states {
+        let state = SlewState { azimuth, elevation };
+        let ad = turning.terms(&state);
+        let hand = roverdyn_suite::limits::hand_turning_terms(&p, &state, 1e-4);
+        let (t, f) = (4, 5);
+        let block = |m: &nalgebra::DMatrix<f64>| [m[(t, t)], m[(t, f)], m[(f, t)], m[(f, f)]];
+        // The rotational part of M is M(t) less the frozen M at ψ = ϑ = 0 plus J_w there.
+        let at_zero =
+            roverdyn_suite::limits::hand_turning_terms(&p, &SlewState::at_rest(0.0, 0.0), 1e-4);
+        let mass = block(&ad.mass);
+        let frozen_mass = block(frozen.mass());
+        for i in 0..4 {
+            let rotational = mass[i] - frozen_mass[i] + at_zero.mass[i];
+            assert!(
+                (rotational - hand.mass[i]).abs() < 1e-12,
+                "M {i}: {rotational} vs {}",
+                hand.mass[i]
+            );
+            for (name, a, b) in [
+                ("Mdot", block(&ad.mass_rate)[i], hand.mass_rate[i]),
+                ("G", block(&ad.gyroscopic)[i], hand.gyroscopic[i]),
+                (
+                    "Ndot-P",
+                    block(&ad.stiffness_correction)[i],
+                    hand.stiffness_correction[i],
+                ),
+            ] {
+                assert!(
+                    (a - b).abs() < 1e-7 * (1.0 + b.abs()),
+                    "{name} {i}: {a} vs {b}"
+                );
+            }
+        }
+        for (i, g) in [t, f].into_iter().enumerate() {
+            assert!(
+                (ad.load[g] - hand.load[i]).abs() < 1e-7 * (1.0 + hand.load[i].abs()),
+                "load {i}: {} vs {}",
+                ad.load[g],
+                hand.load[i]
+            );
+        }
+        // Nothing outside the tower's pitch and roll depends on time.
+        for r in 0..6 {
+            for c in 0..6 {
+                if ![t, f].contains(&r) || ![t, f].contains(&c) {
+                    assert!(ad.mass_rate[(r, c)].abs() <= 0.0);
+                    assert!(ad.gyroscopic[(r, c)].abs() <= 0.0);
+                    assert!(
+                        (ad.mass[(r, c)] - frozen.mass()[(r, c)]).abs()
+                            <= 1e-15 * frozen.mass().amax()
+                    );
+                }
+            }
+        }
+    }
+}

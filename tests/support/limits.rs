@@ -137,3 +137,87 @@ pub fn four_corner_platform(m: f64, k: f64, m_u: f64, k_t: f64) -> Platform {
         .collect();
     Platform::new(body, suspensions, 9.81).expect("valid platform")
 }
+
+/// The time-varying terms of the turning tower by hand (second route to
+/// `roverdyn::lagrange::TurningTower::terms`), from the closed forms of CONVENTIONS.md:
+/// to second order the parts' rotational energy is ½ Ωᵀ J_w Ω + ω_wᵀ h with
+/// ω_w ≈ (φ_w', θ_w' φ_w, θ_w'), Ω = (φ_w', 0, θ_w') and the relative angular momentum
+/// h = R_y(ψ) [J_co (0, ψ', 0) + R_z(ϑ) J_pr (R_z(ϑ)ᵀ (0, ψ', 0) + (0, 0, ϑ'))], so
+/// a = (h_z, h_x) on (θ_w, φ_w), N[θ_w, φ_w] = h_y, P = 0, b = 0. Time derivatives by central
+/// differences of step `dt` along ψ(t) = ψ + ψ'τ + ½ψ''τ² (and ϑ alike).
+///
+/// Returns the blocks on (θ_w, φ_w), see [`HandTerms`].
+///
+/// # Panics
+/// If the platform has no tower.
+#[must_use]
+pub fn hand_turning_terms(
+    platform: &Platform,
+    state: &roverdyn::lagrange::SlewState,
+    dt: f64,
+) -> HandTerms {
+    use nalgebra::{Matrix3, Vector3};
+    let parts = platform.tower().expect("a tower").parts();
+    let diag = |i: [f64; 3]| Matrix3::from_diagonal(&Vector3::new(i[0], i[1], i[2]));
+    let (j_co, j_pr) = (
+        diag(parts.body().principal_inertias()),
+        diag(parts.rotor().principal_inertias()),
+    );
+    let rot_y = |a: f64| {
+        let (s, c) = a.sin_cos();
+        Matrix3::new(c, 0.0, s, 0.0, 1.0, 0.0, -s, 0.0, c)
+    };
+    let rot_z = |a: f64| {
+        let (s, c) = a.sin_cos();
+        Matrix3::new(c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0)
+    };
+    // (J_w block, a, N[θ_w, φ_w]) at time offset τ along the motion.
+    let at = |tau: f64| {
+        let [psi, psi_r, psi_a] = state.azimuth;
+        let [el, el_r, el_a] = state.elevation;
+        let (psi, psi_r) = (
+            psi + psi_r * tau + 0.5 * psi_a * tau * tau,
+            psi_r + psi_a * tau,
+        );
+        let (el, el_r) = (el + el_r * tau + 0.5 * el_a * tau * tau, el_r + el_a * tau);
+        let jw = parts.inertia_tensor(psi, el);
+        let up = Vector3::new(0.0, psi_r, 0.0);
+        let h = rot_y(psi)
+            * (j_co * up
+                + rot_z(el) * j_pr * (rot_z(el).transpose() * up + Vector3::new(0.0, 0.0, el_r)));
+        let block = [jw[(2, 2)], jw[(0, 2)], jw[(2, 0)], jw[(0, 0)]];
+        (block, [h[2], h[0]], h[1])
+    };
+    let (m0, _, n0) = at(0.0);
+    let (mp, ap, np) = at(dt);
+    let (mm, am, nm) = at(-dt);
+    let rate = |p: f64, m: f64| (p - m) / (2.0 * dt);
+    let mass_rate = std::array::from_fn(|i| rate(mp[i], mm[i]));
+    let gyroscopic = [0.0, n0, -n0, 0.0];
+    let n_rate = rate(np, nm);
+    let stiffness_correction = [0.0, n_rate, 0.0, 0.0];
+    let load = [-rate(ap[0], am[0]), -rate(ap[1], am[1])];
+    HandTerms {
+        mass: m0,
+        mass_rate,
+        gyroscopic,
+        stiffness_correction,
+        load,
+    }
+}
+
+/// The turning tower's terms on (θ_w, φ_w) by hand: 2 × 2 blocks row-major
+/// \[θθ, θφ, φθ, φφ\] and the load (θ_w, φ_w).
+#[derive(Debug, Clone, Copy)]
+pub struct HandTerms {
+    /// The tower's rotational part of M.
+    pub mass: [f64; 4],
+    /// Its rate of change Ṁ.
+    pub mass_rate: [f64; 4],
+    /// N − Nᵀ.
+    pub gyroscopic: [f64; 4],
+    /// Ṅ − P.
+    pub stiffness_correction: [f64; 4],
+    /// b − ȧ.
+    pub load: [f64; 2],
+}

@@ -105,13 +105,26 @@ pub fn kinetic_energy_turning<D: Scalar>(
     q_dot: &[D],
     angles: Option<&TowerAngles<D>>,
 ) -> D {
+    let mut t = kinetic_energy_but_tower_rotation(platform, layout, q_dot);
+    if let (Some(tower), Some(frame)) = (platform.tower(), layout.tower_frame()) {
+        let frozen = TowerAngles::frozen(tower);
+        let angles = angles.unwrap_or(&frozen);
+        t += tower_rotational_energy(tower, &frame, q, q_dot, angles);
+    }
+    t
+}
+
+/// The part of T that does not depend on the tower's angles: the platform, the tower's
+/// translation (½ m_w |v_G|²) and the wheels.
+pub(crate) fn kinetic_energy_but_tower_rotation<D: Scalar>(
+    platform: &Platform,
+    layout: &Layout,
+    q_dot: &[D],
+) -> D {
     let mut t = platform_kinetic_energy(platform.body(), q_dot);
     if let (Some(tower), Some(frame)) = (platform.tower(), layout.tower_frame()) {
         let v = frame.point_velocity(q_dot, tower.centre_of_mass());
-        let translational = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) * (0.5 * tower.mass());
-        let frozen = TowerAngles::frozen(tower);
-        let angles = angles.unwrap_or(&frozen);
-        t += translational + tower_rotational_energy(tower, &frame, q, q_dot, angles);
+        t += (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) * (0.5 * tower.mass());
     }
     for (i, s) in platform.suspensions().iter().enumerate() {
         if let (Some(wheel), Some(k)) = (s.wheel(), layout.wheel_coordinate(i)) {

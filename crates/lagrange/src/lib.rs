@@ -40,6 +40,7 @@
 mod assembled;
 mod derive;
 mod energy;
+mod turning;
 
 pub use assembled::assemble_equations;
 pub use derive::{DerivationOptions, EquationsOfMotion, derive_equations, derive_mass_matrix};
@@ -47,3 +48,4 @@ pub use energy::{
     TowerAngles, dissipation, kinetic_energy, kinetic_energy_turning, potential_energy,
     road_generalized_forces, tower_rotational_energy,
 };
+pub use turning::{SlewState, TimeVaryingTerms, TurningTower};
