@@ -5,13 +5,18 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
+use roverdyn::excitation::Slew;
 use roverdyn::excitation::{
     Flat, Harmonic, HarmonicInput, Iso8608, MovingRoad, Obstacle, ObstacleShape, Profile,
     RoadInput, SmoothRoad, check_coverage, read_profile_csv,
 };
 use roverdyn::kinematics::Layout;
+use roverdyn::lagrange::TurningTower;
 use roverdyn::prelude::*;
-use roverdyn::response::{Method, Response, SimulationOptions, element_outputs, energy, simulate};
+use roverdyn::response::{
+    Method, Response, SimulationOptions, Slewing, element_outputs, energy, energy_slewing,
+    simulate, simulate_slewing,
+};
 use serde::Deserialize;
 
 use crate::plot;
@@ -133,6 +138,15 @@ pub struct SimulateArgs {
     /// Report q, deflections and forces absolute (static equilibrium added).
     #[arg(long)]
     absolute: bool,
+    /// Slew the tower: azimuth_deg=FROM:TO[,elevation_deg=FROM:TO] [deg], quintic rest-to-rest.
+    #[arg(long)]
+    slew: Option<String>,
+    /// Duration of the slew [s].
+    #[arg(long = "slew-duration")]
+    slew_duration: Option<f64>,
+    /// Start of the slew [s] (default 0).
+    #[arg(long = "slew-start")]
+    slew_start: Option<f64>,
     /// Tower azimuth [deg] (overrides the model's tower.azimuth_deg).
     #[arg(long)]
     azimuth: Option<f64>,
@@ -156,6 +170,24 @@ struct ScenarioFile {
     simulation: ScenarioSimulation,
     #[serde(default)]
     excitation: ScenarioExcitation,
+    slew: Option<ScenarioSlew>,
+}
+
+/// An angle's `FROM:TO` in a scenario's `[slew]`: the flag's text or two numbers.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+enum SlewEnds {
+    Text(String),
+    Pair([f64; 2]),
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ScenarioSlew {
+    azimuth_deg: Option<SlewEnds>,
+    elevation_deg: Option<SlewEnds>,
+    duration: Option<f64>,
+    start: Option<f64>,
 }
 
 #[derive(Debug, Default, Deserialize)]
@@ -323,7 +355,13 @@ pub fn run(args: &SimulateArgs) -> Result<String, String> {
         .map_err(|e| format!("{}: {e}", model.display()))?;
     let n_susp = platform.suspensions().len();
 
-    let method = match args.method.or(sim.method).unwrap_or(MethodArg::Exact) {
+    let slewing_asked = args.slew.is_some() || scenario.slew.is_some();
+    let default_method = if slewing_asked {
+        MethodArg::Dopri5
+    } else {
+        MethodArg::Exact
+    };
+    let method = match args.method.or(sim.method).unwrap_or(default_method) {
         MethodArg::Exact => Method::Exact,
         MethodArg::Rk4 => Method::Rk4,
         MethodArg::Dopri5 => Method::Dopri5,
@@ -372,7 +410,20 @@ pub fn run(args: &SimulateArgs) -> Result<String, String> {
         n_susp,
         options.duration,
     )?;
-    let response = simulate(&system, road.as_ref(), &options).map_err(|e| e.to_string())?;
+    let slew = build_slew(args, scenario.slew.as_ref(), &scenario_name, &platform)?;
+    let turning = match &slew {
+        Some(_) => TurningTower::new(&platform),
+        None => None,
+    };
+    let slewing = match (&turning, &slew) {
+        (Some(tower), Some(slew)) => Some(Slewing { tower, slew }),
+        _ => None,
+    };
+    let response = match &slewing {
+        Some(s) => simulate_slewing(&system, s, road.as_ref(), &options),
+        None => simulate(&system, road.as_ref(), &options),
+    }
+    .map_err(|e| e.to_string())?;
 
     let absolute = args.absolute || sim.absolute.unwrap_or(false);
     let with_energy = args.energy || sim.energy.unwrap_or(false);
@@ -381,6 +432,7 @@ pub fn run(args: &SimulateArgs) -> Result<String, String> {
         &platform,
         &system,
         &layout,
+        slewing.as_ref(),
         &response,
         absolute.then_some(q_st.as_slice()),
         with_energy,
@@ -597,6 +649,7 @@ fn csv_text(
     platform: &Platform,
     system: &LinearSystem,
     layout: &Layout,
+    slewing: Option<&Slewing<'_>>,
     r: &Response,
     static_equilibrium: Option<&[f64]>,
     with_energy: bool,
@@ -626,11 +679,18 @@ fn csv_text(
         out.push_str(",azimuth_deg,elevation_deg");
     }
     if with_energy {
-        out.push_str(",kinetic,elastic,dissipated,road_work,energy_balance");
+        out.push_str(",kinetic,elastic,dissipated,road_work");
+        if tower.is_some() {
+            out.push_str(",drive_work");
+        }
+        out.push_str(",energy_balance");
     }
     out.push('\n');
     let elements = element_outputs(layout, r, static_equilibrium);
-    let energies = with_energy.then(|| energy(system, layout, r));
+    let energies = with_energy.then(|| match slewing {
+        Some(s) => energy_slewing(system, layout, r, s),
+        None => energy(system, layout, r),
+    });
     let zeros = vec![0.0; layout.dof()];
     let offset = static_equilibrium.unwrap_or(&zeros);
     for k in 0..r.len() {
@@ -653,25 +713,129 @@ fn csv_text(
             let _ = write!(out, ",{:e},{:e}", elements.deflection[j], elements.force[j]);
         }
         if let Some(t) = tower {
+            let (azimuth, elevation) = match slewing {
+                Some(s) => {
+                    let (a, e) = s.slew.state(r.t[k]);
+                    (a[0], e[0])
+                }
+                None => (t.azimuth(), t.elevation()),
+            };
             let _ = write!(
                 out,
                 ",{:e},{:e}",
-                t.azimuth().to_degrees(),
-                t.elevation().to_degrees()
+                azimuth.to_degrees(),
+                elevation.to_degrees()
             );
         }
         if let Some(e) = &energies {
             let _ = write!(
                 out,
-                ",{:e},{:e},{:e},{:e},{:e}",
-                e.kinetic[k],
-                e.elastic[k],
-                e.dissipated[k],
-                e.road_work[k],
-                e.balance(k)
+                ",{:e},{:e},{:e},{:e}",
+                e.kinetic[k], e.elastic[k], e.dissipated[k], e.road_work[k]
             );
+            if tower.is_some() {
+                let _ = write!(out, ",{:e}", e.drive_work[k]);
+            }
+            let _ = write!(out, ",{:e}", e.balance(k));
         }
         out.push('\n');
     }
     out
+}
+
+/// `FROM:TO` in degrees, as radians.
+fn slew_ends(what: &str, text: &str) -> Result<(f64, f64), String> {
+    let parse = |s: &str| {
+        s.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("{what}: `{}` is not a finite number", s.trim()))
+    };
+    match text.split_once(':') {
+        Some((from, to)) => Ok((parse(from)?.to_radians(), parse(to)?.to_radians())),
+        None => Err(format!("{what}: expected FROM:TO in degrees, got `{text}`")),
+    }
+}
+
+/// The slew from `--slew`, `--slew-duration`, `--slew-start` over a scenario's `[slew]`; angles
+/// not given stay at the model's (or `--azimuth`/`--elevation`'s) value.
+fn build_slew(
+    args: &SimulateArgs,
+    file: Option<&ScenarioSlew>,
+    scenario: &str,
+    platform: &Platform,
+) -> Result<Option<Slew>, String> {
+    if args.slew.is_none() && file.is_none() {
+        for (flag, given) in [
+            ("--slew-duration", args.slew_duration.is_some()),
+            ("--slew-start", args.slew_start.is_some()),
+        ] {
+            if given {
+                return Err(format!("{flag} needs --slew"));
+            }
+        }
+        return Ok(None);
+    }
+    let Some(tower) = platform.tower() else {
+        return Err("--slew needs a [tower] table in the model".into());
+    };
+    let (mut azimuth, mut elevation) = (
+        (tower.azimuth(), tower.azimuth()),
+        (tower.elevation(), tower.elevation()),
+    );
+    let file = file.map_or_else(ScenarioSlew::default, |f| ScenarioSlew {
+        azimuth_deg: f.azimuth_deg.clone(),
+        elevation_deg: f.elevation_deg.clone(),
+        duration: f.duration,
+        start: f.start,
+    });
+    if args.slew.is_none() {
+        let from_file = |key: &str,
+                         ends: &Option<SlewEnds>|
+         -> Result<Option<(f64, f64)>, String> {
+            let what = format!("{scenario}: [slew] {key}");
+            match ends {
+                None => Ok(None),
+                Some(SlewEnds::Text(t)) => slew_ends(&what, t).map(Some),
+                Some(SlewEnds::Pair([a, b])) if a.is_finite() && b.is_finite() => {
+                    Ok(Some((a.to_radians(), b.to_radians())))
+                }
+                Some(SlewEnds::Pair(pair)) => Err(format!("{what}: must be finite, got {pair:?}")),
+            }
+        };
+        if let Some(a) = from_file("azimuth_deg", &file.azimuth_deg)? {
+            azimuth = a;
+        }
+        if let Some(e) = from_file("elevation_deg", &file.elevation_deg)? {
+            elevation = e;
+        }
+    }
+    if let Some(text) = &args.slew {
+        for item in text.split(',').filter(|s| !s.trim().is_empty()) {
+            let Some((key, ends)) = item.split_once('=') else {
+                return Err(format!(
+                    "--slew: expected azimuth_deg=FROM:TO or elevation_deg=FROM:TO, got `{item}`"
+                ));
+            };
+            let ends = slew_ends(&format!("--slew {}", key.trim()), ends)?;
+            match key.trim() {
+                "azimuth_deg" => azimuth = ends,
+                "elevation_deg" => elevation = ends,
+                other => {
+                    return Err(format!(
+                        "--slew: unknown angle `{other}`, expected azimuth_deg or elevation_deg"
+                    ));
+                }
+            }
+        }
+    }
+    let duration = args
+        .slew_duration
+        .or(file.duration)
+        .ok_or("--slew needs --slew-duration (or `duration` in the scenario's [slew])")?;
+    let start = args.slew_start.or(file.start).unwrap_or(0.0);
+    Slew::new(azimuth, elevation, start, duration)
+        .map(Some)
+        .map_err(|e| format!("--slew: {e}"))
 }

@@ -16,7 +16,9 @@
 //!   s = x_i + v t, u_i = h(s), u_i' = v h'(s). Profiles: [`Obstacle`] (half-sine bump or ramp
 //!   curb), the ISO 8608 random road [`Iso8608`] (harmonic superposition with seeded phases) and
 //!   [`MeasuredProfile`] (a `distance,left,right` CSV, linearly interpolated);
-//! - [`Superposition`] of any of them.
+//! - [`Superposition`] of any of them;
+//! - and the tower's prescribed motion [`Slew`], a quintic rest-to-rest profile of azimuth and
+//!   elevation.
 //!
 //! ```
 //! use roverdyn_excitation::{Harmonic, RoadInput};
@@ -32,6 +34,7 @@
 mod error;
 mod harmonic;
 mod profile;
+mod slew;
 
 pub use error::ExcitationError;
 pub use harmonic::{Harmonic, HarmonicInput};
@@ -39,6 +42,7 @@ pub use profile::{
     Flat, HarmonicProfile, ISO8608_N0, Iso8608, MeasuredProfile, MovingRoad, Obstacle,
     ObstacleShape, Profile, check_coverage, read_profile_csv,
 };
+pub use slew::Slew;
 
 /// A road excitation: the input at every suspension's contact point as a function of time.
 pub trait RoadInput: std::fmt::Debug + Send + Sync {

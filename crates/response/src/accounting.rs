@@ -75,15 +75,19 @@ pub struct Energies {
     pub dissipated: Vec<f64>,
     /// ∫ −Σ f_e u_e' dt, the work the road does on the model.
     pub road_work: Vec<f64>,
+    /// The work of the slewing drives (zero unless the tower turns; see
+    /// [`crate::energy_slewing`]).
+    pub drive_work: Vec<f64>,
 }
 
 impl Energies {
-    /// kinetic + elastic + dissipated − road_work − E(0) at sample k: zero for an exact
-    /// solution, up to the quadrature error.
+    /// kinetic + elastic + dissipated − road_work − drive_work − E(0) at sample k: zero for
+    /// an exact solution, up to the quadrature error.
     #[must_use]
     pub fn balance(&self, k: usize) -> f64 {
         self.kinetic[k] + self.elastic[k] + self.dissipated[k]
             - self.road_work[k]
+            - self.drive_work[k]
             - self.kinetic[0]
             - self.elastic[0]
     }
@@ -141,13 +145,14 @@ pub fn energy(system: &LinearSystem, layout: &Layout, response: &Response) -> En
         elastic,
         dissipated: cumulative(&response.t, &dissipation_rate),
         road_work: cumulative(&response.t, &road_power),
+        drive_work: vec![0.0; samples],
     }
 }
 
 /// Running integral of samples `f` at times `t`: composite Simpson over pairs of intervals
 /// (exact for cubics), the odd sample in between by the 3-point formula for the first half
 /// interval, trapezoid for a last unpaired interval.
-fn cumulative(t: &[f64], f: &[f64]) -> Vec<f64> {
+pub(crate) fn cumulative(t: &[f64], f: &[f64]) -> Vec<f64> {
     let mut out = vec![0.0; f.len()];
     let mut k = 0;
     while k + 2 < f.len() {

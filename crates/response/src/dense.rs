@@ -22,6 +22,8 @@ pub(crate) struct Problem<'a> {
     pub road: &'a dyn RoadInput,
     /// The road never moves (its inputs are zero at all times).
     pub silent: bool,
+    /// The time-varying system of a slewing tower, replacing A when present.
+    pub turning: Option<crate::slewing::Ltv<'a>>,
 }
 
 impl<'a> Problem<'a> {
@@ -44,12 +46,18 @@ impl<'a> Problem<'a> {
             bv: rows(&ss.road_velocity_input, n, n),
             road,
             silent: road.is_silent(),
+            turning: None,
         }
     }
 
     /// Road inputs at t into `u`, `u_dot`, and the state forcing's lower half
     /// M⁻¹(B_u u + B_v u') into `force` (length n). Returns whether the forcing is zero.
     pub fn forcing(&self, t: f64, u: &mut [f64], u_dot: &mut [f64], force: &mut [f64]) -> bool {
+        if let Some(ltv) = &self.turning {
+            self.road.inputs(t, u, u_dot);
+            ltv.prepare(t, u, u_dot);
+            return false;
+        }
         if self.silent {
             return true;
         }
@@ -67,8 +75,13 @@ impl<'a> Problem<'a> {
         silent
     }
 
-    /// x' = A x + \[0; force\] into `out`.
+    /// x' = A x + \[0; force\] into `out` (for a slewing tower: the time-varying right-hand
+    /// side at the time of the last [`Problem::forcing`]).
     pub fn derivative(&self, x: &[f64], force: &[f64], out: &mut [f64]) {
+        if let Some(ltv) = &self.turning {
+            ltv.derivative(x, out);
+            return;
+        }
         let m = 2 * self.n;
         for (i, o) in out.iter_mut().enumerate() {
             let row = &self.a[i * m..(i + 1) * m];

@@ -86,4 +86,9 @@ pub enum ResponseError {
         /// Time.
         t: f64,
     },
+    /// The exact method was asked for while the tower slews.
+    #[error(
+        "method `exact` cannot integrate a slewing tower (its matrix exponential needs constant coefficients); use rk4, dopri5 or newmark"
+    )]
+    ExactWhileSlewing,
 }

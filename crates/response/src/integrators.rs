@@ -33,7 +33,7 @@ fn rk4_limit(lambda: Complex<f64>) -> f64 {
 }
 
 /// Checks Δt against the RK4 stability limit of every eigenvalue of A.
-fn check_rk4_step(system: &LinearSystem, dt: f64) -> Result<(), ResponseError> {
+pub(crate) fn check_rk4_step(system: &LinearSystem, dt: f64) -> Result<(), ResponseError> {
     let a = system.state_space().a;
     let eigenvalues = Schur::new(a).complex_eigenvalues();
     let (limit, eigenvalue) = eigenvalues.iter().map(|&l| (rk4_limit(l), l.norm())).fold(
@@ -60,6 +60,17 @@ pub(crate) fn rk4(
     steps: usize,
 ) -> Result<(), ResponseError> {
     check_rk4_step(system, dt)?;
+    rk4_unchecked(p, out, x0, dt, steps)
+}
+
+/// RK4 without the stability check (the caller made it).
+pub(crate) fn rk4_unchecked(
+    p: &Problem<'_>,
+    out: &mut Response,
+    x0: &[f64],
+    dt: f64,
+    steps: usize,
+) -> Result<(), ResponseError> {
     let (n, m) = (p.n, 2 * p.n);
     let mut rec = Recorder::new(out, p, steps + 1);
     let (mut u, mut u_dot) = (vec![0.0; p.inputs], vec![0.0; p.inputs]);
@@ -159,14 +170,16 @@ const D: [f64; 7] = [
 /// Smallest step dopri5 accepts, relative to the output interval.
 const MIN_RELATIVE_STEP: f64 = 1e-14;
 
+/// Dormand–Prince 5(4) with dense output; `tolerances` = (rtol, atol). The step is shortened to
+/// land on every time in `breakpoints` (ascending), so no step crosses one.
 pub(crate) fn dopri5(
     p: &Problem<'_>,
     out: &mut Response,
     x0: &[f64],
     dt: f64,
     steps: usize,
-    rtol: f64,
-    atol: f64,
+    (rtol, atol): (f64, f64),
+    breakpoints: &[f64],
 ) -> Result<(), ResponseError> {
     let (n, m) = (p.n, 2 * p.n);
     let t_end = steps as f64 * dt;
@@ -213,7 +226,13 @@ pub(crate) fn dopri5(
                 atol,
             });
         }
-        let h_step = h.min(t_end - t).max(f64::MIN_POSITIVE);
+        let mut h_step = h.min(t_end - t).max(f64::MIN_POSITIVE);
+        if let Some(&b) = breakpoints
+            .iter()
+            .find(|&&b| b > t * (1.0 + 1e-15) + f64::MIN_POSITIVE)
+        {
+            h_step = h_step.min(b - t);
+        }
         for s in 1..7 {
             for i in 0..m {
                 let mut acc = x[i];

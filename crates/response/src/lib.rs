@@ -41,9 +41,11 @@ mod error;
 mod exact;
 pub mod frf;
 mod integrators;
+mod slewing;
 
 pub use accounting::{ElementOutputs, Energies, element_outputs, energy};
 pub use error::ResponseError;
+pub use slewing::{Slewing, energy_slewing};
 
 use nalgebra::DVector;
 use roverdyn_excitation::RoadInput;
@@ -266,6 +268,95 @@ pub fn simulate_into(
     options: &SimulationOptions,
     response: &mut Response,
 ) -> Result<(), ResponseError> {
+    let (x0, steps) = check(system, road, options)?;
+    let problem = dense::Problem::new(system, road);
+    let out = response;
+    match options.method {
+        Method::Exact => exact::run(&problem, out, &x0, options.dt, steps),
+        Method::Rk4 => integrators::rk4(&problem, out, system, &x0, options.dt, steps),
+        Method::Dopri5 => integrators::dopri5(
+            &problem,
+            out,
+            &x0,
+            options.dt,
+            steps,
+            (options.rtol, options.atol),
+            &[],
+        ),
+        Method::Newmark => integrators::newmark(&problem, out, system, &x0, options.dt, steps),
+    }
+}
+
+/// Simulates `system` while its tower slews (see the `slewing` equations in the crate docs):
+/// rk4, dopri5 (which steps onto the slew's start and end, where the motion's jerk jumps) and
+/// newmark integrate the time-varying system; initial conditions are relative to the static
+/// equilibrium, which the slew does not move. q'' of every sample comes from the time-varying
+/// equations.
+///
+/// # Errors
+/// As [`simulate`], and [`ResponseError::ExactWhileSlewing`] for [`Method::Exact`] (the
+/// matrix exponential needs constant coefficients). The rk4 stability check uses the frozen
+/// systems at the slew's start and end angles.
+pub fn simulate_slewing(
+    system: &LinearSystem,
+    slewing: &Slewing<'_>,
+    road: &dyn RoadInput,
+    options: &SimulationOptions,
+) -> Result<Response, ResponseError> {
+    if options.method == Method::Exact {
+        return Err(ResponseError::ExactWhileSlewing);
+    }
+    let (x0, steps) = check(system, road, options)?;
+    let mut problem = dense::Problem::new(system, road);
+    problem.turning = Some(slewing::Ltv::new(system, *slewing));
+    let mut out = Response::default();
+    let dt = options.dt;
+    match options.method {
+        Method::Rk4 => {
+            for t in slewing.slew.breakpoints() {
+                let mass = slewing.tower.terms(&slewing.state(t)).mass;
+                let frozen = system
+                    .with_mass(mass)
+                    .map_err(|_| ResponseError::NonFinite { t })?;
+                integrators::check_rk4_step(&frozen, dt)?;
+            }
+            integrators::rk4_unchecked(&problem, &mut out, &x0, dt, steps)?;
+        }
+        Method::Dopri5 => {
+            let breakpoints = slewing.slew.breakpoints();
+            integrators::dopri5(
+                &problem,
+                &mut out,
+                &x0,
+                dt,
+                steps,
+                (options.rtol, options.atol),
+                &breakpoints,
+            )?;
+        }
+        Method::Newmark | Method::Exact => {
+            let ltv = problem
+                .turning
+                .as_ref()
+                .ok_or(ResponseError::ExactWhileSlewing)?;
+            slewing::newmark(&problem, ltv, &mut out, &x0, dt, steps)?;
+        }
+    }
+    if let Some(ltv) = &problem.turning {
+        let accelerations = slewing::accelerations(ltv, &out, road);
+        out.q_ddot = std::sync::OnceLock::from(accelerations);
+    }
+    Ok(out)
+}
+
+/// The checks every run makes: positive duration and step (and tolerances for dopri5), the
+/// road's input count, the initial conditions and a duration that is a whole number of steps.
+/// Returns the initial state and the number of steps.
+fn check(
+    system: &LinearSystem,
+    road: &dyn RoadInput,
+    options: &SimulationOptions,
+) -> Result<(Vec<f64>, usize), ResponseError> {
     for (key, value) in [("duration", options.duration), ("dt", options.dt)] {
         if !(value.is_finite() && value > 0.0) {
             return Err(ResponseError::NotPositive { key, value });
@@ -311,23 +402,7 @@ pub fn simulate_into(
             dt: options.dt,
         });
     }
-    let steps = steps as usize;
-    let problem = dense::Problem::new(system, road);
-    let out = response;
-    match options.method {
-        Method::Exact => exact::run(&problem, out, &x0, options.dt, steps),
-        Method::Rk4 => integrators::rk4(&problem, out, system, &x0, options.dt, steps),
-        Method::Dopri5 => integrators::dopri5(
-            &problem,
-            out,
-            &x0,
-            options.dt,
-            steps,
-            options.rtol,
-            options.atol,
-        ),
-        Method::Newmark => integrators::newmark(&problem, out, system, &x0, options.dt, steps),
-    }
+    Ok((x0, steps as usize))
 }
 
 /// The 2n state x = (q, q') at sample k of a response, as a vector.

@@ -1,0 +1,222 @@
+//! The response while the tower slews: the linear time-varying system of CONVENTIONS.md
+//! ("Turning tower") relative to the static equilibrium q_st,
+//!
+//! `M(t) x'' + (C + Ṁ + N − Nᵀ) x' + (K + Ṅ − P) x = B_u u + B_v u' + (b − ȧ) − (Ṅ − P) q_st`,
+//!
+//! with the terms of `roverdyn_lagrange::TurningTower` at every evaluation time.
+
+use std::cell::RefCell;
+
+use nalgebra::{DMatrix, DVector};
+use roverdyn_excitation::{RoadInput, Slew};
+use roverdyn_kinematics::Layout;
+use roverdyn_lagrange::{SlewState, TimeVaryingTerms, TurningTower};
+use roverdyn_linear::LinearSystem;
+
+use crate::accounting::{Energies, cumulative, energy};
+use crate::{Response, ResponseError};
+
+/// A slewing tower: its prepared time-varying terms and its prescribed motion.
+#[derive(Debug, Clone, Copy)]
+pub struct Slewing<'a> {
+    /// The tower's time-varying terms.
+    pub tower: &'a TurningTower,
+    /// ψ(t), ϑ(t).
+    pub slew: &'a Slew,
+}
+
+impl Slewing<'_> {
+    /// The tower's motion at t as the derivation needs it.
+    #[must_use]
+    pub fn state(&self, t: f64) -> SlewState {
+        let (azimuth, elevation) = self.slew.state(t);
+        SlewState { azimuth, elevation }
+    }
+}
+
+/// The matrices of the time-varying system at one time, ready for x'' = M⁻¹(r − D x' − S x).
+struct At {
+    mass: nalgebra::Cholesky<f64, nalgebra::Dyn>,
+    damping: DMatrix<f64>,
+    stiffness: DMatrix<f64>,
+    load: DVector<f64>,
+}
+
+/// The right-hand side of the time-varying system, with the matrices of the last time it was
+/// asked for kept (an integrator evaluates several stages at one time).
+pub(crate) struct Ltv<'a> {
+    slewing: Slewing<'a>,
+    damping: &'a DMatrix<f64>,
+    stiffness: &'a DMatrix<f64>,
+    bu: &'a DMatrix<f64>,
+    bv: &'a DMatrix<f64>,
+    q_static: DVector<f64>,
+    at: RefCell<Option<At>>,
+}
+
+impl<'a> Ltv<'a> {
+    pub fn new(system: &'a LinearSystem, slewing: Slewing<'a>) -> Self {
+        Self {
+            slewing,
+            damping: system.damping(),
+            stiffness: system.stiffness(),
+            bu: system.road_displacement_input(),
+            bv: system.road_velocity_input(),
+            q_static: system.static_equilibrium(),
+            at: RefCell::new(None),
+        }
+    }
+
+    /// Prepares the matrices at t with road inputs u, u'. M(t) is a sum of the constant
+    /// positive definite part and the tower's positive semidefinite rotational inertia; should
+    /// it still fail to factor, the derivative is NaN and the run ends with
+    /// [`ResponseError::NonFinite`] at that time.
+    pub fn prepare(&self, t: f64, u: &[f64], u_dot: &[f64]) {
+        let terms = self.slewing.tower.terms(&self.slewing.state(t));
+        let TimeVaryingTerms {
+            mass,
+            mass_rate,
+            gyroscopic,
+            stiffness_correction,
+            load,
+        } = terms;
+        let Some(mass) = mass.cholesky() else {
+            *self.at.borrow_mut() = None;
+            return;
+        };
+        let road =
+            self.bu * DVector::from_column_slice(u) + self.bv * DVector::from_column_slice(u_dot);
+        let load = road + load - &stiffness_correction * &self.q_static;
+        *self.at.borrow_mut() = Some(At {
+            mass,
+            damping: self.damping + mass_rate + gyroscopic,
+            stiffness: self.stiffness + stiffness_correction,
+            load,
+        });
+    }
+
+    /// x' = (x', M⁻¹(r − D x' − S x)) into `out` with the matrices last prepared.
+    pub fn derivative(&self, x: &[f64], out: &mut [f64]) {
+        let n = x.len() / 2;
+        let at = self.at.borrow();
+        let Some(at) = at.as_ref() else {
+            out.fill(f64::NAN);
+            return;
+        };
+        let (q, v) = (
+            DVector::from_column_slice(&x[..n]),
+            DVector::from_column_slice(&x[n..]),
+        );
+        let rhs = &at.load - &at.damping * &v - &at.stiffness * &q;
+        let a = at.mass.solve(&rhs);
+        out[..n].copy_from_slice(&x[n..]);
+        out[n..].copy_from_slice(a.as_slice());
+    }
+}
+
+/// The energy account of a slewing run (see [`Energies`]): T = ½ x'ᵀ M(t) x' with the mass
+/// matrix at each sample's angles, and the work of the slewing drives
+///
+/// `drive_work = ∫ [x'ᵀ r(t) − ½ x'ᵀ Ṁ x' − x'ᵀ (Ṅ − P) x] dt`, r = (b − ȧ) − (Ṅ − P) q_st,
+///
+/// so that kinetic + elastic + dissipated − road_work − drive_work = E(0) (the gyroscopic
+/// term does no work).
+#[must_use]
+pub fn energy_slewing(
+    system: &LinearSystem,
+    layout: &Layout,
+    response: &Response,
+    slewing: &Slewing<'_>,
+) -> Energies {
+    let mut account = energy(system, layout, response);
+    let q_static = system.static_equilibrium();
+    let mut power = Vec::with_capacity(response.len());
+    for k in 0..response.len() {
+        let terms = slewing.tower.terms(&slewing.state(response.t[k]));
+        let x = DVector::from_column_slice(response.q(k));
+        let v = DVector::from_column_slice(response.q_dot(k));
+        account.kinetic[k] = 0.5 * v.dot(&(&terms.mass * &v));
+        let r = &terms.load - &terms.stiffness_correction * &q_static;
+        power.push(
+            v.dot(&r)
+                - 0.5 * v.dot(&(&terms.mass_rate * &v))
+                - v.dot(&(&terms.stiffness_correction * &x)),
+        );
+    }
+    account.drive_work = cumulative(&response.t, &power);
+    account
+}
+
+/// q'' at every sample from the time-varying equations (replaces the constant-coefficient
+/// formula of a frozen run).
+pub(crate) fn accelerations(ltv: &Ltv<'_>, response: &Response, road: &dyn RoadInput) -> Vec<f64> {
+    let n = response.dof();
+    let m = road.suspensions();
+    let (mut u, mut u_dot) = (vec![0.0; m], vec![0.0; m]);
+    let mut x = vec![0.0; 2 * n];
+    let mut out = vec![0.0; 2 * n];
+    let mut all = Vec::with_capacity(response.len() * n);
+    for k in 0..response.len() {
+        road.inputs(response.t[k], &mut u, &mut u_dot);
+        ltv.prepare(response.t[k], &u, &u_dot);
+        x[..n].copy_from_slice(response.q(k));
+        x[n..].copy_from_slice(response.q_dot(k));
+        ltv.derivative(&x, &mut out);
+        all.extend_from_slice(&out[n..]);
+    }
+    all
+}
+
+/// Newmark-β (β = ¼, γ = ½) on the time-varying system: at each new time t_{k+1},
+/// (M + γΔt D + βΔt² S) a_{k+1} = r − D ṽ − S x̃ with the predictors
+/// x̃ = x_k + Δt v_k + (½ − β)Δt² a_k, ṽ = v_k + (1 − γ)Δt a_k and D, S, r at t_{k+1}.
+pub(crate) fn newmark(
+    p: &crate::dense::Problem<'_>,
+    ltv: &Ltv<'_>,
+    out: &mut Response,
+    x0: &[f64],
+    dt: f64,
+    steps: usize,
+) -> Result<(), ResponseError> {
+    const BETA: f64 = 0.25;
+    const GAMMA: f64 = 0.5;
+    let n = p.n;
+    let mut rec = crate::dense::Recorder::new(out, p, steps + 1);
+    let (mut u, mut u_dot) = (vec![0.0; p.inputs], vec![0.0; p.inputs]);
+    let mut x = x0.to_vec();
+    let mut rate = vec![0.0; 2 * n];
+    p.road.inputs(0.0, &mut u, &mut u_dot);
+    ltv.prepare(0.0, &u, &u_dot);
+    ltv.derivative(&x, &mut rate);
+    let mut a = DVector::from_column_slice(&rate[n..]);
+    rec.push(0.0, &x, &u, &u_dot);
+    for k in 1..=steps {
+        let t = k as f64 * dt;
+        p.road.inputs(t, &mut u, &mut u_dot);
+        ltv.prepare(t, &u, &u_dot);
+        let q = DVector::from_column_slice(&x[..n]);
+        let v = DVector::from_column_slice(&x[n..]);
+        let predictor_v = &v + &a * ((1.0 - GAMMA) * dt);
+        let predictor_q = &q + &v * dt + &a * ((0.5 - BETA) * dt * dt);
+        let a_new = {
+            let at = ltv.at.borrow();
+            let Some(at) = at.as_ref() else {
+                return Err(ResponseError::NonFinite { t });
+            };
+            let mass = at.mass.l() * at.mass.l().transpose();
+            let effective = mass + &at.damping * (GAMMA * dt) + &at.stiffness * (BETA * dt * dt);
+            let rhs = &at.load - &at.damping * &predictor_v - &at.stiffness * &predictor_q;
+            effective
+                .lu()
+                .solve(&rhs)
+                .ok_or(ResponseError::NonFinite { t })?
+        };
+        let q = predictor_q + &a_new * (BETA * dt * dt);
+        let v = predictor_v + &a_new * (GAMMA * dt);
+        a = a_new;
+        x[..n].copy_from_slice(q.as_slice());
+        x[n..].copy_from_slice(v.as_slice());
+        rec.push(t, &x, &u, &u_dot);
+    }
+    rec.finish(steps)
+}
