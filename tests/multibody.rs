@@ -184,3 +184,94 @@ fn turning_tower_terms_match_the_hand_formulas() {
         }
     }
 }
+
+mod slewing {
+    use super::tower_model;
+    use roverdyn::excitation::{Slew, SmoothRoad};
+    use roverdyn::kinematics::Layout;
+    use roverdyn::lagrange::TurningTower;
+    use roverdyn::prelude::*;
+    use roverdyn::response::{
+        Method, SimulationOptions, Slewing, energy_slewing, simulate_slewing,
+    };
+
+    fn run(method: Method, slew: &Slew, duration: f64) -> (roverdyn::response::Response, f64) {
+        let p = tower_model();
+        let system = p.linear_system().unwrap();
+        let tower = TurningTower::new(&p).unwrap();
+        let slewing = Slewing {
+            tower: &tower,
+            slew,
+        };
+        let options = SimulationOptions {
+            duration,
+            dt: 1e-3,
+            method,
+            rtol: 1e-10,
+            atol: 1e-13,
+            ..SimulationOptions::default()
+        };
+        let r =
+            simulate_slewing(&system, &slewing, &SmoothRoad { suspensions: 6 }, &options).unwrap();
+        let e = energy_slewing(&system, &Layout::of(&p), &r, &slewing);
+        let drive = e.drive_work.iter().map(|w| w.abs()).fold(0.0, f64::max);
+        let worst = (0..r.len()).map(|k| e.balance(k).abs()).fold(0.0, f64::max);
+        (r, worst / drive)
+    }
+
+    #[test]
+    fn integrators_agree_and_balance_the_drive_work() {
+        let slew = Slew::new((0.0, 1.6), (0.0, 0.5), 0.3, 1.5).unwrap();
+        let (reference, balance) = run(Method::Dopri5, &slew, 3.0);
+        assert!(
+            balance < 1e-6,
+            "dopri5 balance {balance:e} of the drive work"
+        );
+        for (method, agree, tolerance) in [(Method::Rk4, 1e-6, 1e-6), (Method::Newmark, 2e-3, 1e-3)]
+        {
+            let (r, balance) = run(method, &slew, 3.0);
+            assert!(balance < tolerance, "{method:?} balance {balance:e}");
+            let scale = (0..r.len())
+                .map(|k| reference.q(k)[4].abs())
+                .fold(0.0, f64::max);
+            let gap = (0..r.len())
+                .map(|k| (r.q(k)[4] - reference.q(k)[4]).abs())
+                .fold(0.0, f64::max);
+            assert!(
+                gap < agree * scale,
+                "{method:?}: theta_w differs by {gap:e} of {scale:e}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_slow_manoeuvre_follows_the_quasi_static_response() {
+        // Over 20 s the slew's content sits far below the lowest mode (29 rad/s): inertia is
+        // negligible and (K + Ṅ − P) x = (b − ȧ) − (Ṅ − P) q_st at every instant.
+        let slew = Slew::new((0.0, 3.0), (0.0, 0.6), 0.0, 20.0).unwrap();
+        let (r, _) = run(Method::Dopri5, &slew, 20.0);
+        let p = tower_model();
+        let system = p.linear_system().unwrap();
+        let q_st = system.static_equilibrium();
+        let tower = TurningTower::new(&p).unwrap();
+        let slewing = Slewing {
+            tower: &tower,
+            slew: &slew,
+        };
+        let mut worst: f64 = 0.0;
+        let mut peak: f64 = 0.0;
+        for k in (2000..18000).step_by(500) {
+            let terms = tower.terms(&slewing.state(r.t[k]));
+            let a = system.stiffness() + &terms.stiffness_correction;
+            let rhs = &terms.load - &terms.stiffness_correction * &q_st;
+            let x = a.lu().solve(&rhs).unwrap();
+            for i in [4, 5] {
+                worst = worst.max((r.q(k)[i] - x[i]).abs());
+                peak = peak.max(x[i].abs());
+            }
+        }
+        // Measured: 6.5e-10 rad against a quasi-static peak of 9.9e-7 rad (0.07 %).
+        assert!(peak > 1e-7, "the manoeuvre moves the tower: {peak:e}");
+        assert!(worst < 5e-3 * peak, "{worst:e} vs peak {peak:e}");
+    }
+}

@@ -333,3 +333,36 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    /// A slewing tower on random layouts: E + dissipated − drive work = E(0) for rk4 and
+    /// dopri5 within their tolerance, with the step resolving the fastest eigenvalue.
+    #[test]
+    fn slewing_balances_the_drive_work(
+        p in support::tower_platform(),
+        ends in (-2.0..2.0f64, -2.0..2.0f64, -1.0..1.0f64, -1.0..1.0f64),
+    ) {
+        use roverdyn::excitation::Slew;
+        use roverdyn::lagrange::TurningTower;
+        use roverdyn::response::{Slewing, energy_slewing, simulate_slewing};
+        let sys = LinearSystem::from_platform(&p).unwrap();
+        let fastest = damped_modes_eigen(&sys, &ModalOptions::default()).unwrap().iter().map(|m| m.omega_n()).fold(0.0, f64::max);
+        let dt = (std::f64::consts::TAU / fastest / 240.0).min(1e-3);
+        let duration = 600.0 * dt;
+        let slew = Slew::new((ends.0, ends.1), (ends.2, ends.3), 0.1 * duration, 0.5 * duration).unwrap();
+        let tower = TurningTower::new(&p).unwrap();
+        let slewing = Slewing { tower: &tower, slew: &slew };
+        let road = SmoothRoad { suspensions: p.suspensions().len() };
+        for (method, tolerance) in [(Method::Dopri5, 1e-5), (Method::Rk4, 1e-4)] {
+            let options = SimulationOptions { duration, dt, method, ..SimulationOptions::default() };
+            let r = simulate_slewing(&sys, &slewing, &road, &options).unwrap();
+            let e = energy_slewing(&sys, &Layout::of(&p), &r, &slewing);
+            let scale = e.drive_work.iter().chain(&e.kinetic).map(|w| w.abs()).fold(0.0, f64::max);
+            prop_assume!(scale > 1e-14);
+            let worst = (0..r.len()).map(|k| e.balance(k).abs()).fold(0.0, f64::max);
+            prop_assert!(worst <= tolerance * scale, "{method:?}: {:e} of {scale:e}", worst / scale);
+        }
+    }
+}

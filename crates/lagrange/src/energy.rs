@@ -63,13 +63,23 @@ pub fn tower_rotational_energy<D: Scalar>(
     angles: &TowerAngles<D>,
 ) -> D {
     let w = frame.angular_velocity(q, q_dot);
-    let (s_a, c_a) = angles.azimuth.sin_cos();
+    let trig = [angles.azimuth.sin_cos(), angles.elevation.sin_cos()];
+    rotational_energy_of_parts(tower, w, trig, angles)
+}
+
+/// T_rot of [`tower_rotational_energy`] from the tower's angular velocity ω_w (own axes) and
+/// `trig` = ((sin ψ, cos ψ), (sin ϑ, cos ϑ)); the rates come from `angles`.
+pub(crate) fn rotational_energy_of_parts<D: Scalar>(
+    tower: &Tower,
+    w: [D; 3],
+    [(s_a, c_a), (s_e, c_e)]: [(D, D); 2],
+    angles: &TowerAngles<D>,
+) -> D {
     let co = [
         c_a * w[0] - s_a * w[2],
         w[1] + angles.azimuth_rate,
         s_a * w[0] + c_a * w[2],
     ];
-    let (s_e, c_e) = angles.elevation.sin_cos();
     let pr = [
         c_e * co[0] + s_e * co[1],
         c_e * co[1] - s_e * co[0],

@@ -5,12 +5,12 @@
 //! whose parts are dual numbers in t for the time derivatives.
 
 use nalgebra::{DMatrix, DVector};
-use num_dual::{Dual64, HyperDual};
+use num_dual::{Dual64, DualNum, HyperDual};
 use roverdyn_kinematics::{BodyFrame, Layout};
 use roverdyn_model::{Platform, Tower};
 
 use crate::derive::hessian;
-use crate::energy::{TowerAngles, kinetic_energy_but_tower_rotation, tower_rotational_energy};
+use crate::energy::{TowerAngles, kinetic_energy_but_tower_rotation, rotational_energy_of_parts};
 
 /// The tower's prescribed motion at one instant: `[angle, rate, acceleration]` of the azimuth
 /// ψ and of the elevation ϑ \[rad, rad/s, rad/s²\].
@@ -114,30 +114,41 @@ impl TurningTower {
             azimuth_rate,
             elevation_rate,
         };
-        // Local variables: 0 θ_w, 1 φ_w (in q), 2 θ_w', 3 φ_w' (in q').
+        // The angles do not depend on q: their sines and cosines (dual in t) once.
+        let lift = |(s, c): (Dual64, Dual64)| (Nested::from_re(s), Nested::from_re(c));
+        let trig = [
+            lift(Dual64::new(state.azimuth[0], state.azimuth[1]).sin_cos()),
+            lift(Dual64::new(state.elevation[0], state.elevation[1]).sin_cos()),
+        ];
+        // Local variables: 0 θ_w, 1 φ_w (in q), 2 θ_w', 3 φ_w' (in q'), in a frame of their own.
+        let local = BodyFrame {
+            bounce: 0,
+            pitch: 1,
+            roll: 2,
+            origin: [0.0; 3],
+            carrier: None,
+        };
+        let energy = |a: usize, b: usize| {
+            let mut v = [Nested::from(0.0); 4];
+            v[a].eps1 = Dual64::from(1.0);
+            v[b].eps2 = Dual64::from(1.0);
+            let zero = Nested::from(0.0);
+            let w = local.angular_velocity(&[zero, v[0], v[1]], &[zero, v[2], v[3]]);
+            rotational_energy_of_parts(&self.tower, w, trig, &angles)
+        };
+        // The ten distinct second partials (the diagonal ones also give the gradient).
+        let mut second = [[Dual64::from(0.0); 4]; 4];
+        let mut first = [Dual64::from(0.0); 4];
+        for (a, b) in (0..4).flat_map(|a| (a..4).map(move |b| (a, b))) {
+            let t = energy(a, b);
+            second[a][b] = t.eps1eps2;
+            second[b][a] = t.eps1eps2;
+            if a == b {
+                first[a] = t.eps1;
+            }
+        }
         let (pitch, roll) = (self.frame.pitch, self.frame.roll);
         let global = [pitch, roll, pitch, roll];
-        let energy = |seeds: &[(usize, bool)]| {
-            let mut q = vec![Nested::from(0.0); n];
-            let mut q_dot = vec![Nested::from(0.0); n];
-            for &(local, second) in seeds {
-                let slot = if local < 2 {
-                    &mut q[global[local]]
-                } else {
-                    &mut q_dot[global[local]]
-                };
-                if second {
-                    slot.eps2 = Dual64::from(1.0);
-                } else {
-                    slot.eps1 = Dual64::from(1.0);
-                }
-            }
-            tower_rotational_energy(&self.tower, &self.frame, &q, &q_dot, &angles)
-        };
-        let second: [[Dual64; 4]; 4] = std::array::from_fn(|a| {
-            std::array::from_fn(|b| energy(&[(a.min(b), false), (a.max(b), true)]).eps1eps2)
-        });
-        let first: Vec<Dual64> = (0..4).map(|a| energy(&[(a, false)]).eps1).collect();
 
         let mut mass = self.constant_mass.clone();
         let mut mass_rate = DMatrix::zeros(n, n);

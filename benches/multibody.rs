@@ -1,0 +1,73 @@
+//! Criterion benchmarks of the multi-body model (group `multibody`): the full modal analysis
+//! of the tower model (6 DOF) and of the tower on six wheels (12 DOF), one point of the modal
+//! map (M rebuilt at new angles plus the analysis), and a 10 s slewing run with dopri5 at
+//! 1 kHz output (azimuth 0 → 90°, elevation 0 → 30° in 2 s).
+//! Run: `cargo bench --bench multibody` (README, "Benchmarks").
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use roverdyn::excitation::{Slew, SmoothRoad};
+use roverdyn::kinematics::Layout;
+use roverdyn::lagrange::{TurningTower, derive_mass_matrix};
+use roverdyn::modal::{ModalAnalysis, ModalOptions};
+use roverdyn::prelude::*;
+use roverdyn::response::{Method, SimulationOptions, Slewing, simulate_slewing};
+use std::hint::black_box;
+
+fn load(name: &str) -> Platform {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    Platform::from_toml_file(root.join(name)).expect("a valid model")
+}
+
+fn multibody(c: &mut Criterion) {
+    let o = ModalOptions::default();
+    let tower = load("examples/tower.toml");
+    let wheels = load("tests/data/tower_wheels.toml");
+    let mut group = c.benchmark_group("multibody");
+    for (id, p) in [("tower_6dof", &tower), ("tower_wheels_12dof", &wheels)] {
+        let system = p.linear_system().expect("valid");
+        group.bench_function(BenchmarkId::new("full_analysis", id), |b| {
+            b.iter(|| ModalAnalysis::of(black_box(&system), &o))
+        });
+    }
+    let layout = Layout::of(&tower);
+    let system = tower.linear_system().expect("valid");
+    group.bench_function(BenchmarkId::new("map_point", "tower_6dof"), |b| {
+        b.iter(|| {
+            let at = black_box(&tower)
+                .clone()
+                .with_tower_angles(0.7, 0.3)
+                .expect("finite");
+            let s = system
+                .with_mass(derive_mass_matrix(&at, &layout))
+                .expect("valid");
+            ModalAnalysis::of(&s, &o)
+        })
+    });
+    let turning = TurningTower::new(&tower).expect("a tower");
+    let slew = Slew::new(
+        (0.0, 90f64.to_radians()),
+        (0.0, 30f64.to_radians()),
+        0.5,
+        2.0,
+    )
+    .expect("valid slew");
+    let slewing = Slewing {
+        tower: &turning,
+        slew: &slew,
+    };
+    let options = SimulationOptions {
+        duration: 10.0,
+        dt: 1e-3,
+        method: Method::Dopri5,
+        ..SimulationOptions::default()
+    };
+    let road = SmoothRoad { suspensions: 6 };
+    group.sample_size(10);
+    group.bench_function(BenchmarkId::new("slew_10s", "dopri5"), |b| {
+        b.iter(|| simulate_slewing(black_box(&system), &slewing, &road, &options))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, multibody);
+criterion_main!(benches);
