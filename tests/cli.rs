@@ -873,3 +873,170 @@ fn map_writes_the_grid_and_names_the_closest_approach() {
         assert!(msg.contains(needle), "{args:?}: {msg}");
     }
 }
+
+#[test]
+fn simulate_slewing_tower_writes_angles_and_drive_work() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let out = dir.join("slew.csv");
+    let run = roverdyn(&[
+        "simulate",
+        "examples/tower.toml",
+        "--slew",
+        "azimuth_deg=0:90,elevation_deg=10:40",
+        "--slew-duration",
+        "1.5",
+        "--slew-start",
+        "0.25",
+        "--duration",
+        "2",
+        "--energy",
+        "--output",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let summary = String::from_utf8(run.stdout).unwrap();
+    assert!(
+        summary.contains("method dopri5"),
+        "the default with --slew: {summary}"
+    );
+    let (header, rows) = read_csv(&out);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let (az, el) = (col("azimuth_deg"), col("elevation_deg"));
+    assert_relative_eq!(rows[0][az], 0.0);
+    assert_relative_eq!(rows[0][el], 10.0, epsilon = 1e-12);
+    assert_relative_eq!(rows[250][az], 0.0);
+    assert_relative_eq!(rows[1000][az], 45.0, epsilon = 1e-9);
+    assert_relative_eq!(rows[2000][az], 90.0, epsilon = 1e-12);
+    assert_relative_eq!(rows[2000][el], 40.0, epsilon = 1e-12);
+    // From rest at static equilibrium; the drives do work and the account balances.
+    assert!(rows[0][col("theta_w")].abs() <= 0.0 && rows[0][col("y_dot")].abs() <= 0.0);
+    let drive = rows
+        .iter()
+        .map(|r| r[col("drive_work")].abs())
+        .fold(0.0, f64::max);
+    let worst = rows
+        .iter()
+        .map(|r| r[col("energy_balance")].abs())
+        .fold(0.0, f64::max);
+    assert!(
+        drive > 0.0 && worst < 1e-6 * drive,
+        "{worst:e} vs {drive:e}"
+    );
+    let peak = rows
+        .iter()
+        .map(|r| r[col("phi_w")].abs())
+        .fold(0.0, f64::max);
+    assert!(peak > 1e-7, "the slew shakes the tower: {peak:e}");
+
+    // The same slew from a scenario file, with the keys of the flags.
+    let scenario = dir.join("slew_scenario.toml");
+    std::fs::write(
+        &scenario,
+        format!(
+            "[simulation]\nmodel = \"{}\"\nduration = 2.0\n\n[slew]\nazimuth_deg = \"0:90\"\nelevation_deg = [10.0, 40.0]\nduration = 1.5\nstart = 0.25\n",
+            root().join("examples/tower.toml").display()
+        ),
+    )
+    .unwrap();
+    let from_file = roverdyn(&["simulate", "--scenario", scenario.to_str().unwrap()]);
+    assert!(
+        from_file.status.success(),
+        "{}",
+        String::from_utf8_lossy(&from_file.stderr)
+    );
+    let flags = roverdyn(&[
+        "simulate",
+        "examples/tower.toml",
+        "--slew",
+        "azimuth_deg=0:90,elevation_deg=10:40",
+        "--slew-duration",
+        "1.5",
+        "--slew-start",
+        "0.25",
+        "--duration",
+        "2",
+    ]);
+    assert_eq!(from_file.stdout, flags.stdout);
+
+    for (args, needle) in [
+        (
+            vec![
+                "--slew",
+                "azimuth_deg=0:90",
+                "--slew-duration",
+                "1",
+                "--method",
+                "exact",
+            ],
+            "method `exact` cannot integrate a slewing tower",
+        ),
+        (
+            vec!["--slew", "azimuth_deg=0:90"],
+            "--slew needs --slew-duration",
+        ),
+        (
+            vec!["--slew", "roll=0:90", "--slew-duration", "1"],
+            "unknown angle `roll`",
+        ),
+        (
+            vec!["--slew", "azimuth_deg=0", "--slew-duration", "1"],
+            "expected FROM:TO",
+        ),
+        (
+            vec!["--slew", "azimuth_deg=0:90", "--slew-duration", "-1"],
+            "`slew-duration` must be > 0 s",
+        ),
+        (vec!["--slew-duration", "1"], "--slew-duration needs --slew"),
+    ] {
+        let mut all = vec!["simulate", "examples/tower.toml", "--duration", "1"];
+        all.extend(args.iter());
+        let out = roverdyn(&all);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(out.stdout.is_empty());
+        let msg = String::from_utf8(out.stderr).unwrap();
+        assert!(msg.contains(needle), "{args:?}: {msg}");
+    }
+    let bare = roverdyn(&[
+        "simulate",
+        "examples/paper.toml",
+        "--slew",
+        "azimuth_deg=0:90",
+        "--slew-duration",
+        "1",
+    ]);
+    assert_eq!(bare.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bare.stderr).contains("--slew needs a [tower] table"));
+}
+
+#[test]
+fn modal_azimuth_rate_adds_the_gyroscopic_terms() {
+    let json = |args: &[&str]| -> Value {
+        let out = roverdyn(args);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let still = json(&["modal", "examples/tower.toml", "--format", "json"]);
+    let turning = json(&[
+        "modal",
+        "examples/tower.toml",
+        "--azimuth-rate",
+        "3",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(turning["tower"]["azimuth_rate"], 3.0);
+    assert_eq!(still["undamped"], turning["undamped"]);
+    let im = |d: &Value, j: usize| d["damped"][j]["im"].as_f64().unwrap();
+    assert!((0..6).any(|j| (im(&still, j) - im(&turning, j)).abs() > 1e-6));
+    let bare = roverdyn(&["modal", "examples/paper.toml", "--azimuth-rate", "3"]);
+    assert_eq!(bare.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bare.stderr).contains("--azimuth-rate needs a [tower]"));
+}

@@ -275,3 +275,75 @@ mod slewing {
         assert!(worst < 5e-3 * peak, "{worst:e} vs peak {peak:e}");
     }
 }
+
+#[test]
+fn slewing_axisymmetric_tower_splits_its_pitch_roll_pair_as_the_closed_form() {
+    use roverdyn::lagrange::{SlewState, TurningTower};
+    use roverdyn::modal::{ModalOptions, damped_modes_gyroscopic};
+    use roverdyn::model::{ActuatorTower, Body, Mount, RigidPart, Suspension, Tower};
+    // A platform so heavy and stiff that the tower stands on a fixed base; the tower
+    // axisymmetric (I_xi = I_zeta for both parts), G above B, four undamped mounts on a square.
+    let s = |i, x, z| Suspension::new(i, None, x, z, 1e15, 0.0).unwrap();
+    let platform = Platform::new(
+        Body::new(1e8, 1e8, 1e8, 0.0).unwrap(),
+        vec![
+            s(1, 1.0, 0.5),
+            s(2, 1.0, -0.5),
+            s(3, -1.0, 0.5),
+            s(4, -1.0, -0.5),
+        ],
+        9.81,
+    )
+    .unwrap();
+    let parts = ActuatorTower::new(
+        RigidPart::new("body", 18.0, 0.9, 1.2, 0.9).unwrap(),
+        RigidPart::new("rotor", 7.0, 0.4, 0.6, 0.4).unwrap(),
+    );
+    let (k, a, dy) = (1.5e5, 0.2, 0.4);
+    let m = |j, x, z| Mount::new(j, None, x, z, k, 0.0).unwrap();
+    let mounts = vec![m(1, a, a), m(2, a, -a), m(3, -a, a), m(4, -a, -a)];
+    let tower = Tower::new(parts, [0.0; 3], [0.0, dy, 0.0], mounts, 0.6, 0.0).unwrap();
+    let p = platform.with_tower(tower).unwrap();
+    let system = p.linear_system().unwrap();
+    let turning = TurningTower::new(&p).unwrap();
+    // Pitch/roll of the tower about B: J = I_zeta + m d_y^2 (= I_xi + m d_y^2), k_r = 4 k a^2.
+    let inertia = 0.9 + 0.4 + 25.0 * dy * dy;
+    let k_r = 4.0 * k * a * a;
+    let w0 = (k_r / inertia).sqrt();
+    for rate in [0.0, 5.0, 40.0] {
+        let terms = turning.terms(&SlewState {
+            azimuth: [0.6, rate, 0.0],
+            elevation: [0.0, 0.0, 0.0],
+        });
+        let g = rate * (1.2 + 0.6);
+        assert!((terms.gyroscopic[(4, 5)] - g).abs() <= 1e-14 * g.max(1.0));
+        let modes = damped_modes_gyroscopic(
+            &system,
+            &(terms.mass_rate + terms.gyroscopic),
+            &terms.stiffness_correction,
+            &ModalOptions::default(),
+        )
+        .unwrap();
+        let shift = g / (2.0 * inertia);
+        let expected = [
+            (w0 * w0 + shift * shift).sqrt() - shift,
+            (w0 * w0 + shift * shift).sqrt() + shift,
+        ];
+        for w in expected {
+            let nearest = modes
+                .iter()
+                .map(|m| (m.eigenvalue.im - w).abs() / w)
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                nearest < 1e-9,
+                "rate {rate}: closed form {w}, nearest off by {nearest:e}"
+            );
+        }
+        // Undamped and gyroscopic: the eigenvalues stay on the imaginary axis.
+        assert!(
+            modes
+                .iter()
+                .all(|m| m.eigenvalue.re.abs() < 1e-9 * m.omega_n())
+        );
+    }
+}

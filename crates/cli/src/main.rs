@@ -42,6 +42,10 @@ enum Command {
         /// Tower elevation [deg] (overrides the file's tower.elevation_deg).
         #[arg(long)]
         elevation: Option<f64>,
+        /// Constant slew rate of the tower's azimuth [rad/s]: analysis II with the gyroscopic
+        /// terms at the frozen angles (exact for an axisymmetric tower at zero elevation).
+        #[arg(long = "azimuth-rate")]
+        azimuth_rate: Option<f64>,
         /// Output format.
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
@@ -92,18 +96,27 @@ fn run(cli: &Cli) -> Result<String, String> {
             model,
             azimuth,
             elevation,
+            azimuth_rate,
             format,
         } => {
             let platform = load_model(model, *azimuth, *elevation)?;
             let layout = Layout::of(&platform);
-            let analysis = platform
+            let mut analysis = platform
                 .modal()
                 .map_err(|e| format!("{}: {e}", model.display()))?;
+            let rate = azimuth_rate.unwrap_or(0.0);
+            if !rate.is_finite() {
+                return Err(format!("--azimuth-rate must be finite, got {rate}"));
+            }
+            if azimuth_rate.is_some() {
+                analysis.damped = slewing_modes(&platform, rate)
+                    .map_err(|e| format!("{}: {e}", model.display()))?;
+            }
             report::check_finite(&analysis)
                 .map_err(|what| format!("{}: {what}", model.display()))?;
             Ok(match format {
-                Format::Text => report::text(model, &platform, &layout, &analysis),
-                Format::Json => report::json(&layout, &analysis),
+                Format::Text => report::text(model, &platform, &layout, &analysis, rate),
+                Format::Json => report::json(&platform, &layout, &analysis, rate),
             })
         }
         Command::Simulate(args) => simulate::run(args),
@@ -138,4 +151,30 @@ pub(crate) fn load_model(
     platform
         .with_tower_angles(azimuth, elevation)
         .map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Analysis II with the tower slewing in azimuth at `rate` \[rad/s\] at its frozen angles.
+fn slewing_modes(
+    platform: &Platform,
+    rate: f64,
+) -> Result<Vec<roverdyn::modal::DampedMode>, String> {
+    use roverdyn::lagrange::{SlewState, TurningTower};
+    let (Some(tower), Some(turning)) = (platform.tower(), TurningTower::new(platform)) else {
+        return Err("--azimuth-rate needs a [tower] table in the model".into());
+    };
+    let terms = turning.terms(&SlewState {
+        azimuth: [tower.azimuth(), rate, 0.0],
+        elevation: [tower.elevation(), 0.0, 0.0],
+    });
+    let system = platform
+        .linear_system()
+        .and_then(|s| Ok(s.with_mass(terms.mass)?))
+        .map_err(|e| e.to_string())?;
+    roverdyn::modal::damped_modes_gyroscopic(
+        &system,
+        &(terms.mass_rate + terms.gyroscopic),
+        &terms.stiffness_correction,
+        &roverdyn::modal::ModalOptions::default(),
+    )
+    .map_err(|e| e.to_string())
 }

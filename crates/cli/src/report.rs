@@ -27,7 +27,7 @@ pub fn check_finite(a: &ModalAnalysis) -> Result<(), String> {
 }
 
 /// The JSON document.
-pub fn json(layout: &Layout, a: &ModalAnalysis) -> String {
+pub fn json(platform: &Platform, layout: &Layout, a: &ModalAnalysis, azimuth_rate: f64) -> String {
     let undamped: Vec<Value> = a
         .undamped
         .iter()
@@ -58,19 +58,35 @@ pub fn json(layout: &Layout, a: &ModalAnalysis) -> String {
             })
         })
         .collect();
-    let doc = json!({
+    let mut doc = json!({
         "dof": layout.names(),
         "static_equilibrium": a.static_equilibrium.as_slice(),
         "undamped": undamped,
         "damped": damped,
     });
+    if let (Some(t), Some(map)) = (platform.tower(), doc.as_object_mut()) {
+        map.insert(
+            "tower".into(),
+            json!({
+                "azimuth_deg": t.azimuth().to_degrees(),
+                "elevation_deg": t.elevation().to_degrees(),
+                "azimuth_rate": azimuth_rate,
+            }),
+        );
+    }
     let mut out = serde_json::to_string_pretty(&doc).unwrap_or_default();
     out.push('\n');
     out
 }
 
 /// The readable tables.
-pub fn text(path: &Path, platform: &Platform, layout: &Layout, a: &ModalAnalysis) -> String {
+pub fn text(
+    path: &Path,
+    platform: &Platform,
+    layout: &Layout,
+    a: &ModalAnalysis,
+    azimuth_rate: f64,
+) -> String {
     let mut out = String::new();
     let n = a.static_equilibrium.len();
     let names = layout.names();
@@ -132,6 +148,12 @@ pub fn text(path: &Path, platform: &Platform, layout: &Layout, a: &ModalAnalysis
         out,
         "\nAnalysis II: damped eigenvalues s = -h + i omega*, one per conjugate pair, ascending omega_n"
     );
+    if azimuth_rate != 0.0 {
+        let _ = writeln!(
+            out,
+            "  with the tower slewing at {azimuth_rate} rad/s: gyroscopic N - N^T, Mdot and Ndot - P at the\n  frozen angles (exact for an axisymmetric tower at zero elevation)"
+        );
+    }
     let _ = writeln!(
         out,
         "  {:<4} {:>12} {:>13} {:>13} {:>10}  {:<13}",

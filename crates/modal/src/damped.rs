@@ -8,7 +8,7 @@ use crate::ModalOptions;
 use crate::error::ModalError;
 use crate::polynomial::MatrixPolynomial;
 use crate::shapes::{Normalization, normalize, null_vector};
-use crate::undamped::reduce;
+use crate::undamped::{reduce, reduce_general};
 
 /// The damping regime of an eigenvalue (paper §6.2, cases I–III).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -101,10 +101,61 @@ pub fn damped_modes_eigen(
     system: &LinearSystem,
     options: &ModalOptions,
 ) -> Result<Vec<DampedMode>, ModalError> {
-    let n = system.dof();
     let l = system.mass_cholesky_factor();
-    let k = reduce(l, system.stiffness());
-    let c = reduce(l, system.damping());
+    let reduced = (reduce(l, system.stiffness()), reduce(l, system.damping()));
+    eigen_route(
+        reduced,
+        system.mass(),
+        system.damping(),
+        system.stiffness(),
+        options,
+    )
+}
+
+/// Analysis II of `M q'' + (C + V) q' + (K + S) q = 0`: the system's own matrices with a
+/// velocity term V and a displacement term S that need not be symmetric — the gyroscopic
+/// N − Nᵀ (skew) and Ṁ, and Ṅ − P, of a tower slewing at a constant rate (frozen at its
+/// angles; exact when those terms do not vary, as for an axisymmetric tower). Same route as
+/// [`damped_modes_eigen`] (Schur of the balanced state matrix, then null vectors).
+///
+/// # Errors
+/// [`ModalError::Shape`] if V or S is not n × n, otherwise as [`damped_modes_eigen`].
+pub fn damped_modes_gyroscopic(
+    system: &LinearSystem,
+    velocity: &DMatrix<f64>,
+    displacement: &DMatrix<f64>,
+    options: &ModalOptions,
+) -> Result<Vec<DampedMode>, ModalError> {
+    let n = system.dof();
+    for (matrix, m) in [("velocity", velocity), ("displacement", displacement)] {
+        if m.shape() != (n, n) {
+            return Err(ModalError::Shape {
+                matrix,
+                expected: n,
+                rows: m.nrows(),
+                cols: m.ncols(),
+            });
+        }
+    }
+    let (damping, stiffness) = (
+        system.damping() + velocity,
+        system.stiffness() + displacement,
+    );
+    let l = system.mass_cholesky_factor();
+    let reduced = (reduce_general(l, &stiffness), reduce_general(l, &damping));
+    eigen_route(reduced, system.mass(), &damping, &stiffness, options)
+}
+
+/// The Schur route with the reduced K̃ = L⁻¹KL⁻ᵀ, C̃ = L⁻¹CL⁻ᵀ (M = L Lᵀ), and the
+/// unreduced M, C, K for the null vectors.
+fn eigen_route(
+    (k, c): (DMatrix<f64>, DMatrix<f64>),
+    mass: &DMatrix<f64>,
+    damping: &DMatrix<f64>,
+    stiffness: &DMatrix<f64>,
+    options: &ModalOptions,
+) -> Result<Vec<DampedMode>, ModalError> {
+    let n = mass.nrows();
     let rho = (k.trace() / n as f64).sqrt();
     let mut a = DMatrix::zeros(2 * n, 2 * n);
     a.view_mut((0, n), (n, n)).fill_with_identity();
@@ -118,7 +169,8 @@ pub fn damped_modes_eigen(
         last_correction: f64::NAN,
     })?;
     let eigenvalues: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
-    modes_from_eigenvalues(system, eigenvalues, "state-space eigenproblem", options)
+    let quadratic = MatrixPolynomial::damped(mass, damping, stiffness);
+    modes_from_eigenvalues(&quadratic, eigenvalues, "state-space eigenproblem", options)
 }
 
 /// Route (b), the paper's: the 2n roots of det(M s² + C s + K) (eq. 11; closed form for
@@ -133,18 +185,17 @@ pub fn damped_modes_polynomial(
 ) -> Result<Vec<DampedMode>, ModalError> {
     let quadratic = MatrixPolynomial::damped(system.mass(), system.damping(), system.stiffness());
     let roots = quadratic.determinant_roots()?;
-    modes_from_eigenvalues(system, roots, "characteristic polynomial", options)
+    modes_from_eigenvalues(&quadratic, roots, "characteristic polynomial", options)
 }
 
 /// Classifies 2n eigenvalues (see [`classify`]) and attaches the null-vector modes.
 fn modes_from_eigenvalues(
-    system: &LinearSystem,
+    quadratic: &MatrixPolynomial,
     eigenvalues: Vec<Complex<f64>>,
     route: &'static str,
     options: &ModalOptions,
 ) -> Result<Vec<DampedMode>, ModalError> {
     let classified = classify(eigenvalues, options.critical_tolerance, route)?;
-    let quadratic = MatrixPolynomial::damped(system.mass(), system.damping(), system.stiffness());
     Ok(classified
         .into_iter()
         .map(|(eigenvalue, regime)| {

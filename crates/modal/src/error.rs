@@ -42,4 +42,16 @@ pub enum ModalError {
         /// The offending ω².
         value: f64,
     },
+    /// An added matrix does not have the system's size.
+    #[error("the {matrix} matrix must be {expected} x {expected}, got {rows} x {cols}")]
+    Shape {
+        /// Which matrix.
+        matrix: &'static str,
+        /// The system's DOF count n.
+        expected: usize,
+        /// Rows given.
+        rows: usize,
+        /// Columns given.
+        cols: usize,
+    },
 }

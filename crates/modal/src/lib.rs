@@ -35,7 +35,10 @@ mod undamped;
 pub use analysis::{
     DEFAULT_CRITICAL_TOLERANCE, DEFAULT_NORMALIZATION_TOLERANCE, ModalAnalysis, ModalOptions, Route,
 };
-pub use damped::{DampedMode, Regime, classify, damped_modes_eigen, damped_modes_polynomial};
+pub use damped::{
+    DampedMode, Regime, classify, damped_modes_eigen, damped_modes_gyroscopic,
+    damped_modes_polynomial,
+};
 pub use error::ModalError;
 pub use fixed::{DampedMode3, DampedModes3, ModalAnalysis3, System3, UndampedMode3};
 pub use polynomial::{MAX_ROOT_ITERATIONS, MatrixPolynomial, aberth};

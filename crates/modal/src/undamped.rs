@@ -89,6 +89,18 @@ pub fn undamped_modes_eigen(
 }
 
 /// `L⁻¹ A L⁻ᵀ`, symmetrized against rounding.
+/// L⁻¹ A L⁻ᵀ for any square A (no symmetry assumed: a skew part is kept).
+pub(crate) fn reduce_general(l: &DMatrix<f64>, a: &DMatrix<f64>) -> DMatrix<f64> {
+    let y = l
+        .solve_lower_triangular(a)
+        .expect("L has a positive diagonal");
+    // r = L⁻¹ (L⁻¹ A)ᵀ = (L⁻¹ A L⁻ᵀ)ᵀ.
+    let r = l
+        .solve_lower_triangular(&y.transpose())
+        .expect("L has a positive diagonal");
+    r.transpose()
+}
+
 pub(crate) fn reduce(l: &DMatrix<f64>, a: &DMatrix<f64>) -> DMatrix<f64> {
     let y = l
         .solve_lower_triangular(a)
