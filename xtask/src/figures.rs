@@ -9,6 +9,12 @@ use roverdyn::response::{Method, SimulationOptions, simulate};
 /// Steady amplitudes from the FRF and from a long simulation must agree to this (relative).
 const STEADY_TOLERANCE: f64 = 1e-6;
 
+/// Prints one check of a figure against what the paper says, and whether it holds.
+fn verdict(ok: &mut bool, what: &str, holds: bool) {
+    *ok &= holds;
+    println!("  check: {what:<96} {}", if holds { "ok" } else { "FAIL" });
+}
+
 /// Local maxima of |v| (the sampled envelope of an oscillation): (t, |v|).
 fn peaks(t: &[f64], v: &[f64]) -> Vec<(f64, f64)> {
     (1..v.len() - 1)
@@ -108,6 +114,30 @@ pub fn run(
         "  the amplitudes fall below 5 % of their peak after {:.2} s (phi) and {:.2} s (theta).",
         measured[0].1, measured[1].1
     );
+    verdict(
+        &mut ok,
+        &format!(
+            "omega_02 - omega_03 = {difference:.4} rad/s is the paper's 'about 4.4' (|diff| <= 0.05)"
+        ),
+        (difference - 4.4).abs() <= 0.05,
+    );
+    verdict(
+        &mut ok,
+        &format!(
+            "decay below 5 % 'of the order of 3 s': phi {:.2} s, theta {:.2} s within 1.5..4.5 s",
+            measured[0].1, measured[1].1
+        ),
+        measured.iter().all(|m| (1.5..=4.5).contains(&m.1)),
+    );
+    let beat_12 = std::f64::consts::TAU / (omega(1) - omega(2));
+    verdict(
+        &mut ok,
+        &format!(
+            "phi's envelope minima ({:.3} s apart) beat at modes 1-2 ({beat_12:.3} s) within 5 %",
+            measured[0].0
+        ),
+        (measured[0].0 - beat_12).abs() <= 0.05 * beat_12,
+    );
 
     println!(
         "\n6. Figs. 8-10: all six inputs 0.02 m, phase 0 (bounce pattern); steady amplitudes [m, rad]"
@@ -188,16 +218,17 @@ pub fn run(
             .max_by(|&a, &b| ratio[a].total_cmp(&ratio[b]))
             .unwrap_or(0);
         let agrees = named[strongest] && (0..3).filter(|&i| named[i]).all(|i| ratio[i] > 2.0);
+        ok &= agrees;
         println!(
             "    {claim:<48} y x{:.1}, theta x{:.1}, phi x{:.1}: {}",
             ratio[0],
             ratio[1],
             ratio[2],
             if agrees {
-                "agrees".to_string()
+                "agrees (check ok)".to_string()
             } else {
                 format!(
-                    "differs (largest growth in {})",
+                    "differs (largest growth in {}): FAIL",
                     ["y", "theta", "phi"][strongest]
                 )
             }
@@ -241,6 +272,15 @@ pub fn run(
                 .join(", "),
             std::f64::consts::TAU / (omega(2) - omega(3)),
             (hi - lo) / (hi + lo)
+        );
+        let beat = std::f64::consts::TAU / (omega(2) - omega(3));
+        verdict(
+            &mut ok,
+            &format!(
+                "{name} at omega_0{j} beats at the modes 2-3 gap: spacing {median:.3} s within 10 % of {beat:.3} s, depth {:.2} >= 0.2",
+                (hi - lo) / (hi + lo)
+            ),
+            (median - beat).abs() <= 0.1 * beat && (hi - lo) / (hi + lo) >= 0.2,
         );
     }
     Ok(ok)

@@ -5,6 +5,7 @@
 //! - `ci`: what `.ci/run` runs (fmt, clippy, tests, validate, docs), via `$CARGO`.
 
 mod figures;
+mod multibody;
 mod validate;
 
 use std::path::PathBuf;

@@ -247,6 +247,7 @@ fn validate(root: &Path) -> Result<bool, roverdyn::Error> {
 
     errata(&system, &analysis);
     ok &= crate::figures::run(&platform, &system, &analysis)?;
+    ok &= crate::multibody::run(root)?;
     if ok {
         println!("\nvalidate: all checks passed");
     }
@@ -352,8 +353,8 @@ fn errata(system: &LinearSystem, analysis: &ModalAnalysis) {
     );
     // The paper gives no tower data: an illustrative tower shows the size of the typos.
     if let (Ok(co), Ok(pr)) = (
-        RigidPart::new("co", 30.0, 1.2, 1.5, 0.9),
-        RigidPart::new("pr", 8.0, 0.2, 0.6, 0.5),
+        RigidPart::new("body", 30.0, 1.2, 1.5, 0.9),
+        RigidPart::new("rotor", 8.0, 0.2, 0.6, 0.5),
     ) {
         let tower = ActuatorTower::new(co, pr);
         let (psi, theta) = (30f64.to_radians(), 20f64.to_radians());
