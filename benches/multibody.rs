@@ -1,5 +1,6 @@
 //! Criterion benchmarks of the multi-body model (group `multibody`): the full modal analysis
-//! of the tower model (6 DOF) and of the tower on six wheels (12 DOF), one point of the modal
+//! of the tower model (6 DOF) and of the tower on six wheels (12 DOF) by the eigen route
+//! (Schur) and the Newton route (damped modes refined from the undamped), one point of the modal
 //! map (M rebuilt at new angles plus the analysis), and a 10 s slewing run with dopri5 at
 //! 1 kHz output (azimuth 0 → 90°, elevation 0 → 30° in 2 s).
 //! Run: `cargo bench --bench multibody` (README, "Benchmarks").
@@ -8,7 +9,7 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use roverdyn::excitation::{Slew, SmoothRoad};
 use roverdyn::kinematics::Layout;
 use roverdyn::lagrange::{TurningTower, derive_mass_matrix};
-use roverdyn::modal::{ModalAnalysis, ModalOptions};
+use roverdyn::modal::{ModalAnalysis, ModalOptions, Route};
 use roverdyn::prelude::*;
 use roverdyn::response::{Method, SimulationOptions, Slewing, simulate_slewing};
 use std::hint::black_box;
@@ -20,13 +21,20 @@ fn load(name: &str) -> Platform {
 
 fn multibody(c: &mut Criterion) {
     let o = ModalOptions::default();
+    let newton = ModalOptions {
+        route: Route::Newton,
+        ..o
+    };
     let tower = load("examples/tower.toml");
     let wheels = load("tests/data/tower_wheels.toml");
     let mut group = c.benchmark_group("multibody");
     for (id, p) in [("tower_6dof", &tower), ("tower_wheels_12dof", &wheels)] {
         let system = p.linear_system().expect("valid");
-        group.bench_function(BenchmarkId::new("full_analysis", id), |b| {
+        group.bench_function(BenchmarkId::new("full_analysis_eigen", id), |b| {
             b.iter(|| ModalAnalysis::of(black_box(&system), &o))
+        });
+        group.bench_function(BenchmarkId::new("full_analysis_newton", id), |b| {
+            b.iter(|| ModalAnalysis::of(black_box(&system), &newton))
         });
     }
     let layout = Layout::of(&tower);
@@ -40,7 +48,7 @@ fn multibody(c: &mut Criterion) {
             let s = system
                 .with_mass(derive_mass_matrix(&at, &layout))
                 .expect("valid");
-            ModalAnalysis::of(&s, &o)
+            ModalAnalysis::of(&s, &newton)
         })
     });
     let turning = TurningTower::new(&tower).expect("a tower");

@@ -347,3 +347,56 @@ fn slewing_axisymmetric_tower_splits_its_pitch_roll_pair_as_the_closed_form() {
         );
     }
 }
+
+#[test]
+fn newton_route_accepts_the_examples_and_matches_schur() {
+    use roverdyn::modal::{ModalOptions, Route, damped_modes_eigen, damped_modes_newton};
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    for file in [
+        "examples/paper.toml",
+        "examples/tower.toml",
+        "tests/data/tower_wheels.toml",
+    ] {
+        let p = Platform::from_toml_file(root.join(file)).unwrap();
+        let sys = p.linear_system().unwrap();
+        let o = ModalOptions::default();
+        let undamped = roverdyn::modal::undamped_modes_eigen(&sys, &o).unwrap();
+        let newton = damped_modes_newton(&sys, &undamped, &o).expect("lightly damped: accepted");
+        let schur = damped_modes_eigen(&sys, &o).unwrap();
+        for (a, b) in newton.iter().zip(&schur) {
+            assert!(
+                (a.eigenvalue - b.eigenvalue).norm() <= 1e-12 * b.eigenvalue.norm(),
+                "{file}"
+            );
+            // The same vector up to a complex factor (a tie of the largest components, as for
+            // mirror-image wheels, may scale the two by different components).
+            let cosine = a.shape.dotc(&b.shape).norm() / (a.shape.norm() * b.shape.norm());
+            assert!(
+                (1.0 - cosine).abs() < 1e-12,
+                "{file}: shapes differ, |cos| = {cosine}"
+            );
+        }
+        let fast = ModalOptions {
+            route: Route::Newton,
+            ..o
+        };
+        assert_eq!(
+            ModalAnalysis::of(&sys, &fast).unwrap().damped.len(),
+            schur.len()
+        );
+    }
+    // An overdamped platform has real eigenvalues: the route declines, Route::Newton falls back.
+    let p = Platform::from_toml_file(root.join("tests/data/overdamped.toml")).unwrap();
+    let sys = p.linear_system().unwrap();
+    let o = ModalOptions::default();
+    let undamped = roverdyn::modal::undamped_modes_eigen(&sys, &o).unwrap();
+    assert!(damped_modes_newton(&sys, &undamped, &o).is_none());
+    let fast = ModalOptions {
+        route: Route::Newton,
+        ..o
+    };
+    assert_eq!(
+        ModalAnalysis::of(&sys, &fast).unwrap(),
+        ModalAnalysis::of(&sys, &o).unwrap()
+    );
+}

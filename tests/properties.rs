@@ -366,3 +366,29 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 128, ..ProptestConfig::default() })]
+
+    /// Route (c), the damped modes refined from the undamped ones, agrees with the Schur route
+    /// whenever it accepts its answer (it declines, never errs, otherwise).
+    #[test]
+    fn newton_route_agrees_with_schur_when_it_accepts(p in prop_oneof![support::platform(), support::tower_platform()]) {
+        let sys = LinearSystem::from_platform(&p).unwrap();
+        let o = ModalOptions::default();
+        let undamped = undamped_modes_eigen(&sys, &o).unwrap();
+        if let Some(newton) = damped_modes_newton(&sys, &undamped, &o) {
+            let schur = damped_modes_eigen(&sys, &o).unwrap();
+            prop_assert_eq!(newton.len(), schur.len());
+            for (a, b) in newton.iter().zip(&schur) {
+                let rel = (a.eigenvalue - b.eigenvalue).norm() / b.eigenvalue.norm();
+                prop_assert!(rel < 1e-9, "{} vs {}: {rel:e}", a.eigenvalue, b.eigenvalue);
+                // Both shapes are null vectors of P(s): compare the residuals, not the vectors
+                // (a near-double root leaves the vector free within its plane).
+                let q = MatrixPolynomial::damped(sys.mass(), sys.damping(), sys.stiffness());
+                let r = (q.eval(a.eigenvalue) * &a.shape).norm() / (q.eval(a.eigenvalue).norm() * a.shape.norm());
+                prop_assert!(r < 1e-10, "residual {r:e}");
+            }
+        }
+    }
+}

@@ -6,8 +6,8 @@ use std::path::PathBuf;
 
 use clap::Args;
 use roverdyn::kinematics::Layout;
-use roverdyn::lagrange::derive_mass_matrix;
-use roverdyn::modal::{ModalAnalysis, ModalOptions};
+use roverdyn::lagrange::{SlewState, TurningTower};
+use roverdyn::modal::{ModalAnalysis, ModalOptions, Route};
 use roverdyn::prelude::*;
 
 use crate::plot;
@@ -115,20 +115,27 @@ fn damping_ratios(a: &ModalAnalysis) -> Vec<f64> {
 }
 
 fn analyse(
-    platform: &Platform,
-    layout: &Layout,
+    turning: &TurningTower,
     system: &LinearSystem,
     azimuth: f64,
     elevation: f64,
 ) -> Result<Point, String> {
-    let at = platform
-        .clone()
-        .with_tower_angles(azimuth.to_radians(), elevation.to_radians())
-        .map_err(|e| e.to_string())?;
+    if !(azimuth.is_finite() && elevation.is_finite()) {
+        return Err(format!("angles must be finite, got {azimuth}, {elevation}"));
+    }
+    // M at the angles: the constant part and the tower's rotational part (derived from the
+    // parts' energy, as `modal` derives it; checked equal in roverdyn-lagrange's tests).
+    let state = SlewState::at_rest(azimuth.to_radians(), elevation.to_radians());
     let system = system
-        .with_mass(derive_mass_matrix(&at, layout))
+        .with_mass(turning.terms(&state).mass)
         .map_err(|e| format!("at azimuth {azimuth} deg, elevation {elevation} deg: {e}"))?;
-    let a = ModalAnalysis::of(&system, &ModalOptions::default())
+    // The damped modes refined from the undamped ones (Schur when that declines): the same
+    // numbers to ~1e-15, several times faster on a grid.
+    let options = ModalOptions {
+        route: Route::Newton,
+        ..ModalOptions::default()
+    };
+    let a = ModalAnalysis::of(&system, &options)
         .map_err(|e| format!("at azimuth {azimuth} deg, elevation {elevation} deg: {e}"))?;
     let omega: Vec<f64> = a.undamped.iter().map(|m| m.omega).collect();
     let zeta = damping_ratios(&a);
@@ -178,12 +185,14 @@ pub fn run(args: &MapArgs) -> Result<String, String> {
     let system = platform
         .linear_system()
         .map_err(|e| format!("{}: {e}", model.display()))?;
+    let turning = TurningTower::new(&platform)
+        .ok_or_else(|| format!("{}: the model has no tower", model.display()))?;
     let angles: Vec<(f64, f64)> = elevations
         .iter()
         .flat_map(|&el| azimuths.iter().map(move |&az| (az, el)))
         .collect();
-    let points = compute(&platform, &layout, &system, &angles)
-        .map_err(|e| format!("{}: {e}", model.display()))?;
+    let points =
+        compute(&turning, &system, &angles).map_err(|e| format!("{}: {e}", model.display()))?;
     let n = layout.dof();
 
     let mut csv = String::with_capacity(points.len() * 40 * n);
@@ -204,7 +213,7 @@ pub fn run(args: &MapArgs) -> Result<String, String> {
     }
 
     let mut summary = String::new();
-    let at_file = analyse(&platform, &layout, &system, file_azimuth, file_elevation)
+    let at_file = analyse(&turning, &system, file_azimuth, file_elevation)
         .map_err(|e| format!("{}: {e}", model.display()))?;
     if let Some(path) = &args.plot {
         if azimuths.len() < 2 {
@@ -246,8 +255,7 @@ pub fn run(args: &MapArgs) -> Result<String, String> {
 
 /// Computes every grid point, on as many threads as the machine has (the order is kept).
 fn compute(
-    platform: &Platform,
-    layout: &Layout,
+    turning: &TurningTower,
     system: &LinearSystem,
     angles: &[(f64, f64)],
 ) -> Result<Vec<Point>, String> {
@@ -259,7 +267,7 @@ fn compute(
             .map(|part| {
                 scope.spawn(move || {
                     part.iter()
-                        .map(|&(az, el)| analyse(platform, layout, system, az, el))
+                        .map(|&(az, el)| analyse(turning, system, az, el))
                         .collect::<Result<Vec<_>, _>>()
                 })
             })

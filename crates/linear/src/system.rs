@@ -130,7 +130,9 @@ impl LinearSystem {
     }
 
     /// The same system with the mass matrix replaced (e.g. the tower's inertia at other
-    /// angles: K, C and the inputs do not depend on them); only the new M is checked.
+    /// angles: K, C and the inputs do not depend on them); only the new M is checked, and
+    /// positive definiteness by its Cholesky factorization alone (the eigenvalues are
+    /// computed only for the message when that fails).
     ///
     /// # Errors
     /// [`LinearError::Shape`], [`LinearError::NotFinite`], [`LinearError::NotSymmetric`],
@@ -140,7 +142,10 @@ impl LinearSystem {
         shape("mass", &mass, n, n)?;
         finite("mass", &mass)?;
         symmetric("mass", &mass)?;
-        let mass_factor = positive_definite("mass", &mass)?;
+        let mass_factor = match mass.clone().cholesky() {
+            Some(ch) if ch.l_dirty().diagonal().iter().all(|d| *d > 0.0) => ch.l(),
+            _ => positive_definite("mass", &mass)?,
+        };
         Ok(Self {
             mass,
             mass_factor,

@@ -20,6 +20,10 @@ pub enum Route {
     Eigen,
     /// Roots of the characteristic polynomials (the paper's route).
     Polynomial,
+    /// Symmetric eigen for analysis I, then analysis II refined from the undamped modes
+    /// ([`crate::damped_modes_newton`]); the Schur route when that declines. Fast for lightly
+    /// damped systems of several DOF.
+    Newton,
 }
 
 /// Tolerances and the route of a modal analysis.
@@ -71,6 +75,14 @@ impl ModalAnalysis {
                 undamped_modes_polynomial(system, options)?,
                 damped_modes_polynomial(system, options)?,
             ),
+            Route::Newton => {
+                let undamped = undamped_modes_eigen(system, options)?;
+                let damped = match crate::newton::damped_modes_newton(system, &undamped, options) {
+                    Some(modes) => modes,
+                    None => damped_modes_eigen(system, options)?,
+                };
+                (undamped, damped)
+            }
         };
         Ok(Self {
             static_equilibrium: system.static_equilibrium(),

@@ -28,6 +28,7 @@ mod analysis;
 mod damped;
 mod error;
 mod fixed;
+mod newton;
 mod polynomial;
 mod shapes;
 mod undamped;
@@ -41,6 +42,7 @@ pub use damped::{
 };
 pub use error::ModalError;
 pub use fixed::{DampedMode3, DampedModes3, ModalAnalysis3, System3, UndampedMode3};
+pub use newton::damped_modes_newton;
 pub use polynomial::{MAX_ROOT_ITERATIONS, MatrixPolynomial, aberth};
 pub use shapes::Normalization;
 pub use undamped::{UndampedMode, undamped_modes_eigen, undamped_modes_polynomial};

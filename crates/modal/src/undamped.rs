@@ -88,7 +88,6 @@ pub fn undamped_modes_eigen(
         .collect()
 }
 
-/// `L⁻¹ A L⁻ᵀ`, symmetrized against rounding.
 /// L⁻¹ A L⁻ᵀ for any square A (no symmetry assumed: a skew part is kept).
 pub(crate) fn reduce_general(l: &DMatrix<f64>, a: &DMatrix<f64>) -> DMatrix<f64> {
     let y = l
@@ -101,6 +100,7 @@ pub(crate) fn reduce_general(l: &DMatrix<f64>, a: &DMatrix<f64>) -> DMatrix<f64>
     r.transpose()
 }
 
+/// `L⁻¹ A L⁻ᵀ`, symmetrized against rounding.
 pub(crate) fn reduce(l: &DMatrix<f64>, a: &DMatrix<f64>) -> DMatrix<f64> {
     let y = l
         .solve_lower_triangular(a)
