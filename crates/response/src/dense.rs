@@ -75,6 +75,14 @@ impl<'a> Problem<'a> {
         silent
     }
 
+    /// The road inputs at t alone (for recording a sample): `u`, `u_dot` are left as they are
+    /// for a silent road.
+    pub fn inputs(&self, t: f64, u: &mut [f64], u_dot: &mut [f64]) {
+        if !self.silent {
+            self.road.inputs(t, u, u_dot);
+        }
+    }
+
     /// x' = A x + \[0; force\] into `out` (for a slewing tower: the time-varying right-hand
     /// side at the time of the last [`Problem::forcing`]).
     pub fn derivative(&self, x: &[f64], force: &[f64], out: &mut [f64]) {

@@ -191,7 +191,6 @@ pub(crate) fn dopri5(
     let mut stage = vec![0.0; m];
     let mut x_new = vec![0.0; m];
     let mut sample = vec![0.0; m];
-    let mut sample_force = vec![0.0; n];
     let mut f = |t: f64, x: &[f64], out: &mut [f64], u: &mut [f64], ud: &mut [f64]| {
         p.forcing(t, u, ud, &mut force);
         p.derivative(x, &force, out);
@@ -269,7 +268,7 @@ pub(crate) fn dopri5(
                         x[i] + theta * (ydiff + theta1 * (bspl + theta * (r4 + theta1 * r5)));
                 }
                 // The inputs at the sample (q'' follows from them and the state).
-                p.forcing(ts, &mut u, &mut u_dot, &mut sample_force);
+                p.inputs(ts, &mut u, &mut u_dot);
                 rec.push(ts, &sample, &u, &u_dot);
                 next_sample += 1;
             }
