@@ -2,7 +2,7 @@
 """Independent reference values for roverdyn's modal analysis, at 40 significant digits.
 
 Reads every model file in examples/paper.toml and tests/data/*.toml (Python's tomllib),
-builds M, C, K by the hand formulas of CONVENTIONS.md (g_i = [1, x_i, -z_i]) with mpmath,
+builds M, C, K by the hand formulas of docs/conventions.md (g_i = [1, x_i, -z_i]) with mpmath,
 solves K q = -[m g, 0, 0], the symmetric pencil (K, M) by mpmath.eigsy after Cholesky
 reduction, and the damped problem by mpmath.eig of the state matrix, and writes
 tests/reference/modal_reference.json (values as decimal strings, rounded to 17 digits).

@@ -61,7 +61,7 @@ pub fn frequencies(stiffness: &DMatrix<f64>, mass: &DMatrix<f64>) -> Vec<f64> {
 }
 
 /// The frequencies of one rigid body made of the platform and its tower locked to it
-/// (CONVENTIONS.md, rigid-mount check): the tower's mass at G by the point-velocity rule
+/// (docs/conventions.md, rigid-mount check): the tower's mass at G by the point-velocity rule
 /// v_G = (−θ' y_g, y' + θ' x_g − φ' z_g, φ' y_g) and its central tensor J_w at its frozen angles,
 /// on the platform's suspensions (K the bare platform's K = Σ k_i g_i g_iᵀ, g_i = (1, x_i, −z_i)).
 ///
@@ -139,7 +139,7 @@ pub fn four_corner_platform(m: f64, k: f64, m_u: f64, k_t: f64) -> Platform {
 }
 
 /// The time-varying terms of the turning tower by hand (second route to
-/// `roverdyn::lagrange::TurningTower::terms`), from the closed forms of CONVENTIONS.md:
+/// `roverdyn::lagrange::TurningTower::terms`), from the closed forms of docs/conventions.md:
 /// to second order the parts' rotational energy is ½ Ωᵀ J_w Ω + ω_wᵀ h with
 /// ω_w ≈ (φ_w', θ_w' φ_w, θ_w'), Ω = (φ_w', 0, θ_w') and the relative angular momentum
 /// h = R_y(ψ) [J_co (0, ψ', 0) + R_z(ϑ) J_pr (R_z(ϑ)ᵀ (0, ψ', 0) + (0, 0, ϑ'))], so

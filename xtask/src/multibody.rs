@@ -1,5 +1,5 @@
 //! `cargo xtask validate`, section 7: the platform with its actuator tower and unsprung wheels
-//! (CONVENTIONS.md "Several bodies", "Turning tower") against independent limits and routes.
+//! (docs/conventions.md "Several bodies", "Turning tower") against independent limits and routes.
 
 use std::path::Path;
 
@@ -45,7 +45,7 @@ pub fn run(root: &Path) -> Result<bool, roverdyn::Error> {
     let tower = Platform::from_toml_file(root.join("examples/tower.toml"))?;
     let wheels = Platform::from_toml_file(root.join("tests/data/tower_wheels.toml"))?;
 
-    // Derived (energies, hyper-dual) vs assembled (CONVENTIONS.md's entries) at several angles.
+    // Derived (energies, hyper-dual) vs assembled (docs/conventions.md's entries) at several angles.
     let mut worst: f64 = 0.0;
     for p in [&tower, &wheels] {
         for (az, el) in [(0.0, 0.0), (40.0, 15.0), (135.0, -20.0), (250.0, 60.0)] {

@@ -2,7 +2,7 @@
 //!
 //! Kinematic road excitation (paper §4): for time t \[s\], the vertical displacement u_i(t) \[m\]
 //! of every suspension's contact point (up positive) and its exact rate u_i'(t) \[m/s\]. The
-//! forcing on the platform is then `Q = Σ g_i (k_i u_i + c_i u_i')` (CONVENTIONS.md), applied
+//! forcing on the platform is then `Q = Σ g_i (k_i u_i + c_i u_i')` (docs/conventions.md), applied
 //! by the linear system's input matrices.
 //!
 //! This crate stands beside the model → kinematics → lagrange → linear → modal chain and
@@ -11,7 +11,7 @@
 //! - [`SmoothRoad`] (option 1): u_i = u_i' = 0, the platform in basic motion s = v t;
 //! - [`Harmonic`] (option 2, standing still): u_i = A_i sin(ω_i t + α_i),
 //!   u_i' = A_i ω_i cos(ω_i t + α_i) — the paper prints sin(ω_i + α_i) and drops ω_6 from the
-//!   last rate; these are its errata (CONVENTIONS.md);
+//!   last rate; these are its errata (docs/conventions.md);
 //! - [`MovingRoad`] at speed v over two [`Profile`]s: suspension i reads its track at
 //!   s = x_i + v t, u_i = h(s), u_i' = v h'(s). Profiles: [`Obstacle`] (half-sine bump or ramp
 //!   curb), the ISO 8608 random road [`Iso8608`] (harmonic superposition with seeded phases) and

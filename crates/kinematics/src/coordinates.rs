@@ -9,7 +9,7 @@ pub trait Scalar: DualNum<Primitive = f64> + Copy {}
 
 impl<D: DualNum<Primitive = f64> + Copy> Scalar for D {}
 
-/// Names of the platform's own coordinates, always the first three (CONVENTIONS.md):
+/// Names of the platform's own coordinates, always the first three (docs/conventions.md):
 /// bounce `y`, pitch `theta`, roll `phi`.
 pub const DOF_NAMES: [&str; 3] = ["y", "theta", "phi"];
 

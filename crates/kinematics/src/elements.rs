@@ -83,7 +83,7 @@ pub struct Element {
 
 impl Element {
     /// Deflection δ = w_upper − w_lower \[m\] for coordinates `q` and road inputs `u`
-    /// (negative: compressed). For a suspension straight on the road this is CONVENTIONS.md's
+    /// (negative: compressed). For a suspension straight on the road this is docs/conventions.md's
     /// `δ_i = y + x_i θ − z_i φ − u_i`; for a mount
     /// `δ_j = [y_w + (x_j − x_b) θ_w − (z_j − z_b) φ_w] − [y + x_j θ − z_j φ]`.
     #[must_use]

@@ -12,7 +12,7 @@ pub enum Rotation {
     Exact,
 }
 
-/// A rigid body that moves in bounce, pitch and roll (CONVENTIONS.md, "Several bodies"): the
+/// A rigid body that moves in bounce, pitch and roll (docs/conventions.md, "Several bodies"): the
 /// indices of its three coordinates in q, the reference point they refer to (at rest, platform
 /// axes from S), and the body it rides on horizontally.
 ///
@@ -97,7 +97,7 @@ impl BodyFrame {
     ///
     /// where θ_c, φ_c are the carrier's rotations (the reference point moves horizontally with
     /// the carrier at its height y₀). For the platform (origin S, no carrier) this is
-    /// `(−θ' y, y' + θ' x − φ' z, φ' y)`; for the tower's centre of mass it is CONVENTIONS.md's
+    /// `(−θ' y, y' + θ' x − φ' z, φ' y)`; for the tower's centre of mass it is docs/conventions.md's
     /// `v_G = (−y_b θ' − d_y θ_w', y_w' + d_x θ_w' − d_z φ_w', y_b φ' + d_y φ_w')`.
     #[must_use]
     pub fn point_velocity<D: Scalar>(&self, q_dot: &[D], r: [f64; 3]) -> [D; 3] {

@@ -7,7 +7,7 @@ use crate::coordinates::{Coordinate, DOF_NAMES, Quantity, TOWER_DOF_NAMES};
 use crate::elements::{Attachment, Element, ElementKind};
 use crate::frame::{BodyFrame, Rotation};
 
-/// The bodies, coordinates and elements of a [`Platform`] (CONVENTIONS.md, "Several bodies").
+/// The bodies, coordinates and elements of a [`Platform`] (docs/conventions.md, "Several bodies").
 ///
 /// Coordinates, in this order everywhere: `y, theta, phi` (the platform), then
 /// `y_w, theta_w, phi_w` when there is a tower (its base B's vertical displacement and its

@@ -1,11 +1,11 @@
 //! # roverdyn-kinematics
 //!
 //! Kinematic relationships of the platform model (paper §3, items 2.1.1–2.1.5, and
-//! CONVENTIONS.md "Several bodies"): the generalized coordinates of every body in their fixed
+//! docs/conventions.md "Several bodies"): the generalized coordinates of every body in their fixed
 //! order ([`Layout`]), where body points are and how fast they move ([`BodyFrame`]), and the
 //! deflection of every element ([`Element`]): the one place each of these formulas is written.
 //!
-//! Frame and signs (CONVENTIONS.md): x forward, y up, z to the right; θ pitch about z
+//! Frame and signs (docs/conventions.md): x forward, y up, z to the right; θ pitch about z
 //! (positive raises the front), φ roll about x (positive lowers the right side). Each body
 //! moves in bounce, pitch and roll about its reference point (the platform about S, the
 //! tower about its base point B), or only vertically (an unsprung wheel).

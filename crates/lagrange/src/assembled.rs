@@ -1,4 +1,4 @@
-//! The hand-assembled equations of motion of CONVENTIONS.md, kept only as the independent
+//! The hand-assembled equations of motion of docs/conventions.md, kept only as the independent
 //! check of [`crate::derive_equations`].
 
 use nalgebra::{DMatrix, DVector};
@@ -7,8 +7,8 @@ use roverdyn_model::Platform;
 
 use crate::EquationsOfMotion;
 
-/// Assembles the equations of CONVENTIONS.md by hand (the paper's §5 sums with its errata
-/// corrected, and the tower's and wheels' entries as CONVENTIONS.md lists them):
+/// Assembles the equations of docs/conventions.md by hand (the paper's §5 sums with its errata
+/// corrected, and the tower's and wheels' entries as docs/conventions.md lists them):
 ///
 /// - platform: `M = [[m, 0, 0], [0, I_z, −p], [0, −p, I_x]]`, `f_g = (−m g, 0, 0)`;
 /// - tower (mass m_w, base height y_b, d = G − B, J_w = the tensor of

@@ -1,5 +1,5 @@
 //! Kinetic and potential energy, Rayleigh's dissipation function and the road's generalized
-//! forces of the platform model (paper §3, items 2.2 and 2.3; CONVENTIONS.md "Several
+//! forces of the platform model (paper §3, items 2.2 and 2.3; docs/conventions.md "Several
 //! bodies"), summed over its bodies and elements.
 
 use roverdyn_kinematics::{BodyFrame, Layout, Rotation, Scalar};
@@ -46,7 +46,7 @@ fn platform_kinetic_energy<D: Scalar>(body: &Body, q_dot: &[D]) -> D {
     (q_dot[0] * q_dot[0] * body.mass() + rotational) * 0.5
 }
 
-/// Rotational kinetic energy \[J\] of the tower's two parts (CONVENTIONS.md, "Turning tower"):
+/// Rotational kinetic energy \[J\] of the tower's two parts (docs/conventions.md, "Turning tower"):
 ///
 /// ω_w = (φ_w', θ_w' sin φ_w, θ_w' cos φ_w), ω_co = R_y(ψ)ᵀ ω_w + (0, ψ', 0),
 /// ω_pr = R_z(ϑ)ᵀ ω_co + (0, 0, ϑ'), T_rot = ½ ω_coᵀ J_co ω_co + ½ ω_prᵀ J_pr ω_pr
@@ -146,7 +146,7 @@ pub(crate) fn kinetic_energy_but_tower_rotation<D: Scalar>(
 
 /// Potential energy V \[J\] for coordinates `q` and road inputs `u` \[m\] (one per suspension):
 /// elastic `Σ ½ k_e δ_e²` over the elements plus gravity `Σ m_b g y_b` over the bodies, y_b the
-/// vertical displacement of body b's centre of mass (y up; linear, CONVENTIONS.md). Zero at
+/// vertical displacement of body b's centre of mass (y up; linear, docs/conventions.md). Zero at
 /// the unloaded configuration.
 ///
 /// # Panics

@@ -1,6 +1,6 @@
 //! # roverdyn-lagrange
 //!
-//! The energies of the platform model (paper §3, items 2.2–2.4; CONVENTIONS.md "Several
+//! The energies of the platform model (paper §3, items 2.2–2.4; docs/conventions.md "Several
 //! bodies") and the equations of motion derived from them by Lagrange's equations of the
 //! second kind, for any number of bodies and elements (coordinates in the order of
 //! `roverdyn_kinematics::Layout`):
@@ -23,7 +23,7 @@
 //! platform).
 //! [`derive_equations`] takes these derivatives exactly with hyper-dual numbers through the
 //! very kinematics of `roverdyn-kinematics`; nothing is typed in. [`assemble_equations`] is
-//! the hand-assembled route of CONVENTIONS.md (`K = Σ k_e g_e g_eᵀ`, `g_i = (1, x_i, −z_i)` for
+//! the hand-assembled route of docs/conventions.md (`K = Σ k_e g_e g_eᵀ`, `g_i = (1, x_i, −z_i)` for
 //! a suspension, the tower's mass matrix entry by entry),
 //! kept only as the independent check the derivation is compared against.
 //!

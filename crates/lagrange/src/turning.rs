@@ -1,4 +1,4 @@
-//! The turning tower (CONVENTIONS.md, "Turning tower"): with the azimuth ψ(t) and elevation
+//! The turning tower (docs/conventions.md, "Turning tower"): with the azimuth ψ(t) and elevation
 //! ϑ(t) prescribed, the kinetic energy depends on time and Lagrange's equations give a linear
 //! time-varying system. Its terms are derived here from the exact rotational energy of the two
 //! parts by nested dual numbers: hyper-dual numbers in (q, q') for the second-order expansion,
@@ -33,7 +33,7 @@ impl SlewState {
     }
 }
 
-/// The terms of the linear time-varying equations at one instant (CONVENTIONS.md):
+/// The terms of the linear time-varying equations at one instant (docs/conventions.md):
 ///
 /// `M q'' + (C + Ṁ + N − Nᵀ) q' + (K + Ṅ − P) q = B_u u + B_v u' + f_g + b − ȧ`,
 ///

@@ -6,7 +6,7 @@
 //!
 //! as a checked value: [`LinearSystem`] holds M, C, K (symmetric; M and K positive definite,
 //! C positive semidefinite), the road input matrices B_u, B_v and the gravity load f_g, all
-//! in SI units with q = (y, θ, φ) (CONVENTIONS.md). It gives the static equilibrium
+//! in SI units with q = (y, θ, φ) (docs/conventions.md). It gives the static equilibrium
 //! (paper eq. 6, `K q_st = f_g`) and the first-order (state-space) form
 //! `x' = A x + B_u' u + B_v' u'`, x = (q, q').
 //!

@@ -4,7 +4,7 @@ use crate::error::{ModelError, Part, finite, positive};
 
 /// The platform body, a rigid mass with inertias about the centre of mass S.
 ///
-/// Frame (CONVENTIONS.md): x forward, y up, z to the right. With
+/// Frame (docs/conventions.md): x forward, y up, z to the right. With
 /// q = (y, θ, φ) the body's mass matrix is
 ///
 /// ```text

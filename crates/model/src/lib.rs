@@ -7,7 +7,7 @@
 //! ≥ 3 Kelvin–Voigt [`Mount`]s, whose two parts ([`ActuatorTower`]) give an inertia tensor that
 //! varies with azimuth ψ and elevation ϑ.
 //!
-//! Frame (CONVENTIONS.md): body axes at the centre of mass S, x forward, y up, z to the right;
+//! Frame (docs/conventions.md): body axes at the centre of mass S, x forward, y up, z to the right;
 //! SI units. Every type that exists has passed validation: masses and inertias are positive,
 //! the mass matrix is positive definite, stiffnesses are positive, dampings non-negative and
 //! the suspension points are not collinear. This crate knows nothing of motion or analysis.

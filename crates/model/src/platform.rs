@@ -148,7 +148,7 @@ impl Platform {
         Ok(())
     }
 
-    /// The paper's platform (§7.1) in the frame of CONVENTIONS.md.
+    /// The paper's platform (§7.1) in the frame of docs/conventions.md.
     #[must_use]
     pub fn paper() -> Self {
         const TABLE: [(f64, f64, f64); 6] = [

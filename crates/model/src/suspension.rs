@@ -5,7 +5,7 @@ use crate::error::{ModelError, Part, finite, non_negative, positive};
 
 /// A vertical Kelvin–Voigt suspension at body point (x, z) relative to S.
 ///
-/// Its deflection (CONVENTIONS.md) is δ = y + x θ − z φ − u, with u the road input at the
+/// Its deflection (docs/conventions.md) is δ = y + x θ − z φ − u, with u the road input at the
 /// contact point (up positive); it pushes on the body with −k δ − c δ'.
 /// A `Suspension` that exists has finite x, z, stiffness k > 0 and damping c ≥ 0.
 #[derive(Debug, Clone, PartialEq)]
@@ -22,7 +22,7 @@ pub struct Suspension {
 ///
 /// With a wheel, the suspension acts between the platform point and the wheel centre,
 /// δ_s = (y + x θ − z φ) − y_u, and the tire between the wheel and the road, δ_t = y_u − u
-/// (CONVENTIONS.md). A `Wheel` that exists has m_u > 0, k_t > 0, c_t ≥ 0.
+/// (docs/conventions.md). A `Wheel` that exists has m_u > 0, k_t > 0, c_t ≥ 0.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Wheel {
     mass: f64,

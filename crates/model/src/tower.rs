@@ -68,7 +68,7 @@ impl RigidPart {
     }
 }
 
-/// The tower's inertias in the paper's notation (§3, corrected per CONVENTIONS.md) \[kg m²\].
+/// The tower's inertias in the paper's notation (§3, corrected per docs/conventions.md) \[kg m²\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TowerInertias {
     /// I_wx, about the platform's x axis (roll).
@@ -117,7 +117,7 @@ impl ActuatorTower {
     /// J_w = R_y(ψ) \[J_co + R_z(ϑ) J_pr R_z(ϑ)ᵀ\] R_y(ψ)ᵀ,
     ///
     /// with ψ a right-handed rotation about the vertical y axis and ϑ a right-handed
-    /// rotation of the rotor about its ζ axis (CONVENTIONS.md). Both parts are taken to
+    /// rotation of the rotor about its ζ axis (docs/conventions.md). Both parts are taken to
     /// share one centre of mass, as in the paper.
     #[must_use]
     pub fn inertia_tensor(&self, azimuth: f64, elevation: f64) -> Matrix3<f64> {
@@ -127,7 +127,7 @@ impl ActuatorTower {
         r_y * (self.body.principal_tensor() + rotor) * r_y.transpose()
     }
 
-    /// The paper's closed forms (§3, with the errata of CONVENTIONS.md corrected):
+    /// The paper's closed forms (§3, with the errata of docs/conventions.md corrected):
     ///
     /// - I_wx  = (I_ξco + I_ξpr cos²ϑ + I_ηpr sin²ϑ) cos²ψ + (I_ζco + I_ζpr) sin²ψ
     /// - I_wz  = (I_ξco + I_ξpr cos²ϑ + I_ηpr sin²ϑ) sin²ψ + (I_ζco + I_ζpr) cos²ψ
@@ -152,7 +152,7 @@ impl ActuatorTower {
 /// One vertical Kelvin–Voigt mount between the platform and the tower, at (x, y_b, z) from S
 /// (y_b the height of the tower's base plane).
 ///
-/// Its extension (CONVENTIONS.md) is δ_j = \[y_w + (x_j − x_b) θ_w − (z_j − z_b) φ_w\] −
+/// Its extension (docs/conventions.md) is δ_j = \[y_w + (x_j − x_b) θ_w − (z_j − z_b) φ_w\] −
 /// \[y + x_j θ − z_j φ\]. A `Mount` that exists has finite x, z, stiffness k > 0 and
 /// damping c ≥ 0.
 #[derive(Debug, Clone, PartialEq)]

@@ -1,4 +1,4 @@
-//! The response while the tower slews: the linear time-varying system of CONVENTIONS.md
+//! The response while the tower slews: the linear time-varying system of docs/conventions.md
 //! ("Turning tower") relative to the static equilibrium q_st,
 //!
 //! `M(t) x'' + (C + Ṁ + N − Nᵀ) x' + (K + Ṅ − P) x = B_u u + B_v u' + (b − ȧ) − (Ṅ − P) q_st`,

@@ -1,8 +1,9 @@
 //! # roverdyn
 //!
 //! The facade of the roverdyn workspace: vibration dynamics of a wheeled land-robot platform
-//! (a rigid body on N Kelvin–Voigt suspensions, q = (y, θ, φ), CONVENTIONS.md). It only
-//! re-exports the crates and shows how they fit:
+//! (a rigid body on N Kelvin–Voigt suspensions, q = (y, θ, φ), optionally carrying an actuator
+//! tower on elastic mounts, (y_w, θ_w, φ_w), and unsprung wheels, `wheel_<label>`;
+//! docs/conventions.md). It only re-exports the crates and shows how they fit:
 //!
 //! model ([`model`]) → kinematics ([`kinematics`]) → Lagrange derivation ([`lagrange`]) →
 //! linear system ([`linear`]) → modal analysis I and II ([`modal`]) and time and frequency
