@@ -115,6 +115,11 @@ impl BodyFrame {
         v
     }
 
+    /// Whether [`BodyFrame::angular_velocity`] depends on the pitch θ itself (it does not: the
+    /// body-axis angular velocity of R_z(θ) R_x(φ) depends on φ only). Derivations may skip
+    /// derivatives in θ when this is `false`; a unit test checks it against the function.
+    pub const ANGULAR_VELOCITY_READS_PITCH: bool = false;
+
     /// Angular velocity \[rad/s\] in the body's own axes for the exact orientation
     /// R = R_z(θ) R_x(φ): `(φ', θ' sin φ, θ' cos φ)`; to first order `(φ', 0, θ')`.
     #[must_use]
@@ -182,6 +187,16 @@ mod tests {
         assert_relative_eq!(v[0], -yb * 0.2 - d[1] * -0.5, epsilon = 1e-15);
         assert_relative_eq!(v[1], 0.4 + d[0] * -0.5 - d[2] * 0.6, epsilon = 1e-15);
         assert_relative_eq!(v[2], yb * -0.3 + d[1] * 0.6, epsilon = 1e-15);
+    }
+
+    #[test]
+    fn angular_velocity_reads_the_pitch_only_if_it_says_so() {
+        let t = Dual64::new(0.3, 1.0);
+        let q = [Dual64::from(0.0), t, Dual64::from(-0.2)];
+        let rates = [Dual64::from(0.1), Dual64::from(0.7), Dual64::from(1.1)];
+        let w = BodyFrame::PLATFORM.angular_velocity(&q, &rates);
+        let reads = w.iter().any(|c| c.eps.abs() > 0.0);
+        assert_eq!(reads, BodyFrame::ANGULAR_VELOCITY_READS_PITCH);
     }
 
     #[test]

@@ -136,10 +136,13 @@ impl TurningTower {
             let w = local.angular_velocity(&[zero, v[0], v[1]], &[zero, v[2], v[3]]);
             rotational_energy_of_parts(&self.tower, w, trig, &angles)
         };
-        // The ten distinct second partials (the diagonal ones also give the gradient).
+        // The distinct second partials (the diagonal ones also give the gradient). The tower's
+        // angular velocity does not read its pitch θ_w (R = R_z(θ) R_x(φ): ω in body axes
+        // depends on φ only), so every partial in θ_w is identically zero and is not taken.
+        let first_variable = usize::from(!BodyFrame::ANGULAR_VELOCITY_READS_PITCH);
         let mut second = [[Dual64::from(0.0); 4]; 4];
         let mut first = [Dual64::from(0.0); 4];
-        for (a, b) in (0..4).flat_map(|a| (a..4).map(move |b| (a, b))) {
+        for (a, b) in (first_variable..4).flat_map(|a| (a..4).map(move |b| (a, b))) {
             let t = energy(a, b);
             second[a][b] = t.eps1eps2;
             second[b][a] = t.eps1eps2;
@@ -152,9 +155,8 @@ impl TurningTower {
 
         let mut mass = self.constant_mass.clone();
         let mut mass_rate = DMatrix::zeros(n, n);
-        let mut n_matrix = DMatrix::zeros(n, n);
-        let mut n_rate = DMatrix::zeros(n, n);
-        let mut p_matrix = DMatrix::zeros(n, n);
+        let mut gyroscopic = DMatrix::zeros(n, n);
+        let mut stiffness_correction = DMatrix::zeros(n, n);
         let mut load = DVector::zeros(n);
         for i in 0..2 {
             for j in 0..2 {
@@ -162,11 +164,9 @@ impl TurningTower {
                 let m = second[2 + i][2 + j];
                 mass[(gi, gj)] += m.re;
                 mass_rate[(gi, gj)] = m.eps;
-                // N[r, c] = ∂²T/∂q'_r ∂q_c.
-                let nn = second[2 + i][j];
-                n_matrix[(gi, gj)] = nn.re;
-                n_rate[(gi, gj)] = nn.eps;
-                p_matrix[(gi, gj)] = second[i][j].re;
+                // N[r, c] = ∂²T/∂q'_r ∂q_c: N − Nᵀ and Ṅ − P entry by entry.
+                gyroscopic[(gi, gj)] = second[2 + i][j].re - second[2 + j][i].re;
+                stiffness_correction[(gi, gj)] = second[2 + i][j].eps - second[i][j].re;
             }
             // b − ȧ with b = ∂T/∂q and a = ∂T/∂q'.
             load[global[i]] = first[i].re - first[2 + i].eps;
@@ -174,8 +174,8 @@ impl TurningTower {
         TimeVaryingTerms {
             mass,
             mass_rate,
-            gyroscopic: &n_matrix - n_matrix.transpose(),
-            stiffness_correction: n_rate - p_matrix,
+            gyroscopic,
+            stiffness_correction,
             load,
         }
     }

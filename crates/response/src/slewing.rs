@@ -34,22 +34,41 @@ impl Slewing<'_> {
     }
 }
 
-/// The matrices of the time-varying system at one time, ready for x'' = M⁻¹(r − D x' − S x).
+/// The matrices of the time-varying system at one time, ready for x'' = M⁻¹(r − D x' − S x),
+/// in flat row-major arrays for the hot loop.
 struct At {
-    mass: nalgebra::Cholesky<f64, nalgebra::Dyn>,
-    damping: DMatrix<f64>,
-    stiffness: DMatrix<f64>,
-    load: DVector<f64>,
+    /// The tower's motion these matrices belong to.
+    state: SlewState,
+    /// The lower Cholesky factor L of M(t) = L Lᵀ.
+    factor: Vec<f64>,
+    /// D = C + Ṁ + N − Nᵀ.
+    damping: Vec<f64>,
+    /// S = K + Ṅ − P.
+    stiffness: Vec<f64>,
+    /// The drives' part of r: (b − ȧ) − (Ṅ − P) q_st.
+    drive: Vec<f64>,
+    /// r with the road's B_u u + B_v u' at the prepared time.
+    load: Vec<f64>,
+}
+
+/// Row-major copy of a matrix.
+fn rows(m: &DMatrix<f64>) -> Vec<f64> {
+    (0..m.nrows() * m.ncols())
+        .map(|k| m[(k / m.ncols(), k % m.ncols())])
+        .collect()
 }
 
 /// The right-hand side of the time-varying system, with the matrices of the last time it was
 /// asked for kept (an integrator evaluates several stages at one time).
 pub(crate) struct Ltv<'a> {
     slewing: Slewing<'a>,
+    n: usize,
+    inputs: usize,
     damping: &'a DMatrix<f64>,
     stiffness: &'a DMatrix<f64>,
-    bu: &'a DMatrix<f64>,
-    bv: &'a DMatrix<f64>,
+    /// B_u and B_v, row-major.
+    bu: Vec<f64>,
+    bv: Vec<f64>,
     q_static: DVector<f64>,
     at: RefCell<Option<At>>,
 }
@@ -58,12 +77,25 @@ impl<'a> Ltv<'a> {
     pub fn new(system: &'a LinearSystem, slewing: Slewing<'a>) -> Self {
         Self {
             slewing,
+            n: system.dof(),
+            inputs: system.road_displacement_input().ncols(),
             damping: system.damping(),
             stiffness: system.stiffness(),
-            bu: system.road_displacement_input(),
-            bv: system.road_velocity_input(),
+            bu: rows(system.road_displacement_input()),
+            bv: rows(system.road_velocity_input()),
             q_static: system.static_equilibrium(),
             at: RefCell::new(None),
+        }
+    }
+
+    /// r = drive + B_u u + B_v u' into `load`.
+    fn road_load(&self, drive: &[f64], u: &[f64], u_dot: &[f64], load: &mut [f64]) {
+        let m = self.inputs;
+        for (i, out) in load.iter_mut().enumerate() {
+            let (bu, bv) = (&self.bu[i * m..(i + 1) * m], &self.bv[i * m..(i + 1) * m]);
+            *out = drive[i]
+                + bu.iter().zip(u).map(|(b, x)| b * x).sum::<f64>()
+                + bv.iter().zip(u_dot).map(|(b, x)| b * x).sum::<f64>();
         }
     }
 
@@ -71,46 +103,79 @@ impl<'a> Ltv<'a> {
     /// positive definite part and the tower's positive semidefinite rotational inertia; should
     /// it still fail to factor, the derivative is NaN and the run ends with
     /// [`ResponseError::NonFinite`] at that time.
+    ///
+    /// The matrices depend on t only through the tower's motion: when that is the same as at
+    /// the last call (before and after the slew, the tower is at rest at fixed angles) they are
+    /// reused as they are, and only the road's part of the load is recomputed.
     pub fn prepare(&self, t: f64, u: &[f64], u_dot: &[f64]) {
-        let terms = self.slewing.tower.terms(&self.slewing.state(t));
+        let state = self.slewing.state(t);
+        let mut at = self.at.borrow_mut();
+        if let Some(same) = at.as_mut().filter(|a| a.state == state) {
+            let mut load = std::mem::take(&mut same.load);
+            self.road_load(&same.drive, u, u_dot, &mut load);
+            same.load = load;
+            return;
+        }
         let TimeVaryingTerms {
             mass,
             mass_rate,
             gyroscopic,
             stiffness_correction,
             load,
-        } = terms;
+        } = self.slewing.tower.terms(&state);
         let Some(mass) = mass.cholesky() else {
-            *self.at.borrow_mut() = None;
+            *at = None;
             return;
         };
-        let road =
-            self.bu * DVector::from_column_slice(u) + self.bv * DVector::from_column_slice(u_dot);
-        let load = road + load - &stiffness_correction * &self.q_static;
-        *self.at.borrow_mut() = Some(At {
-            mass,
-            damping: self.damping + mass_rate + gyroscopic,
-            stiffness: self.stiffness + stiffness_correction,
-            load,
+        let drive: Vec<f64> = (load - &stiffness_correction * &self.q_static)
+            .iter()
+            .copied()
+            .collect();
+        let mut with_road = vec![0.0; self.n];
+        self.road_load(&drive, u, u_dot, &mut with_road);
+        *at = Some(At {
+            state,
+            factor: rows(&mass.l()),
+            damping: rows(&(self.damping + mass_rate + gyroscopic)),
+            stiffness: rows(&(self.stiffness + stiffness_correction)),
+            drive,
+            load: with_road,
         });
     }
 
     /// x' = (x', M⁻¹(r − D x' − S x)) into `out` with the matrices last prepared.
     pub fn derivative(&self, x: &[f64], out: &mut [f64]) {
-        let n = x.len() / 2;
+        let n = self.n;
         let at = self.at.borrow();
         let Some(at) = at.as_ref() else {
             out.fill(f64::NAN);
             return;
         };
-        let (q, v) = (
-            DVector::from_column_slice(&x[..n]),
-            DVector::from_column_slice(&x[n..]),
-        );
-        let rhs = &at.load - &at.damping * &v - &at.stiffness * &q;
-        let a = at.mass.solve(&rhs);
-        out[..n].copy_from_slice(&x[n..]);
-        out[n..].copy_from_slice(a.as_slice());
+        let (q, v) = x.split_at(n);
+        let (rates, accelerations) = out.split_at_mut(n);
+        rates.copy_from_slice(v);
+        // rhs = r − D v − S q, then L y = rhs and Lᵀ a = y in place.
+        let rows = at.damping.chunks_exact(n).zip(at.stiffness.chunks_exact(n));
+        for ((out, (d, s)), r) in accelerations.iter_mut().zip(rows).zip(&at.load) {
+            *out = r
+                - d.iter().zip(v).map(|(a, b)| a * b).sum::<f64>()
+                - s.iter().zip(q).map(|(a, b)| a * b).sum::<f64>();
+        }
+        let l = &at.factor;
+        for i in 0..n {
+            let mut sum = accelerations[i];
+            for j in 0..i {
+                sum -= l[i * n + j] * accelerations[j];
+            }
+            accelerations[i] = sum / l[i * n + i];
+        }
+        for i in (0..n).rev() {
+            let mut sum = accelerations[i];
+            for j in i + 1..n {
+                sum -= l[j * n + i] * accelerations[j];
+            }
+            accelerations[i] = sum / l[i * n + i];
+        }
     }
 }
 
@@ -131,8 +196,16 @@ pub fn energy_slewing(
     let mut account = energy(system, layout, response);
     let q_static = system.static_equilibrium();
     let mut power = Vec::with_capacity(response.len());
+    let mut last: Option<(SlewState, TimeVaryingTerms)> = None;
     for k in 0..response.len() {
-        let terms = slewing.tower.terms(&slewing.state(response.t[k]));
+        // The terms of the last sample again while the tower's motion is the same.
+        let state = slewing.state(response.t[k]);
+        if last.as_ref().is_none_or(|(s, _)| *s != state) {
+            last = Some((state, slewing.tower.terms(&state)));
+        }
+        let Some((_, terms)) = &last else {
+            continue;
+        };
         let x = DVector::from_column_slice(response.q(k));
         let v = DVector::from_column_slice(response.q_dot(k));
         account.kinetic[k] = 0.5 * v.dot(&(&terms.mass * &v));
@@ -203,9 +276,14 @@ pub(crate) fn newmark(
             let Some(at) = at.as_ref() else {
                 return Err(ResponseError::NonFinite { t });
             };
-            let mass = at.mass.l() * at.mass.l().transpose();
-            let effective = mass + &at.damping * (GAMMA * dt) + &at.stiffness * (BETA * dt * dt);
-            let rhs = &at.load - &at.damping * &predictor_v - &at.stiffness * &predictor_q;
+            let matrix = |a: &[f64]| DMatrix::from_row_slice(n, n, a);
+            let l = matrix(&at.factor);
+            let (damping, stiffness) = (matrix(&at.damping), matrix(&at.stiffness));
+            let effective =
+                &l * l.transpose() + &damping * (GAMMA * dt) + &stiffness * (BETA * dt * dt);
+            let rhs = DVector::from_column_slice(&at.load)
+                - &damping * &predictor_v
+                - &stiffness * &predictor_q;
             effective
                 .lu()
                 .solve(&rhs)
