@@ -196,46 +196,95 @@ fn page(c: &mut dyn Canvas, width: f64, height: f64, title: &str) {
     c.text(width / 2.0, 20.0, title, &PAGE_TITLE);
 }
 
-/// Width and height of [`time_history`] [px].
-pub fn time_history_size() -> (f64, f64) {
+/// Width and height of [`time_history`] with `rows` coordinates [px].
+pub fn time_history_size(rows: usize) -> (f64, f64) {
     (
         MARGIN_L + 2.0 * PANEL_W + GAP_X + 20.0,
-        MARGIN_T + 3.0 * (PANEL_H + GAP_Y) + 10.0,
+        MARGIN_T + rows as f64 * (PANEL_H + GAP_Y) + 10.0,
     )
 }
 
-/// Six panels: y, θ, φ (left) and their rates (right) against time.
+/// One coordinate of the time history: its index in q and the panels' titles and axis labels.
+pub struct Trace {
+    pub index: usize,
+    pub name: &'static str,
+    pub unit: &'static str,
+    pub rate_name: &'static str,
+    pub rate_unit: &'static str,
+}
+
+/// The platform's y, θ, φ.
+pub const PLATFORM_TRACES: [Trace; 3] = [
+    Trace {
+        index: 0,
+        name: "y",
+        unit: "y [m]",
+        rate_name: "dy/dt",
+        rate_unit: "y' [m/s]",
+    },
+    Trace {
+        index: 1,
+        name: "θ (pitch)",
+        unit: "θ [rad]",
+        rate_name: "dθ/dt",
+        rate_unit: "θ' [rad/s]",
+    },
+    Trace {
+        index: 2,
+        name: "φ (roll)",
+        unit: "φ [rad]",
+        rate_name: "dφ/dt",
+        rate_unit: "φ' [rad/s]",
+    },
+];
+
+/// The tower's pitch and roll at coordinate indices `pitch`, `roll`.
+pub fn tower_traces(pitch: usize, roll: usize) -> [Trace; 2] {
+    [
+        Trace {
+            index: pitch,
+            name: "θ_w (tower pitch)",
+            unit: "θ_w [rad]",
+            rate_name: "dθ_w/dt",
+            rate_unit: "θ_w' [rad/s]",
+        },
+        Trace {
+            index: roll,
+            name: "φ_w (tower roll)",
+            unit: "φ_w [rad]",
+            rate_name: "dφ_w/dt",
+            rate_unit: "φ_w' [rad/s]",
+        },
+    ]
+}
+
+/// Two panels per traced coordinate: the coordinate (left) and its rate (right) against time.
 pub fn time_history(
     c: &mut dyn Canvas,
     r: &Response,
+    traces: &[&Trace],
     static_equilibrium: Option<&[f64]>,
     title: &str,
 ) {
-    let (width, height) = time_history_size();
+    let (width, height) = time_history_size(traces.len());
     page(c, width, height, title);
-    let names = [
-        ("y", "y [m]"),
-        ("θ (pitch)", "θ [rad]"),
-        ("φ (roll)", "φ [rad]"),
-    ];
-    let rates = [
-        ("dy/dt", "y' [m/s]"),
-        ("dθ/dt", "θ' [rad/s]"),
-        ("dφ/dt", "φ' [rad/s]"),
-    ];
-    let offset = static_equilibrium.unwrap_or(&[0.0, 0.0, 0.0]);
     let (t0, t1) = (r.t[0], r.t[r.len() - 1]);
     for col in 0..2 {
-        for dof in 0..3 {
+        for (row, trace) in traces.iter().enumerate() {
+            let dof = trace.index;
+            let offset = static_equilibrium
+                .and_then(|q| q.get(dof))
+                .copied()
+                .unwrap_or(0.0);
             let panel = Panel {
                 x0: MARGIN_L + col as f64 * (PANEL_W + GAP_X),
-                y0: MARGIN_T + 10.0 + dof as f64 * (PANEL_H + GAP_Y),
+                y0: MARGIN_T + 10.0 + row as f64 * (PANEL_H + GAP_Y),
                 width: PANEL_W,
             };
             let values: Vec<f64> = (0..r.len())
                 .map(|k| {
                     if col == 0 {
-                        r.q(k)[dof] + offset[dof]
+                        r.q(k)[dof] + offset
                     } else {
                         r.q_dot(k)[dof]
                     }
@@ -244,7 +293,11 @@ pub fn time_history(
             let (lo, hi) = range(values.iter().copied());
             let fx = |t: f64| panel.x0 + (t - t0) / (t1 - t0).max(1e-300) * PANEL_W;
             let fy = |v: f64| panel.y0 + PANEL_H - (v - lo) / (hi - lo) * PANEL_H;
-            let (name, unit) = if col == 0 { names[dof] } else { rates[dof] };
+            let (name, unit) = if col == 0 {
+                (trace.name, trace.unit)
+            } else {
+                (trace.rate_name, trace.rate_unit)
+            };
             panel.frame(c, name, "t [s]", unit);
             let xs: Vec<(f64, String)> = ticks(t0, t1)
                 .into_iter()

@@ -181,7 +181,7 @@ enum SlewEnds {
     Pair([f64; 2]),
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Clone, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ScenarioSlew {
     azimuth_deg: Option<SlewEnds>,
@@ -447,10 +447,21 @@ pub fn run(args: &SimulateArgs) -> Result<String, String> {
         .clone()
         .or_else(|| sim.plot.as_ref().map(|p| relative_to(scenario_path, p)));
     if let Some(path) = &plot_path {
-        let (width, height) = plot::time_history_size();
+        let mut traces: Vec<&plot::Trace> = plot::PLATFORM_TRACES.iter().collect();
+        let tower_traces = layout
+            .tower_frame()
+            .map(|f| plot::tower_traces(f.pitch, f.roll));
+        traces.extend(tower_traces.iter().flatten());
+        let (width, height) = plot::time_history_size(traces.len());
         let title = format!("{} — {}", model.display(), method.as_str());
         plot::write(path, width, height, |c| {
-            plot::time_history(c, &response, absolute.then_some(q_st.as_slice()), &title)
+            plot::time_history(
+                c,
+                &response,
+                &traces,
+                absolute.then_some(q_st.as_slice()),
+                &title,
+            )
         })
         .map_err(|e| format!("--plot {}: {e}", path.display()))?;
     }
@@ -784,12 +795,7 @@ fn build_slew(
         (tower.azimuth(), tower.azimuth()),
         (tower.elevation(), tower.elevation()),
     );
-    let file = file.map_or_else(ScenarioSlew::default, |f| ScenarioSlew {
-        azimuth_deg: f.azimuth_deg.clone(),
-        elevation_deg: f.elevation_deg.clone(),
-        duration: f.duration,
-        start: f.start,
-    });
+    let file = file.cloned().unwrap_or_default();
     if args.slew.is_none() {
         let from_file = |key: &str,
                          ends: &Option<SlewEnds>|

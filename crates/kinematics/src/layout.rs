@@ -196,6 +196,9 @@ impl Layout {
 
     /// Deflection of every element at `q` with no road input, e.g. the static deflections at
     /// the static equilibrium q_st (paper eq. 6, computed by the linear crate).
+    ///
+    /// # Panics
+    /// If `q` has fewer than [`Layout::dof`] entries.
     #[must_use]
     pub fn deflections(&self, q: &[f64]) -> Vec<f64> {
         let u = vec![0.0; self.inputs];
