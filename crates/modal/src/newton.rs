@@ -190,12 +190,26 @@ fn quotient(
     let a: Complex<f64> = z.iter().map(|v| v * v).sum();
     let b: Complex<f64> = z.iter().zip(cz).map(|(v, w)| v * w).sum();
     let d: Complex<f64> = z.iter().zip(lambda).map(|(v, l)| v * v * *l).sum();
-    let root = (b * b - a * d * 4.0).sqrt();
+    let root = principal_sqrt(b * b - a * d * 4.0);
     let (r1, r2) = ((-b + root) / (a * 2.0), (-b - root) / (a * 2.0));
     if (r1 - near).norm_sqr() <= (r2 - near).norm_sqr() {
         r1
     } else {
         r2
+    }
+}
+
+/// The principal square root by the real half-angle formulas (one real square root of |z|
+/// instead of the polar form's hypot and atan2: this is the iteration's hot path).
+fn principal_sqrt(z: Complex<f64>) -> Complex<f64> {
+    let modulus = (z.re * z.re + z.im * z.im).sqrt();
+    let x = (0.5 * (modulus + z.re.abs())).sqrt();
+    if x == 0.0 {
+        Complex::new(0.0, 0.0)
+    } else if z.re >= 0.0 {
+        Complex::new(x, z.im / (2.0 * x))
+    } else {
+        Complex::new(z.im.abs() / (2.0 * x), x.copysign(z.im))
     }
 }
 
@@ -276,6 +290,32 @@ fn converged(
         .map(|((zk, ck), l)| (zk * (s2 + l) + ck * s).norm_sqr())
         .sum();
     let z_norm: f64 = z.iter().map(Complex::norm_sqr).sum();
-    let size = s.norm_sqr() + s.norm() * scale_c + largest;
+    let size = s.norm_sqr() + s.norm_sqr().sqrt() * scale_c + largest;
     residual <= 1e-26 * size * size * z_norm
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn principal_square_root_matches_the_polar_form() {
+        for (re, im) in [
+            (4.0, 0.0),
+            (-4.0, 0.0),
+            (-4.0, -0.0),
+            (3.0, 4.0),
+            (-3.0, 4.0),
+            (-3.0, -4.0),
+            (1e-300, -2.0),
+            (0.0, 0.0),
+        ] {
+            let z = Complex::new(re, im);
+            let (a, b) = (principal_sqrt(z), z.sqrt());
+            assert!(
+                (a - b).norm() <= 1e-15 * b.norm().max(1e-300),
+                "{z}: {a} vs {b}"
+            );
+        }
+    }
 }
