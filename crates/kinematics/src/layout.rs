@@ -34,25 +34,10 @@ impl Layout {
     /// ```
     #[must_use]
     pub fn of(platform: &Platform) -> Self {
-        let mut coordinates: Vec<Coordinate> = DOF_NAMES
-            .iter()
-            .zip([Quantity::Length, Quantity::Angle, Quantity::Angle])
-            .map(|(name, quantity)| Coordinate {
-                name: (*name).to_string(),
-                quantity,
-            })
-            .collect();
+        let mut coordinates: Vec<Coordinate> = rigid(DOF_NAMES).collect();
         let tower = platform.tower().map(|t| {
             let first = coordinates.len();
-            coordinates.extend(
-                TOWER_DOF_NAMES
-                    .iter()
-                    .zip([Quantity::Length, Quantity::Angle, Quantity::Angle])
-                    .map(|(name, quantity)| Coordinate {
-                        name: (*name).to_string(),
-                        quantity,
-                    }),
-            );
+            coordinates.extend(rigid(TOWER_DOF_NAMES));
             BodyFrame {
                 bounce: first,
                 pitch: first + 1,
@@ -207,6 +192,17 @@ impl Layout {
             .map(|e| e.deflection(q, &u, Rotation::SmallAngle))
             .collect()
     }
+}
+
+/// A rigid body's bounce, pitch and roll coordinates.
+fn rigid(names: [&'static str; 3]) -> impl Iterator<Item = Coordinate> {
+    names
+        .into_iter()
+        .zip([Quantity::Length, Quantity::Angle, Quantity::Angle])
+        .map(|(name, quantity)| Coordinate {
+            name: name.to_string(),
+            quantity,
+        })
 }
 
 fn element(
