@@ -400,3 +400,41 @@ fn newton_route_accepts_the_examples_and_matches_schur() {
         ModalAnalysis::of(&sys, &o).unwrap()
     );
 }
+
+#[test]
+fn tower_frf_matches_a_long_simulation() {
+    use roverdyn::excitation::Harmonic;
+    use roverdyn::response::frf::{InputPattern, frequency_response};
+    use roverdyn::response::{Method, SimulationOptions, simulate};
+    // The payload's transmissibility by the FRF and by a 20 s dopri5 run from rest (the
+    // transient has decayed to < 1e-6: the slowest decay rate is 0.76 1/s).
+    let p = tower_model();
+    let system = p.linear_system().unwrap();
+    let (w, a) = (40.0, 0.01);
+    let bounce = InputPattern::Bounce.weights(&p);
+    let h = &frequency_response(&system, &[bounce], &[w])[0];
+    let road = Harmonic::uniform(6, a, w, 0.0).unwrap();
+    let options = SimulationOptions {
+        duration: 20.0,
+        dt: 2.5e-4,
+        method: Method::Dopri5,
+        rtol: 1e-11,
+        atol: 1e-14,
+        ..SimulationOptions::default()
+    };
+    let r = simulate(&system, &road, &options).unwrap();
+    let period = (std::f64::consts::TAU / w / options.dt).ceil() as usize;
+    let names = roverdyn::kinematics::Layout::of(&p).names().join(",");
+    for (i, (hi, name)) in h.iter().zip(names.split(',')).enumerate() {
+        let expected = a * hi.norm();
+        let simulated = (r.len() - 2 * period..r.len())
+            .map(|k| r.q(k)[i].abs())
+            .fold(0.0, f64::max);
+        // Sampling reads a peak low by at most (w dt)^2 / 8 = 1.3e-5.
+        let rel = (simulated - expected).abs() / expected;
+        assert!(
+            rel < 2e-5,
+            "{name}: FRF {expected:e} vs simulated {simulated:e} ({rel:e})"
+        );
+    }
+}
