@@ -192,7 +192,7 @@ fn bad_inputs_exit_2_with_one_message_naming_file_and_key() {
         (
             "wrong_type.toml",
             GOOD.replace("mass = 144.0", "mass = \"heavy\""),
-            vec!["line 2", "body: `mass`: invalid type"],
+            vec!["line 2", "body.mass: invalid type"],
         ),
         (
             "two.toml",
@@ -637,7 +637,7 @@ fn bad_tower_and_wheel_values_exit_2_naming_the_key() {
         (
             "rotor_mass_type.toml",
             tower_with("mass = 7.0", "mass = \"heavy\""),
-            vec!["tower.rotor: `mass`: invalid type: string \"heavy\""],
+            vec!["tower.rotor.mass: invalid type: string \"heavy\""],
         ),
         (
             "body_inertia.toml",
@@ -655,7 +655,7 @@ fn bad_tower_and_wheel_values_exit_2_naming_the_key() {
                 "base = { x = 0.05, y = 0.12, z = 0.0 }",
                 "base = { x = 0.05, z = 0.0 }",
             ),
-            vec!["tower: `base`: missing field `y`"],
+            vec!["tower.base: missing field `y`"],
         ),
         (
             "two_mounts.toml",

@@ -96,7 +96,7 @@ impl Platform {
     ///
     /// # Errors
     /// [`ModelError::Syntax`] (TOML syntax, unknown or missing keys, wrong types; with line,
-    /// column and the key path, e.g. `body: \`mass\``) or [`ModelError::InFile`] wrapping the
+    /// column and the key path, e.g. `body.mass`) or [`ModelError::InFile`] wrapping the
     /// validation error of a value.
     ///
     /// # Example
@@ -236,33 +236,37 @@ impl TowerTable {
     }
 }
 
-/// The key path of a deserialization error as the validation messages spell it:
-/// `body: \`mass\``, `tower.mount 2: \`stiffness\``, `suspension 3` (1-based positions).
-/// With `table_only`, the last key is left out.
+/// The key path of a deserialization error, dotted as TOML writes it, with array tables by
+/// their 1-based position and a colon after it: `body.mass`, `tower.rotor.mass`,
+/// `tower.mount 2: stiffness`, `suspension 3` (the form of the validation messages' parts).
+/// With `table_only`, a last key is left out.
 fn key_path(path: &serde_path_to_error::Path, table_only: bool) -> String {
     use serde_path_to_error::Segment;
-    let mut table = String::new();
-    let mut key: Option<String> = None;
-    for segment in path.iter() {
-        if let Some(k) = key.take() {
-            if !table.is_empty() {
-                table.push('.');
-            }
-            table.push_str(&k);
-        }
+    let mut segments: Vec<&Segment> = path.iter().collect();
+    if table_only && matches!(segments.last(), Some(Segment::Map { .. })) {
+        segments.pop();
+    }
+    let mut out = String::new();
+    let mut after_index = false;
+    for segment in segments {
         match segment {
-            Segment::Seq { index } => table.push_str(&format!(" {}", index + 1)),
-            Segment::Map { key: k } => key = Some(k.clone()),
-            Segment::Enum { variant } => key = Some(variant.clone()),
+            Segment::Seq { index } => {
+                out.push_str(&format!(" {}", index + 1));
+                after_index = true;
+            }
+            Segment::Map { key } | Segment::Enum { variant: key } => {
+                if after_index {
+                    out.push_str(": ");
+                } else if !out.is_empty() {
+                    out.push('.');
+                }
+                out.push_str(key);
+                after_index = false;
+            }
             Segment::Unknown => {}
         }
     }
-    match (table.is_empty(), key) {
-        (_, None) => table,
-        (_, Some(_)) if table_only => table,
-        (true, Some(k)) => format!("`{k}`"),
-        (false, Some(k)) => format!("{table}: `{k}`"),
-    }
+    out
 }
 
 /// 1-based line and column (in characters) of byte offset `offset` in `text`.
@@ -331,12 +335,12 @@ damping = 80.0
         let msg = parse(&text).unwrap_err().to_string();
         assert_eq!(
             msg,
-            "m.toml: line 3, column 8: body: `mass`: invalid type: string \"heavy\", expected f64"
+            "m.toml: line 3, column 8: body.mass: invalid type: string \"heavy\", expected f64"
         );
         let text = GOOD.replace("z = -0.3", "z = true");
         let msg = parse(&text).unwrap_err().to_string();
         assert!(
-            msg.contains("suspension 2: `z`: invalid type: boolean"),
+            msg.contains("suspension 2: z: invalid type: boolean"),
             "{msg}"
         );
         let text = format!("{GOOD}{TOWER}").replace(
@@ -345,7 +349,7 @@ damping = 80.0
         );
         let msg = parse(&text).unwrap_err().to_string();
         assert!(
-            msg.contains("tower.mount 2: `name`: invalid type: integer"),
+            msg.contains("tower.mount 2: name: invalid type: integer"),
             "{msg}"
         );
     }
