@@ -159,6 +159,14 @@ fn decimate(t: &[f64], v: &[f64], buckets: usize) -> Vec<(f64, f64)> {
     out
 }
 
+/// Linear ticks covering \[lo, hi\] as (pixel, label) pairs, placed by `to_pixel`.
+fn linear_ticks(lo: f64, hi: f64, to_pixel: impl Fn(f64) -> f64) -> Vec<(f64, String)> {
+    ticks(lo, hi)
+        .into_iter()
+        .map(|v| (to_pixel(v), label(v)))
+        .collect()
+}
+
 /// One panel: frame, title, axis labels, ticks with grid lines.
 struct Panel {
     x0: f64,
@@ -299,15 +307,7 @@ pub fn time_history(
                 (trace.rate_name, trace.rate_unit)
             };
             panel.frame(c, name, "t [s]", unit);
-            let xs: Vec<(f64, String)> = ticks(t0, t1)
-                .into_iter()
-                .map(|t| (fx(t), label(t)))
-                .collect();
-            let ys: Vec<(f64, String)> = ticks(lo, hi)
-                .into_iter()
-                .map(|v| (fy(v), label(v)))
-                .collect();
-            panel.grid(c, &xs, &ys);
+            panel.grid(c, &linear_ticks(t0, t1, fx), &linear_ticks(lo, hi, fy));
             let points: Vec<(f64, f64)> = decimate(&r.t, &values, 1500)
                 .into_iter()
                 .map(|(t, v)| (fx(t), fy(v)))
@@ -471,15 +471,7 @@ pub fn modal_map(c: &mut dyn Canvas, map: &MapCurves, file: (f64, &[f64]), title
         let fx = |a: f64| panel.x0 + (a - a0) / (a1 - a0).max(1e-300) * PANEL_W;
         let fy = |v: f64| panel.y0 + PANEL_H - (v - lo) / (hi - lo) * PANEL_H;
         panel.frame(c, &format!("ω{}", j + 1), "azimuth [deg]", "ω [rad/s]");
-        let xs: Vec<(f64, String)> = ticks(a0, a1)
-            .into_iter()
-            .map(|t| (fx(t), label(t)))
-            .collect();
-        let ys: Vec<(f64, String)> = ticks(lo, hi)
-            .into_iter()
-            .map(|v| (fy(v), label(v)))
-            .collect();
-        panel.grid(c, &xs, &ys);
+        panel.grid(c, &linear_ticks(a0, a1, fx), &linear_ticks(lo, hi, fy));
         for (k, (_, series)) in map.curves.iter().enumerate() {
             let points: Vec<(f64, f64)> = decimate(&map.azimuths, &series[j], 1500)
                 .into_iter()

@@ -102,12 +102,7 @@ pub(crate) fn reduce_general(l: &DMatrix<f64>, a: &DMatrix<f64>) -> DMatrix<f64>
 
 /// `L⁻¹ A L⁻ᵀ`, symmetrized against rounding.
 pub(crate) fn reduce(l: &DMatrix<f64>, a: &DMatrix<f64>) -> DMatrix<f64> {
-    let y = l
-        .solve_lower_triangular(a)
-        .expect("L has a positive diagonal");
-    let r = l
-        .solve_lower_triangular(&y.transpose())
-        .expect("L has a positive diagonal");
+    let r = reduce_general(l, a);
     (&r + r.transpose()) * 0.5
 }
 

@@ -287,6 +287,11 @@ pub(crate) fn dopri5(
     rec.finish(evaluations)
 }
 
+/// Newmark's β of the average-acceleration method.
+pub(crate) const NEWMARK_BETA: f64 = 0.25;
+/// Newmark's γ of the average-acceleration method.
+pub(crate) const NEWMARK_GAMMA: f64 = 0.5;
+
 /// Newmark-β with β = ¼, γ = ½ (average acceleration), in acceleration form:
 /// (M + γΔt C + βΔt² K) a_{k+1} = w_{k+1} − C (v_k + (1−γ)Δt a_k) − K (x_k + Δt v_k + (½−β)Δt² a_k),
 /// then x_{k+1} = x_k + Δt v_k + Δt² ((½−β) a_k + β a_{k+1}), v_{k+1} = v_k + Δt ((1−γ) a_k + γ a_{k+1}).
@@ -298,8 +303,7 @@ pub(crate) fn newmark(
     dt: f64,
     steps: usize,
 ) -> Result<(), ResponseError> {
-    const BETA: f64 = 0.25;
-    const GAMMA: f64 = 0.5;
+    use self::{NEWMARK_BETA as BETA, NEWMARK_GAMMA as GAMMA};
     let n = p.n;
     let (mm, cc, kk) = (system.mass(), system.damping(), system.stiffness());
     let bu = system.road_displacement_input();

@@ -251,8 +251,7 @@ pub(crate) fn newmark(
     dt: f64,
     steps: usize,
 ) -> Result<(), ResponseError> {
-    const BETA: f64 = 0.25;
-    const GAMMA: f64 = 0.5;
+    use crate::integrators::{NEWMARK_BETA as BETA, NEWMARK_GAMMA as GAMMA};
     let n = p.n;
     let mut rec = crate::dense::Recorder::new(out, p, steps + 1);
     let (mut u, mut u_dot) = (vec![0.0; p.inputs], vec![0.0; p.inputs]);
