@@ -991,6 +991,21 @@ fn simulate_slewing_tower_writes_angles_and_drive_work() {
             "`slew-duration` must be > 0 s",
         ),
         (vec!["--slew-duration", "1"], "--slew-duration needs --slew"),
+        (
+            vec![
+                "--slew",
+                "azimuth_deg=0:90",
+                "--slew-duration",
+                "0.01",
+                "--method",
+                "rk4",
+            ],
+            "rk4 with dt = 0.001 s would step over the 0.01 s slew",
+        ),
+        (
+            vec!["--slew", "azimuth_deg=0:1e300", "--slew-duration", "1e-300"],
+            "the solution became non-finite at t = 0 s",
+        ),
     ] {
         let mut all = vec!["simulate", "examples/tower.toml", "--duration", "1"];
         all.extend(args.iter());
@@ -1039,4 +1054,8 @@ fn modal_azimuth_rate_adds_the_gyroscopic_terms() {
     let bare = roverdyn(&["modal", "examples/paper.toml", "--azimuth-rate", "3"]);
     assert_eq!(bare.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&bare.stderr).contains("--azimuth-rate needs a [tower]"));
+    let huge = roverdyn(&["modal", "examples/tower.toml", "--azimuth-rate", "1e200"]);
+    assert_eq!(huge.status.code(), Some(2));
+    assert!(huge.stdout.is_empty());
+    assert!(String::from_utf8_lossy(&huge.stderr).contains("fail the Vieta check"));
 }

@@ -101,7 +101,7 @@ pub fn text(
     if let Some(t) = platform.tower() {
         let _ = writeln!(
             out,
-            "Tower: m_w = {} kg on {} mounts, azimuth {} deg, elevation {} deg\n",
+            "Tower: m_w = {} kg on {} mounts, azimuth {:.6} deg, elevation {:.6} deg\n",
             t.mass(),
             t.mounts().len(),
             t.azimuth().to_degrees(),

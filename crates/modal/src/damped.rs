@@ -119,7 +119,10 @@ pub fn damped_modes_eigen(
 /// [`damped_modes_eigen`] (Schur of the balanced state matrix, then null vectors).
 ///
 /// # Errors
-/// [`ModalError::Shape`] if V or S is not n × n, otherwise as [`damped_modes_eigen`].
+/// [`ModalError::Shape`] if V or S is not n × n, [`ModalError::Inaccurate`] when the
+/// eigenvalues fail the Vieta check (their sum against −tr of the reduced velocity term, the
+/// product of their magnitudes against |det| of the reduced displacement term, to
+/// [`VIETA_TOLERANCE`]), otherwise as [`damped_modes_eigen`].
 pub fn damped_modes_gyroscopic(
     system: &LinearSystem,
     velocity: &DMatrix<f64>,
@@ -142,9 +145,38 @@ pub fn damped_modes_gyroscopic(
         system.stiffness() + displacement,
     );
     let l = system.mass_cholesky_factor();
-    let reduced = (reduce_general(l, &stiffness), reduce_general(l, &damping));
-    eigen_route(reduced, system.mass(), &damping, &stiffness, options)
+    let (k, c) = (reduce_general(l, &stiffness), reduce_general(l, &damping));
+    let (trace, log_det) = (-c.trace(), k.determinant().abs().ln());
+    let modes = eigen_route((k, c), system.mass(), &damping, &stiffness, options)?;
+    // Vieta on all 2n eigenvalues of the state matrix: Σ s = −tr C̃ and Π |s| = |det K̃|.
+    // Terms far larger than K (a huge slew rate) leave the small roots without digits; say so.
+    let all: Vec<Complex<f64>> = modes
+        .iter()
+        .flat_map(|m| {
+            if m.eigenvalue.im > 0.0 {
+                vec![m.eigenvalue, m.eigenvalue.conj()]
+            } else {
+                vec![m.eigenvalue]
+            }
+        })
+        .collect();
+    let sum: f64 = all.iter().map(|s| s.re).sum();
+    let scale: f64 = all.iter().map(|s| s.norm()).sum();
+    let log_product: f64 = all.iter().map(|s| s.norm().ln()).sum();
+    let trace_error = (sum - trace).abs() / scale.max(f64::MIN_POSITIVE);
+    let det_error = (log_product - log_det).abs();
+    if !(trace_error <= VIETA_TOLERANCE && det_error <= VIETA_TOLERANCE * all.len() as f64) {
+        return Err(ModalError::Inaccurate {
+            route: "gyroscopic state-space eigenproblem",
+            trace_error,
+            det_error,
+        });
+    }
+    Ok(modes)
 }
+
+/// Relative tolerance of the Vieta check of [`damped_modes_gyroscopic`].
+pub const VIETA_TOLERANCE: f64 = 1e-8;
 
 /// The Schur route with the reduced K̃ = L⁻¹KL⁻ᵀ, C̃ = L⁻¹CL⁻ᵀ (M = L Lᵀ), and the
 /// unreduced M, C, K for the null vectors.

@@ -54,4 +54,17 @@ pub enum ModalError {
         /// Columns given.
         cols: usize,
     },
+    /// The eigenvalues do not reproduce the trace and determinant of their matrix: rounding
+    /// has taken the digits of some of them.
+    #[error(
+        "{route}: the eigenvalues fail the Vieta check (sum off by {trace_error:e} of their magnitudes, log of the product off by {det_error:e}); the added terms are too large against K for double precision"
+    )]
+    Inaccurate {
+        /// Which route.
+        route: &'static str,
+        /// |Σ s + tr C̃| / Σ |s|.
+        trace_error: f64,
+        /// |Σ ln|s| − ln|det K̃||.
+        det_error: f64,
+    },
 }

@@ -37,7 +37,7 @@ pub use analysis::{
     DEFAULT_CRITICAL_TOLERANCE, DEFAULT_NORMALIZATION_TOLERANCE, ModalAnalysis, ModalOptions, Route,
 };
 pub use damped::{
-    DampedMode, Regime, classify, damped_modes_eigen, damped_modes_gyroscopic,
+    DampedMode, Regime, VIETA_TOLERANCE, classify, damped_modes_eigen, damped_modes_gyroscopic,
     damped_modes_polynomial,
 };
 pub use error::ModalError;

@@ -91,4 +91,18 @@ pub enum ResponseError {
         "method `exact` cannot integrate a slewing tower (its matrix exponential needs constant coefficients); use rk4, dopri5 or newmark"
     )]
     ExactWhileSlewing,
+    /// A fixed step too long to follow the slew's motion.
+    #[error(
+        "{method} with dt = {dt} s would step over the {slew} s slew: it needs dt <= slew duration / {steps}; use a smaller dt or dopri5"
+    )]
+    SlewNotResolved {
+        /// The method.
+        method: &'static str,
+        /// The step.
+        dt: f64,
+        /// The slew's duration.
+        slew: f64,
+        /// The fewest steps a slew needs.
+        steps: f64,
+    },
 }

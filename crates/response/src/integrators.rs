@@ -252,6 +252,11 @@ pub(crate) fn dopri5(
             err += (e / scale(x[i], x_new[i])).powi(2);
         }
         let err = (err / m as f64).sqrt();
+        // A non-finite stage (the forcing or the state overflowed) gives a NaN error estimate,
+        // under which no step size would ever be accepted or rejected sensibly: stop here.
+        if !err.is_finite() {
+            return Err(ResponseError::NonFinite { t });
+        }
         if err <= 1.0 {
             let t_new = t + h_step;
             // Dense output for every sample inside (t, t_new].

@@ -287,6 +287,10 @@ pub fn simulate_into(
     }
 }
 
+/// Fixed-step methods (rk4, newmark) must take at least this many steps during a slew, or they
+/// would step over its motion.
+pub const MIN_STEPS_PER_SLEW: f64 = 20.0;
+
 /// Simulates `system` while its tower slews (see the `slewing` equations in the crate docs):
 /// rk4, dopri5 (which steps onto the slew's start and end, where the motion's jerk jumps) and
 /// newmark integrate the time-varying system; initial conditions are relative to the static
@@ -294,8 +298,10 @@ pub fn simulate_into(
 /// equations.
 ///
 /// # Errors
-/// As [`simulate`], and [`ResponseError::ExactWhileSlewing`] for [`Method::Exact`] (the
-/// matrix exponential needs constant coefficients). The rk4 stability check uses the frozen
+/// As [`simulate`], [`ResponseError::ExactWhileSlewing`] for [`Method::Exact`] (the
+/// matrix exponential needs constant coefficients), and [`ResponseError::SlewNotResolved`]
+/// when a fixed step (rk4, newmark) is longer than the slew's duration over
+/// [`MIN_STEPS_PER_SLEW`]. The rk4 stability check uses the frozen
 /// systems at the slew's start and end angles.
 pub fn simulate_slewing(
     system: &LinearSystem,
@@ -307,6 +313,15 @@ pub fn simulate_slewing(
         return Err(ResponseError::ExactWhileSlewing);
     }
     let (x0, steps) = check(system, road, options)?;
+    let [start, end] = slewing.slew.breakpoints();
+    if options.method != Method::Dopri5 && options.dt > (end - start) / MIN_STEPS_PER_SLEW {
+        return Err(ResponseError::SlewNotResolved {
+            method: options.method.as_str(),
+            dt: options.dt,
+            slew: end - start,
+            steps: MIN_STEPS_PER_SLEW,
+        });
+    }
     let mut problem = dense::Problem::new(system, road);
     problem.turning = Some(slewing::Ltv::new(system, *slewing));
     let mut out = Response::default();
