@@ -20,6 +20,14 @@ fn config() -> ProptestConfig {
     }
 }
 
+/// Relative tolerance for a frequency ω computed beside a fastest one ω_max by a backward-stable
+/// eigensolver: its backward error is ε·ω_max² in ω², so a slow mode keeps only
+/// δω/ω ≈ ε (ω_max/ω)² / 2 (a 0.06 rad/s mode beside a 1260 rad/s one: 1e-8). The bound is that
+/// with a margin of 16, on top of 1e-9.
+fn eigen_tolerance(omega: f64, fastest: f64) -> f64 {
+    1e-9 + 8.0 * f64::EPSILON * (fastest / omega).powi(2)
+}
+
 /// Largest relative entry difference, scaled by the larger matrix's largest entry.
 fn matrix_rel(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
     (a - b).amax() / a.amax().max(b.amax())
@@ -328,8 +336,10 @@ proptest! {
             undamped_modes_eigen(&sys, &ModalOptions::default()).unwrap().iter().map(|m| m.omega).collect::<Vec<_>>()
         };
         let (w0, w1) = (freq(0.4), freq(0.4 + std::f64::consts::PI));
+        let fastest = w1.iter().copied().fold(0.0, f64::max);
         for (a, b) in w0.iter().zip(&w1) {
-            prop_assert!((a - b).abs() <= 1e-9 * b, "{a} vs {b}");
+            let bound = eigen_tolerance(*b, fastest);
+            prop_assert!((a - b).abs() <= bound * b, "{a} vs {b}: {:e} > {bound:e}", (a - b).abs() / b);
         }
     }
 }
@@ -380,9 +390,21 @@ proptest! {
         if let Some(newton) = damped_modes_newton(&sys, &undamped, &o) {
             let schur = damped_modes_eigen(&sys, &o).unwrap();
             prop_assert_eq!(newton.len(), schur.len());
+            let fastest = schur.iter().map(|m| m.eigenvalue.norm()).fold(0.0, f64::max);
             for (a, b) in newton.iter().zip(&schur) {
                 let rel = (a.eigenvalue - b.eigenvalue).norm() / b.eigenvalue.norm();
-                prop_assert!(rel < 1e-9, "{} vs {}: {rel:e}", a.eigenvalue, b.eigenvalue);
+                let bound = eigen_tolerance(b.eigenvalue.norm(), fastest);
+                prop_assert!(rel < bound, "{} vs {}: {rel:e} > {bound:e}", a.eigenvalue, b.eigenvalue);
+            }
+            // Undamped, the refined roots are ±iω of analysis I, which keeps the slow modes'
+            // digits: the sharper check of the two where it applies.
+            if sys.damping().amax() == 0.0 {
+                for (a, u) in newton.iter().zip(undamped.iter()) {
+                    let rel = (a.eigenvalue - Complex::new(0.0, u.omega)).norm() / u.omega;
+                    prop_assert!(rel < 1e-12, "{} vs i{}: {rel:e}", a.eigenvalue, u.omega);
+                }
+            }
+            for a in newton.iter() {
                 // Both shapes are null vectors of P(s): compare the residuals, not the vectors
                 // (a near-double root leaves the vector free within its plane).
                 let q = MatrixPolynomial::damped(sys.mass(), sys.damping(), sys.stiffness());
