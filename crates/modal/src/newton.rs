@@ -98,12 +98,14 @@ struct Workspace {
     n: usize,
     /// C̃, row-major.
     c: Vec<f64>,
-    /// P(s), overwritten by its LU factors (row-major).
+    /// P(s) in elimination order, overwritten by its upper factor (row-major).
     p: Vec<Complex<f64>>,
     /// C̃ z.
     cz: Vec<Complex<f64>>,
     /// Right-hand side, then the solution.
     w: Vec<Complex<f64>>,
+    /// `w` in the elimination order.
+    x: Vec<Complex<f64>>,
 }
 
 impl Workspace {
@@ -116,6 +118,7 @@ impl Workspace {
             p: vec![zero; n * n],
             cz: vec![zero; n],
             w: vec![zero; n],
+            x: vec![zero; n],
         }
     }
 
@@ -126,54 +129,61 @@ impl Workspace {
         }
     }
 
-    /// w ← P(s)⁻¹ w by LU with partial pivoting, P(s) = s² I + s C̃ + Λ. `false` if a pivot
-    /// vanishes (s is then an eigenvalue to rounding).
-    fn solve(&mut self, lambda: &[f64], s: Complex<f64>) -> bool {
+    /// w ← P(s)⁻¹ w, P(s) = s² I + s C̃ + Λ, with mode `j` eliminated last. P is complex
+    /// symmetric, so Gaussian elimination without pivoting keeps every trailing block
+    /// symmetric and only the upper triangle is updated (n³/6 operations, half of LU). The
+    /// pivots of the other modes are ≈ ω_k² − ω_j² (separated modes, light damping); the last
+    /// one, mode j's own, is the one that vanishes at the eigenvalue, as inverse iteration
+    /// wants. Without pivoting a poor pivot can cost digits; the caller's residual test then
+    /// fails and the Schur route answers. `false` if a pivot is exactly zero or the solution
+    /// is not finite.
+    fn solve(&mut self, lambda: &[f64], s: Complex<f64>, j: usize) -> bool {
         let n = self.n;
         let s2 = s * s;
-        for (p, c) in self.p.iter_mut().zip(&self.c) {
-            *p = s * *c;
-        }
-        for (a, l) in lambda.iter().enumerate() {
-            self.p[a * n + a] += s2 + *l;
+        // Row/column a of the permuted matrix is mode order[a]: all but j, then j.
+        let order = |a: usize| {
+            if a + 1 == n {
+                j
+            } else if a < j {
+                a
+            } else {
+                a + 1
+            }
+        };
+        for a in 0..n {
+            let (ra, ca) = (order(a), a * n);
+            for b in a..n {
+                self.p[ca + b] = s * self.c[ra * n + order(b)];
+            }
+            self.p[ca + a] += s2 + lambda[ra];
+            self.x[a] = self.w[ra];
         }
         for k in 0..n {
-            let pivot_row = (k..n)
-                .max_by(|&x, &y| {
-                    self.p[x * n + k]
-                        .norm_sqr()
-                        .total_cmp(&self.p[y * n + k].norm_sqr())
-                })
-                .unwrap_or(k);
-            if self.p[pivot_row * n + k].norm_sqr() == 0.0 {
+            let pivot = self.p[k * n + k];
+            if pivot.norm_sqr() == 0.0 {
                 return false;
             }
-            if pivot_row != k {
-                for b in 0..n {
-                    self.p.swap(k * n + b, pivot_row * n + b);
-                }
-                self.w.swap(k, pivot_row);
-            }
-            let inverse = self.p[k * n + k].inv();
+            let inverse = pivot.inv();
             for r in k + 1..n {
-                let factor = self.p[r * n + k] * inverse;
-                if factor.norm_sqr() == 0.0 {
-                    continue;
+                let factor = self.p[k * n + r] * inverse;
+                let (upper, lower) = self.p.split_at_mut(r * n);
+                let (pivot_row, row) = (&upper[k * n + r..k * n + n], &mut lower[r..n]);
+                for (target, source) in row.iter_mut().zip(pivot_row) {
+                    *target -= factor * *source;
                 }
-                for b in k + 1..n {
-                    let sub = factor * self.p[k * n + b];
-                    self.p[r * n + b] -= sub;
-                }
-                let sub = factor * self.w[k];
-                self.w[r] -= sub;
+                let sub = factor * self.x[k];
+                self.x[r] -= sub;
             }
         }
         for k in (0..n).rev() {
-            let mut sum = self.w[k];
+            let mut sum = self.x[k];
             for b in k + 1..n {
-                sum -= self.p[k * n + b] * self.w[b];
+                sum -= self.p[k * n + b] * self.x[b];
             }
-            self.w[k] = sum / self.p[k * n + k];
+            self.x[k] = sum / self.p[k * n + k];
+        }
+        for a in 0..n {
+            self.w[order(a)] = self.x[a];
         }
         self.w.iter().all(|v| v.re.is_finite() && v.im.is_finite())
     }
@@ -249,7 +259,7 @@ fn refine(
         for ((w, zk), ck) in work.w.iter_mut().zip(&z).zip(&work.cz) {
             *w = zk * (s * 2.0) + ck;
         }
-        if !work.solve(lambda, s) {
+        if !work.solve(lambda, s, j) {
             break;
         }
         let (imax, _) = work.w.iter().enumerate().fold((0, 0.0), |acc, (i, v)| {

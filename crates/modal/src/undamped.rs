@@ -63,6 +63,7 @@ pub fn undamped_modes_eigen(
     let eig = SymmetricEigen::new(reduced);
     let mut order: Vec<usize> = (0..system.dof()).collect();
     order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
+    let lt = l.transpose();
     order
         .into_iter()
         .map(|j| {
@@ -74,8 +75,7 @@ pub fn undamped_modes_eigen(
                 });
             }
             let v = eig.eigenvectors.column(j).into_owned();
-            let phi = l
-                .transpose()
+            let phi = lt
                 .solve_upper_triangular(&v)
                 .expect("L has a positive diagonal");
             Ok(UndampedMode::from_shape(
