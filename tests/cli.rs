@@ -1059,3 +1059,36 @@ fn modal_azimuth_rate_adds_the_gyroscopic_terms() {
     assert!(huge.stdout.is_empty());
     assert!(String::from_utf8_lossy(&huge.stderr).contains("fail the Vieta check"));
 }
+
+/// Newmark with a step too coarse for the stiffest mode still answers (exit 0, the CSV on
+/// stdout) but says so on stderr; with a fine step it is silent.
+#[test]
+fn newmark_warns_when_its_step_is_too_coarse() {
+    let coarse = roverdyn(&[
+        "simulate",
+        "examples/paper.toml",
+        "--method",
+        "newmark",
+        "--dt",
+        "0.02",
+        "--duration",
+        "1",
+    ]);
+    assert_eq!(coarse.status.code(), Some(0));
+    assert!(coarse.stdout.starts_with(b"t,y,theta,phi"));
+    let msg = String::from_utf8(coarse.stderr).unwrap();
+    assert!(
+        msg.contains("warning: newmark with dt = 0.02 s takes 6.74 steps per period"),
+        "{msg}"
+    );
+    let fine = roverdyn(&[
+        "simulate",
+        "examples/paper.toml",
+        "--method",
+        "newmark",
+        "--duration",
+        "1",
+    ]);
+    assert_eq!(fine.status.code(), Some(0));
+    assert!(fine.stderr.is_empty());
+}

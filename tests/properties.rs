@@ -360,7 +360,10 @@ proptest! {
         let sys = LinearSystem::from_platform(&p).unwrap();
         let fastest = damped_modes_eigen(&sys, &ModalOptions::default()).unwrap().iter().map(|m| m.omega_n()).fold(0.0, f64::max);
         let dt = (std::f64::consts::TAU / fastest / 240.0).min(1e-3);
-        let duration = 600.0 * dt;
+        // The audit integrates the sampled drive power by Simpson's rule, whose error falls as
+        // (Δt / slew)⁴ whatever the solver's tolerance: a slew of 1200 samples keeps it below
+        // 1e-6 of the work even for a heavy rotor slewing fast (300 samples left 2e-4).
+        let duration = 2400.0 * dt;
         let slew = Slew::new((ends.0, ends.1), (ends.2, ends.3), 0.1 * duration, 0.5 * duration).unwrap();
         let tower = TurningTower::new(&p).unwrap();
         let slewing = Slewing { tower: &tower, slew: &slew };

@@ -424,6 +424,18 @@ pub fn run(args: &SimulateArgs) -> Result<String, String> {
         None => simulate(&system, road.as_ref(), &options),
     }
     .map_err(|e| e.to_string())?;
+    if method == Method::Newmark {
+        let (steps, omega) = roverdyn::response::steps_per_period(&system, options.dt);
+        if steps < roverdyn::response::NEWMARK_MIN_STEPS_PER_PERIOD {
+            eprintln!(
+                "warning: newmark with dt = {} s takes {steps:.2} steps per period of the stiffest \
+                 mode ({omega:.4} rad/s); below {} its period and amplitude errors grow \
+                 (≈ (omega dt)²/12): use a smaller --dt or another method",
+                options.dt,
+                roverdyn::response::NEWMARK_MIN_STEPS_PER_PERIOD
+            );
+        }
+    }
 
     let absolute = args.absolute || sim.absolute.unwrap_or(false);
     let with_energy = args.energy || sim.energy.unwrap_or(false);

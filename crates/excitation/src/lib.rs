@@ -40,7 +40,7 @@ pub use error::ExcitationError;
 pub use harmonic::{Harmonic, HarmonicInput};
 pub use profile::{
     Flat, HarmonicProfile, ISO8608_N0, Iso8608, MeasuredProfile, MovingRoad, Obstacle,
-    ObstacleShape, Profile, check_coverage, read_profile_csv,
+    ObstacleShape, Profile, STEPS_PER_BUMP, check_coverage, read_profile_csv,
 };
 pub use slew::Slew;
 
@@ -57,6 +57,43 @@ pub trait RoadInput: std::fmt::Debug + Send + Sync {
     fn is_silent(&self) -> bool {
         false
     }
+
+    /// The times in `[from, to]` \[s\] where some u_i or u_i' is not smooth (an obstacle's
+    /// ends, a ramp's ends, a measured profile's vertices — each suspension at its own time),
+    /// ascending and without repeats. Solvers never step across one: adaptive steps land on
+    /// it, fixed steps are split there. Default: none (a smooth excitation).
+    fn breakpoints(&self, from: f64, to: f64) -> Vec<f64> {
+        let _ = (from, to);
+        Vec::new()
+    }
+
+    /// The longest step \[s\] a fixed-step solver may take inside `[from, to]` and still
+    /// resolve the inputs there (a half-sine bump: a sixteenth of its duration). Default:
+    /// unlimited (the solver's own step is the user's choice).
+    fn max_step(&self, from: f64, to: f64) -> f64 {
+        let _ = (from, to);
+        f64::INFINITY
+    }
+
+    /// The inputs at t as the smooth continuation of their values inside `span` = (a, b), an
+    /// interval with no breakpoint in its interior and t ∈ \[a, b\] (up to rounding): at a
+    /// breakpoint this is the one-sided limit from within the span, which a solver needs at
+    /// the ends of a step (u' jumps at a half-sine bump's ends). Default: [`RoadInput::inputs`].
+    fn inputs_within(&self, t: f64, span: (f64, f64), u: &mut [f64], u_dot: &mut [f64]) {
+        let _ = span;
+        self.inputs(t, u, u_dot);
+    }
+}
+
+/// Sorts `times`, drops exact repeats and non-finite values. Near repeats stay: two
+/// breakpoints 1e-300 s apart may bracket a whole (absurdly fast) event, and a solver that
+/// merged them would step over it.
+#[must_use]
+pub fn sorted_breakpoints(mut times: Vec<f64>) -> Vec<f64> {
+    times.retain(|t| t.is_finite());
+    times.sort_by(f64::total_cmp);
+    times.dedup();
+    times
 }
 
 /// The paper's option 1: a perfectly smooth road, no input at any suspension.
@@ -116,11 +153,43 @@ impl RoadInput for Superposition {
     }
 
     fn inputs(&self, t: f64, u: &mut [f64], u_dot: &mut [f64]) {
+        self.sum(u, u_dot, |part, a, b| part.inputs(t, a, b));
+    }
+
+    fn breakpoints(&self, from: f64, to: f64) -> Vec<f64> {
+        sorted_breakpoints(
+            self.parts
+                .iter()
+                .flat_map(|p| p.breakpoints(from, to))
+                .collect(),
+        )
+    }
+
+    fn inputs_within(&self, t: f64, span: (f64, f64), u: &mut [f64], u_dot: &mut [f64]) {
+        self.sum(u, u_dot, |part, a, b| part.inputs_within(t, span, a, b));
+    }
+
+    fn max_step(&self, from: f64, to: f64) -> f64 {
+        self.parts
+            .iter()
+            .map(|p| p.max_step(from, to))
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+impl Superposition {
+    /// u, u' as the sum of every part's, each evaluated by `each`.
+    fn sum(
+        &self,
+        u: &mut [f64],
+        u_dot: &mut [f64],
+        each: impl Fn(&dyn RoadInput, &mut [f64], &mut [f64]),
+    ) {
         u.fill(0.0);
         u_dot.fill(0.0);
         let (mut a, mut b) = (vec![0.0; u.len()], vec![0.0; u.len()]);
         for part in &self.parts {
-            part.inputs(t, &mut a, &mut b);
+            each(part.as_ref(), &mut a, &mut b);
             for i in 0..u.len() {
                 u[i] += a[i];
                 u_dot[i] += b[i];

@@ -11,6 +11,38 @@ use crate::error::ExcitationError;
 pub trait Profile: std::fmt::Debug + Send + Sync {
     /// Height h(s) \[m\] (up positive) and slope dh/ds \[m/m\] at ground distance `s` \[m\].
     fn height(&self, s: f64) -> (f64, f64);
+
+    /// The distances in `[from, to]` \[m\] where h or dh/ds is not smooth (ascending).
+    /// Default: none.
+    fn breakpoints(&self, from: f64, to: f64) -> Vec<f64> {
+        let _ = (from, to);
+        Vec::new()
+    }
+
+    /// The longest ground distance \[m\] over which one solver step resolves the profile on
+    /// `[from, to]`. Default: unlimited.
+    fn max_step(&self, from: f64, to: f64) -> f64 {
+        let _ = (from, to);
+        f64::INFINITY
+    }
+
+    /// h and dh/ds at s as the smooth continuation of the piece of the profile that holds
+    /// `span` = (a, b) (no breakpoint inside, s ∈ \[a, b\] up to rounding): one-sided values
+    /// at a breakpoint. The piece is the one holding the span's midpoint, so an s that rounding
+    /// puts a hair outside the span still takes that piece's formula. Default: [`Profile::height`].
+    fn height_within(&self, s: f64, span: (f64, f64)) -> (f64, f64) {
+        let _ = span;
+        self.height(s)
+    }
+}
+
+/// The points of `candidates` inside `[from, to]`.
+fn within(candidates: &[f64], from: f64, to: f64) -> Vec<f64> {
+    candidates
+        .iter()
+        .copied()
+        .filter(|s| (from..=to).contains(s))
+        .collect()
 }
 
 /// A flat track, h = 0.
@@ -72,22 +104,70 @@ impl Obstacle {
     }
 }
 
-impl Profile for Obstacle {
-    fn height(&self, s: f64) -> (f64, f64) {
+/// The three pieces of an obstacle's profile.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Piece {
+    Before,
+    On,
+    After,
+}
+
+impl Obstacle {
+    /// Which piece ξ = (s − s0)/L falls in; the obstacle's own piece is closed, [0, 1].
+    fn piece(xi: f64) -> Piece {
+        if xi < 0.0 {
+            Piece::Before
+        } else if xi <= 1.0 {
+            Piece::On
+        } else {
+            Piece::After
+        }
+    }
+
+    /// h and dh/ds at s by the formula of `piece`.
+    fn evaluate(&self, s: f64, piece: Piece) -> (f64, f64) {
         let xi = (s - self.start) / self.length;
-        match self.shape {
-            ObstacleShape::HalfSine if (0.0..=1.0).contains(&xi) => {
+        match (self.shape, piece) {
+            (ObstacleShape::HalfSine, Piece::On) => {
                 let (sin, cos) = (PI * xi).sin_cos();
                 (self.height * sin, self.height * PI / self.length * cos)
             }
-            ObstacleShape::Ramp if (0.0..=1.0).contains(&xi) => {
-                (self.height * xi, self.height / self.length)
-            }
-            ObstacleShape::Ramp if xi > 1.0 => (self.height, 0.0),
+            (ObstacleShape::Ramp, Piece::On) => (self.height * xi, self.height / self.length),
+            (ObstacleShape::Ramp, Piece::After) => (self.height, 0.0),
             _ => (0.0, 0.0),
         }
     }
 }
+
+impl Profile for Obstacle {
+    fn height(&self, s: f64) -> (f64, f64) {
+        self.evaluate(s, Self::piece((s - self.start) / self.length))
+    }
+
+    fn breakpoints(&self, from: f64, to: f64) -> Vec<f64> {
+        within(&[self.start, self.start + self.length], from, to)
+    }
+
+    fn height_within(&self, s: f64, span: (f64, f64)) -> (f64, f64) {
+        let middle = 0.5 * (span.0 + span.1);
+        self.evaluate(s, Self::piece((middle - self.start) / self.length))
+    }
+
+    /// A half-sine bump is crossed in at least [`STEPS_PER_BUMP`] steps; a ramp is linear and
+    /// needs none.
+    fn max_step(&self, from: f64, to: f64) -> f64 {
+        let overlaps = from <= self.start + self.length && to >= self.start;
+        if self.shape == ObstacleShape::HalfSine && overlaps {
+            self.length / STEPS_PER_BUMP
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
+/// The fewest fixed steps over a half-sine bump (see [`Profile::max_step`]): with 16, the
+/// first-order hold's error on the bump's own frequency is (π/16)²/12 ≈ 0.3 %.
+pub const STEPS_PER_BUMP: f64 = 16.0;
 
 /// A sum of spatial harmonics h(s) = Σ a_j sin(2π n_j s + φ_j) (the ISO 8608 generator's output).
 #[derive(Debug, Clone, PartialEq)]
@@ -257,13 +337,33 @@ impl MeasuredProfile {
     }
 }
 
-impl Profile for MeasuredProfile {
-    fn height(&self, s: f64) -> (f64, f64) {
+impl MeasuredProfile {
+    /// h and dh/ds at s on the segment \[d_i, d_{i+1}\] that holds `at` (the end segments
+    /// extend beyond the range; callers check coverage first).
+    fn on_segment(&self, s: f64, at: f64) -> (f64, f64) {
         let d = &self.distance;
-        // Index of the segment [d_i, d_{i+1}] holding s (the run checks the range first).
-        let i = d.partition_point(|&x| x <= s).clamp(1, d.len() - 1) - 1;
+        let i = d.partition_point(|&x| x <= at).clamp(1, d.len() - 1) - 1;
         let slope = (self.height[i + 1] - self.height[i]) / (d[i + 1] - d[i]);
         (self.height[i] + slope * (s - d[i]), slope)
+    }
+}
+
+impl Profile for MeasuredProfile {
+    fn height(&self, s: f64) -> (f64, f64) {
+        self.on_segment(s, s)
+    }
+
+    fn breakpoints(&self, from: f64, to: f64) -> Vec<f64> {
+        let d = &self.distance;
+        let (lo, hi) = (
+            d.partition_point(|&x| x < from),
+            d.partition_point(|&x| x <= to),
+        );
+        d[lo..hi].to_vec()
+    }
+
+    fn height_within(&self, s: f64, span: (f64, f64)) -> (f64, f64) {
+        self.on_segment(s, 0.5 * (span.0 + span.1))
     }
 }
 
@@ -420,14 +520,82 @@ impl RoadInput for MovingRoad {
     }
 
     fn inputs(&self, t: f64, u: &mut [f64], u_dot: &mut [f64]) {
+        self.read(t, u, u_dot, |profile, s, _| profile.height(s));
+    }
+
+    fn breakpoints(&self, from: f64, to: f64) -> Vec<f64> {
+        if self.speed == 0.0 {
+            return Vec::new();
+        }
+        let mut times = Vec::new();
+        for &(x, z) in &self.points {
+            let (a, b) = (x + self.speed * from, x + self.speed * to);
+            for profile in self.tracks(z) {
+                times.extend(
+                    profile
+                        .breakpoints(a, b)
+                        .into_iter()
+                        .map(|s| ((s - x) / self.speed).clamp(from, to)),
+                );
+            }
+        }
+        crate::sorted_breakpoints(times)
+    }
+
+    fn max_step(&self, from: f64, to: f64) -> f64 {
+        if self.speed == 0.0 {
+            return f64::INFINITY;
+        }
+        let mut limit = f64::INFINITY;
+        for &(x, z) in &self.points {
+            let (a, b) = (x + self.speed * from, x + self.speed * to);
+            for profile in self.tracks(z) {
+                limit = limit.min(profile.max_step(a, b) / self.speed);
+            }
+        }
+        limit
+    }
+
+    fn inputs_within(&self, t: f64, span: (f64, f64), u: &mut [f64], u_dot: &mut [f64]) {
+        self.read(t, u, u_dot, |profile, s, x| {
+            let ground = (x + self.speed * span.0, x + self.speed * span.1);
+            profile.height_within(s, ground)
+        });
+    }
+}
+
+impl MovingRoad {
+    /// The tracks suspension at lateral position z reads: left (z < 0), right (z > 0), both.
+    fn tracks(&self, z: f64) -> Vec<&dyn Profile> {
+        if z < 0.0 {
+            vec![self.left.as_ref()]
+        } else if z > 0.0 {
+            vec![self.right.as_ref()]
+        } else {
+            vec![self.left.as_ref(), self.right.as_ref()]
+        }
+    }
+
+    /// u_i = h(s_i), u_i' = v h'(s_i) at s_i = x_i + v t, h read by `height(profile, s, x_i)`
+    /// (the mean of both tracks for z_i = 0).
+    fn read(
+        &self,
+        t: f64,
+        u: &mut [f64],
+        u_dot: &mut [f64],
+        height: impl Fn(&dyn Profile, f64, f64) -> (f64, f64),
+    ) {
         for ((&(x, z), ui), vi) in self.points.iter().zip(u.iter_mut()).zip(u_dot.iter_mut()) {
             let s = x + self.speed * t;
             let (h, slope) = if z < 0.0 {
-                self.left.height(s)
+                height(self.left.as_ref(), s, x)
             } else if z > 0.0 {
-                self.right.height(s)
+                height(self.right.as_ref(), s, x)
             } else {
-                let (a, b) = (self.left.height(s), self.right.height(s));
+                let (a, b) = (
+                    height(self.left.as_ref(), s, x),
+                    height(self.right.as_ref(), s, x),
+                );
                 (0.5 * (a.0 + b.0), 0.5 * (a.1 + b.1))
             };
             *ui = h;
@@ -493,6 +661,61 @@ mod tests {
         assert_relative_eq!(curb.height(0.1).1, -0.5);
         assert_relative_eq!(curb.height(3.0).0, -0.1);
         assert!(Obstacle::new(ObstacleShape::Ramp, 0.1, 0.0, 0.0).is_err());
+    }
+
+    #[test]
+    fn obstacles_declare_their_ends_and_give_one_sided_slopes() {
+        let bump = Obstacle::new(ObstacleShape::HalfSine, 0.05, 0.2, 1.0).unwrap();
+        assert_eq!(bump.breakpoints(0.0, 10.0), vec![1.0, 1.2]);
+        assert_eq!(bump.breakpoints(1.1, 10.0), vec![1.2]);
+        let slope = PI * 0.05 / 0.2;
+        // At the bump's start: flat from before, Hπ/L from after; at its end the reverse.
+        assert!(bump.height_within(1.0, (0.5, 1.0)).1.abs() < 1e-300);
+        assert_relative_eq!(bump.height_within(1.0, (1.0, 1.1)).1, slope);
+        assert_relative_eq!(bump.height_within(1.2, (1.1, 1.2)).1, -slope);
+        assert!(bump.height_within(1.2, (1.2, 1.3)).1.abs() < 1e-300);
+        // A hair outside the span still takes the span's piece.
+        assert_relative_eq!(
+            bump.height_within(1.0 - 1e-15, (1.0, 1.1)).1,
+            slope,
+            max_relative = 1e-12
+        );
+        assert_relative_eq!(bump.max_step(0.0, 10.0), 0.2 / STEPS_PER_BUMP);
+        assert!(bump.max_step(1.3, 10.0).is_infinite());
+        let curb = Obstacle::new(ObstacleShape::Ramp, 0.05, 1e-4, 1.0).unwrap();
+        assert!(curb.height_within(1.0001, (1.0001, 2.0)) == (0.05, 0.0));
+        assert_relative_eq!(
+            curb.height_within(1.0001, (1.0, 1.0001)).1,
+            500.0,
+            max_relative = 1e-9
+        );
+        assert!(curb.max_step(0.0, 10.0).is_infinite());
+        // Each suspension meets the ends at its own time (x_i + v t = s).
+        let road = MovingRoad::new(
+            vec![(0.5, -0.3), (-0.5, 0.3)],
+            2.0,
+            Box::new(bump),
+            Box::new(bump),
+        )
+        .unwrap();
+        let times = road.breakpoints(0.0, 10.0);
+        let expected = [0.25, 0.35, 0.75, 0.85];
+        assert_eq!(times.len(), 4);
+        for (t, e) in times.iter().zip(expected) {
+            assert_relative_eq!(*t, e, max_relative = 1e-12);
+        }
+        assert_relative_eq!(road.max_step(0.0, 10.0), 0.2 / STEPS_PER_BUMP / 2.0);
+    }
+
+    #[test]
+    fn measured_profile_vertices_are_breakpoints() {
+        let p = MeasuredProfile {
+            distance: vec![0.0, 1.0, 2.0, 3.0],
+            height: vec![0.0, 0.1, 0.0, 0.0],
+        };
+        assert_eq!(p.breakpoints(0.5, 2.0), vec![1.0, 2.0]);
+        assert_relative_eq!(p.height_within(1.0, (0.5, 1.0)).1, 0.1);
+        assert_relative_eq!(p.height_within(1.0, (1.0, 1.5)).1, -0.1);
     }
 
     #[test]

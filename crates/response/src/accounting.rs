@@ -118,14 +118,8 @@ pub fn energy(system: &LinearSystem, layout: &Layout, response: &Response) -> En
         (Vec::with_capacity(samples), Vec::with_capacity(samples));
     let on_road: Vec<Option<usize>> = layout.elements().iter().map(|e| e.road_input()).collect();
     let r = Rotation::SmallAngle;
-    for k in 0..samples {
-        let (q, qd, u, ud) = (
-            response.q(k),
-            response.q_dot(k),
-            response.u(k),
-            response.u_dot(k),
-        );
-        kinetic_energy.push(kinetic(system.mass(), qd));
+    // (V, Σ c δ'², −Σ f u') at one state and input.
+    let rates = |q: &[f64], qd: &[f64], u: &[f64], ud: &[f64]| {
         let (mut v, mut rate, mut power) = (0.0, 0.0, 0.0);
         for (e, &road) in layout.elements().iter().zip(&on_road) {
             let d = e.deflection(q, u, r);
@@ -136,17 +130,106 @@ pub fn energy(system: &LinearSystem, layout: &Layout, response: &Response) -> En
                 power -= (e.stiffness * d + e.damping * dd) * ud[i];
             }
         }
+        (v, rate, power)
+    };
+    for k in 0..samples {
+        let (q, qd, u, ud) = (
+            response.q(k),
+            response.q_dot(k),
+            response.u(k),
+            response.u_dot(k),
+        );
+        kinetic_energy.push(kinetic(system.mass(), qd));
+        let (v, rate, power) = rates(q, qd, u, ud);
         elastic.push(v);
         dissipation_rate.push(rate);
         road_power.push(power);
     }
+    // At a breakpoint the rates jump: their limits from both sides.
+    let (mut dissipation_knots, mut power_knots) = (Vec::new(), Vec::new());
+    for knot in response.knots() {
+        let side = |s: usize| rates(&knot.q, &knot.q_dot, &knot.u[s], &knot.u_dot[s]);
+        let (before, after) = (side(0), side(1));
+        dissipation_knots.push((knot.t, before.1, after.1));
+        power_knots.push((knot.t, before.2, after.2));
+    }
     Energies {
         kinetic: kinetic_energy,
         elastic,
-        dissipated: cumulative(&response.t, &dissipation_rate),
-        road_work: cumulative(&response.t, &road_power),
+        dissipated: cumulative_across(&response.t, &dissipation_rate, &dissipation_knots),
+        road_work: cumulative_across(&response.t, &road_power, &power_knots),
         drive_work: vec![0.0; samples],
     }
+}
+
+/// A knot of a piecewise-smooth integrand: (t, limit from before, limit from after).
+type KnotValue = (f64, f64, f64);
+
+/// Running integral of samples `f` at times `t` that jump at `knots` (ascending): the
+/// intervals that hold a knot (inside, or at an end) are integrated piece by piece between
+/// the knots with their one-sided values (trapezoid on each piece), the others as
+/// [`cumulative`] does (Simpson over pairs of smooth intervals, the 3-point formula beside a
+/// knot interval where a smooth neighbour exists, trapezoid otherwise). Without knots this is
+/// [`cumulative`] itself.
+pub(crate) fn cumulative_across(t: &[f64], f: &[f64], knots: &[KnotValue]) -> Vec<f64> {
+    if knots.is_empty() || f.len() < 2 {
+        return cumulative(t, f);
+    }
+    let intervals = f.len() - 1;
+    let dt = (t[intervals] - t[0]) / intervals as f64;
+    let snap = 1e-9 * dt;
+    // The knots of each interval, as a range into `knots` (a knot at a sample belongs to both
+    // intervals beside it).
+    let mut ranges: Vec<std::ops::Range<usize>> = Vec::with_capacity(intervals);
+    let mut first = 0;
+    for k in 0..intervals {
+        while first < knots.len() && knots[first].0 < t[k] - snap {
+            first += 1;
+        }
+        let mut last = first;
+        while last < knots.len() && knots[last].0 <= t[k + 1] + snap {
+            last += 1;
+        }
+        ranges.push(first..last);
+    }
+    let special = |k: usize| !ranges[k].is_empty();
+    let piecewise = |k: usize| {
+        let (mut at, mut value) = (t[k], f[k]);
+        let mut sum = 0.0;
+        for &(tk, before, after) in &knots[ranges[k].clone()] {
+            if (tk - t[k]).abs() <= snap {
+                value = after;
+                continue;
+            }
+            if (tk - t[k + 1]).abs() <= snap {
+                sum += 0.5 * (t[k + 1] - at) * (value + before);
+                return sum;
+            }
+            sum += 0.5 * (tk - at) * (value + before);
+            (at, value) = (tk, after);
+        }
+        sum + 0.5 * (t[k + 1] - at) * (value + f[k + 1])
+    };
+    let mut out = vec![0.0; f.len()];
+    let mut k = 0;
+    while k < intervals {
+        let h = t[k + 1] - t[k];
+        if special(k) {
+            out[k + 1] = out[k] + piecewise(k);
+            k += 1;
+        } else if k + 1 < intervals && !special(k + 1) {
+            out[k + 1] = out[k] + h * (5.0 * f[k] + 8.0 * f[k + 1] - f[k + 2]) / 12.0;
+            out[k + 2] = out[k] + h * (f[k] + 4.0 * f[k + 1] + f[k + 2]) / 3.0;
+            k += 2;
+        } else if k > 0 && !special(k - 1) {
+            out[k + 1] = out[k] + h * (-f[k - 1] + 8.0 * f[k] + 5.0 * f[k + 1]) / 12.0;
+            k += 1;
+        } else {
+            out[k + 1] = out[k] + 0.5 * h * (f[k] + f[k + 1]);
+            k += 1;
+        }
+    }
+    out
 }
 
 /// Running integral of samples `f` at times `t`: composite Simpson over pairs of intervals

@@ -24,6 +24,203 @@ pub(crate) struct Problem<'a> {
     pub silent: bool,
     /// The time-varying system of a slewing tower, replacing A when present.
     pub turning: Option<crate::slewing::Ltv<'a>>,
+    /// The road's breakpoints inside the run (ascending): no step crosses one.
+    pub breakpoints: Vec<f64>,
+}
+
+/// One step of a fixed-step method: from `start` over `h`, ending on output sample `sample`
+/// (`None`: it ends on a breakpoint inside the output interval).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Piece {
+    pub start: f64,
+    pub h: f64,
+    pub sample: Option<usize>,
+    /// Whether `start` is a breakpoint: the inputs there jump, so values carried over from
+    /// the previous step (the left limit) must be evaluated again from the right.
+    pub after_breakpoint: bool,
+    /// Whether the step ends on a breakpoint (the solver records a [`crate::Knot`] there).
+    pub ends_on_breakpoint: bool,
+    /// Whether the step is a whole output interval, h = Δt exactly (the solver may use
+    /// matrices prepared for Δt).
+    pub whole: bool,
+}
+
+impl Piece {
+    /// Whether the solver records a [`crate::Knot`] at the step's end: on a breakpoint, and
+    /// at the end of every step inside an output interval (a bump crossed in several steps:
+    /// the energy account then integrates over those steps, not across the bump).
+    pub fn knot_at_end(&self) -> bool {
+        self.ends_on_breakpoint || self.sample.is_none()
+    }
+
+    /// The step's interval, for one-sided input evaluation.
+    pub fn span(&self) -> (f64, f64) {
+        (self.start, self.start + self.h)
+    }
+}
+
+/// Breakpoints closer than this (relative to the output interval) to a step's end are taken
+/// as on it: no sliver of a step is made.
+const BREAKPOINT_SNAP: f64 = 1e-9;
+
+/// The output grid t_k = k Δt, k = 0..=steps, each output interval split at the breakpoints
+/// inside it. Without a breakpoint inside, a segment starts at k Δt with h = Δt exactly (the
+/// unsplit method's arithmetic, bit for bit).
+struct Segments<'b> {
+    breakpoints: &'b [f64],
+    cursor: usize,
+    dt: f64,
+    steps: usize,
+    /// Index of the output interval being walked.
+    k: usize,
+    /// Start of the next piece.
+    t: f64,
+    /// Whether the current output interval has been split already (`t` is a breakpoint).
+    split: bool,
+    after_breakpoint: bool,
+}
+
+impl<'b> Segments<'b> {
+    fn new(breakpoints: &'b [f64], dt: f64, steps: usize) -> Self {
+        let mut pieces = Self {
+            breakpoints,
+            cursor: 0,
+            dt,
+            steps,
+            k: 0,
+            t: 0.0,
+            split: false,
+            after_breakpoint: false,
+        };
+        pieces.after_breakpoint = pieces.skip_to(0.0);
+        pieces
+    }
+
+    /// Advances the cursor past breakpoints at or before `t` (within the snap); whether one
+    /// was there.
+    fn skip_to(&mut self, t: f64) -> bool {
+        let mut hit = false;
+        while let Some(&b) = self.breakpoints.get(self.cursor) {
+            if b > t + BREAKPOINT_SNAP * self.dt {
+                break;
+            }
+            hit |= b >= t - BREAKPOINT_SNAP * self.dt;
+            self.cursor += 1;
+        }
+        hit
+    }
+}
+
+impl Iterator for Segments<'_> {
+    type Item = Piece;
+
+    fn next(&mut self) -> Option<Piece> {
+        if self.k >= self.steps {
+            return None;
+        }
+        let grid_start = self.k as f64 * self.dt;
+        let end = (self.k + 1) as f64 * self.dt;
+        let after_breakpoint = self.after_breakpoint;
+        if let Some(&b) = self.breakpoints.get(self.cursor) {
+            if b < end - BREAKPOINT_SNAP * self.dt {
+                let start = self.t;
+                self.t = b;
+                self.split = true;
+                self.after_breakpoint = self.skip_to(b);
+                return Some(Piece {
+                    start,
+                    h: b - start,
+                    sample: None,
+                    after_breakpoint,
+                    ends_on_breakpoint: true,
+                    whole: false,
+                });
+            }
+        }
+        let whole = !self.split;
+        let (start, h) = if whole {
+            (grid_start, self.dt)
+        } else {
+            (self.t, end - self.t)
+        };
+        self.k += 1;
+        self.t = end;
+        self.split = false;
+        self.after_breakpoint = self.skip_to(end);
+        Some(Piece {
+            start,
+            h,
+            sample: Some(self.k),
+            after_breakpoint,
+            ends_on_breakpoint: self.after_breakpoint,
+            whole,
+        })
+    }
+}
+
+/// The steps of a fixed-step method: the [`Segments`] of the output grid, each divided further
+/// into equal steps no longer than the road's [`RoadInput::max_step`] there (a bump shorter
+/// than Δt is crossed in several steps, not one).
+pub(crate) struct Pieces<'b> {
+    segments: Segments<'b>,
+    road: &'b dyn RoadInput,
+    /// The segment being divided, the length of its steps and how many remain.
+    current: Option<(Piece, f64, usize)>,
+    /// Index of the next step within the current segment.
+    index: usize,
+}
+
+impl<'b> Pieces<'b> {
+    pub fn new(p: &'b Problem<'_>, dt: f64, steps: usize) -> Self {
+        Self {
+            segments: Segments::new(&p.breakpoints, dt, steps),
+            road: p.road,
+            current: None,
+            index: 0,
+        }
+    }
+}
+
+impl Iterator for Pieces<'_> {
+    type Item = Piece;
+
+    fn next(&mut self) -> Option<Piece> {
+        if self.current.is_none() {
+            let segment = self.segments.next()?;
+            let limit = self.road.max_step(segment.start, segment.start + segment.h);
+            let count = if segment.h > limit {
+                // At most a million steps per segment, whatever the road asks.
+                (segment.h / limit).ceil().min(1e6) as usize
+            } else {
+                1
+            };
+            if count == 1 {
+                return Some(segment);
+            }
+            self.current = Some((segment, segment.h / count as f64, count));
+            self.index = 0;
+        }
+        let (segment, h, count) = self.current?;
+        let i = self.index;
+        self.index += 1;
+        let last = i + 1 == count;
+        if last {
+            self.current = None;
+        }
+        let start = segment.start + i as f64 * h;
+        Some(Piece {
+            start,
+            h: if last {
+                segment.start + segment.h - start
+            } else {
+                h
+            },
+            sample: if last { segment.sample } else { None },
+            after_breakpoint: i == 0 && segment.after_breakpoint,
+            ends_on_breakpoint: last && segment.ends_on_breakpoint,
+            whole: false,
+        })
+    }
 }
 
 impl<'a> Problem<'a> {
@@ -47,21 +244,52 @@ impl<'a> Problem<'a> {
             road,
             silent: road.is_silent(),
             turning: None,
+            breakpoints: Vec::new(),
         }
+    }
+
+    /// The road's breakpoints strictly inside (0, t_end), for the solvers to honour.
+    pub fn with_breakpoints(mut self, t_end: f64) -> Self {
+        if !self.silent {
+            self.breakpoints = self
+                .road
+                .breakpoints(0.0, t_end)
+                .into_iter()
+                .filter(|&b| b > 0.0 && b < t_end)
+                .collect();
+        }
+        self
+    }
+
+    /// The span from t to the next breakpoint after it (or `t_end`): for evaluating the
+    /// right-hand limit of the inputs at t.
+    pub fn span_after(&self, t: f64, t_end: f64) -> (f64, f64) {
+        let next = crate::integrators::next_breakpoint(&self.breakpoints, t);
+        (t, next.map_or(t_end, |&b| b.max(t)))
     }
 
     /// Road inputs at t into `u`, `u_dot`, and the state forcing's lower half
     /// M⁻¹(B_u u + B_v u') into `force` (length n). Returns whether the forcing is zero.
-    pub fn forcing(&self, t: f64, u: &mut [f64], u_dot: &mut [f64], force: &mut [f64]) -> bool {
+    ///
+    /// `span` is the step t belongs to (no breakpoint inside): at a breakpoint the inputs
+    /// are the one-sided limit from within it.
+    pub fn forcing(
+        &self,
+        t: f64,
+        span: (f64, f64),
+        u: &mut [f64],
+        u_dot: &mut [f64],
+        force: &mut [f64],
+    ) -> bool {
         if let Some(ltv) = &self.turning {
-            self.road.inputs(t, u, u_dot);
+            self.road.inputs_within(t, span, u, u_dot);
             ltv.prepare(t, u, u_dot);
             return false;
         }
         if self.silent {
             return true;
         }
-        self.road.inputs(t, u, u_dot);
+        self.road.inputs_within(t, span, u, u_dot);
         let silent = u.iter().chain(u_dot.iter()).all(|v| *v == 0.0);
         if silent {
             force.fill(0.0);
@@ -73,6 +301,17 @@ impl<'a> Problem<'a> {
             }
         }
         silent
+    }
+
+    /// Records a knot at breakpoint t with state x, the step before it being `before`.
+    pub fn knot(&self, rec: &mut Recorder<'_>, t: f64, x: &[f64], before: (f64, f64), t_end: f64) {
+        let m = self.inputs;
+        let (mut u0, mut v0, mut u1, mut v1) =
+            (vec![0.0; m], vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+        self.road.inputs_within(t, before, &mut u0, &mut v0);
+        self.road
+            .inputs_within(t, self.span_after(t, t_end), &mut u1, &mut v1);
+        rec.knot(t, x, (&u0, &v0), (&u1, &v1));
     }
 
     /// The road inputs at t alone (for recording a sample): `u`, `u_dot` are left as they are
@@ -126,6 +365,7 @@ impl<'r> Recorder<'r> {
         response.zeros.clear();
         response.zeros.resize(inputs, 0.0);
         response.evaluations = 0;
+        response.knots.clear();
         let stored = if store_inputs { samples * inputs } else { 0 };
         for (v, len) in [
             (&mut response.t, samples),
@@ -193,6 +433,19 @@ impl<'r> Recorder<'r> {
             r.u_dot[k * m..(k + 1) * m].copy_from_slice(u_dot);
         }
         self.next += 1;
+    }
+
+    /// Records a [`crate::Knot`] at breakpoint t: the state x there and the inputs' limits
+    /// from before (`before` = (u, u')) and after (`after`).
+    pub fn knot(&mut self, t: f64, x: &[f64], before: (&[f64], &[f64]), after: (&[f64], &[f64])) {
+        let n = self.response.dof;
+        self.response.knots.push(crate::Knot {
+            t,
+            q: x[..n].to_vec(),
+            q_dot: x[n..2 * n].to_vec(),
+            u: [before.0.to_vec(), after.0.to_vec()],
+            u_dot: [before.1.to_vec(), after.1.to_vec()],
+        });
     }
 
     /// Finishes the response, or reports the time of the first non-finite sample.

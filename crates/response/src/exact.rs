@@ -2,7 +2,7 @@
 
 use nalgebra::DMatrix;
 
-use crate::dense::{Problem, Recorder, dot};
+use crate::dense::{Pieces, Problem, Recorder, dot};
 use crate::{Response, ResponseError};
 
 /// Φ = e^{AΔt}, Γ_a and Γ_b (each 2n × 2n, row-major) of the first-order-hold step
@@ -79,7 +79,14 @@ fn run_fixed<const M: usize, const N: usize>(
     let (mut u, mut u_dot) = (vec![0.0; p.inputs], vec![0.0; p.inputs]);
     let (mut force, mut next_force) = ([0.0; N], [0.0; N]);
     let mut x: [f64; M] = std::array::from_fn(|i| x0[i]);
-    let mut silent = p.forcing(0.0, &mut u, &mut u_dot, &mut force);
+    let t_end = steps as f64 * dt;
+    let mut silent = p.forcing(
+        0.0,
+        p.span_after(0.0, t_end),
+        &mut u,
+        &mut u_dot,
+        &mut force,
+    );
     rec.push_array::<N>(0.0, &x[..N], &x[N..], &u, &u_dot);
     if p.silent {
         // Free vibration: x_{k+1} = Φ x_k written straight into the output buffers.
@@ -97,24 +104,65 @@ fn run_fixed<const M: usize, const N: usize>(
         }
         return rec.finish(steps);
     }
-    for k in 1..=steps {
-        let t = k as f64 * dt;
-        let next_silent = p.forcing(t, &mut u, &mut u_dot, &mut next_force);
-        let mut next = propagate(&x);
-        if !(silent && next_silent) {
-            for j in 0..N {
-                let (a, b) = (force[j], next_force[j] - force[j]);
-                for i in 0..M {
-                    next[i] += ga[j][i] * a + gb[j][i] * b;
+    let mut evaluations = 0;
+    for piece in Pieces::new(p, dt, steps) {
+        let span = piece.span();
+        if piece.after_breakpoint {
+            silent = p.forcing(piece.start, span, &mut u, &mut u_dot, &mut force);
+        }
+        let t = piece
+            .sample
+            .map_or(piece.start + piece.h, |k| k as f64 * dt);
+        let next_silent = p.forcing(t, span, &mut u, &mut u_dot, &mut next_force);
+        if piece.whole {
+            let mut next = propagate(&x);
+            if !(silent && next_silent) {
+                for j in 0..N {
+                    let (a, b) = (force[j], next_force[j] - force[j]);
+                    for i in 0..M {
+                        next[i] += ga[j][i] * a + gb[j][i] * b;
+                    }
                 }
             }
+            x = next;
+        } else {
+            let mut next = [0.0; M];
+            step(
+                &discretize(&p.a, M, piece.h),
+                N,
+                &x,
+                &force,
+                &next_force,
+                &mut next,
+            );
+            x = next;
         }
-        x = next;
         force = next_force;
         silent = next_silent;
-        rec.push_array::<N>(t, &x[..N], &x[N..], &u, &u_dot);
+        evaluations += 1;
+        if piece.sample.is_some() {
+            rec.push_array::<N>(t, &x[..N], &x[N..], &u, &u_dot);
+        }
+        if piece.knot_at_end() {
+            p.knot(&mut rec, t, &x, span, t_end);
+        }
     }
-    rec.finish(steps)
+    rec.finish(evaluations)
+}
+
+/// One first-order-hold step x ← Φ x + Γ_a b_0 + Γ_b (b_1 − b_0) of `d` for n DOF (b has a
+/// zero upper half: only the columns n..2n of Γ_a, Γ_b act), into `next`.
+fn step(d: &Discrete, n: usize, x: &[f64], force: &[f64], next_force: &[f64], next: &mut [f64]) {
+    let m = 2 * n;
+    for (i, slot) in next.iter_mut().enumerate() {
+        let mut v = dot(&d.phi[i * m..(i + 1) * m], x);
+        let ga = &d.gamma_a[i * m + n..(i + 1) * m];
+        let gb = &d.gamma_b[i * m + n..(i + 1) * m];
+        for j in 0..n {
+            v += ga[j] * force[j] + gb[j] * (next_force[j] - force[j]);
+        }
+        *slot = v;
+    }
 }
 
 /// The stepping loop for any size.
@@ -132,29 +180,53 @@ fn run_dynamic(
     let (mut force, mut next_force) = (vec![0.0; n], vec![0.0; n]);
     let mut x = x0.to_vec();
     let mut next = vec![0.0; m];
-    let mut silent = p.forcing(0.0, &mut u, &mut u_dot, &mut force);
+    let t_end = steps as f64 * dt;
+    let mut silent = p.forcing(
+        0.0,
+        p.span_after(0.0, t_end),
+        &mut u,
+        &mut u_dot,
+        &mut force,
+    );
     rec.push(0.0, &x, &u, &u_dot);
-    for k in 1..=steps {
-        let t = k as f64 * dt;
-        let next_silent = p.forcing(t, &mut u, &mut u_dot, &mut next_force);
-        for (i, slot) in next.iter_mut().enumerate() {
-            let mut v = dot(&d.phi[i * m..(i + 1) * m], &x);
-            if !(silent && next_silent) {
-                // b has zero upper half: only the columns n..2n of Γ_a, Γ_b act.
-                let ga = &d.gamma_a[i * m + n..(i + 1) * m];
-                let gb = &d.gamma_b[i * m + n..(i + 1) * m];
-                for j in 0..n {
-                    v += ga[j] * force[j] + gb[j] * (next_force[j] - force[j]);
-                }
+    let mut evaluations = 0;
+    for piece in Pieces::new(p, dt, steps) {
+        let span = piece.span();
+        if piece.after_breakpoint {
+            silent = p.forcing(piece.start, span, &mut u, &mut u_dot, &mut force);
+        }
+        let t = piece
+            .sample
+            .map_or(piece.start + piece.h, |k| k as f64 * dt);
+        let next_silent = p.forcing(t, span, &mut u, &mut u_dot, &mut next_force);
+        if !piece.whole {
+            step(
+                &discretize(&p.a, m, piece.h),
+                n,
+                &x,
+                &force,
+                &next_force,
+                &mut next,
+            );
+        } else if silent && next_silent {
+            for (i, slot) in next.iter_mut().enumerate() {
+                *slot = dot(&d.phi[i * m..(i + 1) * m], &x);
             }
-            *slot = v;
+        } else {
+            step(d, n, &x, &force, &next_force, &mut next);
         }
         std::mem::swap(&mut x, &mut next);
         std::mem::swap(&mut force, &mut next_force);
         silent = next_silent;
-        rec.push(t, &x, &u, &u_dot);
+        evaluations += 1;
+        if piece.sample.is_some() {
+            rec.push(t, &x, &u, &u_dot);
+        }
+        if piece.knot_at_end() {
+            p.knot(&mut rec, t, &x, span, t_end);
+        }
     }
-    rec.finish(steps)
+    rec.finish(evaluations)
 }
 
 #[cfg(test)]

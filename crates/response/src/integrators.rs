@@ -3,7 +3,7 @@
 use nalgebra::{Complex, DVector, Schur};
 use roverdyn_linear::LinearSystem;
 
-use crate::dense::{Problem, Recorder};
+use crate::dense::{Pieces, Problem, Recorder};
 use crate::{Response, ResponseError};
 
 /// The largest stable RK4 step for eigenvalue λ: the boundary of |R(hλ)| ≤ 1 along the ray,
@@ -63,7 +63,9 @@ pub(crate) fn rk4(
     rk4_unchecked(p, out, x0, dt, steps)
 }
 
-/// RK4 without the stability check (the caller made it).
+/// RK4 without the stability check (the caller made it). An output interval with road
+/// breakpoints inside is split there ([`Pieces`]); after a breakpoint the first stage is
+/// evaluated again with the inputs' right-hand limit.
 pub(crate) fn rk4_unchecked(
     p: &Problem<'_>,
     out: &mut Response,
@@ -83,33 +85,50 @@ pub(crate) fn rk4_unchecked(
         vec![0.0; m],
         vec![0.0; m],
     );
-    p.forcing(0.0, &mut u, &mut u_dot, &mut force);
+    let t_end = steps as f64 * dt;
+    p.forcing(
+        0.0,
+        p.span_after(0.0, t_end),
+        &mut u,
+        &mut u_dot,
+        &mut force,
+    );
     p.derivative(&x, &force, &mut k1);
     rec.push(0.0, &x, &u, &u_dot);
     let mut evaluations = 1;
-    for k in 0..steps {
-        let t = k as f64 * dt;
-        // k1 holds f(t, x) from the previous sample.
-        for i in 0..m {
-            tmp[i] = x[i] + 0.5 * dt * k1[i];
+    for piece in Pieces::new(p, dt, steps) {
+        let (t, h, span) = (piece.start, piece.h, piece.span());
+        if piece.after_breakpoint {
+            p.forcing(t, span, &mut u, &mut u_dot, &mut force);
+            p.derivative(&x, &force, &mut k1);
+            evaluations += 1;
         }
-        p.forcing(t + 0.5 * dt, &mut u, &mut u_dot, &mut force);
+        // k1 holds f(t, x) from the previous step.
+        for i in 0..m {
+            tmp[i] = x[i] + 0.5 * h * k1[i];
+        }
+        p.forcing(t + 0.5 * h, span, &mut u, &mut u_dot, &mut force);
         p.derivative(&tmp, &force, &mut k2);
         for i in 0..m {
-            tmp[i] = x[i] + 0.5 * dt * k2[i];
+            tmp[i] = x[i] + 0.5 * h * k2[i];
         }
         p.derivative(&tmp, &force, &mut k3);
         for i in 0..m {
-            tmp[i] = x[i] + dt * k3[i];
+            tmp[i] = x[i] + h * k3[i];
         }
-        p.forcing(t + dt, &mut u, &mut u_dot, &mut force);
+        p.forcing(t + h, span, &mut u, &mut u_dot, &mut force);
         p.derivative(&tmp, &force, &mut k4);
         for i in 0..m {
-            x[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+            x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
         }
         p.derivative(&x, &force, &mut k1);
         evaluations += 4;
-        rec.push((k + 1) as f64 * dt, &x, &u, &u_dot);
+        if let Some(k) = piece.sample {
+            rec.push(k as f64 * dt, &x, &u, &u_dot);
+        }
+        if piece.knot_at_end() {
+            p.knot(&mut rec, t + h, &x, span, t_end);
+        }
     }
     rec.finish(evaluations)
 }
@@ -167,6 +186,13 @@ const D: [f64; 7] = [
     69997945.0 / 29380423.0,
 ];
 
+/// The first of the ascending `breakpoints` after t (beyond rounding: a step that landed on
+/// one is past it).
+pub(crate) fn next_breakpoint(breakpoints: &[f64], t: f64) -> Option<&f64> {
+    let threshold = t * (1.0 + 1e-15) + f64::MIN_POSITIVE;
+    breakpoints.get(breakpoints.partition_point(|&b| b <= threshold))
+}
+
 /// Smallest step dopri5 accepts, relative to the output interval.
 const MIN_RELATIVE_STEP: f64 = 1e-14;
 
@@ -191,11 +217,23 @@ pub(crate) fn dopri5(
     let mut stage = vec![0.0; m];
     let mut x_new = vec![0.0; m];
     let mut sample = vec![0.0; m];
-    let mut f = |t: f64, x: &[f64], out: &mut [f64], u: &mut [f64], ud: &mut [f64]| {
-        p.forcing(t, u, ud, &mut force);
-        p.derivative(x, &force, out);
+    let mut f =
+        |t: f64, span: (f64, f64), x: &[f64], out: &mut [f64], u: &mut [f64], ud: &mut [f64]| {
+            p.forcing(t, span, u, ud, &mut force);
+            p.derivative(x, &force, out);
+        };
+    // The slew's breakpoints and the road's, merged.
+    let breakpoints = roverdyn_excitation::sorted_breakpoints(
+        breakpoints.iter().chain(&p.breakpoints).copied().collect(),
+    );
+    let breakpoints = breakpoints.as_slice();
+    let after = |t: f64| {
+        (
+            t,
+            next_breakpoint(breakpoints, t).map_or(t_end, |&b| b.max(t)),
+        )
     };
-    f(0.0, &x, &mut k[0], &mut u, &mut u_dot);
+    f(0.0, after(0.0), &x, &mut k[0], &mut u, &mut u_dot);
     rec.push(0.0, &x, &u, &u_dot);
     let mut evaluations = 1;
     let scale = |a: f64, b: f64| atol + rtol * a.abs().max(b.abs());
@@ -226,10 +264,7 @@ pub(crate) fn dopri5(
             });
         }
         let mut h_step = h.min(t_end - t).max(f64::MIN_POSITIVE);
-        if let Some(&b) = breakpoints
-            .iter()
-            .find(|&&b| b > t * (1.0 + 1e-15) + f64::MIN_POSITIVE)
-        {
+        if let Some(&b) = next_breakpoint(breakpoints, t) {
             h_step = h_step.min(b - t);
         }
         for s in 1..7 {
@@ -241,7 +276,15 @@ pub(crate) fn dopri5(
                 stage[i] = acc;
             }
             let (_, tail) = k.split_at_mut(s);
-            f(t + C[s] * h_step, &stage, &mut tail[0], &mut u, &mut u_dot);
+            let span = (t, t + h_step);
+            f(
+                t + C[s] * h_step,
+                span,
+                &stage,
+                &mut tail[0],
+                &mut u,
+                &mut u_dot,
+            );
         }
         evaluations += 6;
         // Stage 7 was evaluated at the 5th-order solution itself (FSAL).
@@ -278,8 +321,26 @@ pub(crate) fn dopri5(
                 next_sample += 1;
             }
             x.copy_from_slice(&x_new);
-            let last = k[6].clone();
-            k[0].copy_from_slice(&last);
+            let lands_on = |list: &[f64]| {
+                next_breakpoint(list, t).is_some_and(|&b| {
+                    (b - t_new).abs() <= 1e-15 * t_new.abs().max(f64::MIN_POSITIVE)
+                })
+            };
+            let on_breakpoint = lands_on(breakpoints);
+            // A knot on a road breakpoint, and after every step inside a bump (see `Piece`);
+            // the slew's breakpoints are no kinks of the road.
+            if lands_on(&p.breakpoints) || p.road.max_step(t, t_new) < dt {
+                p.knot(&mut rec, t_new, &x, (t, t_new), t_end);
+            }
+            if on_breakpoint {
+                // The inputs jump here: the first stage of the next step takes their
+                // right-hand limit, not the last stage's left-hand one.
+                f(t_new, after(t_new), &x, &mut k[0], &mut u, &mut u_dot);
+                evaluations += 1;
+            } else {
+                let last = k[6].clone();
+                k[0].copy_from_slice(&last);
+            }
             t = t_new;
             let factor = (0.9 * err.max(1e-10).powf(-0.2)).clamp(0.2, factor_limit);
             h = h_step * factor;
@@ -313,8 +374,8 @@ pub(crate) fn newmark(
     let (mm, cc, kk) = (system.mass(), system.damping(), system.stiffness());
     let bu = system.road_displacement_input();
     let bv = system.road_velocity_input();
-    let effective = mm + cc * (GAMMA * dt) + kk * (BETA * dt * dt);
-    let Some(factor) = effective.cholesky() else {
+    let effective = |h: f64| (mm + cc * (GAMMA * h) + kk * (BETA * h * h)).cholesky();
+    let Some(factor) = effective(dt) else {
         return Err(ResponseError::NotPositive {
             key: "dt",
             value: dt,
@@ -327,7 +388,9 @@ pub(crate) fn newmark(
     };
     let mut q = DVector::from_column_slice(&x0[..n]);
     let mut v = DVector::from_column_slice(&x0[n..]);
-    p.road.inputs(0.0, &mut u, &mut u_dot);
+    let t_end = steps as f64 * dt;
+    p.road
+        .inputs_within(0.0, p.span_after(0.0, t_end), &mut u, &mut u_dot);
     let Some(m_factor) = mm.clone().cholesky() else {
         return Err(ResponseError::NotPositive {
             key: "mass",
@@ -342,19 +405,44 @@ pub(crate) fn newmark(
     };
     write(&mut x, &q, &v);
     rec.push(0.0, &x, &u, &u_dot);
-    for k in 1..=steps {
-        let t = k as f64 * dt;
-        p.road.inputs(t, &mut u, &mut u_dot);
-        let predictor_v = &v + &a * ((1.0 - GAMMA) * dt);
-        let predictor_q = &q + &v * dt + &a * ((0.5 - BETA) * dt * dt);
-        let a_new = factor.solve(&(load(&u, &u_dot) - cc * &predictor_v - kk * &predictor_q));
-        q = predictor_q + &a_new * (BETA * dt * dt);
-        v = predictor_v + &a_new * (GAMMA * dt);
+    let mut solves = 0;
+    for piece in Pieces::new(p, dt, steps) {
+        let (h, span) = (piece.h, piece.span());
+        if piece.after_breakpoint {
+            // The load jumps here, and with it the acceleration: its right-hand limit.
+            p.road.inputs_within(piece.start, span, &mut u, &mut u_dot);
+            a = m_factor.solve(&(load(&u, &u_dot) - cc * &v - kk * &q));
+        }
+        let end = piece.sample.map_or(piece.start + h, |k| k as f64 * dt);
+        p.road.inputs_within(end, span, &mut u, &mut u_dot);
+        let predictor_v = &v + &a * ((1.0 - GAMMA) * h);
+        let predictor_q = &q + &v * h + &a * ((0.5 - BETA) * h * h);
+        let rhs = load(&u, &u_dot) - cc * &predictor_v - kk * &predictor_q;
+        let a_new = if piece.whole {
+            factor.solve(&rhs)
+        } else {
+            effective(h)
+                .ok_or(ResponseError::NotPositive {
+                    key: "dt",
+                    value: h,
+                })?
+                .solve(&rhs)
+        };
+        q = predictor_q + &a_new * (BETA * h * h);
+        v = predictor_v + &a_new * (GAMMA * h);
         a = a_new;
-        write(&mut x, &q, &v);
-        rec.push(t, &x, &u, &u_dot);
+        solves += 1;
+        if piece.sample.is_some() || piece.knot_at_end() {
+            write(&mut x, &q, &v);
+        }
+        if let Some(k) = piece.sample {
+            rec.push(k as f64 * dt, &x, &u, &u_dot);
+        }
+        if piece.knot_at_end() {
+            p.knot(&mut rec, end, &x, span, t_end);
+        }
     }
-    rec.finish(steps)
+    rec.finish(solves)
 }
 
 #[cfg(test)]

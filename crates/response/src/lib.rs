@@ -18,6 +18,13 @@
 //!   4th-order dense output at the requested times;
 //! - **newmark**: Newmark-β average acceleration (β = ¼, γ = ½), unconditionally stable.
 //!
+//! Non-smooth roads: every method honours the road's breakpoints
+//! ([`roverdyn_excitation::RoadInput::breakpoints`], where u or u' is not smooth) — dopri5
+//! lands on each and restarts with the inputs' right-hand limit, the fixed-step methods split
+//! their step there and cross a half-sine bump in at least
+//! [`roverdyn_excitation::STEPS_PER_BUMP`] steps — and records the state there
+//! ([`Response::knots`]) for the energy account to integrate across.
+//!
 //! [`energy`] gives the energy account (kinetic + elastic, dissipated, work of the road) and
 //! [`element_outputs`] the deflection and force of every element (suspensions, tires, mounts); [`frf`] the frequency
 //! response (transmissibility) from road-input patterns.
@@ -137,6 +144,25 @@ pub struct Response {
     zeros: Vec<f64>,
     /// Right-hand-side evaluations (rk4, dopri5) or steps (exact, newmark).
     pub evaluations: usize,
+    /// The state at every road breakpoint the solver stepped onto, ascending in t.
+    knots: Vec<Knot>,
+}
+
+/// The state at a road breakpoint t, where u or u' is not smooth (an obstacle's end): the
+/// solvers step onto every breakpoint, and the energy account integrates across it piece by
+/// piece with these one-sided values instead of across the kink.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Knot {
+    /// Time \[s\].
+    pub t: f64,
+    /// q (relative to static equilibrium).
+    pub q: Vec<f64>,
+    /// q'.
+    pub q_dot: Vec<f64>,
+    /// u: the limit from before \[0\] and after \[1\] the breakpoint.
+    pub u: [Vec<f64>; 2],
+    /// u': the limit from before \[0\] and after \[1\].
+    pub u_dot: [Vec<f64>; 2],
 }
 
 /// Equal when the samples and the model behind q'' are equal; whether q'' has been computed yet
@@ -152,6 +178,7 @@ impl PartialEq for Response {
             && self.lower == other.lower
             && self.bu == other.bu
             && self.bv == other.bv
+            && self.knots == other.knots
     }
 }
 
@@ -223,6 +250,12 @@ impl Response {
         })
     }
 
+    /// The states at the road's breakpoints inside the run (see [`Knot`]), ascending.
+    #[must_use]
+    pub fn knots(&self) -> &[Knot] {
+        &self.knots
+    }
+
     /// Road inputs u at sample k.
     #[must_use]
     pub fn u(&self, k: usize) -> &[f64] {
@@ -269,7 +302,7 @@ pub fn simulate_into(
     response: &mut Response,
 ) -> Result<(), ResponseError> {
     let (x0, steps) = check(system, road, options)?;
-    let problem = dense::Problem::new(system, road);
+    let problem = dense::Problem::new(system, road).with_breakpoints(steps as f64 * options.dt);
     let out = response;
     match options.method {
         Method::Exact => exact::run(&problem, out, &x0, options.dt, steps),
@@ -322,7 +355,7 @@ pub fn simulate_slewing(
             steps: MIN_STEPS_PER_SLEW,
         });
     }
-    let mut problem = dense::Problem::new(system, road);
+    let mut problem = dense::Problem::new(system, road).with_breakpoints(steps as f64 * options.dt);
     problem.turning = Some(slewing::Ltv::new(system, *slewing));
     let mut out = Response::default();
     let dt = options.dt;
@@ -418,6 +451,30 @@ fn check(
         });
     }
     Ok((x0, steps as usize))
+}
+
+/// Below this many steps per period of the stiffest undamped mode, Newmark's period error
+/// (≈ (ω Δt)²/12, 3 % here) and its damping of that mode change the answer noticeably: the CLI
+/// warns. (A 20 Hz mode at Δt = 10 ms, 5 steps per period, comes out 13 % slow.)
+pub const NEWMARK_MIN_STEPS_PER_PERIOD: f64 = 10.0;
+
+/// The stiffest undamped mode's ω_max \[rad/s\] (√ of the largest eigenvalue of
+/// L⁻¹ K L⁻ᵀ) and how many steps of `dt` fit in its period 2π/ω_max.
+#[must_use]
+pub fn steps_per_period(system: &LinearSystem, dt: f64) -> (f64, f64) {
+    let l = system.mass_cholesky_factor();
+    let reduced = l
+        .solve_lower_triangular(system.stiffness())
+        .and_then(|y| l.solve_lower_triangular(&y.transpose()))
+        .map(|r| (&r + r.transpose()) * 0.5);
+    let omega = reduced.map_or(f64::NAN, |r| {
+        nalgebra::SymmetricEigen::new(r)
+            .eigenvalues
+            .max()
+            .max(0.0)
+            .sqrt()
+    });
+    (std::f64::consts::TAU / (omega * dt), omega)
 }
 
 /// The 2n state x = (q, q') at sample k of a response, as a vector.

@@ -242,7 +242,8 @@ pub(crate) fn accelerations(ltv: &Ltv<'_>, response: &Response, road: &dyn RoadI
 
 /// Newmark-β (β = ¼, γ = ½) on the time-varying system: at each new time t_{k+1},
 /// (M + γΔt D + βΔt² S) a_{k+1} = r − D ṽ − S x̃ with the predictors
-/// x̃ = x_k + Δt v_k + (½ − β)Δt² a_k, ṽ = v_k + (1 − γ)Δt a_k and D, S, r at t_{k+1}.
+/// x̃ = x_k + Δt v_k + (½ − β)Δt² a_k, ṽ = v_k + (1 − γ)Δt a_k and D, S, r at t_{k+1};
+/// steps are split at the road's breakpoints as in the frozen Newmark.
 pub(crate) fn newmark(
     p: &crate::dense::Problem<'_>,
     ltv: &Ltv<'_>,
@@ -257,19 +258,30 @@ pub(crate) fn newmark(
     let (mut u, mut u_dot) = (vec![0.0; p.inputs], vec![0.0; p.inputs]);
     let mut x = x0.to_vec();
     let mut rate = vec![0.0; 2 * n];
-    p.road.inputs(0.0, &mut u, &mut u_dot);
+    let t_end = steps as f64 * dt;
+    p.road
+        .inputs_within(0.0, p.span_after(0.0, t_end), &mut u, &mut u_dot);
     ltv.prepare(0.0, &u, &u_dot);
     ltv.derivative(&x, &mut rate);
     let mut a = DVector::from_column_slice(&rate[n..]);
     rec.push(0.0, &x, &u, &u_dot);
-    for k in 1..=steps {
-        let t = k as f64 * dt;
-        p.road.inputs(t, &mut u, &mut u_dot);
+    let mut solves = 0;
+    for piece in crate::dense::Pieces::new(p, dt, steps) {
+        let (h, span) = (piece.h, piece.span());
+        if piece.after_breakpoint {
+            // The road's load jumps here: the acceleration's right-hand limit.
+            p.road.inputs_within(piece.start, span, &mut u, &mut u_dot);
+            ltv.prepare(piece.start, &u, &u_dot);
+            ltv.derivative(&x, &mut rate);
+            a = DVector::from_column_slice(&rate[n..]);
+        }
+        let t = piece.sample.map_or(piece.start + h, |k| k as f64 * dt);
+        p.road.inputs_within(t, span, &mut u, &mut u_dot);
         ltv.prepare(t, &u, &u_dot);
         let q = DVector::from_column_slice(&x[..n]);
         let v = DVector::from_column_slice(&x[n..]);
-        let predictor_v = &v + &a * ((1.0 - GAMMA) * dt);
-        let predictor_q = &q + &v * dt + &a * ((0.5 - BETA) * dt * dt);
+        let predictor_v = &v + &a * ((1.0 - GAMMA) * h);
+        let predictor_q = &q + &v * h + &a * ((0.5 - BETA) * h * h);
         let a_new = {
             let at = ltv.at.borrow();
             let Some(at) = at.as_ref() else {
@@ -279,7 +291,7 @@ pub(crate) fn newmark(
             let l = matrix(&at.factor);
             let (damping, stiffness) = (matrix(&at.damping), matrix(&at.stiffness));
             let effective =
-                &l * l.transpose() + &damping * (GAMMA * dt) + &stiffness * (BETA * dt * dt);
+                &l * l.transpose() + &damping * (GAMMA * h) + &stiffness * (BETA * h * h);
             let rhs = DVector::from_column_slice(&at.load)
                 - &damping * &predictor_v
                 - &stiffness * &predictor_q;
@@ -288,12 +300,18 @@ pub(crate) fn newmark(
                 .solve(&rhs)
                 .ok_or(ResponseError::NonFinite { t })?
         };
-        let q = predictor_q + &a_new * (BETA * dt * dt);
-        let v = predictor_v + &a_new * (GAMMA * dt);
+        let q = predictor_q + &a_new * (BETA * h * h);
+        let v = predictor_v + &a_new * (GAMMA * h);
         a = a_new;
         x[..n].copy_from_slice(q.as_slice());
         x[n..].copy_from_slice(v.as_slice());
-        rec.push(t, &x, &u, &u_dot);
+        solves += 1;
+        if piece.sample.is_some() {
+            rec.push(t, &x, &u, &u_dot);
+        }
+        if piece.knot_at_end() {
+            p.knot(&mut rec, t, &x, span, t_end);
+        }
     }
-    rec.finish(steps)
+    rec.finish(solves)
 }
