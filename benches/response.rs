@@ -54,7 +54,9 @@ fn response(c: &mut Criterion) {
     let omegas = log_frequencies(0.1, 1000.0, 10_000).expect("range");
     let patterns = vec![InputPattern::Bounce.weights(&platform)];
     group.bench_function("frf_10000", |b| {
-        b.iter(|| frequency_response(black_box(&system), &patterns, black_box(&omegas)))
+        b.iter(|| {
+            frequency_response(black_box(&system), &patterns, black_box(&omegas)).expect("damped")
+        })
     });
     group.finish();
 }

@@ -1092,3 +1092,131 @@ fn newmark_warns_when_its_step_is_too_coarse() {
     assert_eq!(fine.status.code(), Some(0));
     assert!(fine.stderr.is_empty());
 }
+
+/// Small things a new user hit: each is exit 2 with one line on stderr and nothing on stdout,
+/// never a panic.
+#[test]
+fn extreme_flags_and_usage_errors_are_one_line_errors() {
+    for (args, needle) in [
+        (
+            vec![
+                "frf",
+                "examples/paper.toml",
+                "--points",
+                "18446744073709551615",
+            ],
+            "a frequency sweep takes at most 1000000 points",
+        ),
+        (
+            vec!["simulate", "examples/paper.toml", "--duration", "1e17"],
+            "samples would need",
+        ),
+        (
+            vec![
+                "simulate",
+                "examples/paper.toml",
+                "--duration",
+                "1e9",
+                "--dt",
+                "1e-6",
+            ],
+            "1.000000e15 samples",
+        ),
+        (
+            vec!["simulate", "examples/paper.toml", "--rtol", "1e-6"],
+            "--rtol sets dopri5's tolerance, but the method is exact",
+        ),
+        (
+            vec!["simulate", "examples/paper.toml", "--bogus"],
+            "unexpected argument '--bogus' found (see --help)",
+        ),
+        (
+            vec!["modal"],
+            "the following required arguments were not provided: <MODEL> (see --help)",
+        ),
+    ] {
+        let out = roverdyn(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(out.stdout.is_empty(), "{args:?}");
+        let msg = String::from_utf8(out.stderr).unwrap();
+        assert!(msg.contains(needle), "{args:?}: {msg}");
+        assert_eq!(msg.trim_end().lines().count(), 1, "{args:?}: {msg}");
+        assert!(!msg.contains("panicked"), "{args:?}: {msg}");
+    }
+}
+
+/// A reader that closes the pipe early (`simulate … | head -1`) ends the run quietly.
+#[test]
+fn a_closed_pipe_ends_quietly() {
+    use std::io::Read;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_roverdyn"))
+        .args(["simulate", "examples/paper.toml", "--duration", "20"])
+        .current_dir(root())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    let mut first = [0u8; 16];
+    child
+        .stdout
+        .as_mut()
+        .expect("piped")
+        .read_exact(&mut first)
+        .expect("some output");
+    assert_eq!(&first[..13], b"t,y,theta,phi");
+    drop(child.stdout.take());
+    let out = child.wait_with_output().expect("it ends");
+    let msg = String::from_utf8(out.stderr).unwrap();
+    assert!(msg.is_empty(), "{msg}");
+    assert_eq!(out.status.code(), Some(0));
+}
+
+/// A run that fails after computing (here: the figure cannot be written) leaves none of its
+/// files behind, not even the CSV that could have been written.
+#[test]
+fn a_failed_run_leaves_no_partial_output() {
+    let dir = std::env::temp_dir().join(format!("roverdyn-partial-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("out.csv");
+    let plot = dir.join("missing-directory").join("plot.svg");
+    let out = roverdyn(&[
+        "simulate",
+        "examples/paper.toml",
+        "--duration",
+        "0.1",
+        "--output",
+        csv.to_str().unwrap(),
+        "--plot",
+        plot.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let msg = String::from_utf8(out.stderr).unwrap();
+    assert!(msg.contains("cannot write the"), "{msg}");
+    let left: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
+    assert!(
+        left.iter().all(|e| e.as_ref().unwrap().path().is_dir()),
+        "{left:?}"
+    );
+    assert!(!csv.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A body of 1e300 kg beside inertias of 35 and 110 kg m²: its bounce root (1e-148 rad/s)
+/// is below what the state-space eigenproblem resolves next to the 30 rad/s pitch and roll, so
+/// the analysis is an error naming the lost digits, never a ζ of NaN or null.
+#[test]
+fn an_absurd_mass_is_an_error_not_a_nan() {
+    let text = std::fs::read_to_string(root().join("examples/paper.toml"))
+        .unwrap()
+        .replace("mass = 144.0 ", "mass = 1e300 ");
+    let path = std::env::temp_dir().join(format!("roverdyn-heavy-{}.toml", std::process::id()));
+    std::fs::write(&path, text).unwrap();
+    for format in ["text", "json"] {
+        let out = roverdyn(&["modal", path.to_str().unwrap(), "--format", format]);
+        assert_eq!(out.status.code(), Some(2));
+        assert!(out.stdout.is_empty());
+        let msg = String::from_utf8(out.stderr).unwrap();
+        assert!(msg.contains("fail the Vieta check"), "{msg}");
+    }
+    std::fs::remove_file(&path).unwrap();
+}

@@ -412,7 +412,7 @@ fn tower_frf_matches_a_long_simulation() {
     let system = p.linear_system().unwrap();
     let (w, a) = (40.0, 0.01);
     let bounce = InputPattern::Bounce.weights(&p);
-    let h = &frequency_response(&system, &[bounce], &[w])[0];
+    let h = &frequency_response(&system, &[bounce], &[w]).unwrap()[0];
     let road = Harmonic::uniform(6, a, w, 0.0).unwrap();
     let options = SimulationOptions {
         duration: 20.0,

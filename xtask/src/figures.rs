@@ -154,7 +154,7 @@ pub fn run(
         ("omega_03 (Fig. 10)", omega(3)),
     ];
     let omegas: Vec<f64> = cases.iter().map(|c| c.1).collect();
-    let h = &frequency_response(system, &[bounce], &omegas)[0];
+    let h = &frequency_response(system, &[bounce], &omegas)?[0];
     let mut amplitudes = Vec::new();
     for (k, (name, w)) in cases.iter().enumerate() {
         let amp: [f64; 3] = std::array::from_fn(|i| 0.02 * h[3 * k + i].norm());

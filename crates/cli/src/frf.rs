@@ -64,7 +64,8 @@ pub fn run(args: &FrfArgs) -> Result<String, String> {
         InputPattern::Single(args.suspension - 1),
     ];
     let weights: Vec<Vec<f64>> = patterns.iter().map(|p| p.weights(&platform)).collect();
-    let h = frequency_response(&system, &weights, &omegas);
+    let h = frequency_response(&system, &weights, &omegas)
+        .map_err(|e| format!("{}: {e}", args.model.display()))?;
     let n = system.dof();
     let mut csv = String::from("omega,frequency_hz");
     for p in &patterns {
@@ -89,6 +90,7 @@ pub fn run(args: &FrfArgs) -> Result<String, String> {
         csv.push('\n');
     }
     let mut summary = String::new();
+    let mut files = crate::output::Outputs::default();
     if let Some(path) = &args.plot {
         let natural: Vec<f64> = platform
             .modal()
@@ -121,15 +123,16 @@ pub fn run(args: &FrfArgs) -> Result<String, String> {
             "{} — transmissibility from road input",
             args.model.display()
         );
-        plot::write(path, width, height, |c| {
+        let bytes = plot::render(path, width, height, |c| {
             plot::frequency_response(c, &omegas, &axes, &curves, &natural, &title)
         })?;
+        files.add(path, bytes, "plot");
         let _ = writeln!(summary, "wrote {}", path.display());
     }
     match &args.output {
         Some(path) => {
-            std::fs::write(path, &csv)
-                .map_err(|e| format!("{}: cannot write the CSV: {e}", path.display()))?;
+            files.add(path, csv.into_bytes(), "CSV");
+            files.commit()?;
             Ok(format!(
                 "wrote {} ({} frequencies, {} patterns)\n{summary}",
                 path.display(),
@@ -137,6 +140,9 @@ pub fn run(args: &FrfArgs) -> Result<String, String> {
                 patterns.len()
             ))
         }
-        None => Ok(csv),
+        None => {
+            files.commit()?;
+            Ok(csv)
+        }
     }
 }

@@ -6,6 +6,7 @@ mod canvas;
 mod font;
 mod frf;
 mod map;
+mod output;
 mod plot;
 mod report;
 mod simulate;
@@ -74,16 +75,49 @@ enum Format {
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
-        // Help and version go to stdout with code 0; usage errors to stderr with code 2.
-        Err(e) => e.exit(),
+        Err(e) => return usage_error(&e),
     };
     match run(&cli) {
-        Ok(text) => {
-            print!("{text}");
-            ExitCode::SUCCESS
-        }
+        Ok(text) => write_stdout(&text),
         Err(message) => {
             eprintln!("error: {message}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// Help and version go to stdout with code 0 as clap prints them; a usage error is one line on
+/// stderr (clap's message, which names the argument) and code 2.
+fn usage_error(e: &clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    match e.kind() {
+        ErrorKind::DisplayHelp
+        | ErrorKind::DisplayVersion
+        | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => e.exit(),
+        _ => {
+            // clap's message up to its first blank line (the tips and usage follow it).
+            let rendered = e.render().to_string();
+            let message: Vec<&str> = rendered
+                .lines()
+                .map(str::trim)
+                .take_while(|l| !l.is_empty())
+                .collect();
+            eprintln!("{} (see --help)", message.join(" "));
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// Prints the result. A reader that went away (`roverdyn simulate … | head -1`) ends the run
+/// quietly with code 0; any other write error is reported with code 2.
+fn write_stdout(text: &str) -> ExitCode {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: cannot write to stdout: {e}");
             ExitCode::from(2)
         }
     }

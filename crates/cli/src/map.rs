@@ -215,6 +215,7 @@ pub fn run(args: &MapArgs) -> Result<String, String> {
     let mut summary = String::new();
     let at_file = analyse(&turning, &system, file_azimuth, file_elevation)
         .map_err(|e| format!("{}: {e}", model.display()))?;
+    let mut files = crate::output::Outputs::default();
     if let Some(path) = &args.plot {
         if azimuths.len() < 2 {
             return Err(
@@ -230,16 +231,20 @@ pub fn run(args: &MapArgs) -> Result<String, String> {
             )
         );
         let curves = plot_curves(&points, &azimuths, &elevations, file_elevation);
-        plot::write(path, width, height, |c| {
+        let bytes = plot::render(path, width, height, |c| {
             plot::modal_map(c, &curves, (file_azimuth, &at_file.omega), &title);
         })?;
+        files.add(path, bytes, "plot");
         let _ = writeln!(summary, "wrote {}", path.display());
     }
     match &args.output {
-        None => Ok(csv),
+        None => {
+            files.commit()?;
+            Ok(csv)
+        }
         Some(path) => {
-            std::fs::write(path, &csv)
-                .map_err(|e| format!("{}: cannot write the CSV: {e}", path.display()))?;
+            files.add(path, csv.into_bytes(), "CSV");
+            files.commit()?;
             let mut out = format!(
                 "wrote {} ({} azimuths x {} elevations, {n} frequencies)\n",
                 path.display(),

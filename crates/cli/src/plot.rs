@@ -68,13 +68,14 @@ pub fn check_extension(path: &Path) -> Result<Format, String> {
     }
 }
 
-/// Draws with `draw` on a canvas of the file's format and writes it.
-pub fn write(
+/// Draws with `draw` on a canvas of the file's format (by `path`'s extension) and returns the
+/// file's bytes.
+pub fn render(
     path: &Path,
     width: f64,
     height: f64,
     draw: impl FnOnce(&mut dyn Canvas),
-) -> Result<(), String> {
+) -> Result<Vec<u8>, String> {
     let bytes = match check_extension(path)? {
         Format::Svg => {
             let mut svg = Svg::new(width, height);
@@ -87,8 +88,7 @@ pub fn write(
             raster.png()
         }
     };
-    std::fs::write(path, bytes)
-        .map_err(|e| format!("{}: cannot write the plot: {e}", path.display()))
+    Ok(bytes)
 }
 
 /// "Nice" tick values covering [lo, hi].

@@ -1,7 +1,6 @@
 //! `roverdyn simulate`: flags and scenario files → excitation and options → CSV, plot, summary.
 
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
@@ -367,6 +366,32 @@ pub fn run(args: &SimulateArgs) -> Result<String, String> {
         MethodArg::Dopri5 => Method::Dopri5,
         MethodArg::Newmark => Method::Newmark,
     };
+    if method != Method::Dopri5 {
+        let given = [
+            ("--rtol", args.rtol.is_some()),
+            ("--atol", args.atol.is_some()),
+            ("`rtol`", sim.rtol.is_some()),
+            ("`atol`", sim.atol.is_some()),
+        ];
+        if let Some((name, _)) = given.iter().find(|(_, set)| *set) {
+            let from_file = !name.starts_with("--");
+            let place = if from_file {
+                format!("{scenario_name}: [simulation] ")
+            } else {
+                String::new()
+            };
+            let message = format!(
+                "{place}{name} sets dopri5's tolerance, but the method is {} (a fixed step)",
+                method.as_str()
+            );
+            // A file's tolerance under a method the command line chose: the flag wins, say so.
+            if from_file && args.method.is_some() {
+                eprintln!("warning: {message}; it is ignored");
+            } else {
+                return Err(format!("{message}; drop it or use --method dopri5"));
+            }
+        }
+    }
     let initial = match (&args.initial, &sim.initial) {
         (Some(text), _) => parse_coordinates(&layout, "--initial", text)?,
         (None, Some(t)) => table_coordinates(&layout, Path::new(&scenario_name), "initial", t)?,
@@ -458,6 +483,7 @@ pub fn run(args: &SimulateArgs) -> Result<String, String> {
         .plot
         .clone()
         .or_else(|| sim.plot.as_ref().map(|p| relative_to(scenario_path, p)));
+    let mut files = crate::output::Outputs::default();
     if let Some(path) = &plot_path {
         let mut traces: Vec<&plot::Trace> = plot::PLATFORM_TRACES.iter().collect();
         let tower_traces = layout
@@ -466,7 +492,7 @@ pub fn run(args: &SimulateArgs) -> Result<String, String> {
         traces.extend(tower_traces.iter().flatten());
         let (width, height) = plot::time_history_size(traces.len());
         let title = format!("{} — {}", model.display(), method.as_str());
-        plot::write(path, width, height, |c| {
+        let bytes = plot::render(path, width, height, |c| {
             plot::time_history(
                 c,
                 &response,
@@ -476,13 +502,12 @@ pub fn run(args: &SimulateArgs) -> Result<String, String> {
             )
         })
         .map_err(|e| format!("--plot {}: {e}", path.display()))?;
+        files.add(path, bytes, "plot");
     }
     match &output {
         Some(path) => {
-            let mut file = std::fs::File::create(path)
-                .map_err(|e| format!("{}: cannot write the CSV: {e}", path.display()))?;
-            file.write_all(csv.as_bytes())
-                .map_err(|e| format!("{}: cannot write the CSV: {e}", path.display()))?;
+            files.add(path, csv.into_bytes(), "CSV");
+            files.commit()?;
             let _ = writeln!(
                 summary,
                 "wrote {} ({} samples, t = 0..{} s, method {}, {} evaluations)",
@@ -497,7 +522,10 @@ pub fn run(args: &SimulateArgs) -> Result<String, String> {
             }
             Ok(summary)
         }
-        None => Ok(csv),
+        None => {
+            files.commit()?;
+            Ok(csv)
+        }
     }
 }
 

@@ -96,20 +96,31 @@ impl DampedMode {
 /// one scale.
 ///
 /// # Errors
-/// [`ModalError::NoConvergence`] if the Schur iteration fails, [`ModalError::UnpairedEigenvalues`].
+/// [`ModalError::NoConvergence`] if the Schur iteration fails, [`ModalError::UnpairedEigenvalues`],
+/// [`ModalError::Inaccurate`] if the eigenvalues fail the Vieta check (Σ s = −tr C̃,
+/// Π |s| = |det K̃| to [`DIGITS_TOLERANCE`]): a model whose eigenvalues span more than double
+/// precision resolves (a 1e300 kg body beside 35 kg m² inertias) is an error, not a NaN ζ.
 pub fn damped_modes_eigen(
     system: &LinearSystem,
     options: &ModalOptions,
 ) -> Result<Vec<DampedMode>, ModalError> {
     let l = system.mass_cholesky_factor();
     let reduced = (reduce(l, system.stiffness()), reduce(l, system.damping()));
-    eigen_route(
+    let (trace, log_det) = (-reduced.1.trace(), reduced.0.determinant().abs().ln());
+    let modes = eigen_route(
         reduced,
         system.mass(),
         system.damping(),
         system.stiffness(),
         options,
-    )
+    )?;
+    vieta(
+        &modes,
+        (trace, log_det),
+        "state-space eigenproblem",
+        DIGITS_TOLERANCE,
+    )?;
+    Ok(modes)
 }
 
 /// Analysis II of `M q'' + (C + V) q' + (K + S) q = 0`: the system's own matrices with a
@@ -148,8 +159,26 @@ pub fn damped_modes_gyroscopic(
     let (k, c) = (reduce_general(l, &stiffness), reduce_general(l, &damping));
     let (trace, log_det) = (-c.trace(), k.determinant().abs().ln());
     let modes = eigen_route((k, c), system.mass(), &damping, &stiffness, options)?;
-    // Vieta on all 2n eigenvalues of the state matrix: Σ s = −tr C̃ and Π |s| = |det K̃|.
     // Terms far larger than K (a huge slew rate) leave the small roots without digits; say so.
+    vieta(
+        &modes,
+        (trace, log_det),
+        "gyroscopic state-space eigenproblem",
+        VIETA_TOLERANCE,
+    )?;
+    Ok(modes)
+}
+
+/// Vieta on all 2n eigenvalues of the state matrix: Σ s = −tr C̃ (`trace`) and
+/// ln Π |s| = ln |det K̃| (`log_det`), to `tolerance` (relative, per root for the product);
+/// otherwise the small roots have lost their digits to the large ones (an eigenvalue spread
+/// beyond double precision).
+fn vieta(
+    modes: &[DampedMode],
+    (trace, log_det): (f64, f64),
+    route: &'static str,
+    tolerance: f64,
+) -> Result<(), ModalError> {
     let all: Vec<Complex<f64>> = modes
         .iter()
         .flat_map(|m| {
@@ -165,15 +194,21 @@ pub fn damped_modes_gyroscopic(
     let log_product: f64 = all.iter().map(|s| s.norm().ln()).sum();
     let trace_error = (sum - trace).abs() / scale.max(f64::MIN_POSITIVE);
     let det_error = (log_product - log_det).abs();
-    if !(trace_error <= VIETA_TOLERANCE && det_error <= VIETA_TOLERANCE * all.len() as f64) {
+    if !(trace_error <= tolerance && det_error <= tolerance * all.len() as f64) {
         return Err(ModalError::Inaccurate {
-            route: "gyroscopic state-space eigenproblem",
+            route,
             trace_error,
             det_error,
         });
     }
-    Ok(modes)
+    Ok(())
 }
+
+/// Relative tolerance of the Vieta check of [`damped_modes_eigen`]: it fails only when the
+/// roots keep fewer than about six digits (a slow mode beside a fast one keeps
+/// ε (ω_max/ω)² / 2 of relative accuracy, 1e-8 on an ill-conditioned but sane layout; a
+/// 1e300 kg body loses all of them).
+pub const DIGITS_TOLERANCE: f64 = 1e-6;
 
 /// Relative tolerance of the Vieta check of [`damped_modes_gyroscopic`].
 pub const VIETA_TOLERANCE: f64 = 1e-8;

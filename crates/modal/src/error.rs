@@ -57,7 +57,7 @@ pub enum ModalError {
     /// The eigenvalues do not reproduce the trace and determinant of their matrix: rounding
     /// has taken the digits of some of them.
     #[error(
-        "{route}: the eigenvalues fail the Vieta check (sum off by {trace_error:e} of their magnitudes, log of the product off by {det_error:e}); the added terms are too large against K for double precision"
+        "{route}: the eigenvalues fail the Vieta check (sum off by {trace_error:e} of their magnitudes, log of the product off by {det_error:e}); the eigenvalues span more than double precision resolves (a mass or stiffness far out of scale, or added terms far larger than K)"
     )]
     Inaccurate {
         /// Which route.

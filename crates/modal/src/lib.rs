@@ -37,8 +37,8 @@ pub use analysis::{
     DEFAULT_CRITICAL_TOLERANCE, DEFAULT_NORMALIZATION_TOLERANCE, ModalAnalysis, ModalOptions, Route,
 };
 pub use damped::{
-    DampedMode, Regime, VIETA_TOLERANCE, classify, damped_modes_eigen, damped_modes_gyroscopic,
-    damped_modes_polynomial,
+    DIGITS_TOLERANCE, DampedMode, Regime, VIETA_TOLERANCE, classify, damped_modes_eigen,
+    damped_modes_gyroscopic, damped_modes_polynomial,
 };
 pub use error::ModalError;
 pub use fixed::{DampedMode3, DampedModes3, ModalAnalysis3, System3, UndampedMode3};

@@ -80,6 +80,32 @@ pub enum ResponseError {
         /// Number of points.
         points: usize,
     },
+    /// A frequency sweep with more points than [`crate::frf::MAX_FREQUENCIES`].
+    #[error("a frequency sweep takes at most {max} points, got {points}")]
+    TooManyFrequencies {
+        /// Points asked for.
+        points: usize,
+        /// The limit.
+        max: usize,
+    },
+    /// Z(ω) = K − ω²M + iωC is singular (to rounding) at a frequency of the sweep.
+    #[error("the dynamic stiffness K - omega^2 M + i omega C is singular at omega = {omega} rad/s")]
+    SingularImpedance {
+        /// The frequency \[rad/s\].
+        omega: f64,
+    },
+    /// A run whose samples would not fit the memory budget.
+    #[error(
+        "a run of duration / dt = {samples:.6e} samples would need {bytes:.3e} bytes, more than the {budget:.3e}-byte budget; use a larger dt or a shorter duration"
+    )]
+    TooManySamples {
+        /// Samples asked for (duration / dt + 1).
+        samples: f64,
+        /// Bytes they would take.
+        bytes: f64,
+        /// [`crate::MEMORY_BUDGET_BYTES`].
+        budget: f64,
+    },
     /// The solution became non-finite.
     #[error("the solution became non-finite at t = {t} s")]
     NonFinite {

@@ -60,13 +60,23 @@ impl InputPattern {
     }
 }
 
+/// Most points of a frequency sweep (its H takes 16 B per point, pattern and coordinate).
+pub const MAX_FREQUENCIES: usize = 1_000_000;
+
 /// `points` circular frequencies \[rad/s\] log-spaced from `from` to `to` inclusive.
 ///
 /// # Errors
-/// [`ResponseError::BadFrequencyRange`].
+/// [`ResponseError::BadFrequencyRange`], [`ResponseError::TooManyFrequencies`] beyond
+/// [`MAX_FREQUENCIES`].
 pub fn log_frequencies(from: f64, to: f64, points: usize) -> Result<Vec<f64>, ResponseError> {
     if !(from > 0.0 && to > from && to.is_finite() && points >= 2) {
         return Err(ResponseError::BadFrequencyRange { from, to, points });
+    }
+    if points > MAX_FREQUENCIES {
+        return Err(ResponseError::TooManyFrequencies {
+            points,
+            max: MAX_FREQUENCIES,
+        });
     }
     let ratio = (to / from).ln() / (points - 1) as f64;
     Ok((0..points)
@@ -79,13 +89,24 @@ pub fn log_frequencies(from: f64, to: f64, points: usize) -> Result<Vec<f64>, Re
 ///
 /// For 3 DOF the 3 × 3 complex system is solved once per frequency by the adjugate and
 /// applied to every pattern; other sizes use LU.
-#[must_use]
+///
+/// # Errors
+/// [`ResponseError::InputCount`] for a pattern of the wrong length,
+/// [`ResponseError::SingularImpedance`] naming the first ω where Z(ω) cannot be solved or H
+/// is not finite (an undamped system exactly at a natural frequency).
 pub fn frequency_response(
     system: &LinearSystem,
     patterns: &[Vec<f64>],
     omegas: &[f64],
-) -> Vec<Vec<Complex<f64>>> {
+) -> Result<Vec<Vec<Complex<f64>>>, ResponseError> {
     let n = system.dof();
+    let inputs = system.road_displacement_input().ncols();
+    if let Some(bad) = patterns.iter().find(|p| p.len() != inputs) {
+        return Err(ResponseError::InputCount {
+            expected: inputs,
+            got: bad.len(),
+        });
+    }
     let (m, c, k) = (system.mass(), system.damping(), system.stiffness());
     // Per pattern: f_u = B_u p and f_v = B_v p (the load is f_u + iω f_v).
     let loads: Vec<(DVector<f64>, DVector<f64>)> = patterns
@@ -131,6 +152,9 @@ pub fn frequency_response(
                 std::array::from_fn(|i| std::array::from_fn(|j| cof(j, i)));
             let det = z[0][0] * adj[0][0] + z[0][1] * adj[1][0] + z[0][2] * adj[2][0];
             let inv_det = det.inv();
+            if !(inv_det.re.is_finite() && inv_det.im.is_finite()) {
+                return Err(ResponseError::SingularImpedance { omega: w });
+            }
             for (slot, (fu, fv)) in out.iter_mut().zip(&loads) {
                 let f: [Complex<f64>; 3] =
                     std::array::from_fn(|i| Complex::new(fu[i], w * fv[i]) * scale);
@@ -149,10 +173,21 @@ pub fn frequency_response(
                 let f = DVector::from_fn(n, |i, _| Complex::new(fu[i], w * fv[i]));
                 let h = lu
                     .solve(&f)
-                    .unwrap_or_else(|| DVector::from_element(n, Complex::new(f64::NAN, f64::NAN)));
+                    .ok_or(ResponseError::SingularImpedance { omega: w })?;
                 slot.extend(h.iter());
             }
         }
     }
-    out
+    // A pivot that underflowed instead of vanishing leaves an infinite or NaN amplitude.
+    for (slot, _) in out.iter().zip(patterns) {
+        if let Some(k) = slot
+            .iter()
+            .position(|h| !(h.re.is_finite() && h.im.is_finite()))
+        {
+            return Err(ResponseError::SingularImpedance {
+                omega: omegas[k / n],
+            });
+        }
+    }
+    Ok(out)
 }

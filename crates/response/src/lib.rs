@@ -277,6 +277,7 @@ impl Response {
 ///
 /// # Errors
 /// [`ResponseError::NotPositive`] (duration, dt, tolerances), [`ResponseError::NotMultiple`],
+/// [`ResponseError::TooManySamples`] beyond [`MEMORY_BUDGET_BYTES`],
 /// [`ResponseError::BadInitialCondition`],
 /// [`ResponseError::InputCount`], [`ResponseError::StabilityLimit`] (rk4),
 /// [`ResponseError::StepTooSmall`] (dopri5), [`ResponseError::NonFinite`].
@@ -444,6 +445,16 @@ fn check(
     // Samples at k Δt, k = 0..=steps, the last one at the duration itself.
     let ratio = options.duration / options.dt;
     let steps = ratio.round();
+    // t, q, q', q'' and, for a road that moves, u and u' of every sample.
+    let per_sample = 8.0 * (1 + 3 * n + 2 * inputs) as f64;
+    let bytes = (steps + 1.0) * per_sample;
+    if bytes.is_nan() || bytes > MEMORY_BUDGET_BYTES {
+        return Err(ResponseError::TooManySamples {
+            samples: steps + 1.0,
+            bytes,
+            budget: MEMORY_BUDGET_BYTES,
+        });
+    }
     if steps < 1.0 || (steps - ratio).abs() > 1e-9 * ratio.max(1.0) {
         return Err(ResponseError::NotMultiple {
             duration: options.duration,
@@ -452,6 +463,11 @@ fn check(
     }
     Ok((x0, steps as usize))
 }
+
+/// The memory a run's samples may take \[bytes\], 4 GiB: a run that would need more is
+/// refused before anything is allocated ([`ResponseError::TooManySamples`]). 10 s at 1 µs
+/// output (10⁷ samples) of the 12-DOF tower model takes 3.9 GB and fits.
+pub const MEMORY_BUDGET_BYTES: f64 = 4.0 * 1024.0 * 1024.0 * 1024.0;
 
 /// Below this many steps per period of the stiffest undamped mode, Newmark's period error
 /// (≈ (ω Δt)²/12, 3 % here) and its damping of that mode change the answer noticeably: the CLI

@@ -182,7 +182,7 @@ fn harmonic_reference(
     times: &[f64],
 ) -> Vec<DVector<f64>> {
     let p = InputPattern::Bounce.weights(platform);
-    let h = &frequency_response(sys, &[p], &[omega])[0];
+    let h = &frequency_response(sys, &[p], &[omega]).unwrap()[0];
     let particular = |t: f64| {
         let e = Complex::new(0.0, omega * t).exp() * amplitude;
         let q: Vec<f64> = h.iter().map(|hj| (hj * e).im).collect();
@@ -403,7 +403,7 @@ fn frf_is_unchanged_by_the_scale_of_the_matrices() {
         InputPattern::Single(2).weights(&platform),
     ];
     let omegas = [0.1, 29.8, 46.6, 500.0];
-    let reference = frequency_response(&sys, &p, &omegas);
+    let reference = frequency_response(&sys, &p, &omegas).unwrap();
     let big = 1e150;
     let scaled = LinearSystem::new(
         sys.mass() * big,
@@ -414,7 +414,7 @@ fn frf_is_unchanged_by_the_scale_of_the_matrices() {
         sys.gravity_load() * big,
     )
     .unwrap();
-    let h = frequency_response(&scaled, &p, &omegas);
+    let h = frequency_response(&scaled, &p, &omegas).unwrap();
     // Per frequency, relative to the largest of the three amplitudes (small ones come from
     // cancellation and carry the same absolute rounding).
     for (a, b) in reference.iter().zip(&h) {
@@ -450,4 +450,65 @@ fn equality_ignores_whether_accelerations_were_computed() {
     )
     .unwrap();
     assert_ne!(a, c);
+}
+
+/// Exactly at a natural frequency of an undamped system Z(ω) is singular: an error naming ω,
+/// never NaN amplitudes (3 DOF by the adjugate, 4 DOF by LU); a wrong pattern length and a
+/// sweep beyond the point limit are errors too.
+#[test]
+fn frequency_response_reports_a_singular_impedance_and_bad_sweeps() {
+    for n in [3, 4] {
+        let stiffness = DMatrix::from_diagonal(&DVector::from_fn(n, |i, _| 4.0 * (i + 1) as f64));
+        let system = LinearSystem::new(
+            DMatrix::identity(n, n),
+            DMatrix::zeros(n, n),
+            stiffness,
+            DMatrix::<f64>::identity(n, 2) * 3.0,
+            DMatrix::zeros(n, 2),
+            DVector::zeros(n),
+        )
+        .unwrap();
+        let omegas = [1.0, 2.0, 3.0];
+        let err = frequency_response(&system, &[vec![1.0, 1.0]], &omegas).unwrap_err();
+        assert_eq!(
+            err,
+            ResponseError::SingularImpedance { omega: 2.0 },
+            "n = {n}"
+        );
+        assert!(err.to_string().contains("singular at omega = 2 rad/s"));
+        let fine = frequency_response(&system, &[vec![1.0, 1.0]], &[1.0, 3.0]).unwrap();
+        assert!((fine[0][0].re - 3.0 / 3.0).abs() < 1e-15);
+        assert_eq!(
+            frequency_response(&system, &[vec![1.0]], &omegas).unwrap_err(),
+            ResponseError::InputCount {
+                expected: 2,
+                got: 1
+            }
+        );
+    }
+    assert_eq!(
+        frf::log_frequencies(1.0, 10.0, usize::MAX).unwrap_err(),
+        ResponseError::TooManyFrequencies {
+            points: usize::MAX,
+            max: frf::MAX_FREQUENCIES
+        }
+    );
+}
+
+/// A run whose samples would exceed the memory budget is refused before anything is
+/// allocated, with the sample count in the message.
+#[test]
+fn a_run_beyond_the_memory_budget_is_refused_up_front() {
+    let (_, system) = paper();
+    let options = SimulationOptions {
+        duration: 1e9,
+        dt: 1e-6,
+        ..SimulationOptions::default()
+    };
+    let err = simulate(&system, &SmoothRoad { suspensions: 6 }, &options).unwrap_err();
+    let ResponseError::TooManySamples { samples, .. } = err else {
+        panic!("{err:?}");
+    };
+    assert!((samples - 1e15).abs() <= 1.0);
+    assert!(err.to_string().contains("1.000000e15 samples"), "{err}");
 }
