@@ -1,11 +1,12 @@
 //! Criterion benchmarks of the time-response methods and the frequency response on the
 //! paper's platform (group `response`): 10 s of free vibration from y0 = 0.02 m with 1 kHz
-//! output, and the transmissibility at 10,000 frequencies. Before timing, each method's largest
+//! output, a 10 s ISO 8608 class C run at 2 m/s, and the transmissibility at 10,000
+//! frequencies. Before timing, each method's largest
 //! state error against the exact solution is printed (README, "Benchmarks").
 //! Run: `cargo bench --bench response`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use roverdyn::excitation::SmoothRoad;
+use roverdyn::excitation::{Iso8608, MovingRoad, SmoothRoad};
 use roverdyn::prelude::*;
 use roverdyn::response::frf::{InputPattern, frequency_response, log_frequencies};
 use roverdyn::response::{Method, Response, SimulationOptions, simulate, simulate_into, state};
@@ -51,6 +52,27 @@ fn response(c: &mut Criterion) {
             b.iter(|| simulate_into(black_box(&system), &road, black_box(&o), &mut out))
         });
     }
+    // A 10 s ISO 8608 class C road at 2 m/s: the tracks tabulated by FFT, then the exact
+    // method (the CLI's `--road iso8608` path, output formatting aside).
+    let points: Vec<(f64, f64)> = platform
+        .suspensions()
+        .iter()
+        .map(|s| (s.x(), s.z()))
+        .collect();
+    let iso = Iso8608::class("C", 1).expect("class");
+    let iso_options = SimulationOptions {
+        initial: Vec::new(),
+        ..options(Method::Exact)
+    };
+    let mut out = Response::default();
+    group.bench_function("iso8608_10s", |b| {
+        b.iter(|| {
+            let (left, right) = iso.spectral_tracks().expect("valid");
+            let road = MovingRoad::new(points.clone(), 2.0, Box::new(left), Box::new(right))
+                .expect("valid");
+            simulate_into(black_box(&system), &road, &iso_options, &mut out)
+        })
+    });
     let omegas = log_frequencies(0.1, 1000.0, 10_000).expect("range");
     let patterns = vec![InputPattern::Bounce.weights(&platform)];
     group.bench_function("frf_10000", |b| {

@@ -6,6 +6,7 @@ mod canvas;
 mod font;
 mod frf;
 mod map;
+mod numbers;
 mod output;
 mod plot;
 mod report;

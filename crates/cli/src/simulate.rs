@@ -661,7 +661,7 @@ fn build_road(
             if let Some(rho) = exc.correlation {
                 iso.correlation = rho;
             }
-            let (left, right) = iso.tracks().map_err(map)?;
+            let (left, right) = iso.spectral_tracks().map_err(map)?;
             Box::new(
                 MovingRoad::new(points, speed()?, Box::new(left), Box::new(right)).map_err(map)?,
             )
@@ -744,24 +744,32 @@ fn csv_text(
     });
     let zeros = vec![0.0; layout.dof()];
     let offset = static_equilibrium.unwrap_or(&zeros);
+    let mut buffer = zmij::Buffer::new();
+    let mut field = |out: &mut String, v: f64| {
+        out.push(',');
+        crate::numbers::push(out, &mut buffer, v);
+    };
+    let mut time = zmij::Buffer::new();
     for k in 0..r.len() {
-        let _ = write!(out, "{}", r.t[k]);
+        crate::numbers::push(&mut out, &mut time, r.t[k]);
         let (q, q_dot) = (r.q(k), r.q_dot(k));
         for i in 0..3 {
-            let _ = write!(out, ",{:e}", q[i] + offset[i]);
+            field(&mut out, q[i] + offset[i]);
         }
         for v in &q_dot[..3] {
-            let _ = write!(out, ",{v:e}");
+            field(&mut out, *v);
         }
         for i in 3..q.len() {
-            let _ = write!(out, ",{:e},{:e}", q[i] + offset[i], q_dot[i]);
+            field(&mut out, q[i] + offset[i]);
+            field(&mut out, q_dot[i]);
         }
         for v in r.q_ddot(k) {
-            let _ = write!(out, ",{v:e}");
+            field(&mut out, *v);
         }
         for i in 0..elements.elements {
             let j = k * elements.elements + i;
-            let _ = write!(out, ",{:e},{:e}", elements.deflection[j], elements.force[j]);
+            field(&mut out, elements.deflection[j]);
+            field(&mut out, elements.force[j]);
         }
         if let Some(t) = tower {
             let (azimuth, elevation) = match slewing {
@@ -771,23 +779,17 @@ fn csv_text(
                 }
                 None => (t.azimuth(), t.elevation()),
             };
-            let _ = write!(
-                out,
-                ",{:e},{:e}",
-                azimuth.to_degrees(),
-                elevation.to_degrees()
-            );
+            field(&mut out, azimuth.to_degrees());
+            field(&mut out, elevation.to_degrees());
         }
         if let Some(e) = &energies {
-            let _ = write!(
-                out,
-                ",{:e},{:e},{:e},{:e}",
-                e.kinetic[k], e.elastic[k], e.dissipated[k], e.road_work[k]
-            );
-            if tower.is_some() {
-                let _ = write!(out, ",{:e}", e.drive_work[k]);
+            for v in [e.kinetic[k], e.elastic[k], e.dissipated[k], e.road_work[k]] {
+                field(&mut out, v);
             }
-            let _ = write!(out, ",{:e}", e.balance(k));
+            if tower.is_some() {
+                field(&mut out, e.drive_work[k]);
+            }
+            field(&mut out, e.balance(k));
         }
         out.push('\n');
     }

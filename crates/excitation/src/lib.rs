@@ -40,7 +40,8 @@ pub use error::ExcitationError;
 pub use harmonic::{Harmonic, HarmonicInput};
 pub use profile::{
     Flat, HarmonicProfile, ISO8608_N0, Iso8608, MeasuredProfile, MovingRoad, Obstacle,
-    ObstacleShape, Profile, STEPS_PER_BUMP, check_coverage, read_profile_csv,
+    ObstacleShape, Profile, SPECTRAL_NODES_PER_WAVE, STEPS_PER_BUMP, SpectralProfile,
+    check_coverage, read_profile_csv,
 };
 pub use slew::Slew;
 

@@ -4,6 +4,8 @@
 use std::f64::consts::PI;
 use std::path::Path;
 
+use rustfft::num_complex::Complex64;
+
 use crate::RoadInput;
 use crate::error::ExcitationError;
 
@@ -188,6 +190,140 @@ impl Profile for HarmonicProfile {
     }
 }
 
+/// A sum of harmonics at equally spaced spatial frequencies n_j = ν + j Δn,
+/// h(s) = Σ a_j sin(2π n_j s + φ_j), tabulated once by inverse FFT and interpolated: the fast
+/// form of the ISO 8608 generator's output ([`Iso8608::spectral_tracks`]).
+///
+/// With c_j = a_j e^{iφ_j}, h(s) = Im[e^{i2πνs} Σ_j c_j e^{i2πjΔn s}]. On the grid
+/// s_m = m δ, δ = 1/(N Δn), the sum is the length-N inverse DFT G_m of c_j, periodic in m with
+/// period N, so one table of N values serves any distance: h(s_m) = Im[e^{i2πνs_m} G_{m mod N}];
+/// likewise h'(s_m) = Re[e^{i2πνs_m} G'_m] and h''(s_m) = Im[e^{i2πνs_m} G''_m] from the DFTs
+/// of 2π n_j c_j and −(2π n_j)² c_j. Between two nodes h is the quintic Hermite interpolant of
+/// the nodes' h, h', h'' and h' its derivative: C², so the profile adds no breakpoints. N is
+/// the smallest power of two with δ ≤ 1/([`SPECTRAL_NODES_PER_WAVE`] n_max) (8,192 for
+/// ISO 8608's band and 1000 harmonics): the interpolation error is then 3e-7 of the r.m.s. of
+/// h and 2e-5 of the r.m.s. of h' (measured against the direct sum in the tests; 16 nodes per
+/// wave would give 4e-9 and 7e-7 at twice the table's cost).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpectralProfile {
+    /// ν \[cycles/m\].
+    base: f64,
+    /// δ \[m\].
+    spacing: f64,
+    /// G_m, G'_m, G''_m as (re, im) pairs.
+    table: Vec<[f64; 6]>,
+}
+
+/// Grid nodes per shortest wavelength of a [`SpectralProfile`].
+pub const SPECTRAL_NODES_PER_WAVE: f64 = 8.0;
+
+impl SpectralProfile {
+    /// The table for harmonics (a_j, φ_j) at n_j = `base` + j `step`, j = 0.., up to
+    /// `n_max` = the last n_j.
+    fn new(
+        base: f64,
+        step: f64,
+        harmonics: &[(f64, f64)],
+        planner: &mut rustfft::FftPlanner<f64>,
+    ) -> Self {
+        use rustfft::num_complex::Complex;
+        let n_max = base + step * harmonics.len().saturating_sub(1) as f64;
+        let mut size = (2 * harmonics.len()).next_power_of_two().max(16);
+        while 1.0 / (size as f64 * step) > 1.0 / (SPECTRAL_NODES_PER_WAVE * n_max) {
+            size *= 2;
+        }
+        let zero = Complex::new(0.0, 0.0);
+        let mut tables = [vec![zero; size], vec![zero; size], vec![zero; size]];
+        for (j, &(a, phase)) in harmonics.iter().enumerate() {
+            let c = Complex::from_polar(a, phase);
+            let k = 2.0 * PI * (base + step * j as f64);
+            tables[0][j] = c;
+            tables[1][j] = c * k;
+            tables[2][j] = -c * (k * k);
+        }
+        // rustfft's inverse transform is Σ_j x_j e^{+i2πjm/N}, unnormalized: G_m itself.
+        let fft = planner.plan_fft_inverse(size);
+        for t in &mut tables {
+            fft.process(t);
+        }
+        let [g, d, dd] = tables;
+        let spacing = 1.0 / (size as f64 * step);
+        // Stored rotated by e^{i2πν s_m} over the first period, m = 0..N: there h, h', h'' are
+        // the table's Im, Re, Im parts themselves; a later period q adds the rotation
+        // e^{i2πν q N δ} = e^{i2π q ν/Δn}, one per evaluation.
+        let table = (0..size)
+            .map(|m| {
+                let turns = base * spacing * m as f64;
+                let r = Complex::cis(2.0 * PI * (turns - turns.round()));
+                let (g, d, dd) = (r * g[m], r * d[m], r * dd[m]);
+                [g.re, g.im, d.re, d.im, dd.re, dd.im]
+            })
+            .collect();
+        Self {
+            base,
+            spacing,
+            table,
+        }
+    }
+
+    /// h, h' and h'' at node m ≥ 0 of period 0, and at node m + q N with `rotation` =
+    /// e^{i2π q ν/Δn} as (cos, sin).
+    fn node(&self, m: usize, rotation: Option<(f64, f64)>) -> [f64; 3] {
+        let [gr, gi, dr, di, ar, ai] = self.table[m];
+        match rotation {
+            None => [gi, dr, ai],
+            Some((cos, sin)) => [
+                cos * gi + sin * gr,
+                cos * dr - sin * di,
+                cos * ai + sin * ar,
+            ],
+        }
+    }
+
+    /// Node index m and period q of the grid point `index` (any integer), with the rotation
+    /// of period q (none for q = 0).
+    fn locate(&self, index: i64) -> (usize, Option<(f64, f64)>) {
+        let size = self.table.len() as i64;
+        let (q, m) = (index.div_euclid(size), index.rem_euclid(size) as usize);
+        if q == 0 {
+            return (m, None);
+        }
+        let turns = self.base * self.spacing * size as f64 * q as f64;
+        let (sin, cos) = (2.0 * PI * (turns - turns.round())).sin_cos();
+        (m, Some((cos, sin)))
+    }
+}
+
+impl Profile for SpectralProfile {
+    fn height(&self, s: f64) -> (f64, f64) {
+        let x = s / self.spacing;
+        let m = x.floor();
+        let t = x - m;
+        let m = m as i64;
+        let (first, second) = (self.locate(m), self.locate(m + 1));
+        let ([p0, d0, a0], [p1, d1, a1]) =
+            (self.node(first.0, first.1), self.node(second.0, second.1));
+        let (d0, d1) = (d0 * self.spacing, d1 * self.spacing);
+        let delta2 = self.spacing * self.spacing;
+        let (a0, a1) = (a0 * delta2, a1 * delta2);
+        // Quintic Hermite on [0, 1] in t (derivatives scaled by δ, δ²).
+        let (t2, t3, t4, t5) = (t * t, t * t * t, t * t * t * t, t * t * t * t * t);
+        let h = (1.0 - 10.0 * t3 + 15.0 * t4 - 6.0 * t5) * p0
+            + (t - 6.0 * t3 + 8.0 * t4 - 3.0 * t5) * d0
+            + 0.5 * (t2 - 3.0 * t3 + 3.0 * t4 - t5) * a0
+            + 0.5 * (t3 - 2.0 * t4 + t5) * a1
+            + (-4.0 * t3 + 7.0 * t4 - 3.0 * t5) * d1
+            + (10.0 * t3 - 15.0 * t4 + 6.0 * t5) * p1;
+        let dh = (-30.0 * t2 + 60.0 * t3 - 30.0 * t4) * p0
+            + (1.0 - 18.0 * t2 + 32.0 * t3 - 15.0 * t4) * d0
+            + 0.5 * (2.0 * t - 9.0 * t2 + 12.0 * t3 - 5.0 * t4) * a0
+            + 0.5 * (3.0 * t2 - 8.0 * t3 + 5.0 * t4) * a1
+            + (-12.0 * t2 + 28.0 * t3 - 15.0 * t4) * d1
+            + (30.0 * t2 - 60.0 * t3 + 30.0 * t4) * p1;
+        (h, dh / self.spacing)
+    }
+}
+
 /// ISO 8608 road classes A–H: displacement PSD G_d(n) = G_d(n0) (n/n0)^−2, n0 = 0.1 cycles/m,
 /// G_d(n0) = 16 · 4^k · 10⁻⁶ m³ for class k = 0 (A) … 7 (H) (geometric class means).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -276,18 +412,10 @@ impl Iso8608 {
                 value: self.correlation,
             });
         }
-        let mut rng = SplitMix64(self.seed);
-        let dn = (self.n_max - self.n_min) / self.components as f64;
-        let (rho, rest) = (
-            self.correlation,
-            (1.0 - self.correlation * self.correlation).sqrt(),
-        );
+        let (rho, rest) = self.weights();
         let mut left = Vec::with_capacity(self.components);
         let mut right = Vec::with_capacity(2 * self.components);
-        for j in 0..self.components {
-            let n = self.n_min + (j as f64 + 0.5) * dn;
-            let a = (2.0 * self.psd(n) * dn).sqrt();
-            let (phase_l, phase_r) = (rng.phase(), rng.phase());
+        for (n, a, phase_l, phase_r) in self.bins() {
             left.push((a, n, phase_l));
             if rho > 0.0 {
                 right.push((rho * a, n, phase_l));
@@ -300,6 +428,59 @@ impl Iso8608 {
             HarmonicProfile { components: left },
             HarmonicProfile { components: right },
         ))
+    }
+
+    /// The same two tracks as [`Iso8608::tracks`] (the same harmonics and phases), tabulated
+    /// once by inverse FFT and interpolated ([`SpectralProfile`]): one evaluation costs two
+    /// table reads instead of a sum over every harmonic.
+    ///
+    /// # Errors
+    /// As [`Iso8608::tracks`].
+    pub fn spectral_tracks(&self) -> Result<(SpectralProfile, SpectralProfile), ExcitationError> {
+        self.tracks()?;
+        let (rho, rest) = self.weights();
+        let bins = self.bins();
+        let dn = (self.n_max - self.n_min) / self.components as f64;
+        let base = self.n_min + 0.5 * dn;
+        let left: Vec<(f64, f64)> = bins.iter().map(|&(_, a, phase, _)| (a, phase)).collect();
+        let right: Vec<(f64, f64)> = bins
+            .iter()
+            .map(|&(_, a, phase_l, phase_r)| {
+                let (l, r) = (
+                    (rho * a) * Complex64::cis(phase_l),
+                    (rest * a) * Complex64::cis(phase_r),
+                );
+                let c = l + r;
+                (c.norm(), c.arg())
+            })
+            .collect();
+        let mut planner = rustfft::FftPlanner::new();
+        Ok((
+            SpectralProfile::new(base, dn, &left, &mut planner),
+            SpectralProfile::new(base, dn, &right, &mut planner),
+        ))
+    }
+
+    /// ρ and √(1 − ρ²).
+    fn weights(&self) -> (f64, f64) {
+        (
+            self.correlation,
+            (1.0 - self.correlation * self.correlation).sqrt(),
+        )
+    }
+
+    /// Per bin j: n_j, a_j and the left and right phases, drawn in that order from the seed.
+    fn bins(&self) -> Vec<(f64, f64, f64, f64)> {
+        let mut rng = SplitMix64(self.seed);
+        let dn = (self.n_max - self.n_min) / self.components as f64;
+        (0..self.components)
+            .map(|j| {
+                let n = self.n_min + (j as f64 + 0.5) * dn;
+                let a = (2.0 * self.psd(n) * dn).sqrt();
+                let (phase_l, phase_r) = (rng.phase(), rng.phase());
+                (n, a, phase_l, phase_r)
+            })
+            .collect()
     }
 }
 
@@ -566,14 +747,11 @@ impl RoadInput for MovingRoad {
 
 impl MovingRoad {
     /// The tracks suspension at lateral position z reads: left (z < 0), right (z > 0), both.
-    fn tracks(&self, z: f64) -> Vec<&dyn Profile> {
-        if z < 0.0 {
-            vec![self.left.as_ref()]
-        } else if z > 0.0 {
-            vec![self.right.as_ref()]
-        } else {
-            vec![self.left.as_ref(), self.right.as_ref()]
-        }
+    fn tracks(&self, z: f64) -> impl Iterator<Item = &dyn Profile> {
+        let (left, right) = (z <= 0.0, z >= 0.0);
+        [(left, self.left.as_ref()), (right, self.right.as_ref())]
+            .into_iter()
+            .filter_map(|(on, p)| on.then_some(p))
     }
 
     /// u_i = h(s_i), u_i' = v h'(s_i) at s_i = x_i + v t, h read by `height(profile, s, x_i)`
@@ -705,6 +883,40 @@ mod tests {
             assert_relative_eq!(*t, e, max_relative = 1e-12);
         }
         assert_relative_eq!(road.max_step(0.0, 10.0), 0.2 / STEPS_PER_BUMP / 2.0);
+    }
+
+    /// The FFT-tabulated tracks against the direct sum of the same harmonics, beyond one
+    /// period of the table (354.7 m) and with correlated tracks: h within 1e-6 of its r.m.s.,
+    /// h' within 6e-5 of its r.m.s.
+    #[test]
+    fn spectral_tracks_match_the_direct_sum() {
+        for (class, rho) in [("C", 0.0), ("E", 0.6)] {
+            let mut road = Iso8608::class(class, 7).unwrap();
+            road.correlation = rho;
+            let (left, right) = road.tracks().unwrap();
+            let (fast_left, fast_right) = road.spectral_tracks().unwrap();
+            // The r.m.s. of h and of h' over the band.
+            let rms = |weight: &dyn Fn(f64) -> f64| {
+                let sum: f64 = left
+                    .components
+                    .iter()
+                    .map(|&(a, n, _)| (a * weight(n)).powi(2))
+                    .sum();
+                (0.5 * sum).sqrt()
+            };
+            let (a_top, slope_top) = (rms(&|_| 1.0), rms(&|n| 2.0 * PI * n));
+            let mut worst: (f64, f64) = (0.0, 0.0);
+            for k in 0..4000 {
+                let s = -20.0 + 0.1371 * f64::from(k);
+                for (exact, fast) in [(&left, &fast_left), (&right, &fast_right)] {
+                    let ((h, dh), (g, dg)) = (exact.height(s), fast.height(s));
+                    worst.0 = worst.0.max((h - g).abs() / a_top);
+                    worst.1 = worst.1.max((dh - dg).abs() / slope_top);
+                }
+            }
+            // Observed 2.7e-7 and 2.1e-5.
+            assert!(worst.0 < 1e-6 && worst.1 < 6e-5, "class {class}: {worst:?}");
+        }
     }
 
     #[test]
