@@ -329,7 +329,7 @@ fn per_suspension(
     }
 }
 
-pub fn run(args: &SimulateArgs) -> Result<String, String> {
+pub fn run(args: &SimulateArgs, warnings: &mut Vec<String>) -> Result<String, String> {
     let scenario = match &args.scenario {
         Some(path) => read_scenario(path)?,
         None => ScenarioFile::default(),
@@ -386,7 +386,7 @@ pub fn run(args: &SimulateArgs) -> Result<String, String> {
             );
             // A file's tolerance under a method the command line chose: the flag wins, say so.
             if from_file && args.method.is_some() {
-                eprintln!("warning: {message}; it is ignored");
+                warnings.push(format!("{message}; it is ignored"));
             } else {
                 return Err(format!("{message}; drop it or use --method dopri5"));
             }
@@ -452,13 +452,13 @@ pub fn run(args: &SimulateArgs) -> Result<String, String> {
     if method == Method::Newmark {
         let (steps, omega) = roverdyn::response::steps_per_period(&system, options.dt);
         if steps < roverdyn::response::NEWMARK_MIN_STEPS_PER_PERIOD {
-            eprintln!(
-                "warning: newmark with dt = {} s takes {steps:.2} steps per period of the stiffest \
+            warnings.push(format!(
+                "newmark with dt = {} s takes {steps:.2} steps per period of the stiffest \
                  mode ({omega:.4} rad/s); below {} its period and amplitude errors grow \
                  (≈ (omega dt)²/12): use a smaller --dt or another method",
                 options.dt,
                 roverdyn::response::NEWMARK_MIN_STEPS_PER_PERIOD
-            );
+            ));
         }
     }
 
@@ -473,7 +473,7 @@ pub fn run(args: &SimulateArgs) -> Result<String, String> {
         &response,
         absolute.then_some(q_st.as_slice()),
         with_energy,
-    );
+    )?;
     let mut summary = String::new();
     let output = args
         .output
@@ -704,7 +704,7 @@ fn csv_text(
     r: &Response,
     static_equilibrium: Option<&[f64]>,
     with_energy: bool,
-) -> String {
+) -> Result<String, String> {
     let names = layout.names();
     let (own, further) = names.split_at(3);
     let mut out = String::with_capacity(r.len() * 300);
@@ -745,8 +745,14 @@ fn csv_text(
     let zeros = vec![0.0; layout.dof()];
     let offset = static_equilibrium.unwrap_or(&zeros);
     let mut buffer = zmij::Buffer::new();
+    // The solvers refuse a non-finite state, but a finite one can still overflow what is
+    // derived from it (an energy of k u² with u = 1e300): the first such value is an error.
+    let overflow: std::cell::Cell<Option<f64>> = std::cell::Cell::new(None);
     let mut field = |out: &mut String, v: f64| {
         out.push(',');
+        if !v.is_finite() && overflow.get().is_none() {
+            overflow.set(Some(v));
+        }
         crate::numbers::push(out, &mut buffer, v);
     };
     let mut time = zmij::Buffer::new();
@@ -792,8 +798,15 @@ fn csv_text(
             field(&mut out, e.balance(k));
         }
         out.push('\n');
+        if let Some(v) = overflow.get() {
+            return Err(format!(
+                "at t = {} s a derived output (force, energy or angle) is {v}: the response's \
+                 magnitude overflows double precision; scale the excitation or the model",
+                r.t[k]
+            ));
+        }
     }
-    out
+    Ok(out)
 }
 
 /// `FROM:TO` in degrees, as radians.

@@ -158,6 +158,11 @@ impl Iterator for Segments<'_> {
     }
 }
 
+/// Most steps one output interval is divided into for the road's sake: 16 per half-sine bump
+/// leaves room for several bumps in one interval, and a bump of 1e-300 m (which the model
+/// accepts, whose effect is nil) cannot turn a run into 10⁶ matrix exponentials per step.
+const MAX_STEPS_PER_SEGMENT: f64 = 256.0;
+
 /// The steps of a fixed-step method: the [`Segments`] of the output grid, each divided further
 /// into equal steps no longer than the road's [`RoadInput::max_step`] there (a bump shorter
 /// than Δt is crossed in several steps, not one).
@@ -189,8 +194,7 @@ impl Iterator for Pieces<'_> {
             let segment = self.segments.next()?;
             let limit = self.road.max_step(segment.start, segment.start + segment.h);
             let count = if segment.h > limit {
-                // At most a million steps per segment, whatever the road asks.
-                (segment.h / limit).ceil().min(1e6) as usize
+                (segment.h / limit).ceil().min(MAX_STEPS_PER_SEGMENT) as usize
             } else {
                 1
             };

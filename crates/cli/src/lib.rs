@@ -1,0 +1,239 @@
+//! The `roverdyn` command as a library: [`invoke`] parses arguments, calls the roverdyn crates
+//! and returns what to print and the exit code, so that the binary (`src/main.rs`) only prints
+//! and the fuzzing campaign (`tests/fuzz.rs`) runs commands in-process. No physics here.
+//!
+//! Exit codes: 0 success, 2 bad input or usage (one message on stderr, nothing on stdout).
+
+mod canvas;
+mod font;
+mod frf;
+mod map;
+mod numbers;
+mod output;
+mod plot;
+mod report;
+mod simulate;
+
+use std::ffi::OsString;
+use std::path::PathBuf;
+
+use clap::{Parser, Subcommand, ValueEnum};
+use roverdyn::kinematics::Layout;
+use roverdyn::prelude::*;
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "roverdyn",
+    version,
+    about = "Vibration dynamics of wheeled land-robot platforms"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Static equilibrium, undamped natural modes (analysis I) and damped eigenvalues and
+    /// complex modes (analysis II) of a platform model.
+    #[command(allow_negative_numbers = true)]
+    Modal {
+        /// The TOML model file.
+        model: PathBuf,
+        /// Tower azimuth [deg] (overrides the file's tower.azimuth_deg).
+        #[arg(long)]
+        azimuth: Option<f64>,
+        /// Tower elevation [deg] (overrides the file's tower.elevation_deg).
+        #[arg(long)]
+        elevation: Option<f64>,
+        /// Constant slew rate of the tower's azimuth [rad/s]: analysis II with the gyroscopic
+        /// terms at the frozen angles (exact for an axisymmetric tower at zero elevation).
+        #[arg(long = "azimuth-rate")]
+        azimuth_rate: Option<f64>,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
+    /// Free or forced vibration under a road excitation: CSV of t, q, q', q'' and per
+    /// suspension deflection and force (and energies with --energy).
+    #[command(allow_negative_numbers = true, args_override_self = true)]
+    Simulate(Box<simulate::SimulateArgs>),
+    /// Frozen-tower modal analysis over a grid of azimuth and elevation: CSV of the natural
+    /// frequencies and damping ratios, a figure, and the closest approach of two frequencies.
+    #[command(allow_negative_numbers = true)]
+    Map(map::MapArgs),
+    /// Frequency response (transmissibility) from road-input patterns to every coordinate.
+    #[command(allow_negative_numbers = true, args_override_self = true)]
+    Frf(frf::FrfArgs),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Format {
+    /// Readable tables.
+    Text,
+    /// One JSON document.
+    Json,
+}
+
+/// What a command printed and its exit code.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Outcome {
+    /// 0 success, 2 bad input or usage.
+    pub code: u8,
+    /// The text for stdout (empty on an error).
+    pub stdout: String,
+    /// Warnings and the error message, one per line.
+    pub stderr: String,
+}
+
+/// Runs `roverdyn` with `args` (the first is the program name) in-process. Help and version
+/// go to stdout with code 0 as clap renders them; a usage error is one line (clap's message,
+/// which names the argument) with code 2; a command's error is `error: …` with code 2 and
+/// nothing on stdout.
+pub fn invoke<I, T>(args: I) -> Outcome
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    use clap::error::ErrorKind;
+    let cli = match Cli::try_parse_from(args) {
+        Ok(cli) => cli,
+        Err(e) => {
+            let rendered = e.render().to_string();
+            return match e.kind() {
+                ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => Outcome {
+                    code: 0,
+                    stdout: rendered,
+                    stderr: String::new(),
+                },
+                ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => Outcome {
+                    code: 2,
+                    stdout: String::new(),
+                    stderr: rendered,
+                },
+                _ => {
+                    // clap's message up to its first blank line (tips and usage follow it).
+                    let message: Vec<&str> = rendered
+                        .lines()
+                        .map(str::trim)
+                        .take_while(|l| !l.is_empty())
+                        .collect();
+                    Outcome {
+                        code: 2,
+                        stdout: String::new(),
+                        stderr: format!("{} (see --help)\n", message.join(" ")),
+                    }
+                }
+            };
+        }
+    };
+    let mut warnings = Vec::new();
+    let result = run(&cli, &mut warnings);
+    let mut stderr: String = warnings.iter().map(|w| format!("warning: {w}\n")).collect();
+    match result {
+        Ok(stdout) => Outcome {
+            code: 0,
+            stdout,
+            stderr,
+        },
+        Err(message) => {
+            stderr.push_str(&format!("error: {message}\n"));
+            Outcome {
+                code: 2,
+                stdout: String::new(),
+                stderr,
+            }
+        }
+    }
+}
+
+/// Runs the command and returns what to print, or the one error message; warnings are
+/// collected in `warnings`.
+fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
+    match &cli.command {
+        Command::Modal {
+            model,
+            azimuth,
+            elevation,
+            azimuth_rate,
+            format,
+        } => {
+            let platform = load_model(model, *azimuth, *elevation)?;
+            let layout = Layout::of(&platform);
+            let mut analysis = platform
+                .modal()
+                .map_err(|e| format!("{}: {e}", model.display()))?;
+            let rate = azimuth_rate.unwrap_or(0.0);
+            if !rate.is_finite() {
+                return Err(format!("--azimuth-rate must be finite, got {rate}"));
+            }
+            if azimuth_rate.is_some() {
+                analysis.damped = slewing_modes(&platform, rate)
+                    .map_err(|e| format!("{}: {e}", model.display()))?;
+            }
+            report::check_finite(&analysis)
+                .map_err(|what| format!("{}: {what}", model.display()))?;
+            Ok(match format {
+                Format::Text => report::text(model, &platform, &layout, &analysis, rate),
+                Format::Json => report::json(&platform, &layout, &analysis, rate),
+            })
+        }
+        Command::Simulate(args) => simulate::run(args, warnings),
+        Command::Frf(args) => frf::run(args),
+        Command::Map(args) => map::run(args),
+    }
+}
+
+/// Loads a model file and applies `--azimuth` / `--elevation` \[deg\] to its tower.
+pub(crate) fn load_model(
+    path: &std::path::Path,
+    azimuth: Option<f64>,
+    elevation: Option<f64>,
+) -> Result<Platform, String> {
+    let platform = Platform::from_toml_file(path).map_err(|e| e.to_string())?;
+    if azimuth.is_none() && elevation.is_none() {
+        return Ok(platform);
+    }
+    let Some(tower) = platform.tower() else {
+        return Err(format!(
+            "{}: --azimuth and --elevation need a [tower] table in the model",
+            path.display()
+        ));
+    };
+    for (flag, value) in [("--azimuth", azimuth), ("--elevation", elevation)] {
+        if let Some(v) = value.filter(|v| !v.is_finite()) {
+            return Err(format!("{flag} must be finite, got {v}"));
+        }
+    }
+    let azimuth = azimuth.map_or(tower.azimuth(), f64::to_radians);
+    let elevation = elevation.map_or(tower.elevation(), f64::to_radians);
+    platform
+        .with_tower_angles(azimuth, elevation)
+        .map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Analysis II with the tower slewing in azimuth at `rate` \[rad/s\] at its frozen angles.
+fn slewing_modes(
+    platform: &Platform,
+    rate: f64,
+) -> Result<Vec<roverdyn::modal::DampedMode>, String> {
+    use roverdyn::lagrange::{SlewState, TurningTower};
+    let (Some(tower), Some(turning)) = (platform.tower(), TurningTower::new(platform)) else {
+        return Err("--azimuth-rate needs a [tower] table in the model".into());
+    };
+    let terms = turning.terms(&SlewState {
+        azimuth: [tower.azimuth(), rate, 0.0],
+        elevation: [tower.elevation(), 0.0, 0.0],
+    });
+    let system = platform
+        .linear_system()
+        .and_then(|s| Ok(s.with_mass(terms.mass)?))
+        .map_err(|e| e.to_string())?;
+    roverdyn::modal::damped_modes_gyroscopic(
+        &system,
+        &(terms.mass_rate + terms.gyroscopic),
+        &terms.stiffness_correction,
+        &roverdyn::modal::ModalOptions::default(),
+    )
+    .map_err(|e| e.to_string())
+}

@@ -1,0 +1,610 @@
+//! Fuzzing campaign of the `roverdyn` command, on the stable toolchain: generated and mutated
+//! model files, scenario files, profile CSVs and flags for every subcommand, run in-process by
+//! `roverdyn_cli::invoke`. Every input must give exit 0 or 2, never a panic; on 2 nothing on
+//! stdout and an `error:` line on stderr; on 0 no NaN, infinity or null printed.
+//!
+//! Inputs are built from a *choice sequence* drawn by proptest (a vector of integers the
+//! builder consumes, 0 when it runs out), so that a failure shrinks to a short sequence, that
+//! is, a simple input. A failing input is written to `tests/fuzz-corpus/` (commit it); every
+//! file there is replayed first.
+//!
+//! `cargo test` runs a short campaign (`ROVERDYN_FUZZ_CASES`, default 1500);
+//! `cargo xtask fuzz --cases N [--seed S]` runs a long one in release mode.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use proptest::prelude::*;
+use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+use serde_json::{Value, json};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// The choices a builder consumes; 0 once they run out.
+struct Choices<'a> {
+    values: &'a [u32],
+    next: usize,
+}
+
+impl Choices<'_> {
+    fn below(&mut self, n: usize) -> usize {
+        let v = self.values.get(self.next).copied().unwrap_or(0);
+        self.next += 1;
+        (v as usize) % n.max(1)
+    }
+
+    fn pick<'b, T: ?Sized>(&mut self, items: &[&'b T]) -> &'b T {
+        items[self.below(items.len())]
+    }
+
+    fn chance(&mut self, percent: usize) -> bool {
+        self.below(100) < percent
+    }
+}
+
+/// One input: the arguments (after the program name) and the files they name, by file name
+/// inside the case's directory (`@` in an argument is replaced by that directory).
+#[derive(Debug, Clone, PartialEq)]
+struct Case {
+    args: Vec<String>,
+    files: Vec<(String, String)>,
+}
+
+impl Case {
+    fn to_json(&self) -> Value {
+        json!({ "args": self.args, "files": self.files.iter().map(|(n, t)| json!([n, t])).collect::<Vec<_>>() })
+    }
+
+    fn from_json(v: &Value) -> Self {
+        let strings = |v: &Value| v.as_str().unwrap_or_default().to_string();
+        Self {
+            args: v["args"]
+                .as_array()
+                .into_iter()
+                .flatten()
+                .map(strings)
+                .collect(),
+            files: v["files"]
+                .as_array()
+                .into_iter()
+                .flatten()
+                .map(|p| (strings(&p[0]), strings(&p[1])))
+                .collect(),
+        }
+    }
+}
+
+const MODELS: [&str; 6] = [
+    "examples/paper.toml",
+    "examples/tower.toml",
+    "tests/data/overdamped.toml",
+    "tests/data/symmetric.toml",
+    "tests/data/eight_wheels.toml",
+    "tests/data/tower_wheels.toml",
+];
+
+/// Values a flag may take: ordinary ones most of the time, else the extremes that broke
+/// things before.
+const ORDINARY: [&str; 10] = ["0", "1", "2", "0.5", "10", "90", "3.7", "0.01", "0.3", "-1"];
+const EXTREME: [&str; 14] = [
+    "1e-9",
+    "1e9",
+    "1e300",
+    "-1e300",
+    "1e-300",
+    "nan",
+    "inf",
+    "-inf",
+    "abc",
+    "",
+    "1e17",
+    "18446744073709551615",
+    "-0",
+    "1e-3",
+];
+
+/// Text values a model or scenario key may be given instead of its own.
+const TOML_VALUES: [&str; 16] = [
+    "0",
+    "-1",
+    "1e300",
+    "-1e300",
+    "1e-300",
+    "nan",
+    "inf",
+    "-inf",
+    "\"abc\"",
+    "[]",
+    "{}",
+    "18446744073709551616",
+    "1e309",
+    "-0.0",
+    "true",
+    "0.001",
+];
+
+/// Lines a mutation may insert.
+const LINES: [&str; 8] = [
+    "zz = 1",
+    "[[suspension]]",
+    "[tower]",
+    "[[tower.mount]]",
+    "mass = 5",
+    "x = 0.1",
+    "unsprung_mass = 20",
+    "[body",
+];
+
+/// Applies up to three mutations to a TOML (or CSV) text.
+fn mutate(text: &str, c: &mut Choices<'_>) -> String {
+    let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+    for _ in 0..c.below(4) {
+        if lines.is_empty() {
+            break;
+        }
+        let at = c.below(lines.len());
+        match c.below(6) {
+            0 => {
+                // Replace the value of a `key = value` line.
+                if let Some((key, _)) = lines[at].split_once('=') {
+                    let key = key.to_string();
+                    lines[at] = format!("{key}= {}", c.pick(&TOML_VALUES));
+                }
+            }
+            1 => {
+                lines.remove(at);
+            }
+            2 => {
+                let copy = lines[at].clone();
+                lines.insert(at, copy);
+            }
+            3 => lines.insert(at, c.pick(&LINES).to_string()),
+            4 => {
+                let keep = c.below(lines[at].len() + 1);
+                let cut: String = lines[at].chars().take(keep).collect();
+                lines[at] = cut;
+                lines.truncate(at + 1);
+            }
+            _ => {
+                // Replace a character by a random printable one.
+                let chars: Vec<char> = lines[at].chars().collect();
+                if !chars.is_empty() {
+                    let i = c.below(chars.len());
+                    let replacement = char::from(b' ' + c.below(95) as u8);
+                    lines[at] = chars
+                        .iter()
+                        .enumerate()
+                        .map(|(j, &ch)| if j == i { replacement } else { ch })
+                        .collect();
+                }
+            }
+        }
+    }
+    lines.join("\n") + "\n"
+}
+
+/// An ordinary value three times in four, else an extreme one.
+fn either(c: &mut Choices<'_>, ordinary: &[&str], extreme: &[&str]) -> String {
+    if c.chance(75) {
+        c.pick(ordinary).to_string()
+    } else {
+        c.pick(extreme).to_string()
+    }
+}
+
+fn number(c: &mut Choices<'_>) -> String {
+    either(c, &ORDINARY, &EXTREME)
+}
+
+/// A duration and a step that make at most about 10⁴ samples, or one absurd value.
+fn duration(c: &mut Choices<'_>) -> String {
+    either(
+        c,
+        &["0.01", "0.1", "1", "2", "0.5"],
+        &["1e9", "1e17", "nan", "-1", "0", "0.0105"],
+    )
+}
+
+fn step(c: &mut Choices<'_>) -> String {
+    either(
+        c,
+        &["1e-3", "1e-2", "2e-4", "5e-3"],
+        &["0.3", "0", "-1", "nan", "1e-300", "0.0007"],
+    )
+}
+
+/// The model file of a case (a committed one, mutated or not); with `tower`, one with a tower
+/// nine times in ten.
+fn model(c: &mut Choices<'_>, files: &mut Vec<(String, String)>, tower: bool) -> String {
+    let base = if tower && c.chance(90) {
+        c.pick(&["examples/tower.toml", "tests/data/tower_wheels.toml"])
+    } else {
+        c.pick(&MODELS)
+    };
+    let text = std::fs::read_to_string(root().join(base)).expect("committed model");
+    let text = if c.chance(40) { mutate(&text, c) } else { text };
+    files.push(("model.toml".into(), text));
+    "@/model.toml".into()
+}
+
+fn build(c: &mut Choices<'_>) -> Case {
+    let mut files = Vec::new();
+    let mut args: Vec<String> = Vec::new();
+    let push = |args: &mut Vec<String>, flag: &str, value: String| {
+        args.push(flag.into());
+        args.push(value);
+    };
+    match c.below(10) {
+        0..=2 => {
+            args.push("modal".into());
+            let tower = c.chance(50);
+            args.push(model(c, &mut files, tower));
+            let mut used = [false; 4];
+            for _ in 0..c.below(4) {
+                let which = if tower { c.below(4) } else { 3 };
+                if std::mem::replace(&mut used[which], true) {
+                    continue;
+                }
+                match which {
+                    0 => push(&mut args, "--azimuth", number(c)),
+                    1 => push(&mut args, "--elevation", number(c)),
+                    2 => push(&mut args, "--azimuth-rate", number(c)),
+                    _ => push(
+                        &mut args,
+                        "--format",
+                        c.pick(&["text", "json", "xml"]).into(),
+                    ),
+                }
+            }
+        }
+        3..=6 => {
+            args.push("simulate".into());
+            if c.chance(20) {
+                let text = std::fs::read_to_string(root().join("examples/resonance.toml"))
+                    .expect("committed scenario")
+                    .replace("paper.toml", "model.toml")
+                    .replace("resonance.csv", "scenario.csv");
+                files.push(("scenario.toml".into(), mutate(&text, c)));
+                model(c, &mut files, false);
+                push(&mut args, "--scenario", "@/scenario.toml".into());
+            } else {
+                let tower = c.chance(30);
+                args.push(model(c, &mut files, tower));
+            }
+            push(&mut args, "--duration", duration(c));
+            if c.chance(70) {
+                push(&mut args, "--dt", step(c));
+            }
+            let road = c.pick(&[
+                "smooth", "harmonic", "bump", "curb", "iso8608", "profile", "x",
+            ]);
+            if c.chance(80) {
+                push(&mut args, "--road", road.into());
+                // The road's own options, mostly ordinary.
+                let own: &[&str] = match road {
+                    "harmonic" => &["--amplitude", "--omega"],
+                    "bump" | "curb" => &["--height", "--length", "--speed"],
+                    "iso8608" => &["--class", "--speed"],
+                    "profile" => &["--speed"],
+                    _ => &[],
+                };
+                for flag in own {
+                    if c.chance(90) {
+                        let value = match *flag {
+                            "--class" => c.pick(&["A", "C", "H", "Z", ""]).to_string(),
+                            "--omega" => either(c, &["30", "5", "100"], &EXTREME),
+                            "--amplitude" | "--height" => {
+                                either(c, &["0.02", "0.05", "-0.03"], &EXTREME)
+                            }
+                            "--length" => either(c, &["0.05", "1e-4", "1", "1e-6"], &EXTREME),
+                            _ => either(c, &["2", "0.5", "10"], &EXTREME),
+                        };
+                        push(&mut args, flag, value);
+                    }
+                }
+                if road == "profile" && c.chance(90) {
+                    let rows = [
+                        "distance,left,right",
+                        "-5,0,0",
+                        "1,0.01,0",
+                        "2,0,0.02",
+                        "60,0,0",
+                        "3,nan,0",
+                    ];
+                    let text: Vec<&str> = rows.iter().copied().take(2 + c.below(5)).collect();
+                    let text = text.join("\n") + "\n";
+                    let text = if c.chance(30) { mutate(&text, c) } else { text };
+                    files.push(("road.csv".into(), text));
+                    push(&mut args, "--profile", "@/road.csv".into());
+                }
+            }
+            for _ in 0..c.below(6) {
+                match c.below(16) {
+                    0 => push(
+                        &mut args,
+                        "--method",
+                        c.pick(&["exact", "rk4", "dopri5", "newmark"]).into(),
+                    ),
+                    1 => push(&mut args, "--amplitude", number(c)),
+                    2 => push(&mut args, "--omega", number(c)),
+                    3 => push(&mut args, "--height", number(c)),
+                    4 => push(&mut args, "--length", number(c)),
+                    5 => push(&mut args, "--speed", number(c)),
+                    6 => push(&mut args, "--start", number(c)),
+                    7 => push(
+                        &mut args,
+                        "--class",
+                        c.pick(&["A", "C", "H", "Z", ""]).into(),
+                    ),
+                    8 => push(
+                        &mut args,
+                        "--initial",
+                        c.pick(&[
+                            "y=0.02",
+                            "y=0.01,theta=0.01",
+                            "q=1",
+                            "y=nan",
+                            "y",
+                            "theta_w=0.1",
+                        ])
+                        .into(),
+                    ),
+                    9 => args.push(c.pick(&["--energy", "--absolute"]).into()),
+                    10 => push(
+                        &mut args,
+                        "--slew",
+                        c.pick(&[
+                            "azimuth_deg=0:90",
+                            "azimuth_deg=0:90,elevation_deg=0:30",
+                            "bogus",
+                            "azimuth_deg=0:1e300",
+                        ])
+                        .into(),
+                    ),
+                    11 => push(&mut args, "--slew-duration", number(c)),
+                    12 => push(&mut args, "--rtol", number(c)),
+                    13 => {
+                        let rows = [
+                            "distance,left,right",
+                            "0,0,0",
+                            "1,0.01,0",
+                            "2,0,0.02",
+                            "50,0,0",
+                            "3,nan,0",
+                        ];
+                        let text: Vec<&str> = rows.iter().copied().take(2 + c.below(5)).collect();
+                        files.push(("road.csv".into(), mutate(&(text.join("\n") + "\n"), c)));
+                        push(&mut args, "--profile", "@/road.csv".into());
+                    }
+                    14 => push(&mut args, "--output", "@/out.csv".into()),
+                    _ => push(
+                        &mut args,
+                        "--plot",
+                        c.pick(&["@/out.svg", "@/out.png", "@/out.bmp"]).into(),
+                    ),
+                }
+            }
+        }
+        7 | 8 => {
+            args.push("frf".into());
+            args.push(model(c, &mut files, false));
+            for _ in 0..c.below(5) {
+                match c.below(6) {
+                    0 => push(&mut args, "--from", number(c)),
+                    1 => push(&mut args, "--to", number(c)),
+                    2 => push(
+                        &mut args,
+                        "--points",
+                        c.pick(&["2", "10", "100", "0", "1", "18446744073709551615", "-3"])
+                            .into(),
+                    ),
+                    3 => push(
+                        &mut args,
+                        "--suspension",
+                        c.pick(&["1", "6", "0", "99", "x"]).into(),
+                    ),
+                    4 => push(&mut args, "--output", "@/frf.csv".into()),
+                    _ => push(
+                        &mut args,
+                        "--plot",
+                        c.pick(&["@/frf.svg", "@/frf.png"]).into(),
+                    ),
+                }
+            }
+        }
+        _ => {
+            args.push("map".into());
+            args.push(model(c, &mut files, true));
+            let (good, bad) = (
+                ["0:180:30", "0:10:5", "0:0:1", "-90:90:45", "0:60:20"],
+                [
+                    "0:180:0",
+                    "0:180:-1",
+                    "a:b:c",
+                    "1e300:1e301:1",
+                    "0:1e6:1e-3",
+                    "10:0:5",
+                    "0:90",
+                    "0:180:7",
+                ],
+            );
+            let (a, e) = (either(c, &good, &bad), either(c, &good, &bad));
+            push(&mut args, "--azimuth", a);
+            push(&mut args, "--elevation", e);
+            if c.chance(30) {
+                push(
+                    &mut args,
+                    "--plot",
+                    c.pick(&["@/map.svg", "@/map.png"]).into(),
+                );
+            }
+        }
+    }
+    Case { args, files }
+}
+
+/// Outcomes of the campaign by subcommand (modal, simulate, frf, map, other) and exit code
+/// (0, 2), for the summary line.
+static COUNTS: [[AtomicUsize; 2]; 5] = [
+    [AtomicUsize::new(0), AtomicUsize::new(0)],
+    [AtomicUsize::new(0), AtomicUsize::new(0)],
+    [AtomicUsize::new(0), AtomicUsize::new(0)],
+    [AtomicUsize::new(0), AtomicUsize::new(0)],
+    [AtomicUsize::new(0), AtomicUsize::new(0)],
+];
+
+fn count(case: &Case, code: u8) {
+    let command = ["modal", "simulate", "frf", "map"]
+        .iter()
+        .position(|c| case.args.first().is_some_and(|a| a == c))
+        .unwrap_or(4);
+    COUNTS[command][usize::from(code != 0)].fetch_add(1, Ordering::Relaxed);
+}
+
+/// Runs a case in a fresh directory and checks the contract; `Err` says what broke.
+fn check(case: &Case, dir: &Path) -> Result<(), String> {
+    let _ = std::fs::remove_dir_all(dir);
+    std::fs::create_dir_all(dir).map_err(|e| e.to_string())?;
+    for (name, text) in &case.files {
+        std::fs::write(dir.join(name), text).map_err(|e| e.to_string())?;
+    }
+    let place = dir.to_string_lossy().into_owned();
+    let args: Vec<String> = std::iter::once("roverdyn".to_string())
+        .chain(case.args.iter().map(|a| a.replace('@', &place)))
+        .collect();
+    let outcome = std::panic::catch_unwind(|| roverdyn_cli::invoke(args.clone())).map_err(|p| {
+        let message = p
+            .downcast_ref::<String>()
+            .cloned()
+            .or_else(|| p.downcast_ref::<&str>().map(|s| (*s).to_string()))
+            .unwrap_or_default();
+        format!("panicked: {message}")
+    })?;
+    count(case, outcome.code);
+    if outcome.code == 2 && std::env::var_os("ROVERDYN_FUZZ_VERBOSE").is_some() {
+        eprintln!(
+            "refused: {}",
+            outcome.stderr.lines().last().unwrap_or_default()
+        );
+    }
+    match outcome.code {
+        0 => {
+            let bad = outcome
+                .stdout
+                .split(|ch: char| !(ch.is_ascii_alphanumeric() || ch == '-' || ch == '.'))
+                .find(|t| {
+                    matches!(
+                        t.to_ascii_lowercase().as_str(),
+                        "nan" | "inf" | "-inf" | "infinity" | "null"
+                    )
+                });
+            if let Some(token) = bad {
+                return Err(format!("exit 0 printed `{token}`"));
+            }
+        }
+        2 => {
+            if !outcome.stdout.is_empty() {
+                return Err("exit 2 with output on stdout".into());
+            }
+            if !outcome
+                .stderr
+                .lines()
+                .any(|l| l.starts_with("error:") || l.starts_with("Usage:"))
+            {
+                return Err(format!(
+                    "exit 2 without an error line: {:?}",
+                    outcome.stderr
+                ));
+            }
+        }
+        other => return Err(format!("exit code {other}")),
+    }
+    Ok(())
+}
+
+fn corpus() -> PathBuf {
+    root().join("tests/fuzz-corpus")
+}
+
+/// Every input that ever failed, replayed.
+#[test]
+fn the_regression_corpus_passes() {
+    let dir = std::env::temp_dir().join(format!("roverdyn-fuzz-corpus-{}", std::process::id()));
+    let Ok(entries) = std::fs::read_dir(corpus()) else {
+        return;
+    };
+    for entry in entries {
+        let path = entry.expect("readable corpus").path();
+        let text = std::fs::read_to_string(&path).expect("readable case");
+        let case = Case::from_json(&serde_json::from_str(&text).expect("a JSON case"));
+        if let Err(why) = check(&case, &dir) {
+            panic!("{}: {why}", path.display());
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The campaign: `ROVERDYN_FUZZ_CASES` inputs (default 1500) from `ROVERDYN_FUZZ_SEED`
+/// (default: a fixed seed, so `cargo test` is reproducible; `cargo xtask fuzz` varies it).
+#[test]
+fn generated_inputs_keep_the_contract() {
+    let cases: u32 = std::env::var("ROVERDYN_FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(1500);
+    let seed: u64 = std::env::var("ROVERDYN_FUZZ_SEED")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(20261215);
+    let mut bytes = [0u8; 32];
+    bytes[..8].copy_from_slice(&seed.to_le_bytes());
+    let config = Config {
+        cases,
+        failure_persistence: None,
+        max_shrink_iters: 2000,
+        ..Config::default()
+    };
+    let mut runner =
+        TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &bytes));
+    let dir = std::env::temp_dir().join(format!("roverdyn-fuzz-{}-{seed}", std::process::id()));
+    let result = runner.run(&proptest::collection::vec(any::<u32>(), 0..48), |choices| {
+        let case = build(&mut Choices {
+            values: &choices,
+            next: 0,
+        });
+        check(&case, &dir).map_err(|why| TestCaseError::fail(format!("{why}\n{}", case.to_json())))
+    });
+    let _ = std::fs::remove_dir_all(&dir);
+    if let Err(e) = result {
+        // Keep the shrunk input for the corpus.
+        let message = e.to_string();
+        let case = message.find("{\"args\"").and_then(|start| {
+            serde_json::Deserializer::from_str(&message[start..])
+                .into_iter::<Value>()
+                .next()?
+                .ok()
+        });
+        if let Some(case) = case {
+            let name = format!("case-{seed}-{}.json", std::process::id());
+            let _ = std::fs::create_dir_all(corpus());
+            let _ = std::fs::write(corpus().join(&name), format!("{case}\n"));
+            eprintln!("saved tests/fuzz-corpus/{name}");
+        }
+        panic!("{message}");
+    }
+    let summary: Vec<String> = ["modal", "simulate", "frf", "map", "other"]
+        .iter()
+        .zip(&COUNTS)
+        .map(|(name, [ok, err])| {
+            let load =
+                |a: &std::sync::atomic::AtomicUsize| a.load(std::sync::atomic::Ordering::Relaxed);
+            format!("{name} {} ok / {} refused", load(ok), load(err))
+        })
+        .collect();
+    eprintln!(
+        "fuzz: {cases} inputs from seed {seed}, no failure ({})",
+        summary.join(", ")
+    );
+}
