@@ -1220,3 +1220,80 @@ fn an_absurd_mass_is_an_error_not_a_nan() {
     }
     std::fs::remove_file(&path).unwrap();
 }
+
+/// A CSV written to a file streams block by block: the same rows as the in-memory run (the
+/// energy integrals, taken block by block, within 1e-8 J of 334 J of road work), and a run
+/// that fails on the way leaves no file behind.
+#[test]
+fn streamed_csv_matches_the_in_memory_run_and_fails_cleanly() {
+    let dir = std::env::temp_dir().join(format!("roverdyn-stream-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("streamed.csv");
+    let args = [
+        "simulate",
+        "examples/paper.toml",
+        "--road",
+        "bump",
+        "--height",
+        "0.05",
+        "--length",
+        "0.05",
+        "--speed",
+        "2",
+        "--duration",
+        "12",
+        "--energy",
+    ];
+    let whole = roverdyn(&args);
+    assert_eq!(whole.status.code(), Some(0));
+    let mut streamed_args = args.to_vec();
+    streamed_args.extend(["--output", file.to_str().unwrap()]);
+    let out = roverdyn(&streamed_args);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        String::from_utf8(out.stdout)
+            .unwrap()
+            .contains("(12001 samples")
+    );
+    let streamed = std::fs::read_to_string(&file).unwrap();
+    let whole = String::from_utf8(whole.stdout).unwrap();
+    let (a, b): (Vec<&str>, Vec<&str>) = (streamed.lines().collect(), whole.lines().collect());
+    assert_eq!(a.len(), 12002);
+    assert_eq!(a[0], b[0]);
+    let energy_columns = a[0].split(',').position(|c| c == "dissipated").unwrap();
+    for (x, y) in a[1..].iter().zip(&b[1..]) {
+        for (i, (u, v)) in x.split(',').zip(y.split(',')).enumerate() {
+            let (u, v): (f64, f64) = (u.parse().unwrap(), v.parse().unwrap());
+            let tolerance = if i >= energy_columns { 1e-8 } else { 0.0 };
+            assert!((u - v).abs() <= tolerance, "column {i}: {u} vs {v}");
+        }
+    }
+    // Energies that overflow at t = 1 ms: an error, and neither the file nor a temporary left.
+    let failed = dir.join("failed.csv");
+    let out = roverdyn(&[
+        "simulate",
+        "examples/paper.toml",
+        "--road",
+        "harmonic",
+        "--amplitude",
+        "1e300",
+        "--omega",
+        "30",
+        "--energy",
+        "--output",
+        failed.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    let names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names, ["streamed.csv"]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

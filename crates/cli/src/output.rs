@@ -50,3 +50,54 @@ fn temporary_for(path: &Path) -> PathBuf {
         .map_or_else(|| "output".into(), |n| n.to_string_lossy().into_owned());
     path.with_file_name(format!(".{name}.roverdyn-{}.tmp", std::process::id()))
 }
+
+/// A file written progressively (a streamed CSV) to a temporary sibling and renamed into place
+/// by [`Stream::commit`]; dropped uncommitted, the temporary is removed.
+pub struct Stream {
+    path: PathBuf,
+    temporary: PathBuf,
+    writer: Option<std::io::BufWriter<std::fs::File>>,
+}
+
+impl Stream {
+    /// Opens the temporary for `path`.
+    pub fn create(path: &Path) -> Result<Self, String> {
+        let temporary = temporary_for(path);
+        let file = std::fs::File::create(&temporary)
+            .map_err(|e| format!("{}: cannot write the CSV: {e}", path.display()))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            temporary,
+            writer: Some(std::io::BufWriter::with_capacity(1 << 20, file)),
+        })
+    }
+
+    /// Appends `text`.
+    pub fn write(&mut self, text: &str) -> Result<(), String> {
+        use std::io::Write;
+        let path = &self.path;
+        self.writer
+            .as_mut()
+            .map_or(Ok(()), |w| w.write_all(text.as_bytes()))
+            .map_err(|e| format!("{}: cannot write the CSV: {e}", path.display()))
+    }
+
+    /// Flushes and renames the file into place.
+    pub fn commit(mut self) -> Result<(), String> {
+        let writer = self.writer.take();
+        let finished = writer.map_or(Ok(()), |w| {
+            w.into_inner().map(drop).map_err(|e| e.into_error())
+        });
+        finished
+            .and_then(|()| std::fs::rename(&self.temporary, &self.path))
+            .map_err(|e| format!("{}: cannot write the CSV: {e}", self.path.display()))
+    }
+}
+
+impl Drop for Stream {
+    fn drop(&mut self) {
+        // Committed: the temporary was renamed and this fails harmlessly.
+        self.writer.take();
+        let _ = std::fs::remove_file(&self.temporary);
+    }
+}

@@ -13,8 +13,8 @@ use roverdyn::kinematics::Layout;
 use roverdyn::lagrange::TurningTower;
 use roverdyn::prelude::*;
 use roverdyn::response::{
-    Method, Response, SimulationOptions, Slewing, element_outputs, energy, energy_slewing,
-    simulate, simulate_slewing,
+    Energies, Method, Response, ResponseError, SimulationOptions, Slewing, element_outputs, energy,
+    energy_slewing, simulate, simulate_blocks, simulate_slewing,
 };
 use serde::Deserialize;
 
@@ -444,37 +444,6 @@ pub fn run(args: &SimulateArgs, warnings: &mut Vec<String>) -> Result<String, St
         (Some(tower), Some(slew)) => Some(Slewing { tower, slew }),
         _ => None,
     };
-    let response = match &slewing {
-        Some(s) => simulate_slewing(&system, s, road.as_ref(), &options),
-        None => simulate(&system, road.as_ref(), &options),
-    }
-    .map_err(|e| e.to_string())?;
-    if method == Method::Newmark {
-        let (steps, omega) = roverdyn::response::steps_per_period(&system, options.dt);
-        if steps < roverdyn::response::NEWMARK_MIN_STEPS_PER_PERIOD {
-            warnings.push(format!(
-                "newmark with dt = {} s takes {steps:.2} steps per period of the stiffest \
-                 mode ({omega:.4} rad/s); below {} its period and amplitude errors grow \
-                 (≈ (omega dt)²/12): use a smaller --dt or another method",
-                options.dt,
-                roverdyn::response::NEWMARK_MIN_STEPS_PER_PERIOD
-            ));
-        }
-    }
-
-    let absolute = args.absolute || sim.absolute.unwrap_or(false);
-    let with_energy = args.energy || sim.energy.unwrap_or(false);
-    let q_st: Vec<f64> = system.static_equilibrium().iter().copied().collect();
-    let csv = csv_text(
-        &platform,
-        &system,
-        &layout,
-        slewing.as_ref(),
-        &response,
-        absolute.then_some(q_st.as_slice()),
-        with_energy,
-    )?;
-    let mut summary = String::new();
     let output = args
         .output
         .clone()
@@ -483,6 +452,50 @@ pub fn run(args: &SimulateArgs, warnings: &mut Vec<String>) -> Result<String, St
         .plot
         .clone()
         .or_else(|| sim.plot.as_ref().map(|p| relative_to(scenario_path, p)));
+    let absolute = args.absolute || sim.absolute.unwrap_or(false);
+    let with_energy = args.energy || sim.energy.unwrap_or(false);
+    if method == Method::Newmark {
+        newmark_warning(&system, options.dt, warnings);
+    }
+    // A CSV to a file without a figure streams: memory stays that of one block.
+    if let (Some(path), None, None) = (&output, &plot_path, &slewing) {
+        let stream = Streamed {
+            platform: &platform,
+            system: &system,
+            layout: &layout,
+            absolute,
+            with_energy,
+        };
+        return stream.run(road.as_ref(), &options, path);
+    }
+    let response = match &slewing {
+        Some(s) => simulate_slewing(&system, s, road.as_ref(), &options),
+        None => simulate(&system, road.as_ref(), &options),
+    }
+    .map_err(|e| e.to_string())?;
+    let q_st: Vec<f64> = system.static_equilibrium().iter().copied().collect();
+    let energies = with_energy.then(|| match &slewing {
+        Some(s) => energy_slewing(&system, &layout, &response, s),
+        None => energy(&system, &layout, &response),
+    });
+    let whole = energies.as_ref().map(|account| BlockEnergies {
+        account,
+        before: [0.0; 3],
+        initial: [account.kinetic[0], account.elastic[0]],
+    });
+    let mut csv = csv_header(&platform, &layout, with_energy);
+    csv.reserve(response.len() * 300);
+    csv_rows(
+        &mut csv,
+        &platform,
+        &layout,
+        slewing.as_ref(),
+        &response,
+        0,
+        absolute.then_some(q_st.as_slice()),
+        whole.as_ref(),
+    )?;
+    let mut summary = String::new();
     let mut files = crate::output::Outputs::default();
     if let Some(path) = &plot_path {
         let mut traces: Vec<&plot::Trace> = plot::PLATFORM_TRACES.iter().collect();
@@ -693,22 +706,95 @@ fn road_name(kind: RoadArg) -> &'static str {
     }
 }
 
-/// The CSV: `t,y,theta,phi,y_dot,theta_dot,phi_dot` first (the contract), then `q,q_dot` for
-/// every further coordinate, the accelerations `q_ddot` of every coordinate, deflection and
-/// force of every element (suspensions, tires, mounts), the tower's angles, and the energies.
-fn csv_text(
-    platform: &Platform,
-    system: &LinearSystem,
-    layout: &Layout,
-    slewing: Option<&Slewing<'_>>,
-    r: &Response,
-    static_equilibrium: Option<&[f64]>,
+/// Says when Newmark's step is coarse for the stiffest mode.
+fn newmark_warning(system: &LinearSystem, dt: f64, warnings: &mut Vec<String>) {
+    let (steps, omega) = roverdyn::response::steps_per_period(system, dt);
+    if steps < roverdyn::response::NEWMARK_MIN_STEPS_PER_PERIOD {
+        warnings.push(format!(
+            "newmark with dt = {dt} s takes {steps:.2} steps per period of the stiffest \
+             mode ({omega:.4} rad/s); below {} its period and amplitude errors grow \
+             (≈ (omega dt)²/12): use a smaller --dt or another method",
+            roverdyn::response::NEWMARK_MIN_STEPS_PER_PERIOD
+        ));
+    }
+}
+
+/// Samples per block of a streamed run.
+const STREAM_BLOCK: usize = 4096;
+
+/// A run whose CSV goes to a file block by block ([`simulate_blocks`]): written to a
+/// temporary, renamed when complete, removed on an error.
+struct Streamed<'a> {
+    platform: &'a Platform,
+    system: &'a LinearSystem,
+    layout: &'a Layout,
+    absolute: bool,
     with_energy: bool,
-) -> Result<String, String> {
+}
+
+impl Streamed<'_> {
+    fn run(
+        &self,
+        road: &dyn roverdyn::excitation::RoadInput,
+        options: &SimulationOptions,
+        path: &Path,
+    ) -> Result<String, String> {
+        let mut file = crate::output::Stream::create(path)?;
+        file.write(&csv_header(self.platform, self.layout, self.with_energy))?;
+        let q_st: Vec<f64> = self.system.static_equilibrium().iter().copied().collect();
+        let static_equilibrium = self.absolute.then_some(q_st.as_slice());
+        // What came before the block: the integrals at its first sample and the run's E(0).
+        let mut before = [0.0; 3];
+        let mut initial: Option<[f64; 2]> = None;
+        let (mut last_t, mut text, mut first) = (0.0, String::new(), true);
+        let run = simulate_blocks(self.system, road, options, STREAM_BLOCK, &mut |block| {
+            let account = self
+                .with_energy
+                .then(|| energy(self.system, self.layout, block));
+            let energies = account.as_ref().map(|account| BlockEnergies {
+                account,
+                before,
+                initial: *initial.get_or_insert([account.kinetic[0], account.elastic[0]]),
+            });
+            text.clear();
+            // Later blocks begin with the previous block's last sample, written already.
+            let from = usize::from(!std::mem::replace(&mut first, false));
+            csv_rows(
+                &mut text,
+                self.platform,
+                self.layout,
+                None,
+                block,
+                from,
+                static_equilibrium,
+                energies.as_ref(),
+            )
+            .and_then(|()| file.write(&text))
+            .map_err(ResponseError::Sink)?;
+            if let Some(e) = &energies {
+                let [d, r, w, _] = e.at(block.len() - 1);
+                before = [d, r, w];
+            }
+            last_t = block.t[block.len() - 1];
+            Ok(())
+        })
+        .map_err(|e| e.to_string())?;
+        file.commit()?;
+        Ok(format!(
+            "wrote {} ({} samples, t = 0..{last_t} s, method {}, {} evaluations)\n",
+            path.display(),
+            run.samples,
+            options.method.as_str(),
+            run.evaluations
+        ))
+    }
+}
+
+/// The CSV header row.
+fn csv_header(platform: &Platform, layout: &Layout, with_energy: bool) -> String {
     let names = layout.names();
     let (own, further) = names.split_at(3);
-    let mut out = String::with_capacity(r.len() * 300);
-    out.push('t');
+    let mut out = String::from("t");
     for name in own {
         let _ = write!(out, ",{name}");
     }
@@ -737,11 +823,45 @@ fn csv_text(
         out.push_str(",energy_balance");
     }
     out.push('\n');
+    out
+}
+
+/// The energy columns of a block of a streamed run: its account, and what came before it —
+/// the integrals up to the block's first sample (dissipated, road work, drive work) and the
+/// run's E(0).
+struct BlockEnergies<'e> {
+    account: &'e Energies,
+    before: [f64; 3],
+    /// The run's kinetic and elastic energy at t = 0.
+    initial: [f64; 2],
+}
+
+impl BlockEnergies<'_> {
+    /// (dissipated, road_work, drive_work, energy_balance) at sample k of the block.
+    fn at(&self, k: usize) -> [f64; 4] {
+        let e = self.account;
+        let [d, r, w] = self.before;
+        let (d, r, w) = (e.dissipated[k] + d, e.road_work[k] + r, e.drive_work[k] + w);
+        let [k0, v0] = self.initial;
+        [d, r, w, e.kinetic[k] + e.elastic[k] + d - r - w - k0 - v0]
+    }
+}
+
+/// The CSV rows of samples `from..` of `r` into `out`; `energies` for the energy columns (of a
+/// whole run: its own account; of a block: see [`BlockEnergies`]).
+#[allow(clippy::too_many_arguments)]
+fn csv_rows(
+    out: &mut String,
+    platform: &Platform,
+    layout: &Layout,
+    slewing: Option<&Slewing<'_>>,
+    r: &Response,
+    from: usize,
+    static_equilibrium: Option<&[f64]>,
+    energies: Option<&BlockEnergies<'_>>,
+) -> Result<(), String> {
+    let tower = platform.tower();
     let elements = element_outputs(layout, r, static_equilibrium);
-    let energies = with_energy.then(|| match slewing {
-        Some(s) => energy_slewing(system, layout, r, s),
-        None => energy(system, layout, r),
-    });
     let zeros = vec![0.0; layout.dof()];
     let offset = static_equilibrium.unwrap_or(&zeros);
     let mut buffer = zmij::Buffer::new();
@@ -756,26 +876,26 @@ fn csv_text(
         crate::numbers::push(out, &mut buffer, v);
     };
     let mut time = zmij::Buffer::new();
-    for k in 0..r.len() {
-        crate::numbers::push(&mut out, &mut time, r.t[k]);
+    for k in from..r.len() {
+        crate::numbers::push(out, &mut time, r.t[k]);
         let (q, q_dot) = (r.q(k), r.q_dot(k));
         for i in 0..3 {
-            field(&mut out, q[i] + offset[i]);
+            field(out, q[i] + offset[i]);
         }
         for v in &q_dot[..3] {
-            field(&mut out, *v);
+            field(out, *v);
         }
         for i in 3..q.len() {
-            field(&mut out, q[i] + offset[i]);
-            field(&mut out, q_dot[i]);
+            field(out, q[i] + offset[i]);
+            field(out, q_dot[i]);
         }
         for v in r.q_ddot(k) {
-            field(&mut out, *v);
+            field(out, *v);
         }
         for i in 0..elements.elements {
             let j = k * elements.elements + i;
-            field(&mut out, elements.deflection[j]);
-            field(&mut out, elements.force[j]);
+            field(out, elements.deflection[j]);
+            field(out, elements.force[j]);
         }
         if let Some(t) = tower {
             let (azimuth, elevation) = match slewing {
@@ -785,17 +905,19 @@ fn csv_text(
                 }
                 None => (t.azimuth(), t.elevation()),
             };
-            field(&mut out, azimuth.to_degrees());
-            field(&mut out, elevation.to_degrees());
+            field(out, azimuth.to_degrees());
+            field(out, elevation.to_degrees());
         }
-        if let Some(e) = &energies {
-            for v in [e.kinetic[k], e.elastic[k], e.dissipated[k], e.road_work[k]] {
-                field(&mut out, v);
+        if let Some(block) = energies {
+            let e = block.account;
+            let [dissipated, road_work, drive_work, balance] = block.at(k);
+            for v in [e.kinetic[k], e.elastic[k], dissipated, road_work] {
+                field(out, v);
             }
             if tower.is_some() {
-                field(&mut out, e.drive_work[k]);
+                field(out, drive_work);
             }
-            field(&mut out, e.balance(k));
+            field(out, balance);
         }
         out.push('\n');
         if let Some(v) = overflow.get() {
@@ -806,7 +928,7 @@ fn csv_text(
             ));
         }
     }
-    Ok(out)
+    Ok(())
 }
 
 /// `FROM:TO` in degrees, as radians.

@@ -26,6 +26,15 @@ pub(crate) struct Problem<'a> {
     pub turning: Option<crate::slewing::Ltv<'a>>,
     /// The road's breakpoints inside the run (ascending): no step crosses one.
     pub breakpoints: Vec<f64>,
+    /// Where samples go block by block instead of into one response (see
+    /// [`crate::simulate_blocks`]).
+    pub sink: Option<std::cell::RefCell<Sink<'a>>>,
+}
+
+/// Hands the samples on in blocks of `block` intervals.
+pub(crate) struct Sink<'a> {
+    pub block: usize,
+    pub each: &'a mut dyn FnMut(&Response) -> Result<(), ResponseError>,
 }
 
 /// One step of a fixed-step method: from `start` over `h`, ending on output sample `sample`
@@ -249,6 +258,7 @@ impl<'a> Problem<'a> {
             silent: road.is_silent(),
             turning: None,
             breakpoints: Vec::new(),
+            sink: None,
         }
     }
 
@@ -308,7 +318,14 @@ impl<'a> Problem<'a> {
     }
 
     /// Records a knot at breakpoint t with state x, the step before it being `before`.
-    pub fn knot(&self, rec: &mut Recorder<'_>, t: f64, x: &[f64], before: (f64, f64), t_end: f64) {
+    pub fn knot(
+        &self,
+        rec: &mut Recorder<'_, '_>,
+        t: f64,
+        x: &[f64],
+        before: (f64, f64),
+        t_end: f64,
+    ) {
         let m = self.inputs;
         let (mut u0, mut v0, mut u1, mut v1) =
             (vec![0.0; m], vec![0.0; m], vec![0.0; m], vec![0.0; m]);
@@ -348,14 +365,23 @@ pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
 
 /// Collects samples into a [`Response`], reusing its buffers (inputs kept only for a road
 /// that is not silent).
-pub(crate) struct Recorder<'r> {
+pub(crate) struct Recorder<'r, 's> {
     response: &'r mut Response,
     store_inputs: bool,
     next: usize,
+    /// Streaming: the sink, the samples a block holds, and the first error (non-finite or the
+    /// sink's), after which samples are dropped.
+    sink: Option<&'r std::cell::RefCell<Sink<'s>>>,
+    capacity: usize,
+    failed: Option<ResponseError>,
+    /// Samples handed on so far (the shared first sample of each later block not counted).
+    delivered: usize,
 }
 
-impl<'r> Recorder<'r> {
-    pub fn new(response: &'r mut Response, p: &Problem<'_>, samples: usize) -> Self {
+impl<'r, 's> Recorder<'r, 's> {
+    pub fn new(response: &'r mut Response, p: &'r Problem<'s>, samples: usize) -> Self {
+        let sink = p.sink.as_ref();
+        let samples = sink.map_or(samples, |s| samples.min(s.borrow().block + 1));
         let (n, inputs, store_inputs) = (p.n, p.inputs, !p.silent);
         response.dof = n;
         response.inputs = inputs;
@@ -386,7 +412,88 @@ impl<'r> Recorder<'r> {
             response,
             store_inputs,
             next: 0,
+            sink,
+            capacity: samples,
+            failed: None,
+            delivered: 0,
         }
+    }
+
+    /// Whether a streaming run has failed (the solver may stop early).
+    pub fn failed(&self) -> bool {
+        self.failed.is_some()
+    }
+
+    /// Streaming: when the block is full, checks it, hands it on and keeps its last sample
+    /// as the first of the next block.
+    fn maybe_flush(&mut self) {
+        if self.sink.is_some() && self.next == self.capacity {
+            self.flush();
+        }
+    }
+
+    fn flush(&mut self) {
+        let Some(sink) = self.sink else {
+            return;
+        };
+        if self.failed.is_some() || self.next == 0 {
+            return;
+        }
+        let (n, m, count) = (self.response.dof, self.response.inputs, self.next);
+        let stored = self.store_inputs;
+        let r = &mut *self.response;
+        for (v, len) in [
+            (&mut r.t, count),
+            (&mut r.q, count * n),
+            (&mut r.q_dot, count * n),
+        ] {
+            v.truncate(len);
+        }
+        if stored {
+            r.u.truncate(count * m);
+            r.u_dot.truncate(count * m);
+        }
+        r.q_ddot = std::sync::OnceLock::new();
+        if let Err(e) = check_finite(r) {
+            self.failed = Some(e);
+            return;
+        }
+        let first = usize::from(self.delivered > 0);
+        if let Err(e) = (sink.borrow_mut().each)(r) {
+            self.failed = Some(e);
+            return;
+        }
+        self.delivered += count - first;
+        // The last sample starts the next block; knots before it are done with.
+        let last = count - 1;
+        let t_last = r.t[last];
+        r.t[0] = t_last;
+        r.q.copy_within(last * n..count * n, 0);
+        r.q_dot.copy_within(last * n..count * n, 0);
+        if stored {
+            r.u.copy_within(last * m..count * m, 0);
+            r.u_dot.copy_within(last * m..count * m, 0);
+        }
+        r.knots.retain(|k| k.t >= t_last);
+        let capacity = self.capacity;
+        for (v, len) in [
+            (&mut r.t, capacity),
+            (&mut r.q, capacity * n),
+            (&mut r.q_dot, capacity * n),
+        ] {
+            v.resize(len, 0.0);
+        }
+        if stored {
+            r.u.resize(capacity * m, 0.0);
+            r.u_dot.resize(capacity * m, 0.0);
+        }
+        self.next = 1;
+    }
+
+    /// Whether samples are handed on block by block (no fast path that fills the whole
+    /// response at once).
+    pub fn streaming(&self) -> bool {
+        self.sink.is_some()
     }
 
     /// As [`Recorder::push`] for a state of compile-time size (the 3-DOF hot path).
@@ -409,6 +516,7 @@ impl<'r> Recorder<'r> {
             r.u_dot[k * m..(k + 1) * m].copy_from_slice(u_dot);
         }
         self.next += 1;
+        self.maybe_flush();
     }
 
     /// The buffers of the next `count` samples (t, q, q'), to be filled by the caller (a
@@ -437,6 +545,7 @@ impl<'r> Recorder<'r> {
             r.u_dot[k * m..(k + 1) * m].copy_from_slice(u_dot);
         }
         self.next += 1;
+        self.maybe_flush();
     }
 
     /// Records a [`crate::Knot`] at breakpoint t: the state x there and the inputs' limits
@@ -452,8 +561,16 @@ impl<'r> Recorder<'r> {
         });
     }
 
-    /// Finishes the response, or reports the time of the first non-finite sample.
-    pub fn finish(self, evaluations: usize) -> Result<(), ResponseError> {
+    /// Finishes the response, or reports the time of the first non-finite sample. Streaming:
+    /// hands on the last block; the response then holds that block.
+    pub fn finish(mut self, evaluations: usize) -> Result<(), ResponseError> {
+        if self.sink.is_some() {
+            if self.next > usize::from(self.delivered > 0) {
+                self.flush();
+            }
+            self.response.evaluations = evaluations;
+            return self.failed.map_or(Ok(()), Err);
+        }
         let r = &mut *self.response;
         let n = r.dof;
         // Drop samples never written (none, unless a solver stopped early).
@@ -461,6 +578,16 @@ impl<'r> Recorder<'r> {
         for v in [&mut r.q, &mut r.q_dot] {
             v.truncate(self.next * n);
         }
+        check_finite(r)?;
+        r.evaluations = evaluations;
+        Ok(())
+    }
+}
+
+/// The time of the first sample of `r` whose q or q' is not finite, as an error.
+fn check_finite(r: &Response) -> Result<(), ResponseError> {
+    let n = r.dof;
+    {
         // v · 0 is 0 for every finite v and NaN otherwise; the sample is searched only when
         // something is non-finite.
         let probe = |v: &[f64]| {
@@ -485,7 +612,6 @@ impl<'r> Recorder<'r> {
                 .unwrap_or(0);
             return Err(ResponseError::NonFinite { t: r.t[bad] });
         }
-        r.evaluations = evaluations;
-        Ok(())
     }
+    Ok(())
 }

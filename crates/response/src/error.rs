@@ -106,6 +106,10 @@ pub enum ResponseError {
         /// [`crate::MEMORY_BUDGET_BYTES`].
         budget: f64,
     },
+    /// The receiver of a streamed run ([`crate::simulate_blocks`]) failed (a full disk, a
+    /// closed pipe); its message.
+    #[error("{0}")]
+    Sink(String),
     /// The solution became non-finite.
     #[error("the solution became non-finite at t = {t} s")]
     NonFinite {

@@ -88,7 +88,7 @@ fn run_fixed<const M: usize, const N: usize>(
         &mut force,
     );
     rec.push_array::<N>(0.0, &x[..N], &x[N..], &u, &u_dot);
-    if p.silent {
+    if p.silent && !rec.streaming() {
         // Free vibration: x_{k+1} = Φ x_k written straight into the output buffers.
         let (t_out, q_out, v_out) = rec.fill_rest(steps);
         for (k, ((t, q), v)) in t_out
@@ -106,6 +106,9 @@ fn run_fixed<const M: usize, const N: usize>(
     }
     let mut evaluations = 0;
     for piece in Pieces::new(p, dt, steps) {
+        if rec.failed() {
+            break;
+        }
         let span = piece.span();
         if piece.after_breakpoint {
             silent = p.forcing(piece.start, span, &mut u, &mut u_dot, &mut force);
@@ -191,6 +194,9 @@ fn run_dynamic(
     rec.push(0.0, &x, &u, &u_dot);
     let mut evaluations = 0;
     for piece in Pieces::new(p, dt, steps) {
+        if rec.failed() {
+            break;
+        }
         let span = piece.span();
         if piece.after_breakpoint {
             silent = p.forcing(piece.start, span, &mut u, &mut u_dot, &mut force);

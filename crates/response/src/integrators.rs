@@ -97,6 +97,9 @@ pub(crate) fn rk4_unchecked(
     rec.push(0.0, &x, &u, &u_dot);
     let mut evaluations = 1;
     for piece in Pieces::new(p, dt, steps) {
+        if rec.failed() {
+            break;
+        }
         let (t, h, span) = (piece.start, piece.h, piece.span());
         if piece.after_breakpoint {
             p.forcing(t, span, &mut u, &mut u_dot, &mut force);
@@ -254,7 +257,7 @@ pub(crate) fn dopri5(
     h = h.min(dt);
     let (mut t, mut next_sample) = (0.0, 1usize);
     let mut factor_limit = 10.0;
-    while next_sample <= steps {
+    while next_sample <= steps && !rec.failed() {
         if h < MIN_RELATIVE_STEP * dt.max(t) {
             return Err(ResponseError::StepTooSmall {
                 t,
@@ -407,6 +410,9 @@ pub(crate) fn newmark(
     rec.push(0.0, &x, &u, &u_dot);
     let mut solves = 0;
     for piece in Pieces::new(p, dt, steps) {
+        if rec.failed() {
+            break;
+        }
         let (h, span) = (piece.h, piece.span());
         if piece.after_breakpoint {
             // The load jumps here, and with it the acceleration: its right-hand limit.

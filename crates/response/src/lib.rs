@@ -304,21 +304,80 @@ pub fn simulate_into(
 ) -> Result<(), ResponseError> {
     let (x0, steps) = check(system, road, options)?;
     let problem = dense::Problem::new(system, road).with_breakpoints(steps as f64 * options.dt);
-    let out = response;
+    run_method(&problem, system, options, &x0, steps, response)
+}
+
+/// Runs the chosen method on a prepared problem.
+fn run_method(
+    problem: &dense::Problem<'_>,
+    system: &LinearSystem,
+    options: &SimulationOptions,
+    x0: &[f64],
+    steps: usize,
+    out: &mut Response,
+) -> Result<(), ResponseError> {
+    let dt = options.dt;
     match options.method {
-        Method::Exact => exact::run(&problem, out, &x0, options.dt, steps),
-        Method::Rk4 => integrators::rk4(&problem, out, system, &x0, options.dt, steps),
+        Method::Exact => exact::run(problem, out, x0, dt, steps),
+        Method::Rk4 => integrators::rk4(problem, out, system, x0, dt, steps),
         Method::Dopri5 => integrators::dopri5(
-            &problem,
+            problem,
             out,
-            &x0,
-            options.dt,
+            x0,
+            dt,
             steps,
             (options.rtol, options.atol),
             &[],
         ),
-        Method::Newmark => integrators::newmark(&problem, out, system, &x0, options.dt, steps),
+        Method::Newmark => integrators::newmark(problem, out, system, x0, dt, steps),
     }
+}
+
+/// What [`simulate_blocks`] did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BlockRun {
+    /// Samples handed on, the shared first sample of each later block counted once.
+    pub samples: usize,
+    /// Right-hand-side evaluations (rk4, dopri5) or steps (exact, newmark).
+    pub evaluations: usize,
+}
+
+/// As [`simulate`], but handing the samples to `each` in blocks of `block` intervals
+/// (`block` + 1 samples, the last block shorter) instead of keeping them: memory stays that of
+/// one block whatever the duration, so no [`MEMORY_BUDGET_BYTES`] applies. Every block after
+/// the first begins with the previous block's last sample (the state a block's integrals
+/// start from); each block is checked finite before it is handed on, its knots are those up
+/// to its end, and q'' is available on it as on a whole response. An error from `each` stops
+/// the run and is returned.
+///
+/// # Errors
+/// As [`simulate`] (but [`ResponseError::TooManySamples`]), and whatever `each` returns.
+pub fn simulate_blocks(
+    system: &LinearSystem,
+    road: &dyn RoadInput,
+    options: &SimulationOptions,
+    block: usize,
+    each: &mut dyn FnMut(&Response) -> Result<(), ResponseError>,
+) -> Result<BlockRun, ResponseError> {
+    let (x0, steps) = check_steps(system, road, options, false)?;
+    let mut problem = dense::Problem::new(system, road).with_breakpoints(steps as f64 * options.dt);
+    let mut delivered = 0;
+    let mut counting = |r: &Response| {
+        delivered += r.len() - usize::from(delivered > 0);
+        each(r)
+    };
+    problem.sink = Some(std::cell::RefCell::new(dense::Sink {
+        block: block.max(1),
+        each: &mut counting,
+    }));
+    let mut out = Response::default();
+    run_method(&problem, system, options, &x0, steps, &mut out)?;
+    let evaluations = out.evaluations;
+    drop(problem);
+    Ok(BlockRun {
+        samples: delivered,
+        evaluations,
+    })
 }
 
 /// Fixed-step methods (rk4, newmark) must take at least this many steps during a slew, or they
@@ -406,6 +465,16 @@ fn check(
     road: &dyn RoadInput,
     options: &SimulationOptions,
 ) -> Result<(Vec<f64>, usize), ResponseError> {
+    check_steps(system, road, options, true)
+}
+
+/// [`check`], with the memory budget applied or not (a streamed run keeps one block).
+fn check_steps(
+    system: &LinearSystem,
+    road: &dyn RoadInput,
+    options: &SimulationOptions,
+    budget: bool,
+) -> Result<(Vec<f64>, usize), ResponseError> {
     for (key, value) in [("duration", options.duration), ("dt", options.dt)] {
         if !(value.is_finite() && value > 0.0) {
             return Err(ResponseError::NotPositive { key, value });
@@ -448,11 +517,17 @@ fn check(
     // t, q, q', q'' and, for a road that moves, u and u' of every sample.
     let per_sample = 8.0 * (1 + 3 * n + 2 * inputs) as f64;
     let bytes = (steps + 1.0) * per_sample;
-    if bytes.is_nan() || bytes > MEMORY_BUDGET_BYTES {
+    // Streamed, a run is still bounded by an exact sample count (2⁵³).
+    let limit = if budget {
+        MEMORY_BUDGET_BYTES
+    } else {
+        per_sample * 2f64.powi(53)
+    };
+    if bytes.is_nan() || bytes > limit {
         return Err(ResponseError::TooManySamples {
             samples: steps + 1.0,
             bytes,
-            budget: MEMORY_BUDGET_BYTES,
+            budget: limit,
         });
     }
     if steps < 1.0 || (steps - ratio).abs() > 1e-9 * ratio.max(1.0) {

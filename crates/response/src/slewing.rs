@@ -267,6 +267,9 @@ pub(crate) fn newmark(
     rec.push(0.0, &x, &u, &u_dot);
     let mut solves = 0;
     for piece in crate::dense::Pieces::new(p, dt, steps) {
+        if rec.failed() {
+            break;
+        }
         let (h, span) = (piece.h, piece.span());
         if piece.after_breakpoint {
             // The road's load jumps here: the acceleration's right-hand limit.

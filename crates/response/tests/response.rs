@@ -512,3 +512,71 @@ fn a_run_beyond_the_memory_budget_is_refused_up_front() {
     assert!((samples - 1e15).abs() <= 1.0);
     assert!(err.to_string().contains("1.000000e15 samples"), "{err}");
 }
+
+/// A streamed run hands on exactly the samples of the whole run, bit for bit, block by block
+/// (each later block starting with the previous one's last sample), for every method and for
+/// a road with breakpoints; q'' on the blocks is the whole run's.
+#[test]
+fn blocks_concatenate_to_the_whole_run() {
+    use roverdyn_excitation::{MovingRoad, Obstacle, ObstacleShape};
+    let (platform, system) = paper();
+    let points: Vec<(f64, f64)> = platform
+        .suspensions()
+        .iter()
+        .map(|s| (s.x(), s.z()))
+        .collect();
+    let bump = || Box::new(Obstacle::new(ObstacleShape::HalfSine, 0.05, 0.003, 0.6).unwrap());
+    let road = MovingRoad::new(points, 2.0, bump(), bump()).unwrap();
+    for method in [Method::Exact, Method::Rk4, Method::Dopri5, Method::Newmark] {
+        let options = SimulationOptions {
+            duration: 1.0,
+            dt: 1e-3,
+            method,
+            initial: vec![0.01, 0.0, 0.0],
+            ..SimulationOptions::default()
+        };
+        let whole = simulate(&system, &road, &options).unwrap();
+        let (mut t, mut q, mut a) = (Vec::<f64>::new(), Vec::new(), Vec::new());
+        let mut blocks = 0;
+        let run = simulate_blocks(&system, &road, &options, 64, &mut |r: &Response| {
+            let skip = usize::from(blocks > 0);
+            if skip == 1 {
+                assert_eq!(
+                    r.t[0].to_bits(),
+                    t.last().unwrap().to_bits(),
+                    "blocks overlap by one sample"
+                );
+            }
+            for k in skip..r.len() {
+                t.push(r.t[k]);
+                q.extend_from_slice(r.q(k));
+                a.extend_from_slice(r.q_ddot(k));
+            }
+            blocks += 1;
+            Ok(())
+        })
+        .unwrap();
+        assert_eq!(run.samples, whole.len(), "{method:?}");
+        assert_eq!(run.evaluations, whole.evaluations, "{method:?}");
+        assert_eq!(blocks, 1000usize.div_ceil(64), "{method:?}");
+        assert_eq!(t, whole.t, "{method:?}");
+        for k in 0..whole.len() {
+            assert_eq!(&q[3 * k..3 * k + 3], whole.q(k), "{method:?} q at {k}");
+            assert_eq!(
+                &a[3 * k..3 * k + 3],
+                whole.q_ddot(k),
+                "{method:?} q'' at {k}"
+            );
+        }
+    }
+    // The sink's error stops the run and comes back.
+    let err = simulate_blocks(
+        &system,
+        &SmoothRoad { suspensions: 6 },
+        &SimulationOptions::default(),
+        100,
+        &mut |_| Err(ResponseError::NonFinite { t: -1.0 }),
+    )
+    .unwrap_err();
+    assert_eq!(err, ResponseError::NonFinite { t: -1.0 });
+}
