@@ -8,6 +8,7 @@
 
 mod figures;
 mod multibody;
+mod roads;
 mod validate;
 
 use std::path::PathBuf;

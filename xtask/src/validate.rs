@@ -129,7 +129,7 @@ fn validate(root: &Path) -> Result<bool, roverdyn::Error> {
         );
     }
 
-    println!("\n2. Values the paper's extracted text lost (computed; mu_1j = 1)");
+    println!("\n2. Values the paper's extracted text lost (information: computed; mu_1j = 1)");
     for (name, value) in [
         ("mu_31", mode(1).shape[2]),
         ("mu_23", mode(3).shape[1]),
@@ -248,6 +248,7 @@ fn validate(root: &Path) -> Result<bool, roverdyn::Error> {
     errata(&system, &analysis);
     ok &= crate::figures::run(&platform, &system, &analysis)?;
     ok &= crate::multibody::run(root)?;
+    ok &= crate::roads::run()?;
     if ok {
         println!("\nvalidate: all checks passed");
     }
@@ -265,7 +266,7 @@ fn matrix_rel(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
 /// Each printed formula with a typo, evaluated as printed and as derived from the energies.
 fn errata(system: &LinearSystem, analysis: &ModalAnalysis) {
     println!(
-        "\n4. Errata of the printed formulas: printed term vs derived term, on the paper's data"
+        "\n4. Errata of the printed formulas (information: printed term vs derived term, on the paper's data)"
     );
     let row = |what: &str, printed: f64, derived: f64| {
         println!("  {what:<72} printed {printed:>14.6e}   derived {derived:>14.6e}");
