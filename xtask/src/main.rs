@@ -105,8 +105,15 @@ fn fuzz(args: &[String]) -> ExitCode {
     };
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let test = ["test", "--release", "-p", "roverdyn-cli", "--test", "fuzz"];
+    // Optimized, but with the overflow checks and debug assertions of a debug build: an
+    // integer overflow is a panic to find, not a silent wrap.
+    let checked = [
+        ("CARGO_PROFILE_RELEASE_OVERFLOW_CHECKS", "true"),
+        ("CARGO_PROFILE_RELEASE_DEBUG_ASSERTIONS", "true"),
+    ];
     let built = Command::new(&cargo)
         .args(test)
+        .envs(checked)
         .arg("--no-run")
         .current_dir(root())
         .status()
@@ -121,6 +128,7 @@ fn fuzz(args: &[String]) -> ExitCode {
             Command::new(&cargo)
                 .args(test)
                 .args(["--", "generated", "--nocapture"])
+                .envs(checked)
                 .env("ROVERDYN_FUZZ_CASES", share.to_string())
                 .env("ROVERDYN_FUZZ_SEED", (seed + j).to_string())
                 .current_dir(root())

@@ -280,16 +280,19 @@ impl SpectralProfile {
         }
     }
 
-    /// Node index m and period q of the grid point `index` (any integer), with the rotation
-    /// of period q (none for q = 0).
-    fn locate(&self, index: i64) -> (usize, Option<(f64, f64)>) {
-        let size = self.table.len() as i64;
-        let (q, m) = (index.div_euclid(size), index.rem_euclid(size) as usize);
-        if q == 0 {
+    /// Node index m and period q of the grid point `index` (a whole number as a float, any
+    /// size: floats keep a far-away s from overflowing an integer), with the rotation of
+    /// period q (none for q = 0).
+    fn locate(&self, index: f64) -> (usize, Option<(f64, f64)>) {
+        let size = self.table.len() as f64;
+        let (q, m) = ((index / size).floor(), index.rem_euclid(size));
+        // rem_euclid can round up to `size` itself for a tiny negative index.
+        let m = (m as usize).min(self.table.len() - 1);
+        if q == 0.0 {
             return (m, None);
         }
-        let turns = self.base * self.spacing * size as f64 * q as f64;
-        let (sin, cos) = (2.0 * PI * (turns - turns.round())).sin_cos();
+        let turns = (self.base * self.spacing * size * q).rem_euclid(1.0);
+        let (sin, cos) = (2.0 * PI * turns).sin_cos();
         (m, Some((cos, sin)))
     }
 }
@@ -299,8 +302,7 @@ impl Profile for SpectralProfile {
         let x = s / self.spacing;
         let m = x.floor();
         let t = x - m;
-        let m = m as i64;
-        let (first, second) = (self.locate(m), self.locate(m + 1));
+        let (first, second) = (self.locate(m), self.locate(m + 1.0));
         let ([p0, d0, a0], [p1, d1, a1]) =
             (self.node(first.0, first.1), self.node(second.0, second.1));
         let (d0, d1) = (d0 * self.spacing, d1 * self.spacing);
