@@ -213,7 +213,7 @@ mod slewing {
         };
         let r =
             simulate_slewing(&system, &slewing, &SmoothRoad { suspensions: 6 }, &options).unwrap();
-        let e = energy_slewing(&system, &Layout::of(&p), &r, &slewing);
+        let e = energy_slewing(&system, &Layout::of(&p), &r, &slewing).unwrap();
         let drive = e.drive_work.iter().map(|w| w.abs()).fold(0.0, f64::max);
         let worst = (0..r.len()).map(|k| e.balance(k).abs()).fold(0.0, f64::max);
         (r, worst / drive)

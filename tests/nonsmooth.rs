@@ -70,7 +70,7 @@ fn sweep(shape: ObstacleShape) {
                 (Method::Rk4 | Method::Dopri5, _) => 3e-5,
             };
             assert!(d < tolerance, "{shape:?} L = {length} m {method:?}: {d:e}");
-            let e = energy(&system, &layout, &r);
+            let e = energy(&system, &layout, &r).unwrap();
             let scale = e
                 .road_work
                 .iter()

@@ -181,7 +181,7 @@ fn check_damped(
     prop_assert_eq!(all.len(), 2 * n);
     prop_assert_eq!(all_eigenvalues(poly).len(), 2 * n);
     let scale = all.iter().map(|s| s.norm()).fold(0.0, f64::max);
-    let quadratic = MatrixPolynomial::damped(sys.mass(), sys.damping(), sys.stiffness());
+    let quadratic = MatrixPolynomial::damped(sys.mass(), sys.damping(), sys.stiffness()).unwrap();
     for m in eigen {
         // C positive semidefinite: no eigenvalue in the right half-plane.
         prop_assert!(
@@ -234,7 +234,7 @@ proptest! {
         let sys = LinearSystem::from_platform(&undamped).unwrap();
         let options = SimulationOptions { initial: q0, initial_velocity: v0, ..SimulationOptions::default() };
         let r = simulate(&sys, &SmoothRoad { suspensions: undamped.suspensions().len() }, &options).unwrap();
-        let e = energy(&sys, &Layout::of(&undamped), &r);
+        let e = energy(&sys, &Layout::of(&undamped), &r).unwrap();
         let e0 = e.kinetic[0] + e.elastic[0];
         prop_assume!(e0 > 1e-12);
         for k in (0..r.len()).step_by(101) {
@@ -258,7 +258,7 @@ proptest! {
         let options = SimulationOptions { duration: 400.0 * dt, dt, initial: q0, ..SimulationOptions::default() };
         for (method, tolerance) in [(Method::Exact, 1e-5), (Method::Dopri5, 1e-5), (Method::Rk4, 1e-4), (Method::Newmark, 2e-2)] {
             let r = simulate(&sys, &road, &SimulationOptions { method, ..options.clone() }).unwrap();
-            let e = energy(&sys, &Layout::of(&p), &r);
+            let e = energy(&sys, &Layout::of(&p), &r).unwrap();
             let e0 = e.kinetic[0] + e.elastic[0];
             prop_assume!(e0 > 1e-12);
             let worst = (0..r.len()).map(|k| e.balance(k).abs()).fold(0.0, f64::max);
@@ -371,7 +371,7 @@ proptest! {
         for (method, tolerance) in [(Method::Dopri5, 1e-5), (Method::Rk4, 1e-4)] {
             let options = SimulationOptions { duration, dt, method, ..SimulationOptions::default() };
             let r = simulate_slewing(&sys, &slewing, &road, &options).unwrap();
-            let e = energy_slewing(&sys, &Layout::of(&p), &r, &slewing);
+            let e = energy_slewing(&sys, &Layout::of(&p), &r, &slewing).unwrap();
             let scale = e.drive_work.iter().chain(&e.kinetic).map(|w| w.abs()).fold(0.0, f64::max);
             prop_assume!(scale > 1e-14);
             let worst = (0..r.len()).map(|k| e.balance(k).abs()).fold(0.0, f64::max);
@@ -410,7 +410,7 @@ proptest! {
             for a in newton.iter() {
                 // Both shapes are null vectors of P(s): compare the residuals, not the vectors
                 // (a near-double root leaves the vector free within its plane).
-                let q = MatrixPolynomial::damped(sys.mass(), sys.damping(), sys.stiffness());
+                let q = MatrixPolynomial::damped(sys.mass(), sys.damping(), sys.stiffness()).unwrap();
                 let r = (q.eval(a.eigenvalue) * &a.shape).norm() / (q.eval(a.eigenvalue).norm() * a.shape.norm());
                 prop_assert!(r < 1e-10, "residual {r:e}");
             }

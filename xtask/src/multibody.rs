@@ -243,7 +243,7 @@ pub fn run(root: &Path) -> Result<bool, roverdyn::Error> {
     };
     let road = SmoothRoad { suspensions: 6 };
     let r = simulate_slewing(&system, &slewing, &road, &options)?;
-    let e = energy_slewing(&system, &Layout::of(&tower), &r, &slewing);
+    let e = energy_slewing(&system, &Layout::of(&tower), &r, &slewing)?;
     let drive = e.drive_work.iter().map(|v| v.abs()).fold(0.0, f64::max);
     let balance = (0..r.len()).map(|k| e.balance(k).abs()).fold(0.0, f64::max);
     c.check(

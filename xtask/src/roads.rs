@@ -96,7 +96,7 @@ pub fn run() -> Result<bool, roverdyn::Error> {
             deviation(&r, &reference),
             bound,
         );
-        let e = energy(&system, &layout, &r);
+        let e = energy(&system, &layout, &r)?;
         let scale = e.road_work.iter().map(|w| w.abs()).fold(0.0, f64::max);
         let worst = (0..r.len()).map(|k| e.balance(k).abs()).fold(0.0, f64::max);
         check(

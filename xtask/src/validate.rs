@@ -231,7 +231,7 @@ fn validate(root: &Path) -> Result<bool, roverdyn::Error> {
         "Lagrange: f_g = -dV/dq vs assembled",
         (&derived.gravity_load - &assembled.gravity_load).norm() / assembled.gravity_load.norm(),
     );
-    let quadratic = MatrixPolynomial::damped(system.mass(), system.damping(), system.stiffness());
+    let quadratic = MatrixPolynomial::damped(system.mass(), system.damping(), system.stiffness())?;
     let closed = quadratic.determinant_coefficients();
     let sampled = quadratic.determinant_by_interpolation();
     let scale = closed.iter().fold(0.0_f64, |s, c| s.max(c.abs()));

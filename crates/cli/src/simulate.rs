@@ -478,6 +478,7 @@ pub fn run(args: &SimulateArgs, warnings: &mut Vec<String>) -> Result<String, St
         Some(s) => energy_slewing(&system, &layout, &response, s),
         None => energy(&system, &layout, &response),
     });
+    let energies = energies.transpose().map_err(|e| e.to_string())?;
     let whole = energies.as_ref().map(|account| BlockEnergies {
         account,
         before: [0.0; 3],
@@ -750,7 +751,8 @@ impl Streamed<'_> {
         let run = simulate_blocks(self.system, road, options, STREAM_BLOCK, &mut |block| {
             let account = self
                 .with_energy
-                .then(|| energy(self.system, self.layout, block));
+                .then(|| energy(self.system, self.layout, block))
+                .transpose()?;
             let energies = account.as_ref().map(|account| BlockEnergies {
                 account,
                 before,
@@ -861,7 +863,7 @@ fn csv_rows(
     energies: Option<&BlockEnergies<'_>>,
 ) -> Result<(), String> {
     let tower = platform.tower();
-    let elements = element_outputs(layout, r, static_equilibrium);
+    let elements = element_outputs(layout, r, static_equilibrium).map_err(|e| e.to_string())?;
     let zeros = vec![0.0; layout.dof()];
     let offset = static_equilibrium.unwrap_or(&zeros);
     let mut buffer = zmij::Buffer::new();

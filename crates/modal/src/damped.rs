@@ -236,7 +236,7 @@ fn eigen_route(
         last_correction: f64::NAN,
     })?;
     let eigenvalues: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
-    let quadratic = MatrixPolynomial::damped(mass, damping, stiffness);
+    let quadratic = MatrixPolynomial::damped(mass, damping, stiffness)?;
     modes_from_eigenvalues(&quadratic, eigenvalues, "state-space eigenproblem", options)
 }
 
@@ -250,7 +250,7 @@ pub fn damped_modes_polynomial(
     system: &LinearSystem,
     options: &ModalOptions,
 ) -> Result<Vec<DampedMode>, ModalError> {
-    let quadratic = MatrixPolynomial::damped(system.mass(), system.damping(), system.stiffness());
+    let quadratic = MatrixPolynomial::damped(system.mass(), system.damping(), system.stiffness())?;
     let roots = quadratic.determinant_roots()?;
     modes_from_eigenvalues(&quadratic, roots, "characteristic polynomial", options)
 }

@@ -4,6 +4,12 @@
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum ModalError {
+    /// A matrix polynomial or a scalar polynomial that cannot be set up.
+    #[error("{reason}")]
+    BadPolynomial {
+        /// What is wrong, with the sizes or values.
+        reason: String,
+    },
     /// An iterative solver did not reach its tolerance.
     #[error(
         "{solver} did not converge in {iterations} iterations (last relative correction {last_correction:e})"

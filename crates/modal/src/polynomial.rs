@@ -17,33 +17,55 @@ pub struct MatrixPolynomial {
 }
 
 impl MatrixPolynomial {
-    /// `P(s) = Σ_k coefficients[k] s^k`; all matrices n × n, at least two of them.
+    /// `P(s) = Σ_k coefficients[k] s^k`; all matrices n × n (n ≥ 1), at least two of them.
     ///
-    /// # Panics
-    /// If fewer than two coefficients are given or their shapes differ.
-    #[must_use]
-    pub fn new(coefficients: Vec<DMatrix<f64>>) -> Self {
-        assert!(
-            coefficients.len() >= 2,
-            "a matrix polynomial needs degree >= 1"
-        );
+    /// # Errors
+    /// [`ModalError::BadPolynomial`] for fewer than two coefficients, an empty or non-square
+    /// matrix, or matrices of different shapes.
+    pub fn new(coefficients: Vec<DMatrix<f64>>) -> Result<Self, ModalError> {
+        if coefficients.len() < 2 {
+            return Err(ModalError::BadPolynomial {
+                reason: format!(
+                    "a matrix polynomial needs at least 2 coefficients, got {}",
+                    coefficients.len()
+                ),
+            });
+        }
         let (r, c) = coefficients[0].shape();
-        assert!(
-            r == c && coefficients.iter().all(|a| a.shape() == (r, c)),
-            "square, equal shapes"
-        );
-        Self { coefficients }
+        if let Some(bad) = coefficients.iter().find(|a| a.shape() != (r, r)) {
+            return Err(ModalError::BadPolynomial {
+                reason: format!(
+                    "the coefficients must be square and of one size, got {r} x {c} and {} x {}",
+                    bad.nrows(),
+                    bad.ncols()
+                ),
+            });
+        }
+        if r == 0 {
+            return Err(ModalError::BadPolynomial {
+                reason: "the coefficients are empty (0 x 0)".into(),
+            });
+        }
+        Ok(Self { coefficients })
     }
 
     /// The undamped pencil of analysis I in λ = ω²: `K − λ M`.
-    #[must_use]
-    pub fn undamped(mass: &DMatrix<f64>, stiffness: &DMatrix<f64>) -> Self {
+    ///
+    /// # Errors
+    /// As [`MatrixPolynomial::new`].
+    pub fn undamped(mass: &DMatrix<f64>, stiffness: &DMatrix<f64>) -> Result<Self, ModalError> {
         Self::new(vec![stiffness.clone(), -mass.clone()])
     }
 
     /// The damped quadratic of analysis II: `M s² + C s + K`.
-    #[must_use]
-    pub fn damped(mass: &DMatrix<f64>, damping: &DMatrix<f64>, stiffness: &DMatrix<f64>) -> Self {
+    ///
+    /// # Errors
+    /// As [`MatrixPolynomial::new`].
+    pub fn damped(
+        mass: &DMatrix<f64>,
+        damping: &DMatrix<f64>,
+        stiffness: &DMatrix<f64>,
+    ) -> Result<Self, ModalError> {
         Self::new(vec![stiffness.clone(), damping.clone(), mass.clone()])
     }
 
@@ -253,10 +275,26 @@ pub(crate) fn aberth_sweep(
 /// the Aberth–Ehrlich method, started on the circle of the roots' geometric-mean radius.
 ///
 /// # Errors
-/// [`ModalError::NoConvergence`] after [`MAX_ROOT_ITERATIONS`] sweeps.
+/// [`ModalError::BadPolynomial`] for fewer than two coefficients or a leading coefficient
+/// that is zero or not finite, [`ModalError::NoConvergence`] after [`MAX_ROOT_ITERATIONS`]
+/// sweeps.
 pub fn aberth(coefficients: &[f64]) -> Result<Vec<Complex<f64>>, ModalError> {
-    let d = coefficients.len() - 1;
+    let Some(d) = coefficients.len().checked_sub(1).filter(|&d| d >= 1) else {
+        return Err(ModalError::BadPolynomial {
+            reason: format!(
+                "a polynomial with roots needs at least 2 coefficients, got {}",
+                coefficients.len()
+            ),
+        });
+    };
     let lead = coefficients[d];
+    if !(lead.is_finite() && lead != 0.0) || coefficients.iter().any(|c| !c.is_finite()) {
+        return Err(ModalError::BadPolynomial {
+            reason: format!(
+                "the coefficients must be finite with a non-zero leading one, got leading {lead}"
+            ),
+        });
+    }
     let monic: Vec<f64> = coefficients.iter().map(|c| c / lead).collect();
     let radius = monic[0].abs().powf(1.0 / d as f64).max(f64::MIN_POSITIVE);
     // Start off the real axis and off symmetric positions, so conjugate pairs separate.
@@ -292,6 +330,41 @@ pub fn aberth(coefficients: &[f64]) -> Result<Vec<Complex<f64>>, ModalError> {
 
 #[cfg(test)]
 mod tests {
+
+    #[test]
+    fn bad_polynomials_are_errors_not_panics() {
+        let m = DMatrix::<f64>::identity(2, 2);
+        let bad = |r: Result<MatrixPolynomial, ModalError>| {
+            matches!(r, Err(ModalError::BadPolynomial { .. }))
+        };
+        assert!(bad(MatrixPolynomial::new(vec![m.clone()])));
+        assert!(bad(MatrixPolynomial::new(vec![
+            m.clone(),
+            DMatrix::zeros(3, 3)
+        ])));
+        assert!(bad(MatrixPolynomial::new(vec![
+            DMatrix::zeros(2, 3),
+            DMatrix::zeros(2, 3)
+        ])));
+        assert!(bad(MatrixPolynomial::new(vec![
+            DMatrix::zeros(0, 0),
+            DMatrix::zeros(0, 0)
+        ])));
+        let err = aberth(&[]).unwrap_err();
+        assert!(
+            err.to_string().contains("at least 2 coefficients, got 0"),
+            "{err}"
+        );
+        assert!(aberth(&[1.0]).is_err());
+        assert!(
+            aberth(&[1.0, 0.0])
+                .unwrap_err()
+                .to_string()
+                .contains("non-zero leading")
+        );
+        assert!(aberth(&[f64::NAN, 1.0]).is_err());
+        assert_eq!(aberth(&[-2.0, 1.0]).unwrap().len(), 1);
+    }
     use super::*;
     use approx::assert_relative_eq;
 
@@ -324,7 +397,7 @@ mod tests {
             3,
             &[900.0, -100.0, 30.0, -100.0, 500.0, 10.0, 30.0, 10.0, 400.0],
         );
-        let p = MatrixPolynomial::damped(&m, &c, &k);
+        let p = MatrixPolynomial::damped(&m, &c, &k).unwrap();
         let a = p.determinant_coefficients();
         let b = p.determinant_by_interpolation();
         let scale = a.iter().fold(0.0_f64, |s, x| s.max(x.abs()));
@@ -339,7 +412,7 @@ mod tests {
     fn newton_ratio_is_det_over_its_derivative() {
         let m = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![2.0, 1.0]));
         let k = DMatrix::from_row_slice(2, 2, &[5.0, -1.0, -1.0, 3.0]);
-        let p = MatrixPolynomial::undamped(&m, &k);
+        let p = MatrixPolynomial::undamped(&m, &k).unwrap();
         let c = p.determinant_coefficients(); // 2x2: interpolation
         let z = Complex::new(0.7, 0.3);
         let (f, df) = eval_with_derivative(&c, z);

@@ -120,7 +120,7 @@ pub fn undamped_modes_polynomial(
     system: &LinearSystem,
     options: &ModalOptions,
 ) -> Result<Vec<UndampedMode>, ModalError> {
-    let pencil = MatrixPolynomial::undamped(system.mass(), system.stiffness());
+    let pencil = MatrixPolynomial::undamped(system.mass(), system.stiffness())?;
     let mut lambdas: Vec<f64> = pencil
         .determinant_roots()?
         .into_iter()

@@ -3,7 +3,26 @@
 use roverdyn_kinematics::{Layout, Rotation};
 use roverdyn_linear::LinearSystem;
 
-use crate::Response;
+use crate::{Response, ResponseError};
+
+/// Checks that `what` (with `dof` coordinates and `inputs` road inputs) fits `response`.
+pub(crate) fn fits(
+    what: &'static str,
+    (dof, inputs): (usize, usize),
+    response: &Response,
+) -> Result<(), ResponseError> {
+    if (dof, inputs) == (response.dof(), response.inputs()) {
+        Ok(())
+    } else {
+        Err(ResponseError::Mismatch {
+            what,
+            expected_dof: dof,
+            expected_inputs: inputs,
+            dof: response.dof(),
+            inputs: response.inputs(),
+        })
+    }
+}
 
 /// Deflection and force of every element (suspensions, tires, mounts, in the order of
 /// [`Layout::elements`]) at every sample.
@@ -23,12 +42,23 @@ pub struct ElementOutputs {
 /// Deflections and forces of `layout`'s elements along `response`. With
 /// `static_equilibrium`, the static deflection (and so the preload carrying the weight) is
 /// added: absolute values; without it, values relative to static equilibrium.
-#[must_use]
+///
+/// # Errors
+/// [`ResponseError::Mismatch`] if the layout (or `static_equilibrium`'s length) is not the
+/// response's.
 pub fn element_outputs(
     layout: &Layout,
     response: &Response,
     static_equilibrium: Option<&[f64]>,
-) -> ElementOutputs {
+) -> Result<ElementOutputs, ResponseError> {
+    fits("the layout", (layout.dof(), layout.inputs()), response)?;
+    if let Some(q) = static_equilibrium {
+        fits(
+            "the static equilibrium",
+            (q.len(), layout.inputs()),
+            response,
+        )?;
+    }
     let elements = layout.elements();
     let mut deflection = Vec::with_capacity(response.len() * elements.len());
     let mut force = Vec::with_capacity(response.len() * elements.len());
@@ -51,11 +81,11 @@ pub fn element_outputs(
             force.push(-(e.stiffness * d + e.damping * rate));
         }
     }
-    ElementOutputs {
+    Ok(ElementOutputs {
         deflection,
         force,
         elements: elements.len(),
-    }
+    })
 }
 
 /// The energy account of a response, relative to static equilibrium, per sample \[J\].
@@ -109,8 +139,20 @@ fn kinetic(mass: &nalgebra::DMatrix<f64>, v: &[f64]) -> f64 {
 
 /// The energy account of `response` of `system`, whose elements `layout` lists (see
 /// [`Energies`]).
-#[must_use]
-pub fn energy(system: &LinearSystem, layout: &Layout, response: &Response) -> Energies {
+///
+/// # Errors
+/// [`ResponseError::Mismatch`] if the system or the layout is not the response's.
+pub fn energy(
+    system: &LinearSystem,
+    layout: &Layout,
+    response: &Response,
+) -> Result<Energies, ResponseError> {
+    fits(
+        "the system",
+        (system.dof(), system.road_displacement_input().ncols()),
+        response,
+    )?;
+    fits("the layout", (layout.dof(), layout.inputs()), response)?;
     let samples = response.len();
     let (mut kinetic_energy, mut elastic) =
         (Vec::with_capacity(samples), Vec::with_capacity(samples));
@@ -153,13 +195,13 @@ pub fn energy(system: &LinearSystem, layout: &Layout, response: &Response) -> En
         dissipation_knots.push((knot.t, before.1, after.1));
         power_knots.push((knot.t, before.2, after.2));
     }
-    Energies {
+    Ok(Energies {
         kinetic: kinetic_energy,
         elastic,
         dissipated: cumulative_across(&response.t, &dissipation_rate, &dissipation_knots),
         road_work: cumulative_across(&response.t, &road_power, &power_knots),
         drive_work: vec![0.0; samples],
-    }
+    })
 }
 
 /// A knot of a piecewise-smooth integrand: (t, limit from before, limit from after).

@@ -110,6 +110,22 @@ pub enum ResponseError {
     /// closed pipe); its message.
     #[error("{0}")]
     Sink(String),
+    /// The layout or system given with a response is not the one it was computed for.
+    #[error(
+        "{what} has {expected_dof} coordinates and {expected_inputs} road inputs, the response {dof} and {inputs}"
+    )]
+    Mismatch {
+        /// "the layout", "the system" or "the slewing tower".
+        what: &'static str,
+        /// Its coordinates.
+        expected_dof: usize,
+        /// Its road inputs.
+        expected_inputs: usize,
+        /// The response's coordinates.
+        dof: usize,
+        /// The response's road inputs.
+        inputs: usize,
+    },
     /// The solution became non-finite.
     #[error("the solution became non-finite at t = {t} s")]
     NonFinite {

@@ -201,6 +201,12 @@ impl Response {
         self.dof
     }
 
+    /// Number of road inputs (suspensions the excitation drives).
+    #[must_use]
+    pub fn inputs(&self) -> usize {
+        self.inputs
+    }
+
     /// q at sample k (relative to static equilibrium).
     #[must_use]
     pub fn q(&self, k: usize) -> &[f64] {

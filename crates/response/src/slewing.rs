@@ -186,14 +186,22 @@ impl<'a> Ltv<'a> {
 ///
 /// so that kinetic + elastic + dissipated − road_work − drive_work = E(0) (the gyroscopic
 /// term does no work).
-#[must_use]
+///
+/// # Errors
+/// [`ResponseError::Mismatch`] if the system, the layout or the tower is not the response's.
 pub fn energy_slewing(
     system: &LinearSystem,
     layout: &Layout,
     response: &Response,
     slewing: &Slewing<'_>,
-) -> Energies {
-    let mut account = energy(system, layout, response);
+) -> Result<Energies, ResponseError> {
+    let mut account = energy(system, layout, response)?;
+    let tower_dof = slewing.tower.terms(&slewing.state(0.0)).mass.nrows();
+    crate::accounting::fits(
+        "the slewing tower",
+        (tower_dof, system.road_displacement_input().ncols()),
+        response,
+    )?;
     let q_static = system.static_equilibrium();
     let mut power = Vec::with_capacity(response.len());
     let mut last: Option<(SlewState, TimeVaryingTerms)> = None;
@@ -217,7 +225,7 @@ pub fn energy_slewing(
         );
     }
     account.drive_work = cumulative(&response.t, &power);
-    account
+    Ok(account)
 }
 
 /// q'' at every sample from the time-varying equations (replaces the constant-coefficient

@@ -119,7 +119,7 @@ fn conservative_exact_solution_conserves_energy() {
         ..SimulationOptions::default()
     };
     let r = simulate(&sys, &SmoothRoad { suspensions: 6 }, &options).unwrap();
-    let e = energy(&sys, &Layout::of(&p), &r);
+    let e = energy(&sys, &Layout::of(&p), &r).unwrap();
     let e0 = e.kinetic[0] + e.elastic[0];
     for k in (0..r.len()).step_by(97) {
         assert!(
@@ -157,7 +157,7 @@ fn damped_energy_balance_per_integrator() {
             },
         )
         .unwrap();
-        let e = energy(&sys, &Layout::of(&platform), &r);
+        let e = energy(&sys, &Layout::of(&platform), &r).unwrap();
         let e0 = e.kinetic[0] + e.elastic[0];
         let worst = (0..r.len()).map(|k| e.balance(k).abs()).fold(0.0, f64::max);
         assert!(
@@ -262,7 +262,7 @@ fn road_work_balances_with_input() {
         },
     )
     .unwrap();
-    let e = energy(&sys, &Layout::of(&platform), &r);
+    let e = energy(&sys, &Layout::of(&platform), &r).unwrap();
     let scale = e.road_work.iter().map(|w| w.abs()).fold(0.0, f64::max);
     let worst = (0..r.len()).map(|k| e.balance(k).abs()).fold(0.0, f64::max);
     assert!(worst < 1e-6 * scale, "{worst:e} vs {scale:e}");
@@ -579,4 +579,48 @@ fn blocks_concatenate_to_the_whole_run() {
     )
     .unwrap_err();
     assert_eq!(err, ResponseError::NonFinite { t: -1.0 });
+}
+
+/// The accounting refuses a layout or system that is not the response's, instead of indexing
+/// out of bounds.
+#[test]
+fn accounting_refuses_a_foreign_layout() {
+    let (platform, system) = paper();
+    let r = simulate(
+        &system,
+        &SmoothRoad { suspensions: 6 },
+        &SimulationOptions {
+            duration: 0.1,
+            initial: vec![0.01, 0.0, 0.0],
+            ..SimulationOptions::default()
+        },
+    )
+    .unwrap();
+    let three = Platform::new(
+        Body::new(10.0, 1.0, 1.0, 0.0).unwrap(),
+        (1..=3)
+            .map(|i| {
+                Suspension::new(
+                    i,
+                    None,
+                    f64::from(i as u8) - 2.0,
+                    0.3 * f64::from(i as u8 % 2),
+                    1e4,
+                    10.0,
+                )
+                .unwrap()
+            })
+            .collect(),
+        9.81,
+    )
+    .unwrap();
+    let err = energy(&system, &Layout::of(&three), &r).unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("the layout has 3 coordinates and 3 road inputs, the response 3 and 6"),
+        "{err}"
+    );
+    assert!(element_outputs(&Layout::of(&three), &r, None).is_err());
+    assert!(element_outputs(&Layout::of(&platform), &r, Some(&[0.0])).is_err());
+    assert!(energy(&system, &Layout::of(&platform), &r).is_ok());
 }
