@@ -61,6 +61,12 @@ pub enum ExcitationError {
         /// Last distance the run needs.
         needed_end: f64,
     },
+    /// A measured profile given as data is not usable.
+    #[error("road profile: {reason}")]
+    Profile {
+        /// What is wrong, with the point and values.
+        reason: String,
+    },
     /// The inputs of a superposition drive different numbers of suspensions.
     #[error("superposed excitations must drive the same suspensions: {expected} and {got}")]
     SuspensionCount {

@@ -68,6 +68,16 @@ pub trait RoadInput: std::fmt::Debug + Send + Sync {
         Vec::new()
     }
 
+    /// Whether the excitation is defined over `[from, to]` \[s\]: a measured profile ends,
+    /// and a run must not read beyond it (solvers check this first).
+    ///
+    /// # Errors
+    /// [`ExcitationError::ProfileTooShort`] naming the ground the run needs. Default: Ok.
+    fn covers(&self, from: f64, to: f64) -> Result<(), ExcitationError> {
+        let _ = (from, to);
+        Ok(())
+    }
+
     /// The longest step \[s\] a fixed-step solver may take inside `[from, to]` and still
     /// resolve the inputs there (a half-sine bump: a sixteenth of its duration). Default:
     /// unlimited (the solver's own step is the user's choice).
@@ -175,6 +185,10 @@ impl RoadInput for Superposition {
             .iter()
             .map(|p| p.max_step(from, to))
             .fold(f64::INFINITY, f64::min)
+    }
+
+    fn covers(&self, from: f64, to: f64) -> Result<(), ExcitationError> {
+        self.parts.iter().try_for_each(|p| p.covers(from, to))
     }
 }
 

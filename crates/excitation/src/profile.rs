@@ -21,6 +21,12 @@ pub trait Profile: std::fmt::Debug + Send + Sync {
         Vec::new()
     }
 
+    /// The ground the profile is defined on \[m\], if it ends (a measured profile); a run must
+    /// not read beyond it. Default: everywhere.
+    fn extent(&self) -> Option<(f64, f64)> {
+        None
+    }
+
     /// The longest ground distance \[m\] over which one solver step resolves the profile on
     /// `[from, to]`. Default: unlimited.
     fn max_step(&self, from: f64, to: f64) -> f64 {
@@ -513,6 +519,65 @@ pub struct MeasuredProfile {
 }
 
 impl MeasuredProfile {
+    /// A track from its `distance` \[m\] (strictly increasing) and `height` \[m\] columns.
+    ///
+    /// # Errors
+    /// [`ExcitationError::Profile`] for fewer than two points, columns of different lengths,
+    /// a value that is not finite or distances that do not increase strictly (the message
+    /// gives the 1-based point).
+    pub fn new(distance: Vec<f64>, height: Vec<f64>) -> Result<Self, ExcitationError> {
+        let bad = |reason: String| ExcitationError::Profile { reason };
+        if distance.len() != height.len() {
+            return Err(bad(format!(
+                "`distance` has {} values, `height` {}",
+                distance.len(),
+                height.len()
+            )));
+        }
+        if distance.len() < 2 {
+            return Err(bad(format!(
+                "at least 2 points are needed, got {}",
+                distance.len()
+            )));
+        }
+        for (i, (d, h)) in distance.iter().zip(&height).enumerate() {
+            if !(d.is_finite() && h.is_finite()) {
+                return Err(bad(format!(
+                    "point {}: distance {d} m, height {h} m must be finite",
+                    i + 1
+                )));
+            }
+            if i > 0 && *d <= distance[i - 1] {
+                return Err(bad(format!(
+                    "point {}: `distance` must increase strictly, {d} m after {} m",
+                    i + 1,
+                    distance[i - 1]
+                )));
+            }
+        }
+        Ok(Self { distance, height })
+    }
+
+    /// The left and right tracks of a `distance,left,right` CSV from any reader (a header
+    /// line, then numbers); `name` labels the errors (a path, "stdin").
+    ///
+    /// # Errors
+    /// As [`read_profile_csv`].
+    pub fn tracks_from_reader(
+        mut reader: impl std::io::Read,
+        name: &Path,
+    ) -> Result<(Self, Self), ExcitationError> {
+        let mut text = String::new();
+        reader
+            .read_to_string(&mut text)
+            .map_err(|e| ExcitationError::Csv {
+                path: name.to_path_buf(),
+                line: 0,
+                reason: format!("cannot read the file: {e}"),
+            })?;
+        parse_profile_csv(&text, name)
+    }
+
     /// First and last distance \[m\].
     #[must_use]
     pub fn range(&self) -> (f64, f64) {
@@ -534,6 +599,10 @@ impl MeasuredProfile {
 impl Profile for MeasuredProfile {
     fn height(&self, s: f64) -> (f64, f64) {
         self.on_segment(s, s)
+    }
+
+    fn extent(&self) -> Option<(f64, f64)> {
+        Some(self.range())
     }
 
     fn breakpoints(&self, from: f64, to: f64) -> Vec<f64> {
@@ -566,6 +635,19 @@ pub fn read_profile_csv(
     };
     let text =
         std::fs::read_to_string(path).map_err(|e| err(0, format!("cannot read the file: {e}")))?;
+    parse_profile_csv(&text, path)
+}
+
+/// [`read_profile_csv`] on the file's text.
+fn parse_profile_csv(
+    text: &str,
+    path: &Path,
+) -> Result<(MeasuredProfile, MeasuredProfile), ExcitationError> {
+    let err = |line: usize, reason: String| ExcitationError::Csv {
+        path: path.to_path_buf(),
+        line,
+        reason,
+    };
     let mut lines = text
         .lines()
         .enumerate()
@@ -723,6 +805,25 @@ impl RoadInput for MovingRoad {
             }
         }
         crate::sorted_breakpoints(times)
+    }
+
+    fn covers(&self, from: f64, to: f64) -> Result<(), ExcitationError> {
+        for &(x, z) in &self.points {
+            let needed = (x + self.speed * from, x + self.speed * to);
+            for profile in self.tracks(z) {
+                if let Some((start, end)) = profile.extent() {
+                    if needed.0 < start || needed.1 > end {
+                        return Err(ExcitationError::ProfileTooShort {
+                            start,
+                            end,
+                            needed_start: needed.0,
+                            needed_end: needed.1,
+                        });
+                    }
+                }
+            }
+        }
+        Ok(())
     }
 
     fn max_step(&self, from: f64, to: f64) -> f64 {

@@ -126,6 +126,9 @@ pub enum ResponseError {
         /// The response's road inputs.
         inputs: usize,
     },
+    /// The excitation does not cover the run (a measured profile that ends too soon).
+    #[error(transparent)]
+    Road(#[from] roverdyn_excitation::ExcitationError),
     /// The solution became non-finite.
     #[error("the solution became non-finite at t = {t} s")]
     NonFinite {

@@ -283,7 +283,8 @@ impl Response {
 ///
 /// # Errors
 /// [`ResponseError::NotPositive`] (duration, dt, tolerances), [`ResponseError::NotMultiple`],
-/// [`ResponseError::TooManySamples`] beyond [`MEMORY_BUDGET_BYTES`],
+/// [`ResponseError::TooManySamples`] beyond [`MEMORY_BUDGET_BYTES`], [`ResponseError::Road`]
+/// when a measured profile does not cover the ground the run reads,
 /// [`ResponseError::BadInitialCondition`],
 /// [`ResponseError::InputCount`], [`ResponseError::StabilityLimit`] (rk4),
 /// [`ResponseError::StepTooSmall`] (dopri5), [`ResponseError::NonFinite`].
@@ -542,6 +543,8 @@ fn check_steps(
             dt: options.dt,
         });
     }
+    // A measured profile must cover the ground the run reads: no silent extrapolation.
+    road.covers(0.0, steps * options.dt)?;
     Ok((x0, steps as usize))
 }
 

@@ -624,3 +624,45 @@ fn accounting_refuses_a_foreign_layout() {
     assert!(element_outputs(&Layout::of(&platform), &r, Some(&[0.0])).is_err());
     assert!(energy(&system, &Layout::of(&platform), &r).is_ok());
 }
+
+/// A measured profile built from data (columns or any reader) drives a run; one that ends
+/// before the run does is refused by the library itself, not extrapolated.
+#[test]
+fn measured_profiles_from_data_and_their_coverage() {
+    use roverdyn_excitation::{ExcitationError, MeasuredProfile, MovingRoad};
+    let (platform, system) = paper();
+    let points: Vec<(f64, f64)> = platform
+        .suspensions()
+        .iter()
+        .map(|s| (s.x(), s.z()))
+        .collect();
+    let track = |end: f64| {
+        MeasuredProfile::new(vec![-2.0, 1.0, 1.05, end], vec![0.0, 0.0, 0.02, 0.02]).unwrap()
+    };
+    let text = "distance,left,right\n-2,0,0\n1,0,0\n1.05,0.02,0.02\n30,0.02,0.02\n";
+    let (left, right) =
+        MeasuredProfile::tracks_from_reader(text.as_bytes(), std::path::Path::new("inline"))
+            .unwrap();
+    assert_eq!(left, track(30.0));
+    let options = SimulationOptions {
+        duration: 2.0,
+        ..SimulationOptions::default()
+    };
+    let road = MovingRoad::new(points.clone(), 2.0, Box::new(left), Box::new(right)).unwrap();
+    let r = simulate(&system, &road, &options).unwrap();
+    assert!(
+        r.q(r.len() - 1)[0] > 0.01,
+        "the platform climbed the 2 cm step"
+    );
+    // 5 m of road, 2 s at 2 m/s from x up to 0.75 m: needs 4.75 m.
+    let short = MovingRoad::new(points, 2.0, Box::new(track(3.0)), Box::new(track(3.0))).unwrap();
+    let err = simulate(&system, &short, &options).unwrap_err();
+    assert!(
+        matches!(err, ResponseError::Road(ExcitationError::ProfileTooShort { end, .. }) if (end - 3.0).abs() < 1e-12),
+        "{err:?}"
+    );
+    assert!(MeasuredProfile::new(vec![0.0, 0.0], vec![0.0, 1.0]).is_err());
+    assert!(MeasuredProfile::new(vec![0.0], vec![0.0]).is_err());
+    assert!(MeasuredProfile::new(vec![0.0, 1.0], vec![0.0, f64::NAN]).is_err());
+    assert!(MeasuredProfile::new(vec![0.0, 1.0], vec![0.0]).is_err());
+}
