@@ -564,8 +564,12 @@ fn generated_inputs_keep_the_contract() {
         cases,
         failure_persistence: None,
         max_shrink_iters: 2000,
+        max_shrink_time: 120_000,
         ..Config::default()
     };
+    // A panic is caught and reported as the case's failure: the default hook would print a
+    // backtrace for every shrinking step.
+    std::panic::set_hook(Box::new(|_| {}));
     let mut runner =
         TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &bytes));
     let dir = std::env::temp_dir().join(format!("roverdyn-fuzz-{}-{seed}", std::process::id()));

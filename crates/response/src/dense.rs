@@ -506,6 +506,9 @@ impl<'r, 's> Recorder<'r, 's> {
         u: &[f64],
         u_dot: &[f64],
     ) {
+        if self.failed.is_some() {
+            return;
+        }
         let (k, r) = (self.next, &mut *self.response);
         r.t[k] = t;
         r.q[k * N..(k + 1) * N].copy_from_slice(&q[..N]);
@@ -535,6 +538,11 @@ impl<'r, 's> Recorder<'r, 's> {
     /// Records the next sample (t, x = (q, q')) with the inputs.
     #[inline]
     pub fn push(&mut self, t: f64, x: &[f64], u: &[f64], u_dot: &[f64]) {
+        // A streamed run that failed keeps its full block and takes no more samples (the
+        // solver stops at its next check).
+        if self.failed.is_some() {
+            return;
+        }
         let (n, k, r) = (self.response.dof, self.next, &mut *self.response);
         r.t[k] = t;
         r.q[k * n..(k + 1) * n].copy_from_slice(&x[..n]);
