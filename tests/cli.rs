@@ -1297,3 +1297,24 @@ fn streamed_csv_matches_the_in_memory_run_and_fails_cleanly() {
     assert_eq!(names, ["streamed.csv"]);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A streamed run is bounded too: 10⁹ samples to a file are refused before the run starts
+/// (found by the fuzzing campaign, which filled the disk).
+#[test]
+fn a_streamed_run_is_bounded() {
+    let file = std::env::temp_dir().join(format!("roverdyn-huge-{}.csv", std::process::id()));
+    let out = roverdyn(&[
+        "simulate",
+        "examples/paper.toml",
+        "--duration",
+        "1e6",
+        "--dt",
+        "1e-3",
+        "--output",
+        file.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let msg = String::from_utf8(out.stderr).unwrap();
+    assert!(msg.contains("1.000000e9 samples"), "{msg}");
+    assert!(!file.exists());
+}

@@ -351,14 +351,16 @@ pub struct BlockRun {
 
 /// As [`simulate`], but handing the samples to `each` in blocks of `block` intervals
 /// (`block` + 1 samples, the last block shorter) instead of keeping them: memory stays that of
-/// one block whatever the duration, so no [`MEMORY_BUDGET_BYTES`] applies. Every block after
+/// one block whatever the duration, so no [`MEMORY_BUDGET_BYTES`] applies (but
+/// [`MAX_STREAMED_SAMPLES`] does). Every block after
 /// the first begins with the previous block's last sample (the state a block's integrals
 /// start from); each block is checked finite before it is handed on, its knots are those up
 /// to its end, and q'' is available on it as on a whole response. An error from `each` stops
 /// the run and is returned.
 ///
 /// # Errors
-/// As [`simulate`] (but [`ResponseError::TooManySamples`]), and whatever `each` returns.
+/// As [`simulate`], [`ResponseError::TooManySamples`] beyond [`MAX_STREAMED_SAMPLES`], and
+/// whatever `each` returns.
 pub fn simulate_blocks(
     system: &LinearSystem,
     road: &dyn RoadInput,
@@ -524,11 +526,12 @@ fn check_steps(
     // t, q, q', q'' and, for a road that moves, u and u' of every sample.
     let per_sample = 8.0 * (1 + 3 * n + 2 * inputs) as f64;
     let bytes = (steps + 1.0) * per_sample;
-    // Streamed, a run is still bounded by an exact sample count (2⁵³).
+    // Streamed, a run keeps one block, but what it hands on must still end somewhere sane:
+    // at most MAX_STREAMED_SAMPLES (a typo such as --duration 1e9 would fill a disk).
     let limit = if budget {
         MEMORY_BUDGET_BYTES
     } else {
-        per_sample * 2f64.powi(53)
+        per_sample * MAX_STREAMED_SAMPLES
     };
     if bytes.is_nan() || bytes > limit {
         return Err(ResponseError::TooManySamples {
@@ -547,6 +550,10 @@ fn check_steps(
     road.covers(0.0, steps * options.dt)?;
     Ok((x0, steps as usize))
 }
+
+/// The most samples a streamed run ([`simulate_blocks`]) hands on, 10⁸ (10 s at 0.1 µs; as
+/// CSV some 50 GB): beyond, [`ResponseError::TooManySamples`] before the run starts.
+pub const MAX_STREAMED_SAMPLES: f64 = 1e8;
 
 /// The memory a run's samples may take \[bytes\], 4 GiB: a run that would need more is
 /// refused before anything is allocated ([`ResponseError::TooManySamples`]). 10 s at 1 µs
