@@ -74,17 +74,23 @@ pub fn run(args: &FrfArgs) -> Result<String, String> {
         }
     }
     csv.push('\n');
+    let mut buffer = zmij::Buffer::new();
     for (k, w) in omegas.iter().enumerate() {
-        let _ = write!(csv, "{w:e},{:e}", w / std::f64::consts::TAU);
+        crate::numbers::push(&mut csv, &mut buffer, *w);
+        csv.push(',');
+        crate::numbers::push(&mut csv, &mut buffer, w / std::f64::consts::TAU);
         for hp in &h {
             for z in &hp[k * n..(k + 1) * n] {
-                if !(z.re.is_finite() && z.im.is_finite()) {
+                if !(z.re.is_finite() && z.im.is_finite() && z.norm().is_finite()) {
                     return Err(format!(
                         "{}: the frequency response is not finite at omega = {w} rad/s (singular, or beyond floating-point range)",
                         args.model.display()
                     ));
                 }
-                let _ = write!(csv, ",{:e},{:e}", z.norm(), z.arg());
+                for v in [z.norm(), z.arg()] {
+                    csv.push(',');
+                    crate::numbers::push(&mut csv, &mut buffer, v);
+                }
             }
         }
         csv.push('\n');

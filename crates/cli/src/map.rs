@@ -204,10 +204,12 @@ pub fn run(args: &MapArgs) -> Result<String, String> {
         let _ = write!(csv, ",zeta_{j}");
     }
     csv.push('\n');
+    let mut buffer = zmij::Buffer::new();
     for p in &points {
         let _ = write!(csv, "{},{}", p.azimuth, p.elevation);
         for v in p.omega.iter().chain(&p.zeta) {
-            let _ = write!(csv, ",{v:e}");
+            csv.push(',');
+            crate::numbers::push(&mut csv, &mut buffer, *v);
         }
         csv.push('\n');
     }
