@@ -62,6 +62,12 @@ impl Piece {
         self.ends_on_breakpoint || self.sample.is_none()
     }
 
+    /// The time the step ends at: an output sample's own k Δt (the unsplit methods'
+    /// arithmetic, bit for bit), else start + h.
+    pub fn end(&self, dt: f64) -> f64 {
+        self.sample.map_or(self.start + self.h, |k| k as f64 * dt)
+    }
+
     /// The step's interval, for one-sided input evaluation.
     pub fn span(&self) -> (f64, f64) {
         (self.start, self.start + self.h)

@@ -113,9 +113,7 @@ fn run_fixed<const M: usize, const N: usize>(
         if piece.after_breakpoint {
             silent = p.forcing(piece.start, span, &mut u, &mut u_dot, &mut force);
         }
-        let t = piece
-            .sample
-            .map_or(piece.start + piece.h, |k| k as f64 * dt);
+        let t = piece.end(dt);
         let next_silent = p.forcing(t, span, &mut u, &mut u_dot, &mut next_force);
         if piece.whole {
             let mut next = propagate(&x);
@@ -201,9 +199,7 @@ fn run_dynamic(
         if piece.after_breakpoint {
             silent = p.forcing(piece.start, span, &mut u, &mut u_dot, &mut force);
         }
-        let t = piece
-            .sample
-            .map_or(piece.start + piece.h, |k| k as f64 * dt);
+        let t = piece.end(dt);
         let next_silent = p.forcing(t, span, &mut u, &mut u_dot, &mut next_force);
         if !piece.whole {
             step(

@@ -419,7 +419,7 @@ pub(crate) fn newmark(
             p.road.inputs_within(piece.start, span, &mut u, &mut u_dot);
             a = m_factor.solve(&(load(&u, &u_dot) - cc * &v - kk * &q));
         }
-        let end = piece.sample.map_or(piece.start + h, |k| k as f64 * dt);
+        let end = piece.end(dt);
         p.road.inputs_within(end, span, &mut u, &mut u_dot);
         let predictor_v = &v + &a * ((1.0 - GAMMA) * h);
         let predictor_q = &q + &v * h + &a * ((0.5 - BETA) * h * h);

@@ -286,7 +286,7 @@ pub(crate) fn newmark(
             ltv.derivative(&x, &mut rate);
             a = DVector::from_column_slice(&rate[n..]);
         }
-        let t = piece.sample.map_or(piece.start + h, |k| k as f64 * dt);
+        let t = piece.end(dt);
         p.road.inputs_within(t, span, &mut u, &mut u_dot);
         ltv.prepare(t, &u, &u_dot);
         let q = DVector::from_column_slice(&x[..n]);
