@@ -343,6 +343,17 @@ fn simulate_scenario_with_per_suspension_harmonics_and_energy_columns() {
     assert!(header.contains(&"force_6".to_string()));
     let svg = std::fs::read_to_string(dir.join("run.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("θ [rad]") && svg.contains("t [s]"));
+    // The title names the case, not a path; the road input is drawn, identical inputs once.
+    assert!(svg.contains("paper.toml — harmonic road input, A = each 0.02, 0, 0.02"));
+    assert!(!svg.contains(model.to_str().unwrap()));
+    assert!(svg.contains("road input under each suspension"));
+    assert!(
+        svg.contains("— 2, 4, 6"),
+        "the three silent inputs share one curve"
+    );
+    assert!(svg.contains(
+        "from rest at static equilibrium; relative to static equilibrium; method newmark"
+    ));
     // The same figure as PNG, chosen by the extension.
     let png = dir.join("run.png");
     let run = roverdyn(&[
@@ -357,12 +368,83 @@ fn simulate_scenario_with_per_suspension_harmonics_and_energy_columns() {
         "{}",
         String::from_utf8_lossy(&run.stderr)
     );
-    let bytes = std::fs::read(&png).unwrap();
-    assert_eq!(
-        &bytes[..8],
-        &[0x89, b'P', b'N', b'G', 0x0d, 0x0a, 0x1a, 0x0a]
-    );
-    assert_eq!(&bytes[12..16], b"IHDR");
+    let (width, height, inked) = decode_png(&png);
+    assert_eq!((width, height), svg_size(&svg), "PNG and SVG have one size");
+    assert!(inked > 0.2, "the PNG is not blank ({inked})");
+}
+
+/// Width, height and the fraction of pixels unlike the background (the top-left pixel) of a
+/// PNG file, decoded by the `png` crate.
+fn decode_png(path: &Path) -> (u32, u32, f64) {
+    let file = std::io::BufReader::new(std::fs::File::open(path).unwrap());
+    let mut reader = png::Decoder::new(file).read_info().unwrap();
+    let mut pixels = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut pixels).unwrap();
+    let pixels = &pixels[..info.buffer_size()];
+    let channels = info.color_type.samples();
+    let background = &pixels[..channels];
+    let unlike = pixels.chunks(channels).filter(|p| *p != background).count();
+    (
+        info.width,
+        info.height,
+        unlike as f64 / (pixels.len() / channels) as f64,
+    )
+}
+
+/// The width and height an SVG document declares.
+fn svg_size(svg: &str) -> (u32, u32) {
+    let number = |key: &str| -> u32 {
+        let start = svg.find(key).unwrap() + key.len();
+        let end = start + svg[start..].find('"').unwrap();
+        svg[start..end].parse::<f64>().unwrap().ceil() as u32
+    };
+    (number("width=\""), number("height=\""))
+}
+
+#[test]
+fn modal_plot_draws_every_mode() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    for (model, modes) in [("examples/paper.toml", 3), ("examples/tower.toml", 6)] {
+        let svg_path = dir.join(format!("modes-{modes}.svg"));
+        let png_path = dir.join(format!("modes-{modes}.png"));
+        for path in [&svg_path, &png_path] {
+            let out = roverdyn(&[
+                "modal",
+                model,
+                "--format",
+                "json",
+                "--plot",
+                path.to_str().unwrap(),
+            ]);
+            assert!(
+                out.status.success(),
+                "{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+            // stdout stays one JSON document.
+            let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+            assert_eq!(doc["undamped"].as_array().unwrap().len(), modes);
+        }
+        let svg = std::fs::read_to_string(&svg_path).unwrap();
+        for j in 1..=modes {
+            assert!(svg.contains(&format!("mode {j}: ω = ")), "mode {j} drawn");
+        }
+        assert_eq!(svg.matches("side: x forward").count(), modes);
+        let name = Path::new(model).file_name().unwrap().to_str().unwrap();
+        assert!(
+            svg.contains(&format!("{name} — undamped mode shapes")),
+            "title names the case"
+        );
+        let (width, height, inked) = decode_png(&png_path);
+        assert_eq!((width, height), svg_size(&svg));
+        assert!(inked > 0.2, "{inked}");
+    }
+    // The paper's first mode (ascending) is ω03 = 29.8098 rad/s.
+    let svg = std::fs::read_to_string(dir.join("modes-3.svg")).unwrap();
+    assert!(svg.contains("mode 1: ω = 29.8098 rad/s (paper ω03)"));
+    let out = roverdyn(&["modal", "examples/paper.toml", "--plot", "modes.pdf"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
 }
 
 #[test]

@@ -105,13 +105,6 @@ pub fn run(args: &FrfArgs) -> Result<String, String> {
             .iter()
             .map(|m| m.omega)
             .collect();
-        // The platform's y, θ, φ, and the tower's θ_w, φ_w (the payload) when there is one.
-        let mut rows: Vec<usize> = vec![0, 1, 2];
-        let mut axes: Vec<&plot::Axis> = plot::PLATFORM_AXES.iter().collect();
-        if let Some(f) = layout.tower_frame() {
-            rows.extend([f.pitch, f.roll]);
-            axes.extend(plot::TOWER_AXES.iter());
-        }
         let curves: Vec<(String, Vec<Vec<f64>>)> = patterns
             .iter()
             .zip(&h)
@@ -119,19 +112,21 @@ pub fn run(args: &FrfArgs) -> Result<String, String> {
                 (
                     p.name(),
                     (0..omegas.len())
-                        .map(|k| rows.iter().map(|&i| hp[k * n + i].norm()).collect())
+                        .map(|k| (0..n).map(|i| hp[k * n + i].norm()).collect())
                         .collect(),
                 )
             })
             .collect();
-        let (width, height) = plot::frequency_response_size(axes.len());
         let title = format!(
             "{} — transmissibility from road input",
-            args.model.display()
+            plot::case_name(&args.model)
         );
-        let bytes = plot::render(path, width, height, |c| {
-            plot::frequency_response(c, &omegas, &axes, &curves, &natural, &title)
-        })?;
+        let subtitle = format!(
+            "|H(iω)| from a unit road input in each pattern, {} frequencies",
+            omegas.len()
+        );
+        let svg = plot::frequency_response(&layout, &omegas, &curves, &natural, title, subtitle);
+        let bytes = plot::encode(path, svg)?;
         files.add(path, bytes, "plot");
         let _ = writeln!(summary, "wrote {}", path.display());
     }

@@ -4,8 +4,6 @@
 //!
 //! Exit codes: 0 success, 2 bad input or usage (one message on stderr, nothing on stdout).
 
-mod canvas;
-mod font;
 mod frf;
 mod map;
 mod numbers;
@@ -53,6 +51,10 @@ enum Command {
         /// Output format.
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
+        /// Draw every undamped mode from the side and from behind (platform, suspensions,
+        /// wheels, tower) to this .svg or .png file.
+        #[arg(long)]
+        plot: Option<PathBuf>,
     },
     /// Free or forced vibration under a road excitation: CSV of t, q, q', q'' and per
     /// suspension deflection and force (and energies with --energy).
@@ -157,7 +159,11 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
             elevation,
             azimuth_rate,
             format,
+            plot: plot_path,
         } => {
+            if let Some(p) = plot_path {
+                plot::check_extension(p).map_err(|e| format!("--plot {}: {e}", p.display()))?;
+            }
             let platform = load_model(model, *azimuth, *elevation)?;
             let layout = Layout::of(&platform);
             let mut analysis = platform
@@ -173,10 +179,37 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
             }
             report::check_finite(&analysis)
                 .map_err(|what| format!("{}: {what}", model.display()))?;
-            Ok(match format {
+            let mut out = match format {
                 Format::Text => report::text(model, &platform, &layout, &analysis, rate),
                 Format::Json => report::json(&platform, &layout, &analysis, rate),
-            })
+            };
+            if let Some(path) = plot_path {
+                let angles = platform.tower().map_or(String::new(), |t| {
+                    format!(
+                        "; tower at ψ = {}°, ϑ = {}°",
+                        t.azimuth().to_degrees(),
+                        t.elevation().to_degrees()
+                    )
+                });
+                let svg = plot::mode_shapes(
+                    &platform,
+                    &layout,
+                    &analysis.undamped,
+                    format!("{} — undamped mode shapes", plot::case_name(model)),
+                    format!(
+                        "analysis I, modes in ascending frequency{angles}; at rest dashed, in the mode solid (displacements enlarged)"
+                    ),
+                );
+                let bytes = plot::encode(path, svg)
+                    .map_err(|e| format!("--plot {}: {e}", path.display()))?;
+                let mut files = output::Outputs::default();
+                files.add(path, bytes, "plot");
+                files.commit()?;
+                if *format == Format::Text {
+                    out.push_str(&format!("\nwrote {}\n", path.display()));
+                }
+            }
+            Ok(out)
         }
         Command::Simulate(args) => simulate::run(args, warnings),
         Command::Frf(args) => frf::run(args),

@@ -224,18 +224,21 @@ pub fn run(args: &MapArgs) -> Result<String, String> {
                 "--plot needs an azimuth range FROM:TO:STEP with at least two points".into(),
             );
         }
-        let (width, height) = plot::modal_map_size(n);
         let title = format!(
             "{} — natural frequencies over the tower's azimuth",
-            model.file_name().map_or_else(
-                || model.display().to_string(),
-                |f| f.to_string_lossy().into_owned()
-            )
+            plot::case_name(model)
+        );
+        let subtitle = format!(
+            "frozen tower, analysis I at each (ψ, ϑ); the model file's angles ψ = {file_azimuth}°, ϑ = {file_elevation}°"
         );
         let curves = plot_curves(&points, &azimuths, &elevations, file_elevation);
-        let bytes = plot::render(path, width, height, |c| {
-            plot::modal_map(c, &curves, (file_azimuth, &at_file.omega), &title);
-        })?;
+        let svg = plot::modal_map(
+            curves,
+            (file_azimuth, at_file.omega.clone()),
+            title,
+            subtitle,
+        );
+        let bytes = plot::encode(path, svg)?;
         files.add(path, bytes, "plot");
         let _ = writeln!(summary, "wrote {}", path.display());
     }
@@ -323,7 +326,7 @@ fn plot_curves(
     azimuths: &[f64],
     elevations: &[f64],
     file_elevation: f64,
-) -> plot::MapCurves {
+) -> roverdyn_plot::MapCurves {
     let na = azimuths.len();
     let mut chosen: Vec<usize> = if elevations.len() <= 5 {
         (0..elevations.len()).collect()
@@ -350,7 +353,7 @@ fn plot_curves(
             (elevations[i], series)
         })
         .collect();
-    plot::MapCurves {
+    roverdyn_plot::MapCurves {
         azimuths: azimuths.to_vec(),
         curves,
     }

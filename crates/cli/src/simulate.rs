@@ -426,7 +426,7 @@ pub fn run(args: &SimulateArgs, warnings: &mut Vec<String>) -> Result<String, St
     if let Some(p) = &plot_given {
         plot::check_extension(p).map_err(|e| format!("--plot {}: {e}", p.display()))?;
     }
-    let road = build_road(
+    let (road, road_title) = build_road(
         args,
         exc,
         &scenario_name,
@@ -499,23 +499,32 @@ pub fn run(args: &SimulateArgs, warnings: &mut Vec<String>) -> Result<String, St
     let mut summary = String::new();
     let mut files = crate::output::Outputs::default();
     if let Some(path) = &plot_path {
-        let mut traces: Vec<&plot::Trace> = plot::PLATFORM_TRACES.iter().collect();
-        let tower_traces = layout
-            .tower_frame()
-            .map(|f| plot::tower_traces(f.pitch, f.roll));
-        traces.extend(tower_traces.iter().flatten());
-        let (width, height) = plot::time_history_size(traces.len());
-        let title = format!("{} — {}", model.display(), method.as_str());
-        let bytes = plot::render(path, width, height, |c| {
-            plot::time_history(
-                c,
-                &response,
-                &traces,
-                absolute.then_some(q_st.as_slice()),
-                &title,
-            )
-        })
-        .map_err(|e| format!("--plot {}: {e}", path.display()))?;
+        let subtitle = format!(
+            "{}; {}; method {}",
+            case_start(&options, &layout),
+            if absolute {
+                "absolute (static equilibrium included)"
+            } else {
+                "relative to static equilibrium"
+            },
+            method.as_str()
+        );
+        let slewing_note = if slewing.is_some() {
+            "; tower slewing"
+        } else {
+            ""
+        };
+        let title = format!("{} — {road_title}{slewing_note}", plot::case_name(&model));
+        let svg = plot::time_history(
+            &response,
+            &layout,
+            &platform,
+            absolute.then_some(q_st.as_slice()),
+            title,
+            subtitle,
+        );
+        let bytes =
+            plot::encode(path, svg).map_err(|e| format!("--plot {}: {e}", path.display()))?;
         files.add(path, bytes, "plot");
     }
     match &output {
@@ -551,7 +560,7 @@ fn build_road(
     platform: &Platform,
     n: usize,
     duration: f64,
-) -> Result<Box<dyn RoadInput>, String> {
+) -> Result<(Box<dyn RoadInput>, String), String> {
     let kind = args.road.or(exc.road).unwrap_or(RoadArg::Smooth);
     let need = |flag: &str, value: Option<f64>| {
         value.ok_or_else(|| format!("--road {} needs --{flag}", road_name(kind)))
@@ -611,7 +620,10 @@ fn build_road(
         ));
     }
     Ok(match kind {
-        RoadArg::Smooth => Box::new(SmoothRoad { suspensions: n }),
+        RoadArg::Smooth => (
+            Box::new(SmoothRoad { suspensions: n }),
+            "free vibration (smooth road)".to_string(),
+        ),
         RoadArg::Harmonic => {
             let from_file =
                 |key: &str, v: Option<&PerSuspension>| per_suspension(scenario_name, key, v, n);
@@ -636,7 +648,12 @@ fn build_road(
                     phase: phase[i],
                 })
                 .collect();
-            Box::new(Harmonic::new(inputs).map_err(map)?)
+            let title = format!(
+                "harmonic road input, A = {} m, ω = {} rad/s",
+                one_or_each(&amplitude),
+                one_or_each(&omega)
+            );
+            (Box::new(Harmonic::new(inputs).map_err(map)?), title)
         }
         RoadArg::Bump | RoadArg::Curb => {
             let shape = if kind == RoadArg::Bump {
@@ -644,10 +661,12 @@ fn build_road(
             } else {
                 ObstacleShape::Ramp
             };
+            let height = need("height", args.height.or(exc.height))?;
+            let length = need("length", args.length.or(exc.length))?;
             let obstacle = Obstacle::new(
                 shape,
-                need("height", args.height.or(exc.height))?,
-                need("length", args.length.or(exc.length))?,
+                height,
+                length,
                 args.start.or(exc.start).unwrap_or(1.0),
             )
             .map_err(map)?;
@@ -659,10 +678,26 @@ fn build_road(
                     Box::new(Flat)
                 }
             };
-            Box::new(
-                MovingRoad::new(points, speed()?, on(TrackArg::Left), on(TrackArg::Right))
-                    .map_err(map)?,
-            )
+            let v = speed()?;
+            let title = format!(
+                "{} {} m over {} m at {v} m/s, {} track{}",
+                if kind == RoadArg::Bump {
+                    "half-sine bump"
+                } else {
+                    "curb (ramp)"
+                },
+                height,
+                length,
+                match track {
+                    TrackArg::Left => "left",
+                    TrackArg::Right => "right",
+                    TrackArg::Both => "each",
+                },
+                if track == TrackArg::Both { "" } else { " only" }
+            );
+            let road =
+                MovingRoad::new(points, v, on(TrackArg::Left), on(TrackArg::Right)).map_err(map)?;
+            (Box::new(road), title)
         }
         RoadArg::Iso8608 => {
             let class = args
@@ -670,15 +705,16 @@ fn build_road(
                 .clone()
                 .or_else(|| exc.class.clone())
                 .ok_or("--road iso8608 needs --class")?;
-            let mut iso =
-                Iso8608::class(&class, args.seed.or(exc.seed).unwrap_or(1)).map_err(map)?;
+            let seed = args.seed.or(exc.seed).unwrap_or(1);
+            let mut iso = Iso8608::class(&class, seed).map_err(map)?;
             if let Some(rho) = exc.correlation {
                 iso.correlation = rho;
             }
             let (left, right) = iso.spectral_tracks().map_err(map)?;
-            Box::new(
-                MovingRoad::new(points, speed()?, Box::new(left), Box::new(right)).map_err(map)?,
-            )
+            let v = speed()?;
+            let road = MovingRoad::new(points, v, Box::new(left), Box::new(right)).map_err(map)?;
+            let title = format!("ISO 8608 class {class} road at {v} m/s (seed {seed})");
+            (Box::new(road), title)
         }
         RoadArg::Profile => {
             let path = match (&args.profile, &exc.profile) {
@@ -687,13 +723,50 @@ fn build_road(
                 (None, None) => return Err("--road profile needs --profile road.csv".into()),
             };
             let (left, right) = read_profile_csv(&path).map_err(|e| e.to_string())?;
-            let road = MovingRoad::new(points, speed()?, Box::new(left.clone()), Box::new(right))
-                .map_err(map)?;
+            let v = speed()?;
+            let road =
+                MovingRoad::new(points, v, Box::new(left.clone()), Box::new(right)).map_err(map)?;
             check_coverage(&left, road.ground_span(duration))
                 .map_err(|e| format!("{}: {e}", path.display()))?;
-            Box::new(road)
+            let title = format!(
+                "measured profile {} at {v} m/s",
+                crate::plot::case_name(&path)
+            );
+            (Box::new(road), title)
         }
     })
+}
+
+/// `0.01` when every suspension has the same value, else `each 0.01, 0.02, …`.
+fn one_or_each(values: &[f64]) -> String {
+    match values.first() {
+        Some(first) if values.iter().all(|v| v.to_bits() == first.to_bits()) => format!("{first}"),
+        _ => {
+            let each: Vec<String> = values.iter().map(f64::to_string).collect();
+            format!("each {}", each.join(", "))
+        }
+    }
+}
+
+/// How a run starts, for a figure's subtitle: from rest at static equilibrium, or the given
+/// non-zero initial displacements and velocities.
+fn case_start(options: &SimulationOptions, layout: &Layout) -> String {
+    let given = |values: &[f64], prime: &str| -> Vec<String> {
+        layout
+            .names()
+            .iter()
+            .zip(values)
+            .filter(|(_, v)| **v != 0.0)
+            .map(|(name, v)| format!("{name}{prime} = {v}"))
+            .collect()
+    };
+    let mut start = given(&options.initial, "");
+    start.extend(given(&options.initial_velocity, "'"));
+    if start.is_empty() {
+        "from rest at static equilibrium".to_string()
+    } else {
+        format!("initial {}", start.join(", "))
+    }
 }
 
 fn road_name(kind: RoadArg) -> &'static str {
