@@ -1400,3 +1400,42 @@ fn a_streamed_run_is_bounded() {
     assert!(msg.contains("1.000000e9 samples"), "{msg}");
     assert!(!file.exists());
 }
+
+/// The scenario crate gives a Rust user what `simulate --scenario` does: the same file read,
+/// the same merge and road, the same CSV byte for byte.
+#[test]
+fn the_scenario_library_writes_the_commands_csv() {
+    use roverdyn_scenario::{Overrides, Scenario, ScenarioFile, SimulateCsv};
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let from_cli = dir.join("resonance-cli.csv");
+    let path = root().join("examples/resonance.toml");
+    let out = roverdyn(&[
+        "simulate",
+        "--scenario",
+        path.to_str().unwrap(),
+        "--output",
+        from_cli.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let file = ScenarioFile::from_toml_file(&path).unwrap();
+    let scenario =
+        Scenario::resolve(&file, Some(&path), &Overrides::default(), &mut Vec::new()).unwrap();
+    let mut text = String::new();
+    SimulateCsv {
+        platform: &scenario.platform,
+        layout: &scenario.layout,
+        system: &scenario.system,
+        absolute: scenario.absolute,
+        energy: scenario.energy,
+    }
+    .stream(scenario.road.as_ref(), &scenario.options, &mut |block| {
+        text.push_str(block);
+        Ok(())
+    })
+    .unwrap();
+    assert_eq!(std::fs::read_to_string(&from_cli).unwrap(), text);
+}

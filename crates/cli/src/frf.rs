@@ -44,7 +44,8 @@ pub fn run(args: &FrfArgs) -> Result<String, String> {
     if let Some(p) = &args.plot {
         plot::check_extension(p).map_err(|e| format!("--plot {}: {e}", p.display()))?;
     }
-    let platform = crate::load_model(&args.model, args.azimuth, args.elevation)?;
+    let platform = roverdyn_scenario::load_platform(&args.model, args.azimuth, args.elevation)
+        .map_err(|e| e.to_string())?;
     let layout = Layout::of(&platform);
     let n_susp = platform.suspensions().len();
     if args.suspension == 0 || args.suspension > n_susp {
@@ -67,34 +68,8 @@ pub fn run(args: &FrfArgs) -> Result<String, String> {
     let h = frequency_response(&system, &weights, &omegas)
         .map_err(|e| format!("{}: {e}", args.model.display()))?;
     let n = system.dof();
-    let mut csv = String::from("omega,frequency_hz");
-    for p in &patterns {
-        for dof in layout.names() {
-            let _ = write!(csv, ",{0}_{dof}_mag,{0}_{dof}_phase", p.name());
-        }
-    }
-    csv.push('\n');
-    let mut buffer = zmij::Buffer::new();
-    for (k, w) in omegas.iter().enumerate() {
-        crate::numbers::push(&mut csv, &mut buffer, *w);
-        csv.push(',');
-        crate::numbers::push(&mut csv, &mut buffer, w / std::f64::consts::TAU);
-        for hp in &h {
-            for z in &hp[k * n..(k + 1) * n] {
-                if !(z.re.is_finite() && z.im.is_finite() && z.norm().is_finite()) {
-                    return Err(format!(
-                        "{}: the frequency response is not finite at omega = {w} rad/s (singular, or beyond floating-point range)",
-                        args.model.display()
-                    ));
-                }
-                for v in [z.norm(), z.arg()] {
-                    csv.push(',');
-                    crate::numbers::push(&mut csv, &mut buffer, v);
-                }
-            }
-        }
-        csv.push('\n');
-    }
+    let csv = roverdyn_scenario::frf_csv(&args.model, &layout, &patterns, &omegas, &h)
+        .map_err(|e| e.to_string())?;
     let mut summary = String::new();
     let mut files = crate::output::Outputs::default();
     if let Some(path) = &args.plot {

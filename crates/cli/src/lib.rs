@@ -6,10 +6,8 @@
 
 mod frf;
 mod map;
-mod numbers;
 mod output;
 mod plot;
-mod report;
 mod simulate;
 
 use std::ffi::OsString;
@@ -164,7 +162,8 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
             if let Some(p) = plot_path {
                 plot::check_extension(p).map_err(|e| format!("--plot {}: {e}", p.display()))?;
             }
-            let platform = load_model(model, *azimuth, *elevation)?;
+            let platform = roverdyn_scenario::load_platform(model, *azimuth, *elevation)
+                .map_err(|e| e.to_string())?;
             let layout = Layout::of(&platform);
             let mut analysis = platform
                 .modal()
@@ -177,11 +176,13 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
                 analysis.damped = slewing_modes(&platform, rate)
                     .map_err(|e| format!("{}: {e}", model.display()))?;
             }
-            report::check_finite(&analysis)
-                .map_err(|what| format!("{}: {what}", model.display()))?;
+            roverdyn_scenario::check_finite(model, &analysis).map_err(|e| e.to_string())?;
             let mut out = match format {
-                Format::Text => report::text(model, &platform, &layout, &analysis, rate),
-                Format::Json => report::json(&platform, &layout, &analysis, rate),
+                Format::Text => roverdyn_scenario::text(model, &platform, &layout, &analysis, rate),
+                Format::Json => {
+                    roverdyn_scenario::ModalReport::new(&platform, &layout, &analysis, rate)
+                        .to_json()
+                }
             };
             if let Some(path) = plot_path {
                 let angles = platform.tower().map_or(String::new(), |t| {
@@ -215,34 +216,6 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
         Command::Frf(args) => frf::run(args),
         Command::Map(args) => map::run(args),
     }
-}
-
-/// Loads a model file and applies `--azimuth` / `--elevation` \[deg\] to its tower.
-pub(crate) fn load_model(
-    path: &std::path::Path,
-    azimuth: Option<f64>,
-    elevation: Option<f64>,
-) -> Result<Platform, String> {
-    let platform = Platform::from_toml_file(path).map_err(|e| e.to_string())?;
-    if azimuth.is_none() && elevation.is_none() {
-        return Ok(platform);
-    }
-    let Some(tower) = platform.tower() else {
-        return Err(format!(
-            "{}: --azimuth and --elevation need a [tower] table in the model",
-            path.display()
-        ));
-    };
-    for (flag, value) in [("--azimuth", azimuth), ("--elevation", elevation)] {
-        if let Some(v) = value.filter(|v| !v.is_finite()) {
-            return Err(format!("{flag} must be finite, got {v}"));
-        }
-    }
-    let azimuth = azimuth.map_or(tower.azimuth(), f64::to_radians);
-    let elevation = elevation.map_or(tower.elevation(), f64::to_radians);
-    platform
-        .with_tower_angles(azimuth, elevation)
-        .map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// Analysis II with the tower slewing in azimuth at `rate` \[rad/s\] at its frozen angles.

@@ -6,14 +6,13 @@ use std::path::PathBuf;
 
 use clap::Args;
 use roverdyn::kinematics::Layout;
-use roverdyn::lagrange::{SlewState, TurningTower};
-use roverdyn::modal::{ModalAnalysis, ModalOptions, Route};
+use roverdyn::lagrange::TurningTower;
 use roverdyn::prelude::*;
+use roverdyn_scenario::map::{
+    MAX_POINTS, Point, analyse, closest_approach, compute, grid, map_csv,
+};
 
 use crate::plot;
-
-/// Most grid points a map computes (a guard against a step that is a typo).
-const MAX_POINTS: usize = 1_000_000;
 
 #[derive(Debug, Args)]
 pub struct MapArgs {
@@ -33,125 +32,6 @@ pub struct MapArgs {
     plot: Option<PathBuf>,
 }
 
-/// The grid values of `FROM:TO:STEP` (or a single value) \[deg\].
-fn grid(flag: &str, text: &str) -> Result<Vec<f64>, String> {
-    let number = |s: &str| {
-        s.trim()
-            .parse::<f64>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| format!("{flag}: `{}` is not a finite number", s.trim()))
-    };
-    let parts: Vec<&str> = text.split(':').collect();
-    match parts.as_slice() {
-        [one] => Ok(vec![number(one)?]),
-        [from, to, step] => {
-            let (from, to, step) = (number(from)?, number(to)?, number(step)?);
-            if step <= 0.0 || to < from {
-                return Err(format!(
-                    "{flag}: need FROM <= TO and STEP > 0, got {from}:{to}:{step}"
-                ));
-            }
-            let intervals = (to - from) / step;
-            let whole = intervals.round();
-            if (intervals - whole).abs() > 1e-9 * whole.max(1.0) {
-                return Err(format!(
-                    "{flag}: the step {step} does not divide {from}..{to} into whole intervals ({intervals} of them)"
-                ));
-            }
-            if whole + 1.0 > MAX_POINTS as f64 {
-                return Err(format!(
-                    "{flag}: {} points, more than the {MAX_POINTS} a map computes",
-                    whole + 1.0
-                ));
-            }
-            let count = whole as usize + 1;
-            Ok((0..count)
-                .map(|k| {
-                    if k + 1 == count {
-                        to
-                    } else {
-                        from + k as f64 * step
-                    }
-                })
-                .collect())
-        }
-        _ => Err(format!(
-            "{flag}: expected FROM:TO:STEP in degrees (e.g. 0:180:1), got `{text}`"
-        )),
-    }
-}
-
-/// One grid point's undamped frequencies (ascending) and damping ratios.
-struct Point {
-    azimuth: f64,
-    elevation: f64,
-    omega: Vec<f64>,
-    zeta: Vec<f64>,
-}
-
-/// Damping ratios of the damped analysis, one per mode in ascending ω_n: a complex pair gives
-/// ζ = −Re s/|s|; two real roots s₁, s₂ (an overdamped mode, taken in ascending |s|) give the
-/// equivalent ζ = (|s₁| + |s₂|)/(2√(s₁s₂)).
-fn damping_ratios(a: &ModalAnalysis) -> Vec<f64> {
-    let mut pairs: Vec<(f64, f64)> = Vec::new();
-    let mut real: Vec<f64> = Vec::new();
-    for m in &a.damped {
-        if m.eigenvalue.im > 0.0 {
-            pairs.push((m.omega_n(), m.zeta()));
-        } else {
-            real.push(m.eigenvalue.re.abs());
-        }
-    }
-    real.sort_by(f64::total_cmp);
-    for two in real.chunks(2) {
-        if let [a, b] = two {
-            let omega = (a * b).sqrt();
-            pairs.push((omega, (a + b) / (2.0 * omega)));
-        }
-    }
-    pairs.sort_by(|x, y| x.0.total_cmp(&y.0));
-    pairs.into_iter().map(|(_, zeta)| zeta).collect()
-}
-
-fn analyse(
-    turning: &TurningTower,
-    system: &LinearSystem,
-    azimuth: f64,
-    elevation: f64,
-) -> Result<Point, String> {
-    if !(azimuth.is_finite() && elevation.is_finite()) {
-        return Err(format!("angles must be finite, got {azimuth}, {elevation}"));
-    }
-    // M at the angles: the constant part and the tower's rotational part (derived from the
-    // parts' energy, as `modal` derives it; checked equal in roverdyn-lagrange's tests).
-    let state = SlewState::at_rest(azimuth.to_radians(), elevation.to_radians());
-    let system = system
-        .with_mass(turning.terms(&state).mass)
-        .map_err(|e| format!("at azimuth {azimuth} deg, elevation {elevation} deg: {e}"))?;
-    // The damped modes refined from the undamped ones (Schur when that declines): the same
-    // numbers to ~1e-15, several times faster on a grid.
-    let options = ModalOptions {
-        route: Route::Newton,
-        ..ModalOptions::default()
-    };
-    let a = ModalAnalysis::of(&system, &options)
-        .map_err(|e| format!("at azimuth {azimuth} deg, elevation {elevation} deg: {e}"))?;
-    let omega: Vec<f64> = a.undamped.iter().map(|m| m.omega).collect();
-    let zeta = damping_ratios(&a);
-    if omega.iter().chain(&zeta).any(|v| !v.is_finite()) || zeta.len() != omega.len() {
-        return Err(format!(
-            "at azimuth {azimuth} deg, elevation {elevation} deg: the analysis produced a non-finite value"
-        ));
-    }
-    Ok(Point {
-        azimuth,
-        elevation,
-        omega,
-        zeta,
-    })
-}
-
 pub fn run(args: &MapArgs) -> Result<String, String> {
     if let Some(p) = &args.plot {
         plot::check_extension(p).map_err(|e| format!("--plot {}: {e}", p.display()))?;
@@ -167,11 +47,11 @@ pub fn run(args: &MapArgs) -> Result<String, String> {
     let (file_azimuth, file_elevation) =
         (tower.azimuth().to_degrees(), tower.elevation().to_degrees());
     let azimuths = match &args.azimuth {
-        Some(text) => grid("--azimuth", text)?,
+        Some(text) => grid("--azimuth", text).map_err(|e| e.to_string())?,
         None => vec![file_azimuth],
     };
     let elevations = match &args.elevation {
-        Some(text) => grid("--elevation", text)?,
+        Some(text) => grid("--elevation", text).map_err(|e| e.to_string())?,
         None => vec![file_elevation],
     };
     if azimuths.len().saturating_mul(elevations.len()) > MAX_POINTS {
@@ -195,24 +75,7 @@ pub fn run(args: &MapArgs) -> Result<String, String> {
         compute(&turning, &system, &angles).map_err(|e| format!("{}: {e}", model.display()))?;
     let n = layout.dof();
 
-    let mut csv = String::with_capacity(points.len() * 40 * n);
-    csv.push_str("azimuth_deg,elevation_deg");
-    for j in 1..=n {
-        let _ = write!(csv, ",omega_{j}");
-    }
-    for j in 1..=n {
-        let _ = write!(csv, ",zeta_{j}");
-    }
-    csv.push('\n');
-    let mut buffer = zmij::Buffer::new();
-    for p in &points {
-        let _ = write!(csv, "{},{}", p.azimuth, p.elevation);
-        for v in p.omega.iter().chain(&p.zeta) {
-            csv.push(',');
-            crate::numbers::push(&mut csv, &mut buffer, *v);
-        }
-        csv.push('\n');
-    }
+    let csv = map_csv(&points, n);
 
     let mut summary = String::new();
     let at_file = analyse(&turning, &system, file_azimuth, file_elevation)
@@ -260,62 +123,6 @@ pub fn run(args: &MapArgs) -> Result<String, String> {
             out.push_str(&closest_approach(&points));
             Ok(out)
         }
-    }
-}
-
-/// Computes every grid point, on as many threads as the machine has (the order is kept).
-fn compute(
-    turning: &TurningTower,
-    system: &LinearSystem,
-    angles: &[(f64, f64)],
-) -> Result<Vec<Point>, String> {
-    let threads = std::thread::available_parallelism().map_or(1, usize::from);
-    let chunk = angles.len().div_ceil(threads).max(1);
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = angles
-            .chunks(chunk)
-            .map(|part| {
-                scope.spawn(move || {
-                    part.iter()
-                        .map(|&(az, el)| analyse(turning, system, az, el))
-                        .collect::<Result<Vec<_>, _>>()
-                })
-            })
-            .collect();
-        let mut points = Vec::with_capacity(angles.len());
-        for h in handles {
-            points.extend(h.join().map_err(|_| "a map thread failed".to_string())??);
-        }
-        Ok(points)
-    })
-}
-
-/// The closest approach of two adjacent frequencies over the grid, as the summary line.
-fn closest_approach(points: &[Point]) -> String {
-    let mut best: Option<(usize, f64, &Point)> = None;
-    for p in points {
-        for j in 1..p.omega.len() {
-            let gap = p.omega[j] - p.omega[j - 1];
-            if best.is_none_or(|(_, g, _)| gap < g) {
-                best = Some((j, gap, p));
-            }
-        }
-    }
-    match best {
-        Some((j, gap, p)) => format!(
-            "closest approach: omega_{j} and omega_{} differ by {gap:.6} rad/s at azimuth {} deg, elevation {} deg ({:.6} and {:.6} rad/s): beat period 2 pi/gap = {} s\n",
-            j + 1,
-            p.azimuth,
-            p.elevation,
-            p.omega[j - 1],
-            p.omega[j],
-            if gap > 0.0 {
-                format!("{:.4}", std::f64::consts::TAU / gap)
-            } else {
-                "unbounded (equal frequencies)".into()
-            },
-        ),
-        None => "one frequency only: no pair can beat\n".into(),
     }
 }
 

@@ -1,0 +1,322 @@
+//! The CSV schemas (README, "CLI reference"): `simulate` (whole or streamed block by block) and
+//! `frf`. Every number is written by [`crate::numbers::push`].
+
+use std::fmt::Write as _;
+
+use roverdyn::excitation::RoadInput;
+use roverdyn::kinematics::Layout;
+use roverdyn::prelude::*;
+use roverdyn::response::frf::InputPattern;
+use roverdyn::response::{
+    Energies, Response, ResponseError, SimulationOptions, Slewing, element_outputs, energy,
+    energy_slewing, simulate_blocks,
+};
+
+use crate::error::ScenarioError;
+use crate::numbers::push;
+
+/// Samples per block of a streamed run.
+pub const STREAM_BLOCK: usize = 4096;
+
+/// What a streamed run did.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StreamedRun {
+    /// Samples written.
+    pub samples: usize,
+    /// Right-hand-side evaluations (or steps) of the solver.
+    pub evaluations: usize,
+    /// Time of the last sample \[s\].
+    pub last_t: f64,
+}
+
+/// The `simulate` CSV of one model: which columns, and how the values are referred.
+#[derive(Debug, Clone, Copy)]
+pub struct SimulateCsv<'a> {
+    /// The model (its tower adds the angle columns).
+    pub platform: &'a Platform,
+    /// Its coordinates and elements.
+    pub layout: &'a Layout,
+    /// Its linear system (static equilibrium, energies).
+    pub system: &'a LinearSystem,
+    /// Add the static equilibrium to q and the static deflections to the elements.
+    pub absolute: bool,
+    /// Add the energy columns.
+    pub energy: bool,
+}
+
+/// The energy columns of a block of a streamed run: its account, and what came before it —
+/// the integrals up to the block's first sample (dissipated, road work, drive work) and the
+/// run's E(0).
+#[derive(Debug)]
+struct BlockEnergies<'e> {
+    account: &'e Energies,
+    before: [f64; 3],
+    /// The run's kinetic and elastic energy at t = 0.
+    initial: [f64; 2],
+}
+
+impl BlockEnergies<'_> {
+    /// (dissipated, road_work, drive_work, energy_balance) at sample k of the block.
+    fn at(&self, k: usize) -> [f64; 4] {
+        let e = self.account;
+        let [d, r, w] = self.before;
+        let (d, r, w) = (e.dissipated[k] + d, e.road_work[k] + r, e.drive_work[k] + w);
+        let [k0, v0] = self.initial;
+        [d, r, w, e.kinetic[k] + e.elastic[k] + d - r - w - k0 - v0]
+    }
+}
+
+impl SimulateCsv<'_> {
+    /// The header row (with its newline).
+    #[must_use]
+    pub fn header(&self) -> String {
+        let names = self.layout.names();
+        let (own, further) = names.split_at(3);
+        let mut out = String::from("t");
+        for name in own {
+            let _ = write!(out, ",{name}");
+        }
+        for name in own {
+            let _ = write!(out, ",{name}_dot");
+        }
+        for name in further {
+            let _ = write!(out, ",{name},{name}_dot");
+        }
+        for name in &names {
+            let _ = write!(out, ",{name}_ddot");
+        }
+        for e in self.layout.elements() {
+            let (deflection, force) = e.columns();
+            let _ = write!(out, ",{deflection},{force}");
+        }
+        let tower = self.platform.tower();
+        if tower.is_some() {
+            out.push_str(",azimuth_deg,elevation_deg");
+        }
+        if self.energy {
+            out.push_str(",kinetic,elastic,dissipated,road_work");
+            if tower.is_some() {
+                out.push_str(",drive_work");
+            }
+            out.push_str(",energy_balance");
+        }
+        out.push('\n');
+        out
+    }
+
+    /// The whole CSV (header and every row) of a response computed in one piece, slewing or
+    /// not.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Response`] if the response does not fit the model;
+    /// [`ScenarioError::Overflow`] if a derived value overflows.
+    pub fn whole(
+        &self,
+        response: &Response,
+        slewing: Option<&Slewing<'_>>,
+    ) -> Result<String, ScenarioError> {
+        let account = self
+            .energy
+            .then(|| match slewing {
+                Some(s) => energy_slewing(self.system, self.layout, response, s),
+                None => energy(self.system, self.layout, response),
+            })
+            .transpose()?;
+        let energies = account.as_ref().map(|account| BlockEnergies {
+            account,
+            before: [0.0; 3],
+            initial: [account.kinetic[0], account.elastic[0]],
+        });
+        let mut csv = self.header();
+        csv.reserve(response.len() * 300);
+        self.rows(&mut csv, slewing, response, 0, energies.as_ref())?;
+        Ok(csv)
+    }
+
+    /// Runs the simulation block by block ([`simulate_blocks`]) and hands the CSV text —
+    /// header first, then each block's rows — to `sink`, so memory stays that of one block.
+    ///
+    /// # Errors
+    /// The run's [`ScenarioError::Response`] (a `sink` error becomes
+    /// [`ResponseError::Sink`] with its message); [`ScenarioError::Overflow`].
+    pub fn stream(
+        &self,
+        road: &dyn RoadInput,
+        options: &SimulationOptions,
+        sink: &mut dyn FnMut(&str) -> Result<(), String>,
+    ) -> Result<StreamedRun, ScenarioError> {
+        sink(&self.header()).map_err(ResponseError::Sink)?;
+        // What came before the block: the integrals at its first sample and the run's E(0).
+        let mut before = [0.0; 3];
+        let mut initial: Option<[f64; 2]> = None;
+        let (mut text, mut first, mut last_t) = (String::new(), true, 0.0);
+        let mut overflow = None;
+        let run = simulate_blocks(self.system, road, options, STREAM_BLOCK, &mut |block| {
+            let account = self
+                .energy
+                .then(|| energy(self.system, self.layout, block))
+                .transpose()?;
+            let energies = account.as_ref().map(|account| BlockEnergies {
+                account,
+                before,
+                initial: *initial.get_or_insert([account.kinetic[0], account.elastic[0]]),
+            });
+            text.clear();
+            // Later blocks begin with the previous block's last sample, written already.
+            let from = usize::from(!std::mem::replace(&mut first, false));
+            match self.rows(&mut text, None, block, from, energies.as_ref()) {
+                Ok(()) => {}
+                Err(ScenarioError::Response(e)) => return Err(e),
+                Err(e) => {
+                    let message = e.to_string();
+                    overflow = Some(e);
+                    return Err(ResponseError::Sink(message));
+                }
+            }
+            sink(&text).map_err(ResponseError::Sink)?;
+            if let Some(e) = &energies {
+                let [d, r, w, _] = e.at(block.len() - 1);
+                before = [d, r, w];
+            }
+            last_t = block.t[block.len() - 1];
+            Ok(())
+        });
+        match (run, overflow) {
+            (_, Some(e)) => Err(e),
+            (run, None) => {
+                let run = run?;
+                Ok(StreamedRun {
+                    samples: run.samples,
+                    evaluations: run.evaluations,
+                    last_t,
+                })
+            }
+        }
+    }
+
+    /// The rows of samples `from..` of `r` into `out`; `energies` for the energy columns (of a
+    /// whole run: its own account; of a block: see [`BlockEnergies`]).
+    fn rows(
+        &self,
+        out: &mut String,
+        slewing: Option<&Slewing<'_>>,
+        r: &Response,
+        from: usize,
+        energies: Option<&BlockEnergies<'_>>,
+    ) -> Result<(), ScenarioError> {
+        let q_st: Vec<f64> = self.system.static_equilibrium().iter().copied().collect();
+        let static_equilibrium = self.absolute.then_some(q_st.as_slice());
+        let tower = self.platform.tower();
+        let elements = element_outputs(self.layout, r, static_equilibrium)?;
+        let zeros = vec![0.0; self.layout.dof()];
+        let offset = static_equilibrium.unwrap_or(&zeros);
+        let mut buffer = zmij::Buffer::new();
+        // The solvers refuse a non-finite state, but a finite one can still overflow what is
+        // derived from it (an energy of k u² with u = 1e300): the first such value is an error.
+        let overflow: std::cell::Cell<Option<f64>> = std::cell::Cell::new(None);
+        let mut field = |out: &mut String, v: f64| {
+            out.push(',');
+            if !v.is_finite() && overflow.get().is_none() {
+                overflow.set(Some(v));
+            }
+            push(out, &mut buffer, v);
+        };
+        let mut time = zmij::Buffer::new();
+        for k in from..r.len() {
+            push(out, &mut time, r.t[k]);
+            let (q, q_dot) = (r.q(k), r.q_dot(k));
+            for i in 0..3 {
+                field(out, q[i] + offset[i]);
+            }
+            for v in &q_dot[..3] {
+                field(out, *v);
+            }
+            for i in 3..q.len() {
+                field(out, q[i] + offset[i]);
+                field(out, q_dot[i]);
+            }
+            for v in r.q_ddot(k) {
+                field(out, *v);
+            }
+            for i in 0..elements.elements {
+                let j = k * elements.elements + i;
+                field(out, elements.deflection[j]);
+                field(out, elements.force[j]);
+            }
+            if let Some(t) = tower {
+                let (azimuth, elevation) = match slewing {
+                    Some(s) => {
+                        let (a, e) = s.slew.state(r.t[k]);
+                        (a[0], e[0])
+                    }
+                    None => (t.azimuth(), t.elevation()),
+                };
+                field(out, azimuth.to_degrees());
+                field(out, elevation.to_degrees());
+            }
+            if let Some(block) = energies {
+                let e = block.account;
+                let [dissipated, road_work, drive_work, balance] = block.at(k);
+                for v in [e.kinetic[k], e.elastic[k], dissipated, road_work] {
+                    field(out, v);
+                }
+                if tower.is_some() {
+                    field(out, drive_work);
+                }
+                field(out, balance);
+            }
+            out.push('\n');
+            if let Some(value) = overflow.get() {
+                return Err(ScenarioError::Overflow { t: r.t[k], value });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The `frf` CSV: `omega,frequency_hz`, then per pattern and coordinate
+/// `<pattern>_<dof>_mag,<pattern>_<dof>_phase`; `h[p][k·n + i]` is H of pattern p at
+/// frequency k for coordinate i.
+///
+/// # Errors
+/// [`ScenarioError::NotFiniteResult`] naming ω where H is not finite (`model` names the file).
+pub fn frf_csv(
+    model: &std::path::Path,
+    layout: &Layout,
+    patterns: &[InputPattern],
+    omegas: &[f64],
+    h: &[Vec<nalgebra::Complex<f64>>],
+) -> Result<String, ScenarioError> {
+    let n = layout.dof();
+    let mut csv = String::from("omega,frequency_hz");
+    for p in patterns {
+        for dof in layout.names() {
+            let _ = write!(csv, ",{0}_{dof}_mag,{0}_{dof}_phase", p.name());
+        }
+    }
+    csv.push('\n');
+    let mut buffer = zmij::Buffer::new();
+    for (k, w) in omegas.iter().enumerate() {
+        push(&mut csv, &mut buffer, *w);
+        csv.push(',');
+        push(&mut csv, &mut buffer, w / std::f64::consts::TAU);
+        for hp in h {
+            for z in &hp[k * n..(k + 1) * n] {
+                if !(z.re.is_finite() && z.im.is_finite() && z.norm().is_finite()) {
+                    return Err(ScenarioError::NotFiniteResult {
+                        path: model.to_path_buf(),
+                        what: format!(
+                            "the frequency response is not finite at omega = {w} rad/s (singular, or beyond floating-point range)"
+                        ),
+                    });
+                }
+                for v in [z.norm(), z.arg()] {
+                    csv.push(',');
+                    push(&mut csv, &mut buffer, v);
+                }
+            }
+        }
+        csv.push('\n');
+    }
+    Ok(csv)
+}

@@ -1,0 +1,276 @@
+//! The scenario file (`--scenario run.toml`): `[simulation]`, `[excitation]` and `[slew]`
+//! tables, every key optional, unknown keys rejected. Format: README, "Scenario file".
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::ScenarioError;
+
+/// The integration method's name in files and flags.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "lowercase")]
+pub enum MethodName {
+    /// Matrix exponential with first-order hold (default).
+    Exact,
+    /// Classical Runge-Kutta 4, fixed step.
+    Rk4,
+    /// Adaptive Dormand-Prince 5(4).
+    Dopri5,
+    /// Newmark average acceleration.
+    Newmark,
+}
+
+impl MethodName {
+    /// The response crate's method.
+    #[must_use]
+    pub fn method(self) -> roverdyn::response::Method {
+        use roverdyn::response::Method;
+        match self {
+            Self::Exact => Method::Exact,
+            Self::Rk4 => Method::Rk4,
+            Self::Dopri5 => Method::Dopri5,
+            Self::Newmark => Method::Newmark,
+        }
+    }
+}
+
+/// The kind of road excitation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "lowercase")]
+pub enum RoadKind {
+    /// No input (default).
+    Smooth,
+    /// u_i = A sin(omega t + phase), standing still.
+    Harmonic,
+    /// Half-sine bump at speed V.
+    Bump,
+    /// Ramp (curb) at speed V.
+    Curb,
+    /// ISO 8608 random road at speed V.
+    Iso8608,
+    /// Measured distance,left,right CSV at speed V.
+    Profile,
+}
+
+impl RoadKind {
+    /// The name in files and flags.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Smooth => "smooth",
+            Self::Harmonic => "harmonic",
+            Self::Bump => "bump",
+            Self::Curb => "curb",
+            Self::Iso8608 => "iso8608",
+            Self::Profile => "profile",
+        }
+    }
+}
+
+/// Which wheel track an obstacle lies on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "lowercase")]
+pub enum Track {
+    /// z < 0.
+    Left,
+    /// z > 0.
+    Right,
+    /// Both tracks.
+    Both,
+}
+
+/// A per-suspension value: one number for all, or one per suspension.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum PerSuspension {
+    /// The same value at every suspension.
+    One(f64),
+    /// One value per suspension, in the model's order.
+    Many(Vec<f64>),
+}
+
+/// An angle's `FROM:TO` in `[slew]` \[deg\]: the flag's text or two numbers.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum SlewEnds {
+    /// `"0:90"`.
+    Text(String),
+    /// `[0, 90]`.
+    Pair([f64; 2]),
+}
+
+/// A scenario file.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// `[simulation]`.
+    #[serde(default)]
+    pub simulation: SimulationTable,
+    /// `[excitation]`.
+    #[serde(default)]
+    pub excitation: ExcitationTable,
+    /// `[slew]`, when the tower turns.
+    pub slew: Option<SlewTable>,
+}
+
+/// `[simulation]`: the model, the run and its outputs. Paths are relative to the scenario
+/// file's folder.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SimulationTable {
+    /// The model file.
+    pub model: Option<PathBuf>,
+    /// Duration \[s\].
+    pub duration: Option<f64>,
+    /// Output interval and fixed step \[s\].
+    pub dt: Option<f64>,
+    /// Integration method.
+    pub method: Option<MethodName>,
+    /// dopri5's relative tolerance.
+    pub rtol: Option<f64>,
+    /// dopri5's absolute tolerance.
+    pub atol: Option<f64>,
+    /// Initial displacement by coordinate name, relative to static equilibrium \[m, rad\].
+    pub initial: Option<toml::Table>,
+    /// Initial velocity by coordinate name \[m/s, rad/s\].
+    pub initial_velocity: Option<toml::Table>,
+    /// The CSV file.
+    pub output: Option<PathBuf>,
+    /// The figure (.svg or .png).
+    pub plot: Option<PathBuf>,
+    /// Add the energy columns.
+    pub energy: Option<bool>,
+    /// Report q, deflections and forces absolute.
+    pub absolute: Option<bool>,
+}
+
+/// `[excitation]`: the road and its options.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExcitationTable {
+    /// The road.
+    pub road: Option<RoadKind>,
+    /// harmonic: amplitude A \[m\].
+    pub amplitude: Option<PerSuspension>,
+    /// harmonic: circular frequency \[rad/s\].
+    pub omega: Option<PerSuspension>,
+    /// harmonic: phase \[rad\].
+    pub phase: Option<PerSuspension>,
+    /// bump/curb: height \[m\].
+    pub height: Option<f64>,
+    /// bump/curb: bump or rise length \[m\].
+    pub length: Option<f64>,
+    /// bump/curb/iso8608/profile: forward speed \[m/s\].
+    pub speed: Option<f64>,
+    /// bump/curb: ground distance of the obstacle's start ahead of S \[m\].
+    pub start: Option<f64>,
+    /// bump/curb: the track.
+    pub track: Option<Track>,
+    /// iso8608: road class A..H.
+    pub class: Option<String>,
+    /// iso8608: seed of the random phases.
+    pub seed: Option<u64>,
+    /// iso8608: correlation ρ of the right track with the left.
+    pub correlation: Option<f64>,
+    /// profile: the distance,left,right CSV.
+    pub profile: Option<PathBuf>,
+}
+
+/// `[slew]`: the tower's quintic rest-to-rest slew.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SlewTable {
+    /// Azimuth `FROM:TO` \[deg\].
+    pub azimuth_deg: Option<SlewEnds>,
+    /// Elevation `FROM:TO` \[deg\].
+    pub elevation_deg: Option<SlewEnds>,
+    /// Duration \[s\].
+    pub duration: Option<f64>,
+    /// Start \[s\].
+    pub start: Option<f64>,
+}
+
+impl ScenarioFile {
+    /// Parses a scenario from TOML text; `path` names it in messages.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Syntax`] with line and column for invalid TOML, an unknown key or a
+    /// value of the wrong type.
+    pub fn from_toml_str(text: &str, path: &Path) -> Result<Self, ScenarioError> {
+        toml::from_str(text).map_err(|e| {
+            let (line, column) = e.span().map_or((1, 1), |s| {
+                let before = &text[..s.start.min(text.len())];
+                (
+                    before.matches('\n').count() + 1,
+                    before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1,
+                )
+            });
+            ScenarioError::Syntax {
+                path: path.to_path_buf(),
+                line,
+                column,
+                message: e.message().trim().to_string(),
+            }
+        })
+    }
+
+    /// Reads and parses a scenario file.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Read`] if it cannot be read, else as [`ScenarioFile::from_toml_str`].
+    pub fn from_toml_file(path: &Path) -> Result<Self, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_toml_str(&text, path)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unknown_keys_and_wrong_types_name_line_and_column() {
+        let path = Path::new("run.toml");
+        let e = ScenarioFile::from_toml_str("[simulation]\ndt = 0.1\nzz = 1\n", path)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("run.toml: line 3, column 1: unknown field `zz`"),
+            "{e}"
+        );
+        let e = ScenarioFile::from_toml_str("[excitation]\nroad = \"flying\"\n", path)
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("run.toml: line 2, column 8:"), "{e}");
+    }
+
+    #[test]
+    fn a_scenario_round_trips_through_toml() {
+        let file = ScenarioFile {
+            simulation: SimulationTable {
+                duration: Some(2.0),
+                method: Some(MethodName::Dopri5),
+                ..SimulationTable::default()
+            },
+            excitation: ExcitationTable {
+                road: Some(RoadKind::Harmonic),
+                amplitude: Some(PerSuspension::Many(vec![0.01, 0.02])),
+                omega: Some(PerSuspension::One(30.0)),
+                ..ExcitationTable::default()
+            },
+            slew: None,
+        };
+        let text = toml::to_string(&file).unwrap();
+        assert_eq!(
+            ScenarioFile::from_toml_str(&text, Path::new("x")).unwrap(),
+            file
+        );
+    }
+}

@@ -1,0 +1,56 @@
+//! # roverdyn-scenario
+//!
+//! What the `roverdyn` command does, as a library: a Rust user reads a scenario, merges
+//! settings over it, builds the road and writes the same documents as the CLI.
+//!
+//! - [`ScenarioFile`]: the scenario file's schema (`[simulation]`, `[excitation]`, `[slew]`),
+//!   serde both ways, unknown keys rejected with line and column;
+//! - [`Overrides`] and [`Scenario::resolve`]: flags merged over a file (a flag wins; the file's
+//!   paths are relative to its folder), the model loaded, options, road and slew built;
+//! - [`RoadSpec`]: a road by its parameters, built into an excitation for a platform (a
+//!   measured profile must cover the ground the run passes);
+//! - result schemas: [`ModalReport`] (the `modal --format json` document, `serde::Serialize`),
+//!   [`SimulateCsv`] (the `simulate` CSV, whole or streamed block by block), [`frf_csv`],
+//!   and the modal map ([`map`]: grid, analysis per point on every core, CSV, closest
+//!   approach).
+//!
+//! ```
+//! use std::path::Path;
+//! use roverdyn_scenario::{Overrides, RoadKind, Scenario, ScenarioFile, SimulateCsv};
+//!
+//! let model = concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/paper.toml");
+//! let file = ScenarioFile::from_toml_str(
+//!     "[simulation]\nduration = 0.5\n[excitation]\nroad = \"harmonic\"\namplitude = 0.01\nomega = 30.0\n",
+//!     Path::new("run.toml"),
+//! )?;
+//! // A flag over the file: the model, and the method.
+//! let flags = Overrides { model: Some(model.into()), method: Some(roverdyn_scenario::MethodName::Rk4), ..Overrides::default() };
+//! let scenario = Scenario::resolve(&file, None, &flags, &mut Vec::new())?;
+//! assert_eq!(scenario.road_spec.kind(), RoadKind::Harmonic);
+//! let response = roverdyn::response::simulate(&scenario.system, scenario.road.as_ref(), &scenario.options)?;
+//! let csv = SimulateCsv { platform: &scenario.platform, layout: &scenario.layout, system: &scenario.system, absolute: false, energy: false }
+//!     .whole(&response, None)?;
+//! assert!(csv.starts_with("t,y,theta,phi,y_dot,theta_dot,phi_dot,"));
+//! assert_eq!(csv.lines().count(), 1 + 501);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+#![deny(missing_docs)]
+
+mod csv;
+mod error;
+mod file;
+pub mod map;
+mod modal;
+pub mod numbers;
+mod plan;
+mod road;
+
+pub use csv::{STREAM_BLOCK, SimulateCsv, StreamedRun, frf_csv};
+pub use error::{Place, ScenarioError};
+pub use file::{
+    ExcitationTable, MethodName, PerSuspension, RoadKind, ScenarioFile, SimulationTable, SlewEnds,
+    SlewTable, Track,
+};
+pub use modal::{DampedEntry, ModalReport, TowerEntry, UndampedEntry, check_finite, text};
+pub use plan::{Overrides, Scenario, load_platform, parse_coordinates};
+pub use road::{RoadSpec, describe_road};

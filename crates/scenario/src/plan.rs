@@ -1,0 +1,516 @@
+//! A simulation scenario resolved: the flags ([`Overrides`]) merged over a scenario file
+//! ([`ScenarioFile`]), the model loaded, the options, road and slew built and checked.
+//!
+//! Merging rules: a flag wins over the file's key; a path in the file is relative to the file's
+//! folder; a per-suspension key (`amplitude = [..]`) is one number for all or one per
+//! suspension, while its flag is one number for all; the default method is `exact`, `dopri5`
+//! when the tower slews.
+
+use std::path::{Path, PathBuf};
+
+use roverdyn::excitation::{RoadInput, Slew};
+use roverdyn::kinematics::Layout;
+use roverdyn::prelude::*;
+use roverdyn::response::{Method, SimulationOptions};
+
+use crate::error::ScenarioError;
+use crate::file::{MethodName, RoadKind, ScenarioFile, SlewEnds, SlewTable, Track};
+use crate::road::{RoadSpec, describe_road};
+
+/// The command line's values, each optional: given, they win over the scenario file.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Overrides {
+    /// The model file.
+    pub model: Option<PathBuf>,
+    /// Duration \[s\] (default 10).
+    pub duration: Option<f64>,
+    /// Output interval and fixed step \[s\] (default 0.001).
+    pub dt: Option<f64>,
+    /// Integration method.
+    pub method: Option<MethodName>,
+    /// dopri5 relative tolerance.
+    pub rtol: Option<f64>,
+    /// dopri5 absolute tolerance.
+    pub atol: Option<f64>,
+    /// Initial displacement, `y=0.02,theta=0`.
+    pub initial: Option<String>,
+    /// Initial velocity, `y=0.1`.
+    pub initial_velocity: Option<String>,
+    /// The road.
+    pub road: Option<RoadKind>,
+    /// harmonic: amplitude at every suspension \[m\].
+    pub amplitude: Option<f64>,
+    /// harmonic: circular frequency \[rad/s\].
+    pub omega: Option<f64>,
+    /// harmonic: phase \[rad\].
+    pub phase: Option<f64>,
+    /// bump/curb: height \[m\].
+    pub height: Option<f64>,
+    /// bump/curb: length \[m\].
+    pub length: Option<f64>,
+    /// Forward speed \[m/s\].
+    pub speed: Option<f64>,
+    /// bump/curb: start of the obstacle ahead of S \[m\].
+    pub start: Option<f64>,
+    /// bump/curb: the track.
+    pub track: Option<Track>,
+    /// iso8608: class A..H.
+    pub class: Option<String>,
+    /// iso8608: seed.
+    pub seed: Option<u64>,
+    /// profile: the CSV file.
+    pub profile: Option<PathBuf>,
+    /// The CSV file.
+    pub output: Option<PathBuf>,
+    /// The figure.
+    pub plot: Option<PathBuf>,
+    /// Energy columns (a switch: `false` leaves the file's value).
+    pub energy: bool,
+    /// Absolute outputs (a switch: `false` leaves the file's value).
+    pub absolute: bool,
+    /// `azimuth_deg=FROM:TO[,elevation_deg=FROM:TO]`.
+    pub slew: Option<String>,
+    /// Duration of the slew \[s\].
+    pub slew_duration: Option<f64>,
+    /// Start of the slew \[s\].
+    pub slew_start: Option<f64>,
+    /// Tower azimuth \[deg\] over the model's.
+    pub azimuth: Option<f64>,
+    /// Tower elevation \[deg\] over the model's.
+    pub elevation: Option<f64>,
+}
+
+/// A resolved simulation: everything a run needs, checked.
+#[derive(Debug)]
+pub struct Scenario {
+    /// The model file.
+    pub model: PathBuf,
+    /// The model.
+    pub platform: Platform,
+    /// Its coordinates and elements.
+    pub layout: Layout,
+    /// Its linear system.
+    pub system: LinearSystem,
+    /// The run's options.
+    pub options: SimulationOptions,
+    /// What the road is (its parameters, merged).
+    pub road_spec: RoadSpec,
+    /// The road, built.
+    pub road: Box<dyn RoadInput>,
+    /// The slew, when the tower turns.
+    pub slew: Option<Slew>,
+    /// The CSV file (else stdout).
+    pub output: Option<PathBuf>,
+    /// The figure.
+    pub plot: Option<PathBuf>,
+    /// Energy columns.
+    pub energy: bool,
+    /// Absolute outputs.
+    pub absolute: bool,
+}
+
+/// Loads a model file and sets its tower's angles to `azimuth` / `elevation` \[deg\] when given.
+///
+/// # Errors
+/// The model's [`ScenarioError::Model`]; [`ScenarioError::NoTower`] for angles without a tower;
+/// [`ScenarioError::NotFinite`] for a non-finite angle.
+pub fn load_platform(
+    path: &Path,
+    azimuth: Option<f64>,
+    elevation: Option<f64>,
+) -> Result<Platform, ScenarioError> {
+    let platform = Platform::from_toml_file(path)?;
+    if azimuth.is_none() && elevation.is_none() {
+        return Ok(platform);
+    }
+    let Some(tower) = platform.tower() else {
+        return Err(ScenarioError::NoTower {
+            what: format!("{}: --azimuth and --elevation need", path.display()),
+        });
+    };
+    for (flag, value) in [("--azimuth", azimuth), ("--elevation", elevation)] {
+        if let Some(v) = value.filter(|v| !v.is_finite()) {
+            return Err(ScenarioError::NotFinite {
+                place: flag.into(),
+                value: v,
+            });
+        }
+    }
+    let azimuth = azimuth.map_or(tower.azimuth(), f64::to_radians);
+    let elevation = elevation.map_or(tower.elevation(), f64::to_radians);
+    platform
+        .with_tower_angles(azimuth, elevation)
+        .map_err(|e| ScenarioError::System {
+            path: path.to_path_buf(),
+            source: Box::new(e.into()),
+        })
+}
+
+/// Resolves a path in a scenario file relative to the scenario's folder.
+fn relative_to(scenario: Option<&Path>, path: &Path) -> PathBuf {
+    match scenario.and_then(Path::parent) {
+        Some(dir) if path.is_relative() => dir.join(path),
+        _ => path.to_path_buf(),
+    }
+}
+
+impl Scenario {
+    /// Merges `flags` over `file` (read from `file_path`, whose folder anchors the file's
+    /// paths), loads the model and builds the run. Warnings (a file's tolerance ignored under
+    /// a `--method` flag) are pushed to `warnings`.
+    ///
+    /// # Errors
+    /// [`ScenarioError`] naming the flag or the file's key and the value.
+    pub fn resolve(
+        file: &ScenarioFile,
+        file_path: Option<&Path>,
+        flags: &Overrides,
+        warnings: &mut Vec<String>,
+    ) -> Result<Self, ScenarioError> {
+        let scenario_name =
+            file_path.map_or_else(|| "--scenario".to_string(), |p| p.display().to_string());
+        let (sim, exc) = (&file.simulation, &file.excitation);
+        let model = match (&flags.model, &sim.model) {
+            (Some(m), _) => m.clone(),
+            (None, Some(m)) => relative_to(file_path, m),
+            (None, None) => return Err(ScenarioError::NoModel),
+        };
+        let platform = load_platform(&model, flags.azimuth, flags.elevation)?;
+        let layout = Layout::of(&platform);
+        let system = platform
+            .linear_system()
+            .map_err(|source| ScenarioError::System {
+                path: model.clone(),
+                source: Box::new(source),
+            })?;
+        let slewing = flags.slew.is_some() || file.slew.is_some();
+        let default_method = if slewing {
+            MethodName::Dopri5
+        } else {
+            MethodName::Exact
+        };
+        let method = flags
+            .method
+            .or(sim.method)
+            .unwrap_or(default_method)
+            .method();
+        if method != Method::Dopri5 {
+            let given = [
+                ("--rtol", flags.rtol.is_some()),
+                ("--atol", flags.atol.is_some()),
+                ("`rtol`", sim.rtol.is_some()),
+                ("`atol`", sim.atol.is_some()),
+            ];
+            if let Some((name, _)) = given.iter().find(|(_, set)| *set) {
+                let from_file = !name.starts_with("--");
+                let place = if from_file {
+                    format!("{scenario_name}: [simulation] ")
+                } else {
+                    String::new()
+                };
+                let error = ScenarioError::Tolerance {
+                    place,
+                    name: (*name).to_string(),
+                    method: method.as_str(),
+                };
+                // A file's tolerance under a method the command line chose: the flag wins.
+                if from_file && flags.method.is_some() {
+                    let message = error.to_string();
+                    let message = message
+                        .strip_suffix("; drop it or use --method dopri5")
+                        .unwrap_or(&message);
+                    warnings.push(format!("{message}; it is ignored"));
+                } else {
+                    return Err(error);
+                }
+            }
+        }
+        let coordinates =
+            |flag: &Option<String>, key: &str, table: &Option<toml::Table>| match (flag, table) {
+                (Some(text), _) => {
+                    parse_coordinates(&layout, &format!("--{}", key.replace('_', "-")), text)
+                }
+                (None, Some(t)) => table_coordinates(&layout, &scenario_name, key, t),
+                (None, None) => Ok(Vec::new()),
+            };
+        let initial = coordinates(&flags.initial, "initial", &sim.initial)?;
+        let initial_velocity = coordinates(
+            &flags.initial_velocity,
+            "initial_velocity",
+            &sim.initial_velocity,
+        )?;
+        let options = SimulationOptions {
+            duration: flags.duration.or(sim.duration).unwrap_or(10.0),
+            dt: flags.dt.or(sim.dt).unwrap_or(1e-3),
+            method,
+            rtol: flags
+                .rtol
+                .or(sim.rtol)
+                .unwrap_or(roverdyn::response::DEFAULT_RTOL),
+            atol: flags
+                .atol
+                .or(sim.atol)
+                .unwrap_or(roverdyn::response::DEFAULT_ATOL),
+            initial,
+            initial_velocity,
+        };
+        let road_spec = RoadSpec::merge(
+            flags,
+            exc,
+            &scenario_name,
+            file_path,
+            platform.suspensions().len(),
+        )?;
+        let road = road_spec.build(&platform, options.duration)?;
+        let slew = build_slew(flags, file.slew.as_ref(), &scenario_name, &platform)?;
+        let output = flags
+            .output
+            .clone()
+            .or_else(|| sim.output.as_ref().map(|p| relative_to(file_path, p)));
+        let plot = flags
+            .plot
+            .clone()
+            .or_else(|| sim.plot.as_ref().map(|p| relative_to(file_path, p)));
+        Ok(Self {
+            model,
+            platform,
+            layout,
+            system,
+            options,
+            road_spec,
+            road,
+            slew,
+            output,
+            plot,
+            energy: flags.energy || sim.energy.unwrap_or(false),
+            absolute: flags.absolute || sim.absolute.unwrap_or(false),
+        })
+    }
+
+    /// The case in words for a figure's title: the road (and the slew).
+    #[must_use]
+    pub fn title(&self) -> String {
+        let slewing = if self.slew.is_some() {
+            "; tower slewing"
+        } else {
+            ""
+        };
+        format!("{}{slewing}", describe_road(&self.road_spec))
+    }
+
+    /// How the run starts, for a figure's subtitle: from rest at static equilibrium, or the
+    /// given non-zero initial displacements and velocities.
+    #[must_use]
+    pub fn start(&self) -> String {
+        let names = self.layout.names();
+        let given = |values: &[f64], prime: &str| -> Vec<String> {
+            names
+                .iter()
+                .zip(values)
+                .filter(|(_, v)| **v != 0.0)
+                .map(|(name, v)| format!("{name}{prime} = {v}"))
+                .collect()
+        };
+        let mut start = given(&self.options.initial, "");
+        start.extend(given(&self.options.initial_velocity, "'"));
+        if start.is_empty() {
+            "from rest at static equilibrium".to_string()
+        } else {
+            format!("initial {}", start.join(", "))
+        }
+    }
+
+    /// A warning when Newmark's step is coarse for the stiffest mode (fewer than
+    /// [`roverdyn::response::NEWMARK_MIN_STEPS_PER_PERIOD`] steps per period).
+    #[must_use]
+    pub fn newmark_warning(&self) -> Option<String> {
+        if self.options.method != Method::Newmark {
+            return None;
+        }
+        let dt = self.options.dt;
+        let (steps, omega) = roverdyn::response::steps_per_period(&self.system, dt);
+        (steps < roverdyn::response::NEWMARK_MIN_STEPS_PER_PERIOD).then(|| {
+            format!(
+                "newmark with dt = {dt} s takes {steps:.2} steps per period of the stiffest \
+                 mode ({omega:.4} rad/s); below {} its period and amplitude errors grow \
+                 (≈ (omega dt)²/12): use a smaller --dt or another method",
+                roverdyn::response::NEWMARK_MIN_STEPS_PER_PERIOD
+            )
+        })
+    }
+}
+
+/// The coordinate names as a message lists them.
+fn expected_names(layout: &Layout) -> String {
+    layout.names().join(", ")
+}
+
+/// Parses `y=0.02,theta=0` (a flag) into a full q vector.
+///
+/// # Errors
+/// [`ScenarioError`] naming `flag` for a malformed pair, an unknown coordinate or a value that
+/// is not a finite number.
+pub fn parse_coordinates(
+    layout: &Layout,
+    flag: &str,
+    text: &str,
+) -> Result<Vec<f64>, ScenarioError> {
+    let mut q = vec![0.0; layout.dof()];
+    for item in text.split(',').filter(|s| !s.trim().is_empty()) {
+        let (name, value) = item.split_once('=').ok_or_else(|| ScenarioError::Form {
+            place: flag.into(),
+            expected: "name=value pairs like y=0.02",
+            text: item.into(),
+        })?;
+        let index = layout
+            .index(name.trim())
+            .ok_or_else(|| ScenarioError::UnknownCoordinate {
+                place: flag.into(),
+                name: name.trim().into(),
+                expected: expected_names(layout),
+            })?;
+        let v: f64 = value
+            .trim()
+            .parse()
+            .map_err(|_| ScenarioError::NotANumber {
+                place: flag.into(),
+                text: value.trim().into(),
+            })?;
+        if !v.is_finite() {
+            return Err(ScenarioError::NotFinite {
+                place: format!("{flag}: {}", name.trim()),
+                value: v,
+            });
+        }
+        q[index] = v;
+    }
+    Ok(q)
+}
+
+/// A scenario's `initial = { y = 0.02 }` table into a q vector.
+fn table_coordinates(
+    layout: &Layout,
+    file: &str,
+    key: &str,
+    table: &toml::Table,
+) -> Result<Vec<f64>, ScenarioError> {
+    let mut q = vec![0.0; layout.dof()];
+    for (name, value) in table {
+        let index = layout
+            .index(name)
+            .ok_or_else(|| ScenarioError::UnknownCoordinate {
+                place: format!("{file}: [simulation] {key}"),
+                name: name.clone(),
+                expected: expected_names(layout),
+            })?;
+        let v = value
+            .as_float()
+            .or_else(|| value.as_integer().map(|i| i as f64))
+            .ok_or_else(|| ScenarioError::NotNumeric {
+                place: format!("{file}: [simulation] {key}.{name}"),
+            })?;
+        q[index] = v;
+    }
+    Ok(q)
+}
+
+/// `FROM:TO` in degrees, as radians.
+fn slew_ends(place: &str, text: &str) -> Result<(f64, f64), ScenarioError> {
+    let parse = |s: &str| {
+        let s = s.trim();
+        s.parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| ScenarioError::Range {
+                place: place.into(),
+                message: format!("`{s}` is not a finite number"),
+            })
+    };
+    match text.split_once(':') {
+        Some((from, to)) => Ok((parse(from)?.to_radians(), parse(to)?.to_radians())),
+        None => Err(ScenarioError::Form {
+            place: place.into(),
+            expected: "FROM:TO in degrees",
+            text: text.into(),
+        }),
+    }
+}
+
+/// The slew from `--slew`, `--slew-duration`, `--slew-start` over a scenario's `[slew]`; angles
+/// not given stay at the model's (or `--azimuth`/`--elevation`'s) value.
+fn build_slew(
+    flags: &Overrides,
+    file: Option<&SlewTable>,
+    scenario: &str,
+    platform: &Platform,
+) -> Result<Option<Slew>, ScenarioError> {
+    if flags.slew.is_none() && file.is_none() {
+        for (option, given) in [
+            ("--slew-duration", flags.slew_duration.is_some()),
+            ("--slew-start", flags.slew_start.is_some()),
+        ] {
+            if given {
+                return Err(ScenarioError::SlewOption { option });
+            }
+        }
+        return Ok(None);
+    }
+    let Some(tower) = platform.tower() else {
+        return Err(ScenarioError::NoTower {
+            what: "--slew needs".into(),
+        });
+    };
+    let (mut azimuth, mut elevation) = (
+        (tower.azimuth(), tower.azimuth()),
+        (tower.elevation(), tower.elevation()),
+    );
+    let file = file.cloned().unwrap_or_default();
+    if flags.slew.is_none() {
+        let from_file = |key: &str,
+                         ends: &Option<SlewEnds>|
+         -> Result<Option<(f64, f64)>, ScenarioError> {
+            let place = format!("{scenario}: [slew] {key}");
+            match ends {
+                None => Ok(None),
+                Some(SlewEnds::Text(t)) => slew_ends(&place, t).map(Some),
+                Some(SlewEnds::Pair([a, b])) => match [a, b].into_iter().find(|v| !v.is_finite()) {
+                    None => Ok(Some((a.to_radians(), b.to_radians()))),
+                    Some(v) => Err(ScenarioError::NotFinite { place, value: *v }),
+                },
+            }
+        };
+        if let Some(a) = from_file("azimuth_deg", &file.azimuth_deg)? {
+            azimuth = a;
+        }
+        if let Some(e) = from_file("elevation_deg", &file.elevation_deg)? {
+            elevation = e;
+        }
+    }
+    if let Some(text) = &flags.slew {
+        for item in text.split(',').filter(|s| !s.trim().is_empty()) {
+            let Some((key, ends)) = item.split_once('=') else {
+                return Err(ScenarioError::Form {
+                    place: "--slew".into(),
+                    expected: "azimuth_deg=FROM:TO or elevation_deg=FROM:TO",
+                    text: item.into(),
+                });
+            };
+            let ends = slew_ends(&format!("--slew {}", key.trim()), ends)?;
+            match key.trim() {
+                "azimuth_deg" => azimuth = ends,
+                "elevation_deg" => elevation = ends,
+                other => {
+                    return Err(ScenarioError::SlewAngle { name: other.into() });
+                }
+            }
+        }
+    }
+    let duration = flags
+        .slew_duration
+        .or(file.duration)
+        .ok_or(ScenarioError::SlewDuration)?;
+    let start = flags.slew_start.or(file.start).unwrap_or(0.0);
+    Slew::new(azimuth, elevation, start, duration)
+        .map(Some)
+        .map_err(ScenarioError::Slew)
+}
