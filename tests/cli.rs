@@ -1194,6 +1194,10 @@ fn extreme_flags_and_usage_errors_are_one_line_errors() {
             "samples would need",
         ),
         (
+            vec!["simulate", "examples/paper.toml", "--duration", "1e6"],
+            "or write the CSV with --output FILE and no --plot, which streams it",
+        ),
+        (
             vec![
                 "simulate",
                 "examples/paper.toml",

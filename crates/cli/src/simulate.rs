@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 use roverdyn::lagrange::TurningTower;
-use roverdyn::response::{Slewing, simulate, simulate_slewing};
+use roverdyn::response::{ResponseError, Slewing, simulate, simulate_slewing};
 use roverdyn_scenario::{
     MethodName, Overrides, RoadKind, Scenario, ScenarioFile, SimulateCsv, Track,
 };
@@ -192,7 +192,13 @@ pub fn run(args: &SimulateArgs, warnings: &mut Vec<String>) -> Result<String, St
         Some(s) => simulate_slewing(system, s, road, options),
         None => simulate(system, road, options),
     }
-    .map_err(|e| e.to_string())?;
+    .map_err(|e| match e {
+        // Kept whole (CSV on stdout, a figure): say how to run it with bounded memory.
+        ResponseError::TooManySamples { .. } if slewing.is_none() => format!(
+            "{e}; or write the CSV with --output FILE and no --plot, which streams it"
+        ),
+        _ => e.to_string(),
+    })?;
     let text = csv
         .whole(&response, slewing.as_ref())
         .map_err(|e| e.to_string())?;
