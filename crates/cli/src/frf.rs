@@ -8,7 +8,7 @@ use roverdyn::kinematics::Layout;
 use roverdyn::prelude::*;
 use roverdyn::response::frf::{InputPattern, frequency_response, log_frequencies};
 
-use crate::plot;
+use roverdyn_scenario::figures as plot;
 
 #[derive(Debug, Args)]
 pub struct FrfArgs {
@@ -101,7 +101,7 @@ pub fn run(args: &FrfArgs) -> Result<String, String> {
             omegas.len()
         );
         let svg = plot::frequency_response(&layout, &omegas, &curves, &natural, title, subtitle);
-        let bytes = plot::encode(path, svg)?;
+        let bytes = plot::encode(path, &svg)?;
         files.add(path, bytes, "plot");
         let _ = writeln!(summary, "wrote {}", path.display());
     }

@@ -7,7 +7,6 @@
 mod frf;
 mod map;
 mod output;
-mod plot;
 mod simulate;
 
 use std::ffi::OsString;
@@ -16,6 +15,7 @@ use std::path::PathBuf;
 use clap::{Parser, Subcommand, ValueEnum};
 use roverdyn::kinematics::Layout;
 use roverdyn::prelude::*;
+use roverdyn_scenario::figures as plot;
 
 #[derive(Debug, Parser)]
 #[command(
@@ -201,7 +201,7 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
                         "analysis I, modes in ascending frequency{angles}; at rest dashed, in the mode solid (displacements enlarged)"
                     ),
                 );
-                let bytes = plot::encode(path, svg)
+                let bytes = plot::encode(path, &svg)
                     .map_err(|e| format!("--plot {}: {e}", path.display()))?;
                 let mut files = output::Outputs::default();
                 files.add(path, bytes, "plot");

@@ -8,11 +8,9 @@ use clap::Args;
 use roverdyn::kinematics::Layout;
 use roverdyn::lagrange::TurningTower;
 use roverdyn::prelude::*;
-use roverdyn_scenario::map::{
-    MAX_POINTS, Point, analyse, closest_approach, compute, grid, map_csv,
-};
+use roverdyn_scenario::map::{MAX_POINTS, analyse, closest_approach, compute, grid, map_csv};
 
-use crate::plot;
+use roverdyn_scenario::figures as plot;
 
 #[derive(Debug, Args)]
 pub struct MapArgs {
@@ -94,14 +92,14 @@ pub fn run(args: &MapArgs) -> Result<String, String> {
         let subtitle = format!(
             "frozen tower, analysis I at each (ψ, ϑ); the model file's angles ψ = {file_azimuth}°, ϑ = {file_elevation}°"
         );
-        let curves = plot_curves(&points, &azimuths, &elevations, file_elevation);
+        let curves = plot::map_curves(&points, &azimuths, &elevations, file_elevation);
         let svg = plot::modal_map(
             curves,
             (file_azimuth, at_file.omega.clone()),
             title,
             subtitle,
         );
-        let bytes = plot::encode(path, svg)?;
+        let bytes = plot::encode(path, &svg)?;
         files.add(path, bytes, "plot");
         let _ = writeln!(summary, "wrote {}", path.display());
     }
@@ -123,45 +121,5 @@ pub fn run(args: &MapArgs) -> Result<String, String> {
             out.push_str(&closest_approach(&points));
             Ok(out)
         }
-    }
-}
-
-/// Curves of every frequency against azimuth at up to five elevations (the ends, the file's
-/// elevation when on the grid, and between): `(elevation, [frequency][azimuth index])`.
-fn plot_curves(
-    points: &[Point],
-    azimuths: &[f64],
-    elevations: &[f64],
-    file_elevation: f64,
-) -> roverdyn_plot::MapCurves {
-    let na = azimuths.len();
-    let mut chosen: Vec<usize> = if elevations.len() <= 5 {
-        (0..elevations.len()).collect()
-    } else {
-        (0..5).map(|k| k * (elevations.len() - 1) / 4).collect()
-    };
-    if let Some(i) = elevations
-        .iter()
-        .position(|&e| (e - file_elevation).abs() < 1e-9)
-    {
-        if !chosen.contains(&i) {
-            chosen[2] = i;
-            chosen.sort_unstable();
-        }
-    }
-    let curves = chosen
-        .into_iter()
-        .map(|i| {
-            let row = &points[i * na..(i + 1) * na];
-            let n = row[0].omega.len();
-            let series = (0..n)
-                .map(|j| row.iter().map(|p| p.omega[j]).collect())
-                .collect();
-            (elevations[i], series)
-        })
-        .collect();
-    roverdyn_plot::MapCurves {
-        azimuths: azimuths.to_vec(),
-        curves,
     }
 }

@@ -11,7 +11,7 @@ use roverdyn_scenario::{
     MethodName, Overrides, RoadKind, Scenario, ScenarioFile, SimulateCsv, Track,
 };
 
-use crate::plot;
+use roverdyn_scenario::figures as plot;
 
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
@@ -194,9 +194,9 @@ pub fn run(args: &SimulateArgs, warnings: &mut Vec<String>) -> Result<String, St
     }
     .map_err(|e| match e {
         // Kept whole (CSV on stdout, a figure): say how to run it with bounded memory.
-        ResponseError::TooManySamples { .. } if slewing.is_none() => format!(
-            "{e}; or write the CSV with --output FILE and no --plot, which streams it"
-        ),
+        ResponseError::TooManySamples { .. } if slewing.is_none() => {
+            format!("{e}; or write the CSV with --output FILE and no --plot, which streams it")
+        }
         _ => e.to_string(),
     })?;
     let text = csv
@@ -229,7 +229,7 @@ pub fn run(args: &SimulateArgs, warnings: &mut Vec<String>) -> Result<String, St
             subtitle,
         );
         let bytes =
-            plot::encode(path, svg).map_err(|e| format!("--plot {}: {e}", path.display()))?;
+            plot::encode(path, &svg).map_err(|e| format!("--plot {}: {e}", path.display()))?;
         files.add(path, bytes, "plot");
     }
     match &scenario.output {

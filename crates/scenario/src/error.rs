@@ -131,6 +131,14 @@ pub enum ScenarioError {
         /// The road.
         road: &'static str,
     },
+    /// A scenario file's key given to a road it does not apply to.
+    #[error("{place} does not apply to road {road}")]
+    MisplacedKey {
+        /// The file, table and key.
+        place: Place,
+        /// The road.
+        road: &'static str,
+    },
     /// The road's parameters are invalid.
     #[error("--road {road}: {source}")]
     Road {

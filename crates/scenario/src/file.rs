@@ -201,7 +201,7 @@ impl ScenarioFile {
     /// [`ScenarioError::Syntax`] with line and column for invalid TOML, an unknown key or a
     /// value of the wrong type.
     pub fn from_toml_str(text: &str, path: &Path) -> Result<Self, ScenarioError> {
-        toml::from_str(text).map_err(|e| {
+        let syntax = |e: &toml::de::Error, key: String| {
             let (line, column) = e.span().map_or((1, 1), |s| {
                 let before = &text[..s.start.min(text.len())];
                 (
@@ -209,12 +209,24 @@ impl ScenarioFile {
                     before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1,
                 )
             });
+            let message = e.message().trim();
             ScenarioError::Syntax {
                 path: path.to_path_buf(),
                 line,
                 column,
-                message: e.message().trim().to_string(),
+                message: if key.is_empty() {
+                    message.to_string()
+                } else {
+                    format!("{key}: {message}")
+                },
             }
+        };
+        let deserializer =
+            toml::Deserializer::parse(text).map_err(|e| syntax(&e, String::new()))?;
+        serde_path_to_error::deserialize(deserializer).map_err(|e| {
+            // An unknown key is named by the message already: name only its table.
+            let unknown = e.inner().message().starts_with("unknown field");
+            syntax(e.inner(), key_path(e.path(), unknown))
         })
     }
 
@@ -231,6 +243,30 @@ impl ScenarioFile {
     }
 }
 
+/// The key of a value, `excitation.amplitude` or `simulation.initial.y` (`[i]` for a list's
+/// entry); with `table_only` its last key is left out.
+fn key_path(path: &serde_path_to_error::Path, table_only: bool) -> String {
+    use serde_path_to_error::Segment;
+    let mut segments: Vec<&Segment> = path.iter().collect();
+    if table_only && matches!(segments.last(), Some(Segment::Map { .. })) {
+        segments.pop();
+    }
+    let mut out = String::new();
+    for segment in segments {
+        match segment {
+            Segment::Seq { index } => out.push_str(&format!("[{index}]")),
+            Segment::Map { key } | Segment::Enum { variant: key } => {
+                if !out.is_empty() {
+                    out.push('.');
+                }
+                out.push_str(key);
+            }
+            Segment::Unknown => {}
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -242,13 +278,23 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(
-            e.starts_with("run.toml: line 3, column 1: unknown field `zz`"),
+            e.starts_with("run.toml: line 3, column 1: simulation: unknown field `zz`"),
             "{e}"
         );
         let e = ScenarioFile::from_toml_str("[excitation]\nroad = \"flying\"\n", path)
             .unwrap_err()
             .to_string();
-        assert!(e.starts_with("run.toml: line 2, column 8:"), "{e}");
+        assert!(
+            e.starts_with("run.toml: line 2, column 8: excitation.road: unknown variant `flying`"),
+            "{e}"
+        );
+        let e = ScenarioFile::from_toml_str("[simulation]\nduration = \"long\"\n", path)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("run.toml: line 2, column 12: simulation.duration: invalid type"),
+            "{e}"
+        );
     }
 
     #[test]

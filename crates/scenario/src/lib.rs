@@ -12,7 +12,9 @@
 //! - result schemas: [`ModalReport`] (the `modal --format json` document, `serde::Serialize`),
 //!   [`SimulateCsv`] (the `simulate` CSV, whole or streamed block by block), [`frf_csv`],
 //!   and the modal map ([`map`]: grid, analysis per point on every core, CSV, closest
-//!   approach).
+//!   approach);
+//! - `figures` (feature `figures`): the commands' figures from these results, drawn by
+//!   roverdyn-plot.
 //!
 //! ```
 //! use std::path::Path;
@@ -38,6 +40,8 @@
 
 mod csv;
 mod error;
+#[cfg(feature = "figures")]
+pub mod figures;
 mod file;
 pub mod map;
 mod modal;

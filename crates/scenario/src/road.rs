@@ -94,40 +94,79 @@ impl RoadSpec {
     ) -> Result<Self, ScenarioError> {
         let kind = flags.road.or(exc.road).unwrap_or(RoadKind::Smooth);
         let road = kind.name();
-        let misplaced = [
+        let harmonic = kind == RoadKind::Harmonic;
+        let obstacle = matches!(kind, RoadKind::Bump | RoadKind::Curb);
+        let iso = kind == RoadKind::Iso8608;
+        let moving = !matches!(kind, RoadKind::Smooth | RoadKind::Harmonic);
+        // (option, given as a flag, given in the file, applies to this road)
+        let options = [
             (
                 "amplitude",
                 flags.amplitude.is_some(),
-                kind == RoadKind::Harmonic,
+                exc.amplitude.is_some(),
+                harmonic,
             ),
-            ("omega", flags.omega.is_some(), kind == RoadKind::Harmonic),
+            (
+                "omega",
+                flags.omega.is_some(),
+                exc.omega.is_some(),
+                harmonic,
+            ),
+            (
+                "phase",
+                flags.phase.is_some(),
+                exc.phase.is_some(),
+                harmonic,
+            ),
             (
                 "height",
                 flags.height.is_some(),
-                matches!(kind, RoadKind::Bump | RoadKind::Curb),
+                exc.height.is_some(),
+                obstacle,
             ),
             (
                 "length",
                 flags.length.is_some(),
-                matches!(kind, RoadKind::Bump | RoadKind::Curb),
+                exc.length.is_some(),
+                obstacle,
             ),
-            ("class", flags.class.is_some(), kind == RoadKind::Iso8608),
+            (
+                "start",
+                flags.start.is_some(),
+                exc.start.is_some(),
+                obstacle,
+            ),
+            (
+                "track",
+                flags.track.is_some(),
+                exc.track.is_some(),
+                obstacle,
+            ),
+            ("class", flags.class.is_some(), exc.class.is_some(), iso),
+            ("seed", flags.seed.is_some(), exc.seed.is_some(), iso),
+            ("correlation", false, exc.correlation.is_some(), iso),
             (
                 "profile",
                 flags.profile.is_some(),
+                exc.profile.is_some(),
                 kind == RoadKind::Profile,
             ),
-            (
-                "speed",
-                flags.speed.is_some(),
-                !matches!(kind, RoadKind::Smooth | RoadKind::Harmonic),
-            ),
+            ("speed", flags.speed.is_some(), exc.speed.is_some(), moving),
         ];
-        if let Some((option, _, _)) = misplaced
+        if let Some((option, ..)) = options
             .iter()
-            .find(|(_, given, applies)| *given && !applies)
+            .find(|(_, flag, _, applies)| *flag && !applies)
         {
             return Err(ScenarioError::Misplaced { option, road });
+        }
+        if let Some((key, ..)) = options
+            .iter()
+            .find(|(_, _, file, applies)| *file && !applies)
+        {
+            return Err(ScenarioError::MisplacedKey {
+                place: format!("{scenario}: [excitation] {key}"),
+                road,
+            });
         }
         let need = |option: &'static str, value: Option<f64>| {
             value.ok_or(ScenarioError::Missing { road, option })

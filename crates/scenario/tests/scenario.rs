@@ -157,6 +157,36 @@ fn misplaced_and_missing_road_options_are_typed_errors() {
     };
     let e = resolve(&ScenarioFile::default(), None, &flags).unwrap_err();
     assert_eq!(e.to_string(), "--class does not apply to --road bump");
+    // A file's key is held to the same rule as a flag.
+    let file = ScenarioFile {
+        excitation: ExcitationTable {
+            road: Some(RoadKind::Harmonic),
+            amplitude: Some(PerSuspension::One(0.01)),
+            omega: Some(PerSuspension::One(30.0)),
+            height: Some(0.05),
+            ..ExcitationTable::default()
+        },
+        ..ScenarioFile::default()
+    };
+    let flags = Overrides {
+        model: Some(examples().join("paper.toml")),
+        ..Overrides::default()
+    };
+    let e = resolve(&file, Some(Path::new("run.toml")), &flags).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            ScenarioError::MisplacedKey {
+                road: "harmonic",
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert_eq!(
+        e.to_string(),
+        "run.toml: [excitation] height does not apply to road harmonic"
+    );
 }
 
 #[test]

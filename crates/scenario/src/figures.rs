@@ -1,5 +1,6 @@
-//! The commands' figures: results turned into roverdyn-plot's plain data (names, units, the
-//! mode-shape drawing's geometry), written as SVG or PNG by the file's extension.
+//! The commands' figures (feature `figures`): results turned into roverdyn-plot's plain data —
+//! the coordinates' names and units, the road input, the mode-shape drawing's geometry by the
+//! kinematics' body frames — and written as SVG or PNG by the file's extension.
 
 use std::path::Path;
 
@@ -7,23 +8,31 @@ use roverdyn::kinematics::{Attachment, BodyFrame, ElementKind, Layout};
 use roverdyn::modal::UndampedMode;
 use roverdyn::prelude::*;
 use roverdyn::response::Response;
+pub use roverdyn_plot::MapCurves;
 use roverdyn_plot::{
-    Axis, Curve, Format, FrequencyResponse, MapCurves, ModalMap, ModeShapes, ModeView, Part,
-    PartKind, RoadTraces, Svg, TimeHistory, Trace,
+    Axis, Curve, Format, FrequencyResponse, ModalMap, ModeShapes, ModeView, Part, PartKind,
+    RoadTraces, Svg, TimeHistory, Trace,
 };
 
 /// The plot format from the file's extension (`.svg` or `.png`).
+///
+/// # Errors
+/// The message of [`roverdyn_plot::PlotError::UnknownFormat`].
 pub fn check_extension(path: &Path) -> Result<Format, String> {
     Format::of(path).map_err(|e| e.to_string())
 }
 
 /// The figure's bytes in the format of `path`'s extension.
-pub fn encode(path: &Path, svg: Svg) -> Result<Vec<u8>, String> {
+///
+/// # Errors
+/// An unknown extension, or a figure that cannot be rendered.
+pub fn encode(path: &Path, svg: &Svg) -> Result<Vec<u8>, String> {
     let format = check_extension(path)?;
-    roverdyn_plot::encode(&svg, format).map_err(|e| e.to_string())
+    roverdyn_plot::encode(svg, format).map_err(|e| e.to_string())
 }
 
 /// The case's name in a title: the model file's name, not its whole path.
+#[must_use]
 pub fn case_name(model: &Path) -> String {
     model.file_name().map_or_else(
         || model.display().to_string(),
@@ -59,6 +68,7 @@ fn shown(layout: &Layout) -> Vec<usize> {
 
 /// The time history of `response`: the road input (when there is one), then each shown
 /// coordinate (plus `offset` when absolute) and its rate.
+#[must_use]
 pub fn time_history(
     response: &Response,
     layout: &Layout,
@@ -116,6 +126,7 @@ pub fn time_history(
 
 /// The transmissibility figure: |H| of each shown coordinate, one curve per pattern
 /// (`curves[p][k][i]`: pattern p, frequency k, coordinate i), the natural frequencies marked.
+#[must_use]
 pub fn frequency_response(
     layout: &Layout,
     omegas: &[f64],
@@ -162,6 +173,7 @@ fn paper_names(natural: &[f64]) -> Vec<(String, f64)> {
 }
 
 /// The modal map figure.
+#[must_use]
 pub fn modal_map(map: MapCurves, file: (f64, Vec<f64>), title: String, subtitle: String) -> Svg {
     roverdyn_plot::modal_map(&ModalMap {
         title,
@@ -180,6 +192,7 @@ fn moved(frame: &BodyFrame, shape: &[f64], r: [f64; 3]) -> [f64; 3] {
 
 /// The mode-shape drawing: the platform's plate, each suspension (with its wheel and tire),
 /// the tower's mount plane and mast and its mounts, at rest and in every undamped mode.
+#[must_use]
 pub fn mode_shapes(
     platform: &Platform,
     layout: &Layout,
@@ -343,5 +356,46 @@ fn tower_parts(
             [low, high],
             [moved(platform_frame, shape, low), moved(frame, shape, high)],
         ));
+    }
+}
+
+/// Curves of every frequency against azimuth at up to five elevations (the ends, the file's
+/// elevation when on the grid, and between): `(elevation, [frequency][azimuth index])`.
+#[must_use]
+pub fn map_curves(
+    points: &[crate::map::Point],
+    azimuths: &[f64],
+    elevations: &[f64],
+    file_elevation: f64,
+) -> MapCurves {
+    let na = azimuths.len();
+    let mut chosen: Vec<usize> = if elevations.len() <= 5 {
+        (0..elevations.len()).collect()
+    } else {
+        (0..5).map(|k| k * (elevations.len() - 1) / 4).collect()
+    };
+    if let Some(i) = elevations
+        .iter()
+        .position(|&e| (e - file_elevation).abs() < 1e-9)
+    {
+        if !chosen.contains(&i) {
+            chosen[2] = i;
+            chosen.sort_unstable();
+        }
+    }
+    let curves = chosen
+        .into_iter()
+        .map(|i| {
+            let row = &points[i * na..(i + 1) * na];
+            let n = row[0].omega.len();
+            let series = (0..n)
+                .map(|j| row.iter().map(|p| p.omega[j]).collect())
+                .collect();
+            (elevations[i], series)
+        })
+        .collect();
+    MapCurves {
+        azimuths: azimuths.to_vec(),
+        curves,
     }
 }
