@@ -2,7 +2,8 @@
 //! of the tower model (6 DOF) and of the tower on six wheels (12 DOF) by the eigen route
 //! (Schur) and the Newton route (damped modes refined from the undamped), one point of the modal
 //! map (M rebuilt at new angles plus the analysis), and a 10 s slewing run with dopri5 at
-//! 1 kHz output (azimuth 0 → 90°, elevation 0 → 30° in 2 s).
+//! 1 kHz output (azimuth 0 → 90°, elevation 0 → 30° in 2 s), and the derivation of the
+//! equations of a platform on 1000 suspensions (element by element).
 //! Run: `cargo bench --bench multibody` (README, "Benchmarks").
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
@@ -17,6 +18,21 @@ use std::hint::black_box;
 fn load(name: &str) -> Platform {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
     Platform::from_toml_file(root.join(name)).expect("a valid model")
+}
+
+/// The paper's body on `n` suspensions spread along both tracks.
+fn many_suspensions(n: usize) -> Platform {
+    use roverdyn::model::{Body, Suspension};
+    let suspensions = (0..n)
+        .map(|i| {
+            let x = -0.75 + 1.5 * i as f64 / (n - 1) as f64;
+            let z = if i % 2 == 0 { 0.5 } else { -0.3 };
+            Suspension::new(i + 1, None, x, z, 300_000.0 / n as f64, 480.0 / n as f64)
+                .expect("valid suspension")
+        })
+        .collect();
+    let body = Body::new(144.0, 35.0, 110.0, 0.0).expect("valid body");
+    Platform::new(body, suspensions, 9.81).expect("valid platform")
 }
 
 fn multibody(c: &mut Criterion) {
@@ -73,6 +89,15 @@ fn multibody(c: &mut Criterion) {
     group.sample_size(10);
     group.bench_function(BenchmarkId::new("slew_10s", "dopri5"), |b| {
         b.iter(|| simulate_slewing(black_box(&system), &slewing, &road, &options))
+    });
+    let many = many_suspensions(1000);
+    group.bench_function(BenchmarkId::new("derive", "suspensions_1000"), |b| {
+        b.iter(|| {
+            roverdyn::lagrange::derive_equations(
+                black_box(&many),
+                &roverdyn::lagrange::DerivationOptions::default(),
+            )
+        })
     });
     group.finish();
 }

@@ -5,7 +5,7 @@ use num_dual::HyperDual64;
 use roverdyn_kinematics::{Layout, Rotation};
 use roverdyn_model::Platform;
 
-use crate::energy::{dissipation, kinetic_energy, potential_energy};
+use crate::energy::{element_dissipation, element_potential, kinetic_energy, potential_energy};
 
 /// The linear equations of motion `M q'' + C q' + K q = B_u u + B_v u' + f_g` for the n
 /// coordinates of [`Layout`] (q = (y, θ, φ, …)) and u the road inputs at the N contact points.
@@ -40,36 +40,95 @@ pub struct DerivationOptions {
 /// tower frozen at its own azimuth and elevation).
 ///
 /// Each second partial ∂²f/∂a∂b is the ε₁ε₂ part of f evaluated with a = ε₁, b = ε₂
-/// (hyper-dual numbers), so the result is exact to rounding, with no step size.
+/// (hyper-dual numbers), so the result is exact to rounding, with no step size. V and D are
+/// sums over the elements, so they are differentiated element by element: each element's
+/// ½kδ² and ½cδ'² over q and the one road input it reads (the u–u block is never needed).
+/// The cost is O(elements · n²), not that of a dense Hessian over q and all N inputs
+/// (O(N³): 10 s for 1000 suspensions).
 #[must_use]
 pub fn derive_equations(platform: &Platform, options: &DerivationOptions) -> EquationsOfMotion {
     let layout = Layout::of(platform);
     let n_q = layout.dof();
     let n_u = layout.inputs();
     let rotation = options.rotation;
-    let zeros = vec![HyperDual64::from(0.0); n_q];
+    let zero = HyperDual64::from(0.0);
+    let zeros_q = vec![zero; n_q];
+    let mut u = vec![zero; n_u];
 
-    let potential = |v: &[HyperDual64]| {
-        let (q, u) = v.split_at(n_q);
-        potential_energy(platform, &layout, q, u, rotation)
-    };
-    let dissipative = |v: &[HyperDual64]| {
-        let (q_dot, u_dot) = v.split_at(n_q);
-        dissipation(&layout, &zeros, q_dot, u_dot, rotation)
-    };
-
-    let mass = derive_mass_matrix(platform, &layout);
-    let v_hessian = hessian(potential, n_q + n_u);
-    let d_hessian = hessian(dissipative, n_q + n_u);
-    let gravity_load = -gradient(potential, n_q + n_u).rows(0, n_q).into_owned();
+    let mut stiffness = DMatrix::zeros(n_q, n_q);
+    let mut damping = DMatrix::zeros(n_q, n_q);
+    let mut road_displacement_input = DMatrix::zeros(n_q, n_u);
+    let mut road_velocity_input = DMatrix::zeros(n_q, n_u);
+    for e in layout.elements() {
+        let road = e.road_input();
+        let (k, b_u) = element_blocks(
+            |q, u| element_potential(e, q, u, rotation),
+            n_q,
+            road,
+            &mut u,
+        );
+        let (c, b_v) = element_blocks(
+            |q_dot, u_dot| element_dissipation(e, &zeros_q, q_dot, u_dot, rotation),
+            n_q,
+            road,
+            &mut u,
+        );
+        stiffness += k;
+        damping += c;
+        if let (Some(r), Some(b_u), Some(b_v)) = (road, b_u, b_v) {
+            let mut column = road_displacement_input.column_mut(r);
+            column -= b_u;
+            let mut column = road_velocity_input.column_mut(r);
+            column -= b_v;
+        }
+    }
+    let gravity_load = -gradient(
+        |q: &[HyperDual64]| potential_energy(platform, &layout, q, &u, rotation),
+        n_q,
+    );
     EquationsOfMotion {
-        mass,
-        stiffness: v_hessian.view((0, 0), (n_q, n_q)).into_owned(),
-        damping: d_hessian.view((0, 0), (n_q, n_q)).into_owned(),
-        road_displacement_input: -v_hessian.view((0, n_q), (n_q, n_u)).into_owned(),
-        road_velocity_input: -d_hessian.view((0, n_q), (n_q, n_u)).into_owned(),
+        mass: derive_mass_matrix(platform, &layout),
+        stiffness,
+        damping,
+        road_displacement_input,
+        road_velocity_input,
         gravity_load,
     }
+}
+
+/// Second derivatives at the origin of an element's energy `f(q, u)`: the q–q block (n × n)
+/// and, when the element reads road input `road`, the column ∂²f/∂q∂u_road. `u` is a zero
+/// buffer of every input, left zero.
+fn element_blocks(
+    f: impl Fn(&[HyperDual64], &[HyperDual64]) -> HyperDual64,
+    n: usize,
+    road: Option<usize>,
+    u: &mut [HyperDual64],
+) -> (DMatrix<f64>, Option<DVector<f64>>) {
+    let zero = HyperDual64::from(0.0);
+    let mut q = vec![zero; n];
+    let mut block = DMatrix::zeros(n, n);
+    for a in 0..n {
+        for b in a..n {
+            q.fill(zero);
+            q[a].eps1 = 1.0;
+            q[b].eps2 = 1.0;
+            let value = f(&q, u).eps1eps2;
+            block[(a, b)] = value;
+            block[(b, a)] = value;
+        }
+    }
+    let column = road.map(|r| {
+        DVector::from_fn(n, |a, _| {
+            q.fill(zero);
+            q[a].eps1 = 1.0;
+            u[r].eps2 = 1.0;
+            let value = f(&q, u).eps1eps2;
+            u[r] = zero;
+            value
+        })
+    });
+    (block, column)
 }
 
 /// The mass matrix M = ∂²T/∂q'² alone (n × n), with the tower at its frozen angles: what
@@ -157,6 +216,38 @@ mod tests {
             exact.road_displacement_input,
             max_relative = 1e-14
         );
+    }
+
+    /// 500 suspensions: the element-by-element derivation agrees with the assembled matrices
+    /// (and is cheap enough to run here; the dense Hessian took seconds).
+    #[test]
+    fn derived_equals_assembled_for_many_suspensions() {
+        use roverdyn_model::{Body, Suspension};
+        let suspensions = (0..500)
+            .map(|i| {
+                let x = -0.75 + 1.5 * f64::from(i) / 499.0;
+                let z = if i % 2 == 0 { 0.5 } else { -0.3 };
+                let k = 40.0 + f64::from(i % 7);
+                Suspension::new(i as usize + 1, None, x, z, k, 0.1 * f64::from(i % 3)).unwrap()
+            })
+            .collect();
+        let body = Body::new(144.0, 35.0, 110.0, 0.0).unwrap();
+        let p = Platform::new(body, suspensions, 9.81).unwrap();
+        let d = derive_equations(&p, &DerivationOptions::default());
+        let a = assemble_equations(&p);
+        assert_relative_eq!(d.stiffness, a.stiffness, max_relative = 1e-13);
+        assert_relative_eq!(d.damping, a.damping, max_relative = 1e-13);
+        assert_relative_eq!(
+            d.road_displacement_input,
+            a.road_displacement_input,
+            max_relative = 1e-13
+        );
+        assert_relative_eq!(
+            d.road_velocity_input,
+            a.road_velocity_input,
+            max_relative = 1e-13
+        );
+        assert_relative_eq!(d.gravity_load, a.gravity_load, max_relative = 1e-13);
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //! forces of the platform model (paper §3, items 2.2 and 2.3; docs/conventions.md "Several
 //! bodies"), summed over its bodies and elements.
 
-use roverdyn_kinematics::{BodyFrame, Layout, Rotation, Scalar};
+use roverdyn_kinematics::{BodyFrame, Element, Layout, Rotation, Scalar};
 use roverdyn_model::{Body, Platform, Tower};
 
 /// The tower's azimuth ψ, elevation ϑ \[rad\] and their rates \[rad/s\] at one instant.
@@ -160,8 +160,7 @@ pub fn potential_energy<D: Scalar>(
     rotation: Rotation,
 ) -> D {
     let elastic = layout.elements().iter().fold(D::from(0.0), |acc, e| {
-        let d = e.deflection(q, u, rotation);
-        acc + d * d * (0.5 * e.stiffness)
+        acc + element_potential(e, q, u, rotation)
     });
     let g = platform.gravity();
     let mut v = elastic + q[0] * (platform.body().mass() * g);
@@ -193,9 +192,26 @@ pub fn dissipation<D: Scalar>(
     rotation: Rotation,
 ) -> D {
     layout.elements().iter().fold(D::from(0.0), |acc, e| {
-        let r = e.deflection_rate(q, q_dot, u_dot, rotation);
-        acc + r * r * (0.5 * e.damping)
+        acc + element_dissipation(e, q, q_dot, u_dot, rotation)
     })
+}
+
+/// The elastic energy ½ k δ² \[J\] of one element (δ its deflection at q, u).
+pub fn element_potential<D: Scalar>(e: &Element, q: &[D], u: &[D], rotation: Rotation) -> D {
+    let d = e.deflection(q, u, rotation);
+    d * d * (0.5 * e.stiffness)
+}
+
+/// The Rayleigh dissipation ½ c δ'² \[W\] of one element (δ' its deflection rate).
+pub fn element_dissipation<D: Scalar>(
+    e: &Element,
+    q: &[D],
+    q_dot: &[D],
+    u_dot: &[D],
+    rotation: Rotation,
+) -> D {
+    let r = e.deflection_rate(q, q_dot, u_dot, rotation);
+    r * r * (0.5 * e.damping)
 }
 
 /// Generalized non-potential forces of the road input \[N, N m, …\]:
