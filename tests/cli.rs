@@ -1443,3 +1443,144 @@ fn the_scenario_library_writes_the_commands_csv() {
     .unwrap();
     assert_eq!(std::fs::read_to_string(&from_cli).unwrap(), text);
 }
+
+/// `comfort`: the JSON document's keys exactly, its numbers consistent with each other, and
+/// the library's ride behind it.
+#[test]
+fn comfort_json_keeps_its_keys_and_agrees_with_the_library() {
+    let out = roverdyn(&[
+        "comfort",
+        "examples/tower.toml",
+        "--class",
+        "C",
+        "--speed",
+        "2",
+        "--format",
+        "json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let keys: Vec<&str> = doc
+        .as_object()
+        .unwrap()
+        .keys()
+        .map(String::as_str)
+        .collect();
+    assert_eq!(
+        keys,
+        [
+            "speed",
+            "class",
+            "point",
+            "acceleration_rms",
+            "weighted_rms",
+            "comfort",
+            "coordinates",
+            "suspensions",
+            "spectrum"
+        ]
+    );
+    let weighted = &doc["weighted_rms"];
+    let [v, x, y, total] =
+        ["vertical", "longitudinal", "lateral", "total"].map(|k| weighted[k].as_f64().unwrap());
+    assert!((total - (v * v + x * x + y * y).sqrt()).abs() <= 1e-12 * total);
+    // The default point is the tower's centre of mass (examples/tower.toml: G = (0.06, 0.45, 0)).
+    assert_eq!(doc["point"]["body"], "tower");
+    assert_eq!(
+        doc["point"]["position"],
+        serde_json::json!([0.06, 0.45, 0.0])
+    );
+    assert_eq!(
+        doc["coordinates"]
+            .as_object()
+            .unwrap()
+            .keys()
+            .collect::<Vec<_>>(),
+        ["y", "theta", "phi", "y_w", "theta_w", "phi_w"]
+    );
+    for (_, s) in doc["suspensions"].as_object().unwrap() {
+        for key in ["travel_rms", "dynamic_load_rms", "static_load"] {
+            assert!(s[key].as_f64().unwrap() > 0.0, "{key}");
+        }
+    }
+    let static_total: f64 = doc["suspensions"]
+        .as_object()
+        .unwrap()
+        .values()
+        .map(|s| s["static_load"].as_f64().unwrap())
+        .sum();
+    // The suspensions carry the whole weight: (144 + 25) kg × 9.81 m/s².
+    assert!(
+        (static_total - 169.0 * 9.81).abs() < 1e-9 * static_total,
+        "{static_total}"
+    );
+    let spectrum = &doc["spectrum"];
+    let f = spectrum["frequency_hz"].as_array().unwrap();
+    assert_eq!(f.len(), 2000);
+    assert!((f[0].as_f64().unwrap() - 0.011 * 2.0).abs() < 1e-15);
+    assert_eq!(
+        spectrum["vertical_acceleration_psd"]
+            .as_array()
+            .unwrap()
+            .len(),
+        2000
+    );
+    // The text form prints the same total.
+    let text = roverdyn(&[
+        "comfort",
+        "examples/tower.toml",
+        "--class",
+        "C",
+        "--speed",
+        "2",
+    ]);
+    let text = String::from_utf8(text.stdout).unwrap();
+    assert!(
+        text.contains(&format!("total weighted (k = 1): {total:.6} m/s²")),
+        "{text}"
+    );
+    assert!(text.contains(doc["comfort"].as_str().unwrap()));
+}
+
+#[test]
+fn comfort_refuses_bad_requests_in_one_line() {
+    for (args, needle) in [
+        (
+            vec!["--class", "Z", "--speed", "2"],
+            "--class: `class` must be one of A, B, C, D, E, F, G, H, got \"Z\"",
+        ),
+        (
+            vec!["--class", "C", "--speed", "-2"],
+            "--speed: must be > 0 m/s, got -2",
+        ),
+        (
+            vec!["--class", "C", "--speed", "2", "--correlation", "1.5"],
+            "--correlation: must be in [0, 1], got 1.5",
+        ),
+        (
+            vec!["--class", "C", "--speed", "2", "--point", "1,2"],
+            "--point: expected x,y,z",
+        ),
+        (
+            vec!["--class", "C", "--speed", "2", "--body", "tower"],
+            "--body tower needs a [tower] table",
+        ),
+        (
+            vec!["--class", "C", "--speed", "2", "--frequencies", "1"],
+            "the frequency grid needs 2 to 1000000 points",
+        ),
+    ] {
+        let mut all = vec!["comfort", "examples/paper.toml"];
+        all.extend(args.iter());
+        let out = roverdyn(&all);
+        assert_eq!(out.status.code(), Some(2), "{all:?}");
+        assert!(out.stdout.is_empty());
+        let message = String::from_utf8(out.stderr).unwrap();
+        assert!(message.contains(needle), "{all:?}: {message}");
+        assert_eq!(message.trim_end().lines().count(), 1, "{message}");
+    }
+}

@@ -236,7 +236,44 @@ fn build(c: &mut Choices<'_>) -> Case {
         args.push(flag.into());
         args.push(value);
     };
-    match c.below(10) {
+    match c.below(11) {
+        10 => {
+            args.push("comfort".into());
+            let tower = c.chance(50);
+            args.push(model(c, &mut files, tower));
+            if c.chance(90) {
+                push(
+                    &mut args,
+                    "--class",
+                    c.pick(&["A", "c", "H", "Z", "", "CC"]).into(),
+                );
+            }
+            if c.chance(90) {
+                push(&mut args, "--speed", number(c));
+            }
+            for _ in 0..c.below(4) {
+                match c.below(5) {
+                    0 => push(&mut args, "--correlation", number(c)),
+                    1 => push(
+                        &mut args,
+                        "--point",
+                        c.pick(&["0,0.4,0", "1,2", "a,b,c", "0,0,inf", "1e300,0,0"])
+                            .into(),
+                    ),
+                    2 => push(
+                        &mut args,
+                        "--body",
+                        c.pick(&["platform", "tower", "wheel"]).into(),
+                    ),
+                    3 => push(
+                        &mut args,
+                        "--frequencies",
+                        c.pick(&["2", "50", "1", "0", "2000000", "-1"]).into(),
+                    ),
+                    _ => push(&mut args, "--format", c.pick(&["text", "json"]).into()),
+                }
+            }
+        }
         0..=2 => {
             args.push("modal".into());
             let tower = c.chance(50);
@@ -445,9 +482,10 @@ fn build(c: &mut Choices<'_>) -> Case {
     Case { args, files }
 }
 
-/// Outcomes of the campaign by subcommand (modal, simulate, frf, map, other) and exit code
+/// Outcomes of the campaign by subcommand (modal, simulate, frf, map, comfort, other) and exit code
 /// (0, 2), for the summary line.
-static COUNTS: [[AtomicUsize; 2]; 5] = [
+static COUNTS: [[AtomicUsize; 2]; 6] = [
+    [AtomicUsize::new(0), AtomicUsize::new(0)],
     [AtomicUsize::new(0), AtomicUsize::new(0)],
     [AtomicUsize::new(0), AtomicUsize::new(0)],
     [AtomicUsize::new(0), AtomicUsize::new(0)],
@@ -456,10 +494,10 @@ static COUNTS: [[AtomicUsize; 2]; 5] = [
 ];
 
 fn count(case: &Case, code: u8) {
-    let command = ["modal", "simulate", "frf", "map"]
+    let command = ["modal", "simulate", "frf", "map", "comfort"]
         .iter()
         .position(|c| case.args.first().is_some_and(|a| a == c))
-        .unwrap_or(4);
+        .unwrap_or(5);
     COUNTS[command][usize::from(code != 0)].fetch_add(1, Ordering::Relaxed);
 }
 
@@ -598,7 +636,7 @@ fn generated_inputs_keep_the_contract() {
         }
         panic!("{message}");
     }
-    let summary: Vec<String> = ["modal", "simulate", "frf", "map", "other"]
+    let summary: Vec<String> = ["modal", "simulate", "frf", "map", "comfort", "other"]
         .iter()
         .zip(&COUNTS)
         .map(|(name, [ok, err])| {

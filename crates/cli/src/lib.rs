@@ -62,6 +62,41 @@ enum Command {
     /// frequencies and damping ratios, a figure, and the closest approach of two frequencies.
     #[command(allow_negative_numbers = true)]
     Map(map::MapArgs),
+    /// Ride on an ISO 8608 random road at one speed: r.m.s. spectra of every coordinate, the
+    /// ISO 2631-1 weighted acceleration at a point (the payload), suspension travel and
+    /// dynamic load.
+    #[command(allow_negative_numbers = true)]
+    Comfort {
+        /// The TOML model file.
+        model: PathBuf,
+        /// ISO 8608 road class A..H.
+        #[arg(long)]
+        class: String,
+        /// Forward speed [m/s].
+        #[arg(long)]
+        speed: f64,
+        /// Coherence of the left and right tracks, 0..1.
+        #[arg(long, default_value_t = 0.0)]
+        correlation: f64,
+        /// The point x,y,z [m, platform axes from S] (default: the tower's centre of mass, or S).
+        #[arg(long)]
+        point: Option<String>,
+        /// The body the point rides on (default: the tower when there is one).
+        #[arg(long, value_enum)]
+        body: Option<roverdyn_scenario::BodyName>,
+        /// Log-spaced frequencies over the road's band.
+        #[arg(long, default_value_t = roverdyn::comfort::DEFAULT_FREQUENCIES)]
+        frequencies: usize,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+        /// Tower azimuth [deg] (overrides the file's tower.azimuth_deg).
+        #[arg(long)]
+        azimuth: Option<f64>,
+        /// Tower elevation [deg] (overrides the file's tower.elevation_deg).
+        #[arg(long)]
+        elevation: Option<f64>,
+    },
     /// Frequency response (transmissibility) from road-input patterns to every coordinate.
     #[command(allow_negative_numbers = true, args_override_self = true)]
     Frf(frf::FrfArgs),
@@ -212,10 +247,55 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
             }
             Ok(out)
         }
+        Command::Comfort {
+            model,
+            class,
+            speed,
+            correlation,
+            point,
+            body,
+            frequencies,
+            format,
+            azimuth,
+            elevation,
+        } => {
+            let platform = roverdyn_scenario::load_platform(model, *azimuth, *elevation)
+                .map_err(|e| e.to_string())?;
+            let point = point.as_deref().map(parse_point).transpose()?;
+            let request = roverdyn_scenario::ComfortRequest {
+                class: class.clone(),
+                speed: *speed,
+                correlation: *correlation,
+                point,
+                body: *body,
+                frequencies: *frequencies,
+            };
+            let report = roverdyn_scenario::ComfortReport::compute(&platform, &request)
+                .map_err(|e| format!("{}: {e}", model.display()))?;
+            Ok(match format {
+                Format::Text => report.text(model),
+                Format::Json => report.to_json(),
+            })
+        }
         Command::Simulate(args) => simulate::run(args, warnings),
         Command::Frf(args) => frf::run(args),
         Command::Map(args) => map::run(args),
     }
+}
+
+/// `x,y,z` \[m\] of `--point`.
+fn parse_point(text: &str) -> Result<[f64; 3], String> {
+    let values: Vec<&str> = text.split(',').map(str::trim).collect();
+    let [x, y, z] = values.as_slice() else {
+        return Err(format!("--point: expected x,y,z in metres, got `{text}`"));
+    };
+    let number = |s: &str| {
+        s.parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("--point: `{s}` is not a finite number"))
+    };
+    Ok([number(x)?, number(y)?, number(z)?])
 }
 
 /// Analysis II with the tower slewing in azimuth at `rate` \[rad/s\] at its frozen angles.

@@ -7,7 +7,8 @@
 //!
 //! model ([`model`]) → kinematics ([`kinematics`]) → Lagrange derivation ([`lagrange`]) →
 //! linear system ([`linear`]) → modal analysis I and II ([`modal`]) and time and frequency
-//! response ([`response`]); road inputs ([`excitation`]) beside them.
+//! response ([`response`]); road inputs ([`excitation`]) beside them; ride and ISO 2631
+//! comfort on random roads ([`comfort`]).
 //!
 //! ```
 //! use roverdyn::prelude::*;
@@ -19,6 +20,7 @@
 //! ```
 #![deny(missing_docs)]
 
+pub use roverdyn_comfort as comfort;
 pub use roverdyn_excitation as excitation;
 pub use roverdyn_kinematics as kinematics;
 pub use roverdyn_lagrange as lagrange;

@@ -12,7 +12,8 @@
 //! - result schemas: [`ModalReport`] (the `modal --format json` document, `serde::Serialize`),
 //!   [`SimulateCsv`] (the `simulate` CSV, whole or streamed block by block), [`frf_csv`],
 //!   and the modal map ([`map`]: grid, analysis per point on every core, CSV, closest
-//!   approach);
+//!   approach), [`ComfortReport`] (the `comfort` document: random-road ride, ISO 2631-1
+//!   weighted);
 //! - `figures` (feature `figures`): the commands' figures from these results, drawn by
 //!   roverdyn-plot.
 //!
@@ -38,6 +39,7 @@
 //! ```
 #![deny(missing_docs)]
 
+mod comfort;
 mod csv;
 mod error;
 #[cfg(feature = "figures")]
@@ -49,6 +51,7 @@ pub mod numbers;
 mod plan;
 mod road;
 
+pub use comfort::{BodyName, ComfortReport, ComfortRequest};
 pub use csv::{STREAM_BLOCK, SimulateCsv, StreamedRun, frf_csv};
 pub use error::{Place, ScenarioError};
 pub use file::{
