@@ -12,7 +12,7 @@
 //! Z = K − ω² M + iω C_d; any output y = aᵀ q + bᵀ u has Y = aᵀ X + bᵀ W and the PSD
 //! S_y(f) = S(f) · Y C Yᴴ. Mean squares are ∫ S_y df over the band (trapezoids on a log grid).
 
-use nalgebra::{Complex, DMatrix};
+use nalgebra::Complex;
 use roverdyn_excitation::Iso8608;
 use roverdyn_kinematics::{BodyFrame, ElementKind, Layout};
 use roverdyn_linear::LinearSystem;
@@ -218,36 +218,41 @@ pub fn ride(
     let mut point_psd: [Vec<f64>; 3] = Default::default();
     let mut travel = vec![Vec::with_capacity(frequencies); inputs];
     let mut load = vec![Vec::with_capacity(frequencies); inputs];
+    // Buffers reused at every frequency: Z (row-major), then its factors; R, then X.
+    let mut z = vec![Complex::new(0.0, 0.0); n * n];
+    let mut x = vec![[Complex::new(0.0, 0.0); 2]; n];
+    let mut wmap = vec![[Complex::new(0.0, 0.0); 2]; inputs];
     for &f in &frequency_hz {
         let w = 2.0 * std::f64::consts::PI * f;
-        let z = DMatrix::from_fn(n, n, |r, s| {
-            Complex::new(k[(r, s)] - w * w * m[(r, s)], w * c[(r, s)])
-        });
+        for r in 0..n {
+            for s in 0..n {
+                z[r * n + s] = Complex::new(k[(r, s)] - w * w * m[(r, s)], w * c[(r, s)]);
+            }
+        }
         // The inputs' response to each track: W (N × 2), then R = (B_u + iω B_v) W (n × 2).
-        let wmap: Vec<[Complex<f64>; 2]> = (0..inputs)
-            .map(|i| {
-                let phase = Complex::from_polar(1.0, w * xs[i] / v);
-                [phase * tracks[i][0], phase * tracks[i][1]]
-            })
-            .collect();
-        let rhs = DMatrix::from_fn(n, 2, |r, t| {
-            (0..inputs)
-                .map(|i| Complex::new(b_u[(r, i)], w * b_v[(r, i)]) * wmap[i][t])
-                .sum::<Complex<f64>>()
-        });
-        let x = z
-            .lu()
-            .solve(&rhs)
-            .filter(|x| x.iter().all(|v| v.re.is_finite() && v.im.is_finite()))
-            .ok_or(ComfortError::Singular(f))?;
+        for (i, entry) in wmap.iter_mut().enumerate() {
+            let phase = Complex::from_polar(1.0, w * xs[i] / v);
+            *entry = [phase * tracks[i][0], phase * tracks[i][1]];
+        }
+        for (r, row) in x.iter_mut().enumerate() {
+            *row = [0, 1].map(|t| {
+                (0..inputs)
+                    .map(|i| Complex::new(b_u[(r, i)], w * b_v[(r, i)]) * wmap[i][t])
+                    .sum::<Complex<f64>>()
+            });
+        }
+        if !solve_in_place(&mut z, &mut x) {
+            return Err(ComfortError::Singular(f));
+        }
+        let x = |j: usize, t: usize| x[j][t];
         let s = road.track_psd(f);
         for (i, psd) in coordinates.iter_mut().enumerate() {
-            psd.push(power(s, [x[(i, 0)], x[(i, 1)]]));
+            psd.push(power(s, [x(i, 0), x(i, 1)]));
         }
         for (axis, psd) in [1usize, 0, 2].into_iter().zip(point_psd.iter_mut()) {
             let y = [0, 1].map(|t| {
                 -(0..n)
-                    .map(|j| x[(j, t)] * jacobian[j][axis])
+                    .map(|j| x(j, t) * jacobian[j][axis])
                     .sum::<Complex<f64>>()
                     * (w * w)
             });
@@ -256,7 +261,7 @@ pub fn ride(
         let deflection = |e: usize| -> [Complex<f64>; 2] {
             let (g, road) = &maps[e];
             [0, 1].map(|t| {
-                let from_q: Complex<f64> = (0..n).map(|j| x[(j, t)] * g[j]).sum();
+                let from_q: Complex<f64> = (0..n).map(|j| x(j, t) * g[j]).sum();
                 from_q - road.map_or(Complex::new(0.0, 0.0), |r| wmap[r][t])
             })
         };
@@ -283,4 +288,57 @@ pub fn ride(
         point: point_psd,
         suspensions,
     })
+}
+
+/// Solves Z X = R in place (Gaussian elimination with partial pivoting): `z` is n × n
+/// row-major and is overwritten; `x` holds R on entry (two right-hand sides) and X on return.
+/// `false` if Z is singular or the solution is not finite.
+fn solve_in_place(z: &mut [Complex<f64>], x: &mut [[Complex<f64>; 2]]) -> bool {
+    let n = x.len();
+    for col in 0..n {
+        let pivot_row = (col..n)
+            .max_by(|&a, &b| {
+                z[a * n + col]
+                    .norm_sqr()
+                    .total_cmp(&z[b * n + col].norm_sqr())
+            })
+            .unwrap_or(col);
+        if z[pivot_row * n + col].norm_sqr() == 0.0 {
+            return false;
+        }
+        if pivot_row != col {
+            for j in 0..n {
+                z.swap(col * n + j, pivot_row * n + j);
+            }
+            x.swap(col, pivot_row);
+        }
+        let inverse = z[col * n + col].inv();
+        for r in col + 1..n {
+            let factor = z[r * n + col] * inverse;
+            if factor.norm_sqr() == 0.0 {
+                continue;
+            }
+            for j in col + 1..n {
+                let above = z[col * n + j];
+                z[r * n + j] -= factor * above;
+            }
+            let above = x[col];
+            for t in 0..2 {
+                x[r][t] -= factor * above[t];
+            }
+        }
+    }
+    for col in (0..n).rev() {
+        let mut sum = x[col];
+        for j in col + 1..n {
+            for t in 0..2 {
+                sum[t] -= z[col * n + j] * x[j][t];
+            }
+        }
+        let inverse = z[col * n + col].inv();
+        x[col] = sum.map(|v| v * inverse);
+    }
+    x.iter()
+        .flatten()
+        .all(|v| v.re.is_finite() && v.im.is_finite())
 }
