@@ -2,6 +2,7 @@
 //! and random linear systems of any size.
 
 pub mod limits;
+pub mod ride;
 
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;

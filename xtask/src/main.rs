@@ -6,6 +6,7 @@
 //! - `fuzz [--cases N] [--seed S] [--jobs J]`: a long fuzzing campaign of the CLI
 //!   (`tests/fuzz.rs` in release mode): J processes of N/J inputs each, seeds S, S+1, …
 
+mod comfort;
 mod figures;
 mod multibody;
 mod roads;

@@ -249,6 +249,7 @@ fn validate(root: &Path) -> Result<bool, roverdyn::Error> {
     ok &= crate::figures::run(&platform, &system, &analysis)?;
     ok &= crate::multibody::run(root)?;
     ok &= crate::roads::run()?;
+    ok &= crate::comfort::run(root)?;
     if ok {
         println!("\nvalidate: all checks passed");
     }
