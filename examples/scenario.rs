@@ -27,6 +27,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         system: &scenario.system,
         absolute: scenario.absolute,
         energy: scenario.energy,
+        point: scenario.point,
     };
     let out = scenario
         .output

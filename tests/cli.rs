@@ -1435,6 +1435,7 @@ fn the_scenario_library_writes_the_commands_csv() {
         system: &scenario.system,
         absolute: scenario.absolute,
         energy: scenario.energy,
+        point: scenario.point,
     }
     .stream(scenario.road.as_ref(), &scenario.options, &mut |block| {
         text.push_str(block);
@@ -1583,4 +1584,108 @@ fn comfort_refuses_bad_requests_in_one_line() {
         assert!(message.contains(needle), "{all:?}: {message}");
         assert_eq!(message.trim_end().lines().count(), 1, "{message}");
     }
+}
+
+/// `simulate --point --weighted`: the point's accelerations are its small-angle map of q'', the
+/// weighted columns are the digital ISO 2631-1 filters of those, and a streamed run writes the
+/// same text as a whole one.
+#[test]
+fn simulate_point_columns_are_the_points_weighted_accelerations() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let path = dir.join("point.csv");
+    let args = [
+        "simulate",
+        "examples/tower.toml",
+        "--road",
+        "iso8608",
+        "--class",
+        "C",
+        "--speed",
+        "2",
+        "--duration",
+        "20",
+        "--point",
+        "0.06,0.45,0.1",
+        "--weighted",
+    ];
+    let whole = roverdyn(&args);
+    assert!(
+        whole.status.success(),
+        "{}",
+        String::from_utf8_lossy(&whole.stderr)
+    );
+    let mut streamed_args = args.to_vec();
+    streamed_args.extend(["--output", path.to_str().unwrap()]);
+    let streamed = roverdyn(&streamed_args);
+    assert!(streamed.status.success());
+    assert_eq!(
+        std::fs::read(&path).unwrap(),
+        whole.stdout,
+        "streamed = whole"
+    );
+    let (header, rows) = read_csv(&path);
+    let column = |name: &str| header.iter().position(|h| h == name).unwrap();
+    assert_eq!(
+        header[header.len() - 6..],
+        [
+            "point_acc_vertical",
+            "point_acc_longitudinal",
+            "point_acc_lateral",
+            "point_acc_vertical_wk",
+            "point_acc_longitudinal_wd",
+            "point_acc_lateral_wd"
+        ]
+    );
+    // The tower's frame: origin B = (0.05, 0.12, 0), carried horizontally by the platform.
+    let (yw, tw, pw, t, p) = (
+        column("y_w_ddot"),
+        column("theta_w_ddot"),
+        column("phi_w_ddot"),
+        column("theta_ddot"),
+        column("phi_ddot"),
+    );
+    let (vertical, longitudinal, lateral) = (
+        column("point_acc_vertical"),
+        column("point_acc_longitudinal"),
+        column("point_acc_lateral"),
+    );
+    for r in &rows {
+        let v = r[yw] + (0.06 - 0.05) * r[tw] - 0.1 * r[pw];
+        let x = -0.12 * r[t] - (0.45 - 0.12) * r[tw];
+        let z = 0.12 * r[p] + (0.45 - 0.12) * r[pw];
+        for (got, want) in [(r[vertical], v), (r[longitudinal], x), (r[lateral], z)] {
+            assert!(
+                (got - want).abs() <= 1e-12 * (1.0 + want.abs()),
+                "{got} vs {want}"
+            );
+        }
+    }
+    let series = |c: usize| rows.iter().map(|r| r[c]).collect::<Vec<f64>>();
+    use roverdyn::comfort::{WD, WK};
+    for (filter, from, to) in [
+        (WK, vertical, column("point_acc_vertical_wk")),
+        (WD, longitudinal, column("point_acc_longitudinal_wd")),
+        (WD, lateral, column("point_acc_lateral_wd")),
+    ] {
+        let expected = filter.digital(1000.0).filter(&series(from));
+        for (got, want) in series(to).iter().zip(&expected) {
+            assert!(
+                (got - want).abs() <= 1e-12 * (1.0 + want.abs()),
+                "{got} vs {want}"
+            );
+        }
+    }
+    let out = roverdyn(&["simulate", "examples/paper.toml", "--weighted"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--point x,y,z"));
+    let out = roverdyn(&[
+        "simulate",
+        "examples/paper.toml",
+        "--point",
+        "0,0,0",
+        "--body",
+        "tower",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--body tower needs a [tower] table"));
 }

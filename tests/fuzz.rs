@@ -314,6 +314,24 @@ fn build(c: &mut Choices<'_>) -> Case {
             if c.chance(70) {
                 push(&mut args, "--dt", step(c));
             }
+            if c.chance(15) {
+                push(
+                    &mut args,
+                    "--point",
+                    c.pick(&["0.06,0.45,0", "0,0,0", "1,2", "0,nan,0", "1e300,1e300,0"])
+                        .into(),
+                );
+                if c.chance(50) {
+                    args.push("--weighted".into());
+                }
+                if c.chance(30) {
+                    push(
+                        &mut args,
+                        "--body",
+                        c.pick(&["platform", "tower", "x"]).into(),
+                    );
+                }
+            }
             let road = c.pick(&[
                 "smooth", "harmonic", "bump", "curb", "iso8608", "profile", "x",
             ]);

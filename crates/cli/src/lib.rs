@@ -284,7 +284,7 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
 }
 
 /// `x,y,z` \[m\] of `--point`.
-fn parse_point(text: &str) -> Result<[f64; 3], String> {
+pub(crate) fn parse_point(text: &str) -> Result<[f64; 3], String> {
     let values: Vec<&str> = text.split(',').map(str::trim).collect();
     let [x, y, z] = values.as_slice() else {
         return Err(format!("--point: expected x,y,z in metres, got `{text}`"));

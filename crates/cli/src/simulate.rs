@@ -89,6 +89,16 @@ pub struct SimulateArgs {
     /// Report q, deflections and forces absolute (static equilibrium added).
     #[arg(long)]
     absolute: bool,
+    /// Add the columns point_acc_vertical, point_acc_longitudinal, point_acc_lateral of the
+    /// point x,y,z [m, platform axes from S].
+    #[arg(long)]
+    point: Option<String>,
+    /// The body the point rides on (default: the tower when there is one).
+    #[arg(long, value_enum)]
+    body: Option<roverdyn_scenario::BodyName>,
+    /// Add the point's ISO 2631-1 weighted accelerations (Wk vertical, Wd horizontal).
+    #[arg(long)]
+    weighted: bool,
     /// Slew the tower: azimuth_deg=FROM:TO[,elevation_deg=FROM:TO] [deg], quintic rest-to-rest.
     #[arg(long)]
     slew: Option<String>,
@@ -108,8 +118,8 @@ pub struct SimulateArgs {
 
 impl SimulateArgs {
     /// The flags as overrides of the scenario file.
-    fn overrides(&self) -> Overrides {
-        Overrides {
+    fn overrides(&self) -> Result<Overrides, String> {
+        Ok(Overrides {
             model: self.model.clone(),
             duration: self.duration,
             dt: self.dt,
@@ -139,7 +149,10 @@ impl SimulateArgs {
             slew_start: self.slew_start,
             azimuth: self.azimuth,
             elevation: self.elevation,
-        }
+            point: self.point.as_deref().map(crate::parse_point).transpose()?,
+            body: self.body,
+            weighted: self.weighted,
+        })
     }
 }
 
@@ -148,8 +161,13 @@ pub fn run(args: &SimulateArgs, warnings: &mut Vec<String>) -> Result<String, St
         Some(path) => ScenarioFile::from_toml_file(path).map_err(|e| e.to_string())?,
         None => ScenarioFile::default(),
     };
-    let scenario = Scenario::resolve(&file, args.scenario.as_deref(), &args.overrides(), warnings)
-        .map_err(|e| e.to_string())?;
+    let scenario = Scenario::resolve(
+        &file,
+        args.scenario.as_deref(),
+        &args.overrides()?,
+        warnings,
+    )
+    .map_err(|e| e.to_string())?;
     if let Some(p) = &scenario.plot {
         plot::check_extension(p).map_err(|e| format!("--plot {}: {e}", p.display()))?;
     }
@@ -160,6 +178,7 @@ pub fn run(args: &SimulateArgs, warnings: &mut Vec<String>) -> Result<String, St
         system: &scenario.system,
         absolute: scenario.absolute,
         energy: scenario.energy,
+        point: scenario.point,
     };
     let method = scenario.options.method.as_str();
     // A CSV to a file without a figure streams: memory stays that of one block.

@@ -34,6 +34,27 @@ impl BodyName {
     }
 }
 
+/// The frame of `body` (default: the tower when there is one, else the platform).
+///
+/// # Errors
+/// [`ScenarioError::NoTower`] for the tower of a model without one.
+pub fn frame_of(
+    platform: &Platform,
+    layout: &Layout,
+    body: Option<BodyName>,
+) -> Result<roverdyn::kinematics::BodyFrame, ScenarioError> {
+    match body.unwrap_or(if platform.tower().is_some() {
+        BodyName::Tower
+    } else {
+        BodyName::Platform
+    }) {
+        BodyName::Platform => Ok(layout.platform_frame()),
+        BodyName::Tower => layout.tower_frame().ok_or(ScenarioError::NoTower {
+            what: "--body tower needs".into(),
+        }),
+    }
+}
+
 /// What to compute: the road class and speed, the tracks' correlation, the point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ComfortRequest {
@@ -105,12 +126,7 @@ impl ComfortReport {
         } else {
             BodyName::Platform
         });
-        let frame = match body {
-            BodyName::Platform => layout.platform_frame(),
-            BodyName::Tower => layout.tower_frame().ok_or(ScenarioError::NoTower {
-                what: "--body tower needs".into(),
-            })?,
-        };
+        let frame = frame_of(platform, &layout, Some(body))?;
         let point = request
             .point
             .unwrap_or_else(|| match (body, platform.tower()) {

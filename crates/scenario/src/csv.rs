@@ -42,7 +42,13 @@ pub struct SimulateCsv<'a> {
     pub absolute: bool,
     /// Add the energy columns.
     pub energy: bool,
+    /// A point whose accelerations get columns (vertical, longitudinal, lateral), and whether
+    /// their ISO 2631-1 weighted values too (Wk, Wd, Wd realised at the output rate 1/dt).
+    pub point: Option<(roverdyn::comfort::Point, bool)>,
 }
+
+/// The digital weightings of the point's three accelerations, with their state.
+type PointFilters = Option<[roverdyn::comfort::DigitalWeighting; 3]>;
 
 /// The energy columns of a block of a streamed run: its account, and what came before it —
 /// the integrals up to the block's first sample (dissipated, road work, drive work) and the
@@ -100,8 +106,29 @@ impl SimulateCsv<'_> {
             }
             out.push_str(",energy_balance");
         }
+        if let Some((_, weighted)) = self.point {
+            out.push_str(",point_acc_vertical,point_acc_longitudinal,point_acc_lateral");
+            if weighted {
+                out.push_str(
+                    ",point_acc_vertical_wk,point_acc_longitudinal_wd,point_acc_lateral_wd",
+                );
+            }
+        }
         out.push('\n');
         out
+    }
+
+    /// Fresh digital weightings for the point's columns at output step `dt` \[s\], if wanted.
+    fn filters(&self, dt: f64) -> PointFilters {
+        use roverdyn::comfort::{WD, WK};
+        match self.point {
+            Some((_, true)) => Some([
+                WK.digital(1.0 / dt),
+                WD.digital(1.0 / dt),
+                WD.digital(1.0 / dt),
+            ]),
+            _ => None,
+        }
     }
 
     /// The whole CSV (header and every row) of a response computed in one piece, slewing or
@@ -129,7 +156,20 @@ impl SimulateCsv<'_> {
         });
         let mut csv = self.header();
         csv.reserve(response.len() * 300);
-        self.rows(&mut csv, slewing, response, 0, energies.as_ref())?;
+        let dt = if response.len() > 1 {
+            response.t[1] - response.t[0]
+        } else {
+            1.0
+        };
+        let mut filters = self.filters(dt);
+        self.rows(
+            &mut csv,
+            slewing,
+            response,
+            0,
+            energies.as_ref(),
+            &mut filters,
+        )?;
         Ok(csv)
     }
 
@@ -151,6 +191,7 @@ impl SimulateCsv<'_> {
         let mut initial: Option<[f64; 2]> = None;
         let (mut text, mut first, mut last_t) = (String::new(), true, 0.0);
         let mut overflow = None;
+        let mut filters = self.filters(options.dt);
         let run = simulate_blocks(self.system, road, options, STREAM_BLOCK, &mut |block| {
             let account = self
                 .energy
@@ -164,7 +205,14 @@ impl SimulateCsv<'_> {
             text.clear();
             // Later blocks begin with the previous block's last sample, written already.
             let from = usize::from(!std::mem::replace(&mut first, false));
-            match self.rows(&mut text, None, block, from, energies.as_ref()) {
+            match self.rows(
+                &mut text,
+                None,
+                block,
+                from,
+                energies.as_ref(),
+                &mut filters,
+            ) {
                 Ok(()) => {}
                 Err(ScenarioError::Response(e)) => return Err(e),
                 Err(e) => {
@@ -203,6 +251,7 @@ impl SimulateCsv<'_> {
         r: &Response,
         from: usize,
         energies: Option<&BlockEnergies<'_>>,
+        filters: &mut PointFilters,
     ) -> Result<(), ScenarioError> {
         let q_st: Vec<f64> = self.system.static_equilibrium().iter().copied().collect();
         let static_equilibrium = self.absolute.then_some(q_st.as_slice());
@@ -264,6 +313,18 @@ impl SimulateCsv<'_> {
                     field(out, drive_work);
                 }
                 field(out, balance);
+            }
+            if let Some((point, _)) = &self.point {
+                let a = point.frame.point_velocity(r.q_ddot(k), point.position);
+                let axes = [a[1], a[0], a[2]];
+                for v in axes {
+                    field(out, v);
+                }
+                if let Some(filters) = filters.as_mut() {
+                    for (filter, v) in filters.iter_mut().zip(axes) {
+                        field(out, filter.step(v));
+                    }
+                }
             }
             out.push('\n');
             if let Some(value) = overflow.get() {

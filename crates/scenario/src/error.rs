@@ -73,6 +73,14 @@ pub enum ScenarioError {
         /// Where.
         place: Place,
     },
+    /// An option that needs another.
+    #[error("{what} needs {needs}")]
+    Needs {
+        /// The option given.
+        what: &'static str,
+        /// What it needs.
+        needs: &'static str,
+    },
     /// A value in the wrong form.
     #[error("{place}: expected {expected}, got `{text}`")]
     Form {

@@ -146,6 +146,12 @@ pub struct SimulationTable {
     pub energy: Option<bool>,
     /// Report q, deflections and forces absolute.
     pub absolute: Option<bool>,
+    /// A point \[m, platform axes from S\] whose accelerations get columns.
+    pub point: Option<[f64; 3]>,
+    /// The body the point rides on.
+    pub body: Option<crate::BodyName>,
+    /// Add the point's ISO 2631-1 weighted accelerations.
+    pub weighted: Option<bool>,
 }
 
 /// `[excitation]`: the road and its options.

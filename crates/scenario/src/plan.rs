@@ -68,6 +68,12 @@ pub struct Overrides {
     pub energy: bool,
     /// Absolute outputs (a switch: `false` leaves the file's value).
     pub absolute: bool,
+    /// A point \[m, platform axes from S\] whose accelerations get columns.
+    pub point: Option<[f64; 3]>,
+    /// The body the point rides on (default: the tower when there is one).
+    pub body: Option<crate::BodyName>,
+    /// Add the point's weighted accelerations (a switch).
+    pub weighted: bool,
     /// `azimuth_deg=FROM:TO[,elevation_deg=FROM:TO]`.
     pub slew: Option<String>,
     /// Duration of the slew \[s\].
@@ -107,6 +113,8 @@ pub struct Scenario {
     pub energy: bool,
     /// Absolute outputs.
     pub absolute: bool,
+    /// The point whose accelerations get columns, and whether weighted ones too.
+    pub point: Option<(roverdyn::comfort::Point, bool)>,
 }
 
 /// Loads a model file and sets its tower's angles to `azimuth` / `elevation` \[deg\] when given.
@@ -271,6 +279,28 @@ impl Scenario {
             .plot
             .clone()
             .or_else(|| sim.plot.as_ref().map(|p| relative_to(file_path, p)));
+        let weighted = flags.weighted || sim.weighted.unwrap_or(false);
+        let position = flags.point.or(sim.point);
+        let body = flags.body.or(sim.body);
+        if position.is_none() && (weighted || body.is_some()) {
+            return Err(ScenarioError::Needs {
+                what: if weighted { "--weighted" } else { "--body" },
+                needs: "--point x,y,z (or `point` in [simulation])",
+            });
+        }
+        let point = match position {
+            None => None,
+            Some(p) => {
+                if let Some(v) = p.iter().find(|v| !v.is_finite()) {
+                    return Err(ScenarioError::NotFinite {
+                        place: "--point".into(),
+                        value: *v,
+                    });
+                }
+                let frame = crate::comfort::frame_of(&platform, &layout, body)?;
+                Some((roverdyn::comfort::Point { frame, position: p }, weighted))
+            }
+        };
         Ok(Self {
             model,
             platform,
@@ -284,6 +314,7 @@ impl Scenario {
             plot,
             energy: flags.energy || sim.energy.unwrap_or(false),
             absolute: flags.absolute || sim.absolute.unwrap_or(false),
+            point,
         })
     }
 

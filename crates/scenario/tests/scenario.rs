@@ -255,6 +255,7 @@ fn streamed_and_whole_csv_are_the_same_text() {
         system: &s.system,
         absolute: s.absolute,
         energy: s.energy,
+        point: None,
     };
     let response = roverdyn::response::simulate(&s.system, s.road.as_ref(), &s.options).unwrap();
     let whole = csv.whole(&response, None).unwrap();
