@@ -1689,3 +1689,42 @@ fn simulate_point_columns_are_the_points_weighted_accelerations() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--body tower needs a [tower] table"));
 }
+
+#[test]
+fn comfort_plot_draws_the_weighted_spectra() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let (svg_path, png_path) = (dir.join("comfort.svg"), dir.join("comfort.png"));
+    for path in [&svg_path, &png_path] {
+        let out = roverdyn(&[
+            "comfort",
+            "examples/tower.toml",
+            "--class",
+            "C",
+            "--speed",
+            "2",
+            "--format",
+            "json",
+            "--plot",
+            path.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).expect("stdout stays JSON");
+    }
+    let svg = std::fs::read_to_string(&svg_path).unwrap();
+    for text in [
+        "vertical (Wk)",
+        "longitudinal (Wd)",
+        "lateral (Wd)",
+        "f [Hz]",
+        "tower.toml — ISO 8608 class C at 2 m/s",
+    ] {
+        assert!(svg.contains(text), "{text}");
+    }
+    let (w, h, inked) = decode_png(&png_path);
+    assert_eq!((w, h), svg_size(&svg));
+    assert!(inked > 0.2);
+}

@@ -96,6 +96,9 @@ enum Command {
         /// Tower elevation [deg] (overrides the file's tower.elevation_deg).
         #[arg(long)]
         elevation: Option<f64>,
+        /// Draw the point's acceleration PSDs, unweighted and weighted, to this .svg or .png.
+        #[arg(long)]
+        plot: Option<PathBuf>,
     },
     /// Frequency response (transmissibility) from road-input patterns to every coordinate.
     #[command(allow_negative_numbers = true, args_override_self = true)]
@@ -258,7 +261,11 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
             format,
             azimuth,
             elevation,
+            plot: plot_path,
         } => {
+            if let Some(p) = plot_path {
+                plot::check_extension(p).map_err(|e| format!("--plot {}: {e}", p.display()))?;
+            }
             let platform = roverdyn_scenario::load_platform(model, *azimuth, *elevation)
                 .map_err(|e| e.to_string())?;
             let point = point.as_deref().map(parse_point).transpose()?;
@@ -272,10 +279,45 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
             };
             let report = roverdyn_scenario::ComfortReport::compute(&platform, &request)
                 .map_err(|e| format!("{}: {e}", model.display()))?;
-            Ok(match format {
+            let mut out = match format {
                 Format::Text => report.text(model),
                 Format::Json => report.to_json(),
-            })
+            };
+            if let Some(path) = plot_path {
+                let natural: Vec<f64> = platform
+                    .modal()
+                    .map_err(|e| format!("{}: {e}", model.display()))?
+                    .undamped
+                    .iter()
+                    .map(|m| m.frequency_hz())
+                    .collect();
+                let [x, y, z] = report.point;
+                let [_, _, _, total] = report.weighted_rms();
+                let svg = plot::comfort(
+                    &report,
+                    &natural,
+                    format!(
+                        "{} — ISO 8608 class {} at {} m/s: the {}'s point ({x}, {y}, {z}) m",
+                        plot::case_name(model),
+                        class.trim().to_ascii_uppercase(),
+                        speed,
+                        report.body.name()
+                    ),
+                    format!(
+                        "acceleration PSDs, unweighted and ISO 2631-1 weighted; total weighted r.m.s. {total:.4} m/s² ({})",
+                        roverdyn::comfort::comfort_label(total)
+                    ),
+                );
+                let bytes = plot::encode(path, &svg)
+                    .map_err(|e| format!("--plot {}: {e}", path.display()))?;
+                let mut files = output::Outputs::default();
+                files.add(path, bytes, "plot");
+                files.commit()?;
+                if *format == Format::Text {
+                    out.push_str(&format!("\nwrote {}\n", path.display()));
+                }
+            }
+            Ok(out)
         }
         Command::Simulate(args) => simulate::run(args, warnings),
         Command::Frf(args) => frf::run(args),

@@ -178,12 +178,17 @@ pub struct FrequencyResponse<'a> {
     pub title: String,
     /// Second line.
     pub subtitle: String,
-    /// Circular frequencies \[rad/s\], ascending, positive.
+    /// Frequencies, ascending, positive (rad/s or Hz: as `x_label` says).
     pub omegas: &'a [f64],
+    /// The x axis's label with its unit, e.g. `ω [rad/s]`.
+    pub x_label: String,
     /// One panel per coordinate.
     pub axes: Vec<Axis>,
-    /// Natural frequencies \[rad/s\] with their names (`ω03`), marked by dashed lines.
+    /// Natural frequencies (in the x axis's unit) with their names (`ω03`), marked by dashed
+    /// lines, and the unit their values are listed in (`rad/s`).
     pub natural: Vec<(String, f64)>,
+    /// The unit of the listed natural frequencies.
+    pub natural_unit: String,
 }
 
 /// One log–log panel per coordinate; dashed lines at the natural frequencies, tagged above the
@@ -222,7 +227,7 @@ pub fn frequency_response(data: &FrequencyResponse<'_>) -> Svg {
         let lo = lo.max(hi - 8.0);
         let x = Scale::log(lx0, lx1, panel.x0, panel.x0 + w);
         let y = Scale::log(lo, hi, panel.y0 + PANEL_H, panel.y0);
-        panel.draw(&mut svg, "", (&x, "ω [rad/s]"), (&y, &axis.unit));
+        panel.draw(&mut svg, "", (&x, &data.x_label), (&y, &axis.unit));
         svg.text(
             panel.x0 + w + 12.0,
             panel.y0 + 16.0,
@@ -263,7 +268,7 @@ pub fn frequency_response(data: &FrequencyResponse<'_>) -> Svg {
     let values: Vec<(String, Color)> = data
         .natural
         .iter()
-        .map(|(name, omega)| (format!("{name} = {omega:.3} rad/s"), INK))
+        .map(|(name, omega)| (format!("{name} = {omega:.3} {}", data.natural_unit), INK))
         .collect();
     legend_row(&mut svg, MARGIN_L, y + LINE, right, &values);
     svg

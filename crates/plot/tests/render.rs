@@ -111,6 +111,7 @@ fn frequency_response_clips_out_of_range_data() {
         title: "case".into(),
         subtitle: String::new(),
         omegas: &omegas,
+        x_label: "ω [rad/s]".into(),
         axes: vec![Axis {
             title: "y".into(),
             unit: "|y/u| [m/m]".into(),
@@ -120,6 +121,7 @@ fn frequency_response_clips_out_of_range_data() {
             }],
         }],
         natural: vec![("ω02".into(), 29.8), ("ω01".into(), 30.5)],
+        natural_unit: "rad/s".into(),
     });
     let text = svg.finish();
     assert!(text.contains("clip-path"));

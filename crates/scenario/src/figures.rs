@@ -157,8 +157,10 @@ pub fn frequency_response(
         title,
         subtitle,
         omegas,
+        x_label: "ω [rad/s]".into(),
         axes,
         natural: paper_names(natural),
+        natural_unit: "rad/s".into(),
     })
 }
 
@@ -398,4 +400,59 @@ pub fn map_curves(
         azimuths: azimuths.to_vec(),
         curves,
     }
+}
+
+/// The comfort figure: the point's acceleration PSDs, unweighted and ISO 2631-1 weighted
+/// (vertical with Wk; longitudinal and lateral with Wd), log–log against f, with the model's
+/// natural frequencies (Hz) marked.
+#[must_use]
+pub fn comfort(
+    report: &crate::ComfortReport,
+    natural_hz: &[f64],
+    title: String,
+    subtitle: String,
+) -> Svg {
+    use roverdyn::comfort::{WD, WK};
+    let r = &report.ride;
+    let f = &r.frequency_hz;
+    let weighted = |psd: &[f64], w: &roverdyn::comfort::Weighting| -> Vec<f64> {
+        psd.iter()
+            .zip(f)
+            .map(|(s, f)| s * w.magnitude(*f).powi(2))
+            .collect()
+    };
+    let axis = |title: &str, psd: &[f64], w: &roverdyn::comfort::Weighting| Axis {
+        title: format!("{title} ({})", w.name),
+        unit: "PSD [(m/s²)²/Hz]".into(),
+        curves: vec![
+            Curve {
+                name: "unweighted".into(),
+                values: psd.to_vec(),
+            },
+            Curve {
+                name: "ISO 2631-1 weighted (Wk vertical, Wd horizontal)".into(),
+                values: weighted(psd, w),
+            },
+        ],
+    };
+    let axes = vec![
+        axis("vertical", &r.point[0], &WK),
+        axis("longitudinal", &r.point[1], &WD),
+        axis("lateral", &r.point[2], &WD),
+    ];
+    let n = natural_hz.len();
+    let natural = natural_hz
+        .iter()
+        .enumerate()
+        .map(|(j, f)| (format!("f0{}", n - j), *f))
+        .collect();
+    roverdyn_plot::frequency_response(&FrequencyResponse {
+        title,
+        subtitle,
+        omegas: f,
+        x_label: "f [Hz]".into(),
+        axes,
+        natural,
+        natural_unit: "Hz".into(),
+    })
 }
