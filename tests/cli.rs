@@ -1728,3 +1728,133 @@ fn comfort_plot_draws_the_weighted_spectra() {
     assert_eq!((w, h), svg_size(&svg));
     assert!(inked > 0.2);
 }
+
+/// `check`: exit 1 with the report when a limit fails, 0 when all pass, 2 for a bad limits
+/// file; the values are the analyses' own (the damping check is the smallest ζ of `modal`).
+#[test]
+fn check_exit_codes_and_values() {
+    let out = roverdyn(&["check", "examples/paper.toml", "--format", "json"]);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["pass"], false);
+    let checks = doc["checks"].as_array().unwrap();
+    for c in checks {
+        let keys: Vec<&str> = c.as_object().unwrap().keys().map(String::as_str).collect();
+        assert_eq!(keys, ["name", "value", "limit", "pass", "detail"]);
+    }
+    let value = |name: &str| {
+        checks
+            .iter()
+            .find(|c| c["name"] == name)
+            .unwrap_or_else(|| panic!("{name}"))["value"]
+            .as_f64()
+            .unwrap()
+    };
+    let modal = roverdyn(&["modal", "examples/paper.toml", "--format", "json"]);
+    let modal: serde_json::Value = serde_json::from_slice(&modal.stdout).unwrap();
+    let zeta = modal["damped"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["zeta"].as_f64().unwrap())
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        (value("damping") - zeta).abs() < 1e-12,
+        "the paper's ζ ≈ 0.028"
+    );
+    let omega: Vec<f64> = modal["undamped"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["omega"].as_f64().unwrap())
+        .collect();
+    let gap = omega
+        .windows(2)
+        .map(|w| (w[1] - w[0]) / w[0])
+        .fold(f64::INFINITY, f64::min);
+    assert!((value("separation") - gap).abs() < 1e-12);
+    assert!((value("static sag") - 0.005473).abs() < 1e-6);
+
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let lenient = dir.join("lenient.toml");
+    std::fs::write(
+        &lenient,
+        "min_separation = 0.05\nmin_damping = 0.01\n[ride]\nspeed = [0.5, 1.0]\npoints = 3\nclass = \"A\"\nmax_weighted_rms = 5.0\nmax_lift_ratio = 2.0\n",
+    )
+    .unwrap();
+    let out = roverdyn(&[
+        "check",
+        "examples/paper.toml",
+        "--limits",
+        lenient.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("all checks pass"));
+
+    // A band holding ω03 = 29.81 rad/s = 4.744 Hz fails and names the mode.
+    let band = dir.join("band.toml");
+    std::fs::write(
+        &band,
+        "[[band]]\nname = \"tower\"\nfrom_hz = 4.5\nto_hz = 5.0\n",
+    )
+    .unwrap();
+    let out = roverdyn(&[
+        "check",
+        "examples/paper.toml",
+        "--limits",
+        band.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let line = text.lines().find(|l| l.contains("band tower")).unwrap();
+    assert!(
+        line.contains("FAIL") && line.contains("f_1 = 4.7444 Hz") && line.contains("inside"),
+        "{line}"
+    );
+
+    for (body, needle) in [
+        (
+            "min_damping = -1\n",
+            "min_damping: must be finite and >= 0, got -1",
+        ),
+        ("zz = 1\n", "unknown field `zz`"),
+        (
+            "[ride]\nspeed = [3, 1]\n",
+            "ride.speed: needs 0 < FROM <= TO m/s, got [3, 1]",
+        ),
+        (
+            "[[band]]\nname = \"b\"\nfrom_hz = 5\nto_hz = 4\n",
+            "band 1: needs 0 <= from_hz < to_hz",
+        ),
+        (
+            "[ride]\nmax_weighted_rms = \"high\"\n",
+            "ride.max_weighted_rms: invalid type",
+        ),
+    ] {
+        let bad = dir.join("bad-limits.toml");
+        std::fs::write(&bad, body).unwrap();
+        let out = roverdyn(&[
+            "check",
+            "examples/paper.toml",
+            "--limits",
+            bad.to_str().unwrap(),
+        ]);
+        assert_eq!(out.status.code(), Some(2), "{body}");
+        assert!(out.stdout.is_empty());
+        let message = String::from_utf8(out.stderr).unwrap();
+        assert!(
+            message.contains(needle) && message.contains("bad-limits.toml"),
+            "{body}: {message}"
+        );
+    }
+}

@@ -1,7 +1,8 @@
 //! Fuzzing campaign of the `roverdyn` command, on the stable toolchain: generated and mutated
 //! model files, scenario files, profile CSVs and flags for every subcommand, run in-process by
-//! `roverdyn_cli::invoke`. Every input must give exit 0 or 2, never a panic; on 2 nothing on
-//! stdout and an `error:` line on stderr; on 0 no NaN, infinity or null printed.
+//! `roverdyn_cli::invoke`. Every input must give exit 0 or 2 (or 1 for a `check` that fails,
+//! with its report), never a panic; on 2 nothing on stdout and an `error:` line on stderr; on 0
+//! (and a check's 1) no NaN, infinity or null printed.
 //!
 //! Inputs are built from a *choice sequence* drawn by proptest (a vector of integers the
 //! builder consumes, 0 when it runs out), so that a failure shrinks to a short sequence, that
@@ -236,7 +237,26 @@ fn build(c: &mut Choices<'_>) -> Case {
         args.push(flag.into());
         args.push(value);
     };
-    match c.below(11) {
+    match c.below(12) {
+        11 => {
+            args.push("check".into());
+            let tower = c.chance(50);
+            args.push(model(c, &mut files, tower));
+            if c.chance(70) {
+                let text = std::fs::read_to_string(root().join("examples/limits.toml"))
+                    .expect("committed limits");
+                let text = if c.chance(60) { mutate(&text, c) } else { text };
+                files.push(("limits.toml".into(), text));
+                push(&mut args, "--limits", "@/limits.toml".into());
+            }
+            if c.chance(50) {
+                push(
+                    &mut args,
+                    "--format",
+                    c.pick(&["text", "json", "yaml"]).into(),
+                );
+            }
+        }
         10 => {
             args.push("comfort".into());
             let tower = c.chance(50);
@@ -500,9 +520,10 @@ fn build(c: &mut Choices<'_>) -> Case {
     Case { args, files }
 }
 
-/// Outcomes of the campaign by subcommand (modal, simulate, frf, map, comfort, other) and exit code
+/// Outcomes of the campaign by subcommand (modal, simulate, frf, map, comfort, check, other) and exit code
 /// (0, 2), for the summary line.
-static COUNTS: [[AtomicUsize; 2]; 6] = [
+static COUNTS: [[AtomicUsize; 2]; 7] = [
+    [AtomicUsize::new(0), AtomicUsize::new(0)],
     [AtomicUsize::new(0), AtomicUsize::new(0)],
     [AtomicUsize::new(0), AtomicUsize::new(0)],
     [AtomicUsize::new(0), AtomicUsize::new(0)],
@@ -512,11 +533,11 @@ static COUNTS: [[AtomicUsize; 2]; 6] = [
 ];
 
 fn count(case: &Case, code: u8) {
-    let command = ["modal", "simulate", "frf", "map", "comfort"]
+    let command = ["modal", "simulate", "frf", "map", "comfort", "check"]
         .iter()
         .position(|c| case.args.first().is_some_and(|a| a == c))
-        .unwrap_or(5);
-    COUNTS[command][usize::from(code != 0)].fetch_add(1, Ordering::Relaxed);
+        .unwrap_or(6);
+    COUNTS[command][usize::from(code == 2)].fetch_add(1, Ordering::Relaxed);
 }
 
 /// Runs a case in a fresh directory and checks the contract; `Err` says what broke.
@@ -545,8 +566,13 @@ fn check(case: &Case, dir: &Path) -> Result<(), String> {
             outcome.stderr.lines().last().unwrap_or_default()
         );
     }
+    let is_check = case.args.first().is_some_and(|a| a == "check");
     match outcome.code {
-        0 => {
+        // `check` exits 1 when a limit fails, with its report on stdout: held to exit 0's rules.
+        1 if is_check && outcome.stdout.is_empty() => {
+            return Err("check exit 1 without its report".into());
+        }
+        0 | 1 if outcome.code == 0 || is_check => {
             let bad = outcome
                 .stdout
                 .split(|ch: char| !(ch.is_ascii_alphanumeric() || ch == '-' || ch == '.'))
@@ -654,15 +680,17 @@ fn generated_inputs_keep_the_contract() {
         }
         panic!("{message}");
     }
-    let summary: Vec<String> = ["modal", "simulate", "frf", "map", "comfort", "other"]
-        .iter()
-        .zip(&COUNTS)
-        .map(|(name, [ok, err])| {
-            let load =
-                |a: &std::sync::atomic::AtomicUsize| a.load(std::sync::atomic::Ordering::Relaxed);
-            format!("{name} {} ok / {} refused", load(ok), load(err))
-        })
-        .collect();
+    let summary: Vec<String> = [
+        "modal", "simulate", "frf", "map", "comfort", "check", "other",
+    ]
+    .iter()
+    .zip(&COUNTS)
+    .map(|(name, [ok, err])| {
+        let load =
+            |a: &std::sync::atomic::AtomicUsize| a.load(std::sync::atomic::Ordering::Relaxed);
+        format!("{name} {} ok / {} refused", load(ok), load(err))
+    })
+    .collect();
     eprintln!(
         "fuzz: {cases} inputs from seed {seed}, no failure ({})",
         summary.join(", ")

@@ -100,6 +100,19 @@ enum Command {
         #[arg(long)]
         plot: Option<PathBuf>,
     },
+    /// Design limits: frequency separation (beating), damping, bands, random-road ride and
+    /// wheel lift, static sag and tilt. Exit 0 when every check passes, 1 when any fails.
+    #[command(allow_negative_numbers = true)]
+    Check {
+        /// The TOML model file.
+        model: PathBuf,
+        /// The limits file (every key optional; defaults: README, "check").
+        #[arg(long)]
+        limits: Option<PathBuf>,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
     /// Frequency response (transmissibility) from road-input patterns to every coordinate.
     #[command(allow_negative_numbers = true, args_override_self = true)]
     Frf(frf::FrfArgs),
@@ -116,7 +129,7 @@ enum Format {
 /// What a command printed and its exit code.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Outcome {
-    /// 0 success, 2 bad input or usage.
+    /// 0 success, 1 a `check` that fails (its report on stdout), 2 bad input or usage.
     pub code: u8,
     /// The text for stdout (empty on an error).
     pub stdout: String,
@@ -166,11 +179,18 @@ where
         }
     };
     let mut warnings = Vec::new();
-    let result = run(&cli, &mut warnings);
+    let result = match &cli.command {
+        Command::Check {
+            model,
+            limits,
+            format,
+        } => check(model, limits.as_deref(), *format),
+        _ => run(&cli, &mut warnings).map(|stdout| (stdout, 0)),
+    };
     let mut stderr: String = warnings.iter().map(|w| format!("warning: {w}\n")).collect();
     match result {
-        Ok(stdout) => Outcome {
-            code: 0,
+        Ok((stdout, code)) => Outcome {
+            code,
             stdout,
             stderr,
         },
@@ -319,10 +339,44 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
             }
             Ok(out)
         }
+        Command::Check { .. } => unreachable!("check is run by invoke"),
         Command::Simulate(args) => simulate::run(args, warnings),
         Command::Frf(args) => frf::run(args),
         Command::Map(args) => map::run(args),
     }
+}
+
+/// `check`: the report and exit code 0 (every check passes) or 1.
+fn check(
+    model: &std::path::Path,
+    limits: Option<&std::path::Path>,
+    format: Format,
+) -> Result<(String, u8), String> {
+    let limits = match limits {
+        Some(path) => roverdyn_scenario::Limits::from_toml_file(path).map_err(|e| e.to_string())?,
+        None => roverdyn_scenario::Limits::default(),
+    };
+    let platform =
+        roverdyn_scenario::load_platform(model, None, None).map_err(|e| e.to_string())?;
+    let results = roverdyn_scenario::check(&platform, &limits)
+        .map_err(|e| format!("{}: {e}", model.display()))?;
+    if let Some(r) = results
+        .iter()
+        .find(|r| !(r.value.is_finite() && r.limit.is_finite()))
+    {
+        return Err(format!(
+            "{}: check `{}` gave a non-finite value ({}); the model is too ill-conditioned",
+            model.display(),
+            r.name,
+            r.value
+        ));
+    }
+    let code = u8::from(!results.iter().all(|r| r.pass));
+    let out = match format {
+        Format::Text => roverdyn_scenario::check_text(model, &results),
+        Format::Json => roverdyn_scenario::check_json(&results),
+    };
+    Ok((out, code))
 }
 
 /// `x,y,z` \[m\] of `--point`.

@@ -80,42 +80,45 @@ impl Section {
 }
 
 impl Weighting {
-    /// The weighting's second-order sections (ω = 2π f).
-    fn sections(&self) -> Vec<Section> {
+    /// The weighting's second-order sections (ω = 2π f): the band limits always, the a–v
+    /// transition and the upward step when the weighting has them.
+    fn sections(&self) -> impl Iterator<Item = Section> {
         let w = |f: f64| 2.0 * std::f64::consts::PI * f;
         let (w1, w2) = (w(self.f1), w(self.f2));
-        let mut out = vec![
-            // High pass s²/(s² + ω1 s/Q + ω1²).
-            Section {
-                b: [0.0, 0.0, 1.0],
-                a: [w1 * w1, w1 / BUTTERWORTH_Q, 1.0],
-                warp: w1,
-            },
-            // Low pass ω2²/(s² + ω2 s/Q + ω2²).
-            Section {
-                b: [w2 * w2, 0.0, 0.0],
-                a: [w2 * w2, w2 / BUTTERWORTH_Q, 1.0],
-                warp: w2,
-            },
-        ];
-        if let Some((f4, q4)) = self.f4 {
+        // High pass s²/(s² + ω1 s/Q + ω1²), low pass ω2²/(s² + ω2 s/Q + ω2²).
+        let high = Section {
+            b: [0.0, 0.0, 1.0],
+            a: [w1 * w1, w1 / BUTTERWORTH_Q, 1.0],
+            warp: w1,
+        };
+        let low = Section {
+            b: [w2 * w2, 0.0, 0.0],
+            a: [w2 * w2, w2 / BUTTERWORTH_Q, 1.0],
+            warp: w2,
+        };
+        let transition = self.f4.map(|(f4, q4)| {
             let w4 = w(f4);
             let b1 = self.f3.map_or(0.0, |f3| 1.0 / w(f3));
-            out.push(Section {
+            Section {
                 b: [1.0, b1, 0.0],
                 a: [1.0, 1.0 / (q4 * w4), 1.0 / (w4 * w4)],
                 warp: w4,
-            });
-        }
-        if let (Some((f5, q5)), Some((f6, q6))) = (self.f5, self.f6) {
-            let (w5, w6) = (w(f5), w(f6));
-            out.push(Section {
-                b: [w5 * w5, w5 / q5, 1.0],
-                a: [w6 * w6, w6 / q6, 1.0],
-                warp: (w5 * w6).sqrt(),
-            });
-        }
-        out
+            }
+        });
+        let step = match (self.f5, self.f6) {
+            (Some((f5, q5)), Some((f6, q6))) => {
+                let (w5, w6) = (w(f5), w(f6));
+                Some(Section {
+                    b: [w5 * w5, w5 / q5, 1.0],
+                    a: [w6 * w6, w6 / q6, 1.0],
+                    warp: (w5 * w6).sqrt(),
+                })
+            }
+            _ => None,
+        };
+        [Some(high), Some(low), transition, step]
+            .into_iter()
+            .flatten()
     }
 
     /// H(i 2π f): the complex weighting at frequency `f` \[Hz\].
@@ -123,7 +126,6 @@ impl Weighting {
     pub fn response(&self, f: f64) -> Complex<f64> {
         let s = Complex::new(0.0, 2.0 * std::f64::consts::PI * f);
         self.sections()
-            .iter()
             .fold(Complex::new(self.gain, 0.0), |h, section| h * section.at(s))
     }
 
@@ -140,11 +142,7 @@ impl Weighting {
     /// transformed without prewarping).
     #[must_use]
     pub fn digital(&self, fs: f64) -> DigitalWeighting {
-        let sections = self
-            .sections()
-            .iter()
-            .map(|s| Biquad::bilinear(s, fs))
-            .collect();
+        let sections = self.sections().map(|s| Biquad::bilinear(&s, fs)).collect();
         DigitalWeighting {
             gain: self.gain,
             sections,

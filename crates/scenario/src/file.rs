@@ -207,33 +207,7 @@ impl ScenarioFile {
     /// [`ScenarioError::Syntax`] with line and column for invalid TOML, an unknown key or a
     /// value of the wrong type.
     pub fn from_toml_str(text: &str, path: &Path) -> Result<Self, ScenarioError> {
-        let syntax = |e: &toml::de::Error, key: String| {
-            let (line, column) = e.span().map_or((1, 1), |s| {
-                let before = &text[..s.start.min(text.len())];
-                (
-                    before.matches('\n').count() + 1,
-                    before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1,
-                )
-            });
-            let message = e.message().trim();
-            ScenarioError::Syntax {
-                path: path.to_path_buf(),
-                line,
-                column,
-                message: if key.is_empty() {
-                    message.to_string()
-                } else {
-                    format!("{key}: {message}")
-                },
-            }
-        };
-        let deserializer =
-            toml::Deserializer::parse(text).map_err(|e| syntax(&e, String::new()))?;
-        serde_path_to_error::deserialize(deserializer).map_err(|e| {
-            // An unknown key is named by the message already: name only its table.
-            let unknown = e.inner().message().starts_with("unknown field");
-            syntax(e.inner(), key_path(e.path(), unknown))
-        })
+        parse_toml(text, path)
     }
 
     /// Reads and parses a scenario file.
@@ -247,6 +221,39 @@ impl ScenarioFile {
         })?;
         Self::from_toml_str(&text, path)
     }
+}
+
+/// Parses TOML text into `T`; an error names the line, column and key.
+pub(crate) fn parse_toml<T: serde::de::DeserializeOwned>(
+    text: &str,
+    path: &Path,
+) -> Result<T, ScenarioError> {
+    let syntax = |e: &toml::de::Error, key: String| {
+        let (line, column) = e.span().map_or((1, 1), |s| {
+            let before = &text[..s.start.min(text.len())];
+            (
+                before.matches('\n').count() + 1,
+                before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1,
+            )
+        });
+        let message = e.message().trim();
+        ScenarioError::Syntax {
+            path: path.to_path_buf(),
+            line,
+            column,
+            message: if key.is_empty() {
+                message.to_string()
+            } else {
+                format!("{key}: {message}")
+            },
+        }
+    };
+    let deserializer = toml::Deserializer::parse(text).map_err(|e| syntax(&e, String::new()))?;
+    serde_path_to_error::deserialize(deserializer).map_err(|e| {
+        // An unknown key is named by the message already: name only its table.
+        let unknown = e.inner().message().starts_with("unknown field");
+        syntax(e.inner(), key_path(e.path(), unknown))
+    })
 }
 
 /// The key of a value, `excitation.amplitude` or `simulation.initial.y` (`[i]` for a list's

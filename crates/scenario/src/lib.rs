@@ -39,6 +39,7 @@
 //! ```
 #![deny(missing_docs)]
 
+mod check;
 mod comfort;
 mod csv;
 mod error;
@@ -51,6 +52,9 @@ pub mod numbers;
 mod plan;
 mod road;
 
+pub use check::{
+    Band, CheckResult, Envelope, Limits, RideLimits, StaticLimits, check, check_json, check_text,
+};
 pub use comfort::{BodyName, ComfortReport, ComfortRequest};
 pub use csv::{STREAM_BLOCK, SimulateCsv, StreamedRun, frf_csv};
 pub use error::{Place, ScenarioError};
