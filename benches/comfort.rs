@@ -1,6 +1,8 @@
-//! Criterion benchmark of the random-road ride (group `comfort`): one speed, 2000 frequencies,
-//! on the tower model (6 DOF) with the payload's acceleration, as `roverdyn comfort` computes
-//! it. Run: `cargo bench --bench comfort` (README, "Benchmarks").
+//! Criterion benchmarks of the designer's commands: the random-road ride (group `comfort`): one
+//! speed, 2000 frequencies, on the paper platform and the tower model (6 DOF) with the
+//! payload's acceleration, as `roverdyn comfort` computes it; and the sensitivities of the
+//! paper platform to all its parameters (group `sensitivity`). Run: `cargo bench --bench
+//! comfort` (README, "Benchmarks").
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use roverdyn::comfort::{Point, RandomRoad, ride};
@@ -32,6 +34,11 @@ fn comfort(c: &mut Criterion) {
         });
     }
     group.finish();
+    let text =
+        roverdyn_scenario::ModelText::read(&root.join("examples/paper.toml")).expect("a model");
+    c.bench_function("sensitivity/paper_all_parameters", |b| {
+        b.iter(|| roverdyn_scenario::sensitivity(black_box(&text)))
+    });
 }
 
 criterion_group!(benches, comfort);

@@ -1858,3 +1858,36 @@ fn check_exit_codes_and_values() {
         );
     }
 }
+
+#[test]
+fn sensitivity_json_keeps_its_keys() {
+    let out = roverdyn(&["sensitivity", "examples/tower.toml", "--format", "json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let keys: Vec<&str> = doc
+        .as_object()
+        .unwrap()
+        .keys()
+        .map(String::as_str)
+        .collect();
+    assert_eq!(keys, ["parameters", "d_omega", "d_zeta", "d_re", "d_im"]);
+    let parameters = doc["parameters"].as_array().unwrap();
+    assert!(parameters.iter().any(|p| p == "tower.mount.w1.stiffness"));
+    for key in ["d_omega", "d_zeta", "d_re", "d_im"] {
+        let rows = doc[key].as_array().unwrap();
+        assert_eq!(rows.len(), 6, "{key}: one row per mode");
+        assert!(
+            rows.iter()
+                .all(|r| r.as_array().unwrap().len() == parameters.len())
+        );
+    }
+    let bad = Path::new(env!("CARGO_TARGET_TMPDIR")).join("bad-model.toml");
+    std::fs::write(&bad, "[body]\nmass = \"heavy\"\n").unwrap();
+    let out = roverdyn(&["sensitivity", bad.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+}

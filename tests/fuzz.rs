@@ -237,7 +237,19 @@ fn build(c: &mut Choices<'_>) -> Case {
         args.push(flag.into());
         args.push(value);
     };
-    match c.below(12) {
+    match c.below(13) {
+        12 => {
+            args.push("sensitivity".into());
+            let tower = c.chance(50);
+            args.push(model(c, &mut files, tower));
+            if c.chance(50) {
+                push(
+                    &mut args,
+                    "--format",
+                    c.pick(&["text", "json", "csv"]).into(),
+                );
+            }
+        }
         11 => {
             args.push("check".into());
             let tower = c.chance(50);
@@ -520,9 +532,11 @@ fn build(c: &mut Choices<'_>) -> Case {
     Case { args, files }
 }
 
-/// Outcomes of the campaign by subcommand (modal, simulate, frf, map, comfort, check, other) and exit code
+/// Outcomes of the campaign by subcommand (modal, simulate, frf, map, comfort, check,
+/// sensitivity, other) and exit code
 /// (0, 2), for the summary line.
-static COUNTS: [[AtomicUsize; 2]; 7] = [
+static COUNTS: [[AtomicUsize; 2]; 8] = [
+    [AtomicUsize::new(0), AtomicUsize::new(0)],
     [AtomicUsize::new(0), AtomicUsize::new(0)],
     [AtomicUsize::new(0), AtomicUsize::new(0)],
     [AtomicUsize::new(0), AtomicUsize::new(0)],
@@ -533,10 +547,18 @@ static COUNTS: [[AtomicUsize; 2]; 7] = [
 ];
 
 fn count(case: &Case, code: u8) {
-    let command = ["modal", "simulate", "frf", "map", "comfort", "check"]
-        .iter()
-        .position(|c| case.args.first().is_some_and(|a| a == c))
-        .unwrap_or(6);
+    let command = [
+        "modal",
+        "simulate",
+        "frf",
+        "map",
+        "comfort",
+        "check",
+        "sensitivity",
+    ]
+    .iter()
+    .position(|c| case.args.first().is_some_and(|a| a == c))
+    .unwrap_or(7);
     COUNTS[command][usize::from(code == 2)].fetch_add(1, Ordering::Relaxed);
 }
 

@@ -113,6 +113,15 @@ enum Command {
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
+    /// Sensitivities of the natural frequencies, damping ratios and damped eigenvalues to every
+    /// parameter of the model file (key paths as in the file, per unit as written).
+    Sensitivity {
+        /// The TOML model file.
+        model: PathBuf,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
     /// Frequency response (transmissibility) from road-input patterns to every coordinate.
     #[command(allow_negative_numbers = true, args_override_self = true)]
     Frf(frf::FrfArgs),
@@ -340,6 +349,20 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
             Ok(out)
         }
         Command::Check { .. } => unreachable!("check is run by invoke"),
+        Command::Sensitivity { model, format } => {
+            let text = roverdyn_scenario::ModelText::read(model).map_err(|e| e.to_string())?;
+            let s = roverdyn_scenario::sensitivity(&text).map_err(|e| e.to_string())?;
+            if !s.is_finite() {
+                return Err(format!(
+                    "{}: a sensitivity is not finite; the model is too ill-conditioned",
+                    model.display()
+                ));
+            }
+            Ok(match format {
+                Format::Text => s.text(model),
+                Format::Json => s.to_json(),
+            })
+        }
         Command::Simulate(args) => simulate::run(args, warnings),
         Command::Frf(args) => frf::run(args),
         Command::Map(args) => map::run(args),

@@ -13,7 +13,8 @@
 //!   [`SimulateCsv`] (the `simulate` CSV, whole or streamed block by block), [`frf_csv`],
 //!   and the modal map ([`map`]: grid, analysis per point on every core, CSV, closest
 //!   approach), [`ComfortReport`] (the `comfort` document: random-road ride, ISO 2631-1
-//!   weighted);
+//!   weighted), [`Sensitivity`] (`sensitivity`: ∂ω, ∂ζ, ∂s for every parameter of the model
+//!   file by its key path), [`check`] (`check`: design limits, pass/fail);
 //! - `figures` (feature `figures`): the commands' figures from these results, drawn by
 //!   roverdyn-plot.
 //!
@@ -51,6 +52,7 @@ mod modal;
 pub mod numbers;
 mod plan;
 mod road;
+mod sensitivity;
 
 pub use check::{
     Band, CheckResult, Envelope, Limits, RideLimits, StaticLimits, check, check_json, check_text,
@@ -65,3 +67,4 @@ pub use file::{
 pub use modal::{DampedEntry, ModalReport, TowerEntry, UndampedEntry, check_finite, text};
 pub use plan::{Overrides, Scenario, load_platform, parse_coordinates};
 pub use road::{RoadSpec, describe_road};
+pub use sensitivity::{ModelText, Parameter, Sensitivity, sensitivity};
