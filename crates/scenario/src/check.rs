@@ -633,6 +633,12 @@ pub fn check_json(results: &[CheckResult]) -> String {
 #[must_use]
 pub fn check_text(model: &Path, results: &[CheckResult]) -> String {
     let mut out = format!("roverdyn check: {}\n\n", model.display());
+    let width = results
+        .iter()
+        .map(|r| r.name.chars().count())
+        .max()
+        .unwrap_or(0)
+        .max(18);
     for r in results {
         let relation = if r.name.starts_with("band ") {
             "outside"
@@ -643,7 +649,7 @@ pub fn check_text(model: &Path, results: &[CheckResult]) -> String {
         };
         let _ = writeln!(
             out,
-            "  {:<18} {:>12.6} {relation} {:<10} {}  {}",
+            "  {:<width$} {:>12.6} {relation:>7} {:<10} {}  {}",
             r.name,
             r.value,
             r.limit,
