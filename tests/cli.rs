@@ -1891,3 +1891,92 @@ fn sensitivity_json_keeps_its_keys() {
     assert_eq!(out.status.code(), Some(2));
     assert!(out.stdout.is_empty());
 }
+
+/// `tune`: the dampers of the paper platform raised until every mode has ζ ≥ 0.2, by the
+/// smallest change; the written model passes `check`; an impossible limit exits 1 and writes
+/// nothing; a free key that matches nothing exits 2.
+#[test]
+fn tune_meets_the_limits_with_the_smallest_change() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let tuned = dir.join("tuned.toml");
+    let _ = std::fs::remove_file(&tuned);
+    let out = roverdyn(&[
+        "tune",
+        "examples/paper.toml",
+        "--limits",
+        "examples/damping.toml",
+        "--free",
+        "examples/free.toml",
+        "--output",
+        tuned.to_str().unwrap(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    let check = roverdyn(&[
+        "check",
+        tuned.to_str().unwrap(),
+        "--limits",
+        "examples/damping.toml",
+        "--format",
+        "json",
+    ]);
+    assert_eq!(check.status.code(), Some(0), "the tuned model passes check");
+    let doc: serde_json::Value = serde_json::from_slice(&check.stdout).unwrap();
+    let damping = doc["checks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|c| c["name"] == "damping")
+        .unwrap()["value"]
+        .as_f64()
+        .unwrap();
+    // The smallest change: ζ lands on its limit, not beyond it.
+    assert!((0.2..0.2005).contains(&damping), "{damping}");
+
+    let impossible = dir.join("impossible.toml");
+    std::fs::write(
+        &impossible,
+        "min_damping = 0.99\n[ride]\npoints = 2\nspeed = [0.5, 1.0]\n",
+    )
+    .unwrap();
+    let missing = dir.join("not-written.toml");
+    let _ = std::fs::remove_file(&missing);
+    let out = roverdyn(&[
+        "tune",
+        "examples/paper.toml",
+        "--limits",
+        impossible.to_str().unwrap(),
+        "--free",
+        "examples/free.toml",
+        "--output",
+        missing.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        String::from_utf8_lossy(&out.stdout)
+            .contains("no design within the bounds passes: damping")
+    );
+    assert!(!missing.exists());
+
+    let free = dir.join("free-bad.toml");
+    std::fs::write(
+        &free,
+        "[[free]]\nkeys = [\"suspension.*.springiness\"]\nmin = 1.0\nmax = 2.0\n",
+    )
+    .unwrap();
+    let out = roverdyn(&[
+        "tune",
+        "examples/paper.toml",
+        "--free",
+        free.to_str().unwrap(),
+        "--output",
+        missing.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("match no parameter of the model"));
+    assert!(out.stdout.is_empty());
+}

@@ -1,6 +1,7 @@
 //! Shared proptest strategies for the workspace-wide property tests: random valid platforms
 //! and random linear systems of any size.
 
+pub mod design;
 pub mod limits;
 pub mod ride;
 

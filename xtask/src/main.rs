@@ -7,6 +7,7 @@
 //!   (`tests/fuzz.rs` in release mode): J processes of N/J inputs each, seeds S, S+1, …
 
 mod comfort;
+mod design;
 mod figures;
 mod multibody;
 mod roads;

@@ -250,6 +250,13 @@ fn validate(root: &Path) -> Result<bool, roverdyn::Error> {
     ok &= crate::multibody::run(root)?;
     ok &= crate::roads::run()?;
     ok &= crate::comfort::run(root)?;
+    match crate::design::run(root) {
+        Ok(passed) => ok &= passed,
+        Err(e) => {
+            println!("  design commands: {e}  FAIL");
+            ok = false;
+        }
+    }
     if ok {
         println!("\nvalidate: all checks passed");
     }

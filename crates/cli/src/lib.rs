@@ -113,6 +113,22 @@ enum Command {
         #[arg(long, value_enum, default_value_t = Format::Text)]
         format: Format,
     },
+    /// Change the free parameters until `check` passes (Nelder-Mead, the smallest change among
+    /// passing designs) and write the tuned model; exit 1 when no design within the bounds
+    /// passes.
+    Tune {
+        /// The TOML model file.
+        model: PathBuf,
+        /// The limits file (as for `check`; defaults when omitted).
+        #[arg(long)]
+        limits: Option<PathBuf>,
+        /// The free parameters: [[free]] groups with keys, min, max.
+        #[arg(long)]
+        free: PathBuf,
+        /// Where the tuned model file goes.
+        #[arg(long)]
+        output: PathBuf,
+    },
     /// Sensitivities of the natural frequencies, damping ratios and damped eigenvalues to every
     /// parameter of the model file (key paths as in the file, per unit as written).
     Sensitivity {
@@ -194,6 +210,12 @@ where
             limits,
             format,
         } => check(model, limits.as_deref(), *format),
+        Command::Tune {
+            model,
+            limits,
+            free,
+            output,
+        } => tune(model, limits.as_deref(), free, output),
         _ => run(&cli, &mut warnings).map(|stdout| (stdout, 0)),
     };
     let mut stderr: String = warnings.iter().map(|w| format!("warning: {w}\n")).collect();
@@ -348,7 +370,9 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
             }
             Ok(out)
         }
-        Command::Check { .. } => unreachable!("check is run by invoke"),
+        Command::Check { .. } | Command::Tune { .. } => {
+            unreachable!("check and tune are run by invoke")
+        }
         Command::Sensitivity { model, format } => {
             let text = roverdyn_scenario::ModelText::read(model).map_err(|e| e.to_string())?;
             let s = roverdyn_scenario::sensitivity(&text).map_err(|e| e.to_string())?;
@@ -400,6 +424,38 @@ fn check(
         Format::Json => roverdyn_scenario::check_json(&results),
     };
     Ok((out, code))
+}
+
+/// `tune`: the before/after report and exit code 0 (the tuned model, written to `output`,
+/// passes) or 1 (no design within the bounds passes; nothing written).
+fn tune(
+    model: &std::path::Path,
+    limits: Option<&std::path::Path>,
+    free: &std::path::Path,
+    output: &std::path::Path,
+) -> Result<(String, u8), String> {
+    let limits = match limits {
+        Some(path) => roverdyn_scenario::Limits::from_toml_file(path).map_err(|e| e.to_string())?,
+        None => roverdyn_scenario::Limits::default(),
+    };
+    let free = roverdyn_scenario::FreeFile::from_toml_file(free).map_err(|e| e.to_string())?;
+    let text = roverdyn_scenario::ModelText::read(model).map_err(|e| e.to_string())?;
+    let tuned = roverdyn_scenario::tune(&text, &limits, &free)
+        .map_err(|e| format!("{}: {e}", model.display()))?;
+    let mut report = tuned.text(model);
+    if !tuned.passes() {
+        return Ok((report, 1));
+    }
+    let mut files = output::Outputs::default();
+    let body = format!(
+        "# Tuned by `roverdyn tune` from {} (comments of the original are not kept).\n{}",
+        model.display(),
+        tuned.model.to_toml().map_err(|e| e.to_string())?
+    );
+    files.add(output, body.into_bytes(), "tuned model");
+    files.commit()?;
+    report.push_str(&format!("wrote {}\n", output.display()));
+    Ok((report, 0))
 }
 
 /// `x,y,z` \[m\] of `--point`.

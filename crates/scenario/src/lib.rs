@@ -53,6 +53,7 @@ pub mod numbers;
 mod plan;
 mod road;
 mod sensitivity;
+mod tune;
 
 pub use check::{
     Band, CheckResult, Envelope, Limits, RideLimits, StaticLimits, check, check_json, check_text,
@@ -68,3 +69,4 @@ pub use modal::{DampedEntry, ModalReport, TowerEntry, UndampedEntry, check_finit
 pub use plan::{Overrides, Scenario, load_platform, parse_coordinates};
 pub use road::{RoadSpec, describe_road};
 pub use sensitivity::{ModelText, Parameter, Sensitivity, sensitivity};
+pub use tune::{FreeFile, FreeGroup, Tuned, TunedGroup, tune};

@@ -86,16 +86,23 @@ impl ModelText {
         })
     }
 
+    /// The model file's text (comments are not kept).
+    ///
+    /// # Errors
+    /// [`ScenarioError::Range`] if the table cannot be written (it always can).
+    pub fn to_toml(&self) -> Result<String, ScenarioError> {
+        toml::to_string(&self.table).map_err(|e| ScenarioError::Range {
+            place: self.path.display().to_string(),
+            message: e.to_string(),
+        })
+    }
+
     /// The platform this text describes.
     ///
     /// # Errors
     /// The model's own [`ScenarioError::Model`].
     pub fn platform(&self) -> Result<Platform, ScenarioError> {
-        let text = toml::to_string(&self.table).map_err(|e| ScenarioError::Range {
-            place: self.path.display().to_string(),
-            message: e.to_string(),
-        })?;
-        Ok(Platform::from_toml_str(&text, &self.path)?)
+        Ok(Platform::from_toml_str(&self.to_toml()?, &self.path)?)
     }
 
     /// Every parameter of the file in its order: body, suspensions, tower angles, parts,

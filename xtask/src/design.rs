@@ -1,0 +1,62 @@
+//! `cargo xtask validate`, section 10: the designer's commands. Sensitivities against
+//! central differences of re-analysed models, and `tune` leaving a model that `check` passes.
+//! Every line is a check against a stated bound.
+
+use std::path::Path;
+
+use roverdyn_scenario::{FreeFile, Limits, ModelText, check, tune};
+use roverdyn_suite::design::sensitivity_deviation;
+
+fn line(ok: &mut bool, what: &str, value: f64, bound: f64) {
+    let pass = value <= bound;
+    *ok &= pass;
+    println!(
+        "  {what:<78} {value:>10.2e} <= {bound:.0e}  {}",
+        if pass { "ok" } else { "FAIL" }
+    );
+}
+
+pub fn run(root: &Path) -> Result<bool, roverdyn_scenario::ScenarioError> {
+    println!("\n10. Design commands: sensitivities, tune and check");
+    let mut ok = true;
+    for name in ["paper.toml", "tower.toml"] {
+        let text = ModelText::read(&root.join("examples").join(name))?;
+        line(
+            &mut ok,
+            &format!(
+                "sensitivity of {name}: analytic vs central differences (of its mode's largest)"
+            ),
+            sensitivity_deviation(&text),
+            1e-6,
+        );
+    }
+    let text = ModelText::read(&root.join("examples/paper.toml"))?;
+    let limits = Limits::from_toml_file(&root.join("examples/damping.toml"))?;
+    let free = FreeFile::from_toml_file(&root.join("examples/free.toml"))?;
+    let tuned = tune(&text, &limits, &free)?;
+    let after = check(&tuned.model.platform()?, &limits)?;
+    let failing = after.iter().filter(|r| !r.pass).count();
+    line(
+        &mut ok,
+        "tune examples/paper.toml (dampers, examples/damping.toml): checks failing after",
+        failing as f64,
+        0.0,
+    );
+    let zeta = after
+        .iter()
+        .find(|r| r.name == "damping")
+        .map_or(f64::NAN, |r| r.value);
+    line(
+        &mut ok,
+        &format!("  smallest change: the least zeta {zeta:.6} above its limit 0.2 by (relative)"),
+        (zeta - 0.2) / 0.2,
+        5e-3,
+    );
+    if let Some(g) = tuned.groups.first() {
+        println!(
+            "  tuned dampers: {:.2} N s/m each (were {})",
+            g.after, g.before[0]
+        );
+    }
+    Ok(ok)
+}
