@@ -1980,3 +1980,52 @@ fn tune_meets_the_limits_with_the_smallest_change() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("match no parameter of the model"));
     assert!(out.stdout.is_empty());
 }
+
+/// `report`: one self-contained page with every section, its figures inline.
+#[test]
+fn report_is_one_self_contained_page() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    for (model, svgs, map) in [
+        ("examples/tower.toml", 4, true),
+        ("examples/paper.toml", 3, false),
+    ] {
+        let path = dir.join("report.html");
+        let out = roverdyn(&["report", model, "--output", path.to_str().unwrap()]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let html = std::fs::read_to_string(&path).unwrap();
+        assert!(html.starts_with("<!DOCTYPE html>") && html.trim_end().ends_with("</html>"));
+        for heading in [
+            "1. Model",
+            "2. Static equilibrium",
+            "3. Analysis I",
+            "4. Analysis II",
+            "5. Mode shapes",
+            "6. Frequency response",
+            "8. Comfort against speed",
+            "9. Design check",
+        ] {
+            assert!(html.contains(heading), "{model}: {heading}");
+        }
+        assert_eq!(
+            html.contains("7. Natural frequencies over the tower"),
+            map,
+            "{model}"
+        );
+        assert_eq!(html.matches("<svg ").count(), svgs, "{model}");
+        // Nothing is loaded from elsewhere (the SVG namespace is a name, not a load).
+        let page = html.replace("xmlns=\"http://www.w3.org/2000/svg\"", "");
+        for external in [
+            "src=", "http://", "https://", "<link", "<script", "url(http",
+        ] {
+            assert!(!page.contains(external), "{model}: {external}");
+        }
+        assert!(
+            html.contains("class=\"fail\">FAIL"),
+            "the examples fail some default limits"
+        );
+    }
+}

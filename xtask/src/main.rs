@@ -3,6 +3,8 @@
 //! - `validate`: roverdyn against the paper's printed values, independent routes against each
 //!   other, and the errata of the printed formulas; exit 1 when a check fails.
 //! - `ci`: what `.ci/run` runs (fmt, clippy, tests, validate, docs), via `$CARGO`.
+//! - `report-screenshot`: `roverdyn report` rendered in headless Chromium, checked not blank and
+//!   free of console errors (Chromium installed by `scripts/install-chromium.sh` if missing)
 //! - `fuzz [--cases N] [--seed S] [--jobs J]`: a long fuzzing campaign of the CLI
 //!   (`tests/fuzz.rs` in release mode): J processes of N/J inputs each, seeds S, S+1, …
 
@@ -11,6 +13,7 @@ mod design;
 mod figures;
 mod multibody;
 mod roads;
+mod screenshot;
 mod validate;
 
 use std::path::PathBuf;
@@ -22,8 +25,11 @@ fn main() -> ExitCode {
         Some("validate") => validate::run(&root()),
         Some("ci") => ci(),
         Some("fuzz") => fuzz(&std::env::args().skip(2).collect::<Vec<_>>()),
+        Some("report-screenshot") => screenshot::run(&root()),
         _ => {
-            eprintln!("usage: cargo xtask <validate|ci|fuzz [--cases N] [--seed S] [--jobs J]>");
+            eprintln!(
+                "usage: cargo xtask <validate|ci|fuzz [--cases N] [--seed S] [--jobs J]|report-screenshot>"
+            );
             ExitCode::from(2)
         }
     }

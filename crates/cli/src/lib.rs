@@ -129,6 +129,18 @@ enum Command {
         #[arg(long)]
         output: PathBuf,
     },
+    /// One self-contained HTML page: the model, its layout, static equilibrium, analyses I and
+    /// II, mode shapes, frequency response, modal map, comfort against speed, the check table.
+    Report {
+        /// The TOML model file.
+        model: PathBuf,
+        /// The limits file (as for `check`; defaults when omitted).
+        #[arg(long)]
+        limits: Option<PathBuf>,
+        /// The HTML file.
+        #[arg(long)]
+        output: PathBuf,
+    },
     /// Sensitivities of the natural frequencies, damping ratios and damped eigenvalues to every
     /// parameter of the model file (key paths as in the file, per unit as written).
     Sensitivity {
@@ -372,6 +384,26 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
         }
         Command::Check { .. } | Command::Tune { .. } => {
             unreachable!("check and tune are run by invoke")
+        }
+        Command::Report {
+            model,
+            limits,
+            output,
+        } => {
+            let limits = match limits {
+                Some(path) => {
+                    roverdyn_scenario::Limits::from_toml_file(path).map_err(|e| e.to_string())?
+                }
+                None => roverdyn_scenario::Limits::default(),
+            };
+            let platform =
+                roverdyn_scenario::load_platform(model, None, None).map_err(|e| e.to_string())?;
+            let html = roverdyn_scenario::html_report(model, &platform, &limits)
+                .map_err(|e| format!("{}: {e}", model.display()))?;
+            let mut files = output::Outputs::default();
+            files.add(output, html.into_bytes(), "report");
+            files.commit()?;
+            Ok(format!("wrote {}\n", output.display()))
         }
         Command::Sensitivity { model, format } => {
             let text = roverdyn_scenario::ModelText::read(model).map_err(|e| e.to_string())?;

@@ -562,3 +562,71 @@ fn draw_part(svg: &mut Svg, part: &Part, project: &impl Fn([f64; 3]) -> (f64, f6
         }
     }
 }
+
+// ---------------------------------------------------------------- layout from above
+
+/// A marked point of the layout drawing.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mark {
+    /// Its label.
+    pub label: String,
+    /// Longitudinal position x \[m\].
+    pub x: f64,
+    /// Lateral position z \[m\].
+    pub z: f64,
+    /// What it is: 0 a suspension (circle), 1 a mount (square), 2 a reference point (cross).
+    pub kind: u8,
+}
+
+/// The layout seen from above: x forward to the right, z (right) down the page; suspensions
+/// as circles, mounts as squares, reference points (S, B, G) as crosses, each labelled; the
+/// platform as the rectangle through its suspensions.
+#[must_use]
+pub fn layout_top(title: &str, marks: &[Mark]) -> Svg {
+    let (width, height) = (560.0, 380.0);
+    let mut svg = Svg::new(width, height);
+    page(&mut svg, title, "seen from above: x forward →, z (right) ↓");
+    let xs = span(marks.iter().map(|m| m.x));
+    let zs = span(marks.iter().map(|m| m.z));
+    let (frame_x, frame_y, frame_w, frame_h) = (40.0, 56.0, width - 80.0, height - 86.0);
+    let margin = 0.15 * (xs.1 - xs.0).max(zs.1 - zs.0).max(1e-3);
+    let scale =
+        (frame_w / (xs.1 - xs.0 + 2.0 * margin)).min(frame_h / (zs.1 - zs.0 + 2.0 * margin));
+    let cx = frame_x + frame_w / 2.0 - scale * (xs.0 + xs.1) / 2.0;
+    let cy = frame_y + frame_h / 2.0 - scale * (zs.0 + zs.1) / 2.0;
+    let at = |x: f64, z: f64| (cx + scale * x, cy + scale * z);
+    svg.rect(frame_x, frame_y, frame_w, frame_h, Some(WHITE), Some(INK));
+    let suspensions: Vec<&Mark> = marks.iter().filter(|m| m.kind == 0).collect();
+    if !suspensions.is_empty() {
+        let (x0, x1) = span(suspensions.iter().map(|m| m.x));
+        let (z0, z1) = span(suspensions.iter().map(|m| m.z));
+        let corners = [at(x0, z0), at(x1, z0), at(x1, z1), at(x0, z1), at(x0, z0)];
+        svg.polyline(&corners, &Stroke::solid(color(0), 1.5));
+    }
+    let label = TextStyle {
+        anchor: Anchor::Start,
+        ..NOTE
+    };
+    // Reference points sit close together (S, B, G): their labels are stacked.
+    let mut references = 0.0;
+    for m in marks {
+        let (px, py) = at(m.x, m.z);
+        let lift = if m.kind == 2 {
+            references += 1.0;
+            14.0 * (references - 1.0)
+        } else {
+            0.0
+        };
+        match m.kind {
+            0 => svg.circle(px, py, 6.0, Some(WHITE), &Stroke::solid(color(1), 1.5)),
+            1 => svg.rect(px - 4.0, py - 4.0, 8.0, 8.0, Some(color(2)), None),
+            _ => {
+                let ink = Stroke::solid(INK, 1.2);
+                svg.line(px - 5.0, py - 5.0, px + 5.0, py + 5.0, &ink);
+                svg.line(px - 5.0, py + 5.0, px + 5.0, py - 5.0, &ink);
+            }
+        }
+        svg.text(px + 8.0, py - 6.0 + lift, &m.label, &label);
+    }
+    svg
+}

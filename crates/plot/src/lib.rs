@@ -7,7 +7,8 @@
 //! - [`frequency_response`]: |H(iω)| log–log per coordinate, one curve per input pattern, the
 //!   natural frequencies marked;
 //! - [`modal_map`]: the natural frequencies over the tower's azimuth, one curve per elevation;
-//! - [`mode_shapes`]: every mode drawn from the side and from behind (the paper's Figs. 4–6).
+//! - [`mode_shapes`]: every mode drawn from the side and from behind (the paper's Figs. 4–6);
+//! - [`layout_top`]: the layout from above (suspensions, mounts, reference points).
 //!
 //! Each figure is an SVG document ([`Svg`]); [`encode`] writes it as SVG text or renders it to
 //! PNG with [resvg](https://docs.rs/resvg) and the embedded DejaVu Sans, so both formats show
@@ -23,8 +24,9 @@ use std::sync::{Arc, OnceLock};
 
 pub use axis::{Ticks, decade_label, decimate, range};
 pub use figures::{
-    Axis, Curve, FrequencyResponse, MapCurves, ModalMap, ModeShapes, ModeView, Part, PartKind,
-    RoadTraces, TimeHistory, Trace, frequency_response, modal_map, mode_shapes, time_history,
+    Axis, Curve, FrequencyResponse, MapCurves, Mark, ModalMap, ModeShapes, ModeView, Part,
+    PartKind, RoadTraces, TimeHistory, Trace, frequency_response, layout_top, modal_map,
+    mode_shapes, time_history,
 };
 pub use svg::{Anchor, Color, FONT_FAMILY, Stroke, Svg, TextStyle};
 

@@ -107,6 +107,10 @@ fn coordinate(v: f64) -> f64 {
     v.clamp(-FAR, FAR)
 }
 
+/// Documents made so far in this process: each gets its own number, so that the ids of its
+/// clip paths stay unique when several figures share one HTML page (ids are page-global).
+static DOCUMENTS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
 /// An SVG document under construction. Coordinates in pixels, y down; a text's `y` is its
 /// baseline.
 #[derive(Debug)]
@@ -115,6 +119,7 @@ pub struct Svg {
     width: f64,
     height: f64,
     clips: usize,
+    document: usize,
 }
 
 impl Svg {
@@ -126,6 +131,7 @@ impl Svg {
             width,
             height,
             clips: 0,
+            document: DOCUMENTS.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
         }
     }
 
@@ -230,7 +236,7 @@ impl Svg {
     /// cut at the frame, not drawn along its edge.
     pub fn clipped(&mut self, x: f64, y: f64, w: f64, h: f64, draw: impl FnOnce(&mut Self)) {
         self.clips += 1;
-        let id = format!("clip{}", self.clips);
+        let id = format!("clip{}-{}", self.document, self.clips);
         let _ = writeln!(
             self.body,
             r#"<clipPath id="{id}"><rect x="{x:.1}" y="{y:.1}" width="{w:.1}" height="{h:.1}"/></clipPath><g clip-path="url(#{id})">"#

@@ -51,6 +51,8 @@ pub mod map;
 mod modal;
 pub mod numbers;
 mod plan;
+#[cfg(feature = "figures")]
+mod report;
 mod road;
 mod sensitivity;
 mod tune;
@@ -67,6 +69,8 @@ pub use file::{
 };
 pub use modal::{DampedEntry, ModalReport, TowerEntry, UndampedEntry, check_finite, text};
 pub use plan::{Overrides, Scenario, load_platform, parse_coordinates};
+#[cfg(feature = "figures")]
+pub use report::html_report;
 pub use road::{RoadSpec, describe_road};
 pub use sensitivity::{ModelText, Parameter, Sensitivity, sensitivity};
 pub use tune::{FreeFile, FreeGroup, Tuned, TunedGroup, tune};
