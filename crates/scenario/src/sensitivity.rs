@@ -9,14 +9,15 @@
 //! ∂(ω_j²)/∂p = φ_jᵀ (∂K/∂p − ω_j² ∂M/∂p) φ_j; for the quadratic problem
 //! (s² M + s C + K) x = 0 with symmetric matrices the left vector is x itself, and
 //! ∂s/∂p = −xᵀ (s² ∂M + s ∂C + ∂K) x / xᵀ (2 s M + C) x (plain transposes); ζ = −Re s/|s|.
-//! The matrix derivatives ∂M, ∂C, ∂K are central differences of the derived matrices with
-//! the parameter moved by ±10⁻⁶ of its size: exact to rounding for what the matrices are
-//! linear or quadratic in (stiffnesses, dampings, masses, inertias, positions), O(10⁻¹²) for
-//! the tower's angles.
+//! The matrix derivatives ∂M, ∂C, ∂K are written from the model's structure for the
+//! elements' stiffnesses, dampings and positions, the unsprung masses and the platform's mass
+//! and inertias (`closed_form_derivatives`); the tower's parameters take central differences
+//! of the derived matrices with the parameter moved by ±10⁻⁶ of its size (exact to rounding
+//! for its masses and inertias, which M is linear in; O(10⁻¹²) for the angles).
 
 use std::path::Path;
 
-use nalgebra::{Complex, DMatrix, DVector};
+use nalgebra::{Complex, DMatrix};
 use roverdyn::prelude::*;
 use serde::Serialize;
 
@@ -39,11 +40,13 @@ enum Segment {
     Index(usize),
 }
 
-/// The model file as a TOML table, with its parameters.
+/// The model file as a TOML table, with its parameters (and the platform it describes, once
+/// built).
 #[derive(Debug, Clone)]
 pub struct ModelText {
     table: toml::Table,
     path: std::path::PathBuf,
+    platform: Option<Platform>,
 }
 
 /// Keys whose values are parameters, per table (the model file's schema).
@@ -70,19 +73,22 @@ fn number(v: &toml::Value) -> Option<f64> {
 }
 
 impl ModelText {
-    /// Reads a model file as TOML (the model itself is validated by [`ModelText::platform`]).
+    /// Reads a model file: as TOML, and as the platform it describes.
     ///
     /// # Errors
-    /// [`ScenarioError::Read`] or [`ScenarioError::Syntax`].
+    /// [`ScenarioError::Read`], [`ScenarioError::Syntax`], or the model's own
+    /// [`ScenarioError::Model`].
     pub fn read(path: &Path) -> Result<Self, ScenarioError> {
         let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
             path: path.to_path_buf(),
             source,
         })?;
         let table = crate::file::parse_toml(&text, path)?;
+        let platform = Platform::from_toml_str(&text, path)?;
         Ok(Self {
             table,
             path: path.to_path_buf(),
+            platform: Some(platform),
         })
     }
 
@@ -102,7 +108,10 @@ impl ModelText {
     /// # Errors
     /// The model's own [`ScenarioError::Model`].
     pub fn platform(&self) -> Result<Platform, ScenarioError> {
-        Ok(Platform::from_toml_str(&self.to_toml()?, &self.path)?)
+        match &self.platform {
+            Some(p) => Ok(p.clone()),
+            None => Ok(Platform::from_toml_str(&self.to_toml()?, &self.path)?),
+        }
     }
 
     /// Every parameter of the file in its order: body, suspensions, tower angles, parts,
@@ -183,6 +192,7 @@ impl ModelText {
     #[must_use]
     pub fn with(&self, parameter: &Parameter, value: f64) -> Self {
         let mut copy = self.clone();
+        copy.platform = None;
         let mut node: Option<&mut toml::Value> = None;
         for (k, segment) in parameter.path.iter().enumerate() {
             let next = match (k, segment, node) {
@@ -215,6 +225,98 @@ pub struct Sensitivity {
     pub d_im: Vec<Vec<f64>>,
 }
 
+/// The derivative matrices (∂M, ∂C, ∂K) in `parameter` written from the model's structure,
+/// where they have a closed form: an element's stiffness or damping (∂K or ∂C = g gᵀ, g its
+/// deflection's gradient), its position (∂K = k (∂g gᵀ + g ∂gᵀ), the same for C with c; the
+/// gradient is linear in the position, so ∂g is a difference of two gradients, exactly), an
+/// unsprung mass (∂M = e_w e_wᵀ) and the platform's mass and inertias (∂M = e_y e_yᵀ,
+/// e_φ e_φᵀ, e_θ e_θᵀ, −(e_θ e_φᵀ + e_φ e_θᵀ) for the product). `None` for the tower's
+/// parameters, which take [`matrix_derivatives`].
+fn closed_form_derivatives(
+    layout: &roverdyn::kinematics::Layout,
+    parameter: &Parameter,
+) -> Option<[DMatrix<f64>; 3]> {
+    use roverdyn::kinematics::{Attachment, ElementKind};
+    let n = layout.dof();
+    let inputs = layout.inputs();
+    let zero = || DMatrix::zeros(n, n);
+    let outer = |a: &[f64], b: &[f64]| DMatrix::from_fn(n, n, |i, j| a[i] * b[j]);
+    let unit = |i: usize| {
+        let mut v = vec![0.0; n];
+        v[i] = 1.0;
+        v
+    };
+    let parts: Vec<&str> = parameter.key.split('.').collect();
+    let frame = layout.platform_frame();
+    match parts.as_slice() {
+        ["body", what] => {
+            let (y, theta, phi) = (unit(frame.bounce), unit(frame.pitch), unit(frame.roll));
+            let dm = match *what {
+                "mass" => outer(&y, &y),
+                "roll_inertia" => outer(&phi, &phi),
+                "pitch_inertia" => outer(&theta, &theta),
+                "roll_pitch_product" => -(outer(&theta, &phi) + outer(&phi, &theta)),
+                _ => return None,
+            };
+            Some([dm, zero(), zero()])
+        }
+        ["suspension", label, what] | ["tower", "mount", label, what] => {
+            let mount = parts[0] == "tower";
+            let kind = |k: ElementKind| {
+                layout
+                    .elements()
+                    .iter()
+                    .position(|e| e.kind == k && e.label == *label)
+            };
+            let own = kind(if mount {
+                ElementKind::Mount
+            } else {
+                ElementKind::Suspension
+            })?;
+            let element = |k: usize| &layout.elements()[k];
+            let g = |k: usize| element(k).gradient(n, inputs).0;
+            let gg = |k: usize| outer(&g(k), &g(k));
+            match *what {
+                "stiffness" => Some([zero(), zero(), gg(own)]),
+                "damping" => Some([zero(), gg(own), zero()]),
+                "tire_stiffness" => Some([zero(), zero(), gg(kind(ElementKind::Tire)?)]),
+                "tire_damping" => Some([zero(), gg(kind(ElementKind::Tire)?), zero()]),
+                "unsprung_mass" => {
+                    let index = (0..inputs).find(|&i| {
+                        layout.elements().iter().any(|e| {
+                            e.kind == ElementKind::Tire
+                                && e.label == *label
+                                && e.road_input() == Some(i)
+                        })
+                    })?;
+                    let w = unit(layout.wheel_coordinate(index)?);
+                    Some([outer(&w, &w), zero(), zero()])
+                }
+                "x" | "z" => {
+                    // The element moved by 1 m along the axis: both ends on bodies move.
+                    let mut moved = element(own).clone();
+                    for end in [&mut moved.upper, &mut moved.lower] {
+                        if let Attachment::Body { x, z, .. } = end {
+                            if *what == "x" {
+                                *x += 1.0;
+                            } else {
+                                *z += 1.0;
+                            }
+                        }
+                    }
+                    let (base, shifted) = (g(own), moved.gradient(n, inputs).0);
+                    let dg: Vec<f64> = shifted.iter().zip(&base).map(|(a, b)| a - b).collect();
+                    let sym = outer(&dg, &base) + outer(&base, &dg);
+                    let e = element(own);
+                    Some([zero(), &sym * e.damping, &sym * e.stiffness])
+                }
+                _ => None,
+            }
+        }
+        _ => None,
+    }
+}
+
 /// The derivative matrices (∂M, ∂C, ∂K) of `text` in `parameter`, by central differences.
 fn matrix_derivatives(
     text: &ModelText,
@@ -237,6 +339,16 @@ fn matrix_derivatives(
         d(up.damping(), down.damping()),
         d(up.stiffness(), down.stiffness()),
     ])
+}
+
+/// xᵀ A x for complex x and real A (a plain transpose, no conjugate).
+fn bilinear(x: &[Complex<f64>], a: &DMatrix<f64>) -> Complex<f64> {
+    let mut sum = Complex::new(0.0, 0.0);
+    for (i, xi) in x.iter().enumerate() {
+        let row: Complex<f64> = x.iter().enumerate().map(|(j, xj)| xj * a[(i, j)]).sum();
+        sum += xi * row;
+    }
+    sum
 }
 
 /// The sensitivities of the model in `text` (module docs).
@@ -274,22 +386,27 @@ pub fn sensitivity(text: &ModelText) -> Result<Sensitivity, ScenarioError> {
         vec![Vec::new(); n_damped],
         vec![Vec::new(); n_damped],
     );
+    let layout = roverdyn::kinematics::Layout::of(&platform);
     for p in &parameters {
-        let [dm, dc, dk] = matrix_derivatives(text, p)?;
+        let [dm, dc, dk] = match closed_form_derivatives(&layout, p) {
+            Some(d) => d,
+            None => matrix_derivatives(text, p)?,
+        };
         for (j, mode) in analysis.undamped.iter().enumerate() {
-            let phi = &mode.mass_normalized;
+            let phi: Vec<Complex<f64>> = mode
+                .mass_normalized
+                .iter()
+                .map(|v| Complex::new(*v, 0.0))
+                .collect();
             let lambda = mode.omega * mode.omega;
-            let d_lambda = (phi.transpose() * (&dk - &dm * lambda) * phi)[0];
+            let d_lambda = (bilinear(&phi, &dk) - bilinear(&phi, &dm) * lambda).re;
             d_omega[j].push(d_lambda / (2.0 * mode.omega));
         }
         for (j, mode) in analysis.damped.iter().enumerate() {
             let s = mode.eigenvalue;
-            let x: &DVector<Complex<f64>> = &mode.shape;
-            let complex = |a: &DMatrix<f64>| a.map(|v| Complex::new(v, 0.0));
-            let numerator = complex(&dm) * (s * s) + complex(&dc) * s + complex(&dk);
-            let denominator = complex(m) * (s * 2.0) + complex(c);
-            let top = (x.transpose() * numerator * x)[0];
-            let bottom = (x.transpose() * denominator * x)[0];
+            let x = mode.shape.as_slice();
+            let top = bilinear(x, &dm) * (s * s) + bilinear(x, &dc) * s + bilinear(x, &dk);
+            let bottom = bilinear(x, m) * (s * 2.0) + bilinear(x, c);
             let ds = -top / bottom;
             let norm = s.norm();
             let d_norm = (s.re * ds.re + s.im * ds.im) / norm;
@@ -367,5 +484,38 @@ impl Sensitivity {
             out.push('\n');
         }
         out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every closed-form ∂M, ∂C, ∂K agrees with central differences of the derived matrices
+    /// (the two routes share nothing but the model), on both example models.
+    #[test]
+    fn closed_forms_agree_with_differences_of_the_derived_matrices() {
+        let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
+        let mut closed = 0;
+        for name in ["paper.toml", "tower.toml"] {
+            let text = ModelText::read(&root.join(name)).unwrap();
+            let layout = roverdyn::kinematics::Layout::of(&text.platform().unwrap());
+            for p in text.parameters() {
+                let Some(exact) = closed_form_derivatives(&layout, &p) else {
+                    continue;
+                };
+                closed += 1;
+                let differences = matrix_derivatives(&text, &p).unwrap();
+                for (a, b) in exact.iter().zip(&differences) {
+                    let scale = a.amax().max(b.amax()).max(f64::MIN_POSITIVE);
+                    assert!(
+                        (a - b).amax() <= 1e-6 * scale,
+                        "{name} {}: {a} vs {b}",
+                        p.key
+                    );
+                }
+            }
+        }
+        assert!(closed >= 27 + 24 + 16, "closed forms used: {closed}");
     }
 }
