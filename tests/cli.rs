@@ -2029,3 +2029,30 @@ fn report_is_one_self_contained_page() {
         );
     }
 }
+
+/// The fuzzing campaign found a dopri5 run heading for ~10¹⁴ steps (it computed for hours):
+/// the number of steps is bounded, so such a run ends with exit 2 and a message saying why.
+#[test]
+fn dopri5_work_is_bounded() {
+    let out = roverdyn(&[
+        "simulate",
+        "examples/paper.toml",
+        "--method",
+        "dopri5",
+        "--duration",
+        "0.002",
+        "--road",
+        "harmonic",
+        "--amplitude",
+        "0.02",
+        "--omega",
+        "1e9",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    let message = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        message.contains("dopri5 took more than 1002000 steps"),
+        "{message}"
+    );
+}

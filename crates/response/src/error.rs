@@ -68,6 +68,23 @@ pub enum ResponseError {
         /// Absolute tolerance.
         atol: f64,
     },
+    /// dopri5 needed more steps than a run of this many samples may take (tolerances too tight
+    /// for double precision, or an excitation faster than the output can follow).
+    #[error(
+        "dopri5 took more than {limit} steps by t = {t} s for {samples} output intervals: the tolerances rtol = {rtol:e}, atol = {atol:e} or the excitation ask for more work than a run may take; loosen them or use --method exact"
+    )]
+    TooManySteps {
+        /// Time reached.
+        t: f64,
+        /// The limit on steps.
+        limit: usize,
+        /// Output intervals of the run.
+        samples: usize,
+        /// Relative tolerance.
+        rtol: f64,
+        /// Absolute tolerance.
+        atol: f64,
+    },
     /// A frequency sweep's settings are invalid.
     #[error(
         "frequency range must satisfy 0 < from < to and points >= 2, got from = {from}, to = {to}, points = {points}"

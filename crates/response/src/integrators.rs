@@ -199,6 +199,14 @@ pub(crate) fn next_breakpoint(breakpoints: &[f64], t: f64) -> Option<&f64> {
 /// Smallest step dopri5 accepts, relative to the output interval.
 const MIN_RELATIVE_STEP: f64 = 1e-14;
 
+/// Most dopri5 steps (accepted or rejected) a run may take: this many…
+pub const DOPRI5_BASE_STEPS: usize = 1_000_000;
+/// …plus this many per output interval. An ordinary run takes a few steps per interval or
+/// fewer; beyond the limit the tolerances or the excitation cannot be met in any reasonable
+/// time (the fuzzing campaign found a run heading for ~10¹⁴ steps), and the run stops with
+/// [`ResponseError::TooManySteps`] instead of computing for hours.
+pub const DOPRI5_STEPS_PER_INTERVAL: usize = 1000;
+
 /// Dormand–Prince 5(4) with dense output; `tolerances` = (rtol, atol). The step is shortened to
 /// land on every time in `breakpoints` (ascending), so no step crosses one.
 pub(crate) fn dopri5(
@@ -257,7 +265,19 @@ pub(crate) fn dopri5(
     h = h.min(dt);
     let (mut t, mut next_sample) = (0.0, 1usize);
     let mut factor_limit = 10.0;
+    let limit = DOPRI5_BASE_STEPS.saturating_add(DOPRI5_STEPS_PER_INTERVAL.saturating_mul(steps));
+    let mut taken = 0usize;
     while next_sample <= steps && !rec.failed() {
+        taken += 1;
+        if taken > limit {
+            return Err(ResponseError::TooManySteps {
+                t,
+                limit,
+                samples: steps,
+                rtol,
+                atol,
+            });
+        }
         if h < MIN_RELATIVE_STEP * dt.max(t) {
             return Err(ResponseError::StepTooSmall {
                 t,
