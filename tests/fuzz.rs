@@ -573,7 +573,24 @@ fn check(case: &Case, dir: &Path) -> Result<(), String> {
     let args: Vec<String> = std::iter::once("roverdyn".to_string())
         .chain(case.args.iter().map(|a| a.replace('@', &place)))
         .collect();
-    let outcome = std::panic::catch_unwind(|| roverdyn_cli::invoke(args.clone())).map_err(|p| {
+    // Each case runs on its own thread under a watchdog: a case that computes for more than
+    // ROVERDYN_FUZZ_TIMEOUT seconds (default 120) is a failure too (a campaign once hung for
+    // 1.5 h on one dopri5 run), saved like a panic; its thread is left behind.
+    let limit = std::env::var("ROVERDYN_FUZZ_TIMEOUT")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(120u64);
+    let (send, receive) = std::sync::mpsc::channel();
+    let thread_args = args.clone();
+    std::thread::spawn(move || {
+        let outcome = std::panic::catch_unwind(|| roverdyn_cli::invoke(thread_args));
+        let _ = send.send(outcome);
+    });
+    let outcome = match receive.recv_timeout(std::time::Duration::from_secs(limit)) {
+        Ok(outcome) => outcome,
+        Err(_) => return Err(format!("no answer within {limit} s")),
+    };
+    let outcome = outcome.map_err(|p| {
         let message = p
             .downcast_ref::<String>()
             .cloned()
@@ -703,7 +720,14 @@ fn generated_inputs_keep_the_contract() {
         panic!("{message}");
     }
     let summary: Vec<String> = [
-        "modal", "simulate", "frf", "map", "comfort", "check", "other",
+        "modal",
+        "simulate",
+        "frf",
+        "map",
+        "comfort",
+        "check",
+        "sensitivity",
+        "other",
     ]
     .iter()
     .zip(&COUNTS)
