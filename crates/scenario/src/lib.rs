@@ -4,7 +4,7 @@
 //! settings over it, builds the road and writes the same documents as the CLI.
 //!
 //! - [`ScenarioFile`]: the scenario file's schema (`[simulation]`, `[excitation]`, `[slew]`),
-//!   serde both ways, unknown keys rejected with line and column;
+//!   serde both ways, unknown keys and wrong types rejected with line, column and key;
 //! - [`Overrides`] and [`Scenario::resolve`]: flags merged over a file (a flag wins; the file's
 //!   paths are relative to its folder), the model loaded, options, road and slew built;
 //! - [`RoadSpec`]: a road by its parameters, built into an excitation for a platform (a
@@ -14,9 +14,10 @@
 //!   and the modal map ([`map`]: grid, analysis per point on every core, CSV, closest
 //!   approach), [`ComfortReport`] (the `comfort` document: random-road ride, ISO 2631-1
 //!   weighted), [`Sensitivity`] (`sensitivity`: ∂ω, ∂ζ, ∂s for every parameter of the model
-//!   file by its key path), [`check`] (`check`: design limits, pass/fail);
+//!   file by its key path), [`check`] (`check`: design limits, pass/fail), [`tune`] (`tune`:
+//!   the free parameters changed, least, until `check` passes);
 //! - `figures` (feature `figures`): the commands' figures from these results, drawn by
-//!   roverdyn-plot.
+//!   roverdyn-plot, and `html_report` (`report`: one self-contained HTML page).
 //!
 //! ```
 //! use std::path::Path;
