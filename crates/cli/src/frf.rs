@@ -80,18 +80,7 @@ pub fn run(args: &FrfArgs) -> Result<String, String> {
             .iter()
             .map(|m| m.omega)
             .collect();
-        let curves: Vec<(String, Vec<Vec<f64>>)> = patterns
-            .iter()
-            .zip(&h)
-            .map(|(p, hp)| {
-                (
-                    p.name(),
-                    (0..omegas.len())
-                        .map(|k| (0..n).map(|i| hp[k * n + i].norm()).collect())
-                        .collect(),
-                )
-            })
-            .collect();
+        let curves = plot::pattern_magnitudes(&patterns, &h, omegas.len(), n);
         let title = format!(
             "{} — transmissibility from road input",
             plot::case_name(&args.model)

@@ -302,14 +302,7 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
                         "analysis I, modes in ascending frequency{angles}; at rest dashed, in the mode solid (displacements enlarged)"
                     ),
                 );
-                let bytes = plot::encode(path, &svg)
-                    .map_err(|e| format!("--plot {}: {e}", path.display()))?;
-                let mut files = output::Outputs::default();
-                files.add(path, bytes, "plot");
-                files.commit()?;
-                if *format == Format::Text {
-                    out.push_str(&format!("\nwrote {}\n", path.display()));
-                }
+                write_plot(path, &svg, *format, &mut out)?;
             }
             Ok(out)
         }
@@ -371,14 +364,7 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
                         roverdyn::comfort::comfort_label(total)
                     ),
                 );
-                let bytes = plot::encode(path, &svg)
-                    .map_err(|e| format!("--plot {}: {e}", path.display()))?;
-                let mut files = output::Outputs::default();
-                files.add(path, bytes, "plot");
-                files.commit()?;
-                if *format == Format::Text {
-                    out.push_str(&format!("\nwrote {}\n", path.display()));
-                }
+                write_plot(path, &svg, *format, &mut out)?;
             }
             Ok(out)
         }
@@ -390,12 +376,7 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
             limits,
             output,
         } => {
-            let limits = match limits {
-                Some(path) => {
-                    roverdyn_scenario::Limits::from_toml_file(path).map_err(|e| e.to_string())?
-                }
-                None => roverdyn_scenario::Limits::default(),
-            };
+            let limits = load_limits(limits.as_deref())?;
             let platform =
                 roverdyn_scenario::load_platform(model, None, None).map_err(|e| e.to_string())?;
             let html = roverdyn_scenario::html_report(model, &platform, &limits)
@@ -425,16 +406,38 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
     }
 }
 
+/// The limits file, or the defaults without one.
+fn load_limits(path: Option<&std::path::Path>) -> Result<roverdyn_scenario::Limits, String> {
+    match path {
+        Some(path) => roverdyn_scenario::Limits::from_toml_file(path).map_err(|e| e.to_string()),
+        None => Ok(roverdyn_scenario::Limits::default()),
+    }
+}
+
+/// Writes a command's figure to `path` (all or nothing); a text report gets a `wrote` line.
+fn write_plot(
+    path: &std::path::Path,
+    svg: &plot::Svg,
+    format: Format,
+    out: &mut String,
+) -> Result<(), String> {
+    let bytes = plot::encode(path, svg).map_err(|e| format!("--plot {}: {e}", path.display()))?;
+    let mut files = output::Outputs::default();
+    files.add(path, bytes, "plot");
+    files.commit()?;
+    if format == Format::Text {
+        out.push_str(&format!("\nwrote {}\n", path.display()));
+    }
+    Ok(())
+}
+
 /// `check`: the report and exit code 0 (every check passes) or 1.
 fn check(
     model: &std::path::Path,
     limits: Option<&std::path::Path>,
     format: Format,
 ) -> Result<(String, u8), String> {
-    let limits = match limits {
-        Some(path) => roverdyn_scenario::Limits::from_toml_file(path).map_err(|e| e.to_string())?,
-        None => roverdyn_scenario::Limits::default(),
-    };
+    let limits = load_limits(limits)?;
     let platform =
         roverdyn_scenario::load_platform(model, None, None).map_err(|e| e.to_string())?;
     let results = roverdyn_scenario::check(&platform, &limits)
@@ -466,10 +469,7 @@ fn tune(
     free: &std::path::Path,
     output: &std::path::Path,
 ) -> Result<(String, u8), String> {
-    let limits = match limits {
-        Some(path) => roverdyn_scenario::Limits::from_toml_file(path).map_err(|e| e.to_string())?,
-        None => roverdyn_scenario::Limits::default(),
-    };
+    let limits = load_limits(limits)?;
     let free = roverdyn_scenario::FreeFile::from_toml_file(free).map_err(|e| e.to_string())?;
     let text = roverdyn_scenario::ModelText::read(model).map_err(|e| e.to_string())?;
     let tuned = roverdyn_scenario::tune(&text, &limits, &free)

@@ -495,13 +495,9 @@ fn ride_checks(platform: &Platform, ride: &RideLimits) -> Result<Vec<CheckResult
                 frequencies: roverdyn::comfort::DEFAULT_FREQUENCIES,
             },
         )?;
-        let r = &report.ride;
-        let lift = r
-            .suspensions
-            .iter()
-            .filter(|s| s.static_load > 0.0)
-            .map(|s| (r.rms(&s.load) / s.static_load, s.label.clone()))
-            .max_by(|a, b| a.0.total_cmp(&b.0));
+        let lift = report
+            .largest_lift_ratio()
+            .map(|(ratio, label)| (ratio, label.to_string()));
         Ok(SpeedRide {
             total: report.weighted_rms()[3],
             body: report.body.name(),

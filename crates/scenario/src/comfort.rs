@@ -185,6 +185,18 @@ impl ComfortReport {
         [v, x, y, (v * v + x * x + y * y).sqrt()]
     }
 
+    /// The largest ratio of dynamic (r.m.s.) to static contact load over the suspensions with
+    /// a static load, and that suspension's label: the wheel-lift risk.
+    #[must_use]
+    pub fn largest_lift_ratio(&self) -> Option<(f64, &str)> {
+        let r = &self.ride;
+        r.suspensions
+            .iter()
+            .filter(|s| s.static_load > 0.0)
+            .map(|s| (r.rms(&s.load) / s.static_load, s.label.as_str()))
+            .max_by(|a, b| a.0.total_cmp(&b.0))
+    }
+
     /// Every number the documents print.
     fn numbers(&self) -> impl Iterator<Item = f64> + '_ {
         let r = &self.ride;

@@ -11,8 +11,8 @@ pub type Place = String;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum ScenarioError {
-    /// The scenario file cannot be read.
-    #[error("{}: cannot read the scenario file: {source}", path.display())]
+    /// A scenario, limits, free-parameter or model file cannot be read.
+    #[error("{}: cannot read the file: {source}", path.display())]
     Read {
         /// The file.
         path: PathBuf,

@@ -8,11 +8,11 @@ use roverdyn::kinematics::{Attachment, BodyFrame, ElementKind, Layout};
 use roverdyn::modal::UndampedMode;
 use roverdyn::prelude::*;
 use roverdyn::response::Response;
-pub use roverdyn_plot::MapCurves;
 use roverdyn_plot::{
     Axis, Curve, Format, FrequencyResponse, ModalMap, ModeShapes, ModeView, Part, PartKind,
-    RoadTraces, Svg, TimeHistory, Trace,
+    RoadTraces, TimeHistory, Trace,
 };
+pub use roverdyn_plot::{MapCurves, Svg};
 
 /// The plot format from the file's extension (`.svg` or `.png`).
 ///
@@ -162,6 +162,29 @@ pub fn frequency_response(
         natural: paper_names(natural),
         natural_unit: "rad/s".into(),
     })
+}
+
+/// |H| per input pattern for the frequency-response figure: `h[p][k·n + i]` (pattern p,
+/// frequency k of `frequencies`, coordinate i of `n`) as `(pattern name, [k][i])`.
+#[must_use]
+pub fn pattern_magnitudes(
+    patterns: &[roverdyn::response::frf::InputPattern],
+    h: &[Vec<nalgebra::Complex<f64>>],
+    frequencies: usize,
+    n: usize,
+) -> Vec<(String, Vec<Vec<f64>>)> {
+    patterns
+        .iter()
+        .zip(h)
+        .map(|(p, hp)| {
+            (
+                p.name(),
+                (0..frequencies)
+                    .map(|k| (0..n).map(|i| hp[k * n + i].norm()).collect())
+                    .collect(),
+            )
+        })
+        .collect()
 }
 
 /// Natural frequencies (ascending) named in the paper's numbering: ω01 is the highest.

@@ -285,18 +285,7 @@ pub fn html_report(
     let weights: Vec<Vec<f64>> = patterns.iter().map(|p| p.weights(platform)).collect();
     let h = frequency_response(&system, &weights, &omegas).map_err(|e| analysis_error(model, e))?;
     let n = system.dof();
-    let curves: Vec<(String, Vec<Vec<f64>>)> = patterns
-        .iter()
-        .zip(&h)
-        .map(|(p, hp)| {
-            (
-                p.name(),
-                (0..omegas.len())
-                    .map(|k| (0..n).map(|i| hp[k * n + i].norm()).collect())
-                    .collect(),
-            )
-        })
-        .collect();
+    let curves = figures::pattern_magnitudes(&patterns, &h, omegas.len(), n);
     let natural: Vec<f64> = analysis.undamped.iter().map(|m| m.omega).collect();
     out.push_str(
         &figures::frequency_response(
@@ -366,13 +355,7 @@ pub fn html_report(
             },
         )?;
         let [v, x, y, total] = report.weighted_rms();
-        let r = &report.ride;
-        let lift = r
-            .suspensions
-            .iter()
-            .filter(|s| s.static_load > 0.0)
-            .map(|s| r.rms(&s.load) / s.static_load)
-            .fold(0.0, f64::max);
+        let lift = report.largest_lift_ratio().map_or(0.0, |(ratio, _)| ratio);
         rows.push(vec![
             format!("{speed:.3}"),
             format!("{v:.4}"),
