@@ -13,7 +13,7 @@ pub enum ComfortError {
     /// Z(ω) is singular (an undamped model at a natural frequency of the grid) or the response
     /// overflows, at this frequency \[Hz\].
     #[error(
-        "the response is singular or not finite at f = {0} Hz (an undamped model at resonance?)"
+        "the response is singular or not finite at f = {0:e} Hz (an undamped model at resonance, or values beyond floating-point range)"
     )]
     Singular(f64),
 }
