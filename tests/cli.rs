@@ -2056,3 +2056,61 @@ fn dopri5_work_is_bounded() {
         "{message}"
     );
 }
+
+/// An output path that is a named pipe (as `/dev/null` or `/dev/stdout` are devices) is
+/// written in place, streamed or whole, and stays a pipe; renaming a temporary over it would
+/// replace it by a regular file. A symbolic link is followed: the file it names gets the
+/// output and the link stays a link.
+#[cfg(unix)]
+#[test]
+fn devices_pipes_and_links_are_written_through_not_replaced() {
+    use std::os::unix::fs::FileTypeExt;
+    let dir = std::env::temp_dir().join(format!("roverdyn-special-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let fifo = dir.join("pipe.csv");
+    let made = Command::new("mkfifo").arg(&fifo).status().unwrap();
+    assert!(made.success());
+    let runs: [&[&str]; 2] = [
+        &["simulate", "examples/paper.toml", "--duration", "0.05"],
+        &["frf", "examples/paper.toml", "--points", "20"],
+    ];
+    for args in runs {
+        let path = fifo.clone();
+        let reader = std::thread::spawn(move || std::fs::read_to_string(path).unwrap());
+        let mut all = args.to_vec();
+        all.extend(["--output", fifo.to_str().unwrap()]);
+        let out = roverdyn(&all);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        // Checked before joining: a replaced pipe would leave the reader waiting forever.
+        let kind = std::fs::symlink_metadata(&fifo).unwrap().file_type();
+        assert!(kind.is_fifo(), "{args:?} replaced the pipe");
+        let text = reader.join().unwrap();
+        assert!(text.lines().count() > 10, "{args:?}: {text}");
+    }
+    let real = dir.join("real.csv");
+    let link = dir.join("link.csv");
+    std::fs::write(&real, "old").unwrap();
+    std::os::unix::fs::symlink(&real, &link).unwrap();
+    let out = roverdyn(&[
+        "simulate",
+        "examples/paper.toml",
+        "--duration",
+        "0.05",
+        "--output",
+        link.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0));
+    assert!(std::fs::symlink_metadata(&link).unwrap().is_symlink());
+    assert!(std::fs::read_to_string(&real).unwrap().starts_with("t,"));
+    let left: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .collect();
+    assert_eq!(left.len(), 3, "a temporary was left: {left:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -1,8 +1,34 @@
-//! Output files written all or nothing: every file of a run goes to a temporary sibling first
-//! and is renamed into place only when all of them are written, so a failed run leaves no
+//! Output files written all or nothing: every regular file of a run goes to a temporary sibling
+//! first and is renamed into place only when all of them are written, so a failed run leaves no
 //! partial CSV or figure behind.
+//!
+//! A target that already exists and is not a regular file — `/dev/null`, `/dev/stdout`, a named
+//! pipe — is written in place: renaming a temporary over it would replace the device by a file
+//! (as root, `--output /dev/null` once turned the machine's `/dev/null` into a regular file). A
+//! symbolic link is followed, so the file it points to is replaced and the link stays.
 
 use std::path::{Path, PathBuf};
+
+/// Where the bytes for one output path go.
+enum Target {
+    /// A regular (or not yet existing) file: write `temporary`, then rename it to `file`.
+    Replace { file: PathBuf, temporary: PathBuf },
+    /// A device, pipe or socket: open and write it directly.
+    InPlace,
+}
+
+impl Target {
+    fn of(path: &Path) -> Self {
+        // A dangling link or a missing file has no metadata: it is created as a regular file.
+        let file = match std::fs::metadata(path) {
+            Ok(meta) if !meta.is_file() && !meta.is_dir() => return Self::InPlace,
+            Ok(_) => std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf()),
+            Err(_) => path.to_path_buf(),
+        };
+        let temporary = temporary_for(&file);
+        Self::Replace { file, temporary }
+    }
+}
 
 /// The files a run will write.
 #[derive(Default)]
@@ -16,26 +42,38 @@ impl Outputs {
         self.files.push((path.to_path_buf(), bytes, what));
     }
 
-    /// Writes every file, or none: on an error the temporaries are removed and the message
-    /// names the file.
+    /// Writes every file, or none of the regular ones: on an error the temporaries are removed
+    /// and the message names the file. Devices and pipes are written last, in place.
     pub fn commit(self) -> Result<(), String> {
-        let mut written: Vec<(PathBuf, &Path)> = Vec::new();
+        let mut renames: Vec<(PathBuf, PathBuf, &Path)> = Vec::new();
+        let remove_all = |renames: &[(PathBuf, PathBuf, &Path)]| {
+            for (temporary, _, _) in renames {
+                let _ = std::fs::remove_file(temporary);
+            }
+        };
+        let mut in_place = Vec::new();
         for (path, bytes, what) in &self.files {
-            let temporary = temporary_for(path);
-            if let Err(e) = std::fs::write(&temporary, bytes) {
-                let _ = std::fs::remove_file(&temporary);
-                for (t, _) in &written {
-                    let _ = std::fs::remove_file(t);
+            match Target::of(path) {
+                Target::InPlace => in_place.push((path, bytes, what)),
+                Target::Replace { file, temporary } => {
+                    if let Err(e) = std::fs::write(&temporary, bytes) {
+                        let _ = std::fs::remove_file(&temporary);
+                        remove_all(&renames);
+                        return Err(format!("{}: cannot write the {what}: {e}", path.display()));
+                    }
+                    renames.push((temporary, file, path));
                 }
+            }
+        }
+        for (path, bytes, what) in in_place {
+            if let Err(e) = std::fs::write(path, bytes) {
+                remove_all(&renames);
                 return Err(format!("{}: cannot write the {what}: {e}", path.display()));
             }
-            written.push((temporary, path));
         }
-        for (index, (temporary, path)) in written.iter().enumerate() {
-            if let Err(e) = std::fs::rename(temporary, path) {
-                for (t, _) in &written[index..] {
-                    let _ = std::fs::remove_file(t);
-                }
+        for (index, (temporary, file, path)) in renames.iter().enumerate() {
+            if let Err(e) = std::fs::rename(temporary, file) {
+                remove_all(&renames[index..]);
                 return Err(format!("{}: cannot write the file: {e}", path.display()));
             }
         }
@@ -51,23 +89,28 @@ fn temporary_for(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{name}.roverdyn-{}.tmp", std::process::id()))
 }
 
-/// A file written progressively (a streamed CSV) to a temporary sibling and renamed into place
-/// by [`Stream::commit`]; dropped uncommitted, the temporary is removed.
+/// A file written progressively (a streamed CSV): a regular file goes to a temporary sibling
+/// renamed into place by [`Stream::commit`] (dropped uncommitted, the temporary is removed); a
+/// device or pipe is written in place.
 pub struct Stream {
     path: PathBuf,
-    temporary: PathBuf,
+    target: Target,
     writer: Option<std::io::BufWriter<std::fs::File>>,
 }
 
 impl Stream {
-    /// Opens the temporary for `path`.
+    /// Opens the temporary for `path`, or `path` itself when it is a device or pipe.
     pub fn create(path: &Path) -> Result<Self, String> {
-        let temporary = temporary_for(path);
-        let file = std::fs::File::create(&temporary)
+        let target = Target::of(path);
+        let open = match &target {
+            Target::InPlace => path,
+            Target::Replace { temporary, .. } => temporary,
+        };
+        let file = std::fs::File::create(open)
             .map_err(|e| format!("{}: cannot write the CSV: {e}", path.display()))?;
         Ok(Self {
             path: path.to_path_buf(),
-            temporary,
+            target,
             writer: Some(std::io::BufWriter::with_capacity(1 << 20, file)),
         })
     }
@@ -89,7 +132,10 @@ impl Stream {
             w.into_inner().map(drop).map_err(|e| e.into_error())
         });
         finished
-            .and_then(|()| std::fs::rename(&self.temporary, &self.path))
+            .and_then(|()| match &self.target {
+                Target::InPlace => Ok(()),
+                Target::Replace { file, temporary } => std::fs::rename(temporary, file),
+            })
             .map_err(|e| format!("{}: cannot write the CSV: {e}", self.path.display()))
     }
 }
@@ -98,6 +144,8 @@ impl Drop for Stream {
     fn drop(&mut self) {
         // Committed: the temporary was renamed and this fails harmlessly.
         self.writer.take();
-        let _ = std::fs::remove_file(&self.temporary);
+        if let Target::Replace { temporary, .. } = &self.target {
+            let _ = std::fs::remove_file(temporary);
+        }
     }
 }
