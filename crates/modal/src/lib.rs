@@ -31,6 +31,7 @@ mod fixed;
 mod newton;
 mod polynomial;
 mod shapes;
+mod symmetric;
 mod undamped;
 
 pub use analysis::{

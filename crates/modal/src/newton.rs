@@ -39,43 +39,57 @@ pub fn damped_modes_newton(
     if undamped.len() != n {
         return None;
     }
-    let phi = DMatrix::from_fn(n, n, |i, j| undamped[j].mass_normalized[i]);
-    let c = phi.transpose() * system.damping() * &phi;
+    // Φ by rows: `phi[j n + i]` is component i of the mass-normalized mode j.
+    let mut phi = Vec::with_capacity(n * n);
+    for mode in undamped {
+        phi.extend(mode.mass_normalized.iter());
+    }
+    let c = modal_damping(system.damping(), &phi, n);
     let lambda: Vec<f64> = undamped.iter().map(|m| m.omega * m.omega).collect();
-    let scale_c = c.amax();
-    let mut roots: Vec<(Complex<f64>, DVector<Complex<f64>>)> = Vec::with_capacity(n);
-    let mut work = Workspace::new(&c);
+    let scale_c = c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let mut work = Workspace::new(c, n);
+    let mut roots: Vec<Complex<f64>> = Vec::with_capacity(n);
+    let mut vectors: Vec<Complex<f64>> = Vec::with_capacity(n * n);
     for j in 0..n {
-        let (s, z) = refine(&c, &lambda, j, scale_c, &mut work)?;
+        let s = refine(&lambda, j, scale_c, &mut work)?;
         if s.im <= options.critical_tolerance * s.norm() {
             return None;
         }
-        roots.push((s, z));
+        roots.push(s);
+        vectors.extend_from_slice(&work.z);
     }
     // Distinct roots, and Vieta on all 2n eigenvalues.
     for a in 0..n {
         for b in a + 1..n {
-            let scale = roots[a].0.norm_sqr().max(roots[b].0.norm_sqr());
-            if (roots[a].0 - roots[b].0).norm_sqr() <= 1e-16 * scale {
+            let scale = roots[a].norm_sqr().max(roots[b].norm_sqr());
+            if (roots[a] - roots[b]).norm_sqr() <= 1e-16 * scale {
                 return None;
             }
         }
     }
-    let trace: f64 = roots.iter().map(|(s, _)| 2.0 * s.re).sum();
-    let magnitude: f64 = roots.iter().map(|(s, _)| 2.0 * s.norm()).sum();
-    if (trace + c.trace()).abs() > 1e-10 * magnitude.max(f64::MIN_POSITIVE) {
+    let trace: f64 = roots.iter().map(|s| 2.0 * s.re).sum();
+    let magnitude: f64 = roots.iter().map(|s| 2.0 * s.norm()).sum();
+    let c_trace: f64 = (0..n).map(|k| work.c[k * n + k]).sum();
+    if (trace + c_trace).abs() > 1e-10 * magnitude.max(f64::MIN_POSITIVE) {
         return None;
     }
-    let log_det: f64 = roots.iter().map(|(s, _)| s.norm_sqr().ln()).sum();
+    let log_det: f64 = roots.iter().map(|s| s.norm_sqr().ln()).sum();
     let log_expected: f64 = lambda.iter().map(|l| l.ln()).sum();
     if (log_det - log_expected).abs() > 1e-10 * n as f64 {
         return None;
     }
-    let phi_c = phi.map(|v| Complex::new(v, 0.0));
     let mut modes: Vec<DampedMode> = roots
         .into_iter()
+        .zip(vectors.chunks_exact(n))
         .map(|(eigenvalue, z)| {
-            let (shape, normalization) = normalize(&(&phi_c * z), options.normalization_tolerance);
+            // q = Φ z.
+            let q = DVector::from_fn(n, |i, _| {
+                z.iter()
+                    .enumerate()
+                    .map(|(k, zk)| zk * phi[k * n + i])
+                    .sum::<Complex<f64>>()
+            });
+            let (shape, normalization) = normalize(&q, options.normalization_tolerance);
             DampedMode {
                 eigenvalue,
                 regime: Regime::Subcritical,
@@ -93,11 +107,39 @@ pub fn damped_modes_newton(
     Some(modes)
 }
 
+/// C̃ = Φᵀ C Φ (row-major, symmetric) for Φ given by rows (`phi[j n + i]` = φ_j,i): t = C φ_k
+/// as a sum of C's columns, then c̃_jk = φ_j · t for j ≤ k.
+fn modal_damping(damping: &DMatrix<f64>, phi: &[f64], n: usize) -> Vec<f64> {
+    let mut c = vec![0.0; n * n];
+    let mut t = vec![0.0; n];
+    for k in 0..n {
+        t.fill(0.0);
+        for (l, column) in damping.as_slice().chunks_exact(n).enumerate() {
+            let weight = phi[k * n + l];
+            for (ti, ci) in t.iter_mut().zip(column) {
+                *ti += weight * ci;
+            }
+        }
+        for j in 0..=k {
+            let value: f64 = phi[j * n..(j + 1) * n]
+                .iter()
+                .zip(&t)
+                .map(|(a, b)| a * b)
+                .sum();
+            c[j * n + k] = value;
+            c[k * n + j] = value;
+        }
+    }
+    c
+}
+
 /// Buffers of the iteration, allocated once per analysis.
 struct Workspace {
     n: usize,
     /// C̃, row-major.
     c: Vec<f64>,
+    /// The current mode vector z.
+    z: Vec<Complex<f64>>,
     /// P(s) in elimination order, overwritten by its upper factor (row-major).
     p: Vec<Complex<f64>>,
     /// C̃ z.
@@ -106,26 +148,29 @@ struct Workspace {
     w: Vec<Complex<f64>>,
     /// `w` in the elimination order.
     x: Vec<Complex<f64>>,
+    /// 1 / pivot k of the elimination (multiplications in the back substitution).
+    inverse: Vec<Complex<f64>>,
 }
 
 impl Workspace {
-    fn new(c: &DMatrix<f64>) -> Self {
-        let n = c.nrows();
+    fn new(c: Vec<f64>, n: usize) -> Self {
         let zero = Complex::new(0.0, 0.0);
         Self {
             n,
-            c: (0..n * n).map(|k| c[(k / n, k % n)]).collect(),
+            c,
+            z: vec![zero; n],
             p: vec![zero; n * n],
             cz: vec![zero; n],
             w: vec![zero; n],
             x: vec![zero; n],
+            inverse: vec![zero; n],
         }
     }
 
     /// cz = C̃ z.
-    fn multiply(&mut self, z: &[Complex<f64>]) {
+    fn multiply(&mut self) {
         for (row, out) in self.c.chunks_exact(self.n).zip(self.cz.iter_mut()) {
-            *out = z.iter().zip(row).map(|(v, c)| v * *c).sum();
+            *out = self.z.iter().zip(row).map(|(v, c)| v * *c).sum();
         }
     }
 
@@ -164,6 +209,7 @@ impl Workspace {
                 return false;
             }
             let inverse = pivot.inv();
+            self.inverse[k] = inverse;
             for r in k + 1..n {
                 let factor = self.p[k * n + r] * inverse;
                 let (upper, lower) = self.p.split_at_mut(r * n);
@@ -180,7 +226,7 @@ impl Workspace {
             for b in k + 1..n {
                 sum -= self.p[k * n + b] * self.x[b];
             }
-            self.x[k] = sum / self.p[k * n + k];
+            self.x[k] = sum * self.inverse[k];
         }
         for a in 0..n {
             self.w[order(a)] = self.x[a];
@@ -201,7 +247,8 @@ fn quotient(
     let b: Complex<f64> = z.iter().zip(cz).map(|(v, w)| v * w).sum();
     let d: Complex<f64> = z.iter().zip(lambda).map(|(v, l)| v * v * *l).sum();
     let root = principal_sqrt(b * b - a * d * 4.0);
-    let (r1, r2) = ((-b + root) / (a * 2.0), (-b - root) / (a * 2.0));
+    let half = (a * 2.0).inv();
+    let (r1, r2) = ((-b + root) * half, (-b - root) * half);
     if (r1 - near).norm_sqr() <= (r2 - near).norm_sqr() {
         r1
     } else {
@@ -223,40 +270,33 @@ fn principal_sqrt(z: Complex<f64>) -> Complex<f64> {
     }
 }
 
-/// Rayleigh-quotient iteration for mode j; `None` if it does not converge.
-fn refine(
-    c: &DMatrix<f64>,
-    lambda: &[f64],
-    j: usize,
-    scale_c: f64,
-    work: &mut Workspace,
-) -> Option<(Complex<f64>, DVector<Complex<f64>>)> {
+/// Rayleigh-quotient iteration for mode j, leaving the vector in `work.z`; `None` if it does
+/// not converge.
+fn refine(lambda: &[f64], j: usize, scale_c: f64, work: &mut Workspace) -> Option<Complex<f64>> {
     let n = lambda.len();
-    let cjj = c[(j, j)];
+    let cjj = work.c[j * n + j];
     let disc = lambda[j] - 0.25 * cjj * cjj;
     if disc <= 0.0 {
         return None;
     }
     let mut s = Complex::new(-0.5 * cjj, disc.sqrt());
     // First-order start: z_k = −s c̃_kj / (s² + s c̃_kk + ω_k²), z_j = 1.
-    let mut z: Vec<Complex<f64>> = (0..n)
-        .map(|k| {
-            if k == j {
-                Complex::new(1.0, 0.0)
-            } else {
-                -(s * c[(k, j)]) / (s * s + s * c[(k, k)] + lambda[k])
-            }
-        })
-        .collect();
-    work.multiply(&z);
-    s = quotient(&z, &work.cz, lambda, s);
+    for (k, lk) in lambda.iter().enumerate() {
+        work.z[k] = if k == j {
+            Complex::new(1.0, 0.0)
+        } else {
+            -(s * work.c[k * n + j]) / (s * s + s * work.c[k * n + k] + lk)
+        };
+    }
+    work.multiply();
+    s = quotient(&work.z, &work.cz, lambda, s);
     let largest = lambda.iter().copied().fold(0.0, f64::max);
-    if converged(&z, &work.cz, lambda, s, scale_c, largest) {
-        return Some((s, DVector::from_vec(z)));
+    if converged(&work.z, &work.cz, lambda, s, scale_c, largest) {
+        return Some(s);
     }
     for _ in 0..MAX_ITERATIONS {
         // w = P'(s) z = 2 s z + C̃ z, then w ← P(s)⁻¹ w.
-        for ((w, zk), ck) in work.w.iter_mut().zip(&z).zip(&work.cz) {
+        for ((w, zk), ck) in work.w.iter_mut().zip(&work.z).zip(&work.cz) {
             *w = zk * (s * 2.0) + ck;
         }
         if !work.solve(lambda, s, j) {
@@ -269,14 +309,14 @@ fn refine(
                 acc
             }
         });
-        let pivot = work.w[imax];
-        for (zk, wk) in z.iter_mut().zip(&work.w) {
-            *zk = wk / pivot;
+        let inverse = work.w[imax].inv();
+        for (zk, wk) in work.z.iter_mut().zip(&work.w) {
+            *zk = wk * inverse;
         }
-        work.multiply(&z);
-        s = quotient(&z, &work.cz, lambda, s);
-        if converged(&z, &work.cz, lambda, s, scale_c, largest) {
-            return Some((s, DVector::from_vec(z)));
+        work.multiply();
+        s = quotient(&work.z, &work.cz, lambda, s);
+        if converged(&work.z, &work.cz, lambda, s, scale_c, largest) {
+            return Some(s);
         }
     }
     None

@@ -30,15 +30,16 @@ pub(crate) fn normalize<T: ComplexField<RealField = f64>>(
     v: &DVector<T>,
     tolerance: f64,
 ) -> (DVector<T>, Normalization) {
+    // Squared moduli: the same order without a hypot per component (this runs once per mode).
     let (imax, largest) = v
         .iter()
         .enumerate()
-        .map(|(i, x)| (i, x.clone().modulus()))
+        .map(|(i, x)| (i, x.clone().modulus_squared()))
         .fold((0, 0.0), |acc, (i, m)| if m > acc.1 { (i, m) } else { acc });
     if largest == 0.0 {
         return (v.clone(), Normalization::Max);
     }
-    if v[0].clone().modulus() > tolerance * largest {
+    if v[0].clone().modulus_squared() > tolerance * tolerance * largest {
         (v / v[0].clone(), Normalization::Bounce)
     } else {
         (v / v[imax].clone(), Normalization::Max)

@@ -36,7 +36,19 @@ impl UndampedMode {
         options: &ModalOptions,
     ) -> Self {
         let (shape, normalization) = normalize(raw, options.normalization_tolerance);
-        let modal_mass = (shape.transpose() * mass * &shape)[0];
+        // shapeᵀ M shape, column by column (M is column-major).
+        let modal_mass: f64 = mass
+            .as_slice()
+            .chunks_exact(shape.len())
+            .zip(shape.iter())
+            .map(|(column, sj)| {
+                sj * column
+                    .iter()
+                    .zip(shape.iter())
+                    .map(|(m, si)| m * si)
+                    .sum::<f64>()
+            })
+            .sum();
         let mass_normalized = &shape / modal_mass.sqrt();
         Self {
             omega,
@@ -60,24 +72,23 @@ pub fn undamped_modes_eigen(
 ) -> Result<Vec<UndampedMode>, ModalError> {
     let l = system.mass_cholesky_factor();
     let reduced = reduce(l, system.stiffness());
-    let eig = SymmetricEigen::new(reduced);
-    let mut order: Vec<usize> = (0..system.dof()).collect();
-    order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
-    let lt = l.transpose();
-    order
+    let pairs = symmetric_pairs(reduced);
+    let (n, factor) = (system.dof(), l.as_slice());
+    pairs
         .into_iter()
-        .map(|j| {
-            let lambda = eig.eigenvalues[j];
+        .map(|(lambda, mut phi)| {
             if lambda <= 0.0 {
                 return Err(ModalError::NonPositiveEigenvalue {
                     route: "symmetric eigenproblem",
                     value: lambda,
                 });
             }
-            let v = eig.eigenvectors.column(j).into_owned();
-            let phi = lt
-                .solve_upper_triangular(&v)
-                .expect("L has a positive diagonal");
+            // φ = L⁻ᵀ v by back substitution; column i of L (contiguous) is row i of Lᵀ.
+            for i in (0..n).rev() {
+                let column = &factor[i * n..(i + 1) * n];
+                let tail: f64 = (i + 1..n).map(|k| column[k] * phi[k]).sum();
+                phi[i] = (phi[i] - tail) / column[i];
+            }
             Ok(UndampedMode::from_shape(
                 lambda.sqrt(),
                 &phi,
@@ -85,6 +96,25 @@ pub fn undamped_modes_eigen(
                 options,
             ))
         })
+        .collect()
+}
+
+/// The eigenpairs of the symmetric `a` in ascending order: [`crate::symmetric`]'s solver, or
+/// nalgebra's should that one not converge.
+fn symmetric_pairs(a: DMatrix<f64>) -> Vec<(f64, DVector<f64>)> {
+    let n = a.nrows();
+    // Symmetric: the column-major storage is also the row-major one.
+    if let Some(pairs) = crate::symmetric::symmetric_eigen(a.as_slice().to_vec(), n) {
+        return (0..n)
+            .map(|j| (pairs.values[j], DVector::from_column_slice(pairs.vector(j))))
+            .collect();
+    }
+    let eig = SymmetricEigen::new(a);
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&x, &y| eig.eigenvalues[x].total_cmp(&eig.eigenvalues[y]));
+    order
+        .into_iter()
+        .map(|j| (eig.eigenvalues[j], eig.eigenvectors.column(j).into_owned()))
         .collect()
 }
 

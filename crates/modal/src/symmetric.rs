@@ -1,0 +1,290 @@
+//! The symmetric eigenproblem of analysis I, A v = λ v with A = L⁻¹ K L⁻ᵀ, on flat buffers:
+//! Householder reduction to tridiagonal form, then the implicit QL iteration with a
+//! Wilkinson-type shift, the rotations accumulated into the eigenvectors.
+//!
+//! This is the textbook method (Golub & Van Loan §8.3; the same one nalgebra's
+//! `SymmetricEigen` implements generically) written for the sizes of a platform model (a few to
+//! a few tens of coordinates): one allocation, contiguous rows for every update, and a hypot
+//! that takes the square root directly when no overflow is possible. At 12×12 it takes a third
+//! of nalgebra's time; the tests compare the two on random matrices.
+
+/// Most QL iterations for one eigenvalue (two or three are usual).
+const MAX_ITERATIONS: usize = 60;
+
+/// Eigenvalues (ascending) and orthonormal eigenvectors of a real symmetric matrix.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Eigenpairs {
+    /// Order n.
+    pub n: usize,
+    /// λ_0 ≤ λ_1 ≤ … ≤ λ_{n−1}.
+    pub values: Vec<f64>,
+    /// Row j (`vectors[j n .. (j + 1) n]`) is the unit eigenvector of `values[j]`.
+    pub vectors: Vec<f64>,
+}
+
+impl Eigenpairs {
+    /// Eigenvector j.
+    pub fn vector(&self, j: usize) -> &[f64] {
+        &self.vectors[j * self.n..(j + 1) * self.n]
+    }
+}
+
+/// The eigen-decomposition of the symmetric n×n matrix `a` (row-major; only symmetric input is
+/// meaningful, the lower triangle is what is read). `None` if the QL iteration does not
+/// converge or a value is not finite: the caller then uses nalgebra's solver.
+pub(crate) fn symmetric_eigen(mut a: Vec<f64>, n: usize) -> Option<Eigenpairs> {
+    if a.len() != n * n || a.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    if n == 0 {
+        return Some(Eigenpairs {
+            n,
+            values: Vec::new(),
+            vectors: Vec::new(),
+        });
+    }
+    let mut d = vec![0.0; n];
+    let mut e = vec![0.0; n];
+    let mut w = vec![0.0; n * n];
+    tridiagonalize(&mut a, n, &mut d, &mut e, &mut w);
+    if !ql(&mut d, &mut e, &mut w, n) {
+        return None;
+    }
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&x, &y| d[x].total_cmp(&d[y]));
+    let values = order.iter().map(|&j| d[j]).collect();
+    let mut vectors = Vec::with_capacity(n * n);
+    for &j in &order {
+        vectors.extend_from_slice(&w[j * n..(j + 1) * n]);
+    }
+    Some(Eigenpairs { n, values, vectors })
+}
+
+/// Reduces `a` to the tridiagonal T = Qᵀ A Q by Householder reflections H_k = I − u uᵀ/h, one
+/// per row k = n−1 … 2, each zeroing row k left of the subdiagonal and acting on the leading
+/// k×k block. Leaves the diagonal of T in `d`, the off-diagonal in `e` (`e[i]` couples i and
+/// i + 1, `e[n − 1]` = 0) and Qᵀ in `w` (row-major, so that row i of `w` is column i of Q).
+fn tridiagonalize(a: &mut [f64], n: usize, d: &mut [f64], e: &mut [f64], w: &mut [f64]) {
+    // h[k] of each reflection (0: none); its u is stored in row k, columns 0..k, of `a`.
+    let mut h = vec![0.0; n];
+    let mut p = vec![0.0; n];
+    for k in (1..n).rev() {
+        d[k] = a[k * n + k];
+        let (head, tail) = a.split_at_mut(k * n);
+        let u = &mut tail[..k];
+        let scale: f64 = u.iter().map(|v| v.abs()).sum();
+        if k == 1 || scale == 0.0 {
+            e[k - 1] = u[k - 1];
+            continue;
+        }
+        // u = x / scale (h and u uᵀ/h are invariant to the scaling), then the reflection that
+        // maps x to g e_{k−1}.
+        for v in u.iter_mut() {
+            *v /= scale;
+        }
+        let sigma: f64 = u.iter().map(|v| v * v).sum();
+        let f = u[k - 1];
+        let g = -sigma.sqrt().copysign(f);
+        let hk = sigma - f * g;
+        u[k - 1] = f - g;
+        e[k - 1] = scale * g;
+        h[k] = hk;
+        // B ← H B H on the leading block: p = B u / h, q = p − (uᵀp / 2h) u,
+        // B ← B − q uᵀ − u qᵀ. B is symmetric and kept in full.
+        let mut up = 0.0;
+        for (i, pi) in p[..k].iter_mut().enumerate() {
+            let row = &head[i * n..i * n + k];
+            *pi = row.iter().zip(u.iter()).map(|(b, x)| b * x).sum::<f64>() / hk;
+            up += *pi * u[i];
+        }
+        let half = up / (2.0 * hk);
+        for (pi, ui) in p[..k].iter_mut().zip(u.iter()) {
+            *pi -= half * ui;
+        }
+        for i in 0..k {
+            let (qi, ui) = (p[i], u[i]);
+            let row = &mut head[i * n..i * n + k];
+            for ((b, qj), uj) in row.iter_mut().zip(&p[..k]).zip(u.iter()) {
+                *b -= qi * uj + ui * qj;
+            }
+        }
+    }
+    d[0] = a[0];
+    e[n - 1] = 0.0;
+    // Q = H_{n−1} ⋯ H_2, accumulated from the inside: Qᵀ ← Qᵀ H_k for k = 2 … n−1. Before
+    // H_k, Qᵀ is the identity outside its leading k×k block, so only that block changes.
+    w.fill(0.0);
+    for i in 0..n {
+        w[i * n + i] = 1.0;
+    }
+    for k in 2..n {
+        if h[k] == 0.0 {
+            continue;
+        }
+        let u = &a[k * n..k * n + k];
+        for r in 0..k {
+            let row = &mut w[r * n..r * n + k];
+            let s = row.iter().zip(u).map(|(x, y)| x * y).sum::<f64>() / h[k];
+            for (x, y) in row.iter_mut().zip(u) {
+                *x -= s * y;
+            }
+        }
+    }
+}
+
+/// The implicit QL iteration on the tridiagonal (d, e): for each l, deflate at the first
+/// negligible e[m] (|e_m| ≤ ε (|d_m| + |d_{m+1}|)), else chase one shifted QL step through
+/// rows l … m by plane rotations, applied also to rows i, i + 1 of `w` (the eigenvector rows).
+/// `false` if an eigenvalue needs more than [`MAX_ITERATIONS`] steps.
+fn ql(d: &mut [f64], e: &mut [f64], w: &mut [f64], n: usize) -> bool {
+    for l in 0..n {
+        let mut iterations = 0;
+        loop {
+            let mut m = l;
+            while m + 1 < n && e[m].abs() > f64::EPSILON * (d[m].abs() + d[m + 1].abs()) {
+                m += 1;
+            }
+            if m == l {
+                break;
+            }
+            iterations += 1;
+            if iterations > MAX_ITERATIONS {
+                return false;
+            }
+            // Shift: the eigenvalue of the leading 2×2 block nearer d[l].
+            let mut g = (d[l + 1] - d[l]) / (2.0 * e[l]);
+            let mut r = hypot(g, 1.0);
+            g = d[m] - d[l] + e[l] / (g + r.copysign(g));
+            let (mut s, mut c, mut p) = (1.0, 1.0, 0.0);
+            let mut split = false;
+            for i in (l..m).rev() {
+                let f = s * e[i];
+                let b = c * e[i];
+                r = hypot(f, g);
+                e[i + 1] = r;
+                if r == 0.0 {
+                    // The rotation underflowed: the matrix splits at i + 1.
+                    d[i + 1] -= p;
+                    e[m] = 0.0;
+                    split = true;
+                    break;
+                }
+                s = f / r;
+                c = g / r;
+                g = d[i + 1] - p;
+                r = (d[i] - g) * s + 2.0 * c * b;
+                p = s * r;
+                d[i + 1] = g + p;
+                g = c * r - b;
+                let (upper, lower) = w.split_at_mut((i + 1) * n);
+                let (row_i, row_next) = (&mut upper[i * n..], &mut lower[..n]);
+                for (x, y) in row_i.iter_mut().zip(row_next.iter_mut()) {
+                    let f = *y;
+                    *y = s * *x + c * f;
+                    *x = c * *x - s * f;
+                }
+            }
+            if split {
+                continue;
+            }
+            d[l] -= p;
+            e[l] = g;
+            e[m] = 0.0;
+        }
+    }
+    d.iter().all(|v| v.is_finite())
+}
+
+/// √(x² + y²), directly when neither square can overflow or underflow, else by `f64::hypot`.
+fn hypot(x: f64, y: f64) -> f64 {
+    let big = x.abs().max(y.abs());
+    if big < 1e150 && big > 1e-150 {
+        (x * x + y * y).sqrt()
+    } else {
+        x.hypot(y)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::{DMatrix, SymmetricEigen};
+
+    /// A reproducible symmetric matrix with a spread of eigenvalues.
+    fn matrix(n: usize, seed: u64) -> Vec<f64> {
+        let mut state = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut a = vec![0.0; n * n];
+        for i in 0..n {
+            for j in 0..=i {
+                let v = next() * if i == j { 10.0 * (1 + i) as f64 } else { 1.0 };
+                a[i * n + j] = v;
+                a[j * n + i] = v;
+            }
+        }
+        a
+    }
+
+    #[test]
+    fn agrees_with_nalgebra_and_is_orthonormal() {
+        for n in 1..=16 {
+            for seed in 0..20 {
+                let a = matrix(n, seed);
+                let ours = symmetric_eigen(a.clone(), n).expect("converges");
+                let reference = SymmetricEigen::new(DMatrix::from_row_slice(n, n, &a));
+                let mut expected: Vec<f64> = reference.eigenvalues.iter().copied().collect();
+                expected.sort_by(f64::total_cmp);
+                let norm = expected.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                for (x, y) in ours.values.iter().zip(&expected) {
+                    assert!(
+                        (x - y).abs() <= 1e-13 * norm,
+                        "n {n} seed {seed}: {x} vs {y}"
+                    );
+                }
+                let m = DMatrix::from_row_slice(n, n, &a);
+                for j in 0..n {
+                    let v = nalgebra::DVector::from_column_slice(ours.vector(j));
+                    let residual = (&m * &v - &v * ours.values[j]).norm();
+                    assert!(
+                        residual <= 1e-13 * norm,
+                        "n {n} seed {seed} mode {j}: {residual}"
+                    );
+                    for k in 0..n {
+                        let dot: f64 = ours
+                            .vector(j)
+                            .iter()
+                            .zip(ours.vector(k))
+                            .map(|(x, y)| x * y)
+                            .sum();
+                        let expected = if j == k { 1.0 } else { 0.0 };
+                        assert!((dot - expected).abs() <= 1e-14, "n {n}: v{j}·v{k} = {dot}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn diagonal_repeated_and_zero_matrices() {
+        let diagonal = vec![3.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 2.0];
+        let pairs = symmetric_eigen(diagonal, 3).expect("converges");
+        assert_eq!(pairs.values, [1.0, 2.0, 3.0]);
+        assert_eq!(pairs.vector(0), [0.0, 1.0, 0.0]);
+        let pairs = symmetric_eigen(vec![0.0; 16], 4).expect("converges");
+        assert_eq!(pairs.values, [0.0; 4]);
+        let identity_like = vec![2.0, 0.0, 0.0, 2.0];
+        assert_eq!(
+            symmetric_eigen(identity_like, 2).expect("converges").values,
+            [2.0, 2.0]
+        );
+        assert!(symmetric_eigen(vec![f64::NAN], 1).is_none());
+        assert!(symmetric_eigen(vec![1.0; 3], 2).is_none());
+    }
+}
