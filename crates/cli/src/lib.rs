@@ -8,6 +8,7 @@ mod frf;
 mod map;
 mod output;
 mod simulate;
+mod sweep;
 
 use std::ffi::OsString;
 use std::path::PathBuf;
@@ -62,6 +63,15 @@ enum Command {
     /// frequencies and damping ratios, a figure, and the closest approach of two frequencies.
     #[command(allow_negative_numbers = true)]
     Map(map::MapArgs),
+    /// Modal analysis of every variant of a design space (model keys varied over ranges, grid
+    /// or Latin hypercube), on every core, optionally one shard: CSV of the frequencies and
+    /// damping ratios, one row per variant.
+    #[command(allow_negative_numbers = true)]
+    Sweep(sweep::SweepArgs),
+    /// Merges the shard CSVs of one sweep into one, checking that no variant is missing or
+    /// repeated.
+    #[command(name = "sweep-merge")]
+    SweepMerge(sweep::MergeArgs),
     /// Ride on an ISO 8608 random road at one speed: r.m.s. spectra of every coordinate, the
     /// ISO 2631-1 weighted acceleration at a point (the payload), suspension travel and
     /// dynamic load.
@@ -403,6 +413,8 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
         Command::Simulate(args) => simulate::run(args, warnings),
         Command::Frf(args) => frf::run(args),
         Command::Map(args) => map::run(args),
+        Command::Sweep(args) => sweep::run(args),
+        Command::SweepMerge(args) => sweep::merge(args),
     }
 }
 

@@ -15,7 +15,8 @@
 //!   approach), [`ComfortReport`] (the `comfort` document: random-road ride, ISO 2631-1
 //!   weighted), [`Sensitivity`] (`sensitivity`: ∂ω, ∂ζ, ∂s for every parameter of the model
 //!   file by its key path), [`check`] (`check`: design limits, pass/fail), [`tune`] (`tune`:
-//!   the free parameters changed, least, until `check` passes);
+//!   the free parameters changed, least, until `check` passes), [`sweep`] (`sweep`: the
+//!   modal analysis of every variant of a design space, sharded and streamed);
 //! - `figures` (feature `figures`): the commands' figures from these results, drawn by
 //!   roverdyn-plot, and `html_report` (`report`: one self-contained HTML page).
 //!
@@ -56,6 +57,7 @@ mod plan;
 mod report;
 mod road;
 mod sensitivity;
+pub mod sweep;
 mod tune;
 
 pub use check::{

@@ -19,6 +19,18 @@ pub const MAX_POINTS: usize = 1_000_000;
 /// [`ScenarioError::Range`] naming `flag` for a malformed grid, a step that does not divide
 /// the range, or more than [`MAX_POINTS`] points.
 pub fn grid(flag: &str, text: &str) -> Result<Vec<f64>, ScenarioError> {
+    grid_values(flag, text, "in degrees (e.g. 0:180:1)", "a map computes")
+}
+
+/// The values of `FROM:TO:STEP` (both ends inclusive) or of a single value; `example` follows
+/// "expected FROM:TO:STEP" in the message for a malformed text, `what` names who refuses more
+/// than [`MAX_POINTS`] values.
+pub(crate) fn grid_values(
+    flag: &str,
+    text: &str,
+    example: &str,
+    what: &str,
+) -> Result<Vec<f64>, ScenarioError> {
     let range = |message: String| ScenarioError::Range {
         place: flag.into(),
         message,
@@ -49,7 +61,7 @@ pub fn grid(flag: &str, text: &str) -> Result<Vec<f64>, ScenarioError> {
             }
             if whole + 1.0 > MAX_POINTS as f64 {
                 return Err(range(format!(
-                    "{} points, more than the {MAX_POINTS} a map computes",
+                    "{} points, more than the {MAX_POINTS} {what}",
                     whole + 1.0
                 )));
             }
@@ -65,7 +77,7 @@ pub fn grid(flag: &str, text: &str) -> Result<Vec<f64>, ScenarioError> {
                 .collect())
         }
         _ => Err(range(format!(
-            "expected FROM:TO:STEP in degrees (e.g. 0:180:1), got `{text}`"
+            "expected FROM:TO:STEP {example}, got `{text}`"
         ))),
     }
 }
@@ -135,22 +147,32 @@ pub fn analyse(
         .map_err(|e| at(e.to_string()))?;
     // The damped modes refined from the undamped ones (Schur when that declines): the same
     // numbers to ~1e-15, several times faster on a grid.
-    let options = ModalOptions {
-        route: Route::Newton,
-        ..ModalOptions::default()
-    };
-    let a = ModalAnalysis::of(&system, &options).map_err(|e| at(e.to_string()))?;
-    let omega: Vec<f64> = a.undamped.iter().map(|m| m.omega).collect();
-    let zeta = damping_ratios(&a);
-    if omega.iter().chain(&zeta).any(|v| !v.is_finite()) || zeta.len() != omega.len() {
-        return Err(at("the analysis produced a non-finite value".into()));
-    }
+    let (omega, zeta) = frequencies(&system).map_err(at)?;
     Ok(Point {
         azimuth,
         elevation,
         omega,
         zeta,
     })
+}
+
+/// The undamped frequencies (ascending) and the damping ratios ([`damping_ratios`]) of
+/// `system`, by the Newton route (the Schur route where it declines).
+///
+/// # Errors
+/// The analysis' message, or that a value is not finite.
+pub fn frequencies(system: &LinearSystem) -> Result<(Vec<f64>, Vec<f64>), String> {
+    let options = ModalOptions {
+        route: Route::Newton,
+        ..ModalOptions::default()
+    };
+    let a = ModalAnalysis::of(system, &options).map_err(|e| e.to_string())?;
+    let omega: Vec<f64> = a.undamped.iter().map(|m| m.omega).collect();
+    let zeta = damping_ratios(&a);
+    if omega.iter().chain(&zeta).any(|v| !v.is_finite()) || zeta.len() != omega.len() {
+        return Err("the analysis produced a non-finite value".into());
+    }
+    Ok((omega, zeta))
 }
 
 /// Computes every grid point, on as many threads as the machine has (the order is kept).

@@ -232,7 +232,7 @@ pub struct Sensitivity {
 /// unsprung mass (∂M = e_w e_wᵀ) and the platform's mass and inertias (∂M = e_y e_yᵀ,
 /// e_φ e_φᵀ, e_θ e_θᵀ, −(e_θ e_φᵀ + e_φ e_θᵀ) for the product). `None` for the tower's
 /// parameters, which take [`matrix_derivatives`].
-fn closed_form_derivatives(
+pub(crate) fn closed_form_derivatives(
     layout: &roverdyn::kinematics::Layout,
     parameter: &Parameter,
 ) -> Option<[DMatrix<f64>; 3]> {

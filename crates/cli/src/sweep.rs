@@ -1,0 +1,187 @@
+//! `roverdyn sweep`: the modal analysis of every variant of a design space, as a CSV (streamed
+//! to `--output`), on every core, optionally one shard of it.
+
+use std::path::PathBuf;
+
+use clap::{Args, ValueEnum};
+use roverdyn_scenario::ModelText;
+use roverdyn_scenario::sweep::{Design, Sweep, Vary};
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum DesignName {
+    /// The Cartesian product of the --vary ranges.
+    Grid,
+    /// A Latin hypercube of --samples points in the box of the ranges.
+    Lhs,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum What {
+    /// Undamped frequencies and damping ratios.
+    Modal,
+}
+
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// The TOML model file.
+    model: PathBuf,
+    /// KEY=FROM:TO:STEP: a model key path as `sensitivity` lists it (`*` for any one segment,
+    /// e.g. suspension.*.damping), both ends inclusive. Repeat for more axes.
+    #[arg(long = "vary", required = true, allow_hyphen_values = true)]
+    vary: Vec<String>,
+    /// How the variants fill the box.
+    #[arg(long, value_enum, default_value_t = DesignName::Grid)]
+    design: DesignName,
+    /// Number of points of an lhs design.
+    #[arg(long)]
+    samples: Option<u64>,
+    /// Seed of an lhs design (default 1).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// What each variant computes.
+    #[arg(long, value_enum, default_value_t = What::Modal)]
+    what: What,
+    /// Threads (default: every core).
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// K/N: compute only the variants v with v mod N = K - 1 (1-based K).
+    #[arg(long)]
+    shard: Option<String>,
+    /// Stream the CSV to this file (and print a summary) instead of printing it.
+    #[arg(long)]
+    output: Option<PathBuf>,
+}
+
+/// `K/N` → (K, N).
+fn parse_shard(text: &str) -> Result<(u64, u64), String> {
+    let bad = || format!("--shard: expected K/N with 1 <= K <= N (e.g. 3/16), got `{text}`");
+    let (k, n) = text.split_once('/').ok_or_else(bad)?;
+    let (k, n) = (
+        k.trim().parse::<u64>().map_err(|_| bad())?,
+        n.trim().parse::<u64>().map_err(|_| bad())?,
+    );
+    if n == 0 || k == 0 || k > n {
+        return Err(bad());
+    }
+    Ok((k, n))
+}
+
+pub fn run(args: &SweepArgs) -> Result<String, String> {
+    let What::Modal = args.what;
+    let design = match args.design {
+        DesignName::Grid => {
+            if args.samples.is_some() || args.seed.is_some() {
+                return Err("--samples and --seed apply to --design lhs, not grid".into());
+            }
+            Design::Grid
+        }
+        DesignName::Lhs => Design::Lhs {
+            samples: args
+                .samples
+                .ok_or("--design lhs needs --samples N (the number of points)")?,
+            seed: args.seed.unwrap_or(1),
+        },
+    };
+    let shard = args.shard.as_deref().map_or(Ok((1, 1)), parse_shard)?;
+    let jobs = match args.jobs {
+        Some(0) => return Err("--jobs must be at least 1".into()),
+        Some(j) => j,
+        None => std::thread::available_parallelism().map_or(1, usize::from),
+    };
+    let axes = args
+        .vary
+        .iter()
+        .map(|v| Vary::parse(v))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| e.to_string())?;
+    let text = ModelText::read(&args.model).map_err(|e| e.to_string())?;
+    let sweep =
+        Sweep::new(text, axes, design).map_err(|e| format!("{}: {e}", args.model.display()))?;
+    let header = sweep.header();
+    match &args.output {
+        Some(path) => {
+            let mut file = crate::output::Stream::create(path)?;
+            file.write(&header)?;
+            let (rows, invalid) = sweep
+                .run(shard, 0, jobs, &mut |text| {
+                    file.write(text)
+                        .map_err(|message| roverdyn_scenario::ScenarioError::Range {
+                            place: path.display().to_string(),
+                            message,
+                        })
+                })
+                .map_err(|e| e.to_string())?;
+            file.commit()?;
+            Ok(format!(
+                "wrote {} ({rows} of {} variants, shard {}/{}; {invalid} invalid)\n",
+                path.display(),
+                sweep.variants(),
+                shard.0,
+                shard.1
+            ))
+        }
+        None => {
+            let mut csv = header;
+            sweep
+                .run(shard, 0, jobs, &mut |text| {
+                    csv.push_str(text);
+                    Ok(())
+                })
+                .map_err(|e| e.to_string())?;
+            Ok(csv)
+        }
+    }
+}
+
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The shard CSVs (any order).
+    #[arg(required = true)]
+    inputs: Vec<PathBuf>,
+    /// The number of variants in the whole design (checks that none is missing at the end).
+    #[arg(long)]
+    variants: Option<u64>,
+    /// Write the merged CSV here (and print a summary) instead of printing it.
+    #[arg(long)]
+    output: Option<PathBuf>,
+}
+
+pub fn merge(args: &MergeArgs) -> Result<String, String> {
+    let mut inputs: Vec<(String, Box<dyn std::io::BufRead>)> = Vec::new();
+    for path in &args.inputs {
+        let file = std::fs::File::open(path)
+            .map_err(|e| format!("{}: cannot read the file: {e}", path.display()))?;
+        inputs.push((
+            path.display().to_string(),
+            Box::new(std::io::BufReader::new(file)),
+        ));
+    }
+    match &args.output {
+        Some(path) => {
+            let mut file = crate::output::Stream::create(path)?;
+            let n = roverdyn_scenario::sweep::merge(inputs, args.variants, &mut |text| {
+                file.write(text)
+                    .map_err(|message| roverdyn_scenario::ScenarioError::Range {
+                        place: path.display().to_string(),
+                        message,
+                    })
+            })
+            .map_err(|e| e.to_string())?;
+            file.commit()?;
+            Ok(format!(
+                "wrote {} ({n} variants from {} files)\n",
+                path.display(),
+                args.inputs.len()
+            ))
+        }
+        None => {
+            let mut csv = String::new();
+            roverdyn_scenario::sweep::merge(inputs, args.variants, &mut |text| {
+                csv.push_str(text);
+                Ok(())
+            })
+            .map_err(|e| e.to_string())?;
+            Ok(csv)
+        }
+    }
+}

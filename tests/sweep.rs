@@ -1,0 +1,248 @@
+//! `roverdyn sweep` and `sweep-merge`: the fast route (M, C, K assembled from the exact
+//! derivative matrices) against the reference route (the model file rewritten, parsed and
+//! derived) on random variants; shards that merge to exactly the unsharded CSV; the Latin
+//! hypercube's strata; invalid variants as error rows; bad arguments as exit 2.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use roverdyn_scenario::ModelText;
+use roverdyn_scenario::sweep::{Design, Sweep, Vary};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn roverdyn(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_roverdyn"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("the binary runs")
+}
+
+fn text(name: &str) -> ModelText {
+    ModelText::read(&root().join(name)).expect("a valid model")
+}
+
+/// Random variants of every linear key kind, by both routes: ω and ζ agree to 1e-9 relative
+/// (the two routes round differently: the fast one adds Δp ∂K/∂p to K₀, the reference derives
+/// K from the energies with the new value).
+#[test]
+fn fast_route_agrees_with_the_rebuilt_model() {
+    let cases: [(&str, &[&str]); 2] = [
+        (
+            "examples/paper.toml",
+            &[
+                "suspension.*.damping=100:900:100",
+                "suspension.2.stiffness=20000:80000:10000",
+                "body.mass=100:200:10",
+                "body.roll_inertia=30:40:1",
+            ],
+        ),
+        (
+            "tests/data/tower_wheels.toml",
+            &[
+                "suspension.*.tire_stiffness=100000:300000:50000",
+                "suspension.1.unsprung_mass=2:10:1",
+                "tower.mount.*.damping=50:400:50",
+                "body.pitch_inertia=80:140:10",
+            ],
+        ),
+    ];
+    for (model, keys) in cases {
+        let axes = keys.iter().map(|k| Vary::parse(k).unwrap()).collect();
+        let design = Design::Lhs {
+            samples: 40,
+            seed: 7,
+        };
+        let sweep = Sweep::new(text(model), axes, design).unwrap();
+        assert!(
+            sweep.is_fast(),
+            "{model}: every key here is linear in M, C, K"
+        );
+        for v in 0..sweep.variants() {
+            let values = sweep.values(v);
+            let (fast, reference) = (sweep.evaluate(&values), sweep.evaluate_rebuilt(&values));
+            let ((w1, z1), (w2, z2)) = (fast.unwrap(), reference.unwrap());
+            for (a, b) in w1.iter().zip(&w2).chain(z1.iter().zip(&z2)) {
+                assert!(
+                    (a - b).abs() <= 1e-9 * b.abs(),
+                    "{model} variant {v} {values:?}: {a} vs {b}"
+                );
+            }
+        }
+    }
+}
+
+/// Keys that are not linear in M, C and K (positions, tower angles) take the rebuilt route.
+#[test]
+fn nonlinear_keys_rebuild_the_model() {
+    for key in ["suspension.1.x=0.5:0.7:0.1", "tower.azimuth_deg=0:90:45"] {
+        let sweep = Sweep::new(
+            text("examples/tower.toml"),
+            vec![Vary::parse(key).unwrap()],
+            Design::Grid,
+        )
+        .unwrap();
+        assert!(!sweep.is_fast(), "{key}");
+        let values = sweep.values(1);
+        assert_eq!(sweep.evaluate(&values), sweep.evaluate_rebuilt(&values));
+    }
+}
+
+/// Along every axis of an LHS design each of the N strata holds exactly one point.
+#[test]
+fn latin_hypercube_fills_every_stratum_once() {
+    let axes = vec![
+        Vary::parse("suspension.*.damping=100:900:100").unwrap(),
+        Vary::parse("body.mass=100:200:10").unwrap(),
+    ];
+    let n = 97;
+    let sweep = Sweep::new(
+        text("examples/paper.toml"),
+        axes,
+        Design::Lhs {
+            samples: n,
+            seed: 3,
+        },
+    )
+    .unwrap();
+    let bounds = [(100.0, 900.0), (100.0, 200.0)];
+    for (axis, (from, to)) in bounds.iter().enumerate() {
+        let mut seen = vec![false; n as usize];
+        for v in 0..n {
+            let x = sweep.values(v)[axis];
+            assert!(x >= *from && x < *to, "{x}");
+            let stratum = ((x - from) / (to - from) * n as f64).floor() as usize;
+            assert!(!seen[stratum], "axis {axis}: stratum {stratum} twice");
+            seen[stratum] = true;
+        }
+    }
+}
+
+/// Three shards (grid and LHS) merge to exactly the unsharded file, byte for byte, whatever
+/// the number of threads; a missing shard or a repeated one is exit 2.
+#[test]
+fn shards_merge_to_the_whole_design() {
+    let dir = std::env::temp_dir().join(format!("roverdyn-sweep-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let at = |name: &str| dir.join(name).to_str().unwrap().to_string();
+    let designs: [&[&str]; 2] = [
+        &[
+            "--vary",
+            "suspension.*.damping=200:800:100",
+            "--vary",
+            "body.mass=100:200:10",
+        ],
+        &[
+            "--vary",
+            "suspension.*.stiffness=30000:60000:1000",
+            "--design",
+            "lhs",
+            "--samples",
+            "500",
+            "--seed",
+            "9",
+        ],
+    ];
+    for design in designs {
+        let mut whole = vec!["sweep", "examples/paper.toml", "--jobs", "1"];
+        whole.extend_from_slice(design);
+        let reference = roverdyn(&whole);
+        assert_eq!(reference.status.code(), Some(0));
+        let mut shards = Vec::new();
+        for k in 1..=3 {
+            let path = at(&format!("shard{k}.csv"));
+            let shard = format!("{k}/3");
+            let mut args = vec!["sweep", "examples/paper.toml", "--jobs", "2"];
+            args.extend_from_slice(design);
+            args.extend(["--shard", &shard, "--output", &path]);
+            let out = roverdyn(&args);
+            assert_eq!(
+                out.status.code(),
+                Some(0),
+                "{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+            shards.push(path);
+        }
+        let mut merge = vec![
+            "sweep-merge",
+            shards[2].as_str(),
+            shards[0].as_str(),
+            shards[1].as_str(),
+        ];
+        let merged = roverdyn(&merge);
+        assert_eq!(merged.status.code(), Some(0));
+        assert_eq!(merged.stdout, reference.stdout, "{design:?}");
+        merge.pop();
+        let missing = roverdyn(&merge);
+        assert_eq!(missing.status.code(), Some(2));
+        assert!(String::from_utf8_lossy(&missing.stderr).contains("is missing"));
+        let repeated = roverdyn(&["sweep-merge", shards[0].as_str(), shards[0].as_str()]);
+        assert_eq!(repeated.status.code(), Some(2));
+        assert!(repeated.stdout.is_empty());
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A variant the model refuses is a row with the model's message in `error`, not a failed
+/// run; the other rows are computed.
+#[test]
+fn an_invalid_variant_is_an_error_row() {
+    let out = roverdyn(&[
+        "sweep",
+        "examples/paper.toml",
+        "--vary",
+        "suspension.1.stiffness=-1000:1000:1000",
+    ]);
+    assert_eq!(out.status.code(), Some(0));
+    let csv = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(
+        lines[0],
+        "variant,suspension.1.stiffness,omega_1,omega_2,omega_3,zeta_1,zeta_2,zeta_3,error"
+    );
+    assert_eq!(lines.len(), 4);
+    assert!(lines[1].starts_with("0,-1000.0,,,,,,,\""), "{}", lines[1]);
+    assert!(lines[1].contains("`stiffness` must be > 0, got -1000 N/m"));
+    assert!(lines[3].starts_with("2,1000.0,") && lines[3].ends_with(','));
+}
+
+/// Bad arguments: one message on stderr naming what is wrong, exit 2, nothing on stdout.
+#[test]
+fn bad_sweep_arguments_exit_2() {
+    let cases: [(&[&str], &str); 6] = [
+        (
+            &["--vary", "suspension.*.dampng=1:2:1"],
+            "matches no parameter",
+        ),
+        (&["--vary", "body.mass=100:200:30"], "does not divide"),
+        (&["--vary", "body.mass"], "expected KEY=FROM:TO:STEP"),
+        (&["--vary", "body.mass=1:2:1", "--shard", "4/3"], "--shard"),
+        (
+            &["--vary", "body.mass=1:2:1", "--design", "lhs"],
+            "--samples",
+        ),
+        (
+            &[
+                "--vary",
+                "suspension.*.damping=1:2:1",
+                "--vary",
+                "suspension.2.damping=1:2:1",
+            ],
+            "also varied",
+        ),
+    ];
+    for (extra, expected) in cases {
+        let mut args = vec!["sweep", "examples/paper.toml"];
+        args.extend_from_slice(extra);
+        let out = roverdyn(&args);
+        let msg = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{extra:?}: {msg}");
+        assert!(msg.contains(expected), "{extra:?}: {msg}");
+        assert_eq!(msg.lines().count(), 1, "{msg}");
+        assert!(out.stdout.is_empty());
+    }
+}
