@@ -140,8 +140,11 @@ struct Workspace {
     c: Vec<f64>,
     /// The current mode vector z.
     z: Vec<Complex<f64>>,
-    /// P(s) in elimination order, overwritten by its upper factor (row-major).
-    p: Vec<Complex<f64>>,
+    /// Re and Im of P(s) in elimination order, overwritten by its upper factor (row-major).
+    re: Vec<f64>,
+    im: Vec<f64>,
+    /// The elimination order: every mode but j, then j.
+    order: Vec<usize>,
     /// C̃ z.
     cz: Vec<Complex<f64>>,
     /// Right-hand side, then the solution.
@@ -159,7 +162,9 @@ impl Workspace {
             n,
             c,
             z: vec![zero; n],
-            p: vec![zero; n * n],
+            re: vec![0.0; n * n],
+            im: vec![0.0; n * n],
+            order: vec![0; n],
             cz: vec![zero; n],
             w: vec![zero; n],
             x: vec![zero; n],
@@ -186,36 +191,58 @@ impl Workspace {
         let n = self.n;
         let s2 = s * s;
         // Row/column a of the permuted matrix is mode order[a]: all but j, then j.
-        let order = |a: usize| {
-            if a + 1 == n {
+        for (a, o) in self.order.iter_mut().enumerate() {
+            *o = if a + 1 == n {
                 j
             } else if a < j {
                 a
             } else {
                 a + 1
-            }
-        };
+            };
+        }
+        // The upper triangle of P in the permuted order, real and imaginary parts apart so
+        // that the elimination's inner loop is plain (vectorizable) real arithmetic.
         for a in 0..n {
-            let (ra, ca) = (order(a), a * n);
+            let ra = self.order[a];
+            let c_row = &self.c[ra * n..(ra + 1) * n];
+            let (re, im) = (
+                &mut self.re[a * n..(a + 1) * n],
+                &mut self.im[a * n..(a + 1) * n],
+            );
             for b in a..n {
-                self.p[ca + b] = s * self.c[ra * n + order(b)];
+                let c = c_row[self.order[b]];
+                re[b] = s.re * c;
+                im[b] = s.im * c;
             }
-            self.p[ca + a] += s2 + lambda[ra];
+            let diagonal = s2 + lambda[ra];
+            re[a] += diagonal.re;
+            im[a] += diagonal.im;
             self.x[a] = self.w[ra];
         }
         for k in 0..n {
-            let pivot = self.p[k * n + k];
+            let pivot = Complex::new(self.re[k * n + k], self.im[k * n + k]);
             if pivot.norm_sqr() == 0.0 {
                 return false;
             }
             let inverse = pivot.inv();
             self.inverse[k] = inverse;
+            let (re_upper, re_lower) = self.re.split_at_mut((k + 1) * n);
+            let (im_upper, im_lower) = self.im.split_at_mut((k + 1) * n);
+            let (pivot_re, pivot_im) = (&re_upper[k * n..], &im_upper[k * n..]);
             for r in k + 1..n {
-                let factor = self.p[k * n + r] * inverse;
-                let (upper, lower) = self.p.split_at_mut(r * n);
-                let (pivot_row, row) = (&upper[k * n + r..k * n + n], &mut lower[r..n]);
-                for (target, source) in row.iter_mut().zip(pivot_row) {
-                    *target -= factor * *source;
+                let factor = Complex::new(pivot_re[r], pivot_im[r]) * inverse;
+                let (fr, fi) = (factor.re, factor.im);
+                let offset = (r - k - 1) * n;
+                let row_re = &mut re_lower[offset + r..offset + n];
+                let row_im = &mut im_lower[offset + r..offset + n];
+                for (((tr, ti), sr), si) in row_re
+                    .iter_mut()
+                    .zip(row_im.iter_mut())
+                    .zip(&pivot_re[r..n])
+                    .zip(&pivot_im[r..n])
+                {
+                    *tr -= fr * sr - fi * si;
+                    *ti -= fr * si + fi * sr;
                 }
                 let sub = factor * self.x[k];
                 self.x[r] -= sub;
@@ -224,12 +251,12 @@ impl Workspace {
         for k in (0..n).rev() {
             let mut sum = self.x[k];
             for b in k + 1..n {
-                sum -= self.p[k * n + b] * self.x[b];
+                sum -= Complex::new(self.re[k * n + b], self.im[k * n + b]) * self.x[b];
             }
             self.x[k] = sum * self.inverse[k];
         }
         for a in 0..n {
-            self.w[order(a)] = self.x[a];
+            self.w[self.order[a]] = self.x[a];
         }
         self.w.iter().all(|v| v.re.is_finite() && v.im.is_finite())
     }

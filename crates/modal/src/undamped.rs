@@ -37,17 +37,12 @@ impl UndampedMode {
     ) -> Self {
         let (shape, normalization) = normalize(raw, options.normalization_tolerance);
         // shapeᵀ M shape, column by column (M is column-major).
+        let v = shape.as_slice();
         let modal_mass: f64 = mass
             .as_slice()
-            .chunks_exact(shape.len())
-            .zip(shape.iter())
-            .map(|(column, sj)| {
-                sj * column
-                    .iter()
-                    .zip(shape.iter())
-                    .map(|(m, si)| m * si)
-                    .sum::<f64>()
-            })
+            .chunks_exact(v.len())
+            .zip(v)
+            .map(|(column, sj)| sj * column.iter().zip(v).map(|(m, si)| m * si).sum::<f64>())
             .sum();
         let mass_normalized = &shape / modal_mass.sqrt();
         Self {
@@ -71,9 +66,10 @@ pub fn undamped_modes_eigen(
     options: &ModalOptions,
 ) -> Result<Vec<UndampedMode>, ModalError> {
     let l = system.mass_cholesky_factor();
-    let reduced = reduce(l, system.stiffness());
-    let pairs = symmetric_pairs(reduced);
-    let (n, factor) = (system.dof(), l.as_slice());
+    let n = system.dof();
+    let reduced = reduced_rows(l, system.stiffness(), true);
+    let pairs = symmetric_pairs(reduced, n);
+    let factor = l.as_slice();
     pairs
         .into_iter()
         .map(|(lambda, mut phi)| {
@@ -84,10 +80,15 @@ pub fn undamped_modes_eigen(
                 });
             }
             // φ = L⁻ᵀ v by back substitution; column i of L (contiguous) is row i of Lᵀ.
+            let v = phi.as_mut_slice();
             for i in (0..n).rev() {
                 let column = &factor[i * n..(i + 1) * n];
-                let tail: f64 = (i + 1..n).map(|k| column[k] * phi[k]).sum();
-                phi[i] = (phi[i] - tail) / column[i];
+                let tail: f64 = column[i + 1..]
+                    .iter()
+                    .zip(&v[i + 1..])
+                    .map(|(a, b)| a * b)
+                    .sum();
+                v[i] = (v[i] - tail) / column[i];
             }
             Ok(UndampedMode::from_shape(
                 lambda.sqrt(),
@@ -99,16 +100,18 @@ pub fn undamped_modes_eigen(
         .collect()
 }
 
-/// The eigenpairs of the symmetric `a` in ascending order: [`crate::symmetric`]'s solver, or
-/// nalgebra's should that one not converge.
-fn symmetric_pairs(a: DMatrix<f64>) -> Vec<(f64, DVector<f64>)> {
-    let n = a.nrows();
-    // Symmetric: the column-major storage is also the row-major one.
-    if let Some(pairs) = crate::symmetric::symmetric_eigen(a.as_slice().to_vec(), n) {
+/// The eigenpairs of the symmetric n×n `a` (row-major) in ascending order:
+/// [`crate::symmetric`]'s solver, or nalgebra's should that one not converge.
+fn symmetric_pairs(a: Vec<f64>, n: usize) -> Vec<(f64, DVector<f64>)> {
+    let fallback = (a.len() == n * n).then(|| DMatrix::from_row_slice(n, n, &a));
+    if let Some(pairs) = crate::symmetric::symmetric_eigen(a, n) {
         return (0..n)
             .map(|j| (pairs.values[j], DVector::from_column_slice(pairs.vector(j))))
             .collect();
     }
+    let Some(a) = fallback else {
+        return Vec::new();
+    };
     let eig = SymmetricEigen::new(a);
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&x, &y| eig.eigenvalues[x].total_cmp(&eig.eigenvalues[y]));
@@ -118,22 +121,56 @@ fn symmetric_pairs(a: DMatrix<f64>) -> Vec<(f64, DVector<f64>)> {
         .collect()
 }
 
+/// L⁻¹ A L⁻ᵀ in row-major order (`symmetrize`: averaged with its transpose against rounding),
+/// by forward substitutions on contiguous columns: Y = L⁻¹ A column by column, then each row
+/// of Y through L⁻¹ again (R = L⁻¹ Yᵀ = (L⁻¹ A L⁻ᵀ)ᵀ, stored by columns, which is the result
+/// by rows).
+fn reduced_rows(l: &DMatrix<f64>, a: &DMatrix<f64>, symmetrize: bool) -> Vec<f64> {
+    let n = l.nrows();
+    let factor = l.as_slice();
+    let forward = |y: &mut [f64]| {
+        for j in 0..n {
+            let column = &factor[j * n..(j + 1) * n];
+            y[j] /= column[j];
+            let yj = y[j];
+            for (yi, lij) in y[j + 1..].iter_mut().zip(&column[j + 1..]) {
+                *yi -= lij * yj;
+            }
+        }
+    };
+    let mut y = a.as_slice().to_vec();
+    for column in y.chunks_exact_mut(n) {
+        forward(column);
+    }
+    let mut r = vec![0.0; n * n];
+    for (c, out) in r.chunks_exact_mut(n).enumerate() {
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = y[k * n + c];
+        }
+        forward(out);
+    }
+    if symmetrize {
+        for i in 0..n {
+            for j in i + 1..n {
+                let mean = 0.5 * (r[i * n + j] + r[j * n + i]);
+                r[i * n + j] = mean;
+                r[j * n + i] = mean;
+            }
+        }
+    }
+    r
+}
+
 /// L⁻¹ A L⁻ᵀ for any square A (no symmetry assumed: a skew part is kept).
 pub(crate) fn reduce_general(l: &DMatrix<f64>, a: &DMatrix<f64>) -> DMatrix<f64> {
-    let y = l
-        .solve_lower_triangular(a)
-        .expect("L has a positive diagonal");
-    // r = L⁻¹ (L⁻¹ A)ᵀ = (L⁻¹ A L⁻ᵀ)ᵀ.
-    let r = l
-        .solve_lower_triangular(&y.transpose())
-        .expect("L has a positive diagonal");
-    r.transpose()
+    let n = l.nrows();
+    DMatrix::from_row_slice(n, n, &reduced_rows(l, a, false))
 }
 
 /// `L⁻¹ A L⁻ᵀ`, symmetrized against rounding.
 pub(crate) fn reduce(l: &DMatrix<f64>, a: &DMatrix<f64>) -> DMatrix<f64> {
-    let r = reduce_general(l, a);
-    (&r + r.transpose()) * 0.5
+    let n = l.nrows();
+    DMatrix::from_row_slice(n, n, &reduced_rows(l, a, true))
 }
 
 /// Route (b), the paper's: the roots λ = ω² of the characteristic polynomial
