@@ -75,19 +75,52 @@ fn fast_route_agrees_with_the_rebuilt_model() {
     }
 }
 
-/// Keys that are not linear in M, C and K (positions, tower angles) take the rebuilt route.
+/// A position is not linear in M, C and K: it takes the rebuilt route.
 #[test]
 fn nonlinear_keys_rebuild_the_model() {
-    for key in ["suspension.1.x=0.5:0.7:0.1", "tower.azimuth_deg=0:90:45"] {
-        let sweep = Sweep::new(
-            text("examples/tower.toml"),
-            vec![Vary::parse(key).unwrap()],
-            Design::Grid,
-        )
-        .unwrap();
-        assert!(!sweep.is_fast(), "{key}");
-        let values = sweep.values(1);
-        assert_eq!(sweep.evaluate(&values), sweep.evaluate_rebuilt(&values));
+    let sweep = Sweep::new(
+        text("examples/tower.toml"),
+        vec![Vary::parse("suspension.1.x=0.5:0.7:0.1").unwrap()],
+        Design::Grid,
+    )
+    .unwrap();
+    assert!(!sweep.is_fast());
+    let values = sweep.values(1);
+    assert_eq!(sweep.evaluate(&values), sweep.evaluate_rebuilt(&values));
+}
+
+/// The tower's angles take M from the turning tower's energy (as `map` does), with damping
+/// and mass axes beside them: the same ω and ζ as the rebuilt model to 1e-9.
+#[test]
+fn tower_angles_agree_with_the_rebuilt_model() {
+    let axes = [
+        "tower.azimuth_deg=0:180:1",
+        "tower.elevation_deg=-10:60:1",
+        "tower.mount.*.damping=50:400:10",
+        "body.mass=120:180:1",
+    ];
+    let sweep = Sweep::new(
+        text("examples/tower.toml"),
+        axes.iter().map(|k| Vary::parse(k).unwrap()).collect(),
+        Design::Lhs {
+            samples: 30,
+            seed: 5,
+        },
+    )
+    .unwrap();
+    assert!(sweep.is_fast());
+    for v in 0..sweep.variants() {
+        let values = sweep.values(v);
+        let ((w1, z1), (w2, z2)) = (
+            sweep.evaluate(&values).unwrap(),
+            sweep.evaluate_rebuilt(&values).unwrap(),
+        );
+        for (a, b) in w1.iter().zip(&w2).chain(z1.iter().zip(&z2)) {
+            assert!(
+                (a - b).abs() <= 1e-9 * b.abs(),
+                "variant {v} {values:?}: {a} vs {b}"
+            );
+        }
     }
 }
 

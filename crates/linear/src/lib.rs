@@ -22,7 +22,9 @@
 #![deny(missing_docs)]
 
 mod error;
+mod symmetric;
 mod system;
 
 pub use error::LinearError;
+pub use symmetric::{Eigenpairs, symmetric_eigen};
 pub use system::{LinearSystem, SYMMETRY_TOLERANCE, StateSpace};

@@ -110,14 +110,7 @@ impl LinearSystem {
         }
         let mass_factor = positive_definite("mass", &mass)?;
         positive_definite("stiffness", &stiffness)?;
-        let eig = SymmetricEigen::new(damping.clone()).eigenvalues;
-        let scale = eig.amax();
-        let min = eig.min();
-        if min < -SYMMETRY_TOLERANCE * scale {
-            return Err(LinearError::DampingNotSemidefinite {
-                min_eigenvalue: min,
-            });
-        }
+        semidefinite(&damping)?;
         Ok(Self {
             mass,
             damping,
@@ -149,6 +142,44 @@ impl LinearSystem {
         Ok(Self {
             mass,
             mass_factor,
+            ..self.clone()
+        })
+    }
+
+    /// The same system with the damping matrix replaced (a design variant: the inputs B_v
+    /// follow the dampers and are kept as they are, which a modal analysis does not use); only
+    /// the new C is checked (symmetric, positive semidefinite).
+    ///
+    /// # Errors
+    /// [`LinearError::Shape`], [`LinearError::NotFinite`], [`LinearError::NotSymmetric`],
+    /// [`LinearError::DampingNotSemidefinite`] for the new C.
+    pub fn with_damping(&self, damping: DMatrix<f64>) -> Result<Self, LinearError> {
+        let n = self.dof();
+        shape("damping", &damping, n, n)?;
+        finite("damping", &damping)?;
+        symmetric("damping", &damping)?;
+        semidefinite(&damping)?;
+        Ok(Self {
+            damping,
+            ..self.clone()
+        })
+    }
+
+    /// The same system with the stiffness matrix replaced (a design variant: B_u and the
+    /// static load are kept, which a modal analysis does not use); only the new K is checked
+    /// (symmetric, positive definite).
+    ///
+    /// # Errors
+    /// [`LinearError::Shape`], [`LinearError::NotFinite`], [`LinearError::NotSymmetric`],
+    /// [`LinearError::NotPositiveDefinite`] for the new K.
+    pub fn with_stiffness(&self, stiffness: DMatrix<f64>) -> Result<Self, LinearError> {
+        let n = self.dof();
+        shape("stiffness", &stiffness, n, n)?;
+        finite("stiffness", &stiffness)?;
+        symmetric("stiffness", &stiffness)?;
+        positive_definite("stiffness", &stiffness)?;
+        Ok(Self {
+            stiffness,
             ..self.clone()
         })
     }
@@ -309,10 +340,38 @@ fn symmetric(matrix: &'static str, m: &DMatrix<f64>) -> Result<(), LinearError> 
     Ok(())
 }
 
+/// C ⪰ 0 to rounding: its smallest eigenvalue is not below −[`SYMMETRY_TOLERANCE`] times the
+/// largest magnitude.
+fn semidefinite(damping: &DMatrix<f64>) -> Result<(), LinearError> {
+    let eig = eigenvalues(damping);
+    let scale = eig.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let min = eig.iter().copied().fold(f64::INFINITY, f64::min);
+    if min < -SYMMETRY_TOLERANCE * scale {
+        return Err(LinearError::DampingNotSemidefinite {
+            min_eigenvalue: min,
+        });
+    }
+    Ok(())
+}
+
+/// The eigenvalues of the symmetric `m` (checked before): [`crate::symmetric_eigen`] without
+/// vectors, nalgebra's `SymmetricEigen` should that not converge. Symmetric, so the
+/// column-major storage is also the row-major one.
+fn eigenvalues(m: &DMatrix<f64>) -> Vec<f64> {
+    match crate::symmetric::symmetric_eigen(m.as_slice().to_vec(), m.nrows(), false) {
+        Some(pairs) => pairs.values,
+        None => SymmetricEigen::new(m.clone())
+            .eigenvalues
+            .iter()
+            .copied()
+            .collect(),
+    }
+}
+
 /// Cholesky factor L of a symmetric positive definite matrix, or the error with its
 /// smallest eigenvalue.
 fn positive_definite(matrix: &'static str, m: &DMatrix<f64>) -> Result<DMatrix<f64>, LinearError> {
-    let min_eigenvalue = SymmetricEigen::new(m.clone()).eigenvalues.min();
+    let min_eigenvalue = eigenvalues(m).into_iter().fold(f64::INFINITY, f64::min);
     match m.clone().cholesky() {
         Some(ch) if min_eigenvalue > 0.0 => Ok(ch.l()),
         _ => Err(LinearError::NotPositiveDefinite {

@@ -31,7 +31,6 @@ mod fixed;
 mod newton;
 mod polynomial;
 mod shapes;
-mod symmetric;
 mod undamped;
 
 pub use analysis::{

@@ -101,10 +101,10 @@ pub fn undamped_modes_eigen(
 }
 
 /// The eigenpairs of the symmetric n×n `a` (row-major) in ascending order:
-/// [`crate::symmetric`]'s solver, or nalgebra's should that one not converge.
+/// [`roverdyn_linear::symmetric_eigen`], or nalgebra's solver should that one not converge.
 fn symmetric_pairs(a: Vec<f64>, n: usize) -> Vec<(f64, DVector<f64>)> {
     let fallback = (a.len() == n * n).then(|| DMatrix::from_row_slice(n, n, &a));
-    if let Some(pairs) = crate::symmetric::symmetric_eigen(a, n) {
+    if let Some(pairs) = roverdyn_linear::symmetric_eigen(a, n, true) {
         return (0..n)
             .map(|j| (pairs.values[j], DVector::from_column_slice(pairs.vector(j))))
             .collect();

@@ -100,13 +100,20 @@ pub struct Point {
 /// equivalent ζ = (|s₁| + |s₂|)/(2√(s₁s₂)).
 #[must_use]
 pub fn damping_ratios(a: &ModalAnalysis) -> Vec<f64> {
+    ratios_of(a.damped.iter().map(|m| m.eigenvalue))
+}
+
+/// [`damping_ratios`] from the damped entries' eigenvalues (one per pair, `im` > 0, or per
+/// real root).
+pub(crate) fn ratios_of(eigenvalues: impl Iterator<Item = nalgebra::Complex<f64>>) -> Vec<f64> {
     let mut pairs: Vec<(f64, f64)> = Vec::new();
     let mut real: Vec<f64> = Vec::new();
-    for m in &a.damped {
-        if m.eigenvalue.im > 0.0 {
-            pairs.push((m.omega_n(), m.zeta()));
+    for s in eigenvalues {
+        if s.im > 0.0 {
+            let omega = s.norm();
+            pairs.push((omega, -s.re / omega));
         } else {
-            real.push(m.eigenvalue.re.abs());
+            real.push(s.re.abs());
         }
     }
     real.sort_by(f64::total_cmp);

@@ -14,10 +14,11 @@
 //! Evaluation. Stiffness, damping, tire and unsprung-mass values and the platform's mass and
 //! inertias enter M, C and K linearly, so a variant of those is M₀ + Σ Δp ∂M/∂p (and C, K)
 //! with the exact derivative matrices written from the model's structure (the ones
-//! `sensitivity` uses), assembled once: no TOML, no derivation per variant. Any other key (a
-//! position, a tower angle or part) rebuilds the platform from the modified model file, the
+//! `sensitivity` uses), assembled once: no TOML, no derivation per variant; the tower's angles
+//! give M from the turning tower's energy at the angles, as `map` computes it. Any other key
+//! (a position, a tower part) rebuilds the platform from the modified model file, the
 //! reference route; so does a value outside its key's range, so that the error row carries
-//! the model file's own message. A test compares both routes on random variants.
+//! the model file's own message. Tests compare both routes on random variants.
 
 use std::fmt::Write as _;
 
@@ -91,6 +92,9 @@ pub enum Design {
     },
 }
 
+/// ∂M, ∂C, ∂K of one parameter; `None` for a zero matrix (∂M of a stiffness).
+type Derivatives = [Option<DMatrix<f64>>; 3];
+
 /// How a varied key's value becomes the variant's matrices.
 #[derive(Debug, Clone)]
 enum Route {
@@ -98,10 +102,13 @@ enum Route {
     /// ∂K, and the smallest value the model accepts (`strict`: the value must exceed
     /// `lowest`).
     Linear {
-        parts: Vec<(f64, [DMatrix<f64>; 3])>,
+        parts: Vec<(f64, Derivatives)>,
         lowest: f64,
         strict: bool,
     },
+    /// The tower's azimuth (`false`) or elevation (`true`) \[deg\]: M at the angles from the
+    /// turning tower's energy, as `map` computes it.
+    Angle(bool),
     /// Rebuild the platform from the model file.
     Rebuild,
 }
@@ -114,6 +121,8 @@ pub struct Sweep {
     design: Design,
     base: LinearSystem,
     variants: u64,
+    /// The turning tower and the file's (ψ, ϑ) \[deg\], when an axis is an angle.
+    tower: Option<(roverdyn::lagrange::TurningTower, f64, f64)>,
 }
 
 /// The result of one variant: ω (ascending) and ζ, or the reason it is not a valid model.
@@ -188,14 +197,24 @@ impl Sweep {
                     Some((range, (p.value, closed_form_derivatives(&layout, p)?)))
                 })
                 .collect::<Option<Vec<_>>>();
-            let route = match linear {
+            let angle = match vary.key.as_str() {
+                "tower.azimuth_deg" => Some(false),
+                "tower.elevation_deg" => Some(true),
+                _ => None,
+            };
+            let route = match (angle, linear) {
+                (Some(elevation), _) => Route::Angle(elevation),
                 // One key, one rule: the matched parameters share their last segment.
-                Some(parts) => Route::Linear {
+                (None, Some(parts)) => Route::Linear {
                     lowest: parts[0].0.0,
                     strict: parts[0].0.1,
-                    parts: parts.into_iter().map(|(_, part)| part).collect(),
+                    // A zero matrix (∂M of a stiffness) is left out of every variant.
+                    parts: parts
+                        .into_iter()
+                        .map(|(_, (start, d))| (start, d.map(|m| (m.amax() > 0.0).then_some(m))))
+                        .collect(),
                 },
-                None => Route::Rebuild,
+                (None, None) => Route::Rebuild,
             };
             prepared.push((vary, matched, route));
         }
@@ -216,12 +235,26 @@ impl Sweep {
         if variants == 0 {
             return Err(range("--samples", "must be at least 1".into()));
         }
+        let tower = prepared
+            .iter()
+            .any(|(_, _, r)| matches!(r, Route::Angle(_)))
+            .then(|| {
+                let t = platform.tower()?;
+                let turning = roverdyn::lagrange::TurningTower::new(&platform)?;
+                Some((
+                    turning,
+                    t.azimuth().to_degrees(),
+                    t.elevation().to_degrees(),
+                ))
+            })
+            .flatten();
         Ok(Self {
             text,
             axes: prepared,
             design,
             base,
             variants,
+            tower,
         })
     }
 
@@ -231,7 +264,7 @@ impl Sweep {
     pub fn is_fast(&self) -> bool {
         self.axes
             .iter()
-            .all(|(_, _, route)| matches!(route, Route::Linear { .. }))
+            .all(|(_, _, route)| !matches!(route, Route::Rebuild))
     }
 
     /// The number of variants in the whole design.
@@ -282,10 +315,77 @@ impl Sweep {
 
     /// The modal analysis of the variant with `values` (one per axis).
     pub fn evaluate(&self, values: &[f64]) -> Outcome {
-        match self.fast_system(values) {
-            Some(Ok(system)) => crate::map::frequencies(&system),
-            _ => self.evaluate_rebuilt(values),
+        let fast = if self.dof() == 3 && self.tower.is_none() {
+            self.fast_three(values)
+        } else {
+            self.fast_system(values)
+                .and_then(|system| crate::map::frequencies(&system).ok())
+        };
+        // Whatever the fast route cannot answer, the reference route answers (with the model
+        // file's own message for an invalid variant).
+        match fast {
+            Some(result) => Ok(result),
+            None => self.evaluate_rebuilt(values),
         }
+    }
+
+    /// The values of the linear axes' parameters, each with its file value and derivative
+    /// matrices; `None` if an axis is not linear or a value is outside its key's range.
+    fn linear_moves<'a>(&'a self, values: &'a [f64]) -> Option<Vec<(f64, &'a Derivatives)>> {
+        let mut moves = Vec::new();
+        for ((_, _, route), value) in self.axes.iter().zip(values) {
+            let (parts, lowest, strict) = match route {
+                Route::Linear {
+                    parts,
+                    lowest,
+                    strict,
+                } => (parts, lowest, strict),
+                Route::Angle(_) => continue,
+                Route::Rebuild => return None,
+            };
+            let inside = if *strict {
+                *value > *lowest
+            } else {
+                *value >= *lowest
+            };
+            if !value.is_finite() || !inside {
+                return None;
+            }
+            // Each matched parameter moves from its own value in the file to `value`.
+            moves.extend(parts.iter().map(|(start, d)| (value - start, d)));
+        }
+        Some(moves)
+    }
+
+    /// The 3-DOF fast route on fixed-size matrices (`System3`: no allocation, the closed-form
+    /// cubic and Newton from the undamped modes). M, C, K stay symmetric by construction, C
+    /// semidefinite and K definite (every damping ≥ 0, stiffness > 0: sums of g gᵀ terms with
+    /// the file's span); M's definiteness is checked by the analysis' Cholesky factor.
+    fn fast_three(&self, values: &[f64]) -> Option<(Vec<f64>, Vec<f64>)> {
+        use roverdyn::modal::{ModalOptions, Route as ModalRoute, System3};
+        let mut system = System3::from_linear(&self.base)?;
+        for (delta, [dm, dc, dk]) in self.linear_moves(values)? {
+            for (target, d) in [
+                (&mut system.mass, dm),
+                (&mut system.damping, dc),
+                (&mut system.stiffness, dk),
+            ] {
+                if let Some(d) = d {
+                    for (t, x) in target.iter_mut().zip(d.iter()) {
+                        *t += delta * x;
+                    }
+                }
+            }
+        }
+        let options = ModalOptions {
+            route: ModalRoute::Newton,
+            ..ModalOptions::default()
+        };
+        let a = system.analyze(&options).ok()?;
+        let omega: Vec<f64> = a.undamped.iter().map(|m| m.omega).collect();
+        let zeta = crate::map::ratios_of(a.damped.as_slice().iter().map(|m| m.eigenvalue));
+        let finite = omega.iter().chain(&zeta).all(|v| v.is_finite());
+        (finite && zeta.len() == 3).then_some((omega, zeta))
     }
 
     /// The reference route: the model file with the values written in, parsed and derived.
@@ -301,52 +401,55 @@ impl Sweep {
         crate::map::frequencies(&system)
     }
 
-    /// M, C, K of the variant from the prepared derivatives; `None` if an axis needs the
-    /// rebuild (not linear, or a value outside its key's range).
-    fn fast_system(&self, values: &[f64]) -> Option<Result<LinearSystem, String>> {
-        let (mut m, mut c, mut k) = (
-            self.base.mass().clone(),
-            self.base.damping().clone(),
-            self.base.stiffness().clone(),
-        );
-        for ((_, _, route), value) in self.axes.iter().zip(values) {
-            let Route::Linear {
-                parts,
-                lowest,
-                strict,
-            } = route
-            else {
-                return None;
-            };
-            let inside = if *strict {
-                *value > *lowest
-            } else {
-                *value >= *lowest
-            };
-            if !value.is_finite() || !inside {
-                return None;
+    /// The variant's validated system from the prepared derivatives; `None` if an axis needs
+    /// the rebuild (not linear, or a value outside its key's range) or the system is invalid.
+    fn fast_system(&self, values: &[f64]) -> Option<LinearSystem> {
+        let mut m = match &self.tower {
+            Some((turning, azimuth, elevation)) => {
+                let (mut az, mut el) = (*azimuth, *elevation);
+                for ((_, _, route), value) in self.axes.iter().zip(values) {
+                    match route {
+                        Route::Angle(false) => az = *value,
+                        Route::Angle(true) => el = *value,
+                        _ => {}
+                    }
+                }
+                if !(az.is_finite() && el.is_finite()) {
+                    return None;
+                }
+                let state =
+                    roverdyn::lagrange::SlewState::at_rest(az.to_radians(), el.to_radians());
+                Some(turning.terms(&state).mass)
             }
-            // Each matched parameter moves from its own value in the file to `value`.
-            for (start, [dm, dc, dk]) in parts {
-                let delta = value - start;
-                for (target, d) in [(&mut m, dm), (&mut c, dc), (&mut k, dk)] {
+            None => None,
+        };
+        let (mut c, mut k) = (None, None);
+        for (delta, [dm, dc, dk]) in self.linear_moves(values)? {
+            for (target, d, base) in [
+                (&mut m, dm, self.base.mass()),
+                (&mut c, dc, self.base.damping()),
+                (&mut k, dk, self.base.stiffness()),
+            ] {
+                if let Some(d) = d {
+                    let target = target.get_or_insert_with(|| base.clone());
                     for (t, x) in target.iter_mut().zip(d.iter()) {
                         *t += delta * x;
                     }
                 }
             }
         }
-        Some(
-            LinearSystem::new(
-                m,
-                c,
-                k,
-                self.base.road_displacement_input().clone(),
-                self.base.road_velocity_input().clone(),
-                self.base.gravity_load().clone(),
-            )
-            .map_err(|e| e.to_string()),
-        )
+        // Only the replaced matrices are checked again.
+        let mut system = self.base.clone();
+        if let Some(m) = m {
+            system = system.with_mass(m).ok()?;
+        }
+        if let Some(c) = c {
+            system = system.with_damping(c).ok()?;
+        }
+        if let Some(k) = k {
+            system = system.with_stiffness(k).ok()?;
+        }
+        Some(system)
     }
 
     /// The CSV header: `variant`, the keys, `omega_1…omega_n`, `zeta_1…zeta_n`, `error`.
@@ -402,6 +505,21 @@ impl Sweep {
         }
     }
 
+    /// The CSV rows of the variants `ids` and how many of them are invalid.
+    fn rows(&self, ids: &[u64]) -> (String, u64) {
+        let mut text =
+            String::with_capacity(ids.len() * 24 * (1 + self.axes.len() + 2 * self.dof()));
+        let mut buffer = zmij::Buffer::new();
+        let mut bad = 0;
+        for &v in ids {
+            let values = self.values(v);
+            let outcome = self.evaluate(&values);
+            bad += u64::from(outcome.is_err());
+            self.row(&mut text, &mut buffer, v, &values, &outcome);
+        }
+        (text, bad)
+    }
+
     /// Computes the variants v < [`Sweep::variants`] with v mod `count` = `index` − 1 (shard
     /// `index` of `count`, 1-based), from `start` on, on `jobs` threads, and hands the CSV text
     /// to `sink` block by block in variant order. Returns (rows, invalid rows).
@@ -433,43 +551,36 @@ impl Sweep {
             }
         };
         let (mut rows, mut invalid) = (0u64, 0u64);
-        let block = 256 * jobs as u64;
+        let block = 1024 * jobs as u64;
         let mut next = first;
-        while next < self.variants {
+        // The rows of the previous block, written while the next one is computed.
+        let mut pending: Vec<(String, u64)> = Vec::new();
+        let failed = || ScenarioError::Range {
+            place: "sweep".into(),
+            message: "a worker thread failed".into(),
+        };
+        while next < self.variants || !pending.is_empty() {
             let ids: Vec<u64> = (0..block)
                 .map(|k| next + k * count)
                 .take_while(|v| *v < self.variants)
                 .collect();
             next = ids.last().map_or(self.variants, |v| v + count);
             let per_thread = ids.len().div_ceil(jobs).max(1);
-            let parts: Vec<(String, u64)> = std::thread::scope(|scope| {
+            let written = std::mem::take(&mut pending);
+            pending = std::thread::scope(|scope| -> Result<_, ScenarioError> {
                 let handles: Vec<_> = ids
                     .chunks(per_thread)
-                    .map(|part| {
-                        scope.spawn(move || {
-                            let mut text =
-                                String::with_capacity(part.len() * 40 * (1 + self.dof()));
-                            let mut buffer = zmij::Buffer::new();
-                            let mut bad = 0;
-                            for &v in part {
-                                let values = self.values(v);
-                                let outcome = self.evaluate(&values);
-                                bad += u64::from(outcome.is_err());
-                                self.row(&mut text, &mut buffer, v, &values, &outcome);
-                            }
-                            (text, bad)
-                        })
-                    })
+                    .map(|part| scope.spawn(move || self.rows(part)))
                     .collect();
+                for (text, bad) in written {
+                    sink(&text)?;
+                    invalid += bad;
+                }
                 handles
                     .into_iter()
-                    .map(|h| h.join().unwrap_or_else(|_| (String::new(), 0)))
+                    .map(|h| h.join().map_err(|_| failed()))
                     .collect()
-            });
-            for (text, bad) in parts {
-                sink(&text)?;
-                invalid += bad;
-            }
+            })?;
             rows += ids.len() as u64;
         }
         Ok((rows, invalid))
@@ -627,9 +738,10 @@ fn unit(bits: u64) -> f64 {
     (bits >> 11) as f64 / (1u64 << 53) as f64
 }
 
-/// A keyed bijection of 0..n: a four-round Feistel network on the smallest even number of
-/// bits that covers n, walked until the image falls below n (it is a bijection of the
-/// 2^bits domain, so the walk ends, and restricted this way it permutes 0..n).
+/// A keyed bijection of 0..n: a three-round Feistel network (any round function gives a
+/// bijection; a multiply–shift of the key-mixed half is enough to decorrelate the axes) on the
+/// smallest even number of bits that covers n, walked until the image falls below n (a
+/// bijection of the 2^bits domain, so the walk ends, and restricted this way it permutes 0..n).
 fn permute(v: u64, n: u64, key: u64) -> u64 {
     if n <= 1 {
         return 0;
@@ -640,9 +752,9 @@ fn permute(v: u64, n: u64, key: u64) -> u64 {
     let mut x = v;
     loop {
         let (mut left, mut right) = (x >> half, x & mask);
-        for round in 0..4u64 {
-            let f = mix(right ^ key.rotate_left(16 * round as u32) ^ round) & mask;
-            (left, right) = (right, left ^ f);
+        for round in 0..3u32 {
+            let keyed = (right ^ key.rotate_left(21 * round)).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+            (left, right) = (right, left ^ ((keyed >> 32) & mask));
         }
         x = (left << half) | right;
         if x < n {

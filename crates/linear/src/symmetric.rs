@@ -1,6 +1,7 @@
-//! The symmetric eigenproblem of analysis I, A v = λ v with A = L⁻¹ K L⁻ᵀ, on flat buffers:
-//! Householder reduction to tridiagonal form, then the implicit QL iteration with a
-//! Wilkinson-type shift, the rotations accumulated into the eigenvectors.
+//! The real symmetric eigenproblem A v = λ v on flat buffers (analysis I's A = L⁻¹ K L⁻ᵀ, the
+//! damping matrix's semidefiniteness check): Householder reduction to tridiagonal form, then
+//! the implicit QL iteration with a Wilkinson-type shift, the rotations accumulated into the
+//! eigenvectors when they are wanted.
 //!
 //! This is the textbook method (Golub & Van Loan §8.3; the same one nalgebra's
 //! `SymmetricEigen` implements generically) written for the sizes of a platform model (a few to
@@ -13,7 +14,7 @@ const MAX_ITERATIONS: usize = 60;
 
 /// Eigenvalues (ascending) and orthonormal eigenvectors of a real symmetric matrix.
 #[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Eigenpairs {
+pub struct Eigenpairs {
     /// Order n.
     pub n: usize,
     /// λ_0 ≤ λ_1 ≤ … ≤ λ_{n−1}.
@@ -23,16 +24,21 @@ pub(crate) struct Eigenpairs {
 }
 
 impl Eigenpairs {
-    /// Eigenvector j.
+    /// Eigenvector j (empty when only the values were asked for).
+    #[must_use]
     pub fn vector(&self, j: usize) -> &[f64] {
+        if self.vectors.is_empty() {
+            return &[];
+        }
         &self.vectors[j * self.n..(j + 1) * self.n]
     }
 }
 
 /// The eigen-decomposition of the symmetric n×n matrix `a` (row-major; only symmetric input is
-/// meaningful, the lower triangle is what is read). `None` if the QL iteration does not
-/// converge or a value is not finite: the caller then uses nalgebra's solver.
-pub(crate) fn symmetric_eigen(mut a: Vec<f64>, n: usize) -> Option<Eigenpairs> {
+/// meaningful), with the eigenvectors when `vectors`. `None` if the QL iteration does not
+/// converge or a value is not finite: the caller then uses nalgebra's `SymmetricEigen`.
+#[must_use]
+pub fn symmetric_eigen(mut a: Vec<f64>, n: usize, vectors: bool) -> Option<Eigenpairs> {
     if a.len() != n * n || a.iter().any(|v| !v.is_finite()) {
         return None;
     }
@@ -45,7 +51,11 @@ pub(crate) fn symmetric_eigen(mut a: Vec<f64>, n: usize) -> Option<Eigenpairs> {
     }
     let mut d = vec![0.0; n];
     let mut e = vec![0.0; n];
-    let mut w = vec![0.0; n * n];
+    let mut w = if vectors {
+        vec![0.0; n * n]
+    } else {
+        Vec::new()
+    };
     tridiagonalize(&mut a, n, &mut d, &mut e, &mut w);
     if !ql(&mut d, &mut e, &mut w, n) {
         return None;
@@ -53,17 +63,24 @@ pub(crate) fn symmetric_eigen(mut a: Vec<f64>, n: usize) -> Option<Eigenpairs> {
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&x, &y| d[x].total_cmp(&d[y]));
     let values = order.iter().map(|&j| d[j]).collect();
-    let mut vectors = Vec::with_capacity(n * n);
-    for &j in &order {
-        vectors.extend_from_slice(&w[j * n..(j + 1) * n]);
+    let mut sorted = Vec::with_capacity(w.len());
+    if vectors {
+        for &j in &order {
+            sorted.extend_from_slice(&w[j * n..(j + 1) * n]);
+        }
     }
-    Some(Eigenpairs { n, values, vectors })
+    Some(Eigenpairs {
+        n,
+        values,
+        vectors: sorted,
+    })
 }
 
 /// Reduces `a` to the tridiagonal T = Qᵀ A Q by Householder reflections H_k = I − u uᵀ/h, one
 /// per row k = n−1 … 2, each zeroing row k left of the subdiagonal and acting on the leading
 /// k×k block. Leaves the diagonal of T in `d`, the off-diagonal in `e` (`e[i]` couples i and
-/// i + 1, `e[n − 1]` = 0) and Qᵀ in `w` (row-major, so that row i of `w` is column i of Q).
+/// i + 1, `e[n − 1]` = 0) and Qᵀ in `w` (row-major, so that row i of `w` is column i of Q;
+/// nothing when `w` is empty).
 fn tridiagonalize(a: &mut [f64], n: usize, d: &mut [f64], e: &mut [f64], w: &mut [f64]) {
     // h[k] of each reflection (0: none); its u is stored in row k, columns 0..k, of `a`.
     let mut h = vec![0.0; n];
@@ -111,6 +128,9 @@ fn tridiagonalize(a: &mut [f64], n: usize, d: &mut [f64], e: &mut [f64], w: &mut
     }
     d[0] = a[0];
     e[n - 1] = 0.0;
+    if w.is_empty() {
+        return;
+    }
     // Q = H_{n−1} ⋯ H_2, accumulated from the inside: Qᵀ ← Qᵀ H_k for k = 2 … n−1. Before
     // H_k, Qᵀ is the identity outside its leading k×k block, so only that block changes.
     w.fill(0.0);
@@ -134,7 +154,8 @@ fn tridiagonalize(a: &mut [f64], n: usize, d: &mut [f64], e: &mut [f64], w: &mut
 
 /// The implicit QL iteration on the tridiagonal (d, e): for each l, deflate at the first
 /// negligible e[m] (|e_m| ≤ ε (|d_m| + |d_{m+1}|)), else chase one shifted QL step through
-/// rows l … m by plane rotations, applied also to rows i, i + 1 of `w` (the eigenvector rows).
+/// rows l … m by plane rotations, applied also to rows i, i + 1 of `w` (the eigenvector rows;
+/// none when `w` is empty).
 /// `false` if an eigenvalue needs more than [`MAX_ITERATIONS`] steps.
 fn ql(d: &mut [f64], e: &mut [f64], w: &mut [f64], n: usize) -> bool {
     for l in 0..n {
@@ -176,6 +197,9 @@ fn ql(d: &mut [f64], e: &mut [f64], w: &mut [f64], n: usize) -> bool {
                 p = s * r;
                 d[i + 1] = g + p;
                 g = c * r - b;
+                if w.is_empty() {
+                    continue;
+                }
                 let (upper, lower) = w.split_at_mut((i + 1) * n);
                 let (row_i, row_next) = (&mut upper[i * n..], &mut lower[..n]);
                 for (x, y) in row_i.iter_mut().zip(row_next.iter_mut()) {
@@ -237,7 +261,9 @@ mod tests {
         for n in 1..=16 {
             for seed in 0..20 {
                 let a = matrix(n, seed);
-                let ours = symmetric_eigen(a.clone(), n).expect("converges");
+                let ours = symmetric_eigen(a.clone(), n, true).expect("converges");
+                let values_only = symmetric_eigen(a.clone(), n, false).expect("converges");
+                assert_eq!(values_only.values, ours.values);
                 let reference = SymmetricEigen::new(DMatrix::from_row_slice(n, n, &a));
                 let mut expected: Vec<f64> = reference.eigenvalues.iter().copied().collect();
                 expected.sort_by(f64::total_cmp);
@@ -274,17 +300,19 @@ mod tests {
     #[test]
     fn diagonal_repeated_and_zero_matrices() {
         let diagonal = vec![3.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 2.0];
-        let pairs = symmetric_eigen(diagonal, 3).expect("converges");
+        let pairs = symmetric_eigen(diagonal, 3, true).expect("converges");
         assert_eq!(pairs.values, [1.0, 2.0, 3.0]);
         assert_eq!(pairs.vector(0), [0.0, 1.0, 0.0]);
-        let pairs = symmetric_eigen(vec![0.0; 16], 4).expect("converges");
+        let pairs = symmetric_eigen(vec![0.0; 16], 4, true).expect("converges");
         assert_eq!(pairs.values, [0.0; 4]);
         let identity_like = vec![2.0, 0.0, 0.0, 2.0];
         assert_eq!(
-            symmetric_eigen(identity_like, 2).expect("converges").values,
+            symmetric_eigen(identity_like, 2, true)
+                .expect("converges")
+                .values,
             [2.0, 2.0]
         );
-        assert!(symmetric_eigen(vec![f64::NAN], 1).is_none());
-        assert!(symmetric_eigen(vec![1.0; 3], 2).is_none());
+        assert!(symmetric_eigen(vec![f64::NAN], 1, true).is_none());
+        assert!(symmetric_eigen(vec![1.0; 3], 2, true).is_none());
     }
 }
