@@ -2114,3 +2114,115 @@ fn devices_pipes_and_links_are_written_through_not_replaced() {
     assert_eq!(left.len(), 3, "a temporary was left: {left:?}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `export`: A's eigenvalues are `modal`'s damped eigenvalues (both members of each pair), and
+/// on a free run the point-acceleration rows C x (u = 0) reproduce `simulate --point`'s
+/// columns, sample by sample.
+#[test]
+fn exported_state_space_matches_modal_and_simulate() {
+    for model in ["examples/paper.toml", "examples/tower.toml"] {
+        let out = roverdyn(&["export", model]);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let doc: Value = serde_json::from_slice(&out.stdout).unwrap();
+        let matrix = |key: &str| -> Vec<Vec<f64>> {
+            doc[key]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|r| {
+                    r.as_array()
+                        .unwrap()
+                        .iter()
+                        .map(|v| v.as_f64().unwrap())
+                        .collect()
+                })
+                .collect()
+        };
+        let (a, c) = (matrix("A"), matrix("C"));
+        let n2 = a.len();
+        let eig = nalgebra::DMatrix::from_fn(n2, n2, |i, j| a[i][j]).complex_eigenvalues();
+        let modal = roverdyn(&["modal", model, "--format", "json"]);
+        let modal: Value = serde_json::from_slice(&modal.stdout).unwrap();
+        for d in modal["damped"].as_array().unwrap() {
+            let s = nalgebra::Complex::new(d["re"].as_f64().unwrap(), d["im"].as_f64().unwrap());
+            let nearest = eig
+                .iter()
+                .map(|e| (e - s).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                nearest <= 1e-9 * s.norm(),
+                "{model}: {s} not among A's eigenvalues"
+            );
+        }
+        // A free run from a bounce displacement: no road, so y = C x.
+        let sim = roverdyn(&[
+            "simulate",
+            model,
+            "--duration",
+            "0.05",
+            "--initial",
+            "y=0.01",
+            "--point",
+            "0.1,0.3,-0.2",
+            "--body",
+            "platform",
+        ]);
+        assert_eq!(sim.status.code(), Some(0));
+        let export = roverdyn(&[
+            "export",
+            model,
+            "--point",
+            "0.1,0.3,-0.2",
+            "--body",
+            "platform",
+        ]);
+        let doc: Value = serde_json::from_slice(&export.stdout).unwrap();
+        let c_point: Vec<Vec<f64>> = doc["C"].as_array().unwrap()[c.len() - 3..]
+            .iter()
+            .map(|r| {
+                r.as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|v| v.as_f64().unwrap())
+                    .collect()
+            })
+            .collect();
+        let states: Vec<String> = doc["states"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|s| s.as_str().unwrap().to_string())
+            .collect();
+        let csv = String::from_utf8(sim.stdout).unwrap();
+        let mut lines = csv.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let column = |name: &str| header.iter().position(|h| *h == name).unwrap();
+        let state_columns: Vec<usize> = states.iter().map(|s| column(s)).collect();
+        let outputs = [
+            "point_acc_vertical",
+            "point_acc_longitudinal",
+            "point_acc_lateral",
+        ];
+        for line in lines.step_by(10) {
+            let row: Vec<f64> = line.split(',').map(|v| v.parse().unwrap()).collect();
+            for (k, name) in outputs.iter().enumerate() {
+                let predicted: f64 = c_point[k]
+                    .iter()
+                    .zip(&state_columns)
+                    .map(|(ck, &col)| ck * row[col])
+                    .sum();
+                let simulated = row[column(name)];
+                assert!(
+                    (predicted - simulated).abs() <= 1e-9 * (1.0 + simulated.abs()),
+                    "{model} t = {}: {name} {predicted} vs {simulated}",
+                    row[0]
+                );
+            }
+        }
+    }
+}

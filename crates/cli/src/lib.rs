@@ -68,6 +68,32 @@ enum Command {
     /// damping ratios, one row per variant.
     #[command(allow_negative_numbers = true)]
     Sweep(sweep::SweepArgs),
+    /// The linear model as a state-space system (A, B, C, D with state, input and output
+    /// names) for MATLAB and python-control.
+    #[command(allow_negative_numbers = true)]
+    Export {
+        /// The TOML model file.
+        model: PathBuf,
+        /// Tower azimuth [deg] (overrides the file's).
+        #[arg(long)]
+        azimuth: Option<f64>,
+        /// Tower elevation [deg] (overrides the file's).
+        #[arg(long)]
+        elevation: Option<f64>,
+        /// The comfort point x,y,z [m, platform axes from S] whose accelerations are outputs
+        /// (default: the tower's centre of mass, or S).
+        #[arg(long, allow_hyphen_values = true)]
+        point: Option<String>,
+        /// The body the point rides on (default: the tower when there is one).
+        #[arg(long, value_enum)]
+        body: Option<roverdyn_scenario::BodyName>,
+        /// Output format (JSON only).
+        #[arg(long, value_enum, default_value_t = ExportFormat::Json)]
+        format: ExportFormat,
+        /// Write the document here instead of printing it.
+        #[arg(long)]
+        output: Option<PathBuf>,
+    },
     /// Merges the shard CSVs of one sweep into one, checking that no variant is missing or
     /// repeated.
     #[command(name = "sweep-merge")]
@@ -170,6 +196,12 @@ enum Format {
     /// Readable tables.
     Text,
     /// One JSON document.
+    Json,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum ExportFormat {
+    /// One JSON document: A, B, C, D (by rows), states, inputs, outputs, point.
     Json,
 }
 
@@ -415,6 +447,31 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
         Command::Map(args) => map::run(args),
         Command::Sweep(args) => sweep::run(args),
         Command::SweepMerge(args) => sweep::merge(args),
+        Command::Export {
+            model,
+            azimuth,
+            elevation,
+            point,
+            body,
+            format: ExportFormat::Json,
+            output,
+        } => {
+            let platform = roverdyn_scenario::load_platform(model, *azimuth, *elevation)
+                .map_err(|e| e.to_string())?;
+            let point = point.as_deref().map(parse_point).transpose()?;
+            let document = roverdyn_scenario::StateSpaceExport::of(&platform, point, *body)
+                .map_err(|e| format!("{}: {e}", model.display()))?
+                .to_json();
+            match output {
+                Some(path) => {
+                    let mut files = output::Outputs::default();
+                    files.add(path, document.into_bytes(), "state space");
+                    files.commit()?;
+                    Ok(format!("wrote {}\n", path.display()))
+                }
+                None => Ok(document),
+            }
+        }
     }
 }
 

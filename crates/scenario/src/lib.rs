@@ -16,7 +16,8 @@
 //!   weighted), [`Sensitivity`] (`sensitivity`: ∂ω, ∂ζ, ∂s for every parameter of the model
 //!   file by its key path), [`check`] (`check`: design limits, pass/fail), [`tune`] (`tune`:
 //!   the free parameters changed, least, until `check` passes), [`sweep`] (`sweep`: the
-//!   modal analysis of every variant of a design space, sharded and streamed);
+//!   modal analysis of every variant of a design space, sharded and streamed),
+//!   [`StateSpaceExport`] (`export`: A, B, C, D with named states, inputs and outputs);
 //! - `figures` (feature `figures`): the commands' figures from these results, drawn by
 //!   roverdyn-plot, and `html_report` (`report`: one self-contained HTML page).
 //!
@@ -46,6 +47,7 @@ mod check;
 mod comfort;
 mod csv;
 mod error;
+mod export;
 #[cfg(feature = "figures")]
 pub mod figures;
 mod file;
@@ -66,6 +68,7 @@ pub use check::{
 pub use comfort::{BodyName, ComfortReport, ComfortRequest};
 pub use csv::{STREAM_BLOCK, SimulateCsv, StreamedRun, frf_csv};
 pub use error::{Place, ScenarioError};
+pub use export::{ExportPoint, StateSpaceExport};
 pub use file::{
     ExcitationTable, MethodName, PerSuspension, RoadKind, ScenarioFile, SimulationTable, SlewEnds,
     SlewTable, Track,
