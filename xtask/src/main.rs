@@ -63,6 +63,8 @@ fn ci() -> ExitCode {
             "roverdyn-cli",
             "--exclude",
             "xtask",
+            "--exclude",
+            "roverdyn-python",
             "--quiet",
         ],
     ];
