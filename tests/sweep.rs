@@ -279,3 +279,128 @@ fn bad_sweep_arguments_exit_2() {
         assert!(out.stdout.is_empty());
     }
 }
+
+/// `--what check` and `--what comfort` rows are the `check` and `comfort` documents of the
+/// model with the variant's values written in.
+#[test]
+fn check_and_comfort_rows_are_the_single_commands() {
+    let dir = std::env::temp_dir().join(format!("roverdyn-sweep-what-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let paper = std::fs::read_to_string(root().join("examples/paper.toml")).unwrap();
+    for damping in [150.0, 600.0] {
+        // The variant's model, written by hand: every suspension's damping replaced.
+        let model = dir.join(format!("damping-{damping}.toml"));
+        std::fs::write(
+            &model,
+            paper.replace("damping = 80.0", &format!("damping = {damping:.1}")),
+        )
+        .unwrap();
+        let vary = format!("suspension.*.damping={damping}");
+        let checks = roverdyn(&[
+            "sweep",
+            "examples/paper.toml",
+            "--vary",
+            &vary,
+            "--what",
+            "check",
+            "--limits",
+            "examples/limits.toml",
+        ]);
+        assert_eq!(
+            checks.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&checks.stderr)
+        );
+        let csv = String::from_utf8(checks.stdout).unwrap();
+        let lines: Vec<&str> = csv.lines().collect();
+        let header: Vec<&str> = lines[0].split(',').collect();
+        let row: Vec<&str> = lines[1].split(',').collect();
+        let single = roverdyn(&[
+            "check",
+            model.to_str().unwrap(),
+            "--limits",
+            "examples/limits.toml",
+            "--format",
+            "json",
+        ]);
+        let doc: serde_json::Value = serde_json::from_slice(&single.stdout).unwrap();
+        let all_pass = doc["checks"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|c| c["pass"] == true);
+        assert_eq!(
+            row[header.iter().position(|h| *h == "pass").unwrap()],
+            all_pass.to_string()
+        );
+        for c in doc["checks"].as_array().unwrap() {
+            let name = c["name"].as_str().unwrap();
+            let column = header
+                .iter()
+                .position(|h| *h == name)
+                .unwrap_or_else(|| panic!("{name}"));
+            let value: f64 = row[column].parse().unwrap();
+            assert!(
+                (value - c["value"].as_f64().unwrap()).abs() <= 1e-12 * value.abs().max(1e-300),
+                "{name}"
+            );
+        }
+        let ride = roverdyn(&[
+            "sweep",
+            "examples/paper.toml",
+            "--vary",
+            &vary,
+            "--what",
+            "comfort",
+            "--class",
+            "C",
+            "--speed",
+            "2",
+        ]);
+        assert_eq!(ride.status.code(), Some(0));
+        let csv = String::from_utf8(ride.stdout).unwrap();
+        let lines: Vec<&str> = csv.lines().collect();
+        let header: Vec<&str> = lines[0].split(',').collect();
+        let row: Vec<&str> = lines[1].split(',').collect();
+        let single = roverdyn(&[
+            "comfort",
+            model.to_str().unwrap(),
+            "--class",
+            "C",
+            "--speed",
+            "2",
+            "--format",
+            "json",
+        ]);
+        let doc: serde_json::Value = serde_json::from_slice(&single.stdout).unwrap();
+        for (group, axis) in [
+            ("weighted_rms", "total"),
+            ("weighted_rms", "vertical"),
+            ("acceleration_rms", "vertical"),
+        ] {
+            let column = header
+                .iter()
+                .position(|h| *h == format!("{group}_{axis}"))
+                .unwrap();
+            let value: f64 = row[column].parse().unwrap();
+            let expected = doc[group][axis].as_f64().unwrap();
+            assert!(
+                (value - expected).abs() <= 1e-12 * expected,
+                "{group}_{axis}: {value} vs {expected}"
+            );
+        }
+    }
+    let wrong = roverdyn(&[
+        "sweep",
+        "examples/paper.toml",
+        "--vary",
+        "body.mass=100",
+        "--what",
+        "modal",
+        "--class",
+        "C",
+    ]);
+    assert_eq!(wrong.status.code(), Some(2));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -186,6 +186,8 @@ def _sweep_columns(text):
             out[name] = np.asarray([int(v) for v in values], dtype=np.int64)
         elif name == "error":
             out[name] = np.asarray(values, dtype=object)
+        elif name == "pass":
+            out[name] = np.asarray([v == "true" for v in values], dtype=bool)
         else:
             # An invalid variant's numbers are empty in the CSV: NaN here, with its error set.
             out[name] = np.asarray([float(v) if v else np.nan for v in values], dtype=float)
@@ -193,11 +195,14 @@ def _sweep_columns(text):
 
 
 def sweep(path_or_model, vary, what="modal", shard=None, design="grid", samples=None,
-          seed=None, jobs=None):
+          seed=None, jobs=None, **options):
     """``roverdyn sweep``: the design's CSV as a dict of numpy columns (``variant``, one per
-    key, ``omega_j``, ``zeta_j``, ``error``). ``vary`` maps a key path to ``(from, to, step)``
-    (``{"suspension.*.damping": (200, 800, 100)}``); ``shard=(k, n)`` computes the variants v
-    with v mod n = k - 1. Runs on every core (or ``jobs``) inside this one call."""
+    key, then ``omega_j``, ``zeta_j`` for ``what="modal"``, the r.m.s. accelerations for
+    ``"comfort"`` (with ``road_class="C", speed=2``), ``pass`` (bool) and each check's value
+    for ``"check"`` (``limits="limits.toml"``), and ``error``). ``vary`` maps a key path to
+    ``(from, to, step)`` (``{"suspension.*.damping": (200, 800, 100)}``); ``shard=(k, n)``
+    computes the variants v with v mod n = k - 1. Runs on every core (or ``jobs``) inside this
+    one call."""
     model = path_or_model if isinstance(path_or_model, Model) else Model.from_toml(path_or_model)
     args = ["sweep", model.path, "--what", what, "--design", design]
     for key, (start, stop, step) in vary.items():
@@ -205,5 +210,5 @@ def sweep(path_or_model, vary, what="modal", shard=None, design="grid", samples=
     if shard is not None:
         k, n = shard
         args += ["--shard", f"{int(k)}/{int(n)}"]
-    args += _options({"samples": samples, "seed": seed, "jobs": jobs})
+    args += _options({"samples": samples, "seed": seed, "jobs": jobs, **options})
     return _sweep_columns(model._call(args))

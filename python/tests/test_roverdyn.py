@@ -185,3 +185,12 @@ def test_calls_run_in_parallel_threads():
     for t in threads:
         t.join()
     assert results == [expected] * 4
+
+
+def test_check_and_comfort_sweeps():
+    vary = {"suspension.*.damping": (100, 900, 400)}
+    checks = roverdyn.sweep(PAPER, vary, what="check", limits=str(ROOT / "examples" / "limits.toml"))
+    assert checks["pass"].dtype == bool and len(checks["pass"]) == 3
+    assert np.all(np.diff(checks["damping"]) > 0)
+    ride = roverdyn.sweep(PAPER, vary, what="comfort", road_class="C", speed=2)
+    assert np.all(np.diff(ride["weighted_rms_total"]) < 0)

@@ -476,7 +476,9 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
 }
 
 /// The limits file, or the defaults without one.
-fn load_limits(path: Option<&std::path::Path>) -> Result<roverdyn_scenario::Limits, String> {
+pub(crate) fn load_limits(
+    path: Option<&std::path::Path>,
+) -> Result<roverdyn_scenario::Limits, String> {
     match path {
         Some(path) => roverdyn_scenario::Limits::from_toml_file(path).map_err(|e| e.to_string()),
         None => Ok(roverdyn_scenario::Limits::default()),

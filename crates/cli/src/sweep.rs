@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
 use roverdyn_scenario::ModelText;
-use roverdyn_scenario::sweep::{Design, Sweep, Vary};
+use roverdyn_scenario::sweep::{Design, Sweep, Task, Vary};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum DesignName {
@@ -19,6 +19,11 @@ pub enum DesignName {
 pub enum What {
     /// Undamped frequencies and damping ratios.
     Modal,
+    /// The random-road ride (needs --class and --speed): weighted and unweighted r.m.s.
+    /// accelerations at the comfort point.
+    Comfort,
+    /// The design checks of --limits (or the defaults): pass, and each check's value.
+    Check,
 }
 
 #[derive(Debug, Args)]
@@ -41,6 +46,15 @@ pub struct SweepArgs {
     /// What each variant computes.
     #[arg(long, value_enum, default_value_t = What::Modal)]
     what: What,
+    /// ISO 8608 road class A..H (--what comfort).
+    #[arg(long)]
+    class: Option<String>,
+    /// Forward speed [m/s] (--what comfort).
+    #[arg(long)]
+    speed: Option<f64>,
+    /// The limits file (--what check; default: the built-in limits).
+    #[arg(long)]
+    limits: Option<PathBuf>,
     /// Threads (default: every core).
     #[arg(long)]
     jobs: Option<usize>,
@@ -66,8 +80,34 @@ fn parse_shard(text: &str) -> Result<(u64, u64), String> {
     Ok((k, n))
 }
 
+/// The task of `--what` with its own flags (and no flag of another task).
+fn task(args: &SweepArgs) -> Result<Task, String> {
+    let comfort_flags = args.class.is_some() || args.speed.is_some();
+    match args.what {
+        What::Modal | What::Check if comfort_flags => {
+            Err("--class and --speed apply to --what comfort".into())
+        }
+        What::Modal | What::Comfort if args.limits.is_some() => {
+            Err("--limits applies to --what check".into())
+        }
+        What::Modal => Ok(Task::Modal),
+        What::Comfort => Ok(Task::Comfort(roverdyn_scenario::ComfortRequest {
+            class: args
+                .class
+                .clone()
+                .ok_or("--what comfort needs --class A..H")?,
+            speed: args.speed.ok_or("--what comfort needs --speed V (m/s)")?,
+            correlation: 0.0,
+            point: None,
+            body: None,
+            frequencies: roverdyn::comfort::DEFAULT_FREQUENCIES,
+        })),
+        What::Check => crate::load_limits(args.limits.as_deref()).map(Task::Check),
+    }
+}
+
 pub fn run(args: &SweepArgs) -> Result<String, String> {
-    let What::Modal = args.what;
+    let task = task(args)?;
     let design = match args.design {
         DesignName::Grid => {
             if args.samples.is_some() || args.seed.is_some() {
@@ -95,8 +135,9 @@ pub fn run(args: &SweepArgs) -> Result<String, String> {
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| e.to_string())?;
     let text = ModelText::read(&args.model).map_err(|e| e.to_string())?;
-    let sweep =
-        Sweep::new(text, axes, design).map_err(|e| format!("{}: {e}", args.model.display()))?;
+    let sweep = Sweep::new(text, axes, design)
+        .and_then(|s| s.with_task(task))
+        .map_err(|e| format!("{}: {e}", args.model.display()))?;
     let header = sweep.header();
     match &args.output {
         Some(path) => {

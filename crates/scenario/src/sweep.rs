@@ -123,10 +123,25 @@ pub struct Sweep {
     variants: u64,
     /// The turning tower and the file's (ψ, ϑ) \[deg\], when an axis is an angle.
     tower: Option<(roverdyn::lagrange::TurningTower, f64, f64)>,
+    /// What each variant computes, and the names of its result columns.
+    task: Task,
+    columns: Vec<String>,
 }
 
 /// The result of one variant: ω (ascending) and ζ, or the reason it is not a valid model.
 pub type Outcome = Result<(Vec<f64>, Vec<f64>), String>;
+
+/// What each variant computes (`--what`).
+#[derive(Debug, Clone)]
+pub enum Task {
+    /// ω and ζ (`omega_1…omega_n, zeta_1…zeta_n`).
+    Modal,
+    /// The random-road ride: `weighted_rms_{vertical,longitudinal,lateral,total}` and
+    /// `acceleration_rms_{vertical,longitudinal,lateral}` \[m/s²\] as `comfort` computes them.
+    Comfort(crate::comfort::ComfortRequest),
+    /// The design checks: `pass` (`true`/`false`), then each check's value under its name.
+    Check(crate::check::Limits),
+}
 
 /// Whether `key` (with `*` for any one segment) names `parameter`.
 fn matches(key: &str, parameter: &str) -> bool {
@@ -248,6 +263,11 @@ impl Sweep {
                 ))
             })
             .flatten();
+        let n = base.dof();
+        let columns = (1..=n)
+            .map(|j| format!("omega_{j}"))
+            .chain((1..=n).map(|j| format!("zeta_{j}")))
+            .collect();
         Ok(Self {
             text,
             axes: prepared,
@@ -255,7 +275,90 @@ impl Sweep {
             base,
             variants,
             tower,
+            task: Task::Modal,
+            columns,
         })
+    }
+
+    /// The same sweep computing `task` for every variant. The columns of `check` are the
+    /// checks the limits make on the model as written.
+    ///
+    /// # Errors
+    /// The task's errors on the model as written (a class that does not exist, limits that
+    /// do not fit the model).
+    pub fn with_task(mut self, task: Task) -> Result<Self, ScenarioError> {
+        self.columns = match &task {
+            Task::Modal => return Ok(self),
+            Task::Comfort(request) => {
+                crate::comfort::ComfortReport::compute(&self.text.platform()?, request)?;
+                [
+                    "weighted_rms_vertical",
+                    "weighted_rms_longitudinal",
+                    "weighted_rms_lateral",
+                    "weighted_rms_total",
+                    "acceleration_rms_vertical",
+                    "acceleration_rms_longitudinal",
+                    "acceleration_rms_lateral",
+                ]
+                .map(String::from)
+                .to_vec()
+            }
+            Task::Check(limits) => {
+                let results = crate::check::check(&self.text.platform()?, limits)?;
+                std::iter::once("pass".to_string())
+                    .chain(results.into_iter().map(|r| r.name))
+                    .collect()
+            }
+        };
+        self.task = task;
+        Ok(self)
+    }
+
+    /// The task's numbers for the variant with `values` (`pass` as 1 or 0), or why it has
+    /// none.
+    fn outcome(&self, values: &[f64]) -> Result<Vec<f64>, String> {
+        let platform = || -> Result<Platform, String> {
+            let mut text = self.text.clone();
+            for ((_, parameters, _), value) in self.axes.iter().zip(values) {
+                for p in parameters {
+                    text = text.with(p, *value);
+                }
+            }
+            text.platform().map_err(|e| e.to_string())
+        };
+        match &self.task {
+            Task::Modal => self.evaluate(values).map(|(mut w, z)| {
+                w.extend(z);
+                w
+            }),
+            Task::Comfort(request) => {
+                let report = crate::comfort::ComfortReport::compute(&platform()?, request)
+                    .map_err(|e| e.to_string())?;
+                let mut out = report.weighted_rms().to_vec();
+                out.extend(report.acceleration_rms());
+                if out.iter().all(|v| v.is_finite()) {
+                    Ok(out)
+                } else {
+                    Err("the ride produced a non-finite value".into())
+                }
+            }
+            Task::Check(limits) => {
+                let results =
+                    crate::check::check(&platform()?, limits).map_err(|e| e.to_string())?;
+                let names_match = results.len() + 1 == self.columns.len()
+                    && results
+                        .iter()
+                        .zip(&self.columns[1..])
+                        .all(|(r, c)| r.name == *c);
+                if !names_match {
+                    return Err("the variant's checks differ from the model's".into());
+                }
+                let pass = results.iter().all(|r| r.pass);
+                Ok(std::iter::once(f64::from(u8::from(pass)))
+                    .chain(results.iter().map(|r| r.value))
+                    .collect())
+            }
+        }
     }
 
     /// Whether every axis takes the fast route (M, C, K assembled from the derivative
@@ -452,7 +555,8 @@ impl Sweep {
         Some(system)
     }
 
-    /// The CSV header: `variant`, the keys, `omega_1…omega_n`, `zeta_1…zeta_n`, `error`.
+    /// The CSV header: `variant`, the keys, the task's columns (`omega_1…omega_n`,
+    /// `zeta_1…zeta_n` for `modal`), `error`.
     #[must_use]
     pub fn header(&self) -> String {
         let mut out = String::from("variant");
@@ -460,26 +564,23 @@ impl Sweep {
             out.push(',');
             out.push_str(&quote(key));
         }
-        let n = self.dof();
-        for j in 1..=n {
-            let _ = write!(out, ",omega_{j}");
-        }
-        for j in 1..=n {
-            let _ = write!(out, ",zeta_{j}");
+        for column in &self.columns {
+            out.push(',');
+            out.push_str(&quote(column));
         }
         out.push_str(",error\n");
         out
     }
 
-    /// One CSV row: the variant, its values, ω and ζ (empty for an invalid variant) and the
-    /// error (empty for a valid one).
+    /// One CSV row: the variant, its values, the task's numbers (empty for an invalid
+    /// variant) and the error (empty for a valid one).
     pub fn row(
         &self,
         out: &mut String,
         buffer: &mut zmij::Buffer,
         v: u64,
         values: &[f64],
-        outcome: &Outcome,
+        outcome: &Result<Vec<f64>, String>,
     ) {
         let _ = write!(out, "{v}");
         for value in values {
@@ -487,15 +588,19 @@ impl Sweep {
             crate::numbers::push(out, buffer, *value);
         }
         match outcome {
-            Ok((omega, zeta)) => {
-                for value in omega.iter().chain(zeta) {
+            Ok(numbers) => {
+                for (k, value) in numbers.iter().enumerate() {
                     out.push(',');
-                    crate::numbers::push(out, buffer, *value);
+                    if k == 0 && matches!(self.task, Task::Check(_)) {
+                        out.push_str(if *value > 0.5 { "true" } else { "false" });
+                    } else {
+                        crate::numbers::push(out, buffer, *value);
+                    }
                 }
                 out.push_str(",\n");
             }
             Err(message) => {
-                for _ in 0..2 * self.dof() {
+                for _ in 0..self.columns.len() {
                     out.push(',');
                 }
                 out.push(',');
@@ -513,7 +618,7 @@ impl Sweep {
         let mut bad = 0;
         for &v in ids {
             let values = self.values(v);
-            let outcome = self.evaluate(&values);
+            let outcome = self.outcome(&values);
             bad += u64::from(outcome.is_err());
             self.row(&mut text, &mut buffer, v, &values, &outcome);
         }
