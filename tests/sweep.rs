@@ -404,3 +404,73 @@ fn check_and_comfort_rows_are_the_single_commands() {
     assert_eq!(wrong.status.code(), Some(2));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `--resume` continues a file cut anywhere (mid-row, after the header, empty) to exactly the
+/// uninterrupted output, for the whole design and for a shard; a file of another sweep is
+/// refused.
+#[test]
+fn resume_continues_an_interrupted_file() {
+    let dir = std::env::temp_dir().join(format!("roverdyn-resume-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let design = [
+        "--vary",
+        "suspension.*.damping=200:800:10",
+        "--vary",
+        "body.mass=100:200:20",
+    ];
+    for shard in ["1/1", "2/3"] {
+        let full = dir.join("full.csv");
+        let mut args = vec!["sweep", "examples/paper.toml", "--shard", shard];
+        args.extend(design);
+        let mut whole = args.clone();
+        let full_path = full.to_str().unwrap().to_string();
+        whole.extend(["--output", &full_path]);
+        assert_eq!(roverdyn(&whole).status.code(), Some(0));
+        let expected = std::fs::read(&full).unwrap();
+        let header_len = expected.iter().position(|b| *b == b'\n').unwrap() + 1;
+        for cut in [
+            expected.len() / 3,
+            expected.len() / 2 + 7,
+            header_len,
+            header_len - 3,
+            0,
+        ] {
+            let part = dir.join("part.csv");
+            std::fs::write(&part, &expected[..cut]).unwrap();
+            let part_path = part.to_str().unwrap().to_string();
+            let mut resumed = args.clone();
+            resumed.extend(["--output", &part_path, "--resume"]);
+            let out = roverdyn(&resumed);
+            if cut == header_len - 3 {
+                // A cut inside the header: not this sweep's header any more.
+                assert_eq!(out.status.code(), Some(2));
+                continue;
+            }
+            assert_eq!(
+                out.status.code(),
+                Some(0),
+                "{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+            assert_eq!(
+                std::fs::read(&part).unwrap(),
+                expected,
+                "shard {shard}, cut at {cut}"
+            );
+        }
+    }
+    let other = dir.join("other.csv");
+    std::fs::write(&other, "variant,body.mass,omega_1\n0,1.0,2.0\n").unwrap();
+    let out = roverdyn(&[
+        "sweep",
+        "examples/paper.toml",
+        "--vary",
+        "body.mass=100:200:20",
+        "--output",
+        other.to_str().unwrap(),
+        "--resume",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("header"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
