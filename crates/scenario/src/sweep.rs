@@ -1,6 +1,7 @@
-//! `roverdyn sweep`: the modal analysis of every variant of a design space — parameters of the
-//! model file varied over ranges, on every core, in shards that independent jobs compute and
-//! `sweep-merge` joins, streamed out in variant order.
+//! `roverdyn sweep`: the modal analysis (or the ride, or the design checks: [`Task`]) of every
+//! variant of a design space — parameters of the model file varied over ranges, on every core,
+//! in shards that independent jobs compute and `sweep-merge` joins, streamed out in variant
+//! order.
 //!
 //! A variant is a value for each `--vary` key; a key is a key path as in `sensitivity`, where
 //! `*` stands for any one segment (`suspension.*.damping` sets every suspension's damping to
