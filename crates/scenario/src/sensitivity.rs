@@ -92,6 +92,12 @@ impl ModelText {
         })
     }
 
+    /// The model file's path.
+    #[must_use]
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
     /// The model file's text (comments are not kept).
     ///
     /// # Errors

@@ -501,8 +501,11 @@ impl Sweep {
             }
         }
         let platform = text.platform().map_err(|e| e.to_string())?;
-        let system = platform.linear_system().map_err(|e| e.to_string())?;
-        crate::map::frequencies(&system)
+        let place = self.text.path().display();
+        let system = platform
+            .linear_system()
+            .map_err(|e| format!("{place}: the variant's equations: {e}"))?;
+        crate::map::frequencies(&system).map_err(|e| format!("{place}: {e}"))
     }
 
     /// The variant's validated system from the prepared derivatives; `None` if an axis needs
