@@ -237,7 +237,112 @@ fn build(c: &mut Choices<'_>) -> Case {
         args.push(flag.into());
         args.push(value);
     };
-    match c.below(13) {
+    match c.below(15) {
+        14 => {
+            args.push("export".into());
+            let tower = c.chance(50);
+            args.push(model(c, &mut files, tower));
+            for _ in 0..c.below(4) {
+                match c.below(5) {
+                    0 => push(
+                        &mut args,
+                        "--point",
+                        c.pick(&["0,0.4,0", "1,2", "0,0,inf", "1e300,0,0", "-1,-2,-3"])
+                            .into(),
+                    ),
+                    1 => push(
+                        &mut args,
+                        "--body",
+                        c.pick(&["platform", "tower", "wheel"]).into(),
+                    ),
+                    2 => push(&mut args, "--azimuth", number(c)),
+                    3 => push(&mut args, "--elevation", number(c)),
+                    _ => push(&mut args, "--format", c.pick(&["json", "yaml"]).into()),
+                }
+            }
+            if c.chance(30) {
+                push(&mut args, "--output", "@/ss.json".into());
+            }
+        }
+        13 => {
+            args.push("sweep".into());
+            let tower = c.chance(50);
+            args.push(model(c, &mut files, tower));
+            // At most 3 axes of at most 9 values: a few hundred variants per input.
+            for _ in 0..=c.below(3) {
+                let key = c.pick(&[
+                    "suspension.*.damping",
+                    "suspension.1.stiffness",
+                    "body.mass",
+                    "body.roll_inertia",
+                    "tower.azimuth_deg",
+                    "tower.mount.*.damping",
+                    "suspension.*.x",
+                    "suspension.*.tire_stiffness",
+                    "nope.key",
+                    "suspension.*",
+                ]);
+                let range = either(
+                    c,
+                    &["100:900:100", "0:1:0.5", "-1000:1000:1000", "5", "0:180:45"],
+                    &[
+                        "1e300:1.5e300:0.5e300",
+                        "1:2:0",
+                        "a:b:c",
+                        "nan:1:1",
+                        "1e-300:2e-300:1e-300",
+                        "1:2:0.3",
+                        "=",
+                        "",
+                    ],
+                );
+                push(&mut args, "--vary", format!("{key}={range}"));
+            }
+            for _ in 0..c.below(4) {
+                match c.below(6) {
+                    0 => {
+                        push(
+                            &mut args,
+                            "--design",
+                            c.pick(&["grid", "lhs", "sobol"]).into(),
+                        );
+                        push(
+                            &mut args,
+                            "--samples",
+                            c.pick(&["5", "50", "0", "-1", "1e3"]).into(),
+                        );
+                    }
+                    1 => push(
+                        &mut args,
+                        "--seed",
+                        c.pick(&["1", "0", "18446744073709551615", "-3"]).into(),
+                    ),
+                    2 => push(
+                        &mut args,
+                        "--shard",
+                        c.pick(&["1/2", "2/2", "3/2", "0/1", "1/0", "x"]).into(),
+                    ),
+                    3 => push(&mut args, "--jobs", c.pick(&["1", "2", "0"]).into()),
+                    4 => {
+                        push(
+                            &mut args,
+                            "--what",
+                            c.pick(&["modal", "comfort", "check", "nope"]).into(),
+                        );
+                        if c.chance(60) {
+                            push(&mut args, "--class", c.pick(&["C", "Z"]).into());
+                            push(&mut args, "--speed", number(c));
+                        }
+                    }
+                    _ => {
+                        push(&mut args, "--output", "@/sweep.csv".into());
+                        if c.chance(30) {
+                            args.push("--resume".into());
+                        }
+                    }
+                }
+            }
+        }
         12 => {
             args.push("sensitivity".into());
             let tower = c.chance(50);
@@ -533,9 +638,11 @@ fn build(c: &mut Choices<'_>) -> Case {
 }
 
 /// Outcomes of the campaign by subcommand (modal, simulate, frf, map, comfort, check,
-/// sensitivity, other) and exit code
+/// sensitivity, sweep, export, other) and exit code
 /// (0, 2), for the summary line.
-static COUNTS: [[AtomicUsize; 2]; 8] = [
+static COUNTS: [[AtomicUsize; 2]; 10] = [
+    [AtomicUsize::new(0), AtomicUsize::new(0)],
+    [AtomicUsize::new(0), AtomicUsize::new(0)],
     [AtomicUsize::new(0), AtomicUsize::new(0)],
     [AtomicUsize::new(0), AtomicUsize::new(0)],
     [AtomicUsize::new(0), AtomicUsize::new(0)],
@@ -555,10 +662,12 @@ fn count(case: &Case, code: u8) {
         "comfort",
         "check",
         "sensitivity",
+        "sweep",
+        "export",
     ]
     .iter()
     .position(|c| case.args.first().is_some_and(|a| a == c))
-    .unwrap_or(7);
+    .unwrap_or(9);
     COUNTS[command][usize::from(code == 2)].fetch_add(1, Ordering::Relaxed);
 }
 
@@ -612,8 +721,19 @@ fn check(case: &Case, dir: &Path) -> Result<(), String> {
             return Err("check exit 1 without its report".into());
         }
         0 | 1 if outcome.code == 0 || is_check => {
-            let bad = outcome
-                .stdout
+            // A sweep's `error` column holds the model's messages ("got inf" is a message,
+            // not a printed value): only the number columns are held to the rule.
+            let numbers: String = if case.args.first().is_some_and(|a| a == "sweep") {
+                outcome
+                    .stdout
+                    .lines()
+                    .map(|l| l.split_once(",\"").map_or(l, |(head, _)| head))
+                    .collect::<Vec<_>>()
+                    .join("\n")
+            } else {
+                outcome.stdout.clone()
+            };
+            let bad = numbers
                 .split(|ch: char| !(ch.is_ascii_alphanumeric() || ch == '-' || ch == '.'))
                 .find(|t| {
                     matches!(
@@ -727,6 +847,8 @@ fn generated_inputs_keep_the_contract() {
         "comfort",
         "check",
         "sensitivity",
+        "sweep",
+        "export",
         "other",
     ]
     .iter()
