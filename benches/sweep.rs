@@ -1,0 +1,61 @@
+//! Criterion benchmarks of the sweep's variant evaluation (group `sweep`): one variant of the
+//! paper platform with all six dampers and all six stiffnesses varied (the 3-DOF fixed-size
+//! route), and one of the tower model over azimuth × mount damping (M from the turning
+//! tower, C replaced, the Newton analysis); the values are drawn by the design as `sweep`
+//! draws them. The whole-process figures (output included) are in README, *Sweeps*.
+//! Run: `cargo bench --bench sweep`.
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use roverdyn_scenario::ModelText;
+use roverdyn_scenario::sweep::{Design, Sweep, Vary};
+use std::hint::black_box;
+
+fn prepared(model: &str, keys: &[&str]) -> Sweep {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = ModelText::read(&root.join(model)).expect("a valid model");
+    let axes = keys
+        .iter()
+        .map(|k| Vary::parse(k).expect("a range"))
+        .collect();
+    Sweep::new(text, axes, Design::Grid).expect("a valid sweep")
+}
+
+fn sweep(c: &mut Criterion) {
+    let mut group = c.benchmark_group("sweep");
+    let cases = [
+        (
+            "paper_dampers_stiffnesses",
+            prepared(
+                "examples/paper.toml",
+                &[
+                    "suspension.*.damping=100:1098:1",
+                    "suspension.*.stiffness=30000:59970:30",
+                ],
+            ),
+        ),
+        (
+            "tower_azimuth_damping",
+            prepared(
+                "examples/tower.toml",
+                &[
+                    "tower.azimuth_deg=0:180:0.1",
+                    "tower.mount.*.damping=50:400:5",
+                ],
+            ),
+        ),
+    ];
+    for (id, sweep) in &cases {
+        let mut v = 0u64;
+        group.bench_function(BenchmarkId::new("variant", id), |b| {
+            b.iter(|| {
+                v = (v + 7919) % sweep.variants();
+                let values = sweep.values(v);
+                sweep.evaluate(black_box(&values))
+            })
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, sweep);
+criterion_main!(benches);
