@@ -63,9 +63,9 @@ enum Command {
     /// frequencies and damping ratios, a figure, and the closest approach of two frequencies.
     #[command(allow_negative_numbers = true)]
     Map(map::MapArgs),
-    /// Modal analysis of every variant of a design space (model keys varied over ranges, grid
-    /// or Latin hypercube), on every core, optionally one shard: CSV of the frequencies and
-    /// damping ratios, one row per variant.
+    /// Every variant of a design space (model keys varied over ranges, grid or Latin
+    /// hypercube), on every core, optionally one shard: CSV of the frequencies and damping
+    /// ratios (or the ride, or the design checks: --what), one row per variant.
     #[command(allow_negative_numbers = true)]
     Sweep(sweep::SweepArgs),
     /// The linear model as a state-space system (A, B, C, D with state, input and output

@@ -1,5 +1,6 @@
-//! `roverdyn sweep`: the modal analysis of every variant of a design space, as a CSV (streamed
-//! to `--output`), on every core, optionally one shard of it.
+//! `roverdyn sweep`: the modal analysis, the ride or the design checks of every variant of a
+//! design space, as a CSV (streamed to `--output`, resumable), on every core, optionally one
+//! shard of it; `sweep-merge` joins the shards.
 
 use std::path::PathBuf;
 
