@@ -25,6 +25,21 @@ fn text(name: &str) -> ModelText {
     ModelText::read(&root().join(name)).expect("a valid model")
 }
 
+/// Every variant of `sweep` by the fast and the rebuilt route: ω and ζ to 1e-9 relative.
+fn routes_agree(sweep: &Sweep, model: &str) {
+    for v in 0..sweep.variants() {
+        let values = sweep.values(v);
+        let (fast, reference) = (sweep.evaluate(&values), sweep.evaluate_rebuilt(&values));
+        let ((w1, z1), (w2, z2)) = (fast.unwrap(), reference.unwrap());
+        for (a, b) in w1.iter().zip(&w2).chain(z1.iter().zip(&z2)) {
+            assert!(
+                (a - b).abs() <= 1e-9 * b.abs(),
+                "{model} variant {v} {values:?}: {a} vs {b}"
+            );
+        }
+    }
+}
+
 /// Random variants of every linear key kind, by both routes: ω and ζ agree to 1e-9 relative
 /// (the two routes round differently: the fast one adds Δp ∂K/∂p to K₀, the reference derives
 /// K from the energies with the new value).
@@ -61,17 +76,7 @@ fn fast_route_agrees_with_the_rebuilt_model() {
             sweep.is_fast(),
             "{model}: every key here is linear in M, C, K"
         );
-        for v in 0..sweep.variants() {
-            let values = sweep.values(v);
-            let (fast, reference) = (sweep.evaluate(&values), sweep.evaluate_rebuilt(&values));
-            let ((w1, z1), (w2, z2)) = (fast.unwrap(), reference.unwrap());
-            for (a, b) in w1.iter().zip(&w2).chain(z1.iter().zip(&z2)) {
-                assert!(
-                    (a - b).abs() <= 1e-9 * b.abs(),
-                    "{model} variant {v} {values:?}: {a} vs {b}"
-                );
-            }
-        }
+        routes_agree(&sweep, model);
     }
 }
 
@@ -109,19 +114,7 @@ fn tower_angles_agree_with_the_rebuilt_model() {
     )
     .unwrap();
     assert!(sweep.is_fast());
-    for v in 0..sweep.variants() {
-        let values = sweep.values(v);
-        let ((w1, z1), (w2, z2)) = (
-            sweep.evaluate(&values).unwrap(),
-            sweep.evaluate_rebuilt(&values).unwrap(),
-        );
-        for (a, b) in w1.iter().zip(&w2).chain(z1.iter().zip(&z2)) {
-            assert!(
-                (a - b).abs() <= 1e-9 * b.abs(),
-                "variant {v} {values:?}: {a} vs {b}"
-            );
-        }
-    }
+    routes_agree(&sweep, "examples/tower.toml");
 }
 
 /// Along every axis of an LHS design each of the N strata holds exactly one point.
