@@ -1,7 +1,8 @@
 //! Criterion benchmarks of the multi-body model (group `multibody`): the full modal analysis
 //! of the tower model (6 DOF) and of the tower on six wheels (12 DOF) by the eigen route
 //! (Schur) and the Newton route (damped modes refined from the undamped), one point of the modal
-//! map (M rebuilt at new angles plus the analysis), and a 10 s slewing run with dopri5 at
+//! map (M rebuilt at new angles plus the analysis), analysis I's 12 × 12 symmetric
+//! eigenproblem by our solver and by nalgebra's, and a 10 s slewing run with dopri5 at
 //! 1 kHz output (azimuth 0 → 90°, elevation 0 → 30° in 2 s), and the derivation of the
 //! equations of a platform on 1000 suspensions (element by element).
 //! Run: `cargo bench --bench multibody` (README, "Benchmarks").
@@ -53,6 +54,23 @@ fn multibody(c: &mut Criterion) {
             b.iter(|| ModalAnalysis::of(black_box(&system), &newton))
         });
     }
+    // Analysis I's symmetric eigenproblem alone at 12 × 12 (L⁻¹ K L⁻ᵀ of the wheeled model):
+    // our flat Householder + QL solver against nalgebra's SymmetricEigen.
+    let system12 = wheels.linear_system().expect("valid");
+    let l = system12.mass_cholesky_factor();
+    let y = l.solve_lower_triangular(system12.stiffness()).expect("L");
+    let reduced = l
+        .solve_lower_triangular(&y.transpose())
+        .expect("L")
+        .transpose();
+    let reduced = (&reduced + reduced.transpose()) * 0.5;
+    let flat: Vec<f64> = reduced.as_slice().to_vec();
+    group.bench_function(BenchmarkId::new("symmetric_eigen_12", "roverdyn"), |b| {
+        b.iter(|| roverdyn_linear::symmetric_eigen(black_box(flat.clone()), 12, true))
+    });
+    group.bench_function(BenchmarkId::new("symmetric_eigen_12", "nalgebra"), |b| {
+        b.iter(|| nalgebra::SymmetricEigen::new(black_box(reduced.clone())))
+    });
     let layout = Layout::of(&tower);
     let system = tower.linear_system().expect("valid");
     group.bench_function(BenchmarkId::new("map_point", "tower_6dof"), |b| {

@@ -6,8 +6,10 @@
 //! This is the textbook method (Golub & Van Loan §8.3; the same one nalgebra's
 //! `SymmetricEigen` implements generically) written for the sizes of a platform model (a few to
 //! a few tens of coordinates): one allocation, contiguous rows for every update, and a hypot
-//! that takes the square root directly when no overflow is possible. At 12×12 it takes a third
-//! of nalgebra's time; the tests compare the two on random matrices.
+//! that takes the square root directly when no overflow is possible, and a values-only mode
+//! (no eigenvector accumulation) for the definiteness checks. On the 12-DOF model's reduced
+//! stiffness it is as fast as nalgebra's solver (`cargo bench --bench multibody --
+//! symmetric_eigen`: 6.8 and 6.9 µs); the tests compare the two on random matrices.
 
 /// Most QL iterations for one eigenvalue (two or three are usual).
 const MAX_ITERATIONS: usize = 60;
