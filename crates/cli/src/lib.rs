@@ -328,11 +328,14 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
                 }
             };
             if let Some(path) = plot_path {
+                // Degrees back from radians carry the conversion's rounding (29.999999999999996):
+                // the title shows them to 1e-9°.
+                let degrees = |radians: f64| (radians.to_degrees() * 1e9).round() / 1e9;
                 let angles = platform.tower().map_or(String::new(), |t| {
                     format!(
                         "; tower at ψ = {}°, ϑ = {}°",
-                        t.azimuth().to_degrees(),
-                        t.elevation().to_degrees()
+                        degrees(t.azimuth()),
+                        degrees(t.elevation())
                     )
                 });
                 let svg = plot::mode_shapes(
