@@ -1,7 +1,7 @@
 //! `roverdyn sweep` and `sweep-merge`: the fast route (M, C, K assembled from the exact
 //! derivative matrices) against the reference route (the model file rewritten, parsed and
 //! derived) on random variants; shards that merge to exactly the unsharded CSV; the Latin
-//! hypercube's strata; invalid variants as error rows; bad arguments as exit 2.
+//! hypercube's strata and the Sobol design's nets; invalid variants as error rows; bad arguments as exit 2.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -147,14 +147,62 @@ fn latin_hypercube_fills_every_stratum_once() {
     }
 }
 
-/// Three shards (grid and LHS) merge to exactly the unsharded file, byte for byte, whatever
+/// A Sobol design of N = 2⁸ points is a (0, 8, 2)-net in the box of two axes: every
+/// elementary box of 2^a × 2^b cells (a + b = 8) holds exactly one point, so along each axis
+/// every one of the N strata holds one. Points 2¹⁶ + v (the next replicate) form a net too but
+/// are other points; another seed gives other points.
+#[test]
+fn sobol_points_form_a_net_in_every_replicate() {
+    let axes = || {
+        vec![
+            Vary::parse("suspension.*.damping=100:900:100").unwrap(),
+            Vary::parse("body.mass=100:200:10").unwrap(),
+        ]
+    };
+    let design = |samples, seed| Design::Sobol { samples, seed };
+    let block = roverdyn_scenario::sweep::SOBOL_BLOCK;
+    let sweep = Sweep::new(text("examples/paper.toml"), axes(), design(2 * block, 5)).unwrap();
+    let other = Sweep::new(text("examples/paper.toml"), axes(), design(256, 6)).unwrap();
+    let unit = |v: u64| {
+        let x = sweep.values(v);
+        let u = [(x[0] - 100.0) / 800.0, (x[1] - 100.0) / 100.0];
+        assert!(u.iter().all(|u| (0.0..1.0).contains(u)), "{v}: {x:?}");
+        u
+    };
+    for first in [0, block] {
+        for a in 0..=8u32 {
+            let (cells_x, cells_y) = (1u64 << a, 1u64 << (8 - a));
+            let mut seen = vec![false; 256];
+            for v in first..first + 256 {
+                let u = unit(v);
+                let (i, j) = (
+                    (u[0] * cells_x as f64) as u64,
+                    (u[1] * cells_y as f64) as u64,
+                );
+                let cell = (i * cells_y + j) as usize;
+                assert!(
+                    !seen[cell],
+                    "replicate at {first}, 2^{a} x 2^{}: cell twice",
+                    8 - a
+                );
+                seen[cell] = true;
+            }
+        }
+    }
+    for v in 0..256 {
+        assert_ne!(sweep.values(v), sweep.values(v + block), "variant {v}");
+        assert_ne!(sweep.values(v), other.values(v), "variant {v}");
+    }
+}
+
+/// Three shards (grid, LHS and Sobol) merge to exactly the unsharded file, byte for byte, whatever
 /// the number of threads; a missing shard or a repeated one is exit 2.
 #[test]
 fn shards_merge_to_the_whole_design() {
     let dir = std::env::temp_dir().join(format!("roverdyn-sweep-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let at = |name: &str| dir.join(name).to_str().unwrap().to_string();
-    let designs: [&[&str]; 2] = [
+    let designs: [&[&str]; 3] = [
         &[
             "--vary",
             "suspension.*.damping=200:800:100",
@@ -170,6 +218,16 @@ fn shards_merge_to_the_whole_design() {
             "500",
             "--seed",
             "9",
+        ],
+        &[
+            "--vary",
+            "suspension.*.stiffness=30000:60000:1000",
+            "--vary",
+            "suspension.*.damping=200:800:100",
+            "--design",
+            "sobol",
+            "--samples",
+            "300",
         ],
     ];
     for design in designs {
@@ -239,7 +297,7 @@ fn an_invalid_variant_is_an_error_row() {
 /// Bad arguments: one message on stderr naming what is wrong, exit 2, nothing on stdout.
 #[test]
 fn bad_sweep_arguments_exit_2() {
-    let cases: [(&[&str], &str); 6] = [
+    let cases: [(&[&str], &str); 8] = [
         (
             &["--vary", "suspension.*.dampng=1:2:1"],
             "matches no parameter",
@@ -250,6 +308,14 @@ fn bad_sweep_arguments_exit_2() {
         (
             &["--vary", "body.mass=1:2:1", "--design", "lhs"],
             "--samples",
+        ),
+        (
+            &["--vary", "body.mass=1:2:1", "--design", "sobol"],
+            "--design sobol needs --samples",
+        ),
+        (
+            &["--vary", "body.mass=1:2:1", "--seed", "4"],
+            "apply to --design lhs or sobol",
         ),
         (
             &[

@@ -7,8 +7,11 @@
 mod frf;
 mod map;
 mod output;
+mod progress;
 mod simulate;
 mod sweep;
+
+pub use progress::enable as enable_progress_bar;
 
 use std::ffi::OsString;
 use std::path::PathBuf;

@@ -1,9 +1,11 @@
-//! The `roverdyn` binary: [`roverdyn_cli::invoke`] with the process's arguments, then print.
+//! The `roverdyn` binary: [`roverdyn_cli::invoke`] with the process's arguments (progress bars
+//! allowed on a terminal), then print.
 
 use std::io::Write;
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
+    roverdyn_cli::enable_progress_bar();
     let outcome = roverdyn_cli::invoke(std::env::args_os());
     // Nothing to do if stderr itself is gone.
     let _ = std::io::stderr()

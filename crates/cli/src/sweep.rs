@@ -14,6 +14,8 @@ pub enum DesignName {
     Grid,
     /// A Latin hypercube of --samples points in the box of the ranges.
     Lhs,
+    /// The first --samples points of a seeded Owen-scrambled Sobol sequence in the box.
+    Sobol,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -38,10 +40,10 @@ pub struct SweepArgs {
     /// How the variants fill the box.
     #[arg(long, value_enum, default_value_t = DesignName::Grid)]
     design: DesignName,
-    /// Number of points of an lhs design.
+    /// Number of points of an lhs or sobol design.
     #[arg(long)]
     samples: Option<u64>,
-    /// Seed of an lhs design (default 1).
+    /// Seed of an lhs or sobol design (default 1).
     #[arg(long)]
     seed: Option<u64>,
     /// What each variant computes.
@@ -116,7 +118,7 @@ pub fn run(args: &SweepArgs) -> Result<String, String> {
     let design = match args.design {
         DesignName::Grid => {
             if args.samples.is_some() || args.seed.is_some() {
-                return Err("--samples and --seed apply to --design lhs, not grid".into());
+                return Err("--samples and --seed apply to --design lhs or sobol, not grid".into());
             }
             Design::Grid
         }
@@ -124,6 +126,12 @@ pub fn run(args: &SweepArgs) -> Result<String, String> {
             samples: args
                 .samples
                 .ok_or("--design lhs needs --samples N (the number of points)")?,
+            seed: args.seed.unwrap_or(1),
+        },
+        DesignName::Sobol => Design::Sobol {
+            samples: args
+                .samples
+                .ok_or("--design sobol needs --samples N (the number of points)")?,
             seed: args.seed.unwrap_or(1),
         },
     };
@@ -157,9 +165,14 @@ pub fn run(args: &SweepArgs) -> Result<String, String> {
                 (file, 0, None)
             };
             let mut writer = std::io::BufWriter::with_capacity(1 << 20, file);
+            let todo = sweep.shard_rows(shard, start);
+            let bar = crate::progress::bar(todo);
             let (rows, invalid) = sweep
-                .run(shard, start, jobs, &mut |text| {
+                .run(shard, start, jobs, &mut |text, lines| {
                     use std::io::Write;
+                    if let Some(bar) = &bar {
+                        bar.inc(lines);
+                    }
                     writer
                         .write_all(text.as_bytes())
                         .and_then(|()| writer.flush())
@@ -169,6 +182,9 @@ pub fn run(args: &SweepArgs) -> Result<String, String> {
                         })
                 })
                 .map_err(|e| e.to_string())?;
+            if let Some(bar) = bar {
+                bar.finish_and_clear();
+            }
             std::io::Write::flush(&mut writer).map_err(cannot)?;
             let from = resumed.map_or_else(String::new, |v| format!(", resumed after variant {v}"));
             Ok(format!(
@@ -182,12 +198,19 @@ pub fn run(args: &SweepArgs) -> Result<String, String> {
         None if args.resume => Err("--resume continues an --output file".into()),
         None => {
             let mut csv = header;
+            let bar = crate::progress::bar(sweep.shard_rows(shard, 0));
             sweep
-                .run(shard, 0, jobs, &mut |text| {
+                .run(shard, 0, jobs, &mut |text, lines| {
+                    if let Some(bar) = &bar {
+                        bar.inc(lines);
+                    }
                     csv.push_str(text);
                     Ok(())
                 })
                 .map_err(|e| e.to_string())?;
+            if let Some(bar) = bar {
+                bar.finish_and_clear();
+            }
             Ok(csv)
         }
     }

@@ -341,8 +341,25 @@ fn symmetric(matrix: &'static str, m: &DMatrix<f64>) -> Result<(), LinearError> 
 }
 
 /// C ⪰ 0 to rounding: its smallest eigenvalue is not below −[`SYMMETRY_TOLERANCE`] times the
-/// largest magnitude.
+/// largest magnitude. First a Cholesky factorization of C + τ d I (d = max |c_ii| ≤ ‖C‖₂,
+/// τ = [`SYMMETRY_TOLERANCE`]): if it succeeds, λ_min(C) > −τ d ≥ −τ ‖C‖₂ and C passes
+/// (n³/6 operations, the common case of a sweep); otherwise the eigenvalues decide.
 fn semidefinite(damping: &DMatrix<f64>) -> Result<(), LinearError> {
+    let n = damping.nrows();
+    let d = damping
+        .diagonal()
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    if d > 0.0 {
+        let shifted = DMatrix::from_fn(n, n, |i, j| {
+            damping[(i, j)] + if i == j { SYMMETRY_TOLERANCE * d } else { 0.0 }
+        });
+        if let Some(ch) = shifted.cholesky()
+            && ch.l_dirty().diagonal().iter().all(|p| *p > 0.0)
+        {
+            return Ok(());
+        }
+    }
     let eig = eigenvalues(damping);
     let scale = eig.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let min = eig.iter().copied().fold(f64::INFINITY, f64::min);
@@ -497,5 +514,38 @@ mod tests {
                 ..
             }
         ));
+    }
+
+    /// The damping check's boundary: C = 0, a rank-one g gᵀ and an eigenvalue of −1e-13 × the
+    /// largest pass (rounding); −1e-11 × the largest and −1e-3 fail, naming the eigenvalue. Both
+    /// the Cholesky shortcut and the eigenvalue route are exercised (C = 0 skips the first).
+    #[test]
+    fn damping_semidefinite_to_the_tolerance() {
+        let g = nalgebra::DVector::from_vec(vec![0.3, -1.2, 0.7]);
+        let rotation = nalgebra::Rotation3::from_euler_angles(0.3, -0.7, 1.1);
+        let q = DMatrix::from_fn(3, 3, |i, j| rotation[(i, j)]);
+        let with_eigenvalues = |l: [f64; 3]| {
+            &q * DMatrix::from_diagonal(&nalgebra::DVector::from_row_slice(&l)) * q.transpose()
+        };
+        let symmetric = |a: DMatrix<f64>| (&a + a.transpose()) * 0.5;
+        for (c, pass) in [
+            (DMatrix::zeros(3, 3), true),
+            (&g * g.transpose(), true),
+            (symmetric(with_eigenvalues([500.0, 20.0, -5e-11])), true),
+            (symmetric(with_eigenvalues([500.0, 20.0, -5e-9])), false),
+            (
+                symmetric(with_eigenvalues([500.0, 20.0, -1e-3 * 500.0])),
+                false,
+            ),
+        ] {
+            let result = paper().with_damping(c.clone());
+            assert_eq!(result.is_ok(), pass, "{c}: {:?}", result.err());
+            if let Err(LinearError::DampingNotSemidefinite { min_eigenvalue }) = result {
+                let expected = nalgebra::SymmetricEigen::new(c).eigenvalues.min();
+                assert_relative_eq!(min_eigenvalue, expected, epsilon = 1e-11);
+            } else if !pass {
+                panic!("expected DampingNotSemidefinite");
+            }
+        }
     }
 }

@@ -29,13 +29,39 @@ const MAX_ITERATIONS: usize = 12;
 /// conjugates they reproduce tr A = −tr C̃ and det A = Π ω_j² of the state matrix (Vieta) to
 /// 1e-10; otherwise `None` (an overdamped mode, a near-double root, a start that fell on
 /// another mode's root) and the caller uses the Schur route.
+///
+/// The code is compiled once per size from 2 to 12 coordinates (the loops unrolled, the
+/// buffers' lengths known) and once for any size.
 #[must_use]
 pub fn damped_modes_newton(
     system: &LinearSystem,
     undamped: &[UndampedMode],
     options: &ModalOptions,
 ) -> Option<Vec<DampedMode>> {
-    let n = system.dof();
+    macro_rules! sized {
+        ($($n:literal)*) => {
+            match system.dof() {
+                $($n => newton::<$n>(system, undamped, options),)*
+                _ => newton::<0>(system, undamped, options),
+            }
+        };
+    }
+    sized!(2 3 4 5 6 7 8 9 10 11 12)
+}
+
+/// `N` coordinates when `N` > 0 (a compile-time size), else `dynamic`.
+#[inline(always)]
+const fn size<const N: usize>(dynamic: usize) -> usize {
+    if N == 0 { dynamic } else { N }
+}
+
+/// [`damped_modes_newton`] for `N` coordinates (0: any number).
+fn newton<const N: usize>(
+    system: &LinearSystem,
+    undamped: &[UndampedMode],
+    options: &ModalOptions,
+) -> Option<Vec<DampedMode>> {
+    let n = size::<N>(system.dof());
     if undamped.len() != n {
         return None;
     }
@@ -47,11 +73,11 @@ pub fn damped_modes_newton(
     let c = modal_damping(system.damping(), &phi, n);
     let lambda: Vec<f64> = undamped.iter().map(|m| m.omega * m.omega).collect();
     let scale_c = c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let mut work = Workspace::new(c, n);
+    let mut work = Workspace::<N>::new(c, n);
     let mut roots: Vec<Complex<f64>> = Vec::with_capacity(n);
     let mut vectors: Vec<Complex<f64>> = Vec::with_capacity(n * n);
     for j in 0..n {
-        let s = refine(&lambda, j, scale_c, &mut work)?;
+        let s = refine(&lambda[..n], j, scale_c, &mut work)?;
         if s.im <= options.critical_tolerance * s.norm() {
             return None;
         }
@@ -133,8 +159,8 @@ fn modal_damping(damping: &DMatrix<f64>, phi: &[f64], n: usize) -> Vec<f64> {
     c
 }
 
-/// Buffers of the iteration, allocated once per analysis.
-struct Workspace {
+/// Buffers of the iteration, allocated once per analysis, for `N` coordinates (0: `n`).
+struct Workspace<const N: usize> {
     n: usize,
     /// C̃, row-major.
     c: Vec<f64>,
@@ -155,7 +181,12 @@ struct Workspace {
     inverse: Vec<Complex<f64>>,
 }
 
-impl Workspace {
+impl<const N: usize> Workspace<N> {
+    #[inline(always)]
+    fn n(&self) -> usize {
+        size::<N>(self.n)
+    }
+
     fn new(c: Vec<f64>, n: usize) -> Self {
         let zero = Complex::new(0.0, 0.0);
         Self {
@@ -174,8 +205,9 @@ impl Workspace {
 
     /// cz = C̃ z.
     fn multiply(&mut self) {
-        for (row, out) in self.c.chunks_exact(self.n).zip(self.cz.iter_mut()) {
-            *out = self.z.iter().zip(row).map(|(v, c)| v * *c).sum();
+        let n = self.n();
+        for (row, out) in self.c[..n * n].chunks_exact(n).zip(&mut self.cz[..n]) {
+            *out = self.z[..n].iter().zip(row).map(|(v, c)| v * *c).sum();
         }
     }
 
@@ -188,7 +220,8 @@ impl Workspace {
     /// fails and the Schur route answers. `false` if a pivot is exactly zero or the solution
     /// is not finite.
     fn solve(&mut self, lambda: &[f64], s: Complex<f64>, j: usize) -> bool {
-        let n = self.n;
+        let n = self.n();
+        let lambda = &lambda[..n];
         let s2 = s * s;
         // Row/column a of the permuted matrix is mode order[a]: all but j, then j.
         for (a, o) in self.order.iter_mut().enumerate() {
@@ -299,8 +332,14 @@ fn principal_sqrt(z: Complex<f64>) -> Complex<f64> {
 
 /// Rayleigh-quotient iteration for mode j, leaving the vector in `work.z`; `None` if it does
 /// not converge.
-fn refine(lambda: &[f64], j: usize, scale_c: f64, work: &mut Workspace) -> Option<Complex<f64>> {
-    let n = lambda.len();
+fn refine<const N: usize>(
+    lambda: &[f64],
+    j: usize,
+    scale_c: f64,
+    work: &mut Workspace<N>,
+) -> Option<Complex<f64>> {
+    let n = work.n();
+    let lambda = &lambda[..n];
     let cjj = work.c[j * n + j];
     let disc = lambda[j] - 0.25 * cjj * cjj;
     if disc <= 0.0 {
@@ -316,33 +355,36 @@ fn refine(lambda: &[f64], j: usize, scale_c: f64, work: &mut Workspace) -> Optio
         };
     }
     work.multiply();
-    s = quotient(&work.z, &work.cz, lambda, s);
+    s = quotient(&work.z[..n], &work.cz[..n], lambda, s);
     let largest = lambda.iter().copied().fold(0.0, f64::max);
-    if converged(&work.z, &work.cz, lambda, s, scale_c, largest) {
+    if converged(&work.z[..n], &work.cz[..n], lambda, s, scale_c, largest) {
         return Some(s);
     }
     for _ in 0..MAX_ITERATIONS {
         // w = P'(s) z = 2 s z + C̃ z, then w ← P(s)⁻¹ w.
-        for ((w, zk), ck) in work.w.iter_mut().zip(&work.z).zip(&work.cz) {
+        for ((w, zk), ck) in work.w[..n].iter_mut().zip(&work.z[..n]).zip(&work.cz[..n]) {
             *w = zk * (s * 2.0) + ck;
         }
         if !work.solve(lambda, s, j) {
             break;
         }
-        let (imax, _) = work.w.iter().enumerate().fold((0, 0.0), |acc, (i, v)| {
-            if v.norm_sqr() > acc.1 {
-                (i, v.norm_sqr())
-            } else {
-                acc
-            }
-        });
+        let (imax, _) = work.w[..n]
+            .iter()
+            .enumerate()
+            .fold((0, 0.0), |acc, (i, v)| {
+                if v.norm_sqr() > acc.1 {
+                    (i, v.norm_sqr())
+                } else {
+                    acc
+                }
+            });
         let inverse = work.w[imax].inv();
-        for (zk, wk) in work.z.iter_mut().zip(&work.w) {
+        for (zk, wk) in work.z[..n].iter_mut().zip(&work.w[..n]) {
             *zk = wk * inverse;
         }
         work.multiply();
-        s = quotient(&work.z, &work.cz, lambda, s);
-        if converged(&work.z, &work.cz, lambda, s, scale_c, largest) {
+        s = quotient(&work.z[..n], &work.cz[..n], lambda, s);
+        if converged(&work.z[..n], &work.cz[..n], lambda, s, scale_c, largest) {
             return Some(s);
         }
     }
@@ -374,6 +416,63 @@ fn converged(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A lightly damped random system of `n` coordinates: M = AAᵀ + nI, K = 10⁴ (BBᵀ + nI),
+    /// C = 2 (GGᵀ) with entries of A, B, G uniform in (−1, 1) from a fixed LCG.
+    fn random_system(n: usize, seed: u64) -> LinearSystem {
+        let mut state = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut gram = |scale: f64, shift: f64| {
+            let a = DMatrix::from_fn(n, n, |_, _| next());
+            (&a * a.transpose() + DMatrix::identity(n, n) * shift) * scale
+        };
+        let (m, k, c) = (gram(1.0, n as f64), gram(1e4, n as f64), gram(2.0, 0.0));
+        LinearSystem::new(
+            m,
+            c,
+            k,
+            DMatrix::zeros(n, 1),
+            DMatrix::zeros(n, 1),
+            DVector::zeros(n),
+        )
+        .expect("a valid random system")
+    }
+
+    /// Every compiled size (2–12) and the any-size code (1, 13–16) agree with the Schur route
+    /// on random lightly damped systems: eigenvalues to 1e-11 relative, whenever the route
+    /// accepts, and it accepts nearly all of them (all 96 today; it may decline a near-double
+    /// root).
+    #[test]
+    fn every_size_agrees_with_the_schur_route() {
+        let o = ModalOptions::default();
+        let mut accepted = 0;
+        for n in 1..=16 {
+            for seed in 0..6 {
+                let system = random_system(n, seed);
+                let undamped = crate::undamped_modes_eigen(&system, &o).unwrap();
+                let Some(newton) = damped_modes_newton(&system, &undamped, &o) else {
+                    continue;
+                };
+                accepted += 1;
+                let schur = crate::damped_modes_eigen(&system, &o).unwrap();
+                assert_eq!(newton.len(), schur.len(), "n = {n}, seed {seed}");
+                for (a, b) in newton.iter().zip(&schur) {
+                    assert!(
+                        (a.eigenvalue - b.eigenvalue).norm() <= 1e-11 * b.eigenvalue.norm(),
+                        "n = {n}, seed {seed}: {} vs {}",
+                        a.eigenvalue,
+                        b.eigenvalue
+                    );
+                }
+            }
+        }
+        assert!(accepted >= 90, "accepted only {accepted} of 96");
+    }
 
     #[test]
     fn principal_square_root_matches_the_polar_form() {

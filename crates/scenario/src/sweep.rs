@@ -6,11 +6,14 @@
 //! A variant is a value for each `--vary` key; a key is a key path as in `sensitivity`, where
 //! `*` stands for any one segment (`suspension.*.damping` sets every suspension's damping to
 //! the same value). Designs: `grid`, the Cartesian product of the ranges (both ends
-//! inclusive; the last `--vary` runs fastest), and `lhs`, N points of a Latin hypercube in
+//! inclusive; the last `--vary` runs fastest); `lhs`, N points of a Latin hypercube in
 //! the box: along every axis each of the N equal strata holds exactly one point. The strata
 //! are permuted by a keyed bijection of 0..N and each point is jittered inside its stratum by
-//! a hash of (seed, axis, variant), so any variant is computed from its index alone: shards
-//! need no shared state and memory does not grow with N.
+//! a hash of (seed, axis, variant); and `sobol`, the first N points of a seeded
+//! Owen-scrambled Sobol sequence (the `sobol_burley` crate: random access, 2¹⁶ points per
+//! scramble, so longer designs continue in independently scrambled replicates of 2¹⁶; its
+//! balance is best at N a power of two). In every design a variant is computed from its
+//! index alone: shards need no shared state and memory does not grow with N.
 //!
 //! Evaluation. Stiffness, damping, tire and unsprung-mass values and the platform's mass and
 //! inertias enter M, C and K linearly, so a variant of those is M₀ + Σ Δp ∂M/∂p (and C, K)
@@ -91,7 +94,22 @@ pub enum Design {
         /// The seed.
         seed: u64,
     },
+    /// The first `samples` points of an Owen-scrambled, shuffled Sobol sequence (Burley 2020,
+    /// the `sobol_burley` crate) scrambled by `seed`: at most [`SOBOL_AXES`] axes; beyond
+    /// [`SOBOL_BLOCK`] points the design continues with independently scrambled replicates of
+    /// [`SOBOL_BLOCK`] points each.
+    Sobol {
+        /// N.
+        samples: u64,
+        /// The seed.
+        seed: u64,
+    },
 }
+
+/// The points of one Sobol replicate (`sobol_burley`'s longest sequence, 2¹⁶).
+pub const SOBOL_BLOCK: u64 = 1 << 16;
+/// Most axes of a Sobol design (`sobol_burley`'s dimensions).
+pub const SOBOL_AXES: usize = sobol_burley::NUM_DIMENSIONS as usize;
 
 /// ∂M, ∂C, ∂K of one parameter; `None` for a zero matrix (∂M of a stiffness).
 type Derivatives = [Option<DMatrix<f64>>; 3];
@@ -184,6 +202,15 @@ impl Sweep {
             .linear_system()
             .map_err(|e| range("the model", e.to_string()))?;
         let layout = roverdyn::kinematics::Layout::of(&platform);
+        if matches!(design, Design::Sobol { .. }) && axes.len() > SOBOL_AXES {
+            return Err(range(
+                "--design sobol",
+                format!(
+                    "has at most {SOBOL_AXES} axes, got {} --vary keys (use --design lhs)",
+                    axes.len()
+                ),
+            ));
+        }
         let parameters = text.parameters();
         let mut prepared: Vec<(Vary, Vec<Parameter>, Route)> = Vec::with_capacity(axes.len());
         for vary in axes {
@@ -240,7 +267,9 @@ impl Sweep {
                     .checked_mul(v.values.len() as u64)
                     .filter(|t| *t <= MAX_VARIANTS)
             }),
-            Design::Lhs { samples, .. } => Some(samples).filter(|s| *s <= MAX_VARIANTS),
+            Design::Lhs { samples, .. } | Design::Sobol { samples, .. } => {
+                Some(samples).filter(|s| *s <= MAX_VARIANTS)
+            }
         }
         .ok_or_else(|| {
             range(
@@ -414,6 +443,19 @@ impl Sweep {
                     vary.from + (vary.to - vary.from) * fraction
                 })
                 .collect(),
+            Design::Sobol { seed, .. } => {
+                // Replicate r = v / 2¹⁶ has its own scramble; u ∈ [0, 1) has 24 bits.
+                let (index, replicate) = (v % SOBOL_BLOCK, v / SOBOL_BLOCK);
+                let scramble = mix(seed ^ mix(replicate.wrapping_add(0x243f_6a88))) as u32;
+                self.axes
+                    .iter()
+                    .enumerate()
+                    .map(|(axis, (vary, _, _))| {
+                        let u = sobol_burley::sample(index as u32, axis as u32, scramble);
+                        vary.from + (vary.to - vary.from) * f64::from(u)
+                    })
+                    .collect()
+            }
         }
     }
 
@@ -629,19 +671,38 @@ impl Sweep {
         (text, bad)
     }
 
+    /// How many variants shard (K, N) computes from `start` on (for a progress bar; 0 for a
+    /// shard outside 1..=N).
+    #[must_use]
+    pub fn shard_rows(&self, (index, count): (u64, u64), start: u64) -> u64 {
+        if count == 0 || index == 0 || index > count {
+            return 0;
+        }
+        let first = first_of_shard((index, count), start);
+        if first >= self.variants {
+            0
+        } else {
+            (self.variants - 1 - first) / count + 1
+        }
+    }
+
     /// Computes the variants v < [`Sweep::variants`] with v mod `count` = `index` − 1 (shard
-    /// `index` of `count`, 1-based), from `start` on, on `jobs` threads, and hands the CSV text
-    /// to `sink` block by block in variant order. Returns (rows, invalid rows).
+    /// `index` of `count`, 1-based), from `start` on, on a pool of `jobs` rayon threads, and
+    /// hands the CSV text to `sink` block by block in variant order, with the block's number
+    /// of rows (the previous block is written while the pool computes the next). Returns
+    /// (rows, invalid rows).
     ///
     /// # Errors
-    /// [`ScenarioError::Range`] for a shard outside 1..=count; `sink`'s error.
+    /// [`ScenarioError::Range`] for a shard outside 1..=count or a thread pool that cannot
+    /// start; `sink`'s error.
     pub fn run(
         &self,
         shard: (u64, u64),
         start: u64,
         jobs: usize,
-        sink: &mut dyn FnMut(&str) -> Result<(), ScenarioError>,
+        sink: &mut dyn FnMut(&str, u64) -> Result<(), ScenarioError>,
     ) -> Result<(u64, u64), ScenarioError> {
+        use rayon::prelude::*;
         let (index, count) = shard;
         if count == 0 || index == 0 || index > count {
             return Err(ScenarioError::Range {
@@ -650,49 +711,56 @@ impl Sweep {
             });
         }
         let jobs = jobs.max(1);
-        // The shard's variants from `start` on: index − 1, index − 1 + count, …
-        let first = {
-            let offset = (index - 1) % count;
-            if start <= offset {
-                offset
-            } else {
-                offset + (start - offset).div_ceil(count) * count
-            }
-        };
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(jobs)
+            .build()
+            .map_err(|e| ScenarioError::Range {
+                place: "--jobs".into(),
+                message: format!("cannot start {jobs} threads: {e}"),
+            })?;
+        let first = first_of_shard(shard, start);
         let (mut rows, mut invalid) = (0u64, 0u64);
+        // Blocks of 1024 rows per thread, in pieces of 256 for the pool to balance.
         let block = 1024 * jobs as u64;
         let mut next = first;
-        // The rows of the previous block, written while the next one is computed.
-        let mut pending: Vec<(String, u64)> = Vec::new();
-        let failed = || ScenarioError::Range {
-            place: "sweep".into(),
-            message: "a worker thread failed".into(),
-        };
+        // (text, invalid rows, rows) of the previous block's pieces.
+        let mut pending: Vec<(String, u64, u64)> = Vec::new();
         while next < self.variants || !pending.is_empty() {
             let ids: Vec<u64> = (0..block)
                 .map(|k| next + k * count)
                 .take_while(|v| *v < self.variants)
                 .collect();
             next = ids.last().map_or(self.variants, |v| v + count);
-            let per_thread = ids.len().div_ceil(jobs).max(1);
-            let written = std::mem::take(&mut pending);
-            pending = std::thread::scope(|scope| -> Result<_, ScenarioError> {
-                let handles: Vec<_> = ids
-                    .chunks(per_thread)
-                    .map(|part| scope.spawn(move || self.rows(part)))
-                    .collect();
-                for (text, bad) in written {
-                    sink(&text)?;
+            let previous = std::mem::take(&mut pending);
+            pool.in_place_scope(|scope| -> Result<(), ScenarioError> {
+                scope.spawn(|_| {
+                    ids.par_chunks(256)
+                        .map(|part| {
+                            let (text, bad) = self.rows(part);
+                            (text, bad, part.len() as u64)
+                        })
+                        .collect_into_vec(&mut pending);
+                });
+                for (text, bad, lines) in previous {
+                    sink(&text, lines)?;
                     invalid += bad;
+                    rows += lines;
                 }
-                handles
-                    .into_iter()
-                    .map(|h| h.join().map_err(|_| failed()))
-                    .collect()
+                Ok(())
             })?;
-            rows += ids.len() as u64;
         }
         Ok((rows, invalid))
+    }
+}
+
+/// The first variant of shard (K, N) from `start` on: the least v >= start with
+/// v mod N = K − 1 (1 <= K <= N).
+fn first_of_shard((index, count): (u64, u64), start: u64) -> u64 {
+    let offset = (index - 1) % count;
+    if start <= offset {
+        offset
+    } else {
+        offset + (start - offset).div_ceil(count) * count
     }
 }
 
