@@ -117,6 +117,53 @@ fn tower_angles_agree_with_the_rebuilt_model() {
     routes_agree(&sweep, "examples/tower.toml");
 }
 
+/// A grid whose last axis is a damping reuses the undamped modes of M and K along each row of
+/// the grid (the command's path): every row of the CSV, on two threads, equals the rebuilt
+/// model's ω and ζ to 1e-9 — including the rows after an invalid variant (a negative
+/// damping: M and K unchanged, the row an error) and across the threads' blocks. Both orders
+/// of the azimuth and mass axes, so that each changes alone somewhere.
+#[test]
+fn reused_undamped_modes_agree_with_the_rebuilt_model() {
+    let (azimuth, mass) = ("tower.azimuth_deg=0:100:20", "body.mass=140:150:10");
+    for axes in [
+        [azimuth, mass, "tower.mount.*.damping=-50:400:50"],
+        [mass, azimuth, "tower.mount.*.damping=-50:400:50"],
+    ] {
+        let mut args = vec!["sweep", "examples/tower.toml", "--jobs", "2"];
+        for axis in axes {
+            args.extend(["--vary", axis]);
+        }
+        let out = roverdyn(&args);
+        assert_eq!(out.status.code(), Some(0));
+        let sweep = Sweep::new(
+            text("examples/tower.toml"),
+            axes.iter().map(|k| Vary::parse(k).unwrap()).collect(),
+            Design::Grid,
+        )
+        .unwrap();
+        let csv = String::from_utf8(out.stdout).unwrap();
+        let rows: Vec<&str> = csv.lines().skip(1).collect();
+        assert_eq!(rows.len() as u64, sweep.variants());
+        let n = sweep.dof();
+        for (v, row) in rows.iter().enumerate() {
+            let fields: Vec<&str> = row.split(',').collect();
+            let values = sweep.values(v as u64);
+            match sweep.evaluate_rebuilt(&values) {
+                Ok((w, z)) => {
+                    for (field, expected) in fields[4..4 + 2 * n].iter().zip(w.iter().chain(&z)) {
+                        let got: f64 = field.parse().unwrap();
+                        assert!(
+                            (got - expected).abs() <= 1e-9 * expected.abs(),
+                            "{axes:?} variant {v} {values:?}: {got} vs {expected}"
+                        );
+                    }
+                }
+                Err(_) => assert!(fields[4].is_empty() && row.contains("damping"), "{row}"),
+            }
+        }
+    }
+}
+
 /// Along every axis of an LHS design each of the N strata holds exactly one point.
 #[test]
 fn latin_hypercube_fills_every_stratum_once() {

@@ -146,6 +146,19 @@ impl LinearSystem {
         })
     }
 
+    /// Whether `damping` may replace this system's C: n × n, finite, symmetric, positive
+    /// semidefinite (the checks of [`LinearSystem::with_damping`], without building a system).
+    ///
+    /// # Errors
+    /// As [`LinearSystem::with_damping`].
+    pub fn check_damping(&self, damping: &DMatrix<f64>) -> Result<(), LinearError> {
+        let n = self.dof();
+        shape("damping", damping, n, n)?;
+        finite("damping", damping)?;
+        symmetric("damping", damping)?;
+        semidefinite(damping)
+    }
+
     /// The same system with the damping matrix replaced (a design variant: the inputs B_v
     /// follow the dampers and are kept as they are, which a modal analysis does not use); only
     /// the new C is checked (symmetric, positive semidefinite).
@@ -154,11 +167,7 @@ impl LinearSystem {
     /// [`LinearError::Shape`], [`LinearError::NotFinite`], [`LinearError::NotSymmetric`],
     /// [`LinearError::DampingNotSemidefinite`] for the new C.
     pub fn with_damping(&self, damping: DMatrix<f64>) -> Result<Self, LinearError> {
-        let n = self.dof();
-        shape("damping", &damping, n, n)?;
-        finite("damping", &damping)?;
-        symmetric("damping", &damping)?;
-        semidefinite(&damping)?;
+        self.check_damping(&damping)?;
         Ok(Self {
             damping,
             ..self.clone()

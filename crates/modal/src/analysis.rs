@@ -1,11 +1,11 @@
 //! The full modal analysis of a linear system: static equilibrium, analysis I and II.
 
-use nalgebra::DVector;
+use nalgebra::{Complex, DMatrix, DVector};
 use roverdyn_linear::LinearSystem;
 
 use crate::damped::{DampedMode, damped_modes_eigen, damped_modes_polynomial};
 use crate::error::ModalError;
-use crate::undamped::{UndampedMode, undamped_modes_eigen, undamped_modes_polynomial};
+use crate::undamped::{ModalBasis, UndampedMode, undamped_modes_eigen, undamped_modes_polynomial};
 
 /// Default of [`ModalOptions::critical_tolerance`].
 pub const DEFAULT_CRITICAL_TOLERANCE: f64 = 1e-6;
@@ -88,6 +88,69 @@ impl ModalAnalysis {
             static_equilibrium: system.static_equilibrium(),
             undamped,
             damped,
+        })
+    }
+}
+
+/// The frequencies alone: ω of analysis I and the eigenvalues of analysis II, without shapes or
+/// the static equilibrium — what a sweep or a map over many variants needs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Spectrum {
+    /// Undamped ω_j \[rad/s\], ascending.
+    pub omega: Vec<f64>,
+    /// One eigenvalue s \[1/s\] per conjugate pair (Im s > 0) or real eigenvalue, in the order
+    /// of [`ModalAnalysis::damped`] (ascending |s|).
+    pub eigenvalues: Vec<Complex<f64>>,
+}
+
+impl Spectrum {
+    /// The spectrum of `system` by `options.route` (for [`Route::Newton`] without computing
+    /// any shape; the other routes through [`ModalAnalysis::of`]).
+    ///
+    /// # Errors
+    /// As [`ModalAnalysis::of`].
+    pub fn of(system: &LinearSystem, options: &ModalOptions) -> Result<Self, ModalError> {
+        if options.route != Route::Newton {
+            let a = ModalAnalysis::of(system, options)?;
+            return Ok(Self {
+                omega: a.undamped.iter().map(|m| m.omega).collect(),
+                eigenvalues: a.damped.iter().map(|m| m.eigenvalue).collect(),
+            });
+        }
+        let basis = ModalBasis::of(system)?;
+        match Self::with_basis(&basis, system.damping(), options) {
+            Some(spectrum) => Ok(spectrum),
+            None => Ok(Self {
+                omega: basis.omega(),
+                eigenvalues: damped_modes_eigen(system, options)?
+                    .iter()
+                    .map(|m| m.eigenvalue)
+                    .collect(),
+            }),
+        }
+    }
+
+    /// The Newton route's spectrum from the undamped `basis` of (M, K) and a damping matrix
+    /// (n × n, symmetric positive semidefinite: the caller's check): for variants that share
+    /// M and K. `None` when the route declines (then build the system and use
+    /// [`Spectrum::of`]).
+    #[must_use]
+    pub fn with_basis(
+        basis: &ModalBasis,
+        damping: &DMatrix<f64>,
+        options: &ModalOptions,
+    ) -> Option<Self> {
+        let roots =
+            crate::newton::damped_roots(damping, basis.phi(), basis.lambda(), options, false)?;
+        let mut eigenvalues = roots.values;
+        eigenvalues.sort_by(|a, b| {
+            a.norm_sqr()
+                .total_cmp(&b.norm_sqr())
+                .then(a.im.total_cmp(&b.im))
+        });
+        Some(Self {
+            omega: basis.omega(),
+            eigenvalues,
         })
     }
 }

@@ -34,7 +34,8 @@ mod shapes;
 mod undamped;
 
 pub use analysis::{
-    DEFAULT_CRITICAL_TOLERANCE, DEFAULT_NORMALIZATION_TOLERANCE, ModalAnalysis, ModalOptions, Route,
+    DEFAULT_CRITICAL_TOLERANCE, DEFAULT_NORMALIZATION_TOLERANCE, ModalAnalysis, ModalOptions,
+    Route, Spectrum,
 };
 pub use damped::{
     DIGITS_TOLERANCE, DampedMode, Regime, VIETA_TOLERANCE, classify, damped_modes_eigen,
@@ -45,4 +46,4 @@ pub use fixed::{DampedMode3, DampedModes3, ModalAnalysis3, System3, UndampedMode
 pub use newton::damped_modes_newton;
 pub use polynomial::{MAX_ROOT_ITERATIONS, MatrixPolynomial, aberth};
 pub use shapes::Normalization;
-pub use undamped::{UndampedMode, undamped_modes_eigen, undamped_modes_polynomial};
+pub use undamped::{ModalBasis, UndampedMode, undamped_modes_eigen, undamped_modes_polynomial};

@@ -38,30 +38,7 @@ pub fn damped_modes_newton(
     undamped: &[UndampedMode],
     options: &ModalOptions,
 ) -> Option<Vec<DampedMode>> {
-    macro_rules! sized {
-        ($($n:literal)*) => {
-            match system.dof() {
-                $($n => newton::<$n>(system, undamped, options),)*
-                _ => newton::<0>(system, undamped, options),
-            }
-        };
-    }
-    sized!(2 3 4 5 6 7 8 9 10 11 12)
-}
-
-/// `N` coordinates when `N` > 0 (a compile-time size), else `dynamic`.
-#[inline(always)]
-const fn size<const N: usize>(dynamic: usize) -> usize {
-    if N == 0 { dynamic } else { N }
-}
-
-/// [`damped_modes_newton`] for `N` coordinates (0: any number).
-fn newton<const N: usize>(
-    system: &LinearSystem,
-    undamped: &[UndampedMode],
-    options: &ModalOptions,
-) -> Option<Vec<DampedMode>> {
-    let n = size::<N>(system.dof());
+    let n = system.dof();
     if undamped.len() != n {
         return None;
     }
@@ -70,43 +47,12 @@ fn newton<const N: usize>(
     for mode in undamped {
         phi.extend(mode.mass_normalized.iter());
     }
-    let c = modal_damping(system.damping(), &phi, n);
     let lambda: Vec<f64> = undamped.iter().map(|m| m.omega * m.omega).collect();
-    let scale_c = c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let mut work = Workspace::<N>::new(c, n);
-    let mut roots: Vec<Complex<f64>> = Vec::with_capacity(n);
-    let mut vectors: Vec<Complex<f64>> = Vec::with_capacity(n * n);
-    for j in 0..n {
-        let s = refine(&lambda[..n], j, scale_c, &mut work)?;
-        if s.im <= options.critical_tolerance * s.norm() {
-            return None;
-        }
-        roots.push(s);
-        vectors.extend_from_slice(&work.z);
-    }
-    // Distinct roots, and Vieta on all 2n eigenvalues.
-    for a in 0..n {
-        for b in a + 1..n {
-            let scale = roots[a].norm_sqr().max(roots[b].norm_sqr());
-            if (roots[a] - roots[b]).norm_sqr() <= 1e-16 * scale {
-                return None;
-            }
-        }
-    }
-    let trace: f64 = roots.iter().map(|s| 2.0 * s.re).sum();
-    let magnitude: f64 = roots.iter().map(|s| 2.0 * s.norm()).sum();
-    let c_trace: f64 = (0..n).map(|k| work.c[k * n + k]).sum();
-    if (trace + c_trace).abs() > 1e-10 * magnitude.max(f64::MIN_POSITIVE) {
-        return None;
-    }
-    let log_det: f64 = roots.iter().map(|s| s.norm_sqr().ln()).sum();
-    let log_expected: f64 = lambda.iter().map(|l| l.ln()).sum();
-    if (log_det - log_expected).abs() > 1e-10 * n as f64 {
-        return None;
-    }
+    let roots = damped_roots(system.damping(), &phi, &lambda, options, true)?;
     let mut modes: Vec<DampedMode> = roots
+        .values
         .into_iter()
-        .zip(vectors.chunks_exact(n))
+        .zip(roots.vectors.chunks_exact(n))
         .map(|(eigenvalue, z)| {
             // q = Φ z.
             let q = DVector::from_fn(n, |i, _| {
@@ -131,6 +77,96 @@ fn newton<const N: usize>(
             .then(a.eigenvalue.im.total_cmp(&b.eigenvalue.im))
     });
     Some(modes)
+}
+
+/// The damped eigenvalues of the Newton route, one per mode (upper half-plane, in the order of
+/// the undamped modes), and, when asked for, each one's vector z in modal coordinates
+/// (`vectors[j n..(j + 1) n]`; empty otherwise).
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct Roots {
+    pub(crate) values: Vec<Complex<f64>>,
+    pub(crate) vectors: Vec<Complex<f64>>,
+}
+
+/// The iteration and its acceptance tests of [`damped_modes_newton`] for the damping matrix,
+/// the mass-normalized modes Φ by rows and λ = ω²; compiled once per size from 2 to 12
+/// coordinates (the loops unrolled, the buffers' lengths known) and once for any size.
+pub(crate) fn damped_roots(
+    damping: &DMatrix<f64>,
+    phi: &[f64],
+    lambda: &[f64],
+    options: &ModalOptions,
+    vectors: bool,
+) -> Option<Roots> {
+    macro_rules! sized {
+        ($($n:literal)*) => {
+            match lambda.len() {
+                $($n => roots::<$n>(damping, phi, lambda, options, vectors),)*
+                _ => roots::<0>(damping, phi, lambda, options, vectors),
+            }
+        };
+    }
+    sized!(2 3 4 5 6 7 8 9 10 11 12)
+}
+
+/// `N` coordinates when `N` > 0 (a compile-time size), else `dynamic`.
+#[inline(always)]
+const fn size<const N: usize>(dynamic: usize) -> usize {
+    if N == 0 { dynamic } else { N }
+}
+
+/// [`damped_roots`] for `N` coordinates (0: any number).
+fn roots<const N: usize>(
+    damping: &DMatrix<f64>,
+    phi: &[f64],
+    lambda: &[f64],
+    options: &ModalOptions,
+    keep_vectors: bool,
+) -> Option<Roots> {
+    let n = size::<N>(lambda.len());
+    if phi.len() != n * n || damping.nrows() != n || damping.ncols() != n {
+        return None;
+    }
+    let lambda = &lambda[..n];
+    let c = modal_damping(damping, phi, n);
+    let scale_c = c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let mut work = Workspace::<N>::new(c, n);
+    let mut roots: Vec<Complex<f64>> = Vec::with_capacity(n);
+    let mut vectors: Vec<Complex<f64>> = Vec::with_capacity(if keep_vectors { n * n } else { 0 });
+    for j in 0..n {
+        let s = refine(lambda, j, scale_c, &mut work)?;
+        if s.im <= options.critical_tolerance * s.norm() {
+            return None;
+        }
+        roots.push(s);
+        if keep_vectors {
+            vectors.extend_from_slice(&work.z[..n]);
+        }
+    }
+    // Distinct roots, and Vieta on all 2n eigenvalues.
+    for a in 0..n {
+        for b in a + 1..n {
+            let scale = roots[a].norm_sqr().max(roots[b].norm_sqr());
+            if (roots[a] - roots[b]).norm_sqr() <= 1e-16 * scale {
+                return None;
+            }
+        }
+    }
+    let trace: f64 = roots.iter().map(|s| 2.0 * s.re).sum();
+    let magnitude: f64 = roots.iter().map(|s| 2.0 * s.norm()).sum();
+    let c_trace: f64 = (0..n).map(|k| work.c[k * n + k]).sum();
+    if (trace + c_trace).abs() > 1e-10 * magnitude.max(f64::MIN_POSITIVE) {
+        return None;
+    }
+    let log_det: f64 = roots.iter().map(|s| s.norm_sqr().ln()).sum();
+    let log_expected: f64 = lambda.iter().map(|l| l.ln()).sum();
+    if (log_det - log_expected).abs() > 1e-10 * n as f64 {
+        return None;
+    }
+    Some(Roots {
+        values: roots,
+        vectors,
+    })
 }
 
 /// C̃ = Φᵀ C Φ (row-major, symmetric) for Φ given by rows (`phi[j n + i]` = φ_j,i): t = C φ_k

@@ -65,14 +65,41 @@ pub fn undamped_modes_eigen(
     system: &LinearSystem,
     options: &ModalOptions,
 ) -> Result<Vec<UndampedMode>, ModalError> {
-    let l = system.mass_cholesky_factor();
-    let n = system.dof();
-    let reduced = reduced_rows(l, system.stiffness(), true);
-    let pairs = symmetric_pairs(reduced, n);
-    let factor = l.as_slice();
-    pairs
-        .into_iter()
-        .map(|(lambda, mut phi)| {
+    let basis = ModalBasis::of(system)?;
+    Ok((0..basis.lambda().len())
+        .map(|j| {
+            let phi = DVector::from_column_slice(basis.mode(j));
+            UndampedMode::from_shape(basis.lambda()[j].sqrt(), &phi, system.mass(), options)
+        })
+        .collect())
+}
+
+/// The mass-normalized undamped modes as flat arrays: λ_j = ω_j² ascending and Φ by rows
+/// (component i of mode j at `j n + i`, ΦᵀMΦ = I), the basis of the Newton route — computed
+/// once for design variants that share M and K ([`crate::Spectrum::with_basis`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModalBasis {
+    lambda: Vec<f64>,
+    phi: Vec<f64>,
+}
+
+impl ModalBasis {
+    /// Route (a) without shapes: (L⁻¹ K L⁻ᵀ) v = λ v, φ = L⁻ᵀ v (orthonormal v, so
+    /// φᵀ M φ = vᵀ v = 1).
+    ///
+    /// # Errors
+    /// [`ModalError::NonPositiveEigenvalue`] if rounding makes an eigenvalue ≤ 0.
+    pub fn of(system: &LinearSystem) -> Result<Self, ModalError> {
+        let l = system.mass_cholesky_factor();
+        let n = system.dof();
+        let reduced = reduced_rows(l, system.stiffness(), true);
+        let pairs = symmetric_pairs(reduced, n);
+        let factor = l.as_slice();
+        let mut basis = Self {
+            lambda: Vec::with_capacity(n),
+            phi: Vec::with_capacity(n * n),
+        };
+        for (lambda, mut phi) in pairs {
             if lambda <= 0.0 {
                 return Err(ModalError::NonPositiveEigenvalue {
                     route: "symmetric eigenproblem",
@@ -90,14 +117,36 @@ pub fn undamped_modes_eigen(
                     .sum();
                 v[i] = (v[i] - tail) / column[i];
             }
-            Ok(UndampedMode::from_shape(
-                lambda.sqrt(),
-                &phi,
-                system.mass(),
-                options,
-            ))
-        })
-        .collect()
+            basis.lambda.push(lambda);
+            basis.phi.extend_from_slice(v);
+        }
+        Ok(basis)
+    }
+
+    /// Mode j's components (j < n).
+    #[must_use]
+    pub fn mode(&self, j: usize) -> &[f64] {
+        let n = self.lambda.len();
+        &self.phi[j * n..(j + 1) * n]
+    }
+
+    /// λ_j = ω_j² \[1/s²\], ascending.
+    #[must_use]
+    pub fn lambda(&self) -> &[f64] {
+        &self.lambda
+    }
+
+    /// ω_j = √λ_j \[rad/s\].
+    #[must_use]
+    pub fn omega(&self) -> Vec<f64> {
+        self.lambda.iter().map(|l| l.sqrt()).collect()
+    }
+
+    /// Φ by rows (n × n).
+    #[must_use]
+    pub fn phi(&self) -> &[f64] {
+        &self.phi
+    }
 }
 
 /// The eigenpairs of the symmetric n×n `a` (row-major) in ascending order:

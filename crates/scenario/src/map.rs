@@ -173,9 +173,9 @@ pub fn frequencies(system: &LinearSystem) -> Result<(Vec<f64>, Vec<f64>), String
         route: Route::Newton,
         ..ModalOptions::default()
     };
-    let a = ModalAnalysis::of(system, &options).map_err(|e| e.to_string())?;
-    let omega: Vec<f64> = a.undamped.iter().map(|m| m.omega).collect();
-    let zeta = damping_ratios(&a);
+    let spectrum = roverdyn::modal::Spectrum::of(system, &options).map_err(|e| e.to_string())?;
+    let zeta = ratios_of(spectrum.eigenvalues.iter().copied());
+    let omega = spectrum.omega;
     if omega.iter().chain(&zeta).any(|v| !v.is_finite()) || zeta.len() != omega.len() {
         return Err("the analysis produced a non-finite value".into());
     }

@@ -132,6 +132,14 @@ enum Route {
     Rebuild,
 }
 
+/// What consecutive variants with the same M and K share: the bit patterns of the axes that
+/// move M or K, the system with those matrices (C the file's) and its undamped basis.
+#[derive(Debug, Default)]
+struct Reuse {
+    key: Option<Vec<u64>>,
+    undamped: Option<(LinearSystem, roverdyn::modal::ModalBasis)>,
+}
+
 /// A prepared sweep: the model, the axes with the parameters each key matched, the design.
 #[derive(Debug, Clone)]
 pub struct Sweep {
@@ -346,7 +354,7 @@ impl Sweep {
 
     /// The task's numbers for the variant with `values` (`pass` as 1 or 0), or why it has
     /// none.
-    fn outcome(&self, values: &[f64]) -> Result<Vec<f64>, String> {
+    fn outcome(&self, values: &[f64], reuse: &mut Reuse) -> Result<Vec<f64>, String> {
         let platform = || -> Result<Platform, String> {
             let mut text = self.text.clone();
             for ((_, parameters, _), value) in self.axes.iter().zip(values) {
@@ -357,7 +365,7 @@ impl Sweep {
             text.platform().map_err(|e| e.to_string())
         };
         match &self.task {
-            Task::Modal => self.evaluate(values).map(|(mut w, z)| {
+            Task::Modal => self.evaluate_with(values, reuse).map(|(mut w, z)| {
                 w.extend(z);
                 w
             }),
@@ -461,11 +469,16 @@ impl Sweep {
 
     /// The modal analysis of the variant with `values` (one per axis).
     pub fn evaluate(&self, values: &[f64]) -> Outcome {
+        self.evaluate_with(values, &mut Reuse::default())
+    }
+
+    /// [`Sweep::evaluate`], reusing the previous variant's undamped modes when M and K are
+    /// the same.
+    fn evaluate_with(&self, values: &[f64], reuse: &mut Reuse) -> Outcome {
         let fast = if self.dof() == 3 && self.tower.is_none() {
             self.fast_three(values)
         } else {
-            self.fast_system(values)
-                .and_then(|system| crate::map::frequencies(&system).ok())
+            self.fast_spectrum(values, reuse)
         };
         // Whatever the fast route cannot answer, the reference route answers (with the model
         // file's own message for an invalid variant).
@@ -550,9 +563,76 @@ impl Sweep {
         crate::map::frequencies(&system).map_err(|e| format!("{place}: {e}"))
     }
 
-    /// The variant's validated system from the prepared derivatives; `None` if an axis needs
-    /// the rebuild (not linear, or a value outside its key's range) or the system is invalid.
-    fn fast_system(&self, values: &[f64]) -> Option<LinearSystem> {
+    /// The fast route above 3 DOF: M (the tower's angles, the linear moves) and K from the
+    /// prepared derivatives, checked, and their undamped basis — kept in `reuse` for the next
+    /// variants with the same values of the axes that move M or K (in a grid the last axis
+    /// runs fastest: a damping axis there reuses one basis per row) — then C and the damped
+    /// eigenvalues by the Newton route from that basis (the Schur route on the whole system
+    /// when it declines). `None` if an axis needs the rebuild or a matrix is invalid.
+    fn fast_spectrum(&self, values: &[f64], reuse: &mut Reuse) -> Option<(Vec<f64>, Vec<f64>)> {
+        use roverdyn::modal::{ModalOptions, Route as ModalRoute, Spectrum};
+        let moves = self.linear_moves(values)?;
+        let key: Vec<u64> = self
+            .axes
+            .iter()
+            .zip(values)
+            .filter(|((_, _, route), _)| match route {
+                Route::Linear { parts, .. } => parts
+                    .iter()
+                    .any(|(_, [dm, _, dk])| dm.is_some() || dk.is_some()),
+                Route::Angle(_) | Route::Rebuild => true,
+            })
+            .map(|(_, v)| v.to_bits())
+            .collect();
+        if reuse.key.as_ref() != Some(&key) {
+            reuse.key = None;
+            let system = self.undamped_variant(values, &moves)?;
+            let basis = roverdyn::modal::ModalBasis::of(&system).ok()?;
+            *reuse = Reuse {
+                key: Some(key),
+                undamped: Some((system, basis)),
+            };
+        }
+        let (system, basis) = reuse.undamped.as_ref()?;
+        let mut c: Option<DMatrix<f64>> = None;
+        for (delta, [_, dc, _]) in &moves {
+            if let Some(d) = dc {
+                let target = c.get_or_insert_with(|| self.base.damping().clone());
+                for (t, x) in target.iter_mut().zip(d.iter()) {
+                    *t += delta * x;
+                }
+            }
+        }
+        if let Some(c) = &c {
+            system.check_damping(c).ok()?;
+        }
+        let options = ModalOptions {
+            route: ModalRoute::Newton,
+            ..ModalOptions::default()
+        };
+        let damping = c.as_ref().unwrap_or(system.damping());
+        let spectrum = match Spectrum::with_basis(basis, damping, &options) {
+            Some(spectrum) => spectrum,
+            None => {
+                let whole = match c {
+                    Some(c) => system.with_damping(c).ok()?,
+                    None => system.clone(),
+                };
+                Spectrum::of(&whole, &options).ok()?
+            }
+        };
+        let zeta = crate::map::ratios_of(spectrum.eigenvalues.iter().copied());
+        let finite = spectrum.omega.iter().chain(&zeta).all(|v| v.is_finite());
+        (finite && zeta.len() == spectrum.omega.len()).then_some((spectrum.omega, zeta))
+    }
+
+    /// The variant's system with M (the tower at the variant's angles, plus the linear moves)
+    /// and K replaced and checked, C still the file's; `None` if either is invalid.
+    fn undamped_variant(
+        &self,
+        values: &[f64],
+        moves: &[(f64, &Derivatives)],
+    ) -> Option<LinearSystem> {
         let mut m = match &self.tower {
             Some((turning, azimuth, elevation)) => {
                 let (mut az, mut el) = (*azimuth, *elevation);
@@ -572,11 +652,10 @@ impl Sweep {
             }
             None => None,
         };
-        let (mut c, mut k) = (None, None);
-        for (delta, [dm, dc, dk]) in self.linear_moves(values)? {
+        let mut k = None;
+        for (delta, [dm, _, dk]) in moves {
             for (target, d, base) in [
                 (&mut m, dm, self.base.mass()),
-                (&mut c, dc, self.base.damping()),
                 (&mut k, dk, self.base.stiffness()),
             ] {
                 if let Some(d) = d {
@@ -591,9 +670,6 @@ impl Sweep {
         let mut system = self.base.clone();
         if let Some(m) = m {
             system = system.with_mass(m).ok()?;
-        }
-        if let Some(c) = c {
-            system = system.with_damping(c).ok()?;
         }
         if let Some(k) = k {
             system = system.with_stiffness(k).ok()?;
@@ -662,9 +738,10 @@ impl Sweep {
             String::with_capacity(ids.len() * 24 * (1 + self.axes.len() + 2 * self.dof()));
         let mut buffer = zmij::Buffer::new();
         let mut bad = 0;
+        let mut reuse = Reuse::default();
         for &v in ids {
             let values = self.values(v);
-            let outcome = self.outcome(&values);
+            let outcome = self.outcome(&values, &mut reuse);
             bad += u64::from(outcome.is_err());
             self.row(&mut text, &mut buffer, v, &values, &outcome);
         }
