@@ -2,7 +2,11 @@
 //! paper platform with all six dampers and all six stiffnesses varied (the 3-DOF fixed-size
 //! route), and one of the tower model over azimuth × mount damping (M from the turning
 //! tower, C replaced, the Newton analysis); the values are drawn by the design as `sweep`
-//! draws them. The whole-process figures (output included) are in README, *Sweeps*.
+//! draws them, a random variant each time (nothing shared between variants). Then the tower's
+//! grid as the command computes it: `Sweep::run` over 11 azimuths × 71 dampings on one
+//! thread, CSV text included, where a row of dampings shares the undamped modes of its M and
+//! K (reported per variant: `row/…` time ÷ 781). The whole-process figures (output written)
+//! are in README, *Sweeps*.
 //! Run: `cargo bench --bench sweep`.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
@@ -54,6 +58,25 @@ fn sweep(c: &mut Criterion) {
             })
         });
     }
+    let grid = prepared(
+        "examples/tower.toml",
+        &[
+            "tower.azimuth_deg=30:31:0.1",
+            "tower.mount.*.damping=50:400:5",
+        ],
+    );
+    assert_eq!(grid.variants(), 781);
+    group.bench_function(BenchmarkId::new("row", "tower_azimuth_damping_781"), |b| {
+        b.iter(|| {
+            let mut bytes = 0;
+            grid.run((1, 1), 0, 1, &mut |text, _| {
+                bytes += text.len();
+                Ok(())
+            })
+            .expect("the sweep runs");
+            black_box(bytes)
+        })
+    });
     group.finish();
 }
 

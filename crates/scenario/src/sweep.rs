@@ -777,7 +777,7 @@ impl Sweep {
         shard: (u64, u64),
         start: u64,
         jobs: usize,
-        sink: &mut dyn FnMut(&str, u64) -> Result<(), ScenarioError>,
+        sink: &mut (dyn FnMut(&str, u64) -> Result<(), ScenarioError> + Send),
     ) -> Result<(u64, u64), ScenarioError> {
         use rayon::prelude::*;
         let (index, count) = shard;
@@ -796,37 +796,48 @@ impl Sweep {
                 message: format!("cannot start {jobs} threads: {e}"),
             })?;
         let first = first_of_shard(shard, start);
-        let (mut rows, mut invalid) = (0u64, 0u64);
-        // Blocks of 1024 rows per thread, in pieces of 256 for the pool to balance.
-        let block = 1024 * jobs as u64;
-        let mut next = first;
-        // (text, invalid rows, rows) of the previous block's pieces.
-        let mut pending: Vec<(String, u64, u64)> = Vec::new();
-        while next < self.variants || !pending.is_empty() {
-            let ids: Vec<u64> = (0..block)
-                .map(|k| next + k * count)
-                .take_while(|v| *v < self.variants)
-                .collect();
-            next = ids.last().map_or(self.variants, |v| v + count);
-            let previous = std::mem::take(&mut pending);
-            pool.in_place_scope(|scope| -> Result<(), ScenarioError> {
-                scope.spawn(|_| {
-                    ids.par_chunks(256)
-                        .map(|part| {
-                            let (text, bad) = self.rows(part);
-                            (text, bad, part.len() as u64)
-                        })
-                        .collect_into_vec(&mut pending);
-                });
-                for (text, bad, lines) in previous {
-                    sink(&text, lines)?;
-                    invalid += bad;
-                    rows += lines;
-                }
-                Ok(())
-            })?;
-        }
-        Ok((rows, invalid))
+        // The whole loop runs on the pool (a thread outside it would compete for the cores
+        // with the workers waiting between blocks): blocks of 1024 rows per thread, one piece
+        // per thread, the previous block written by one thread while the others compute.
+        pool.install(|| {
+            let (mut rows, mut invalid) = (0u64, 0u64);
+            let block = 1024 * jobs as u64;
+            let mut next = first;
+            // (text, invalid rows, rows) of the previous block's pieces.
+            let mut pending: Vec<(String, u64, u64)> = Vec::new();
+            while next < self.variants || !pending.is_empty() {
+                let ids: Vec<u64> = (0..block)
+                    .map(|k| next + k * count)
+                    .take_while(|v| *v < self.variants)
+                    .collect();
+                next = ids.last().map_or(self.variants, |v| v + count);
+                let previous = std::mem::take(&mut pending);
+                let (written, computed) = rayon::join(
+                    || -> Result<(u64, u64), ScenarioError> {
+                        let (mut lines_done, mut bad_done) = (0, 0);
+                        for (text, bad, lines) in previous {
+                            sink(&text, lines)?;
+                            lines_done += lines;
+                            bad_done += bad;
+                        }
+                        Ok((lines_done, bad_done))
+                    },
+                    || {
+                        ids.par_chunks(ids.len().div_ceil(jobs).max(1))
+                            .map(|part| {
+                                let (text, bad) = self.rows(part);
+                                (text, bad, part.len() as u64)
+                            })
+                            .collect::<Vec<_>>()
+                    },
+                );
+                let (lines, bad) = written?;
+                rows += lines;
+                invalid += bad;
+                pending = computed;
+            }
+            Ok((rows, invalid))
+        })
     }
 }
 
