@@ -171,12 +171,15 @@ fn roots<const N: usize>(
 
 /// C̃ = Φᵀ C Φ (row-major, symmetric) for Φ given by rows (`phi[j n + i]` = φ_j,i): t = C φ_k
 /// as a sum of C's columns, then c̃_jk = φ_j · t for j ≤ k.
+#[inline(always)]
 fn modal_damping(damping: &DMatrix<f64>, phi: &[f64], n: usize) -> Vec<f64> {
     let mut c = vec![0.0; n * n];
-    let mut t = vec![0.0; n];
+    let mut buffer = vec![0.0; n];
+    let t = &mut buffer[..n];
+    let (damping, phi) = (&damping.as_slice()[..n * n], &phi[..n * n]);
     for k in 0..n {
         t.fill(0.0);
-        for (l, column) in damping.as_slice().chunks_exact(n).enumerate() {
+        for (l, column) in damping.chunks_exact(n).enumerate() {
             let weight = phi[k * n + l];
             for (ti, ci) in t.iter_mut().zip(column) {
                 *ti += weight * ci;
@@ -185,7 +188,7 @@ fn modal_damping(damping: &DMatrix<f64>, phi: &[f64], n: usize) -> Vec<f64> {
         for j in 0..=k {
             let value: f64 = phi[j * n..(j + 1) * n]
                 .iter()
-                .zip(&t)
+                .zip(t.iter())
                 .map(|(a, b)| a * b)
                 .sum();
             c[j * n + k] = value;
@@ -333,6 +336,7 @@ impl<const N: usize> Workspace<N> {
 
 /// The root of zᵀP(s)z = (zᵀz) s² + (zᵀC̃z) s + zᵀΛz = 0 nearest `near` (bilinear forms: P is
 /// complex symmetric), with `cz` = C̃ z.
+#[inline(always)]
 fn quotient(
     z: &[Complex<f64>],
     cz: &[Complex<f64>],
@@ -429,6 +433,7 @@ fn refine<const N: usize>(
 
 /// Whether ‖P(s) z‖ = ‖s² z + s C̃z + Λz‖ (O(n) with C̃z known) is below 1e-13 of the scale
 /// of its terms (|s|² + |s| max|c̃| + max ω²) ‖z‖.
+#[inline(always)]
 fn converged(
     z: &[Complex<f64>],
     cz: &[Complex<f64>],

@@ -39,7 +39,8 @@ impl Slewing<'_> {
 struct At {
     /// The tower's motion these matrices belong to.
     state: SlewState,
-    /// The lower Cholesky factor L of M(t) = L Lᵀ.
+    /// The Cholesky factor of M(t) = L Lᵀ, column-major as nalgebra stores it: L_ij at
+    /// `j n + i` for i ≥ j (the strict upper part is not read).
     factor: Vec<f64>,
     /// D = C + Ṁ + N − Nᵀ.
     damping: Vec<f64>,
@@ -127,20 +128,33 @@ impl<'a> Ltv<'a> {
             *at = None;
             return;
         };
-        let drive: Vec<f64> = (load - &stiffness_correction * &self.q_static)
-            .iter()
-            .copied()
-            .collect();
-        let mut with_road = vec![0.0; self.n];
-        self.road_load(&drive, u, u_dot, &mut with_road);
-        *at = Some(At {
+        // The buffers of the last time are overwritten (no allocation per evaluation).
+        let n = self.n;
+        let mut next = at.take().unwrap_or_else(|| At {
             state,
-            factor: rows(&mass.l()),
-            damping: rows(&(self.damping + mass_rate + gyroscopic)),
-            stiffness: rows(&(self.stiffness + stiffness_correction)),
-            drive,
-            load: with_road,
+            factor: vec![0.0; n * n],
+            damping: vec![0.0; n * n],
+            stiffness: vec![0.0; n * n],
+            drive: vec![0.0; n],
+            load: vec![0.0; n],
         });
+        next.state = state;
+        next.factor.copy_from_slice(mass.l_dirty().as_slice());
+        for i in 0..n {
+            for j in 0..n {
+                next.damping[i * n + j] =
+                    self.damping[(i, j)] + mass_rate[(i, j)] + gyroscopic[(i, j)];
+                next.stiffness[i * n + j] = self.stiffness[(i, j)] + stiffness_correction[(i, j)];
+            }
+            next.drive[i] = load[i]
+                - (0..n)
+                    .map(|j| stiffness_correction[(i, j)] * self.q_static[j])
+                    .sum::<f64>();
+        }
+        let mut with_road = std::mem::take(&mut next.load);
+        self.road_load(&next.drive, u, u_dot, &mut with_road);
+        next.load = with_road;
+        *at = Some(next);
     }
 
     /// x' = (x', M⁻¹(r − D x' − S x)) into `out` with the matrices last prepared.
@@ -165,14 +179,14 @@ impl<'a> Ltv<'a> {
         for i in 0..n {
             let mut sum = accelerations[i];
             for j in 0..i {
-                sum -= l[i * n + j] * accelerations[j];
+                sum -= l[j * n + i] * accelerations[j];
             }
             accelerations[i] = sum / l[i * n + i];
         }
         for i in (0..n).rev() {
             let mut sum = accelerations[i];
             for j in i + 1..n {
-                sum -= l[j * n + i] * accelerations[j];
+                sum -= l[i * n + j] * accelerations[j];
             }
             accelerations[i] = sum / l[i * n + i];
         }
@@ -299,7 +313,7 @@ pub(crate) fn newmark(
                 return Err(ResponseError::NonFinite { t });
             };
             let matrix = |a: &[f64]| DMatrix::from_row_slice(n, n, a);
-            let l = matrix(&at.factor);
+            let l = DMatrix::from_column_slice(n, n, &at.factor).lower_triangle();
             let (damping, stiffness) = (matrix(&at.damping), matrix(&at.stiffness));
             let effective =
                 &l * l.transpose() + &damping * (GAMMA * h) + &stiffness * (BETA * h * h);
