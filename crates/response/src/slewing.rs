@@ -39,9 +39,9 @@ impl Slewing<'_> {
 struct At {
     /// The tower's motion these matrices belong to.
     state: SlewState,
-    /// The Cholesky factor of M(t) = L Lᵀ, column-major as nalgebra stores it: L_ij at
-    /// `j n + i` for i ≥ j (the strict upper part is not read).
-    factor: Vec<f64>,
+    /// The Cholesky factor of M(t) = L Lᵀ as nalgebra leaves it in place: L in the lower
+    /// triangle (column-major, L_ij at `j n + i` for i ≥ j), the strict upper part not read.
+    factor: DMatrix<f64>,
     /// D = C + Ṁ + N − Nᵀ.
     damping: Vec<f64>,
     /// S = K + Ṅ − P.
@@ -124,22 +124,21 @@ impl<'a> Ltv<'a> {
             stiffness_correction,
             load,
         } = self.slewing.tower.terms(&state);
-        let Some(mass) = mass.cholesky() else {
-            *at = None;
-            return;
-        };
         // The buffers of the last time are overwritten (no allocation per evaluation).
         let n = self.n;
         let mut next = at.take().unwrap_or_else(|| At {
             state,
-            factor: vec![0.0; n * n],
+            factor: DMatrix::zeros(0, 0),
             damping: vec![0.0; n * n],
             stiffness: vec![0.0; n * n],
             drive: vec![0.0; n],
             load: vec![0.0; n],
         });
+        let Some(factor) = mass.cholesky() else {
+            return;
+        };
+        next.factor = factor.unpack_dirty();
         next.state = state;
-        next.factor.copy_from_slice(mass.l_dirty().as_slice());
         for i in 0..n {
             for j in 0..n {
                 next.damping[i * n + j] =
@@ -175,7 +174,7 @@ impl<'a> Ltv<'a> {
                 - d.iter().zip(v).map(|(a, b)| a * b).sum::<f64>()
                 - s.iter().zip(q).map(|(a, b)| a * b).sum::<f64>();
         }
-        let l = &at.factor;
+        let l = at.factor.as_slice();
         for i in 0..n {
             let mut sum = accelerations[i];
             for j in 0..i {
@@ -313,7 +312,7 @@ pub(crate) fn newmark(
                 return Err(ResponseError::NonFinite { t });
             };
             let matrix = |a: &[f64]| DMatrix::from_row_slice(n, n, a);
-            let l = DMatrix::from_column_slice(n, n, &at.factor).lower_triangle();
+            let l = at.factor.lower_triangle();
             let (damping, stiffness) = (matrix(&at.damping), matrix(&at.stiffness));
             let effective =
                 &l * l.transpose() + &damping * (GAMMA * h) + &stiffness * (BETA * h * h);
