@@ -91,10 +91,28 @@ impl<'a> Ltv<'a> {
 
     /// r = drive + B_u u + B_v u' into `load`.
     fn road_load(&self, drive: &[f64], u: &[f64], u_dot: &[f64], load: &mut [f64]) {
-        let m = self.inputs;
-        for (i, out) in load.iter_mut().enumerate() {
-            let (bu, bv) = (&self.bu[i * m..(i + 1) * m], &self.bv[i * m..(i + 1) * m]);
-            *out = drive[i]
+        // Compiled for the common numbers of suspensions (the loops unrolled) and for any.
+        match self.inputs {
+            4 => self.road_load_sized::<4>(drive, u, u_dot, load),
+            6 => self.road_load_sized::<6>(drive, u, u_dot, load),
+            _ => self.road_load_sized::<0>(drive, u, u_dot, load),
+        }
+    }
+
+    /// [`Ltv::road_load`] for `M` road inputs (0: any number).
+    #[inline(always)]
+    fn road_load_sized<const M: usize>(
+        &self,
+        drive: &[f64],
+        u: &[f64],
+        u_dot: &[f64],
+        load: &mut [f64],
+    ) {
+        let m = if M == 0 { self.inputs } else { M };
+        let (u, u_dot) = (&u[..m], &u_dot[..m]);
+        let rows = self.bu.chunks_exact(m).zip(self.bv.chunks_exact(m));
+        for ((out, (bu, bv)), d) in load.iter_mut().zip(rows).zip(drive) {
+            *out = d
                 + bu.iter().zip(u).map(|(b, x)| b * x).sum::<f64>()
                 + bv.iter().zip(u_dot).map(|(b, x)| b * x).sum::<f64>();
         }
@@ -139,16 +157,22 @@ impl<'a> Ltv<'a> {
         };
         next.factor = factor.unpack_dirty();
         next.state = state;
+        // Row-major from nalgebra's column-major storage (element (i, j) at j n + i).
+        let (c, k) = (self.damping.as_slice(), self.stiffness.as_slice());
+        let (rate, skew, correction) = (
+            mass_rate.as_slice(),
+            gyroscopic.as_slice(),
+            stiffness_correction.as_slice(),
+        );
         for i in 0..n {
+            let mut shift = 0.0;
             for j in 0..n {
-                next.damping[i * n + j] =
-                    self.damping[(i, j)] + mass_rate[(i, j)] + gyroscopic[(i, j)];
-                next.stiffness[i * n + j] = self.stiffness[(i, j)] + stiffness_correction[(i, j)];
+                let at = j * n + i;
+                next.damping[i * n + j] = c[at] + rate[at] + skew[at];
+                next.stiffness[i * n + j] = k[at] + correction[at];
+                shift += correction[at] * self.q_static[j];
             }
-            next.drive[i] = load[i]
-                - (0..n)
-                    .map(|j| stiffness_correction[(i, j)] * self.q_static[j])
-                    .sum::<f64>();
+            next.drive[i] = load[i] - shift;
         }
         let mut with_road = std::mem::take(&mut next.load);
         self.road_load(&next.drive, u, u_dot, &mut with_road);
@@ -158,23 +182,36 @@ impl<'a> Ltv<'a> {
 
     /// x' = (x', M⁻¹(r − D x' − S x)) into `out` with the matrices last prepared.
     pub fn derivative(&self, x: &[f64], out: &mut [f64]) {
-        let n = self.n;
+        // Compiled for the common sizes (the loops unrolled) and for any size.
+        match self.n {
+            6 => self.derivative_sized::<6>(x, out),
+            9 => self.derivative_sized::<9>(x, out),
+            12 => self.derivative_sized::<12>(x, out),
+            _ => self.derivative_sized::<0>(x, out),
+        }
+    }
+
+    /// [`Ltv::derivative`] for `N` coordinates (0: any number).
+    #[inline(always)]
+    fn derivative_sized<const N: usize>(&self, x: &[f64], out: &mut [f64]) {
+        let n = if N == 0 { self.n } else { N };
         let at = self.at.borrow();
         let Some(at) = at.as_ref() else {
             out.fill(f64::NAN);
             return;
         };
-        let (q, v) = x.split_at(n);
-        let (rates, accelerations) = out.split_at_mut(n);
+        let (q, v) = (&x[..n], &x[n..2 * n]);
+        let (rates, accelerations) = out[..2 * n].split_at_mut(n);
         rates.copy_from_slice(v);
         // rhs = r − D v − S q, then L y = rhs and Lᵀ a = y in place.
-        let rows = at.damping.chunks_exact(n).zip(at.stiffness.chunks_exact(n));
-        for ((out, (d, s)), r) in accelerations.iter_mut().zip(rows).zip(&at.load) {
+        let (damping, stiffness) = (&at.damping[..n * n], &at.stiffness[..n * n]);
+        let rows = damping.chunks_exact(n).zip(stiffness.chunks_exact(n));
+        for ((out, (d, s)), r) in accelerations.iter_mut().zip(rows).zip(&at.load[..n]) {
             *out = r
                 - d.iter().zip(v).map(|(a, b)| a * b).sum::<f64>()
                 - s.iter().zip(q).map(|(a, b)| a * b).sum::<f64>();
         }
-        let l = at.factor.as_slice();
+        let l = &at.factor.as_slice()[..n * n];
         for i in 0..n {
             let mut sum = accelerations[i];
             for j in 0..i {
