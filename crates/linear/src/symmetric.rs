@@ -58,8 +58,22 @@ pub fn symmetric_eigen(mut a: Vec<f64>, n: usize, vectors: bool) -> Option<Eigen
     } else {
         Vec::new()
     };
-    tridiagonalize(&mut a, n, &mut d, &mut e, &mut w);
-    if !ql(&mut d, &mut e, &mut w, n) {
+    // Compiled once per size from 2 to 12 (the loops' bounds known) and once for any size.
+    macro_rules! sized {
+        ($($size:literal)*) => {
+            match n {
+                $($size => {
+                    tridiagonalize::<$size>(&mut a, n, &mut d, &mut e, &mut w);
+                    ql::<$size>(&mut d, &mut e, &mut w, n)
+                })*
+                _ => {
+                    tridiagonalize::<0>(&mut a, n, &mut d, &mut e, &mut w);
+                    ql::<0>(&mut d, &mut e, &mut w, n)
+                }
+            }
+        };
+    }
+    if !sized!(2 3 4 5 6 7 8 9 10 11 12) {
         return None;
     }
     let mut order: Vec<usize> = (0..n).collect();
@@ -83,7 +97,15 @@ pub fn symmetric_eigen(mut a: Vec<f64>, n: usize, vectors: bool) -> Option<Eigen
 /// k×k block. Leaves the diagonal of T in `d`, the off-diagonal in `e` (`e[i]` couples i and
 /// i + 1, `e[n − 1]` = 0) and Qᵀ in `w` (row-major, so that row i of `w` is column i of Q;
 /// nothing when `w` is empty).
-fn tridiagonalize(a: &mut [f64], n: usize, d: &mut [f64], e: &mut [f64], w: &mut [f64]) {
+fn tridiagonalize<const N: usize>(
+    a: &mut [f64],
+    n: usize,
+    d: &mut [f64],
+    e: &mut [f64],
+    w: &mut [f64],
+) {
+    let n = if N == 0 { n } else { N };
+    let (a, d, e) = (&mut a[..n * n], &mut d[..n], &mut e[..n]);
     // h[k] of each reflection (0: none); its u is stored in row k, columns 0..k, of `a`.
     let mut h = vec![0.0; n];
     let mut p = vec![0.0; n];
@@ -159,7 +181,9 @@ fn tridiagonalize(a: &mut [f64], n: usize, d: &mut [f64], e: &mut [f64], w: &mut
 /// rows l … m by plane rotations, applied also to rows i, i + 1 of `w` (the eigenvector rows;
 /// none when `w` is empty).
 /// `false` if an eigenvalue needs more than [`MAX_ITERATIONS`] steps.
-fn ql(d: &mut [f64], e: &mut [f64], w: &mut [f64], n: usize) -> bool {
+fn ql<const N: usize>(d: &mut [f64], e: &mut [f64], w: &mut [f64], n: usize) -> bool {
+    let n = if N == 0 { n } else { N };
+    let (d, e) = (&mut d[..n], &mut e[..n]);
     for l in 0..n {
         let mut iterations = 0;
         loop {

@@ -246,7 +246,7 @@ impl<const N: usize> Workspace<N> {
     fn multiply(&mut self) {
         let n = self.n();
         for (row, out) in self.c[..n * n].chunks_exact(n).zip(&mut self.cz[..n]) {
-            *out = self.z[..n].iter().zip(row).map(|(v, c)| v * *c).sum();
+            *out = sum(self.z[..n].iter().zip(row).map(|(v, c)| v * *c));
         }
     }
 
@@ -343,9 +343,9 @@ fn quotient(
     lambda: &[f64],
     near: Complex<f64>,
 ) -> Complex<f64> {
-    let a: Complex<f64> = z.iter().map(|v| v * v).sum();
-    let b: Complex<f64> = z.iter().zip(cz).map(|(v, w)| v * w).sum();
-    let d: Complex<f64> = z.iter().zip(lambda).map(|(v, l)| v * v * *l).sum();
+    let a = sum(z.iter().map(|v| v * v));
+    let b = sum(z.iter().zip(cz).map(|(v, w)| v * w));
+    let d = sum(z.iter().zip(lambda).map(|(v, l)| v * v * *l));
     let root = principal_sqrt(b * b - a * d * 4.0);
     let half = (a * 2.0).inv();
     let (r1, r2) = ((-b + root) * half, (-b - root) * half);
@@ -354,6 +354,12 @@ fn quotient(
     } else {
         r2
     }
+}
+
+/// Σ of complex terms in order from zero (as `Sum` does), inlined into the sized loops.
+#[inline(always)]
+fn sum(terms: impl Iterator<Item = Complex<f64>>) -> Complex<f64> {
+    terms.fold(Complex::new(0.0, 0.0), |acc, x| acc + x)
 }
 
 /// The principal square root by the real half-angle formulas (one real square root of |z|
