@@ -138,6 +138,12 @@ pub fn run(args: &SweepArgs) -> Result<String, String> {
     let shard = args.shard.as_deref().map_or(Ok((1, 1)), parse_shard)?;
     let jobs = match args.jobs {
         Some(0) => return Err("--jobs must be at least 1".into()),
+        Some(j) if j > roverdyn_scenario::sweep::MAX_JOBS => {
+            return Err(format!(
+                "--jobs: at most {} threads, got {j}",
+                roverdyn_scenario::sweep::MAX_JOBS
+            ));
+        }
         Some(j) => j,
         None => std::thread::available_parallelism().map_or(1, usize::from),
     };

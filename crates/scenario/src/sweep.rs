@@ -106,6 +106,10 @@ pub enum Design {
     },
 }
 
+/// Most threads of one sweep (`--jobs`): more would only exhaust the machine's memory for
+/// thread stacks and blocks, not add speed.
+pub const MAX_JOBS: usize = 1024;
+
 /// The points of one Sobol replicate (`sobol_burley`'s longest sequence, 2¹⁶).
 pub const SOBOL_BLOCK: u64 = 1 << 16;
 /// Most axes of a Sobol design (`sobol_burley`'s dimensions).
@@ -770,8 +774,8 @@ impl Sweep {
     /// (rows, invalid rows).
     ///
     /// # Errors
-    /// [`ScenarioError::Range`] for a shard outside 1..=count or a thread pool that cannot
-    /// start; `sink`'s error.
+    /// [`ScenarioError::Range`] for a shard outside 1..=count, more than [`MAX_JOBS`] threads
+    /// or a thread pool that cannot start; `sink`'s error.
     pub fn run(
         &self,
         shard: (u64, u64),
@@ -785,6 +789,12 @@ impl Sweep {
             return Err(ScenarioError::Range {
                 place: "--shard".into(),
                 message: format!("expected K/N with 1 <= K <= N, got {index}/{count}"),
+            });
+        }
+        if jobs > MAX_JOBS {
+            return Err(ScenarioError::Range {
+                place: "--jobs".into(),
+                message: format!("at most {MAX_JOBS} threads, got {jobs}"),
             });
         }
         let jobs = jobs.max(1);
