@@ -143,11 +143,7 @@ impl Spectrum {
         let roots =
             crate::newton::damped_roots(damping, basis.phi(), basis.lambda(), options, false)?;
         let mut eigenvalues = roots.values;
-        eigenvalues.sort_by(|a, b| {
-            a.norm_sqr()
-                .total_cmp(&b.norm_sqr())
-                .then(a.im.total_cmp(&b.im))
-        });
+        eigenvalues.sort_by(crate::damped::ascending);
         Some(Self {
             omega: basis.omega(),
             eigenvalues,

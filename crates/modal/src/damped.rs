@@ -333,12 +333,15 @@ pub fn classify(
             },
         ));
     }
-    out.sort_by(|a, b| {
-        a.0.norm_sqr()
-            .total_cmp(&b.0.norm_sqr())
-            .then(a.0.im.total_cmp(&b.0.im))
-    });
+    out.sort_by(|a, b| ascending(&a.0, &b.0));
     Ok(out)
+}
+
+/// The order of the damped entries: ascending |s| (ω_n), then Im s.
+pub(crate) fn ascending(a: &Complex<f64>, b: &Complex<f64>) -> std::cmp::Ordering {
+    a.norm_sqr()
+        .total_cmp(&b.norm_sqr())
+        .then(a.im.total_cmp(&b.im))
 }
 
 #[cfg(test)]

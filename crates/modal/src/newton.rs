@@ -70,12 +70,7 @@ pub fn damped_modes_newton(
             }
         })
         .collect();
-    modes.sort_by(|a, b| {
-        a.eigenvalue
-            .norm_sqr()
-            .total_cmp(&b.eigenvalue.norm_sqr())
-            .then(a.eigenvalue.im.total_cmp(&b.eigenvalue.im))
-    });
+    modes.sort_by(|a, b| crate::damped::ascending(&a.eigenvalue, &b.eigenvalue));
     Some(modes)
 }
 
