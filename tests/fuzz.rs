@@ -322,7 +322,7 @@ fn build(c: &mut Choices<'_>) -> Case {
                         "--shard",
                         c.pick(&["1/2", "2/2", "3/2", "0/1", "1/0", "x"]).into(),
                     ),
-                    3 => push(&mut args, "--jobs", c.pick(&["1", "2", "0"]).into()),
+                    3 => push(&mut args, "--jobs", c.pick(&["1", "2", "0", "5000"]).into()),
                     4 => {
                         push(
                             &mut args,
