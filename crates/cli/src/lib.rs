@@ -66,8 +66,8 @@ enum Command {
     /// frequencies and damping ratios, a figure, and the closest approach of two frequencies.
     #[command(allow_negative_numbers = true)]
     Map(map::MapArgs),
-    /// Every variant of a design space (model keys varied over ranges, grid or Latin
-    /// hypercube), on every core, optionally one shard: CSV of the frequencies and damping
+    /// Every variant of a design space (model keys varied over ranges: grid, Latin hypercube
+    /// or Sobol), on every core, optionally one shard: CSV of the frequencies and damping
     /// ratios (or the ride, or the design checks: --what), one row per variant.
     #[command(allow_negative_numbers = true)]
     Sweep(sweep::SweepArgs),

@@ -58,7 +58,7 @@ pub struct SweepArgs {
     /// The limits file (--what check; default: the built-in limits).
     #[arg(long)]
     limits: Option<PathBuf>,
-    /// Threads (default: every core).
+    /// Threads (default: every core; at most 1024).
     #[arg(long)]
     jobs: Option<usize>,
     /// K/N: compute only the variants v with v mod N = K - 1 (1-based K).
