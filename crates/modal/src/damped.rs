@@ -267,7 +267,7 @@ fn modes_from_eigenvalues(
         .into_iter()
         .map(|(eigenvalue, regime)| {
             let raw = null_vector(quadratic.eval(eigenvalue));
-            let (shape, normalization) = normalize(&raw, options.normalization_tolerance);
+            let (shape, normalization) = normalize(raw, options.normalization_tolerance);
             DampedMode {
                 eigenvalue,
                 regime,

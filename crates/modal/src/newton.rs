@@ -61,7 +61,7 @@ pub fn damped_modes_newton(
                     .map(|(k, zk)| zk * phi[k * n + i])
                     .sum::<Complex<f64>>()
             });
-            let (shape, normalization) = normalize(&q, options.normalization_tolerance);
+            let (shape, normalization) = normalize(q, options.normalization_tolerance);
             DampedMode {
                 eigenvalue,
                 regime: Regime::Subcritical,

@@ -25,9 +25,10 @@ impl Normalization {
 
 /// Scales `v` so its first component is 1 when that component is larger than `tolerance`
 /// times the largest component (in magnitude, mixed units m and rad); otherwise the largest
-/// component becomes 1. Never divides by zero: a zero vector is returned unchanged.
+/// component becomes 1. Never divides by zero: a zero vector is returned unchanged. In place:
+/// every component divided by the chosen one.
 pub(crate) fn normalize<T: ComplexField<RealField = f64>>(
-    v: &DVector<T>,
+    mut v: DVector<T>,
     tolerance: f64,
 ) -> (DVector<T>, Normalization) {
     // Squared moduli: the same order without a hypot per component (this runs once per mode).
@@ -37,13 +38,15 @@ pub(crate) fn normalize<T: ComplexField<RealField = f64>>(
         .map(|(i, x)| (i, x.clone().modulus_squared()))
         .fold((0, 0.0), |acc, (i, m)| if m > acc.1 { (i, m) } else { acc });
     if largest == 0.0 {
-        return (v.clone(), Normalization::Max);
+        return (v, Normalization::Max);
     }
-    if v[0].clone().modulus_squared() > tolerance * tolerance * largest {
-        (v / v[0].clone(), Normalization::Bounce)
+    let (by, normalization) = if v[0].clone().modulus_squared() > tolerance * tolerance * largest {
+        (v[0].clone(), Normalization::Bounce)
     } else {
-        (v / v[imax].clone(), Normalization::Max)
-    }
+        (v[imax].clone(), Normalization::Max)
+    };
+    v /= by;
+    (v, normalization)
 }
 
 /// A null vector of the (numerically) singular square matrix `a`, by LU with full pivoting:
@@ -85,7 +88,7 @@ mod tests {
         let a = DMatrix::from_row_slice(3, 3, &[1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]);
         let v = null_vector(a.clone());
         assert!((&a * &v).norm() < 1e-12 * v.norm());
-        let (s, norm) = normalize(&v, 1e-9);
+        let (s, norm) = normalize(v.clone(), 1e-9);
         assert_eq!(norm, Normalization::Bounce);
         assert_relative_eq!(s[1], -2.0, epsilon = 1e-12);
     }
@@ -125,11 +128,11 @@ mod tests {
     #[test]
     fn vanishing_bounce_uses_the_largest_component() {
         let v = DVector::from_vec(vec![1e-17, 0.2, -0.8]);
-        let (s, norm) = normalize(&v, 1e-9);
+        let (s, norm) = normalize(v.clone(), 1e-9);
         assert_eq!(norm, Normalization::Max);
         assert_relative_eq!(s[2], 1.0);
         assert_relative_eq!(s[1], -0.25);
-        let (z, norm) = normalize(&DVector::<f64>::zeros(3), 1e-9);
+        let (z, norm) = normalize(DVector::<f64>::zeros(3), 1e-9);
         assert_eq!(norm, Normalization::Max);
         assert!(z.iter().all(|x| x.is_finite()));
     }

@@ -31,7 +31,7 @@ impl UndampedMode {
 
     fn from_shape(
         omega: f64,
-        raw: &DVector<f64>,
+        raw: DVector<f64>,
         mass: &DMatrix<f64>,
         options: &ModalOptions,
     ) -> Self {
@@ -69,7 +69,7 @@ pub fn undamped_modes_eigen(
     Ok((0..basis.lambda().len())
         .map(|j| {
             let phi = DVector::from_column_slice(basis.mode(j));
-            UndampedMode::from_shape(basis.lambda()[j].sqrt(), &phi, system.mass(), options)
+            UndampedMode::from_shape(basis.lambda()[j].sqrt(), phi, system.mass(), options)
         })
         .collect())
 }
@@ -92,22 +92,17 @@ impl ModalBasis {
     pub fn of(system: &LinearSystem) -> Result<Self, ModalError> {
         let l = system.mass_cholesky_factor();
         let n = system.dof();
-        let reduced = reduced_rows(l, system.stiffness(), true);
-        let pairs = symmetric_pairs(reduced, n);
+        let (lambda, mut phi) = symmetric_pairs(|| reduced_rows(l, system.stiffness(), true), n);
+        if let Some(value) = lambda.iter().copied().find(|v| *v <= 0.0) {
+            return Err(ModalError::NonPositiveEigenvalue {
+                route: "symmetric eigenproblem",
+                value,
+            });
+        }
+        // φ = L⁻ᵀ v by back substitution, mode by mode in place; column i of L (contiguous) is
+        // row i of Lᵀ.
         let factor = l.as_slice();
-        let mut basis = Self {
-            lambda: Vec::with_capacity(n),
-            phi: Vec::with_capacity(n * n),
-        };
-        for (lambda, mut phi) in pairs {
-            if lambda <= 0.0 {
-                return Err(ModalError::NonPositiveEigenvalue {
-                    route: "symmetric eigenproblem",
-                    value: lambda,
-                });
-            }
-            // φ = L⁻ᵀ v by back substitution; column i of L (contiguous) is row i of Lᵀ.
-            let v = phi.as_mut_slice();
+        for v in phi.chunks_exact_mut(n.max(1)) {
             for i in (0..n).rev() {
                 let column = &factor[i * n..(i + 1) * n];
                 let tail: f64 = column[i + 1..]
@@ -117,10 +112,8 @@ impl ModalBasis {
                     .sum();
                 v[i] = (v[i] - tail) / column[i];
             }
-            basis.lambda.push(lambda);
-            basis.phi.extend_from_slice(v);
         }
-        Ok(basis)
+        Ok(Self { lambda, phi })
     }
 
     /// Mode j's components (j < n).
@@ -149,25 +142,33 @@ impl ModalBasis {
     }
 }
 
-/// The eigenpairs of the symmetric n×n `a` (row-major) in ascending order:
-/// [`roverdyn_linear::symmetric_eigen`], or nalgebra's solver should that one not converge.
-fn symmetric_pairs(a: Vec<f64>, n: usize) -> Vec<(f64, DVector<f64>)> {
-    let fallback = (a.len() == n * n).then(|| DMatrix::from_row_slice(n, n, &a));
-    if let Some(pairs) = roverdyn_linear::symmetric_eigen(a, n, true) {
-        return (0..n)
-            .map(|j| (pairs.values[j], DVector::from_column_slice(pairs.vector(j))))
-            .collect();
+/// The eigenvalues of the symmetric n×n matrix `a()` (row-major) in ascending order and the
+/// unit eigenvectors by rows (vector j at `j n..(j + 1) n`): [`roverdyn_linear::symmetric_eigen`],
+/// or nalgebra's solver should that one not converge (`a` is called again for it: the rare
+/// case pays for the copy).
+fn symmetric_pairs(a: impl Fn() -> Vec<f64>, n: usize) -> (Vec<f64>, Vec<f64>) {
+    if let Some(pairs) = roverdyn_linear::symmetric_eigen(a(), n, true) {
+        return (pairs.values, pairs.vectors);
     }
-    let Some(a) = fallback else {
-        return Vec::new();
-    };
-    let eig = SymmetricEigen::new(a);
+    let a = a();
+    if a.len() != n * n {
+        return (Vec::new(), Vec::new());
+    }
+    let eig = SymmetricEigen::new(DMatrix::from_row_slice(n, n, &a));
     let mut order: Vec<usize> = (0..n).collect();
     order.sort_by(|&x, &y| eig.eigenvalues[x].total_cmp(&eig.eigenvalues[y]));
-    order
-        .into_iter()
-        .map(|j| (eig.eigenvalues[j], eig.eigenvectors.column(j).into_owned()))
-        .collect()
+    let values = order.iter().map(|&j| eig.eigenvalues[j]).collect();
+    let vectors = order
+        .iter()
+        .flat_map(|&j| {
+            eig.eigenvectors
+                .column(j)
+                .iter()
+                .copied()
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    (values, vectors)
 }
 
 /// L⁻¹ A L⁻ᵀ in row-major order (`symmetrize`: averaged with its transpose against rounding),
@@ -256,7 +257,7 @@ pub fn undamped_modes_polynomial(
             let phi = null_vector(a.map(|x| Complex::new(x, 0.0))).map(|z| z.re);
             Ok(UndampedMode::from_shape(
                 lambda.sqrt(),
-                &phi,
+                phi,
                 system.mass(),
                 options,
             ))
