@@ -142,7 +142,9 @@ impl<'a> Ltv<'a> {
             stiffness_correction,
             load,
         } = self.slewing.tower.terms(&state);
-        // The buffers of the last time are overwritten (no allocation per evaluation).
+        // The buffers of the last evaluation are overwritten, and M(t) is factored in the terms'
+        // own matrix (the terms themselves are allocated afresh: reusing their buffers through
+        // nalgebra's element iterators was slower).
         let n = self.n;
         let mut next = at.take().unwrap_or_else(|| At {
             state,
