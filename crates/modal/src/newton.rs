@@ -255,10 +255,15 @@ impl<const N: usize> Workspace<N> {
     /// is not finite.
     fn solve(&mut self, lambda: &[f64], s: Complex<f64>, j: usize) -> bool {
         let n = self.n();
+        // Every buffer cut to its length, so that with a compile-time n the bounds are known.
         let lambda = &lambda[..n];
+        let c = &self.c[..n * n];
+        let (re, im) = (&mut self.re[..n * n], &mut self.im[..n * n]);
+        let (order, w) = (&mut self.order[..n], &mut self.w[..n]);
+        let (x, inverses) = (&mut self.x[..n], &mut self.inverse[..n]);
         let s2 = s * s;
         // Row/column a of the permuted matrix is mode order[a]: all but j, then j.
-        for (a, o) in self.order.iter_mut().enumerate() {
+        for (a, o) in order.iter_mut().enumerate() {
             *o = if a + 1 == n {
                 j
             } else if a < j {
@@ -270,32 +275,30 @@ impl<const N: usize> Workspace<N> {
         // The upper triangle of P in the permuted order, real and imaginary parts apart so
         // that the elimination's inner loop is plain (vectorizable) real arithmetic.
         for a in 0..n {
-            let ra = self.order[a];
-            let c_row = &self.c[ra * n..(ra + 1) * n];
-            let (re, im) = (
-                &mut self.re[a * n..(a + 1) * n],
-                &mut self.im[a * n..(a + 1) * n],
-            );
+            let ra = order[a];
+            let c_row = &c[ra * n..(ra + 1) * n];
+            let (re_row, im_row) = (&mut re[a * n..(a + 1) * n], &mut im[a * n..(a + 1) * n]);
             for b in a..n {
-                let c = c_row[self.order[b]];
-                re[b] = s.re * c;
-                im[b] = s.im * c;
+                let value = c_row[order[b]];
+                re_row[b] = s.re * value;
+                im_row[b] = s.im * value;
             }
             let diagonal = s2 + lambda[ra];
-            re[a] += diagonal.re;
-            im[a] += diagonal.im;
-            self.x[a] = self.w[ra];
+            re_row[a] += diagonal.re;
+            im_row[a] += diagonal.im;
+            x[a] = w[ra];
         }
         for k in 0..n {
-            let pivot = Complex::new(self.re[k * n + k], self.im[k * n + k]);
+            let pivot = Complex::new(re[k * n + k], im[k * n + k]);
             if pivot.norm_sqr() == 0.0 {
                 return false;
             }
             let inverse = pivot.inv();
-            self.inverse[k] = inverse;
-            let (re_upper, re_lower) = self.re.split_at_mut((k + 1) * n);
-            let (im_upper, im_lower) = self.im.split_at_mut((k + 1) * n);
+            inverses[k] = inverse;
+            let (re_upper, re_lower) = re.split_at_mut((k + 1) * n);
+            let (im_upper, im_lower) = im.split_at_mut((k + 1) * n);
             let (pivot_re, pivot_im) = (&re_upper[k * n..], &im_upper[k * n..]);
+            let xk = x[k];
             for r in k + 1..n {
                 let factor = Complex::new(pivot_re[r], pivot_im[r]) * inverse;
                 let (fr, fi) = (factor.re, factor.im);
@@ -311,21 +314,20 @@ impl<const N: usize> Workspace<N> {
                     *tr -= fr * sr - fi * si;
                     *ti -= fr * si + fi * sr;
                 }
-                let sub = factor * self.x[k];
-                self.x[r] -= sub;
+                x[r] -= factor * xk;
             }
         }
         for k in (0..n).rev() {
-            let mut sum = self.x[k];
+            let mut sum = x[k];
             for b in k + 1..n {
-                sum -= Complex::new(self.re[k * n + b], self.im[k * n + b]) * self.x[b];
+                sum -= Complex::new(re[k * n + b], im[k * n + b]) * x[b];
             }
-            self.x[k] = sum * self.inverse[k];
+            x[k] = sum * inverses[k];
         }
         for a in 0..n {
-            self.w[self.order[a]] = self.x[a];
+            w[order[a]] = x[a];
         }
-        self.w.iter().all(|v| v.re.is_finite() && v.im.is_finite())
+        w.iter().all(|v| v.re.is_finite() && v.im.is_finite())
     }
 }
 
