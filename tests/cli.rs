@@ -2028,6 +2028,27 @@ fn report_is_one_self_contained_page() {
             "the examples fail some default limits"
         );
     }
+    // Angles are shown as written: 30° in the file is not 29.999999999999996° after the
+    // radian round trip, in the report, `modal`'s JSON and `map`'s default grid.
+    let model = dir.join("tower_30.toml");
+    let text = std::fs::read_to_string(root().join("examples/tower.toml")).unwrap();
+    std::fs::write(
+        &model,
+        text.replace("azimuth_deg = 0.0 ", "azimuth_deg = 30.0")
+            .replace("elevation_deg = 0.0 ", "elevation_deg = 10.0"),
+    )
+    .unwrap();
+    let model = model.to_str().unwrap();
+    let path = dir.join("report_30.html");
+    let out = roverdyn(&["report", model, "--output", path.to_str().unwrap()]);
+    assert!(out.status.success());
+    let html = std::fs::read_to_string(&path).unwrap();
+    assert!(html.contains("azimuth 30°, elevation 10°"), "{html}");
+    let modal: serde_json::Value =
+        serde_json::from_slice(&roverdyn(&["modal", model, "--format", "json"]).stdout).unwrap();
+    assert_eq!(modal["tower"]["azimuth_deg"], serde_json::json!(30.0));
+    let map = String::from_utf8(roverdyn(&["map", model]).stdout).unwrap();
+    assert!(map.lines().nth(1).unwrap().starts_with("30,10,"), "{map}");
 }
 
 /// The fuzzing campaign found a dopri5 run heading for ~10¹⁴ steps (it computed for hours):

@@ -333,7 +333,7 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
             if let Some(path) = plot_path {
                 // Degrees back from radians carry the conversion's rounding (29.999999999999996):
                 // the title shows them to 1e-9°.
-                let degrees = |radians: f64| (radians.to_degrees() * 1e9).round() / 1e9;
+                let degrees = roverdyn_scenario::numbers::degrees;
                 let angles = platform.tower().map_or(String::new(), |t| {
                     format!(
                         "; tower at ψ = {}°, ϑ = {}°",

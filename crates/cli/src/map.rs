@@ -42,8 +42,9 @@ pub fn run(args: &MapArgs) -> Result<String, String> {
             model.display()
         ));
     };
-    let (file_azimuth, file_elevation) =
-        (tower.azimuth().to_degrees(), tower.elevation().to_degrees());
+    // As written in the file (the degrees → radians → degrees round trip's rounding removed).
+    let degrees = roverdyn_scenario::numbers::degrees;
+    let (file_azimuth, file_elevation) = (degrees(tower.azimuth()), degrees(tower.elevation()));
     let azimuths = match &args.azimuth {
         Some(text) => grid("--azimuth", text).map_err(|e| e.to_string())?,
         None => vec![file_azimuth],

@@ -134,8 +134,8 @@ impl ModalReport {
                 })
                 .collect(),
             tower: platform.tower().map(|t| TowerEntry {
-                azimuth_deg: t.azimuth().to_degrees(),
-                elevation_deg: t.elevation().to_degrees(),
+                azimuth_deg: crate::numbers::degrees(t.azimuth()),
+                elevation_deg: crate::numbers::degrees(t.elevation()),
                 azimuth_rate,
             }),
         }

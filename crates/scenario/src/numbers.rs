@@ -13,9 +13,36 @@ pub fn push(out: &mut String, buffer: &mut zmij::Buffer, v: f64) {
     }
 }
 
+/// An angle \[deg\] for display from the model's radians: the conversion's rounding
+/// (30° → 29.999999999999996°) removed by rounding to 1e-9°; beyond ~10²⁹⁹° (where that
+/// scaling would overflow) the plain conversion.
+#[must_use]
+pub fn degrees(radians: f64) -> f64 {
+    let degrees = radians.to_degrees();
+    let scaled = degrees * 1e9;
+    if scaled.is_finite() {
+        scaled.round() / 1e9
+    } else {
+        degrees
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Angles written in degrees come back as written; a huge one stays finite.
+    #[test]
+    fn degrees_come_back_as_written() {
+        for written in [30.0, 10.0, -45.5, 0.1, 359.999, 0.0] {
+            assert_eq!(
+                degrees(f64::to_radians(written)).to_bits(),
+                written.to_bits()
+            );
+        }
+        assert_ne!(30f64.to_radians().to_degrees().to_bits(), 30f64.to_bits());
+        assert!(degrees(1e300).is_finite());
+    }
 
     /// Every double reads back bit for bit: special values and 10⁶ random bit patterns
     /// (every exponent, subnormals included).

@@ -152,8 +152,8 @@ pub fn html_report(
             out,
             "<p>Tower: {} kg, azimuth {}°, elevation {}°, base B = ({}, {}, {}) m, centre of mass G = ({}, {}, {}) m.</p>",
             t.mass(),
-            t.azimuth().to_degrees(),
-            t.elevation().to_degrees(),
+            crate::numbers::degrees(t.azimuth()),
+            crate::numbers::degrees(t.elevation()),
             t.base()[0],
             t.base()[1],
             t.base()[2],
@@ -314,12 +314,12 @@ pub fn html_report(
             .collect();
         let points = compute(&turning, &system, &angles)?;
         let tower = platform.tower().expect("a turning tower has a tower");
-        let file = (tower.azimuth().to_degrees(), natural.clone());
+        let file = (crate::numbers::degrees(tower.azimuth()), natural.clone());
         let curves = figures::map_curves(
             &points,
             &azimuths,
             &elevations,
-            tower.elevation().to_degrees(),
+            crate::numbers::degrees(tower.elevation()),
         );
         out.push_str(
             &figures::modal_map(
