@@ -2136,6 +2136,22 @@ fn devices_pipes_and_links_are_written_through_not_replaced() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// The rows of the JSON matrix `doc[key]` (a list of lists of numbers).
+fn matrix_of(doc: &Value, key: &str) -> Vec<Vec<f64>> {
+    doc[key]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| {
+            r.as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_f64().unwrap())
+                .collect()
+        })
+        .collect()
+}
+
 /// `export`: A's eigenvalues are `modal`'s damped eigenvalues (both members of each pair), and
 /// on a free run the point-acceleration rows C x (u = 0) reproduce `simulate --point`'s
 /// columns, sample by sample.
@@ -2150,21 +2166,7 @@ fn exported_state_space_matches_modal_and_simulate() {
             String::from_utf8_lossy(&out.stderr)
         );
         let doc: Value = serde_json::from_slice(&out.stdout).unwrap();
-        let matrix = |key: &str| -> Vec<Vec<f64>> {
-            doc[key]
-                .as_array()
-                .unwrap()
-                .iter()
-                .map(|r| {
-                    r.as_array()
-                        .unwrap()
-                        .iter()
-                        .map(|v| v.as_f64().unwrap())
-                        .collect()
-                })
-                .collect()
-        };
-        let (a, c) = (matrix("A"), matrix("C"));
+        let (a, c) = (matrix_of(&doc, "A"), matrix_of(&doc, "C"));
         let n2 = a.len();
         let eig = nalgebra::DMatrix::from_fn(n2, n2, |i, j| a[i][j]).complex_eigenvalues();
         let modal = roverdyn(&["modal", model, "--format", "json"]);
@@ -2203,16 +2205,7 @@ fn exported_state_space_matches_modal_and_simulate() {
             "platform",
         ]);
         let doc: Value = serde_json::from_slice(&export.stdout).unwrap();
-        let c_point: Vec<Vec<f64>> = doc["C"].as_array().unwrap()[c.len() - 3..]
-            .iter()
-            .map(|r| {
-                r.as_array()
-                    .unwrap()
-                    .iter()
-                    .map(|v| v.as_f64().unwrap())
-                    .collect()
-            })
-            .collect();
+        let c_point = matrix_of(&doc, "C").split_off(c.len() - 3);
         let states: Vec<String> = doc["states"]
             .as_array()
             .unwrap()

@@ -1,0 +1,74 @@
+//! A loop of one computation, for counting instructions with callgrind (README, "Multi-body"):
+//! the counts are steadier than this VM's wall times.
+//!
+//! ```sh
+//! cargo build --release --example instruction_counts
+//! valgrind --tool=callgrind target/release/examples/instruction_counts modal examples/tower.toml 1000
+//! valgrind --tool=callgrind target/release/examples/instruction_counts slew 1
+//! ```
+//!
+//! `modal MODEL N`: N full analyses by the Newton route (divide the total by N); `slew N`: N
+//! 10 s slewing runs of `examples/tower.toml` with dopri5 at 1 kHz, as `cargo bench --bench
+//! multibody` times them.
+
+use roverdyn::excitation::{Slew, SmoothRoad};
+use roverdyn::lagrange::TurningTower;
+use roverdyn::modal::{ModalAnalysis, ModalOptions, Route};
+use roverdyn::prelude::*;
+use roverdyn::response::{Method, SimulationOptions, Slewing, simulate_slewing};
+use std::hint::black_box;
+
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let usage = "usage: instruction_counts modal MODEL N | slew N";
+    match args
+        .iter()
+        .map(String::as_str)
+        .collect::<Vec<_>>()
+        .as_slice()
+    {
+        ["modal", model, n] => {
+            let system = Platform::from_toml_file(model)?.linear_system()?;
+            let options = ModalOptions {
+                route: Route::Newton,
+                ..ModalOptions::default()
+            };
+            for _ in 0..n.parse::<usize>()? {
+                black_box(ModalAnalysis::of(black_box(&system), &options)?);
+            }
+        }
+        ["slew", n] => {
+            let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+            let tower = Platform::from_toml_file(root.join("examples/tower.toml"))?;
+            let system = tower.linear_system()?;
+            let turning = TurningTower::new(&tower).ok_or("the model has no tower")?;
+            let slew = Slew::new(
+                (0.0, 90f64.to_radians()),
+                (0.0, 30f64.to_radians()),
+                0.5,
+                2.0,
+            )?;
+            let slewing = Slewing {
+                tower: &turning,
+                slew: &slew,
+            };
+            let options = SimulationOptions {
+                duration: 10.0,
+                dt: 1e-3,
+                method: Method::Dopri5,
+                ..SimulationOptions::default()
+            };
+            let road = SmoothRoad { suspensions: 6 };
+            for _ in 0..n.parse::<usize>()? {
+                black_box(simulate_slewing(
+                    black_box(&system),
+                    &slewing,
+                    &road,
+                    &options,
+                )?);
+            }
+        }
+        _ => return Err(usage.into()),
+    }
+    Ok(())
+}
