@@ -344,7 +344,7 @@ fn an_invalid_variant_is_an_error_row() {
 /// Bad arguments: one message on stderr naming what is wrong, exit 2, nothing on stdout.
 #[test]
 fn bad_sweep_arguments_exit_2() {
-    let cases: [(&[&str], &str); 9] = [
+    let cases: [(&[&str], &str); 10] = [
         (
             &["--vary", "suspension.*.dampng=1:2:1"],
             "matches no parameter",
@@ -363,6 +363,17 @@ fn bad_sweep_arguments_exit_2() {
         (
             &["--vary", "body.mass=1:2:1", "--seed", "4"],
             "apply to --design lhs or sobol",
+        ),
+        (
+            &[
+                "--vary",
+                "body.mass=1:2:1",
+                "--design",
+                "sobol",
+                "--samples",
+                "1000000000001",
+            ],
+            "--samples: the design has more than",
         ),
         (
             &["--vary", "body.mass=1:2:1", "--jobs", "100000"],

@@ -284,8 +284,14 @@ impl Sweep {
             }
         }
         .ok_or_else(|| {
+            // A grid's size comes from the ranges, a drawn design's from --samples.
+            let place = if design == Design::Grid {
+                "--vary"
+            } else {
+                "--samples"
+            };
             range(
-                "--vary",
+                place,
                 format!("the design has more than {MAX_VARIANTS} variants"),
             )
         })?;
