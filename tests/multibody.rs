@@ -245,6 +245,53 @@ mod slewing {
     }
 
     #[test]
+    fn accelerations_are_the_rate_of_the_integrated_velocities() {
+        // q'' of a slewing run is computed on first use from the time-varying equations at each
+        // sample: it must be the time derivative of the integrated q' (central differences at
+        // Δt = 0.1 ms: truncation (ω Δt)²/6 ≈ 5e-5 for the fastest mode, 169 rad/s; the two
+        // samples beside the slew's ends are left out, where the jerk jumps and the difference
+        // is only first order). Measured: 1.0e-5 of the peak.
+        let p = tower_model();
+        let system = p.linear_system().unwrap();
+        let tower = TurningTower::new(&p).unwrap();
+        let slew = Slew::new((0.0, 1.6), (0.0, 0.5), 0.02, 0.25).unwrap();
+        let slewing = Slewing {
+            tower: &tower,
+            slew: &slew,
+        };
+        let options = SimulationOptions {
+            duration: 0.3,
+            dt: 1e-4,
+            method: Method::Dopri5,
+            rtol: 1e-11,
+            atol: 1e-14,
+            ..SimulationOptions::default()
+        };
+        let r =
+            simulate_slewing(&system, &slewing, &SmoothRoad { suspensions: 6 }, &options).unwrap();
+        let copy = r.clone();
+        let (mut worst, mut peak) = (0.0f64, 0.0f64);
+        for k in 1..r.len() - 1 {
+            if [0.02, 0.27]
+                .iter()
+                .any(|b: &f64| (r.t[k] - b).abs() < 1.5 * options.dt)
+            {
+                continue;
+            }
+            for i in 0..r.dof() {
+                let rate = (r.q_dot(k + 1)[i] - r.q_dot(k - 1)[i]) / (2.0 * options.dt);
+                worst = worst.max((r.q_ddot(k)[i] - rate).abs());
+                peak = peak.max(rate.abs());
+            }
+        }
+        assert!(peak > 1e-3, "the slew moves the tower: {peak:e}");
+        assert!(worst < 1e-4 * peak, "{worst:e} against a peak of {peak:e}");
+        // A clone computes the same q'' on its own.
+        assert_eq!(copy.q_ddot(1000), r.q_ddot(1000));
+        assert_eq!(copy, r);
+    }
+
+    #[test]
     fn a_slow_manoeuvre_follows_the_quasi_static_response() {
         // Over 20 s the slew's content sits far below the lowest mode (29 rad/s): inertia is
         // negligible and (K + Ṅ − P) x = (b − ȧ) − (Ṅ − P) q_st at every instant.

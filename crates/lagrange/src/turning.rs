@@ -55,7 +55,7 @@ pub struct TimeVaryingTerms {
 
 /// A platform whose tower turns: the constant part of M, prepared once, and what
 /// [`TurningTower::terms`] needs to derive the time-varying part at any instant.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct TurningTower {
     constant_mass: DMatrix<f64>,
     tower: Tower,

@@ -23,7 +23,7 @@ pub(crate) struct Problem<'a> {
     /// The road never moves (its inputs are zero at all times).
     pub silent: bool,
     /// The time-varying system of a slewing tower, replacing A when present.
-    pub turning: Option<crate::slewing::Ltv<'a>>,
+    pub turning: Option<crate::slewing::Ltv>,
     /// The road's breakpoints inside the run (ascending): no step crosses one.
     pub breakpoints: Vec<f64>,
     /// Where samples go block by block instead of into one response (see
@@ -392,6 +392,7 @@ impl<'r, 's> Recorder<'r, 's> {
         response.dof = n;
         response.inputs = inputs;
         response.q_ddot = std::sync::OnceLock::new();
+        response.slewing = None;
         response.lower.clear();
         response.lower.extend_from_slice(&p.a[n * 2 * n..]);
         response.bu.clear();

@@ -134,6 +134,8 @@ pub struct Response {
     q_dot: Vec<f64>,
     /// q'' = A_lower x + M⁻¹(B_u u + B_v u'), computed from the samples on first use.
     q_ddot: std::sync::OnceLock<Vec<f64>>,
+    /// A slewing run's time-varying equations, for q'' (instead of `lower`, `bu`, `bv`).
+    slewing: Option<std::sync::Arc<slewing::Equations>>,
     /// The lower n rows of A (row-major), and M⁻¹B_u, M⁻¹B_v (row-major), for q''.
     lower: Vec<f64>,
     bu: Vec<f64>,
@@ -178,6 +180,7 @@ impl PartialEq for Response {
             && self.lower == other.lower
             && self.bu == other.bu
             && self.bv == other.bv
+            && self.slewing == other.slewing
             && self.knots == other.knots
     }
 }
@@ -225,10 +228,14 @@ impl Response {
         &self.accelerations()[k * self.dof..(k + 1) * self.dof]
     }
 
-    /// Every sample's q'' from the equation of motion, q'' = A_lower x + M⁻¹(B_u u + B_v u'),
-    /// which each method satisfies at its samples; computed once, on first use.
+    /// Every sample's q'' from the equation of motion, q'' = A_lower x + M⁻¹(B_u u + B_v u')
+    /// (a slewing run: from the time-varying equations at each sample's time), which each
+    /// method satisfies at its samples; computed once, on first use.
     fn accelerations(&self) -> &[f64] {
         self.q_ddot.get_or_init(|| {
+            if let Some(equations) = &self.slewing {
+                return equations.accelerations(self);
+            }
             let (n, m) = (self.dof, self.inputs);
             let mut out = Vec::with_capacity(self.t.len() * n);
             for k in 0..self.t.len() {
@@ -459,10 +466,7 @@ pub fn simulate_slewing(
             slewing::newmark(&problem, ltv, &mut out, &x0, dt, steps)?;
         }
     }
-    if let Some(ltv) = &problem.turning {
-        let accelerations = slewing::accelerations(ltv, &out, road);
-        out.q_ddot = std::sync::OnceLock::from(accelerations);
-    }
+    out.slewing = problem.turning.as_ref().map(slewing::Ltv::equations);
     Ok(out)
 }
 

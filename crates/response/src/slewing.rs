@@ -6,9 +6,10 @@
 //! with the terms of `roverdyn_lagrange::TurningTower` at every evaluation time.
 
 use std::cell::RefCell;
+use std::sync::Arc;
 
 use nalgebra::{DMatrix, DVector};
-use roverdyn_excitation::{RoadInput, Slew};
+use roverdyn_excitation::Slew;
 use roverdyn_kinematics::Layout;
 use roverdyn_lagrange::{SlewState, TimeVaryingTerms, TurningTower};
 use roverdyn_linear::LinearSystem;
@@ -59,40 +60,94 @@ fn rows(m: &DMatrix<f64>) -> Vec<f64> {
         .collect()
 }
 
-/// The right-hand side of the time-varying system, with the matrices of the last time it was
-/// asked for kept (an integrator evaluates several stages at one time).
-pub(crate) struct Ltv<'a> {
-    slewing: Slewing<'a>,
+/// What the time-varying right-hand side is made of, owned: a slewing run's [`Response`] keeps
+/// it to compute q'' of its samples on first use.
+#[derive(Debug, PartialEq)]
+pub(crate) struct Equations {
+    tower: TurningTower,
+    slew: Slew,
     n: usize,
     inputs: usize,
-    damping: &'a DMatrix<f64>,
-    stiffness: &'a DMatrix<f64>,
+    damping: DMatrix<f64>,
+    stiffness: DMatrix<f64>,
     /// B_u and B_v, row-major.
     bu: Vec<f64>,
     bv: Vec<f64>,
     q_static: DVector<f64>,
-    at: RefCell<Option<At>>,
 }
 
-impl<'a> Ltv<'a> {
-    pub fn new(system: &'a LinearSystem, slewing: Slewing<'a>) -> Self {
+impl Equations {
+    pub fn new(system: &LinearSystem, slewing: Slewing<'_>) -> Self {
         Self {
-            slewing,
+            tower: slewing.tower.clone(),
+            slew: *slewing.slew,
             n: system.dof(),
             inputs: system.road_displacement_input().ncols(),
-            damping: system.damping(),
-            stiffness: system.stiffness(),
+            damping: system.damping().clone(),
+            stiffness: system.stiffness().clone(),
             bu: rows(system.road_displacement_input()),
             bv: rows(system.road_velocity_input()),
             q_static: system.static_equilibrium(),
+        }
+    }
+
+    fn state(&self, t: f64) -> SlewState {
+        Slewing {
+            tower: &self.tower,
+            slew: &self.slew,
+        }
+        .state(t)
+    }
+
+    /// q'' at every sample of `response` (whose road inputs are its recorded u, u'), from
+    /// the time-varying equations.
+    pub fn accelerations(self: &Arc<Self>, response: &Response) -> Vec<f64> {
+        let ltv = Ltv::from(Arc::clone(self));
+        let n = response.dof();
+        let mut x = vec![0.0; 2 * n];
+        let mut out = vec![0.0; 2 * n];
+        let mut all = Vec::with_capacity(response.len() * n);
+        for k in 0..response.len() {
+            ltv.prepare(response.t[k], response.u(k), response.u_dot(k));
+            x[..n].copy_from_slice(response.q(k));
+            x[n..].copy_from_slice(response.q_dot(k));
+            ltv.derivative(&x, &mut out);
+            all.extend_from_slice(&out[n..]);
+        }
+        all
+    }
+}
+
+/// The right-hand side of the time-varying system, with the matrices of the last time it was
+/// asked for kept (an integrator evaluates several stages at one time).
+pub(crate) struct Ltv {
+    eq: Arc<Equations>,
+    at: RefCell<Option<At>>,
+}
+
+impl From<Arc<Equations>> for Ltv {
+    fn from(eq: Arc<Equations>) -> Self {
+        Self {
+            eq,
             at: RefCell::new(None),
         }
+    }
+}
+
+impl Ltv {
+    pub fn new(system: &LinearSystem, slewing: Slewing<'_>) -> Self {
+        Self::from(Arc::new(Equations::new(system, slewing)))
+    }
+
+    /// The equations, to be kept by the response.
+    pub fn equations(&self) -> Arc<Equations> {
+        Arc::clone(&self.eq)
     }
 
     /// r = drive + B_u u + B_v u' into `load`.
     fn road_load(&self, drive: &[f64], u: &[f64], u_dot: &[f64], load: &mut [f64]) {
         // Compiled for the common numbers of suspensions (the loops unrolled) and for any.
-        match self.inputs {
+        match self.eq.inputs {
             4 => self.road_load_sized::<4>(drive, u, u_dot, load),
             6 => self.road_load_sized::<6>(drive, u, u_dot, load),
             _ => self.road_load_sized::<0>(drive, u, u_dot, load),
@@ -108,9 +163,9 @@ impl<'a> Ltv<'a> {
         u_dot: &[f64],
         load: &mut [f64],
     ) {
-        let m = if M == 0 { self.inputs } else { M };
+        let m = if M == 0 { self.eq.inputs } else { M };
         let (u, u_dot) = (&u[..m], &u_dot[..m]);
-        let rows = self.bu.chunks_exact(m).zip(self.bv.chunks_exact(m));
+        let rows = self.eq.bu.chunks_exact(m).zip(self.eq.bv.chunks_exact(m));
         for ((out, (bu, bv)), d) in load.iter_mut().zip(rows).zip(drive) {
             *out = d
                 + bu.iter().zip(u).map(|(b, x)| b * x).sum::<f64>()
@@ -127,7 +182,7 @@ impl<'a> Ltv<'a> {
     /// the last call (before and after the slew, the tower is at rest at fixed angles) they are
     /// reused as they are, and only the road's part of the load is recomputed.
     pub fn prepare(&self, t: f64, u: &[f64], u_dot: &[f64]) {
-        let state = self.slewing.state(t);
+        let state = self.eq.state(t);
         let mut at = self.at.borrow_mut();
         if let Some(same) = at.as_mut().filter(|a| a.state == state) {
             let mut load = std::mem::take(&mut same.load);
@@ -141,11 +196,11 @@ impl<'a> Ltv<'a> {
             gyroscopic,
             stiffness_correction,
             load,
-        } = self.slewing.tower.terms(&state);
+        } = self.eq.tower.terms(&state);
         // The buffers of the last evaluation are overwritten, and M(t) is factored in the terms'
         // own matrix (the terms themselves are allocated afresh: reusing their buffers through
         // nalgebra's element iterators was slower).
-        let n = self.n;
+        let n = self.eq.n;
         let mut next = at.take().unwrap_or_else(|| At {
             state,
             factor: DMatrix::zeros(0, 0),
@@ -160,7 +215,7 @@ impl<'a> Ltv<'a> {
         next.factor = factor.unpack_dirty();
         next.state = state;
         // Row-major from nalgebra's column-major storage (element (i, j) at j n + i).
-        let (c, k) = (self.damping.as_slice(), self.stiffness.as_slice());
+        let (c, k) = (self.eq.damping.as_slice(), self.eq.stiffness.as_slice());
         let (rate, skew, correction) = (
             mass_rate.as_slice(),
             gyroscopic.as_slice(),
@@ -172,7 +227,7 @@ impl<'a> Ltv<'a> {
                 let at = j * n + i;
                 next.damping[i * n + j] = c[at] + rate[at] + skew[at];
                 next.stiffness[i * n + j] = k[at] + correction[at];
-                shift += correction[at] * self.q_static[j];
+                shift += correction[at] * self.eq.q_static[j];
             }
             next.drive[i] = load[i] - shift;
         }
@@ -185,7 +240,7 @@ impl<'a> Ltv<'a> {
     /// x' = (x', M⁻¹(r − D x' − S x)) into `out` with the matrices last prepared.
     pub fn derivative(&self, x: &[f64], out: &mut [f64]) {
         // Compiled for the common sizes (the loops unrolled) and for any size.
-        match self.n {
+        match self.eq.n {
             6 => self.derivative_sized::<6>(x, out),
             9 => self.derivative_sized::<9>(x, out),
             12 => self.derivative_sized::<12>(x, out),
@@ -196,7 +251,7 @@ impl<'a> Ltv<'a> {
     /// [`Ltv::derivative`] for `N` coordinates (0: any number).
     #[inline(always)]
     fn derivative_sized<const N: usize>(&self, x: &[f64], out: &mut [f64]) {
-        let n = if N == 0 { self.n } else { N };
+        let n = if N == 0 { self.eq.n } else { N };
         let at = self.at.borrow();
         let Some(at) = at.as_ref() else {
             out.fill(f64::NAN);
@@ -280,33 +335,13 @@ pub fn energy_slewing(
     Ok(account)
 }
 
-/// q'' at every sample from the time-varying equations (replaces the constant-coefficient
-/// formula of a frozen run).
-pub(crate) fn accelerations(ltv: &Ltv<'_>, response: &Response, road: &dyn RoadInput) -> Vec<f64> {
-    let n = response.dof();
-    let m = road.suspensions();
-    let (mut u, mut u_dot) = (vec![0.0; m], vec![0.0; m]);
-    let mut x = vec![0.0; 2 * n];
-    let mut out = vec![0.0; 2 * n];
-    let mut all = Vec::with_capacity(response.len() * n);
-    for k in 0..response.len() {
-        road.inputs(response.t[k], &mut u, &mut u_dot);
-        ltv.prepare(response.t[k], &u, &u_dot);
-        x[..n].copy_from_slice(response.q(k));
-        x[n..].copy_from_slice(response.q_dot(k));
-        ltv.derivative(&x, &mut out);
-        all.extend_from_slice(&out[n..]);
-    }
-    all
-}
-
 /// Newmark-β (β = ¼, γ = ½) on the time-varying system: at each new time t_{k+1},
 /// (M + γΔt D + βΔt² S) a_{k+1} = r − D ṽ − S x̃ with the predictors
 /// x̃ = x_k + Δt v_k + (½ − β)Δt² a_k, ṽ = v_k + (1 − γ)Δt a_k and D, S, r at t_{k+1};
 /// steps are split at the road's breakpoints as in the frozen Newmark.
 pub(crate) fn newmark(
     p: &crate::dense::Problem<'_>,
-    ltv: &Ltv<'_>,
+    ltv: &Ltv,
     out: &mut Response,
     x0: &[f64],
     dt: f64,
