@@ -3,8 +3,8 @@
 //! (Schur) and the Newton route (damped modes refined from the undamped), one point of the modal
 //! map (M rebuilt at new angles plus the analysis), analysis I's 12 × 12 symmetric
 //! eigenproblem by our solver and by nalgebra's, and a 10 s slewing run with dopri5 at
-//! 1 kHz output (azimuth 0 → 90°, elevation 0 → 30° in 2 s), and the derivation of the
-//! equations of a platform on 1000 suspensions (element by element).
+//! 1 kHz output (azimuth 0 → 90°, elevation 0 → 30° in 2 s; also with q'' of every sample),
+//! and the derivation of the equations of a platform on 1000 suspensions (element by element).
 //! Run: `cargo bench --bench multibody` (README, "Benchmarks").
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
@@ -108,6 +108,18 @@ fn multibody(c: &mut Criterion) {
     group.bench_function(BenchmarkId::new("slew_10s", "dopri5"), |b| {
         b.iter(|| simulate_slewing(black_box(&system), &slewing, &road, &options))
     });
+    // The same run with q'' of every sample asked for (computed on first use from the
+    // time-varying equations, as the CLI's CSV does).
+    group.bench_function(
+        BenchmarkId::new("slew_10s", "dopri5_with_accelerations"),
+        |b| {
+            b.iter(|| {
+                let r = simulate_slewing(black_box(&system), &slewing, &road, &options)
+                    .expect("a valid run");
+                black_box(r.q_ddot(r.len() - 1)[0])
+            })
+        },
+    );
     let many = many_suspensions(1000);
     group.bench_function(BenchmarkId::new("derive", "suspensions_1000"), |b| {
         b.iter(|| {

@@ -53,6 +53,26 @@ pub struct TimeVaryingTerms {
     pub load: DVector<f64>,
 }
 
+/// The tower's share of [`TimeVaryingTerms`]: every time-varying term lives in the rows and
+/// columns of the tower's pitch θ_w and roll φ_w (T_rot reads no other coordinate), so it is a
+/// 2 × 2 block (`[θ_w, φ_w]` order) and two loads. The full matrices are the constant parts plus
+/// this block at [`TowerBlock::coordinates`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TowerBlock {
+    /// The global indices of θ_w and φ_w (ascending: pitch before roll).
+    pub coordinates: [usize; 2],
+    /// The tower's rotational inertia, added to the constant part of M.
+    pub mass: [[f64; 2]; 2],
+    /// Its rate of change Ṁ.
+    pub mass_rate: [[f64; 2]; 2],
+    /// N − Nᵀ.
+    pub gyroscopic: [[f64; 2]; 2],
+    /// Ṅ − P.
+    pub stiffness_correction: [[f64; 2]; 2],
+    /// b − ȧ \[N m\].
+    pub load: [f64; 2],
+}
+
 /// A platform whose tower turns: the constant part of M, prepared once, and what
 /// [`TurningTower::terms`] needs to derive the time-varying part at any instant.
 #[derive(Debug, Clone, PartialEq)]
@@ -64,6 +84,20 @@ pub struct TurningTower {
 }
 
 type Nested = HyperDual<Dual64>;
+
+/// The distinct second partials of T_rot the terms need, as (a, b) over the local variables
+/// 0 θ_w, 1 φ_w (in q), 2 θ_w', 3 φ_w' (in q').
+///
+/// Two kinds are identically zero and are not taken:
+/// - every partial in θ_w: the tower's angular velocity does not read its pitch
+///   (R = R_z(θ) R_x(φ): ω in body axes depends on φ only; a kinematics test checks the flag);
+/// - the partials in q alone, ∂T/∂q and ∂²T/∂q² (b and P): at q' = 0 the tower's own angular
+///   velocity A(q) q' vanishes for every q, and the slew's rates enter in the parts' own axes,
+///   so T_rot at q' = 0 does not depend on q (a test evaluates these partials and finds zero).
+const PAIRS: [(usize, usize); 5] = {
+    assert!(!BodyFrame::ANGULAR_VELOCITY_READS_PITCH);
+    [(1, 2), (1, 3), (2, 2), (2, 3), (3, 3)]
+};
 
 impl TurningTower {
     /// Prepares `platform`'s tower for turning; `None` when it has no tower.
@@ -91,15 +125,16 @@ impl TurningTower {
         self.dof
     }
 
-    /// The time-varying terms at the instant where the tower's motion is `state`.
-    ///
-    /// Only the tower's rotational energy T_rot depends on time, and only through its own
-    /// pitch and roll: T_rot is expanded in the four variables (θ_w, φ_w, θ_w', φ_w') with
-    /// hyper-dual numbers, each of whose parts is a dual number in t carrying ψ' and ψ'' (or
-    /// ϑ', ϑ''), so every second partial comes with its exact time derivative.
+    /// The part of M that does not depend on the tower's angles (the platform, the tower's
+    /// translation, the wheels).
     #[must_use]
-    pub fn terms(&self, state: &SlewState) -> TimeVaryingTerms {
-        let n = self.dof;
+    pub fn constant_mass(&self) -> &DMatrix<f64> {
+        &self.constant_mass
+    }
+
+    /// The hyper-dual partial (a, b) of T_rot at q = q' = 0 (local variables as in [`PAIRS`])
+    /// with the tower's motion `state`: each part a dual number in t.
+    fn partial(&self, state: &SlewState, a: usize, b: usize) -> Nested {
         let in_time = |[value, rate, acceleration]: [f64; 3]| {
             (
                 Nested::from_re(Dual64::new(value, rate)),
@@ -114,13 +149,13 @@ impl TurningTower {
             azimuth_rate,
             elevation_rate,
         };
-        // The angles do not depend on q: their sines and cosines (dual in t) once.
+        // The angles do not depend on q: their sines and cosines are dual in t only.
         let lift = |(s, c): (Dual64, Dual64)| (Nested::from_re(s), Nested::from_re(c));
         let trig = [
             lift(Dual64::new(state.azimuth[0], state.azimuth[1]).sin_cos()),
             lift(Dual64::new(state.elevation[0], state.elevation[1]).sin_cos()),
         ];
-        // Local variables: 0 θ_w, 1 φ_w (in q), 2 θ_w', 3 φ_w' (in q'), in a frame of their own.
+        // The four local variables in a frame of their own.
         let local = BodyFrame {
             bounce: 0,
             pitch: 1,
@@ -128,56 +163,79 @@ impl TurningTower {
             origin: [0.0; 3],
             carrier: None,
         };
-        let energy = |a: usize, b: usize| {
-            let mut v = [Nested::from(0.0); 4];
-            v[a].eps1 = Dual64::from(1.0);
-            v[b].eps2 = Dual64::from(1.0);
-            let zero = Nested::from(0.0);
-            let w = local.angular_velocity(&[zero, v[0], v[1]], &[zero, v[2], v[3]]);
-            rotational_energy_of_parts(&self.tower, w, trig, &angles)
-        };
-        // The distinct second partials (the diagonal ones also give the gradient). The tower's
-        // angular velocity does not read its pitch θ_w (R = R_z(θ) R_x(φ): ω in body axes
-        // depends on φ only), so every partial in θ_w is identically zero and is not taken.
-        let first_variable = usize::from(!BodyFrame::ANGULAR_VELOCITY_READS_PITCH);
+        let mut v = [Nested::from(0.0); 4];
+        v[a].eps1 = Dual64::from(1.0);
+        v[b].eps2 = Dual64::from(1.0);
+        let zero = Nested::from(0.0);
+        let w = local.angular_velocity(&[zero, v[0], v[1]], &[zero, v[2], v[3]]);
+        rotational_energy_of_parts(&self.tower, w, trig, &angles)
+    }
+
+    /// The time-varying terms' 2 × 2 block at the instant where the tower's motion is `state`
+    /// (see [`TurningTower::terms`]).
+    ///
+    /// Only the tower's rotational energy T_rot depends on time, and only through its own
+    /// pitch and roll: T_rot is expanded in the four variables (θ_w, φ_w, θ_w', φ_w') with
+    /// hyper-dual numbers, each of whose parts is a dual number in t carrying ψ' and ψ'' (or
+    /// ϑ', ϑ''), so every second partial comes with its exact time derivative.
+    #[must_use]
+    pub fn block(&self, state: &SlewState) -> TowerBlock {
         let mut second = [[Dual64::from(0.0); 4]; 4];
         let mut first = [Dual64::from(0.0); 4];
-        for (a, b) in (first_variable..4).flat_map(|a| (a..4).map(move |b| (a, b))) {
-            let t = energy(a, b);
+        for (a, b) in PAIRS {
+            let t = self.partial(state, a, b);
             second[a][b] = t.eps1eps2;
             second[b][a] = t.eps1eps2;
-            if a == b {
-                first[a] = t.eps1;
-            }
+            // The gradient: ∂T/∂v_b from eps2 (every velocity variable is some pair's b).
+            first[b] = t.eps2;
         }
-        let (pitch, roll) = (self.frame.pitch, self.frame.roll);
-        let global = [pitch, roll, pitch, roll];
-
-        let mut mass = self.constant_mass.clone();
-        let mut mass_rate = DMatrix::zeros(n, n);
-        let mut gyroscopic = DMatrix::zeros(n, n);
-        let mut stiffness_correction = DMatrix::zeros(n, n);
-        let mut load = DVector::zeros(n);
+        let mut block = TowerBlock {
+            coordinates: [self.frame.pitch, self.frame.roll],
+            mass: [[0.0; 2]; 2],
+            mass_rate: [[0.0; 2]; 2],
+            gyroscopic: [[0.0; 2]; 2],
+            stiffness_correction: [[0.0; 2]; 2],
+            load: [0.0; 2],
+        };
         for i in 0..2 {
             for j in 0..2 {
-                let (gi, gj) = (global[i], global[j]);
                 let m = second[2 + i][2 + j];
-                mass[(gi, gj)] += m.re;
-                mass_rate[(gi, gj)] = m.eps;
+                block.mass[i][j] = m.re;
+                block.mass_rate[i][j] = m.eps;
                 // N[r, c] = ∂²T/∂q'_r ∂q_c: N − Nᵀ and Ṅ − P entry by entry.
-                gyroscopic[(gi, gj)] = second[2 + i][j].re - second[2 + j][i].re;
-                stiffness_correction[(gi, gj)] = second[2 + i][j].eps - second[i][j].re;
+                block.gyroscopic[i][j] = second[2 + i][j].re - second[2 + j][i].re;
+                block.stiffness_correction[i][j] = second[2 + i][j].eps - second[i][j].re;
             }
             // b − ȧ with b = ∂T/∂q and a = ∂T/∂q'.
-            load[global[i]] = first[i].re - first[2 + i].eps;
+            block.load[i] = first[i].re - first[2 + i].eps;
         }
-        TimeVaryingTerms {
-            mass,
-            mass_rate,
-            gyroscopic,
-            stiffness_correction,
-            load,
+        block
+    }
+
+    /// The time-varying terms at the instant where the tower's motion is `state`: the
+    /// constant parts with [`TurningTower::block`] at the tower's coordinates.
+    #[must_use]
+    pub fn terms(&self, state: &SlewState) -> TimeVaryingTerms {
+        let n = self.dof;
+        let block = self.block(state);
+        let mut terms = TimeVaryingTerms {
+            mass: self.constant_mass.clone(),
+            mass_rate: DMatrix::zeros(n, n),
+            gyroscopic: DMatrix::zeros(n, n),
+            stiffness_correction: DMatrix::zeros(n, n),
+            load: DVector::zeros(n),
+        };
+        let g = block.coordinates;
+        for i in 0..2 {
+            for j in 0..2 {
+                terms.mass[(g[i], g[j])] += block.mass[i][j];
+                terms.mass_rate[(g[i], g[j])] = block.mass_rate[i][j];
+                terms.gyroscopic[(g[i], g[j])] = block.gyroscopic[i][j];
+                terms.stiffness_correction[(g[i], g[j])] = block.stiffness_correction[i][j];
+            }
+            terms.load[g[i]] = block.load[i];
         }
+        terms
     }
 }
 
@@ -229,6 +287,33 @@ mod tests {
             assert!(rest.amax() <= 0.0);
         }
         assert!(t.load.amax() <= 0.0);
+    }
+
+    #[test]
+    fn the_partials_not_taken_are_identically_zero() {
+        // PAIRS leaves out every partial in θ_w and those in q alone; evaluated, they vanish
+        // with their time derivatives at any motion of the tower.
+        let turning = TurningTower::new(&platform()).unwrap();
+        let zero = Dual64::from(0.0);
+        for k in 0..20 {
+            let x = f64::from(k);
+            let state = SlewState {
+                azimuth: [0.37 * x - 2.0, 1.3 - 0.2 * x, 0.9 * (0.5 * x).sin()],
+                elevation: [0.05 * x, 0.4 * (0.3 * x).cos(), -0.7 + 0.1 * x],
+            };
+            for (a, b) in [(0, 0), (0, 1), (1, 1)] {
+                let t = turning.partial(&state, a, b);
+                assert_eq!([t.eps1, t.eps2, t.eps1eps2], [zero; 3], "({a}, {b}) at {k}");
+            }
+            for b in [2, 3] {
+                let t = turning.partial(&state, 0, b);
+                assert_eq!([t.eps1, t.eps1eps2], [zero; 2], "(0, {b}) at {k}");
+                assert!(
+                    t.eps2.re.abs() + t.eps2.eps.abs() > 0.0,
+                    "∂T/∂v_{b} is not zero"
+                );
+            }
+        }
     }
 
     #[test]

@@ -207,6 +207,17 @@ pub const DOPRI5_BASE_STEPS: usize = 1_000_000;
 /// [`ResponseError::TooManySteps`] instead of computing for hours.
 pub const DOPRI5_STEPS_PER_INTERVAL: usize = 1000;
 
+/// `out` = Σ_j w_j k_j over the seven stage derivatives laid one after the other in `k`,
+/// summed in j order for every component.
+fn weighted_sum(k: &[f64], w: &[f64; 7], out: &mut [f64]) {
+    out.fill(0.0);
+    for (kj, wj) in k.chunks_exact(out.len()).zip(w) {
+        for (o, v) in out.iter_mut().zip(kj) {
+            *o += wj * v;
+        }
+    }
+}
+
 /// Dormand–Prince 5(4) with dense output; `tolerances` = (rtol, atol). The step is shortened to
 /// land on every time in `breakpoints` (ascending), so no step crosses one.
 pub(crate) fn dopri5(
@@ -223,11 +234,14 @@ pub(crate) fn dopri5(
     let mut rec = Recorder::new(out, p, steps + 1);
     let (mut u, mut u_dot) = (vec![0.0; p.inputs], vec![0.0; p.inputs]);
     let mut force = vec![0.0; n];
-    let mut k = vec![vec![0.0; m]; 7];
+    // The seven stage derivatives k_j, one after the other (k_j at j m .. (j + 1) m).
+    let mut k = vec![0.0; 7 * m];
     let mut x = x0.to_vec();
     let mut stage = vec![0.0; m];
     let mut x_new = vec![0.0; m];
     let mut sample = vec![0.0; m];
+    // The dense output's coefficients of the last accepted step (see below).
+    let mut dense = vec![0.0; 4 * m];
     let mut f =
         |t: f64, span: (f64, f64), x: &[f64], out: &mut [f64], u: &mut [f64], ud: &mut [f64]| {
             p.forcing(t, span, u, ud, &mut force);
@@ -244,13 +258,13 @@ pub(crate) fn dopri5(
             next_breakpoint(breakpoints, t).map_or(t_end, |&b| b.max(t)),
         )
     };
-    f(0.0, after(0.0), &x, &mut k[0], &mut u, &mut u_dot);
+    f(0.0, after(0.0), &x, &mut k[..m], &mut u, &mut u_dot);
     rec.push(0.0, &x, &u, &u_dot);
     let mut evaluations = 1;
     let scale = |a: f64, b: f64| atol + rtol * a.abs().max(b.abs());
     // Initial step (Hairer, Nørsett, Wanner II.4).
     let d0 = (x.iter().map(|v| (v / scale(*v, *v)).powi(2)).sum::<f64>() / m as f64).sqrt();
-    let d1 = (k[0]
+    let d1 = (k[..m]
         .iter()
         .zip(&x)
         .map(|(f, v)| (f / scale(*v, *v)).powi(2))
@@ -291,20 +305,21 @@ pub(crate) fn dopri5(
             h_step = h_step.min(b - t);
         }
         for s in 1..7 {
-            for i in 0..m {
-                let mut acc = x[i];
-                for (j, kj) in k.iter().enumerate().take(s) {
-                    acc += h_step * A[s][j] * kj[i];
+            // stage = x + h Σ_{j<s} A_sj k_j, accumulated in j order for every component.
+            stage.copy_from_slice(&x);
+            let (done, rest) = k.split_at_mut(s * m);
+            for (j, kj) in done.chunks_exact(m).enumerate() {
+                let a = h_step * A[s][j];
+                for (y, kji) in stage.iter_mut().zip(kj) {
+                    *y += a * kji;
                 }
-                stage[i] = acc;
             }
-            let (_, tail) = k.split_at_mut(s);
             let span = (t, t + h_step);
             f(
                 t + C[s] * h_step,
                 span,
                 &stage,
-                &mut tail[0],
+                &mut rest[..m],
                 &mut u,
                 &mut u_dot,
             );
@@ -312,10 +327,11 @@ pub(crate) fn dopri5(
         evaluations += 6;
         // Stage 7 was evaluated at the 5th-order solution itself (FSAL).
         x_new.copy_from_slice(&stage);
+        // The error estimate h Σ_j E_j k_j (in `sample`, free until the dense output).
+        weighted_sum(&k, &E, &mut sample);
         let mut err = 0.0;
-        for i in 0..m {
-            let e: f64 = (0..7).map(|j| E[j] * k[j][i]).sum::<f64>() * h_step;
-            err += (e / scale(x[i], x_new[i])).powi(2);
+        for ((e, a), b) in sample.iter().zip(&x).zip(&x_new) {
+            err += (e * h_step / scale(*a, *b)).powi(2);
         }
         let err = (err / m as f64).sqrt();
         // A non-finite stage (the forcing or the state overflowed) gives a NaN error estimate,
@@ -325,18 +341,34 @@ pub(crate) fn dopri5(
         }
         if err <= 1.0 {
             let t_new = t + h_step;
-            // Dense output for every sample inside (t, t_new].
+            // Dense output for every sample inside (t, t_new]: the continuous extension's
+            // coefficients (ydiff, bspl, r4, r5 per component) once per step with a sample.
+            let has_sample =
+                next_sample <= steps && next_sample as f64 * dt <= t_new * (1.0 + 1e-15);
+            if has_sample {
+                let (ydiff, rest) = dense.split_at_mut(m);
+                let (bspl, rest) = rest.split_at_mut(m);
+                let (r4, r5) = rest.split_at_mut(m);
+                weighted_sum(&k, &D, r5);
+                let (first, last) = (&k[..m], &k[6 * m..]);
+                for i in 0..m {
+                    ydiff[i] = x_new[i] - x[i];
+                    bspl[i] = h_step * first[i] - ydiff[i];
+                    r5[i] *= h_step;
+                    r4[i] = ydiff[i] - h_step * last[i] - bspl[i];
+                }
+            }
             while next_sample <= steps && next_sample as f64 * dt <= t_new * (1.0 + 1e-15) {
                 let ts = (next_sample as f64 * dt).min(t_new);
                 let theta = (ts - t) / h_step;
                 let theta1 = 1.0 - theta;
+                let (ydiff, rest) = dense.split_at(m);
+                let (bspl, rest) = rest.split_at(m);
+                let (r4, r5) = rest.split_at(m);
                 for i in 0..m {
-                    let ydiff = x_new[i] - x[i];
-                    let bspl = h_step * k[0][i] - ydiff;
-                    let r5 = h_step * (0..7).map(|j| D[j] * k[j][i]).sum::<f64>();
-                    let r4 = ydiff - h_step * k[6][i] - bspl;
-                    sample[i] =
-                        x[i] + theta * (ydiff + theta1 * (bspl + theta * (r4 + theta1 * r5)));
+                    sample[i] = x[i]
+                        + theta
+                            * (ydiff[i] + theta1 * (bspl[i] + theta * (r4[i] + theta1 * r5[i])));
                 }
                 // The inputs at the sample (q'' follows from them and the state).
                 p.inputs(ts, &mut u, &mut u_dot);
@@ -358,11 +390,10 @@ pub(crate) fn dopri5(
             if on_breakpoint {
                 // The inputs jump here: the first stage of the next step takes their
                 // right-hand limit, not the last stage's left-hand one.
-                f(t_new, after(t_new), &x, &mut k[0], &mut u, &mut u_dot);
+                f(t_new, after(t_new), &x, &mut k[..m], &mut u, &mut u_dot);
                 evaluations += 1;
             } else {
-                let last = k[6].clone();
-                k[0].copy_from_slice(&last);
+                k.copy_within(6 * m.., 0);
             }
             t = t_new;
             let factor = (0.9 * err.max(1e-10).powf(-0.2)).clamp(0.2, factor_limit);

@@ -40,9 +40,10 @@ impl Slewing<'_> {
 struct At {
     /// The tower's motion these matrices belong to.
     state: SlewState,
-    /// The Cholesky factor of M(t) = L Lᵀ as nalgebra leaves it in place: L in the lower
-    /// triangle (column-major, L_ij at `j n + i` for i ≥ j), the strict upper part not read.
-    factor: DMatrix<f64>,
+    /// M(t).
+    mass: Vec<f64>,
+    /// Its Cholesky factor M = L Lᵀ, L lower triangular (L_ij at `i n + j`, zero above).
+    factor: Vec<f64>,
     /// D = C + Ṁ + N − Nᵀ.
     damping: Vec<f64>,
     /// S = K + Ṅ − P.
@@ -51,6 +52,30 @@ struct At {
     drive: Vec<f64>,
     /// r with the road's B_u u + B_v u' at the prepared time.
     load: Vec<f64>,
+}
+
+/// Rows `first..n` of the Cholesky factor L of the row-major n × n matrix `m` = L Lᵀ into
+/// `l` (row-major, lower triangle), the rows before `first` being in `l` already (they depend on
+/// the rows of `m` before `first` only). False when `m` is not positive definite.
+fn cholesky_rows(m: &[f64], l: &mut [f64], n: usize, first: usize) -> bool {
+    for i in first..n {
+        for j in 0..=i {
+            let mut sum = m[i * n + j];
+            for k in 0..j {
+                sum -= l[i * n + k] * l[j * n + k];
+            }
+            if i == j {
+                // Not positive, or NaN.
+                if sum.is_nan() || sum <= 0.0 {
+                    return false;
+                }
+                l[i * n + i] = sum.sqrt();
+            } else {
+                l[i * n + j] = sum / l[j * n + j];
+            }
+        }
+    }
+    true
 }
 
 /// Row-major copy of a matrix.
@@ -68,8 +93,10 @@ pub(crate) struct Equations {
     slew: Slew,
     n: usize,
     inputs: usize,
-    damping: DMatrix<f64>,
-    stiffness: DMatrix<f64>,
+    /// The constant parts of M (without the tower's rotational inertia), C and K, row-major.
+    mass: Vec<f64>,
+    damping: Vec<f64>,
+    stiffness: Vec<f64>,
     /// B_u and B_v, row-major.
     bu: Vec<f64>,
     bv: Vec<f64>,
@@ -83,8 +110,9 @@ impl Equations {
             slew: *slewing.slew,
             n: system.dof(),
             inputs: system.road_displacement_input().ncols(),
-            damping: system.damping().clone(),
-            stiffness: system.stiffness().clone(),
+            mass: rows(slewing.tower.constant_mass()),
+            damping: rows(system.damping()),
+            stiffness: rows(system.stiffness()),
             bu: rows(system.road_displacement_input()),
             bv: rows(system.road_velocity_input()),
             q_static: system.static_equilibrium(),
@@ -190,47 +218,42 @@ impl Ltv {
             same.load = load;
             return;
         }
-        let TimeVaryingTerms {
-            mass,
-            mass_rate,
-            gyroscopic,
-            stiffness_correction,
-            load,
-        } = self.eq.tower.terms(&state);
-        // The buffers of the last evaluation are overwritten, and M(t) is factored in the terms'
-        // own matrix (the terms themselves are allocated afresh: reusing their buffers through
-        // nalgebra's element iterators was slower).
-        let n = self.eq.n;
-        let mut next = at.take().unwrap_or_else(|| At {
-            state,
-            factor: DMatrix::zeros(0, 0),
-            damping: vec![0.0; n * n],
-            stiffness: vec![0.0; n * n],
-            drive: vec![0.0; n],
-            load: vec![0.0; n],
-        });
-        let Some(factor) = mass.cholesky() else {
-            return;
+        // Only the tower's 2 × 2 block changes: the buffers of the last evaluation keep the
+        // constant parts, and the factor's rows before the block stay as they are.
+        let block = self.eq.tower.block(&state);
+        let eq = &*self.eq;
+        let n = eq.n;
+        let (mut next, first) = match at.take() {
+            Some(last) => (last, block.coordinates[0]),
+            None => (
+                At {
+                    state,
+                    mass: eq.mass.clone(),
+                    factor: vec![0.0; n * n],
+                    damping: eq.damping.clone(),
+                    stiffness: eq.stiffness.clone(),
+                    drive: vec![0.0; n],
+                    load: vec![0.0; n],
+                },
+                0,
+            ),
         };
-        next.factor = factor.unpack_dirty();
-        next.state = state;
-        // Row-major from nalgebra's column-major storage (element (i, j) at j n + i).
-        let (c, k) = (self.eq.damping.as_slice(), self.eq.stiffness.as_slice());
-        let (rate, skew, correction) = (
-            mass_rate.as_slice(),
-            gyroscopic.as_slice(),
-            stiffness_correction.as_slice(),
-        );
-        for i in 0..n {
+        let g = block.coordinates;
+        for i in 0..2 {
             let mut shift = 0.0;
-            for j in 0..n {
-                let at = j * n + i;
-                next.damping[i * n + j] = c[at] + rate[at] + skew[at];
-                next.stiffness[i * n + j] = k[at] + correction[at];
-                shift += correction[at] * self.eq.q_static[j];
+            for j in 0..2 {
+                let at = g[i] * n + g[j];
+                next.mass[at] = eq.mass[at] + block.mass[i][j];
+                next.damping[at] = eq.damping[at] + block.mass_rate[i][j] + block.gyroscopic[i][j];
+                next.stiffness[at] = eq.stiffness[at] + block.stiffness_correction[i][j];
+                shift += block.stiffness_correction[i][j] * eq.q_static[g[j]];
             }
-            next.drive[i] = load[i] - shift;
+            next.drive[g[i]] = block.load[i] - shift;
         }
+        if !cholesky_rows(&next.mass, &mut next.factor, n, first) {
+            return;
+        }
+        next.state = state;
         let mut with_road = std::mem::take(&mut next.load);
         self.road_load(&next.drive, u, u_dot, &mut with_road);
         next.load = with_road;
@@ -268,18 +291,18 @@ impl Ltv {
                 - d.iter().zip(v).map(|(a, b)| a * b).sum::<f64>()
                 - s.iter().zip(q).map(|(a, b)| a * b).sum::<f64>();
         }
-        let l = &at.factor.as_slice()[..n * n];
+        let l = &at.factor[..n * n];
         for i in 0..n {
             let mut sum = accelerations[i];
             for j in 0..i {
-                sum -= l[j * n + i] * accelerations[j];
+                sum -= l[i * n + j] * accelerations[j];
             }
             accelerations[i] = sum / l[i * n + i];
         }
         for i in (0..n).rev() {
             let mut sum = accelerations[i];
             for j in i + 1..n {
-                sum -= l[i * n + j] * accelerations[j];
+                sum -= l[j * n + i] * accelerations[j];
             }
             accelerations[i] = sum / l[i * n + i];
         }
@@ -386,7 +409,7 @@ pub(crate) fn newmark(
                 return Err(ResponseError::NonFinite { t });
             };
             let matrix = |a: &[f64]| DMatrix::from_row_slice(n, n, a);
-            let l = at.factor.lower_triangle();
+            let l = DMatrix::from_row_slice(n, n, &at.factor);
             let (damping, stiffness) = (matrix(&at.damping), matrix(&at.stiffness));
             let effective =
                 &l * l.transpose() + &damping * (GAMMA * h) + &stiffness * (BETA * h * h);
