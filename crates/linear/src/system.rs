@@ -24,6 +24,8 @@ pub struct LinearSystem {
     road_velocity_input: DMatrix<f64>,
     gravity_load: DVector<f64>,
     mass_factor: DMatrix<f64>,
+    /// K = L_K L_Kᵀ, from the definiteness check (for the static equilibrium).
+    stiffness_factor: DMatrix<f64>,
 }
 
 /// The first-order form `x' = A x + B_u u + B_v u'` with x = (q, q').
@@ -109,7 +111,7 @@ impl LinearSystem {
             symmetric(name, m)?;
         }
         let mass_factor = positive_definite("mass", &mass)?;
-        positive_definite("stiffness", &stiffness)?;
+        let stiffness_factor = positive_definite("stiffness", &stiffness)?;
         semidefinite(&damping)?;
         Ok(Self {
             mass,
@@ -119,6 +121,7 @@ impl LinearSystem {
             road_velocity_input,
             gravity_load,
             mass_factor,
+            stiffness_factor,
         })
     }
 
@@ -186,9 +189,10 @@ impl LinearSystem {
         shape("stiffness", &stiffness, n, n)?;
         finite("stiffness", &stiffness)?;
         symmetric("stiffness", &stiffness)?;
-        positive_definite("stiffness", &stiffness)?;
+        let stiffness_factor = positive_definite("stiffness", &stiffness)?;
         Ok(Self {
             stiffness,
+            stiffness_factor,
             ..self.clone()
         })
     }
@@ -254,11 +258,13 @@ impl LinearSystem {
     /// gravity from the unloaded configuration \[m, rad, rad\]; y_st < 0 (the platform sinks).
     #[must_use]
     pub fn static_equilibrium(&self) -> DVector<f64> {
-        // K is positive definite (checked in `new`), so the factorization exists.
-        match self.stiffness.clone().cholesky() {
-            Some(ch) => ch.solve(&self.gravity_load),
-            None => unreachable!("stiffness was checked positive definite"),
-        }
+        // By K's Cholesky factor from the definiteness check: L y = f_g, then Lᵀ q = y.
+        let mut q = self.gravity_load.clone();
+        self.stiffness_factor
+            .solve_lower_triangular_unchecked_mut(&mut q);
+        self.stiffness_factor
+            .ad_solve_lower_triangular_unchecked_mut(&mut q);
+        q
     }
 
     /// The first-order form with x = (q, q').

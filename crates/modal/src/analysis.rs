@@ -76,8 +76,10 @@ impl ModalAnalysis {
                 damped_modes_polynomial(system, options)?,
             ),
             Route::Newton => {
-                let undamped = undamped_modes_eigen(system, options)?;
-                let damped = match crate::newton::damped_modes_newton(system, &undamped, options) {
+                // One undamped basis for both analyses.
+                let basis = ModalBasis::of(system)?;
+                let undamped = crate::undamped::modes_from_basis(&basis, system, options);
+                let damped = match crate::newton::damped_modes_from_basis(system, &basis, options) {
                     Some(modes) => modes,
                     None => damped_modes_eigen(system, options)?,
                 };

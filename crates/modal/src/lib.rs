@@ -47,3 +47,10 @@ pub use newton::damped_modes_newton;
 pub use polynomial::{MAX_ROOT_ITERATIONS, MatrixPolynomial, aberth};
 pub use shapes::Normalization;
 pub use undamped::{ModalBasis, UndampedMode, undamped_modes_eigen, undamped_modes_polynomial};
+
+/// `N` coordinates when `N` > 0 (a compile-time size), else `dynamic`: the size of code
+/// compiled once per size (the loops' bounds known) and once for any size.
+#[inline(always)]
+pub(crate) const fn size<const N: usize>(dynamic: usize) -> usize {
+    if N == 0 { dynamic } else { N }
+}

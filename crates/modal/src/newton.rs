@@ -9,7 +9,7 @@ use roverdyn_linear::LinearSystem;
 use crate::ModalOptions;
 use crate::damped::{DampedMode, Regime};
 use crate::shapes::normalize;
-use crate::undamped::UndampedMode;
+use crate::undamped::{ModalBasis, UndampedMode};
 
 /// Most iterations per mode (the iteration converges cubically; three or four are usual).
 const MAX_ITERATIONS: usize = 12;
@@ -48,7 +48,29 @@ pub fn damped_modes_newton(
         phi.extend(mode.mass_normalized.iter());
     }
     let lambda: Vec<f64> = undamped.iter().map(|m| m.omega * m.omega).collect();
-    let roots = damped_roots(system.damping(), &phi, &lambda, options, true)?;
+    modes_from(system.damping(), &phi, &lambda, options)
+}
+
+/// [`damped_modes_newton`] from the undamped modes' basis (the full analysis computes it once
+/// for both analyses).
+pub(crate) fn damped_modes_from_basis(
+    system: &LinearSystem,
+    basis: &ModalBasis,
+    options: &ModalOptions,
+) -> Option<Vec<DampedMode>> {
+    modes_from(system.damping(), basis.phi(), basis.lambda(), options)
+}
+
+/// The damped modes of the Newton route for the damping matrix, the mass-normalized modes Φ
+/// by rows and λ = ω² (shapes q = Φ z, scaled as the other routes scale them).
+fn modes_from(
+    damping: &DMatrix<f64>,
+    phi: &[f64],
+    lambda: &[f64],
+    options: &ModalOptions,
+) -> Option<Vec<DampedMode>> {
+    let n = lambda.len();
+    let roots = damped_roots(damping, phi, lambda, options, true)?;
     let mut modes: Vec<DampedMode> = roots
         .values
         .into_iter()
@@ -104,12 +126,6 @@ pub(crate) fn damped_roots(
     sized!(2 3 4 5 6 7 8 9 10 11 12)
 }
 
-/// `N` coordinates when `N` > 0 (a compile-time size), else `dynamic`.
-#[inline(always)]
-const fn size<const N: usize>(dynamic: usize) -> usize {
-    if N == 0 { dynamic } else { N }
-}
-
 /// [`damped_roots`] for `N` coordinates (0: any number).
 fn roots<const N: usize>(
     damping: &DMatrix<f64>,
@@ -118,7 +134,7 @@ fn roots<const N: usize>(
     options: &ModalOptions,
     keep_vectors: bool,
 ) -> Option<Roots> {
-    let n = size::<N>(lambda.len());
+    let n = crate::size::<N>(lambda.len());
     if phi.len() != n * n || damping.nrows() != n || damping.ncols() != n {
         return None;
     }
@@ -218,7 +234,7 @@ struct Workspace<const N: usize> {
 impl<const N: usize> Workspace<N> {
     #[inline(always)]
     fn n(&self) -> usize {
-        size::<N>(self.n)
+        crate::size::<N>(self.n)
     }
 
     fn new(c: Vec<f64>, n: usize) -> Self {

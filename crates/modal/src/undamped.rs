@@ -65,13 +65,21 @@ pub fn undamped_modes_eigen(
     system: &LinearSystem,
     options: &ModalOptions,
 ) -> Result<Vec<UndampedMode>, ModalError> {
-    let basis = ModalBasis::of(system)?;
-    Ok((0..basis.lambda().len())
+    Ok(modes_from_basis(&ModalBasis::of(system)?, system, options))
+}
+
+/// The undamped modes of `basis` (computed from `system`), shapes scaled by `options`.
+pub(crate) fn modes_from_basis(
+    basis: &ModalBasis,
+    system: &LinearSystem,
+    options: &ModalOptions,
+) -> Vec<UndampedMode> {
+    (0..basis.lambda().len())
         .map(|j| {
             let phi = DVector::from_column_slice(basis.mode(j));
             UndampedMode::from_shape(basis.lambda()[j].sqrt(), phi, system.mass(), options)
         })
-        .collect())
+        .collect()
 }
 
 /// The mass-normalized undamped modes as flat arrays: λ_j = ω_j² ascending and Φ by rows
@@ -174,11 +182,31 @@ fn symmetric_pairs(a: impl Fn() -> Vec<f64>, n: usize) -> (Vec<f64>, Vec<f64>) {
 /// L⁻¹ A L⁻ᵀ in row-major order (`symmetrize`: averaged with its transpose against rounding),
 /// by forward substitutions on contiguous columns: Y = L⁻¹ A column by column, then each row
 /// of Y through L⁻¹ again (R = L⁻¹ Yᵀ = (L⁻¹ A L⁻ᵀ)ᵀ, stored by columns, which is the result
-/// by rows).
+/// by rows). Compiled once per size from 2 to 12 (the loops' bounds known) and once for any.
 fn reduced_rows(l: &DMatrix<f64>, a: &DMatrix<f64>, symmetrize: bool) -> Vec<f64> {
-    let n = l.nrows();
-    let factor = l.as_slice();
+    macro_rules! sized {
+        ($($n:literal)*) => {
+            match l.nrows() {
+                $($n => reduced_rows_sized::<$n>(l, a, symmetrize),)*
+                _ => reduced_rows_sized::<0>(l, a, symmetrize),
+            }
+        };
+    }
+    sized!(2 3 4 5 6 7 8 9 10 11 12)
+}
+
+/// [`reduced_rows`] for `N` coordinates (0: any number), in one buffer: Y in place of a copy
+/// of A, transposed in place, then every column through L⁻¹ again.
+#[inline(always)]
+fn reduced_rows_sized<const N: usize>(
+    l: &DMatrix<f64>,
+    a: &DMatrix<f64>,
+    symmetrize: bool,
+) -> Vec<f64> {
+    let n = crate::size::<N>(l.nrows());
+    let factor = &l.as_slice()[..n * n];
     let forward = |y: &mut [f64]| {
+        let y = &mut y[..n];
         for j in 0..n {
             let column = &factor[j * n..(j + 1) * n];
             y[j] /= column[j];
@@ -188,16 +216,17 @@ fn reduced_rows(l: &DMatrix<f64>, a: &DMatrix<f64>, symmetrize: bool) -> Vec<f64
             }
         }
     };
-    let mut y = a.as_slice().to_vec();
-    for column in y.chunks_exact_mut(n) {
+    let mut r = a.as_slice()[..n * n].to_vec();
+    for column in r.chunks_exact_mut(n) {
         forward(column);
     }
-    let mut r = vec![0.0; n * n];
-    for (c, out) in r.chunks_exact_mut(n).enumerate() {
-        for (k, o) in out.iter_mut().enumerate() {
-            *o = y[k * n + c];
+    for i in 0..n {
+        for j in i + 1..n {
+            r.swap(i * n + j, j * n + i);
         }
-        forward(out);
+    }
+    for column in r.chunks_exact_mut(n) {
+        forward(column);
     }
     if symmetrize {
         for i in 0..n {
