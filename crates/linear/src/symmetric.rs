@@ -76,19 +76,22 @@ pub fn symmetric_eigen(mut a: Vec<f64>, n: usize, vectors: bool) -> Option<Eigen
     if !sized!(2 3 4 5 6 7 8 9 10 11 12) {
         return None;
     }
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&x, &y| d[x].total_cmp(&d[y]));
-    let values = order.iter().map(|&j| d[j]).collect();
-    let mut sorted = Vec::with_capacity(w.len());
-    if vectors {
-        for &j in &order {
-            sorted.extend_from_slice(&w[j * n..(j + 1) * n]);
+    // Ascending by a stable insertion sort in place, each eigenvector row moving with its value.
+    for i in 1..n {
+        let mut j = i;
+        while j > 0 && d[j - 1].total_cmp(&d[j]).is_gt() {
+            d.swap(j - 1, j);
+            if vectors {
+                let (head, tail) = w.split_at_mut(j * n);
+                head[(j - 1) * n..].swap_with_slice(&mut tail[..n]);
+            }
+            j -= 1;
         }
     }
     Some(Eigenpairs {
         n,
-        values,
-        vectors: sorted,
+        values: d,
+        vectors: w,
     })
 }
 

@@ -75,14 +75,8 @@ fn modes_from(
         .values
         .into_iter()
         .zip(roots.vectors.chunks_exact(n))
-        .map(|(eigenvalue, z)| {
-            // q = Φ z.
-            let q = DVector::from_fn(n, |i, _| {
-                z.iter()
-                    .enumerate()
-                    .map(|(k, zk)| zk * phi[k * n + i])
-                    .sum::<Complex<f64>>()
-            });
+        .map(|(eigenvalue, q)| {
+            let q = DVector::from_column_slice(q);
             let (shape, normalization) = normalize(q, options.normalization_tolerance);
             DampedMode {
                 eigenvalue,
@@ -97,8 +91,8 @@ fn modes_from(
 }
 
 /// The damped eigenvalues of the Newton route, one per mode (upper half-plane, in the order of
-/// the undamped modes), and, when asked for, each one's vector z in modal coordinates
-/// (`vectors[j n..(j + 1) n]`; empty otherwise).
+/// the undamped modes), and, when asked for, each one's shape q = Φ z in the original
+/// coordinates (`vectors[j n..(j + 1) n]`, unscaled; empty otherwise).
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Roots {
     pub(crate) values: Vec<Complex<f64>>,
@@ -139,19 +133,24 @@ fn roots<const N: usize>(
         return None;
     }
     let lambda = &lambda[..n];
-    let c = modal_damping(damping, phi, n);
-    let scale_c = c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let mut work = Workspace::<N>::new(c, n);
+    let mut work = Workspace::<N>::new(damping, phi, n);
+    let scale_c = work.c().iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let mut roots: Vec<Complex<f64>> = Vec::with_capacity(n);
     let mut vectors: Vec<Complex<f64>> = Vec::with_capacity(if keep_vectors { n * n } else { 0 });
     for j in 0..n {
         let s = refine(lambda, j, scale_c, &mut work)?;
-        if s.im <= options.critical_tolerance * s.norm() {
+        // Clearly complex: Im s > τ |s| (squared; an overflowing |s|² declines too).
+        let tolerance = options.critical_tolerance;
+        if s.im <= 0.0 || s.im * s.im <= tolerance * tolerance * s.norm_sqr() {
             return None;
         }
         roots.push(s);
         if keep_vectors {
-            vectors.extend_from_slice(&work.z[..n]);
+            // The shape in the original coordinates, q = Φ z.
+            let z = &*work.split().z;
+            for i in 0..n {
+                vectors.push(sum(z.iter().enumerate().map(|(k, zk)| zk * phi[k * n + i])));
+            }
         }
     }
     // Distinct roots, and Vieta on all 2n eigenvalues.
@@ -164,14 +163,25 @@ fn roots<const N: usize>(
         }
     }
     let trace: f64 = roots.iter().map(|s| 2.0 * s.re).sum();
-    let magnitude: f64 = roots.iter().map(|s| 2.0 * s.norm()).sum();
-    let c_trace: f64 = (0..n).map(|k| work.c[k * n + k]).sum();
+    let magnitude: f64 = roots.iter().map(|s| 2.0 * s.norm_sqr().sqrt()).sum();
+    let c_trace: f64 = (0..n).map(|k| work.c()[k * n + k]).sum();
     if (trace + c_trace).abs() > 1e-10 * magnitude.max(f64::MIN_POSITIVE) {
         return None;
     }
-    let log_det: f64 = roots.iter().map(|s| s.norm_sqr().ln()).sum();
-    let log_expected: f64 = lambda.iter().map(|l| l.ln()).sum();
-    if (log_det - log_expected).abs() > 1e-10 * n as f64 {
+    // ln Π|s_j|² − ln Π λ_j as the logarithm of one product of ratios (each near 1 for light
+    // damping), or as a sum of logarithms should that product leave the floating-point range.
+    let ratio: f64 = roots
+        .iter()
+        .zip(lambda)
+        .map(|(s, l)| s.norm_sqr() / l)
+        .product();
+    let log_ratio = if ratio.is_finite() && ratio > 0.0 {
+        ratio.ln()
+    } else {
+        roots.iter().map(|s| s.norm_sqr().ln()).sum::<f64>()
+            - lambda.iter().map(|l| l.ln()).sum::<f64>()
+    };
+    if log_ratio.is_nan() || log_ratio.abs() > 1e-10 * n as f64 {
         return None;
     }
     Some(Roots {
@@ -180,14 +190,16 @@ fn roots<const N: usize>(
     })
 }
 
-/// C̃ = Φᵀ C Φ (row-major, symmetric) for Φ given by rows (`phi[j n + i]` = φ_j,i): t = C φ_k
-/// as a sum of C's columns, then c̃_jk = φ_j · t for j ≤ k.
+/// C̃ = Φᵀ C Φ (row-major, symmetric) into `c` for Φ given by rows (`phi[j n + i]` = φ_j,i):
+/// t = C φ_k as a sum of C's columns (in `t`, n long), then c̃_jk = φ_j · t for j ≤ k.
 #[inline(always)]
-fn modal_damping(damping: &DMatrix<f64>, phi: &[f64], n: usize) -> Vec<f64> {
-    let mut c = vec![0.0; n * n];
-    let mut buffer = vec![0.0; n];
-    let t = &mut buffer[..n];
-    let (damping, phi) = (&damping.as_slice()[..n * n], &phi[..n * n]);
+fn modal_damping(damping: &DMatrix<f64>, phi: &[f64], n: usize, c: &mut [f64], t: &mut [f64]) {
+    let (damping, phi, c, t) = (
+        &damping.as_slice()[..n * n],
+        &phi[..n * n],
+        &mut c[..n * n],
+        &mut t[..n],
+    );
     for k in 0..n {
         t.fill(0.0);
         for (l, column) in damping.chunks_exact(n).enumerate() {
@@ -206,29 +218,32 @@ fn modal_damping(damping: &DMatrix<f64>, phi: &[f64], n: usize) -> Vec<f64> {
             c[k * n + j] = value;
         }
     }
-    c
 }
 
-/// Buffers of the iteration, allocated once per analysis, for `N` coordinates (0: `n`).
+/// Buffers of the iteration for `N` coordinates (0: `n`), in three allocations per analysis.
 struct Workspace<const N: usize> {
     n: usize,
-    /// C̃, row-major.
-    c: Vec<f64>,
-    /// The current mode vector z.
-    z: Vec<Complex<f64>>,
-    /// Re and Im of P(s) in elimination order, overwritten by its upper factor (row-major).
-    re: Vec<f64>,
-    im: Vec<f64>,
+    /// C̃, then Re and Im of P(s) in elimination order, overwritten by its upper factor
+    /// (row-major, n² each).
+    reals: Vec<f64>,
+    /// z (the current mode vector), C̃ z, w (right-hand side, then the solution), x (w in the
+    /// elimination order) and the inverse of each pivot (n each).
+    complex: Vec<Complex<f64>>,
     /// The elimination order: every mode but j, then j.
     order: Vec<usize>,
-    /// C̃ z.
-    cz: Vec<Complex<f64>>,
-    /// Right-hand side, then the solution.
-    w: Vec<Complex<f64>>,
-    /// `w` in the elimination order.
-    x: Vec<Complex<f64>>,
-    /// 1 / pivot k of the elimination (multiplications in the back substitution).
-    inverse: Vec<Complex<f64>>,
+}
+
+/// The workspace's buffers, borrowed apart.
+struct Split<'a> {
+    c: &'a [f64],
+    re: &'a mut [f64],
+    im: &'a mut [f64],
+    z: &'a mut [Complex<f64>],
+    cz: &'a mut [Complex<f64>],
+    w: &'a mut [Complex<f64>],
+    x: &'a mut [Complex<f64>],
+    inverse: &'a mut [Complex<f64>],
+    order: &'a mut [usize],
 }
 
 impl<const N: usize> Workspace<N> {
@@ -237,27 +252,56 @@ impl<const N: usize> Workspace<N> {
         crate::size::<N>(self.n)
     }
 
-    fn new(c: Vec<f64>, n: usize) -> Self {
+    /// The buffers with C̃ = ΦᵀCΦ computed.
+    fn new(damping: &DMatrix<f64>, phi: &[f64], n: usize) -> Self {
         let zero = Complex::new(0.0, 0.0);
+        let mut reals = vec![0.0; 3 * n * n];
+        let (c, scratch) = reals.split_at_mut(n * n);
+        modal_damping(damping, phi, n, c, scratch);
         Self {
             n,
-            c,
-            z: vec![zero; n],
-            re: vec![0.0; n * n],
-            im: vec![0.0; n * n],
+            reals,
+            complex: vec![zero; 5 * n],
             order: vec![0; n],
-            cz: vec![zero; n],
-            w: vec![zero; n],
-            x: vec![zero; n],
-            inverse: vec![zero; n],
+        }
+    }
+
+    /// C̃.
+    #[inline(always)]
+    fn c(&self) -> &[f64] {
+        let n = self.n();
+        &self.reals[..n * n]
+    }
+
+    /// Every buffer cut to its length (so that with a compile-time n the bounds are known).
+    #[inline(always)]
+    fn split(&mut self) -> Split<'_> {
+        let n = self.n();
+        let (c, rest) = self.reals[..3 * n * n].split_at_mut(n * n);
+        let (re, im) = rest.split_at_mut(n * n);
+        let (z, rest) = self.complex[..5 * n].split_at_mut(n);
+        let (cz, rest) = rest.split_at_mut(n);
+        let (w, rest) = rest.split_at_mut(n);
+        let (x, inverse) = rest.split_at_mut(n);
+        Split {
+            c,
+            re,
+            im,
+            z,
+            cz,
+            w,
+            x,
+            inverse,
+            order: &mut self.order[..n],
         }
     }
 
     /// cz = C̃ z.
     fn multiply(&mut self) {
         let n = self.n();
-        for (row, out) in self.c[..n * n].chunks_exact(n).zip(&mut self.cz[..n]) {
-            *out = sum(self.z[..n].iter().zip(row).map(|(v, c)| v * *c));
+        let Split { c, z, cz, .. } = self.split();
+        for (row, out) in c.chunks_exact(n).zip(cz.iter_mut()) {
+            *out = sum(z.iter().zip(row).map(|(v, c)| v * *c));
         }
     }
 
@@ -271,12 +315,17 @@ impl<const N: usize> Workspace<N> {
     /// is not finite.
     fn solve(&mut self, lambda: &[f64], s: Complex<f64>, j: usize) -> bool {
         let n = self.n();
-        // Every buffer cut to its length, so that with a compile-time n the bounds are known.
         let lambda = &lambda[..n];
-        let c = &self.c[..n * n];
-        let (re, im) = (&mut self.re[..n * n], &mut self.im[..n * n]);
-        let (order, w) = (&mut self.order[..n], &mut self.w[..n]);
-        let (x, inverses) = (&mut self.x[..n], &mut self.inverse[..n]);
+        let Split {
+            c,
+            re,
+            im,
+            w,
+            x,
+            inverse: inverses,
+            order,
+            ..
+        } = self.split();
         let s2 = s * s;
         // Row/column a of the permuted matrix is mode order[a]: all but j, then j.
         for (a, o) in order.iter_mut().enumerate() {
@@ -399,51 +448,62 @@ fn refine<const N: usize>(
 ) -> Option<Complex<f64>> {
     let n = work.n();
     let lambda = &lambda[..n];
-    let cjj = work.c[j * n + j];
-    let disc = lambda[j] - 0.25 * cjj * cjj;
-    if disc <= 0.0 {
-        return None;
-    }
-    let mut s = Complex::new(-0.5 * cjj, disc.sqrt());
-    // First-order start: z_k = −s c̃_kj / (s² + s c̃_kk + ω_k²), z_j = 1.
-    for (k, lk) in lambda.iter().enumerate() {
-        work.z[k] = if k == j {
-            Complex::new(1.0, 0.0)
-        } else {
-            -(s * work.c[k * n + j]) / (s * s + s * work.c[k * n + k] + lk)
-        };
-    }
+    let mut s = {
+        let Split { c, z, .. } = work.split();
+        let cjj = c[j * n + j];
+        let disc = lambda[j] - 0.25 * cjj * cjj;
+        if disc <= 0.0 {
+            return None;
+        }
+        let s = Complex::new(-0.5 * cjj, disc.sqrt());
+        // First-order start: z_k = −s c̃_kj / (s² + s c̃_kk + ω_k²), z_j = 1.
+        for (k, lk) in lambda.iter().enumerate() {
+            z[k] = if k == j {
+                Complex::new(1.0, 0.0)
+            } else {
+                -(s * c[k * n + j]) / (s * s + s * c[k * n + k] + lk)
+            };
+        }
+        s
+    };
     work.multiply();
-    s = quotient(&work.z[..n], &work.cz[..n], lambda, s);
     let largest = lambda.iter().copied().fold(0.0, f64::max);
-    if converged(&work.z[..n], &work.cz[..n], lambda, s, scale_c, largest) {
-        return Some(s);
+    {
+        let Split { z, cz, .. } = work.split();
+        s = quotient(z, cz, lambda, s);
+        if converged(z, cz, lambda, s, scale_c, largest) {
+            return Some(s);
+        }
     }
     for _ in 0..MAX_ITERATIONS {
-        // w = P'(s) z = 2 s z + C̃ z, then w ← P(s)⁻¹ w.
-        for ((w, zk), ck) in work.w[..n].iter_mut().zip(&work.z[..n]).zip(&work.cz[..n]) {
-            *w = zk * (s * 2.0) + ck;
+        {
+            // w = P'(s) z = 2 s z + C̃ z, then w ← P(s)⁻¹ w.
+            let Split { z, cz, w, .. } = work.split();
+            for ((w, zk), ck) in w.iter_mut().zip(z.iter()).zip(cz.iter()) {
+                *w = zk * (s * 2.0) + ck;
+            }
         }
         if !work.solve(lambda, s, j) {
             break;
         }
-        let (imax, _) = work.w[..n]
-            .iter()
-            .enumerate()
-            .fold((0, 0.0), |acc, (i, v)| {
+        {
+            let Split { z, w, .. } = work.split();
+            let (imax, _) = w.iter().enumerate().fold((0, 0.0), |acc, (i, v)| {
                 if v.norm_sqr() > acc.1 {
                     (i, v.norm_sqr())
                 } else {
                     acc
                 }
             });
-        let inverse = work.w[imax].inv();
-        for (zk, wk) in work.z[..n].iter_mut().zip(&work.w[..n]) {
-            *zk = wk * inverse;
+            let inverse = w[imax].inv();
+            for (zk, wk) in z.iter_mut().zip(w.iter()) {
+                *zk = wk * inverse;
+            }
         }
         work.multiply();
-        s = quotient(&work.z[..n], &work.cz[..n], lambda, s);
-        if converged(&work.z[..n], &work.cz[..n], lambda, s, scale_c, largest) {
+        let Split { z, cz, .. } = work.split();
+        s = quotient(z, cz, lambda, s);
+        if converged(z, cz, lambda, s, scale_c, largest) {
             return Some(s);
         }
     }
