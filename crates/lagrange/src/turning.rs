@@ -5,7 +5,7 @@
 //! whose parts are dual numbers in t for the time derivatives.
 
 use nalgebra::{DMatrix, DVector};
-use num_dual::{Dual64, DualNum, HyperDual};
+use num_dual::{Dual64, DualNum, HyperDual, HyperDual64};
 use roverdyn_kinematics::{BodyFrame, Layout};
 use roverdyn_model::{Platform, Tower};
 
@@ -155,6 +155,19 @@ impl TurningTower {
             lift(Dual64::new(state.azimuth[0], state.azimuth[1]).sin_cos()),
             lift(Dual64::new(state.elevation[0], state.elevation[1]).sin_cos()),
         ];
+        self.partial_with(&angles, trig, a, b)
+    }
+
+    /// The partial (a, b) of T_rot at q = q' = 0 for any inner scalar `T` of the hyper-dual
+    /// numbers (a dual number in t while slewing, f64 at rest), with the angles' sines and
+    /// cosines in `trig`.
+    fn partial_with<T: DualNum<Primitive = f64> + Copy>(
+        &self,
+        angles: &TowerAngles<HyperDual<T>>,
+        trig: [(HyperDual<T>, HyperDual<T>); 2],
+        a: usize,
+        b: usize,
+    ) -> HyperDual<T> {
         // The four local variables in a frame of their own.
         let local = BodyFrame {
             bounce: 0,
@@ -163,12 +176,39 @@ impl TurningTower {
             origin: [0.0; 3],
             carrier: None,
         };
-        let mut v = [Nested::from(0.0); 4];
-        v[a].eps1 = Dual64::from(1.0);
-        v[b].eps2 = Dual64::from(1.0);
-        let zero = Nested::from(0.0);
+        let zero = HyperDual::from(0.0);
+        let mut v = [zero; 4];
+        v[a].eps1 = T::one();
+        v[b].eps2 = T::one();
         let w = local.angular_velocity(&[zero, v[0], v[1]], &[zero, v[2], v[3]]);
-        rotational_energy_of_parts(&self.tower, w, trig, &angles)
+        rotational_energy_of_parts(&self.tower, w, trig, angles)
+    }
+
+    /// M with the tower at rest at azimuth ψ and elevation ϑ \[rad\]: the same matrix as
+    /// [`TurningTower::terms`]' `mass` for [`SlewState::at_rest`], from the three second
+    /// partials in (θ_w', φ_w') alone with real hyper-dual numbers (no time derivatives) —
+    /// what a modal map or a sweep over the angles needs.
+    #[must_use]
+    pub fn mass_at_rest(&self, azimuth: f64, elevation: f64) -> DMatrix<f64> {
+        let angles = TowerAngles {
+            azimuth: HyperDual64::from(azimuth),
+            elevation: HyperDual64::from(elevation),
+            azimuth_rate: HyperDual64::from(0.0),
+            elevation_rate: HyperDual64::from(0.0),
+        };
+        let lift = |(s, c): (f64, f64)| (HyperDual64::from(s), HyperDual64::from(c));
+        let trig = [lift(azimuth.sin_cos()), lift(elevation.sin_cos())];
+        let mut mass = self.constant_mass.clone();
+        let g = [self.frame.pitch, self.frame.roll];
+        for (a, b) in [(2, 2), (2, 3), (3, 3)] {
+            let m = self.partial_with(&angles, trig, a, b).eps1eps2;
+            let (i, j) = (g[a - 2], g[b - 2]);
+            mass[(i, j)] += m;
+            if i != j {
+                mass[(j, i)] += m;
+            }
+        }
+        mass
     }
 
     /// The time-varying terms' 2 × 2 block at the instant where the tower's motion is `state`
@@ -287,6 +327,18 @@ mod tests {
             assert!(rest.amax() <= 0.0);
         }
         assert!(t.load.amax() <= 0.0);
+    }
+
+    #[test]
+    fn mass_at_rest_is_the_terms_mass() {
+        let turning = TurningTower::new(&platform()).unwrap();
+        for k in 0..12 {
+            let (psi, theta) = (0.55 * f64::from(k) - 3.0, 0.13 * f64::from(k));
+            let fast = turning.mass_at_rest(psi, theta);
+            let full = turning.terms(&SlewState::at_rest(psi, theta)).mass;
+            assert_relative_eq!(fast, full, max_relative = 1e-15);
+            assert_eq!(fast, fast.transpose());
+        }
     }
 
     #[test]

@@ -438,7 +438,10 @@ pub fn simulate_slewing(
     match options.method {
         Method::Rk4 => {
             for t in slewing.slew.breakpoints() {
-                let mass = slewing.tower.terms(&slewing.state(t)).mass;
+                let state = slewing.state(t);
+                let mass = slewing
+                    .tower
+                    .mass_at_rest(state.azimuth[0], state.elevation[0]);
                 let frozen = system
                     .with_mass(mass)
                     .map_err(|_| ResponseError::NonFinite { t })?;

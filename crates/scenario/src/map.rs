@@ -4,7 +4,7 @@
 
 use std::fmt::Write as _;
 
-use roverdyn::lagrange::{SlewState, TurningTower};
+use roverdyn::lagrange::TurningTower;
 use roverdyn::modal::{ModalAnalysis, ModalOptions, Route};
 use roverdyn::prelude::*;
 
@@ -148,9 +148,8 @@ pub fn analyse(
     }
     // M at the angles: the constant part and the tower's rotational part (derived from the
     // parts' energy, as `modal` derives it; checked equal in roverdyn-lagrange's tests).
-    let state = SlewState::at_rest(azimuth.to_radians(), elevation.to_radians());
     let system = system
-        .with_mass(turning.terms(&state).mass)
+        .with_mass(turning.mass_at_rest(azimuth.to_radians(), elevation.to_radians()))
         .map_err(|e| at(e.to_string()))?;
     // The damped modes refined from the undamped ones (Schur when that declines): the same
     // numbers to ~1e-15, several times faster on a grid.

@@ -656,9 +656,7 @@ impl Sweep {
                 if !(az.is_finite() && el.is_finite()) {
                     return None;
                 }
-                let state =
-                    roverdyn::lagrange::SlewState::at_rest(az.to_radians(), el.to_radians());
-                Some(turning.terms(&state).mass)
+                Some(turning.mass_at_rest(az.to_radians(), el.to_radians()))
             }
             None => None,
         };
