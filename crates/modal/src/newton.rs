@@ -313,6 +313,8 @@ impl<const N: usize> Workspace<N> {
     /// wants. Without pivoting a poor pivot can cost digits; the caller's residual test then
     /// fails and the Schur route answers. `false` if a pivot is exactly zero or the solution
     /// is not finite.
+    // Kept out of line: the iteration around it compiles leaner (fewer instructions measured).
+    #[inline(never)]
     fn solve(&mut self, lambda: &[f64], s: Complex<f64>, j: usize) -> bool {
         let n = self.n();
         let lambda = &lambda[..n];
@@ -368,16 +370,14 @@ impl<const N: usize> Workspace<N> {
                 let factor = Complex::new(pivot_re[r], pivot_im[r]) * inverse;
                 let (fr, fi) = (factor.re, factor.im);
                 let offset = (r - k - 1) * n;
-                let row_re = &mut re_lower[offset + r..offset + n];
-                let row_im = &mut im_lower[offset + r..offset + n];
-                for (((tr, ti), sr), si) in row_re
-                    .iter_mut()
-                    .zip(row_im.iter_mut())
-                    .zip(&pivot_re[r..n])
-                    .zip(&pivot_im[r..n])
-                {
-                    *tr -= fr * sr - fi * si;
-                    *ti -= fr * si + fi * sr;
+                let len = n - r;
+                let row_re = &mut re_lower[offset + r..offset + r + len];
+                let row_im = &mut im_lower[offset + r..offset + r + len];
+                let (src_re, src_im) = (&pivot_re[r..r + len], &pivot_im[r..r + len]);
+                for b in 0..len {
+                    let (sr, si) = (src_re[b], src_im[b]);
+                    row_re[b] -= fr * sr - fi * si;
+                    row_im[b] -= fr * si + fi * sr;
                 }
                 x[r] -= factor * xk;
             }
