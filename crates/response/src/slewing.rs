@@ -224,7 +224,7 @@ impl Ltv {
         let eq = &*self.eq;
         let n = eq.n;
         let (mut next, first) = match at.take() {
-            Some(last) => (last, block.coordinates[0]),
+            Some(last) => (last, block.coordinates[0].min(block.coordinates[1])),
             None => (
                 At {
                     state,
