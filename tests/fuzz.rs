@@ -230,6 +230,18 @@ fn model(c: &mut Choices<'_>, files: &mut Vec<(String, String)>, tower: bool) ->
     "@/model.toml".into()
 }
 
+/// A limits file for `tune` and `report`: modal limits and a ride grid of two speeds (so that an
+/// optimisation's hundred checks stay quick), mutated or not.
+fn limits(c: &mut Choices<'_>) -> String {
+    let text = "min_separation = 0.05\nmin_damping = 0.1\n[ride]\nclass = \"C\"\n\
+                speed = [1.0, 1.5]\npoints = 2\nmax_lift_ratio = 1.1\n[static]\nmax_sag = 0.02\n";
+    if c.chance(60) {
+        mutate(text, c)
+    } else {
+        text.to_string()
+    }
+}
+
 fn build(c: &mut Choices<'_>) -> Case {
     let mut files = Vec::new();
     let mut args: Vec<String> = Vec::new();
@@ -237,7 +249,47 @@ fn build(c: &mut Choices<'_>) -> Case {
         args.push(flag.into());
         args.push(value);
     };
-    match c.below(15) {
+    // tune and report are slower than the rest (an optimisation, a whole page): one case in
+    // 150 each, so that `cargo test` meets about ten of each and a campaign thousands (not at
+    // 0: a run-out choice sequence reads zeros).
+    let command = match c.below(150) {
+        148 => 15,
+        149 => 16,
+        _ => c.below(15),
+    };
+    match command {
+        16 => {
+            args.push("report".into());
+            let tower = c.chance(50);
+            args.push(model(c, &mut files, tower));
+            if c.chance(50) {
+                files.push(("limits.toml".into(), limits(c)));
+                push(&mut args, "--limits", "@/limits.toml".into());
+            }
+            if c.chance(90) {
+                push(
+                    &mut args,
+                    "--output",
+                    c.pick(&["@/report.html", "@/missing/dir/report.html"])
+                        .into(),
+                );
+            }
+        }
+        15 => {
+            args.push("tune".into());
+            let tower = c.chance(50);
+            args.push(model(c, &mut files, tower));
+            files.push(("limits.toml".into(), limits(c)));
+            push(&mut args, "--limits", "@/limits.toml".into());
+            let free = std::fs::read_to_string(root().join("examples/free.toml"))
+                .expect("committed free parameters");
+            let free = if c.chance(60) { mutate(&free, c) } else { free };
+            files.push(("free.toml".into(), free));
+            push(&mut args, "--free", "@/free.toml".into());
+            if c.chance(90) {
+                push(&mut args, "--output", "@/tuned.toml".into());
+            }
+        }
         14 => {
             args.push("export".into());
             let tower = c.chance(50);
@@ -638,9 +690,11 @@ fn build(c: &mut Choices<'_>) -> Case {
 }
 
 /// Outcomes of the campaign by subcommand (modal, simulate, frf, map, comfort, check,
-/// sensitivity, sweep, export, other) and exit code
+/// sensitivity, sweep, export, tune, report, other) and exit code
 /// (0, 2), for the summary line.
-static COUNTS: [[AtomicUsize; 2]; 10] = [
+static COUNTS: [[AtomicUsize; 2]; 12] = [
+    [AtomicUsize::new(0), AtomicUsize::new(0)],
+    [AtomicUsize::new(0), AtomicUsize::new(0)],
     [AtomicUsize::new(0), AtomicUsize::new(0)],
     [AtomicUsize::new(0), AtomicUsize::new(0)],
     [AtomicUsize::new(0), AtomicUsize::new(0)],
@@ -664,10 +718,12 @@ fn count(case: &Case, code: u8) {
         "sensitivity",
         "sweep",
         "export",
+        "tune",
+        "report",
     ]
     .iter()
     .position(|c| case.args.first().is_some_and(|a| a == c))
-    .unwrap_or(9);
+    .unwrap_or(11);
     COUNTS[command][usize::from(code == 2)].fetch_add(1, Ordering::Relaxed);
 }
 
@@ -714,11 +770,15 @@ fn check(case: &Case, dir: &Path) -> Result<(), String> {
             outcome.stderr.lines().last().unwrap_or_default()
         );
     }
-    let is_check = case.args.first().is_some_and(|a| a == "check");
+    // `check` exits 1 when a limit fails and `tune` when no design passes, each with its
+    // report on stdout: held to exit 0's rules.
+    let is_check = case
+        .args
+        .first()
+        .is_some_and(|a| a == "check" || a == "tune");
     match outcome.code {
-        // `check` exits 1 when a limit fails, with its report on stdout: held to exit 0's rules.
         1 if is_check && outcome.stdout.is_empty() => {
-            return Err("check exit 1 without its report".into());
+            return Err("exit 1 without its report".into());
         }
         0 | 1 if outcome.code == 0 || is_check => {
             // A sweep's `error` column holds the model's messages ("got inf" is a message,
@@ -849,6 +909,8 @@ fn generated_inputs_keep_the_contract() {
         "sensitivity",
         "sweep",
         "export",
+        "tune",
+        "report",
         "other",
     ]
     .iter()
