@@ -59,7 +59,7 @@ pub struct TimeVaryingTerms {
 /// this block at [`TowerBlock::coordinates`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TowerBlock {
-    /// The global indices of θ_w and φ_w (ascending: pitch before roll).
+    /// The global indices of θ_w and φ_w, in that order.
     pub coordinates: [usize; 2],
     /// The tower's rotational inertia, added to the constant part of M.
     pub mass: [[f64; 2]; 2],

@@ -11,7 +11,7 @@ use crate::damped::{DampedMode, Regime};
 use crate::shapes::normalize;
 use crate::undamped::{ModalBasis, UndampedMode};
 
-/// Most iterations per mode (the iteration converges cubically; three or four are usual).
+/// Most iterations per mode (the iteration converges cubically; one or two are usual).
 const MAX_ITERATIONS: usize = 12;
 
 /// The damped modes by two-sided Rayleigh-quotient iteration on the quadratic eigenproblem in
