@@ -216,6 +216,15 @@ fn bad_inputs_exit_2_with_one_message_naming_file_and_key() {
             vec!["mass matrix is not positive definite"],
         ),
         (
+            "tiny_mass.toml",
+            GOOD.replace("mass = 144.0", "mass = 1e-300"),
+            vec![
+                "eigenvalue omega^2",
+                "the mass matrix is too badly scaled for double precision",
+                "1e-300 to 1.1e2",
+            ],
+        ),
+        (
             "negative_gravity.toml",
             format!("{GOOD}\n[environment]\ngravity = -9.81\n"),
             vec!["environment", "`gravity` must be >= 0"],

@@ -48,6 +48,25 @@ pub enum ModalError {
         /// The offending ω².
         value: f64,
     },
+    /// An undamped eigenvalue ω² came out non-positive because M or K is too badly scaled for
+    /// double precision: its diagonal entries span more than 1e15 (e.g. a 1e-300 kg body beside
+    /// inertias of tens of kg m²), so rounding swamps the smallest.
+    #[error(
+        "{route}: eigenvalue omega^2 = {value:e} rad^2/s^2 is not positive: the {matrix} matrix \
+         is too badly scaled for double precision (its diagonal spans {smallest:e} to {largest:e})"
+    )]
+    IllConditioned {
+        /// Which route.
+        route: &'static str,
+        /// The offending ω².
+        value: f64,
+        /// `"mass"` or `"stiffness"`.
+        matrix: &'static str,
+        /// The smallest and largest magnitudes on its diagonal (SI units of each coordinate).
+        smallest: f64,
+        /// See `smallest`.
+        largest: f64,
+    },
     /// An added matrix does not have the system's size.
     #[error("the {matrix} matrix must be {expected} x {expected}, got {rows} x {cols}")]
     Shape {
@@ -73,4 +92,38 @@ pub enum ModalError {
         /// |Σ ln|s| − ln|det K̃||.
         det_error: f64,
     },
+}
+
+/// The error for a non-positive undamped eigenvalue `value` of `route`: [`ModalError::IllConditioned`]
+/// naming M or K when one of their diagonals spans more than 1e15 (the likely cause), else
+/// [`ModalError::NonPositiveEigenvalue`]. The diagonals are given as iterators of entries.
+pub(crate) fn non_positive_eigenvalue(
+    route: &'static str,
+    value: f64,
+    mass: impl Iterator<Item = f64>,
+    stiffness: impl Iterator<Item = f64>,
+) -> ModalError {
+    let span = |d: &mut dyn Iterator<Item = f64>| {
+        d.map(f64::abs)
+            .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
+                (lo.min(v), hi.max(v))
+            })
+    };
+    let mut mass = mass;
+    let mut stiffness = stiffness;
+    for (matrix, (smallest, largest)) in [
+        ("mass", span(&mut mass)),
+        ("stiffness", span(&mut stiffness)),
+    ] {
+        if largest > 1e15 * smallest {
+            return ModalError::IllConditioned {
+                route,
+                value,
+                matrix,
+                smallest,
+                largest,
+            };
+        }
+    }
+    ModalError::NonPositiveEigenvalue { route, value }
 }

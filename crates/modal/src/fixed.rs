@@ -153,10 +153,12 @@ impl System3 {
         for (slot, &j) in out.iter_mut().zip(&order) {
             let lambda = eig.eigenvalues[j];
             if lambda <= 0.0 {
-                return Err(ModalError::NonPositiveEigenvalue {
-                    route: "fixed-size symmetric eigenproblem",
-                    value: lambda,
-                });
+                return Err(crate::error::non_positive_eigenvalue(
+                    "fixed-size symmetric eigenproblem",
+                    lambda,
+                    self.mass.diagonal().iter().copied(),
+                    self.stiffness.diagonal().iter().copied(),
+                ));
             }
             let phi = l_inv.transpose() * eig.eigenvectors.column(j);
             *slot = self.undamped_mode(lambda, &phi, options);

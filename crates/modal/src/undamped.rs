@@ -102,10 +102,12 @@ impl ModalBasis {
         let n = system.dof();
         let (lambda, mut phi) = symmetric_pairs(|| reduced_rows(l, system.stiffness(), true), n);
         if let Some(value) = lambda.iter().copied().find(|v| *v <= 0.0) {
-            return Err(ModalError::NonPositiveEigenvalue {
-                route: "symmetric eigenproblem",
+            return Err(crate::error::non_positive_eigenvalue(
+                "symmetric eigenproblem",
                 value,
-            });
+                system.mass().diagonal().iter().copied(),
+                system.stiffness().diagonal().iter().copied(),
+            ));
         }
         // φ = L⁻ᵀ v by back substitution, mode by mode in place; column i of L (contiguous) is
         // row i of Lᵀ.
