@@ -1095,7 +1095,7 @@ fn simulate_slewing_tower_writes_angles_and_drive_work() {
         ),
         (
             vec!["--slew", "azimuth_deg=0:1e300", "--slew-duration", "1e-300"],
-            "the solution became non-finite at t = 0 s",
+            "`slew-duration` must be long enough for the slew's angles",
         ),
     ] {
         let mut all = vec!["simulate", "examples/tower.toml", "--duration", "1"];

@@ -195,7 +195,8 @@ mod slewing {
         Method, SimulationOptions, Slewing, energy_slewing, simulate_slewing,
     };
 
-    fn run(method: Method, slew: &Slew, duration: f64) -> (roverdyn::response::Response, f64) {
+    /// The tower model slewing on a smooth road.
+    fn simulate(slew: &Slew, options: &SimulationOptions) -> roverdyn::response::Response {
         let p = tower_model();
         let system = p.linear_system().unwrap();
         let tower = TurningTower::new(&p).unwrap();
@@ -203,6 +204,11 @@ mod slewing {
             tower: &tower,
             slew,
         };
+        simulate_slewing(&system, &slewing, &SmoothRoad { suspensions: 6 }, options).unwrap()
+    }
+
+    /// A run at 1 kHz (rtol 1e-10) and its worst energy balance relative to the drive work.
+    fn run(method: Method, slew: &Slew, duration: f64) -> (roverdyn::response::Response, f64) {
         let options = SimulationOptions {
             duration,
             dt: 1e-3,
@@ -211,8 +217,14 @@ mod slewing {
             atol: 1e-13,
             ..SimulationOptions::default()
         };
-        let r =
-            simulate_slewing(&system, &slewing, &SmoothRoad { suspensions: 6 }, &options).unwrap();
+        let r = simulate(slew, &options);
+        let p = tower_model();
+        let system = p.linear_system().unwrap();
+        let tower = TurningTower::new(&p).unwrap();
+        let slewing = Slewing {
+            tower: &tower,
+            slew,
+        };
         let e = energy_slewing(&system, &Layout::of(&p), &r, &slewing).unwrap();
         let drive = e.drive_work.iter().map(|w| w.abs()).fold(0.0, f64::max);
         let worst = (0..r.len()).map(|k| e.balance(k).abs()).fold(0.0, f64::max);
@@ -251,14 +263,7 @@ mod slewing {
         // Δt = 0.1 ms: truncation (ω Δt)²/6 ≈ 5e-5 for the fastest mode, 169 rad/s; the two
         // samples beside the slew's ends are left out, where the jerk jumps and the difference
         // is only first order). Measured: 1.0e-5 of the peak.
-        let p = tower_model();
-        let system = p.linear_system().unwrap();
-        let tower = TurningTower::new(&p).unwrap();
         let slew = Slew::new((0.0, 1.6), (0.0, 0.5), 0.02, 0.25).unwrap();
-        let slewing = Slewing {
-            tower: &tower,
-            slew: &slew,
-        };
         let options = SimulationOptions {
             duration: 0.3,
             dt: 1e-4,
@@ -267,8 +272,7 @@ mod slewing {
             atol: 1e-14,
             ..SimulationOptions::default()
         };
-        let r =
-            simulate_slewing(&system, &slewing, &SmoothRoad { suspensions: 6 }, &options).unwrap();
+        let r = simulate(&slew, &options);
         let copy = r.clone();
         let (mut worst, mut peak) = (0.0f64, 0.0f64);
         for k in 1..r.len() - 1 {

@@ -22,8 +22,9 @@ impl Slew {
     /// angle still), beginning at `start` ≥ 0 \[s\] and lasting `duration` > 0 \[s\].
     ///
     /// # Errors
-    /// [`ExcitationError::OutOfRange`] for a non-finite angle, a negative or non-finite start
-    /// or a non-positive duration.
+    /// [`ExcitationError::OutOfRange`] for a non-finite angle, a negative or non-finite start,
+    /// a non-positive duration, or one so short for the angles that the peak rate squared or
+    /// the peak acceleration overflows.
     ///
     /// # Example
     /// ```
@@ -66,6 +67,21 @@ impl Slew {
                 requirement: "> 0 s",
                 value: duration,
             });
+        }
+        // The quintic's peak rate is 15/8 Δ/T and its peak acceleration 10/√3 Δ/T²; the
+        // equations square the rate, so both must stay finite (a 1e-300 s slew, or 1e300° in
+        // a second, would make the run non-finite at its first step).
+        for delta in [azimuth.1 - azimuth.0, elevation.1 - elevation.0] {
+            let rate = 15.0 / 8.0 * delta.abs() / duration;
+            let acceleration = 10.0 / 3f64.sqrt() * delta.abs() / (duration * duration);
+            if !((rate * rate).is_finite() && acceleration.is_finite()) {
+                return Err(ExcitationError::OutOfRange {
+                    key: "slew-duration",
+                    requirement: "long enough for the slew's angles that its peak rate squared \
+                                  and peak acceleration stay finite",
+                    value: duration,
+                });
+            }
         }
         Ok(Self {
             azimuth,
@@ -113,6 +129,17 @@ impl Slew {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_slew_whose_rates_overflow_is_refused() {
+        let quarter = std::f64::consts::FRAC_PI_2;
+        for (azimuth, duration) in [((0.0, quarter), 1e-300), ((0.0, 1e300), 1.0)] {
+            let e = Slew::new(azimuth, (0.0, 0.0), 0.0, duration).unwrap_err();
+            assert!(e.to_string().contains("slew-duration"), "{e}");
+        }
+        // Fast but finite is accepted.
+        assert!(Slew::new((0.0, quarter), (0.0, 0.0), 0.0, 1e-6).is_ok());
+    }
     use approx::assert_relative_eq;
 
     /// A central difference, the independent check of the analytic rates.
