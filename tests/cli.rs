@@ -225,6 +225,16 @@ fn bad_inputs_exit_2_with_one_message_naming_file_and_key() {
             ],
         ),
         (
+            "tiny_negative_mass.toml",
+            GOOD.replace("mass = 144.0", "mass = -1e-300"),
+            vec!["body: `mass` must be > 0, got -1e-300 kg"],
+        ),
+        (
+            "huge_negative_stiffness.toml",
+            GOOD.replacen("stiffness = 40000.0", "stiffness = -3.5e200", 1),
+            vec!["`stiffness` must be > 0, got -3.5e200 N/m"],
+        ),
+        (
             "negative_gravity.toml",
             format!("{GOOD}\n[environment]\ngravity = -9.81\n"),
             vec!["environment", "`gravity` must be >= 0"],
@@ -1229,6 +1239,31 @@ fn extreme_flags_and_usage_errors_are_one_line_errors() {
             vec!["modal"],
             "the following required arguments were not provided: <MODEL> (see --help)",
         ),
+        // Extreme values are written in scientific notation, not as 300 digits.
+        (
+            vec!["simulate", "examples/paper.toml", "--duration", "1e-310"],
+            "`duration` = 1e-310 s must be a whole multiple of `dt` = 0.001 s",
+        ),
+        (
+            vec!["simulate", "examples/paper.toml", "--dt", "1e300"],
+            "`dt` = 1e300 s",
+        ),
+        // A sweep whose range overflows the ratio to/from, and one beyond ω²‖M‖'s range.
+        (
+            vec![
+                "frf",
+                "examples/paper.toml",
+                "--from",
+                "1e-300",
+                "--to",
+                "1e300",
+            ],
+            "rad/s is beyond floating-point range for this model",
+        ),
+        (
+            vec!["frf", "examples/tower.toml", "--from", "1", "--to", "1e200"],
+            "omega = 1.1927193611970181e153 rad/s is beyond floating-point range",
+        ),
     ] {
         let out = roverdyn(&args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");
@@ -1237,6 +1272,8 @@ fn extreme_flags_and_usage_errors_are_one_line_errors() {
         assert!(msg.contains(needle), "{args:?}: {msg}");
         assert_eq!(msg.trim_end().lines().count(), 1, "{args:?}: {msg}");
         assert!(!msg.contains("panicked"), "{args:?}: {msg}");
+        assert!(!msg.contains("NaN"), "{args:?}: {msg}");
+        assert!(msg.len() < 300, "{args:?}: {msg}");
     }
 }
 

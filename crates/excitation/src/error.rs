@@ -7,7 +7,7 @@ use std::path::PathBuf;
 #[non_exhaustive]
 pub enum ExcitationError {
     /// A per-suspension parameter is NaN or infinite.
-    #[error("suspension {suspension}: `{key}` must be finite, got {value}")]
+    #[error("suspension {suspension}: `{key}` must be finite, got {value}", value = roverdyn_num::num(.value))]
     NotFinite {
         /// 1-based suspension index.
         suspension: usize,
@@ -17,7 +17,7 @@ pub enum ExcitationError {
         value: f64,
     },
     /// A harmonic input's circular frequency is negative.
-    #[error("suspension {suspension}: `omega` must be >= 0, got {value} rad/s")]
+    #[error("suspension {suspension}: `omega` must be >= 0, got {value} rad/s", value = roverdyn_num::num(.value))]
     NegativeFrequency {
         /// 1-based suspension index.
         suspension: usize,
@@ -25,7 +25,7 @@ pub enum ExcitationError {
         value: f64,
     },
     /// A road parameter is out of its range.
-    #[error("`{key}` must be {requirement}, got {value}")]
+    #[error("`{key}` must be {requirement}, got {value}", value = roverdyn_num::num(.value))]
     OutOfRange {
         /// The parameter's key.
         key: &'static str,
@@ -49,7 +49,7 @@ pub enum ExcitationError {
     },
     /// A measured profile does not cover the ground the suspensions travel over.
     #[error(
-        "the road profile covers {start} m to {end} m, but the run reads it from {needed_start} m to {needed_end} m"
+        "the road profile covers {start} m to {end} m, but the run reads it from {needed_start} m to {needed_end} m", start = roverdyn_num::num(.start), end = roverdyn_num::num(.end), needed_start = roverdyn_num::num(.needed_start), needed_end = roverdyn_num::num(.needed_end)
     )]
     ProfileTooShort {
         /// First distance of the profile.

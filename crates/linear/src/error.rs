@@ -19,7 +19,7 @@ pub enum LinearError {
         cols: usize,
     },
     /// A matrix entry is NaN or infinite.
-    #[error("{matrix}[{row}, {col}] must be finite, got {value}")]
+    #[error("{matrix}[{row}, {col}] must be finite, got {value}", value = roverdyn_num::num(.value))]
     NotFinite {
         /// Which matrix.
         matrix: &'static str,

@@ -58,7 +58,7 @@ impl fmt::Display for Part {
 #[non_exhaustive]
 pub enum ModelError {
     /// A value is NaN or infinite.
-    #[error("{part}: `{key}` must be finite, got {value}")]
+    #[error("{part}: `{key}` must be finite, got {value}", value = roverdyn_num::num(.value))]
     NotFinite {
         /// Where the value sits.
         part: Part,
@@ -68,7 +68,7 @@ pub enum ModelError {
         value: f64,
     },
     /// A value that must be strictly positive is not.
-    #[error("{part}: `{key}` must be > 0, got {value} {unit}")]
+    #[error("{part}: `{key}` must be > 0, got {value} {unit}", value = roverdyn_num::num(.value))]
     NotPositive {
         /// Where the value sits.
         part: Part,
@@ -80,7 +80,7 @@ pub enum ModelError {
         unit: &'static str,
     },
     /// A value that must be non-negative is negative.
-    #[error("{part}: `{key}` must be >= 0, got {value} {unit}")]
+    #[error("{part}: `{key}` must be >= 0, got {value} {unit}", value = roverdyn_num::num(.value))]
     Negative {
         /// Where the value sits.
         part: Part,
@@ -93,7 +93,7 @@ pub enum ModelError {
     },
     /// The rotational inertia block `[[I_z, -p], [-p, I_x]]` is not positive definite.
     #[error(
-        "body: mass matrix is not positive definite: roll_inertia * pitch_inertia = {product_of_inertias} kg^2 m^4 must exceed roll_pitch_product^2 = {product_squared} kg^2 m^4"
+        "body: mass matrix is not positive definite: roll_inertia * pitch_inertia = {product_of_inertias} kg^2 m^4 must exceed roll_pitch_product^2 = {product_squared} kg^2 m^4", product_of_inertias = roverdyn_num::num(.product_of_inertias), product_squared = roverdyn_num::num(.product_squared)
     )]
     MassMatrixNotPositiveDefinite {
         /// I_x I_z.

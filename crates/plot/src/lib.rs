@@ -48,7 +48,7 @@ pub enum PlotError {
     Svg(String),
     /// The figure is too large (or empty) to render.
     #[error(
-        "a {width} × {height} px figure cannot be rendered as PNG (at most {MAX_PNG_SIDE} px a side)"
+        "a {width} × {height} px figure cannot be rendered as PNG (at most {MAX_PNG_SIDE} px a side)", width = roverdyn_num::num(.width), height = roverdyn_num::num(.height)
     )]
     Size {
         /// Width \[px\].

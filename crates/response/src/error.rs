@@ -5,7 +5,7 @@
 #[non_exhaustive]
 pub enum ResponseError {
     /// A setting that must be finite and positive is not.
-    #[error("`{key}` must be finite and > 0, got {value}")]
+    #[error("`{key}` must be finite and > 0, got {value}", value = roverdyn_num::num(.value))]
     NotPositive {
         /// The setting.
         key: &'static str,
@@ -14,7 +14,7 @@ pub enum ResponseError {
     },
     /// The duration is not a whole number of output intervals.
     #[error(
-        "`duration` = {duration} s must be a whole multiple of `dt` = {dt} s (samples run from 0 to the duration)"
+        "`duration` = {duration} s must be a whole multiple of `dt` = {dt} s (samples run from 0 to the duration)", duration = roverdyn_num::num(.duration), dt = roverdyn_num::num(.dt)
     )]
     NotMultiple {
         /// The duration.
@@ -42,7 +42,7 @@ pub enum ResponseError {
     },
     /// A fixed-step explicit method would be unstable.
     #[error(
-        "{method}: time step dt = {dt} s exceeds the stability limit {limit:.6e} s of the stiffest mode (|s| = {eigenvalue:.6} 1/s)"
+        "{method}: time step dt = {dt} s exceeds the stability limit {limit:.6e} s of the stiffest mode (|s| = {eigenvalue:.6} 1/s)", dt = roverdyn_num::num(.dt)
     )]
     StabilityLimit {
         /// The method.
@@ -56,7 +56,7 @@ pub enum ResponseError {
     },
     /// The adaptive method's step fell below its minimum.
     #[error(
-        "dopri5: step size fell to {step:e} s at t = {t} s; the tolerances rtol = {rtol:e}, atol = {atol:e} cannot be met"
+        "dopri5: step size fell to {step:e} s at t = {t} s; the tolerances rtol = {rtol:e}, atol = {atol:e} cannot be met", t = roverdyn_num::num(.t)
     )]
     StepTooSmall {
         /// Time of failure.
@@ -71,7 +71,7 @@ pub enum ResponseError {
     /// dopri5 needed more steps than a run of this many samples may take (tolerances too tight
     /// for double precision, or an excitation faster than the output can follow).
     #[error(
-        "dopri5 took more than {limit} steps by t = {t} s for {samples} output intervals: the tolerances rtol = {rtol:e}, atol = {atol:e} or the excitation ask for more work than a run may take; loosen them or use --method exact"
+        "dopri5 took more than {limit} steps by t = {t} s for {samples} output intervals: the tolerances rtol = {rtol:e}, atol = {atol:e} or the excitation ask for more work than a run may take; loosen them or use --method exact", t = roverdyn_num::num(.t)
     )]
     TooManySteps {
         /// Time reached.
@@ -87,7 +87,7 @@ pub enum ResponseError {
     },
     /// A frequency sweep's settings are invalid.
     #[error(
-        "frequency range must satisfy 0 < from < to and points >= 2, got from = {from}, to = {to}, points = {points}"
+        "frequency range must satisfy 0 < from < to and points >= 2, got from = {from}, to = {to}, points = {points}", from = roverdyn_num::num(.from), to = roverdyn_num::num(.to)
     )]
     BadFrequencyRange {
         /// Lowest frequency.
@@ -106,9 +106,15 @@ pub enum ResponseError {
         max: usize,
     },
     /// Z(ω) = K − ω²M + iωC is singular (to rounding) at a frequency of the sweep.
-    #[error("the dynamic stiffness K - omega^2 M + i omega C is singular at omega = {omega} rad/s")]
+    #[error("the dynamic stiffness K - omega^2 M + i omega C is singular at omega = {omega} rad/s", omega = roverdyn_num::num(.omega))]
     SingularImpedance {
         /// The frequency \[rad/s\].
+        omega: f64,
+    },
+    /// A frequency so high that ‖K‖ + ω²‖M‖ + ω‖C‖ overflows: Z(ω) cannot be formed.
+    #[error("omega = {omega} rad/s is beyond floating-point range for this model (omega^2 times the largest mass entry overflows); use a lower --to", omega = roverdyn_num::num(.omega))]
+    FrequencyBeyondRange {
+        /// The first such frequency of the sweep \[rad/s\].
         omega: f64,
     },
     /// A run whose samples would not fit the memory budget.
@@ -147,7 +153,7 @@ pub enum ResponseError {
     #[error(transparent)]
     Road(#[from] roverdyn_excitation::ExcitationError),
     /// The solution became non-finite.
-    #[error("the solution became non-finite at t = {t} s")]
+    #[error("the solution became non-finite at t = {t} s", t = roverdyn_num::num(.t))]
     NonFinite {
         /// Time.
         t: f64,
@@ -159,7 +165,7 @@ pub enum ResponseError {
     ExactWhileSlewing,
     /// A fixed step too long to follow the slew's motion.
     #[error(
-        "{method} with dt = {dt} s would step over the {slew} s slew: it needs dt <= slew duration / {steps}; use a smaller dt or dopri5"
+        "{method} with dt = {dt} s would step over the {slew} s slew: it needs dt <= slew duration / {steps}; use a smaller dt or dopri5", dt = roverdyn_num::num(.dt), slew = roverdyn_num::num(.slew), steps = roverdyn_num::num(.steps)
     )]
     SlewNotResolved {
         /// The method.

@@ -78,10 +78,20 @@ pub fn log_frequencies(from: f64, to: f64, points: usize) -> Result<Vec<f64>, Re
             max: MAX_FREQUENCIES,
         });
     }
-    let ratio = (to / from).ln() / (points - 1) as f64;
-    Ok((0..points)
-        .map(|k| from * (ratio * k as f64).exp())
-        .collect())
+    let span = to / from;
+    let last = (points - 1) as f64;
+    if span.is_finite() {
+        let ratio = span.ln() / last;
+        Ok((0..points)
+            .map(|k| from * (ratio * k as f64).exp())
+            .collect())
+    } else {
+        // The ratio itself overflows (1e-300 to 1e300): the logarithms apart.
+        let (low, ratio) = (from.ln(), (to.ln() - from.ln()) / last);
+        Ok((0..points)
+            .map(|k| (low + ratio * k as f64).exp())
+            .collect())
+    }
 }
 
 /// H(ω) for each pattern (outer) and frequency (inner): one n-vector of complex amplitudes
@@ -92,6 +102,7 @@ pub fn log_frequencies(from: f64, to: f64, points: usize) -> Result<Vec<f64>, Re
 ///
 /// # Errors
 /// [`ResponseError::InputCount`] for a pattern of the wrong length,
+/// [`ResponseError::FrequencyBeyondRange`] for an ω at which ω²‖M‖ overflows,
 /// [`ResponseError::SingularImpedance`] naming the first ω where Z(ω) cannot be solved or H
 /// is not finite (an undamped system exactly at a natural frequency).
 pub fn frequency_response(
@@ -108,6 +119,15 @@ pub fn frequency_response(
         });
     }
     let (m, c, k) = (system.mass(), system.damping(), system.stiffness());
+    // ‖K‖ + ω²‖M‖ + ω‖C‖ must be a number: beyond that, Z(ω) is not singular but unrepresentable.
+    let largest = |a: &DMatrix<f64>| a.iter().fold(0.0_f64, |acc, v| acc.max(v.abs()));
+    let (k_max, m_max, c_max) = (largest(k), largest(m), largest(c));
+    if let Some(&w) = omegas
+        .iter()
+        .find(|w| !(k_max + **w * **w * m_max + **w * c_max).is_finite())
+    {
+        return Err(ResponseError::FrequencyBeyondRange { omega: w });
+    }
     // Per pattern: f_u = B_u p and f_v = B_v p (the load is f_u + iω f_v).
     let loads: Vec<(DVector<f64>, DVector<f64>)> = patterns
         .iter()
@@ -129,9 +149,6 @@ pub fn frequency_response(
             ]
         };
         let (m, c, k) = (e(m), e(c), e(k));
-        let largest =
-            |a: &[[f64; 3]; 3]| a.iter().flatten().fold(0.0_f64, |acc, v| acc.max(v.abs()));
-        let (k_max, m_max, c_max) = (largest(&k), largest(&m), largest(&c));
         for &w in omegas {
             // Z and the load are scaled alike by 1 / (‖K‖ + ω²‖M‖ + ω‖C‖), so that the cofactors
             // cannot overflow for any units (H is unchanged).

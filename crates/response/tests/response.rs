@@ -666,3 +666,35 @@ fn measured_profiles_from_data_and_their_coverage() {
     assert!(MeasuredProfile::new(vec![0.0, 1.0], vec![0.0, f64::NAN]).is_err());
     assert!(MeasuredProfile::new(vec![0.0, 1.0], vec![0.0]).is_err());
 }
+
+#[test]
+fn a_frequency_grid_spanning_the_whole_range_of_f64_is_finite_and_ends_at_its_bounds() {
+    // to / from overflows here; the grid is taken between the logarithms instead.
+    let grid = frf::log_frequencies(1e-300, 1e300, 601).expect("a valid range");
+    assert!(grid.iter().all(|w| w.is_finite() && *w > 0.0));
+    assert!(grid.windows(2).all(|p| p[1] > p[0]));
+    assert!((grid[0] / 1e-300 - 1.0).abs() < 1e-12, "{}", grid[0]);
+    assert!((grid[600] / 1e300 - 1.0).abs() < 1e-12, "{}", grid[600]);
+    // One decade per point: the 300th point is 1 to within rounding.
+    assert!((grid[300] - 1.0).abs() < 1e-12, "{}", grid[300]);
+    // An ordinary range keeps the ratio form, point for point.
+    let ordinary = frf::log_frequencies(0.1, 100.0, 4).expect("a valid range");
+    let ratio = 1000f64.ln() / 3.0;
+    for (k, w) in ordinary.iter().enumerate() {
+        assert_eq!(w.to_bits(), (0.1 * (ratio * k as f64).exp()).to_bits());
+    }
+}
+
+#[test]
+fn a_frequency_beyond_the_range_of_omega_squared_m_is_named_not_called_singular() {
+    let (_, system) = paper();
+    let pattern = vec![1.0; system.road_displacement_input().ncols()];
+    // ω² · 144 kg overflows above ≈ 1.1e153 rad/s.
+    let omegas = [10.0, 1e150, 1e154, 1e160];
+    match frequency_response(&system, &[pattern], &omegas) {
+        Err(ResponseError::FrequencyBeyondRange { omega }) => {
+            assert_eq!(omega.to_bits(), 1e154f64.to_bits())
+        }
+        other => panic!("expected FrequencyBeyondRange, got {other:?}"),
+    }
+}

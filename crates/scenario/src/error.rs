@@ -52,7 +52,7 @@ pub enum ScenarioError {
         what: String,
     },
     /// A number that must be finite is not.
-    #[error("{place} must be finite, got {value}")]
+    #[error("{place} must be finite, got {value}", value = roverdyn_num::num(.value))]
     NotFinite {
         /// Where.
         place: Place,
@@ -186,7 +186,7 @@ pub enum ScenarioError {
     Response(#[from] roverdyn::response::ResponseError),
     /// A derived output (force, energy, angle) overflows double precision.
     #[error(
-        "at t = {t} s a derived output (force, energy or angle) is {value}: the response's magnitude overflows double precision; scale the excitation or the model"
+        "at t = {t} s a derived output (force, energy or angle) is {value}: the response's magnitude overflows double precision; scale the excitation or the model", t = roverdyn_num::num(.t), value = roverdyn_num::num(.value)
     )]
     Overflow {
         /// Time of the sample \[s\].
@@ -203,7 +203,7 @@ pub enum ScenarioError {
         what: String,
     },
     /// The analysis failed at a point of a modal map.
-    #[error("at azimuth {azimuth} deg, elevation {elevation} deg: {message}")]
+    #[error("at azimuth {azimuth} deg, elevation {elevation} deg: {message}", azimuth = roverdyn_num::num(.azimuth), elevation = roverdyn_num::num(.elevation))]
     GridPoint {
         /// ψ \[deg\].
         azimuth: f64,
