@@ -31,7 +31,10 @@ const MAX_ITERATIONS: usize = 12;
 /// another mode's root) and the caller uses the Schur route.
 ///
 /// The code is compiled once per size from 2 to 12 coordinates (the loops unrolled, the
-/// buffers' lengths known) and once for any size.
+/// buffers' lengths known), where all modes iterate in lock-step, each step's arithmetic
+/// running over the modes at once (vectorized; a converged mode rides along and is left
+/// alone), and once for any size, mode by mode. Both do the same operations per mode in the
+/// same order, so they give the same bits.
 #[must_use]
 pub fn damped_modes_newton(
     system: &LinearSystem,
@@ -101,7 +104,8 @@ pub(crate) struct Roots {
 
 /// The iteration and its acceptance tests of [`damped_modes_newton`] for the damping matrix,
 /// the mass-normalized modes Φ by rows and λ = ω²; compiled once per size from 2 to 12
-/// coordinates (the loops unrolled, the buffers' lengths known) and once for any size.
+/// coordinates (the loops unrolled, the buffers' lengths known, the modes in lock-step) and
+/// once for any size (mode by mode).
 pub(crate) fn damped_roots(
     damping: &DMatrix<f64>,
     phi: &[f64],
@@ -112,16 +116,17 @@ pub(crate) fn damped_roots(
     macro_rules! sized {
         ($($n:literal)*) => {
             match lambda.len() {
-                $($n => roots::<$n>(damping, phi, lambda, options, vectors),)*
-                _ => roots::<0>(damping, phi, lambda, options, vectors),
+                $($n => roots::<$n, $n>(damping, phi, lambda, options, vectors),)*
+                _ => roots::<0, 1>(damping, phi, lambda, options, vectors),
             }
         };
     }
     sized!(2 3 4 5 6 7 8 9 10 11 12)
 }
 
-/// [`damped_roots`] for `N` coordinates (0: any number).
-fn roots<const N: usize>(
+/// [`damped_roots`] for `N` coordinates (0: any number), `L` modes at a time (N, or 1 for any
+/// number).
+fn roots<const N: usize, const L: usize>(
     damping: &DMatrix<f64>,
     phi: &[f64],
     lambda: &[f64],
@@ -133,23 +138,34 @@ fn roots<const N: usize>(
         return None;
     }
     let lambda = &lambda[..n];
-    let mut work = Workspace::<N>::new(damping, phi, n);
-    let scale_c = work.c().iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let mut group = Group::<N, L>::new(damping, phi, n);
+    let scale_c = group.c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let mut roots: Vec<Complex<f64>> = Vec::with_capacity(n);
     let mut vectors: Vec<Complex<f64>> = Vec::with_capacity(if keep_vectors { n * n } else { 0 });
-    for j in 0..n {
-        let s = refine(lambda, j, scale_c, &mut work)?;
-        // Clearly complex: Im s > τ |s| (squared; an overflowing |s|² declines too).
-        let tolerance = options.critical_tolerance;
-        if s.im <= 0.0 || s.im * s.im <= tolerance * tolerance * s.norm_sqr() {
-            return None;
-        }
-        roots.push(s);
-        if keep_vectors {
-            // The shape in the original coordinates, q = Φ z.
-            let z = &*work.split().z;
-            for i in 0..n {
-                vectors.push(sum(z.iter().enumerate().map(|(k, zk)| zk * phi[k * n + i])));
+    if n % L != 0 {
+        return None;
+    }
+    for first in (0..n).step_by(L) {
+        group.refine(lambda, first, scale_c)?;
+        for lane in 0..L {
+            let s = group.complex[lane];
+            // Clearly complex: Im s > τ |s| (squared; an overflowing |s|² declines too).
+            let tolerance = options.critical_tolerance;
+            if s.im <= 0.0 || s.im * s.im <= tolerance * tolerance * s.norm_sqr() {
+                return None;
+            }
+            roots.push(s);
+            if keep_vectors {
+                // The shape in the original coordinates, q = Φ z = Σ_k z_k φ_k.
+                let start = vectors.len();
+                vectors.resize(start + n, Complex::new(0.0, 0.0));
+                let q = &mut vectors[start..start + n];
+                for (k, row) in phi.chunks_exact(n).enumerate() {
+                    let zk = group.z(lane, k);
+                    for (qi, p) in q.iter_mut().zip(row) {
+                        *qi += zk * *p;
+                    }
+                }
             }
         }
     }
@@ -164,7 +180,7 @@ fn roots<const N: usize>(
     }
     let trace: f64 = roots.iter().map(|s| 2.0 * s.re).sum();
     let magnitude: f64 = roots.iter().map(|s| 2.0 * s.norm_sqr().sqrt()).sum();
-    let c_trace: f64 = (0..n).map(|k| work.c()[k * n + k]).sum();
+    let c_trace: f64 = (0..n).map(|k| group.c[k * n + k]).sum();
     if (trace + c_trace).abs() > 1e-10 * magnitude.max(f64::MIN_POSITIVE) {
         return None;
     }
@@ -220,33 +236,92 @@ fn modal_damping(damping: &DMatrix<f64>, phi: &[f64], n: usize, c: &mut [f64], t
     }
 }
 
-/// Buffers of the iteration for `N` coordinates (0: `n`), in three allocations per analysis.
-struct Workspace<const N: usize> {
+/// Row/column `a` of mode `j`'s elimination order (every mode but j, then j).
+#[inline(always)]
+fn order(a: usize, j: usize, n: usize) -> usize {
+    if a + 1 == n {
+        j
+    } else if a < j {
+        a
+    } else {
+        a + 1
+    }
+}
+
+/// One number per lane.
+type Lane<const L: usize> = [f64; L];
+
+/// The iteration's state for a group of `L` modes (lanes) iterated in lock-step: all `N` for
+/// a compiled size (the inner loops run over the lanes, the same operations on independent
+/// data, which vectorizes), one at a time for any size (the buffers then hold n² entries, not
+/// n³). Real and imaginary parts are stored apart.
+struct Group<const N: usize, const L: usize> {
     n: usize,
-    /// C̃, then Re and Im of P(s) in elimination order, overwritten by its upper factor
-    /// (row-major, n² each).
-    reals: Vec<f64>,
-    /// z (the current mode vector), C̃ z, w (right-hand side, then the solution), x (w in the
-    /// elimination order) and the inverse of each pivot (n each).
+    /// C̃ = ΦᵀCΦ (row-major, n²).
+    c: Vec<f64>,
+    /// Re and Im of each lane's P(s) in its elimination order, overwritten by its upper
+    /// factor (n² entries); the right-hand side then solution in that order (x), each
+    /// pivot's inverse, z, C̃z and w = P'(s)z then P(s)⁻¹w (n entries); the current row's
+    /// factors (one).
+    reals: Vec<Lane<L>>,
+    /// Each lane's s.
     complex: Vec<Complex<f64>>,
-    /// The elimination order: every mode but j, then j.
-    order: Vec<usize>,
+    /// Whether each lane still iterates.
+    active: [bool; L],
 }
 
-/// The workspace's buffers, borrowed apart.
-struct Split<'a> {
-    c: &'a [f64],
-    re: &'a mut [f64],
-    im: &'a mut [f64],
-    z: &'a mut [Complex<f64>],
-    cz: &'a mut [Complex<f64>],
-    w: &'a mut [Complex<f64>],
-    x: &'a mut [Complex<f64>],
-    inverse: &'a mut [Complex<f64>],
-    order: &'a mut [usize],
+/// A group's buffers, borrowed apart: `*_re`/`*_im` of u (n²), x, inverse, z, cz, w (n) and
+/// f (one).
+struct Split<'a, const L: usize> {
+    u_re: &'a mut [Lane<L>],
+    u_im: &'a mut [Lane<L>],
+    x_re: &'a mut [Lane<L>],
+    x_im: &'a mut [Lane<L>],
+    inv_re: &'a mut [Lane<L>],
+    inv_im: &'a mut [Lane<L>],
+    z_re: &'a mut [Lane<L>],
+    z_im: &'a mut [Lane<L>],
+    cz_re: &'a mut [Lane<L>],
+    cz_im: &'a mut [Lane<L>],
+    w_re: &'a mut [Lane<L>],
+    w_im: &'a mut [Lane<L>],
+    f_re: &'a mut Lane<L>,
+    f_im: &'a mut Lane<L>,
 }
 
-impl<const N: usize> Workspace<N> {
+/// The complex product (a_re + i a_im)(b_re + i b_im) lane by lane, as `Complex`'s `Mul`.
+#[inline(always)]
+fn product<const L: usize>(
+    (a_re, a_im): (&Lane<L>, &Lane<L>),
+    (b_re, b_im): (&Lane<L>, &Lane<L>),
+) -> (Lane<L>, Lane<L>) {
+    let (mut re, mut im) = ([0.0; L], [0.0; L]);
+    for l in 0..L {
+        re[l] = a_re[l] * b_re[l] - a_im[l] * b_im[l];
+    }
+    for l in 0..L {
+        im[l] = a_re[l] * b_im[l] + a_im[l] * b_re[l];
+    }
+    (re, im)
+}
+
+/// (t_re, t_im) −= (a_re + i a_im)(b_re + i b_im) lane by lane.
+#[inline(always)]
+fn subtract_product<const L: usize>(
+    (t_re, t_im): (&mut Lane<L>, &mut Lane<L>),
+    a: (&Lane<L>, &Lane<L>),
+    b: (&Lane<L>, &Lane<L>),
+) {
+    let (re, im) = product(a, b);
+    for l in 0..L {
+        t_re[l] -= re[l];
+    }
+    for l in 0..L {
+        t_im[l] -= im[l];
+    }
+}
+
+impl<const N: usize, const L: usize> Group<N, L> {
     #[inline(always)]
     fn n(&self) -> usize {
         crate::size::<N>(self.n)
@@ -254,160 +329,357 @@ impl<const N: usize> Workspace<N> {
 
     /// The buffers with C̃ = ΦᵀCΦ computed.
     fn new(damping: &DMatrix<f64>, phi: &[f64], n: usize) -> Self {
-        let zero = Complex::new(0.0, 0.0);
-        let mut reals = vec![0.0; 3 * n * n];
-        let (c, scratch) = reals.split_at_mut(n * n);
-        modal_damping(damping, phi, n, c, scratch);
+        let mut c = vec![0.0; n * n];
+        let mut scratch = vec![0.0; n];
+        modal_damping(damping, phi, n, &mut c, &mut scratch);
         Self {
             n,
-            reals,
-            complex: vec![zero; 5 * n],
-            order: vec![0; n],
-        }
-    }
-
-    /// C̃.
-    #[inline(always)]
-    fn c(&self) -> &[f64] {
-        let n = self.n();
-        &self.reals[..n * n]
-    }
-
-    /// Every buffer cut to its length (so that with a compile-time n the bounds are known).
-    #[inline(always)]
-    fn split(&mut self) -> Split<'_> {
-        let n = self.n();
-        let (c, rest) = self.reals[..3 * n * n].split_at_mut(n * n);
-        let (re, im) = rest.split_at_mut(n * n);
-        let (z, rest) = self.complex[..5 * n].split_at_mut(n);
-        let (cz, rest) = rest.split_at_mut(n);
-        let (w, rest) = rest.split_at_mut(n);
-        let (x, inverse) = rest.split_at_mut(n);
-        Split {
             c,
-            re,
-            im,
-            z,
-            cz,
-            w,
-            x,
-            inverse,
-            order: &mut self.order[..n],
+            reals: vec![[0.0; L]; 2 * n * n + 10 * n + 2],
+            complex: vec![Complex::new(0.0, 0.0); L],
+            active: [false; L],
         }
     }
 
-    /// cz = C̃ z.
+    /// The buffers of `reals` cut to their lengths (so that with a compile-time n the bounds
+    /// are known), C̃ staying borrowable.
+    #[inline(always)]
+    fn parts(reals: &mut [Lane<L>], n: usize) -> Split<'_, L> {
+        let n = crate::size::<N>(n);
+        let (u_re, rest) = reals.split_at_mut(n * n);
+        let (u_im, rest) = rest.split_at_mut(n * n);
+        let (x_re, rest) = rest.split_at_mut(n);
+        let (x_im, rest) = rest.split_at_mut(n);
+        let (inv_re, rest) = rest.split_at_mut(n);
+        let (inv_im, rest) = rest.split_at_mut(n);
+        let (z_re, rest) = rest.split_at_mut(n);
+        let (z_im, rest) = rest.split_at_mut(n);
+        let (cz_re, rest) = rest.split_at_mut(n);
+        let (cz_im, rest) = rest.split_at_mut(n);
+        let (w_re, rest) = rest.split_at_mut(n);
+        let (w_im, rest) = rest.split_at_mut(n);
+        let [f_re, f_im, ..] = rest else {
+            unreachable!("the buffer holds two more entries")
+        };
+        Split {
+            u_re,
+            u_im,
+            x_re,
+            x_im,
+            inv_re,
+            inv_im,
+            z_re,
+            z_im,
+            cz_re,
+            cz_im,
+            w_re,
+            w_im,
+            f_re,
+            f_im,
+        }
+    }
+
+    /// Every buffer of `reals`, borrowed apart.
+    #[inline(always)]
+    fn split(&mut self) -> Split<'_, L> {
+        let n = self.n();
+        Self::parts(&mut self.reals, n)
+    }
+
+    /// Lane `lane`'s component k of z.
+    fn z(&self, lane: usize, k: usize) -> Complex<f64> {
+        let n = self.n();
+        let z = 2 * n * n + 4 * n;
+        Complex::new(self.reals[z + k][lane], self.reals[z + n + k][lane])
+    }
+
+    /// cz = C̃ z in every lane.
     fn multiply(&mut self) {
         let n = self.n();
-        let Split { c, z, cz, .. } = self.split();
-        for (row, out) in c.chunks_exact(n).zip(cz.iter_mut()) {
-            *out = sum(z.iter().zip(row).map(|(v, c)| v * *c));
+        let c = &self.c[..n * n];
+        let Split {
+            z_re,
+            z_im,
+            cz_re,
+            cz_im,
+            ..
+        } = Self::parts(&mut self.reals, n);
+        for (i, row) in c.chunks_exact(n).enumerate() {
+            let (mut re, mut im) = ([0.0; L], [0.0; L]);
+            for ((v_re, v_im), cik) in z_re.iter().zip(z_im.iter()).zip(row) {
+                for l in 0..L {
+                    re[l] += v_re[l] * cik;
+                }
+                for l in 0..L {
+                    im[l] += v_im[l] * cik;
+                }
+            }
+            (cz_re[i], cz_im[i]) = (re, im);
         }
     }
 
-    /// w ← P(s)⁻¹ w, P(s) = s² I + s C̃ + Λ, with mode `j` eliminated last. P is complex
-    /// symmetric, so Gaussian elimination without pivoting keeps every trailing block
-    /// symmetric and only the upper triangle is updated (n³/6 operations, half of LU). The
-    /// pivots of the other modes are ≈ ω_k² − ω_j² (separated modes, light damping); the last
-    /// one, mode j's own, is the one that vanishes at the eigenvalue, as inverse iteration
-    /// wants. Without pivoting a poor pivot can cost digits; the caller's residual test then
-    /// fails and the Schur route answers. `false` if a pivot is exactly zero or the solution
-    /// is not finite.
-    // Kept out of line: the iteration around it compiles leaner (fewer instructions measured).
-    #[inline(never)]
-    fn solve(&mut self, lambda: &[f64], s: Complex<f64>, j: usize) -> bool {
+    /// w ← P(s)⁻¹ w in every lane, P(s) = s² I + s C̃ + Λ with the lane's own mode
+    /// (`first` + lane) eliminated last. P is complex symmetric, so Gaussian elimination
+    /// without pivoting keeps every trailing block symmetric and only the upper triangle is
+    /// updated (n³/6 operations, half of LU). The pivots of the other modes are ≈ ω_k² − ω_j²
+    /// (separated modes, light damping); the last one, mode j's own, is the one that vanishes
+    /// at the eigenvalue, as inverse iteration wants. Without pivoting a poor pivot can cost
+    /// digits; the caller's residual test then fails and the Schur route answers. `false` if
+    /// a pivot of an active lane is exactly zero or its solution is not finite (inactive
+    /// lanes are solved too, and ignored).
+    fn solve(&mut self, lambda: &[f64], first: usize) -> bool {
         let n = self.n();
         let lambda = &lambda[..n];
+        let c = &self.c[..n * n];
+        let (s_lanes, active) = (&self.complex[..L], &self.active);
         let Split {
-            c,
-            re,
-            im,
-            w,
-            x,
-            inverse: inverses,
-            order,
+            u_re,
+            u_im,
+            x_re,
+            x_im,
+            inv_re,
+            inv_im,
+            w_re,
+            w_im,
+            f_re,
+            f_im,
             ..
-        } = self.split();
-        let s2 = s * s;
-        // Row/column a of the permuted matrix is mode order[a]: all but j, then j.
-        for (a, o) in order.iter_mut().enumerate() {
-            *o = if a + 1 == n {
-                j
-            } else if a < j {
-                a
-            } else {
-                a + 1
-            };
-        }
-        // The upper triangle of P in the permuted order, real and imaginary parts apart so
-        // that the elimination's inner loop is plain (vectorizable) real arithmetic.
-        for a in 0..n {
-            let ra = order[a];
-            let c_row = &c[ra * n..(ra + 1) * n];
-            let (re_row, im_row) = (&mut re[a * n..(a + 1) * n], &mut im[a * n..(a + 1) * n]);
-            for b in a..n {
-                let value = c_row[order[b]];
-                re_row[b] = s.re * value;
-                im_row[b] = s.im * value;
+        } = Self::parts(&mut self.reals, n);
+        // The upper triangle of each lane's P in its order, and its right-hand side.
+        for (l, s) in s_lanes.iter().enumerate() {
+            let j = first + l;
+            let s2 = s * s;
+            for a in 0..n {
+                let ra = order(a, j, n);
+                let c_row = &c[ra * n..(ra + 1) * n];
+                for b in a..n {
+                    let value = c_row[order(b, j, n)];
+                    u_re[a * n + b][l] = s.re * value;
+                    u_im[a * n + b][l] = s.im * value;
+                }
+                let diagonal = s2 + lambda[ra];
+                u_re[a * n + a][l] += diagonal.re;
+                u_im[a * n + a][l] += diagonal.im;
+                x_re[a][l] = w_re[ra][l];
+                x_im[a][l] = w_im[ra][l];
             }
-            let diagonal = s2 + lambda[ra];
-            re_row[a] += diagonal.re;
-            im_row[a] += diagonal.im;
-            x[a] = w[ra];
         }
         for k in 0..n {
-            let pivot = Complex::new(re[k * n + k], im[k * n + k]);
-            if pivot.norm_sqr() == 0.0 {
+            let (p_re, p_im) = (u_re[k * n + k], u_im[k * n + k]);
+            let mut norm = [0.0; L];
+            for l in 0..L {
+                norm[l] = p_re[l] * p_re[l] + p_im[l] * p_im[l];
+            }
+            if (0..L).any(|l| active[l] && norm[l] == 0.0) {
                 return false;
             }
-            let inverse = pivot.inv();
-            inverses[k] = inverse;
-            let (re_upper, re_lower) = re.split_at_mut((k + 1) * n);
-            let (im_upper, im_lower) = im.split_at_mut((k + 1) * n);
+            for l in 0..L {
+                inv_re[k][l] = p_re[l] / norm[l];
+                inv_im[k][l] = -p_im[l] / norm[l];
+            }
+            let inverse = (&inv_re[k], &inv_im[k]);
+            let (re_upper, re_lower) = u_re.split_at_mut((k + 1) * n);
+            let (im_upper, im_lower) = u_im.split_at_mut((k + 1) * n);
             let (pivot_re, pivot_im) = (&re_upper[k * n..], &im_upper[k * n..]);
-            let xk = x[k];
+            let (x_upper, x_lower) = x_re.split_at_mut(k + 1);
+            let (y_upper, y_lower) = x_im.split_at_mut(k + 1);
+            let xk = (&x_upper[k], &y_upper[k]);
             for r in k + 1..n {
-                let factor = Complex::new(pivot_re[r], pivot_im[r]) * inverse;
-                let (fr, fi) = (factor.re, factor.im);
-                let offset = (r - k - 1) * n;
-                let len = n - r;
-                let row_re = &mut re_lower[offset + r..offset + r + len];
-                let row_im = &mut im_lower[offset + r..offset + r + len];
-                let (src_re, src_im) = (&pivot_re[r..r + len], &pivot_im[r..r + len]);
-                for b in 0..len {
-                    let (sr, si) = (src_re[b], src_im[b]);
-                    row_re[b] -= fr * sr - fi * si;
-                    row_im[b] -= fr * si + fi * sr;
+                // factor = u_kr / u_kk.
+                (*f_re, *f_im) = product((&pivot_re[r], &pivot_im[r]), inverse);
+                let factor = (&*f_re, &*f_im);
+                let row = (r - k - 1) * n;
+                for b in r..n {
+                    let source = (&pivot_re[b], &pivot_im[b]);
+                    let target = (&mut re_lower[row + b], &mut im_lower[row + b]);
+                    subtract_product(target, factor, source);
                 }
-                x[r] -= factor * xk;
+                let target = (&mut x_lower[r - k - 1], &mut y_lower[r - k - 1]);
+                subtract_product(target, factor, xk);
             }
         }
         for k in (0..n).rev() {
-            let mut sum = x[k];
+            let (mut sum_re, mut sum_im) = (x_re[k], x_im[k]);
             for b in k + 1..n {
-                sum -= Complex::new(re[k * n + b], im[k * n + b]) * x[b];
+                let entry = (&u_re[k * n + b], &u_im[k * n + b]);
+                subtract_product((&mut sum_re, &mut sum_im), entry, (&x_re[b], &x_im[b]));
             }
-            x[k] = sum * inverses[k];
+            (x_re[k], x_im[k]) = product((&sum_re, &sum_im), (&inv_re[k], &inv_im[k]));
         }
-        for a in 0..n {
-            w[order[a]] = x[a];
+        for l in (0..L).filter(|&l| active[l]) {
+            let j = first + l;
+            for a in 0..n {
+                let to = order(a, j, n);
+                (w_re[to][l], w_im[to][l]) = (x_re[a][l], x_im[a][l]);
+                if !(w_re[to][l].is_finite() && w_im[to][l].is_finite()) {
+                    return false;
+                }
+            }
         }
-        w.iter().all(|v| v.re.is_finite() && v.im.is_finite())
+        true
+    }
+
+    /// Rayleigh-quotient iteration in lock-step for modes `first..first + L`, leaving each
+    /// lane's eigenvalue in `complex[lane]` and its vector in the lane's z; `None` if one does
+    /// not converge.
+    fn refine(&mut self, lambda: &[f64], first: usize, scale_c: f64) -> Option<()> {
+        let n = self.n();
+        let lambda = &lambda[..n];
+        for l in 0..L {
+            let j = first + l;
+            let c = &self.c[..n * n];
+            let cjj = c[j * n + j];
+            let disc = lambda[j] - 0.25 * cjj * cjj;
+            if disc <= 0.0 {
+                return None;
+            }
+            let s = Complex::new(-0.5 * cjj, disc.sqrt());
+            self.complex[l] = s;
+            self.active[l] = true;
+            let Split { z_re, z_im, .. } = Self::parts(&mut self.reals, n);
+            // First-order start: z_k = −s c̃_kj / (s² + s c̃_kk + ω_k²), z_j = 1.
+            for (k, lk) in lambda.iter().enumerate() {
+                let zk = if k == j {
+                    Complex::new(1.0, 0.0)
+                } else {
+                    -(s * c[k * n + j]) / (s * s + s * c[k * n + k] + lk)
+                };
+                (z_re[k][l], z_im[k][l]) = (zk.re, zk.im);
+            }
+        }
+        self.multiply();
+        let largest = lambda.iter().copied().fold(0.0, f64::max);
+        self.update(lambda, scale_c, largest);
+        for _ in 0..MAX_ITERATIONS {
+            if !self.active.iter().any(|&a| a) {
+                return Some(());
+            }
+            let active = self.active;
+            for l in (0..L).filter(|&l| active[l]) {
+                // w = P'(s) z = 2 s z + C̃ z.
+                let twice = self.complex[l] * 2.0;
+                let Split {
+                    z_re,
+                    z_im,
+                    cz_re,
+                    cz_im,
+                    w_re,
+                    w_im,
+                    ..
+                } = self.split();
+                for k in 0..n {
+                    let z = Complex::new(z_re[k][l], z_im[k][l]);
+                    let w = z * twice + Complex::new(cz_re[k][l], cz_im[k][l]);
+                    (w_re[k][l], w_im[k][l]) = (w.re, w.im);
+                }
+            }
+            if !self.solve(lambda, first) {
+                return None;
+            }
+            for l in (0..L).filter(|&l| active[l]) {
+                let Split {
+                    z_re,
+                    z_im,
+                    w_re,
+                    w_im,
+                    ..
+                } = self.split();
+                let w = |k: usize| Complex::new(w_re[k][l], w_im[k][l]);
+                let (imax, _) = (0..n).fold((0, 0.0), |acc, k| {
+                    let size = w(k).norm_sqr();
+                    if size > acc.1 { (k, size) } else { acc }
+                });
+                let inverse = w(imax).inv();
+                for k in 0..n {
+                    let zk = w(k) * inverse;
+                    (z_re[k][l], z_im[k][l]) = (zk.re, zk.im);
+                }
+            }
+            self.multiply();
+            self.update(lambda, scale_c, largest);
+        }
+        (!self.active.iter().any(|&a| a)).then_some(())
+    }
+
+    /// Each active lane's s ← the root of zᵀP(s)z = (zᵀz) s² + (zᵀC̃z) s + zᵀΛz = 0 nearest
+    /// it (bilinear forms: P is complex symmetric); a lane stops when ‖P(s) z‖ =
+    /// ‖s² z + s C̃z + Λz‖ is below 1e-13 of the scale of its terms
+    /// (|s|² + |s| max|c̃| + max ω²) ‖z‖. The sums run over the lanes at once.
+    fn update(&mut self, lambda: &[f64], scale_c: f64, largest: f64) {
+        let n = self.n();
+        let lambda = &lambda[..n];
+        let Self {
+            reals,
+            complex,
+            active,
+            ..
+        } = self;
+        let Split {
+            z_re,
+            z_im,
+            cz_re,
+            cz_im,
+            ..
+        } = Self::parts(reals, n);
+        let zero = [0.0; L];
+        let (mut a_re, mut a_im, mut b_re, mut b_im) = (zero, zero, zero, zero);
+        let (mut d_re, mut d_im) = (zero, zero);
+        for k in 0..n {
+            let (zr, zi, cr, ci, lk) = (&z_re[k], &z_im[k], &cz_re[k], &cz_im[k], lambda[k]);
+            for l in 0..L {
+                let (square_re, square_im) =
+                    (zr[l] * zr[l] - zi[l] * zi[l], zr[l] * zi[l] + zi[l] * zr[l]);
+                a_re[l] += square_re;
+                a_im[l] += square_im;
+                b_re[l] += zr[l] * cr[l] - zi[l] * ci[l];
+                b_im[l] += zr[l] * ci[l] + zi[l] * cr[l];
+                d_re[l] += square_re * lk;
+                d_im[l] += square_im * lk;
+            }
+        }
+        let (mut s_re, mut s_im, mut s2_re, mut s2_im) = (zero, zero, zero, zero);
+        for l in 0..L {
+            let s = nearest_root(
+                Complex::new(a_re[l], a_im[l]),
+                Complex::new(b_re[l], b_im[l]),
+                Complex::new(d_re[l], d_im[l]),
+                complex[l],
+            );
+            let s2 = s * s;
+            (s_re[l], s_im[l], s2_re[l], s2_im[l]) = (s.re, s.im, s2.re, s2.im);
+        }
+        let (mut residual, mut z_norm) = (zero, zero);
+        for k in 0..n {
+            let (zr, zi, cr, ci, lk) = (&z_re[k], &z_im[k], &cz_re[k], &cz_im[k], lambda[k]);
+            for l in 0..L {
+                // z_k (s² + ω_k²) + (C̃z)_k s.
+                let t_re = s2_re[l] + lk;
+                let re = (zr[l] * t_re - zi[l] * s2_im[l]) + (cr[l] * s_re[l] - ci[l] * s_im[l]);
+                let im = (zr[l] * s2_im[l] + zi[l] * t_re) + (cr[l] * s_im[l] + ci[l] * s_re[l]);
+                residual[l] += re * re + im * im;
+                z_norm[l] += zr[l] * zr[l] + zi[l] * zi[l];
+            }
+        }
+        for l in 0..L {
+            if !active[l] {
+                continue;
+            }
+            let s = Complex::new(s_re[l], s_im[l]);
+            let size = s.norm_sqr() + s.norm_sqr().sqrt() * scale_c + largest;
+            complex[l] = s;
+            active[l] = residual[l] > 1e-26 * size * size * z_norm[l];
+        }
     }
 }
 
-/// The root of zᵀP(s)z = (zᵀz) s² + (zᵀC̃z) s + zᵀΛz = 0 nearest `near` (bilinear forms: P is
-/// complex symmetric), with `cz` = C̃ z.
+/// The root of a s² + b s + d = 0 nearest `near`.
 #[inline(always)]
-fn quotient(
-    z: &[Complex<f64>],
-    cz: &[Complex<f64>],
-    lambda: &[f64],
+fn nearest_root(
+    a: Complex<f64>,
+    b: Complex<f64>,
+    d: Complex<f64>,
     near: Complex<f64>,
 ) -> Complex<f64> {
-    let a = sum(z.iter().map(|v| v * v));
-    let b = sum(z.iter().zip(cz).map(|(v, w)| v * w));
-    let d = sum(z.iter().zip(lambda).map(|(v, l)| v * v * *l));
     let root = principal_sqrt(b * b - a * d * 4.0);
     let half = (a * 2.0).inv();
     let (r1, r2) = ((-b + root) * half, (-b - root) * half);
@@ -416,12 +688,6 @@ fn quotient(
     } else {
         r2
     }
-}
-
-/// Σ of complex terms in order from zero (as `Sum` does), inlined into the sized loops.
-#[inline(always)]
-fn sum(terms: impl Iterator<Item = Complex<f64>>) -> Complex<f64> {
-    terms.fold(Complex::new(0.0, 0.0), |acc, x| acc + x)
 }
 
 /// The principal square root by the real half-angle formulas (one real square root of |z|
@@ -436,101 +702,6 @@ fn principal_sqrt(z: Complex<f64>) -> Complex<f64> {
     } else {
         Complex::new(z.im.abs() / (2.0 * x), x.copysign(z.im))
     }
-}
-
-/// Rayleigh-quotient iteration for mode j, leaving the vector in `work.z`; `None` if it does
-/// not converge.
-fn refine<const N: usize>(
-    lambda: &[f64],
-    j: usize,
-    scale_c: f64,
-    work: &mut Workspace<N>,
-) -> Option<Complex<f64>> {
-    let n = work.n();
-    let lambda = &lambda[..n];
-    let mut s = {
-        let Split { c, z, .. } = work.split();
-        let cjj = c[j * n + j];
-        let disc = lambda[j] - 0.25 * cjj * cjj;
-        if disc <= 0.0 {
-            return None;
-        }
-        let s = Complex::new(-0.5 * cjj, disc.sqrt());
-        // First-order start: z_k = −s c̃_kj / (s² + s c̃_kk + ω_k²), z_j = 1.
-        for (k, lk) in lambda.iter().enumerate() {
-            z[k] = if k == j {
-                Complex::new(1.0, 0.0)
-            } else {
-                -(s * c[k * n + j]) / (s * s + s * c[k * n + k] + lk)
-            };
-        }
-        s
-    };
-    work.multiply();
-    let largest = lambda.iter().copied().fold(0.0, f64::max);
-    {
-        let Split { z, cz, .. } = work.split();
-        s = quotient(z, cz, lambda, s);
-        if converged(z, cz, lambda, s, scale_c, largest) {
-            return Some(s);
-        }
-    }
-    for _ in 0..MAX_ITERATIONS {
-        {
-            // w = P'(s) z = 2 s z + C̃ z, then w ← P(s)⁻¹ w.
-            let Split { z, cz, w, .. } = work.split();
-            for ((w, zk), ck) in w.iter_mut().zip(z.iter()).zip(cz.iter()) {
-                *w = zk * (s * 2.0) + ck;
-            }
-        }
-        if !work.solve(lambda, s, j) {
-            break;
-        }
-        {
-            let Split { z, w, .. } = work.split();
-            let (imax, _) = w.iter().enumerate().fold((0, 0.0), |acc, (i, v)| {
-                if v.norm_sqr() > acc.1 {
-                    (i, v.norm_sqr())
-                } else {
-                    acc
-                }
-            });
-            let inverse = w[imax].inv();
-            for (zk, wk) in z.iter_mut().zip(w.iter()) {
-                *zk = wk * inverse;
-            }
-        }
-        work.multiply();
-        let Split { z, cz, .. } = work.split();
-        s = quotient(z, cz, lambda, s);
-        if converged(z, cz, lambda, s, scale_c, largest) {
-            return Some(s);
-        }
-    }
-    None
-}
-
-/// Whether ‖P(s) z‖ = ‖s² z + s C̃z + Λz‖ (O(n) with C̃z known) is below 1e-13 of the scale
-/// of its terms (|s|² + |s| max|c̃| + max ω²) ‖z‖.
-#[inline(always)]
-fn converged(
-    z: &[Complex<f64>],
-    cz: &[Complex<f64>],
-    lambda: &[f64],
-    s: Complex<f64>,
-    scale_c: f64,
-    largest: f64,
-) -> bool {
-    let s2 = s * s;
-    let residual: f64 = z
-        .iter()
-        .zip(cz)
-        .zip(lambda)
-        .map(|((zk, ck), l)| (zk * (s2 + l) + ck * s).norm_sqr())
-        .sum();
-    let z_norm: f64 = z.iter().map(Complex::norm_sqr).sum();
-    let size = s.norm_sqr() + s.norm_sqr().sqrt() * scale_c + largest;
-    residual <= 1e-26 * size * size * z_norm
 }
 
 #[cfg(test)]
@@ -592,6 +763,31 @@ mod tests {
             }
         }
         assert!(accepted >= 90, "accepted only {accepted} of 96");
+    }
+
+    /// The lock-step code of every compiled size (2–12) and the mode-by-mode code for any size
+    /// give the same bits, values and vectors (the same operations per mode in the same order).
+    #[test]
+    fn lock_step_and_mode_by_mode_give_the_same_bits() {
+        let o = ModalOptions::default();
+        let mut accepted = 0;
+        for n in 2..=12 {
+            for seed in 0..4 {
+                let system = random_system(n, seed);
+                let undamped = crate::undamped_modes_eigen(&system, &o).unwrap();
+                let phi: Vec<f64> = undamped
+                    .iter()
+                    .flat_map(|m| m.mass_normalized.iter().copied())
+                    .collect();
+                let lambda: Vec<f64> = undamped.iter().map(|m| m.omega * m.omega).collect();
+                let damping = system.damping();
+                let sized = damped_roots(damping, &phi, &lambda, &o, true);
+                let any = roots::<0, 1>(damping, &phi, &lambda, &o, true);
+                assert_eq!(sized, any, "n = {n}, seed {seed}");
+                accepted += usize::from(sized.is_some());
+            }
+        }
+        assert!(accepted >= 40, "accepted only {accepted} of 44");
     }
 
     #[test]
