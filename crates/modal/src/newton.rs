@@ -137,18 +137,18 @@ fn roots<const N: usize, const L: usize>(
     if phi.len() != n * n || damping.nrows() != n || damping.ncols() != n {
         return None;
     }
+    if n % L != 0 {
+        return None;
+    }
     let lambda = &lambda[..n];
     let mut group = Group::<N, L>::new(damping, phi, n);
     let scale_c = group.c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let mut roots: Vec<Complex<f64>> = Vec::with_capacity(n);
     let mut vectors: Vec<Complex<f64>> = Vec::with_capacity(if keep_vectors { n * n } else { 0 });
-    if n % L != 0 {
-        return None;
-    }
     for first in (0..n).step_by(L) {
         group.refine(lambda, first, scale_c)?;
         for lane in 0..L {
-            let s = group.complex[lane];
+            let s = group.s[lane];
             // Clearly complex: Im s > τ |s| (squared; an overflowing |s|² declines too).
             let tolerance = options.critical_tolerance;
             if s.im <= 0.0 || s.im * s.im <= tolerance * tolerance * s.norm_sqr() {
@@ -265,7 +265,7 @@ struct Group<const N: usize, const L: usize> {
     /// factors (one).
     reals: Vec<Lane<L>>,
     /// Each lane's s.
-    complex: Vec<Complex<f64>>,
+    s: [Complex<f64>; L],
     /// Whether each lane still iterates.
     active: [bool; L],
 }
@@ -336,7 +336,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
             n,
             c,
             reals: vec![[0.0; L]; 2 * n * n + 10 * n + 2],
-            complex: vec![Complex::new(0.0, 0.0); L],
+            s: [Complex::new(0.0, 0.0); L],
             active: [false; L],
         }
     }
@@ -387,10 +387,9 @@ impl<const N: usize, const L: usize> Group<N, L> {
     }
 
     /// Lane `lane`'s component k of z.
-    fn z(&self, lane: usize, k: usize) -> Complex<f64> {
-        let n = self.n();
-        let z = 2 * n * n + 4 * n;
-        Complex::new(self.reals[z + k][lane], self.reals[z + n + k][lane])
+    fn z(&mut self, lane: usize, k: usize) -> Complex<f64> {
+        let Split { z_re, z_im, .. } = self.split();
+        Complex::new(z_re[k][lane], z_im[k][lane])
     }
 
     /// cz = C̃ z in every lane.
@@ -431,7 +430,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
         let n = self.n();
         let lambda = &lambda[..n];
         let c = &self.c[..n * n];
-        let (s_lanes, active) = (&self.complex[..L], &self.active);
+        let (s_lanes, active) = (&self.s, &self.active);
         let Split {
             u_re,
             u_im,
@@ -520,7 +519,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
     }
 
     /// Rayleigh-quotient iteration in lock-step for modes `first..first + L`, leaving each
-    /// lane's eigenvalue in `complex[lane]` and its vector in the lane's z; `None` if one does
+    /// lane's eigenvalue in `s[lane]` and its vector in the lane's z; `None` if one does
     /// not converge.
     fn refine(&mut self, lambda: &[f64], first: usize, scale_c: f64) -> Option<()> {
         let n = self.n();
@@ -534,7 +533,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
                 return None;
             }
             let s = Complex::new(-0.5 * cjj, disc.sqrt());
-            self.complex[l] = s;
+            self.s[l] = s;
             self.active[l] = true;
             let Split { z_re, z_im, .. } = Self::parts(&mut self.reals, n);
             // First-order start: z_k = −s c̃_kj / (s² + s c̃_kk + ω_k²), z_j = 1.
@@ -557,7 +556,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
             let active = self.active;
             for l in (0..L).filter(|&l| active[l]) {
                 // w = P'(s) z = 2 s z + C̃ z.
-                let twice = self.complex[l] * 2.0;
+                let twice = self.s[l] * 2.0;
                 let Split {
                     z_re,
                     z_im,
@@ -610,7 +609,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
         let lambda = &lambda[..n];
         let Self {
             reals,
-            complex,
+            s: eigenvalues,
             active,
             ..
         } = self;
@@ -643,7 +642,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
                 Complex::new(a_re[l], a_im[l]),
                 Complex::new(b_re[l], b_im[l]),
                 Complex::new(d_re[l], d_im[l]),
-                complex[l],
+                eigenvalues[l],
             );
             let s2 = s * s;
             (s_re[l], s_im[l], s2_re[l], s2_im[l]) = (s.re, s.im, s2.re, s2.im);
@@ -666,7 +665,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
             }
             let s = Complex::new(s_re[l], s_im[l]);
             let size = s.norm_sqr() + s.norm_sqr().sqrt() * scale_c + largest;
-            complex[l] = s;
+            eigenvalues[l] = s;
             active[l] = residual[l] > 1e-26 * size * size * z_norm[l];
         }
     }
