@@ -224,10 +224,19 @@ fn model(c: &mut Choices<'_>, files: &mut Vec<(String, String)>, tower: bool) ->
     } else {
         c.pick(&MODELS)
     };
-    let text = std::fs::read_to_string(root().join(base)).expect("committed model");
-    let text = if c.chance(40) { mutate(&text, c) } else { text };
-    files.push(("model.toml".into(), text));
+    files.push(("model.toml".into(), committed(base, 40, c)));
     "@/model.toml".into()
+}
+
+/// The committed file at `path`, mutated with a chance of `percent` in 100.
+fn committed(path: &str, percent: usize, c: &mut Choices<'_>) -> String {
+    let text = std::fs::read_to_string(root().join(path))
+        .unwrap_or_else(|e| panic!("the committed {path}: {e}"));
+    if c.chance(percent) {
+        mutate(&text, c)
+    } else {
+        text
+    }
 }
 
 /// A limits file for `tune` and `report`: modal limits and a ride grid of two speeds (so that an
@@ -281,10 +290,7 @@ fn build(c: &mut Choices<'_>) -> Case {
             args.push(model(c, &mut files, tower));
             files.push(("limits.toml".into(), limits(c)));
             push(&mut args, "--limits", "@/limits.toml".into());
-            let free = std::fs::read_to_string(root().join("examples/free.toml"))
-                .expect("committed free parameters");
-            let free = if c.chance(60) { mutate(&free, c) } else { free };
-            files.push(("free.toml".into(), free));
+            files.push(("free.toml".into(), committed("examples/free.toml", 60, c)));
             push(&mut args, "--free", "@/free.toml".into());
             if c.chance(90) {
                 push(&mut args, "--output", "@/tuned.toml".into());
@@ -412,9 +418,7 @@ fn build(c: &mut Choices<'_>) -> Case {
             let tower = c.chance(50);
             args.push(model(c, &mut files, tower));
             if c.chance(70) {
-                let text = std::fs::read_to_string(root().join("examples/limits.toml"))
-                    .expect("committed limits");
-                let text = if c.chance(60) { mutate(&text, c) } else { text };
+                let text = committed("examples/limits.toml", 60, c);
                 files.push(("limits.toml".into(), text));
                 push(&mut args, "--limits", "@/limits.toml".into());
             }

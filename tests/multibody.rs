@@ -195,16 +195,34 @@ mod slewing {
         Method, SimulationOptions, Slewing, energy_slewing, simulate_slewing,
     };
 
-    /// The tower model slewing on a smooth road.
-    fn simulate(slew: &Slew, options: &SimulationOptions) -> roverdyn::response::Response {
+    /// The tower model, its linear system and its turning tower.
+    fn turning_tower() -> (Platform, LinearSystem, TurningTower) {
         let p = tower_model();
         let system = p.linear_system().unwrap();
         let tower = TurningTower::new(&p).unwrap();
-        let slewing = Slewing {
-            tower: &tower,
-            slew,
-        };
-        simulate_slewing(&system, &slewing, &SmoothRoad { suspensions: 6 }, options).unwrap()
+        (p, system, tower)
+    }
+
+    /// `system` with `slewing` on a smooth road.
+    fn simulate_with(
+        system: &LinearSystem,
+        slewing: &Slewing<'_>,
+        options: &SimulationOptions,
+    ) -> roverdyn::response::Response {
+        simulate_slewing(system, slewing, &SmoothRoad { suspensions: 6 }, options).unwrap()
+    }
+
+    /// The tower model slewing on a smooth road.
+    fn simulate(slew: &Slew, options: &SimulationOptions) -> roverdyn::response::Response {
+        let (_, system, tower) = turning_tower();
+        simulate_with(
+            &system,
+            &Slewing {
+                tower: &tower,
+                slew,
+            },
+            options,
+        )
     }
 
     /// A run at 1 kHz (rtol 1e-10) and its worst energy balance relative to the drive work.
@@ -217,14 +235,12 @@ mod slewing {
             atol: 1e-13,
             ..SimulationOptions::default()
         };
-        let r = simulate(slew, &options);
-        let p = tower_model();
-        let system = p.linear_system().unwrap();
-        let tower = TurningTower::new(&p).unwrap();
+        let (p, system, tower) = turning_tower();
         let slewing = Slewing {
             tower: &tower,
             slew,
         };
+        let r = simulate_with(&system, &slewing, &options);
         let e = energy_slewing(&system, &Layout::of(&p), &r, &slewing).unwrap();
         let drive = e.drive_work.iter().map(|w| w.abs()).fold(0.0, f64::max);
         let worst = (0..r.len()).map(|k| e.balance(k).abs()).fold(0.0, f64::max);

@@ -773,15 +773,10 @@ mod tests {
         for n in 2..=12 {
             for seed in 0..4 {
                 let system = random_system(n, seed);
-                let undamped = crate::undamped_modes_eigen(&system, &o).unwrap();
-                let phi: Vec<f64> = undamped
-                    .iter()
-                    .flat_map(|m| m.mass_normalized.iter().copied())
-                    .collect();
-                let lambda: Vec<f64> = undamped.iter().map(|m| m.omega * m.omega).collect();
-                let damping = system.damping();
-                let sized = damped_roots(damping, &phi, &lambda, &o, true);
-                let any = roots::<0, 1>(damping, &phi, &lambda, &o, true);
+                let basis = ModalBasis::of(&system).unwrap();
+                let (phi, lambda, damping) = (basis.phi(), basis.lambda(), system.damping());
+                let sized = damped_roots(damping, phi, lambda, &o, true);
+                let any = roots::<0, 1>(damping, phi, lambda, &o, true);
                 assert_eq!(sized, any, "n = {n}, seed {seed}");
                 accepted += usize::from(sized.is_some());
             }
