@@ -1248,6 +1248,19 @@ fn extreme_flags_and_usage_errors_are_one_line_errors() {
             vec!["simulate", "examples/paper.toml", "--dt", "1e300"],
             "`dt` = 1e300 s",
         ),
+        (
+            vec!["map", "examples/tower.toml", "--azimuth", "0:1e300:1"],
+            "--azimuth: 1e300 points, more than the 1000000 a map computes",
+        ),
+        (
+            vec![
+                "map",
+                "examples/tower.toml",
+                "--azimuth",
+                "-1.7e308:1.7e308:1",
+            ],
+            "-1.7e308..1.7e308 in steps of 1 has more points than a double counts",
+        ),
         // A sweep whose range overflows the ratio to/from, and one beyond ω²‖M‖'s range.
         (
             vec![

@@ -9,6 +9,7 @@ use roverdyn::modal::{ModalAnalysis, ModalOptions, Route};
 use roverdyn::prelude::*;
 
 use crate::error::ScenarioError;
+use roverdyn_num::Num;
 
 /// Most grid points a map computes (a guard against a step that is a typo).
 pub const MAX_POINTS: usize = 1_000_000;
@@ -47,22 +48,29 @@ pub(crate) fn grid_values(
         [one] => Ok(vec![number(one)?]),
         [from, to, step] => {
             let (from, to, step) = (number(from)?, number(to)?, number(step)?);
+            let (f, t, s) = (Num(from), Num(to), Num(step));
             if step <= 0.0 || to < from {
                 return Err(range(format!(
-                    "need FROM <= TO and STEP > 0, got {from}:{to}:{step}"
+                    "need FROM <= TO and STEP > 0, got {f}:{t}:{s}"
                 )));
             }
             let intervals = (to - from) / step;
+            if !intervals.is_finite() {
+                return Err(range(format!(
+                    "{f}..{t} in steps of {s} has more points than a double counts, more than the {MAX_POINTS} {what}"
+                )));
+            }
             let whole = intervals.round();
             if (intervals - whole).abs() > 1e-9 * whole.max(1.0) {
                 return Err(range(format!(
-                    "the step {step} does not divide {from}..{to} into whole intervals ({intervals} of them)"
+                    "the step {s} does not divide {f}..{t} into whole intervals ({} of them)",
+                    Num(intervals)
                 )));
             }
             if whole + 1.0 > MAX_POINTS as f64 {
                 return Err(range(format!(
                     "{} points, more than the {MAX_POINTS} {what}",
-                    whole + 1.0
+                    Num(whole + 1.0)
                 )));
             }
             let count = whole as usize + 1;
