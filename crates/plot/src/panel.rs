@@ -182,8 +182,11 @@ impl Panel {
             &with_exponent(xlabel, x_exponent),
             &AXIS_LABEL,
         );
+        // Clear of the widest tick label (digits ≈ 0.56 em), within the left margin.
+        let widest = ys.iter().map(|(_, t)| t.chars().count()).max().unwrap_or(0);
+        let beside = 5.0 + widest as f64 * 0.56 * Y_TICK.size + 8.0;
         svg.text(
-            self.x0 - 62.0,
+            self.x0 - beside.clamp(62.0, MARGIN_L - 10.0),
             self.y0 + self.height / 2.0,
             &with_exponent(ylabel, y_exponent),
             &Y_LABEL,
