@@ -134,21 +134,29 @@ fn tridiagonalize<const N: usize>(
         e[k - 1] = scale * g;
         h[k] = hk;
         // B ← H B H on the leading block: p = B u / h, q = p − (uᵀp / 2h) u,
-        // B ← B − q uᵀ − u qᵀ. B is symmetric and kept in full.
+        // B ← B − q uᵀ − u qᵀ. B is symmetric and kept in full, so B u is a sum of B's rows,
+        // each entry summed in the order of a row's dot product (contiguous, independent
+        // entries: it vectorizes).
+        let p = &mut p[..k];
+        p.fill(0.0);
+        for (row, x) in head.chunks_exact(n).zip(u.iter()) {
+            for (pi, b) in p.iter_mut().zip(&row[..k]) {
+                *pi += b * x;
+            }
+        }
         let mut up = 0.0;
-        for (i, pi) in p[..k].iter_mut().enumerate() {
-            let row = &head[i * n..i * n + k];
-            *pi = row.iter().zip(u.iter()).map(|(b, x)| b * x).sum::<f64>() / hk;
-            up += *pi * u[i];
+        for (pi, ui) in p.iter_mut().zip(u.iter()) {
+            *pi /= hk;
+            up += *pi * ui;
         }
         let half = up / (2.0 * hk);
-        for (pi, ui) in p[..k].iter_mut().zip(u.iter()) {
+        for (pi, ui) in p.iter_mut().zip(u.iter()) {
             *pi -= half * ui;
         }
         for i in 0..k {
             let (qi, ui) = (p[i], u[i]);
             let row = &mut head[i * n..i * n + k];
-            for ((b, qj), uj) in row.iter_mut().zip(&p[..k]).zip(u.iter()) {
+            for ((b, qj), uj) in row.iter_mut().zip(p.iter()).zip(u.iter()) {
                 *b -= qi * uj + ui * qj;
             }
         }

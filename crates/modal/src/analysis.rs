@@ -78,7 +78,7 @@ impl ModalAnalysis {
             Route::Newton => {
                 // One undamped basis for both analyses.
                 let basis = ModalBasis::of(system)?;
-                let undamped = crate::undamped::modes_from_basis(&basis, system, options);
+                let undamped = crate::undamped::modes_from_basis(&basis, options);
                 let damped = match crate::newton::damped_modes_from_basis(system, &basis, options) {
                     Some(modes) => modes,
                     None => damped_modes_eigen(system, options)?,

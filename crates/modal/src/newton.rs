@@ -104,8 +104,8 @@ pub(crate) struct Roots {
 
 /// The iteration and its acceptance tests of [`damped_modes_newton`] for the damping matrix,
 /// the mass-normalized modes Φ by rows and λ = ω²; compiled once per size from 2 to 12
-/// coordinates (the loops unrolled, the buffers' lengths known, the modes in lock-step) and
-/// once for any size (mode by mode).
+/// coordinates (the loops unrolled, the buffers' lengths known, the modes in lanes that
+/// iterate in lock-step) and once for any size (one mode at a time).
 pub(crate) fn damped_roots(
     damping: &DMatrix<f64>,
     phi: &[f64],
@@ -114,18 +114,20 @@ pub(crate) fn damped_roots(
     vectors: bool,
 ) -> Option<Roots> {
     macro_rules! sized {
-        ($($n:literal)*) => {
+        ($($n:literal => $l:literal),*) => {
             match lambda.len() {
-                $($n => roots::<$n, $n>(damping, phi, lambda, options, vectors),)*
+                $($n => roots::<$n, $l>(damping, phi, lambda, options, vectors),)*
                 _ => roots::<0, 1>(damping, phi, lambda, options, vectors),
             }
         };
     }
-    sized!(2 3 4 5 6 7 8 9 10 11 12)
+    sized!(2 => 2, 3 => 3, 4 => 4, 5 => 5, 6 => 6, 7 => 4, 8 => 4, 9 => 3, 10 => 4, 11 => 4,
+        12 => 4)
 }
 
-/// [`damped_roots`] for `N` coordinates (0: any number), `L` modes at a time (N, or 1 for any
-/// number).
+/// [`damped_roots`] for `N` coordinates (0: any number) with `L` lanes (L ≤ n): each lane
+/// holds one mode until it converges and then takes the next mode not yet started, so the
+/// lanes stay busy however many steps each mode needs.
 fn roots<const N: usize, const L: usize>(
     damping: &DMatrix<f64>,
     phi: &[f64],
@@ -134,40 +136,42 @@ fn roots<const N: usize, const L: usize>(
     keep_vectors: bool,
 ) -> Option<Roots> {
     let n = crate::size::<N>(lambda.len());
-    if phi.len() != n * n || damping.nrows() != n || damping.ncols() != n {
-        return None;
-    }
-    if n % L != 0 {
+    if phi.len() != n * n || damping.nrows() != n || damping.ncols() != n || L > n {
         return None;
     }
     let lambda = &lambda[..n];
     let mut group = Group::<N, L>::new(damping, phi, n);
     let scale_c = group.c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let mut roots: Vec<Complex<f64>> = Vec::with_capacity(n);
-    let mut vectors: Vec<Complex<f64>> = Vec::with_capacity(if keep_vectors { n * n } else { 0 });
-    for first in (0..n).step_by(L) {
-        group.refine(lambda, first, scale_c)?;
-        for lane in 0..L {
-            let s = group.s[lane];
-            // Clearly complex: Im s > τ |s| (squared; an overflowing |s|² declines too).
-            let tolerance = options.critical_tolerance;
-            if s.im <= 0.0 || s.im * s.im <= tolerance * tolerance * s.norm_sqr() {
-                return None;
-            }
-            roots.push(s);
-            if keep_vectors {
-                // The shape in the original coordinates, q = Φ z = Σ_k z_k φ_k.
-                let start = vectors.len();
-                vectors.resize(start + n, Complex::new(0.0, 0.0));
-                let q = &mut vectors[start..start + n];
-                for (k, row) in phi.chunks_exact(n).enumerate() {
-                    let zk = group.z(lane, k);
-                    for (qi, p) in q.iter_mut().zip(row) {
-                        *qi += zk * *p;
-                    }
+    let largest = lambda.iter().copied().fold(0.0, f64::max);
+    let mut roots = vec![Complex::new(0.0, 0.0); n];
+    let mut vectors = vec![Complex::new(0.0, 0.0); if keep_vectors { n * n } else { 0 }];
+    let mut next = 0;
+    // The lanes that hold a mode not yet recorded.
+    let mut busy = [false; L];
+    loop {
+        // Free lanes take the next modes (a start may already satisfy the test).
+        loop {
+            let mut fresh = [false; L];
+            for lane in 0..L {
+                if !busy[lane] && next < n {
+                    group.load(lane, next, lambda)?;
+                    (busy[lane], fresh[lane]) = (true, true);
+                    next += 1;
                 }
             }
+            if !fresh.contains(&true) {
+                break;
+            }
+            group.multiply();
+            group.update(lambda, &fresh, scale_c, largest);
+            group.record(&mut busy, phi, options, &mut roots, &mut vectors)?;
         }
+        if !busy.contains(&true) {
+            break;
+        }
+        group.step()?;
+        group.update(lambda, &busy, scale_c, largest);
+        group.record(&mut busy, phi, options, &mut roots, &mut vectors)?;
     }
     // Distinct roots, and Vieta on all 2n eigenvalues.
     for a in 0..n {
@@ -248,31 +252,43 @@ fn order(a: usize, j: usize, n: usize) -> usize {
     }
 }
 
+/// Where row `a` of an n × n upper triangle stored by rows starts (its entries b = a..n follow).
+#[inline(always)]
+const fn row(a: usize, n: usize) -> usize {
+    a * (2 * n + 1 - a) / 2
+}
+
 /// One number per lane.
 type Lane<const L: usize> = [f64; L];
 
-/// The iteration's state for a group of `L` modes (lanes) iterated in lock-step: all `N` for
-/// a compiled size (the inner loops run over the lanes, the same operations on independent
-/// data, which vectorizes), one at a time for any size (the buffers then hold n² entries, not
-/// n³). Real and imaginary parts are stored apart.
+/// The iteration's state for `L` lanes, each holding one mode, iterated in lock-step (the
+/// inner loops run over the lanes, the same operations on independent data, which
+/// vectorizes). Real and imaginary parts are stored apart; matrices are upper triangles
+/// stored by rows ([`row`]).
 struct Group<const N: usize, const L: usize> {
     n: usize,
     /// C̃ = ΦᵀCΦ (row-major, n²).
     c: Vec<f64>,
-    /// Re and Im of each lane's P(s) in its elimination order, overwritten by its upper
-    /// factor (n² entries); the right-hand side then solution in that order (x), each
-    /// pivot's inverse, z, C̃z and w = P'(s)z then P(s)⁻¹w (n entries); the current row's
-    /// factors (one).
+    /// Each lane's C̃ and Λ in its mode's elimination order (n(n+1)/2 and n entries); Re and Im
+    /// of P(s) in that order, overwritten by its upper factor (n(n+1)/2 each); the right-hand
+    /// side then solution in that order (x), each pivot's inverse, z, C̃z and w = P'(s)z then
+    /// P(s)⁻¹w (n entries each).
     reals: Vec<Lane<L>>,
+    /// Each lane's mode.
+    mode: [usize; L],
     /// Each lane's s.
     s: [Complex<f64>; L],
-    /// Whether each lane still iterates.
+    /// Whether each lane's mode still iterates.
     active: [bool; L],
+    /// The steps each lane's mode has taken.
+    steps: [usize; L],
 }
 
-/// A group's buffers, borrowed apart: `*_re`/`*_im` of u (n²), x, inverse, z, cz, w (n) and
-/// f (one).
+/// A group's buffers, borrowed apart: the permuted C̃ (`cp`, a triangle) and Λ (`lp`, n), the
+/// triangle u, and `*_re`/`*_im` of x, inverse, z, cz and w (n each).
 struct Split<'a, const L: usize> {
+    cp: &'a mut [Lane<L>],
+    lp: &'a mut [Lane<L>],
     u_re: &'a mut [Lane<L>],
     u_im: &'a mut [Lane<L>],
     x_re: &'a mut [Lane<L>],
@@ -285,8 +301,6 @@ struct Split<'a, const L: usize> {
     cz_im: &'a mut [Lane<L>],
     w_re: &'a mut [Lane<L>],
     w_im: &'a mut [Lane<L>],
-    f_re: &'a mut Lane<L>,
-    f_im: &'a mut Lane<L>,
 }
 
 /// The complex product (a_re + i a_im)(b_re + i b_im) lane by lane, as `Complex`'s `Mul`.
@@ -335,9 +349,11 @@ impl<const N: usize, const L: usize> Group<N, L> {
         Self {
             n,
             c,
-            reals: vec![[0.0; L]; 2 * n * n + 10 * n + 2],
+            reals: vec![[0.0; L]; 3 * row(n, n) + 11 * n],
+            mode: [0; L],
             s: [Complex::new(0.0, 0.0); L],
             active: [false; L],
+            steps: [0; L],
         }
     }
 
@@ -346,8 +362,11 @@ impl<const N: usize, const L: usize> Group<N, L> {
     #[inline(always)]
     fn parts(reals: &mut [Lane<L>], n: usize) -> Split<'_, L> {
         let n = crate::size::<N>(n);
-        let (u_re, rest) = reals.split_at_mut(n * n);
-        let (u_im, rest) = rest.split_at_mut(n * n);
+        let triangle = row(n, n);
+        let (cp, rest) = reals.split_at_mut(triangle);
+        let (u_re, rest) = rest.split_at_mut(triangle);
+        let (u_im, rest) = rest.split_at_mut(triangle);
+        let (lp, rest) = rest.split_at_mut(n);
         let (x_re, rest) = rest.split_at_mut(n);
         let (x_im, rest) = rest.split_at_mut(n);
         let (inv_re, rest) = rest.split_at_mut(n);
@@ -356,12 +375,10 @@ impl<const N: usize, const L: usize> Group<N, L> {
         let (z_im, rest) = rest.split_at_mut(n);
         let (cz_re, rest) = rest.split_at_mut(n);
         let (cz_im, rest) = rest.split_at_mut(n);
-        let (w_re, rest) = rest.split_at_mut(n);
-        let (w_im, rest) = rest.split_at_mut(n);
-        let [f_re, f_im, ..] = rest else {
-            unreachable!("the buffer holds two more entries")
-        };
+        let (w_re, w_im) = rest.split_at_mut(n);
         Split {
+            cp,
+            lp,
             u_re,
             u_im,
             x_re,
@@ -373,9 +390,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
             cz_re,
             cz_im,
             w_re,
-            w_im,
-            f_re,
-            f_im,
+            w_im: &mut w_im[..n],
         }
     }
 
@@ -386,10 +401,95 @@ impl<const N: usize, const L: usize> Group<N, L> {
         Self::parts(&mut self.reals, n)
     }
 
-    /// Lane `lane`'s component k of z.
-    fn z(&mut self, lane: usize, k: usize) -> Complex<f64> {
-        let Split { z_re, z_im, .. } = self.split();
-        Complex::new(z_re[k][lane], z_im[k][lane])
+    /// Lane `lane` takes mode j: its C̃ and Λ in j's elimination order, and the start
+    /// s = −c̃_jj/2 + i√(ω_j² − c̃_jj²/4), z_k = −s c̃_kj / (s² + s c̃_kk + ω_k²), z_j = 1;
+    /// `None` if the mode's own damping is critical or more.
+    fn load(&mut self, lane: usize, j: usize, lambda: &[f64]) -> Option<()> {
+        let n = self.n();
+        let lambda = &lambda[..n];
+        let c = &self.c[..n * n];
+        let cjj = c[j * n + j];
+        let disc = lambda[j] - 0.25 * cjj * cjj;
+        if disc <= 0.0 {
+            return None;
+        }
+        let s = Complex::new(-0.5 * cjj, disc.sqrt());
+        (self.mode[lane], self.s[lane]) = (j, s);
+        (self.active[lane], self.steps[lane]) = (true, 0);
+        let Split {
+            cp, lp, z_re, z_im, ..
+        } = Self::parts(&mut self.reals, n);
+        // Row a of the order is row `order(a, j, n)` of C̃ with column j moved to the end.
+        for a in 0..n {
+            let ra = order(a, j, n);
+            let (c_row, start) = (&c[ra * n..(ra + 1) * n], row(a, n));
+            let last = row(a + 1, n) - 1;
+            for b in a..n - 1 {
+                cp[start + b - a][lane] = c_row[b + usize::from(b >= j)];
+            }
+            cp[last][lane] = c_row[j];
+            lp[a][lane] = lambda[ra];
+        }
+        for (k, lk) in lambda.iter().enumerate() {
+            let zk = if k == j {
+                Complex::new(1.0, 0.0)
+            } else {
+                -(s * c[k * n + j]) / (s * s + s * c[k * n + k] + lk)
+            };
+            (z_re[k][lane], z_im[k][lane]) = (zk.re, zk.im);
+        }
+        Some(())
+    }
+
+    /// For every lane of `busy` whose mode has converged: the root (refused unless clearly
+    /// complex, Im s > τ |s|) and, when kept, the shape q = Φ z = Σ_k z_k φ_k, recorded at the
+    /// mode's place; the lane is then free.
+    fn record(
+        &mut self,
+        busy: &mut [bool; L],
+        phi: &[f64],
+        options: &ModalOptions,
+        roots: &mut [Complex<f64>],
+        vectors: &mut [Complex<f64>],
+    ) -> Option<()> {
+        let n = self.n();
+        for lane in 0..L {
+            if !busy[lane] || self.active[lane] {
+                continue;
+            }
+            busy[lane] = false;
+            let (s, j) = (self.s[lane], self.mode[lane]);
+            // Squared; an overflowing |s|² declines too.
+            let tolerance = options.critical_tolerance;
+            if s.im <= 0.0 || s.im * s.im <= tolerance * tolerance * s.norm_sqr() {
+                return None;
+            }
+            roots[j] = s;
+            if !vectors.is_empty() {
+                let Split { z_re, z_im, .. } = Self::parts(&mut self.reals, n);
+                let (mut q_re, mut q_im) = ([0.0; N], [0.0; N]);
+                let (q_re, q_im) = if N == 0 {
+                    (&mut vec![0.0; n][..], &mut vec![0.0; n][..])
+                } else {
+                    (&mut q_re[..], &mut q_im[..])
+                };
+                for (k, row) in phi[..n * n].chunks_exact(n).enumerate() {
+                    let (zk_re, zk_im) = (z_re[k][lane], z_im[k][lane]);
+                    for ((re, im), p) in q_re.iter_mut().zip(q_im.iter_mut()).zip(row) {
+                        *re += zk_re * p;
+                        *im += zk_im * p;
+                    }
+                }
+                for ((q, re), im) in vectors[j * n..(j + 1) * n]
+                    .iter_mut()
+                    .zip(&*q_re)
+                    .zip(&*q_im)
+                {
+                    *q = Complex::new(*re, *im);
+                }
+            }
+        }
+        Some(())
     }
 
     /// cz = C̃ z in every lane.
@@ -417,21 +517,76 @@ impl<const N: usize, const L: usize> Group<N, L> {
         }
     }
 
-    /// w ← P(s)⁻¹ w in every lane, P(s) = s² I + s C̃ + Λ with the lane's own mode
-    /// (`first` + lane) eliminated last. P is complex symmetric, so Gaussian elimination
-    /// without pivoting keeps every trailing block symmetric and only the upper triangle is
-    /// updated (n³/6 operations, half of LU). The pivots of the other modes are ≈ ω_k² − ω_j²
-    /// (separated modes, light damping); the last one, mode j's own, is the one that vanishes
-    /// at the eigenvalue, as inverse iteration wants. Without pivoting a poor pivot can cost
-    /// digits; the caller's residual test then fails and the Schur route answers. `false` if
-    /// a pivot of an active lane is exactly zero or its solution is not finite (inactive
-    /// lanes are solved too, and ignored).
-    fn solve(&mut self, lambda: &[f64], first: usize) -> bool {
+    /// One Rayleigh-quotient step for every active lane: z ← P(s)⁻¹ P'(s) z scaled so that its
+    /// largest component is 1, and cz = C̃z; `None` if a mode has taken its most steps, or its
+    /// solve failed.
+    fn step(&mut self) -> Option<()> {
         let n = self.n();
-        let lambda = &lambda[..n];
-        let c = &self.c[..n * n];
-        let (s_lanes, active) = (&self.s, &self.active);
+        let active = self.active;
+        for l in (0..L).filter(|&l| active[l]) {
+            if self.steps[l] == MAX_ITERATIONS {
+                return None;
+            }
+            self.steps[l] += 1;
+            // w = P'(s) z = 2 s z + C̃ z.
+            let twice = self.s[l] * 2.0;
+            let Split {
+                z_re,
+                z_im,
+                cz_re,
+                cz_im,
+                w_re,
+                w_im,
+                ..
+            } = self.split();
+            for k in 0..n {
+                let z = Complex::new(z_re[k][l], z_im[k][l]);
+                let w = z * twice + Complex::new(cz_re[k][l], cz_im[k][l]);
+                (w_re[k][l], w_im[k][l]) = (w.re, w.im);
+            }
+        }
+        if !self.solve() {
+            return None;
+        }
+        for l in (0..L).filter(|&l| active[l]) {
+            let Split {
+                z_re,
+                z_im,
+                w_re,
+                w_im,
+                ..
+            } = self.split();
+            let w = |k: usize| Complex::new(w_re[k][l], w_im[k][l]);
+            let (imax, _) = (0..n).fold((0, 0.0), |acc, k| {
+                let size = w(k).norm_sqr();
+                if size > acc.1 { (k, size) } else { acc }
+            });
+            let inverse = w(imax).inv();
+            for k in 0..n {
+                let zk = w(k) * inverse;
+                (z_re[k][l], z_im[k][l]) = (zk.re, zk.im);
+            }
+        }
+        self.multiply();
+        Some(())
+    }
+
+    /// w ← P(s)⁻¹ w in every lane, P(s) = s² I + s C̃ + Λ with the lane's own mode eliminated
+    /// last. P is complex symmetric, so Gaussian elimination without pivoting keeps every
+    /// trailing block symmetric and only the upper triangle is updated (n³/6 operations, half
+    /// of LU). The pivots of the other modes are ≈ ω_k² − ω_j² (separated modes, light
+    /// damping); the last one, mode j's own, is the one that vanishes at the eigenvalue, as
+    /// inverse iteration wants. Without pivoting a poor pivot can cost digits; the caller's
+    /// residual test then fails and the Schur route answers. `false` if a pivot of an active
+    /// lane is exactly zero or its solution is not finite (the other lanes are solved too,
+    /// and ignored).
+    fn solve(&mut self) -> bool {
+        let n = self.n();
+        let triangle = row(n, n);
+        let (s_lanes, active, modes) = (&self.s, &self.active, &self.mode);
         let Split {
+            cp,
+            lp,
             u_re,
             u_im,
             x_re,
@@ -440,31 +595,40 @@ impl<const N: usize, const L: usize> Group<N, L> {
             inv_im,
             w_re,
             w_im,
-            f_re,
-            f_im,
             ..
         } = Self::parts(&mut self.reals, n);
-        // The upper triangle of each lane's P in its order, and its right-hand side.
-        for (l, s) in s_lanes.iter().enumerate() {
-            let j = first + l;
-            let s2 = s * s;
+        // Each lane's P in its order: s C̃ everywhere, s² + ω² added on the diagonal.
+        let (mut s_re, mut s_im) = ([0.0; L], [0.0; L]);
+        for l in 0..L {
+            (s_re[l], s_im[l]) = (s_lanes[l].re, s_lanes[l].im);
+        }
+        let (s2_re, s2_im) = product((&s_re, &s_im), (&s_re, &s_im));
+        for ((re, im), c) in u_re[..triangle]
+            .iter_mut()
+            .zip(u_im[..triangle].iter_mut())
+            .zip(&cp[..triangle])
+        {
+            for l in 0..L {
+                re[l] = s_re[l] * c[l];
+                im[l] = s_im[l] * c[l];
+            }
+        }
+        for a in 0..n {
+            let (re, im, lambda) = (&mut u_re[row(a, n)], &mut u_im[row(a, n)], &lp[a]);
+            for l in 0..L {
+                re[l] += s2_re[l] + lambda[l];
+                im[l] += s2_im[l];
+            }
+        }
+        for l in 0..L {
+            let j = modes[l];
             for a in 0..n {
-                let ra = order(a, j, n);
-                let c_row = &c[ra * n..(ra + 1) * n];
-                for b in a..n {
-                    let value = c_row[order(b, j, n)];
-                    u_re[a * n + b][l] = s.re * value;
-                    u_im[a * n + b][l] = s.im * value;
-                }
-                let diagonal = s2 + lambda[ra];
-                u_re[a * n + a][l] += diagonal.re;
-                u_im[a * n + a][l] += diagonal.im;
-                x_re[a][l] = w_re[ra][l];
-                x_im[a][l] = w_im[ra][l];
+                let from = order(a, j, n);
+                (x_re[a][l], x_im[a][l]) = (w_re[from][l], w_im[from][l]);
             }
         }
         for k in 0..n {
-            let (p_re, p_im) = (u_re[k * n + k], u_im[k * n + k]);
+            let (p_re, p_im) = (u_re[row(k, n)], u_im[row(k, n)]);
             let mut norm = [0.0; L];
             for l in 0..L {
                 norm[l] = p_re[l] * p_re[l] + p_im[l] * p_im[l];
@@ -477,21 +641,24 @@ impl<const N: usize, const L: usize> Group<N, L> {
                 inv_im[k][l] = -p_im[l] / norm[l];
             }
             let inverse = (&inv_re[k], &inv_im[k]);
-            let (re_upper, re_lower) = u_re.split_at_mut((k + 1) * n);
-            let (im_upper, im_lower) = u_im.split_at_mut((k + 1) * n);
-            let (pivot_re, pivot_im) = (&re_upper[k * n..], &im_upper[k * n..]);
+            // Row k (entries k..n) above, rows k + 1.. below.
+            let (re_upper, re_lower) = u_re.split_at_mut(row(k + 1, n));
+            let (im_upper, im_lower) = u_im.split_at_mut(row(k + 1, n));
+            let (pivot_re, pivot_im) = (&re_upper[row(k, n)..], &im_upper[row(k, n)..]);
             let (x_upper, x_lower) = x_re.split_at_mut(k + 1);
             let (y_upper, y_lower) = x_im.split_at_mut(k + 1);
             let xk = (&x_upper[k], &y_upper[k]);
             for r in k + 1..n {
                 // factor = u_kr / u_kk.
-                (*f_re, *f_im) = product((&pivot_re[r], &pivot_im[r]), inverse);
-                let factor = (&*f_re, &*f_im);
-                let row = (r - k - 1) * n;
-                for b in r..n {
-                    let source = (&pivot_re[b], &pivot_im[b]);
-                    let target = (&mut re_lower[row + b], &mut im_lower[row + b]);
-                    subtract_product(target, factor, source);
+                let (f_re, f_im) = product((&pivot_re[r - k], &pivot_im[r - k]), inverse);
+                let factor = (&f_re, &f_im);
+                let start = row(r, n) - row(k + 1, n);
+                let targets = re_lower[start..start + n - r]
+                    .iter_mut()
+                    .zip(im_lower[start..start + n - r].iter_mut());
+                let sources = pivot_re[r - k..n - k].iter().zip(&pivot_im[r - k..n - k]);
+                for ((t_re, t_im), (a_re, a_im)) in targets.zip(sources) {
+                    subtract_product((t_re, t_im), factor, (a_re, a_im));
                 }
                 let target = (&mut x_lower[r - k - 1], &mut y_lower[r - k - 1]);
                 subtract_product(target, factor, xk);
@@ -499,14 +666,15 @@ impl<const N: usize, const L: usize> Group<N, L> {
         }
         for k in (0..n).rev() {
             let (mut sum_re, mut sum_im) = (x_re[k], x_im[k]);
+            let start = row(k, n);
             for b in k + 1..n {
-                let entry = (&u_re[k * n + b], &u_im[k * n + b]);
+                let entry = (&u_re[start + b - k], &u_im[start + b - k]);
                 subtract_product((&mut sum_re, &mut sum_im), entry, (&x_re[b], &x_im[b]));
             }
             (x_re[k], x_im[k]) = product((&sum_re, &sum_im), (&inv_re[k], &inv_im[k]));
         }
         for l in (0..L).filter(|&l| active[l]) {
-            let j = first + l;
+            let j = modes[l];
             for a in 0..n {
                 let to = order(a, j, n);
                 (w_re[to][l], w_im[to][l]) = (x_re[a][l], x_im[a][l]);
@@ -518,93 +686,11 @@ impl<const N: usize, const L: usize> Group<N, L> {
         true
     }
 
-    /// Rayleigh-quotient iteration in lock-step for modes `first..first + L`, leaving each
-    /// lane's eigenvalue in `s[lane]` and its vector in the lane's z; `None` if one does
-    /// not converge.
-    fn refine(&mut self, lambda: &[f64], first: usize, scale_c: f64) -> Option<()> {
-        let n = self.n();
-        let lambda = &lambda[..n];
-        for l in 0..L {
-            let j = first + l;
-            let c = &self.c[..n * n];
-            let cjj = c[j * n + j];
-            let disc = lambda[j] - 0.25 * cjj * cjj;
-            if disc <= 0.0 {
-                return None;
-            }
-            let s = Complex::new(-0.5 * cjj, disc.sqrt());
-            self.s[l] = s;
-            self.active[l] = true;
-            let Split { z_re, z_im, .. } = Self::parts(&mut self.reals, n);
-            // First-order start: z_k = −s c̃_kj / (s² + s c̃_kk + ω_k²), z_j = 1.
-            for (k, lk) in lambda.iter().enumerate() {
-                let zk = if k == j {
-                    Complex::new(1.0, 0.0)
-                } else {
-                    -(s * c[k * n + j]) / (s * s + s * c[k * n + k] + lk)
-                };
-                (z_re[k][l], z_im[k][l]) = (zk.re, zk.im);
-            }
-        }
-        self.multiply();
-        let largest = lambda.iter().copied().fold(0.0, f64::max);
-        self.update(lambda, scale_c, largest);
-        for _ in 0..MAX_ITERATIONS {
-            if !self.active.iter().any(|&a| a) {
-                return Some(());
-            }
-            let active = self.active;
-            for l in (0..L).filter(|&l| active[l]) {
-                // w = P'(s) z = 2 s z + C̃ z.
-                let twice = self.s[l] * 2.0;
-                let Split {
-                    z_re,
-                    z_im,
-                    cz_re,
-                    cz_im,
-                    w_re,
-                    w_im,
-                    ..
-                } = self.split();
-                for k in 0..n {
-                    let z = Complex::new(z_re[k][l], z_im[k][l]);
-                    let w = z * twice + Complex::new(cz_re[k][l], cz_im[k][l]);
-                    (w_re[k][l], w_im[k][l]) = (w.re, w.im);
-                }
-            }
-            if !self.solve(lambda, first) {
-                return None;
-            }
-            for l in (0..L).filter(|&l| active[l]) {
-                let Split {
-                    z_re,
-                    z_im,
-                    w_re,
-                    w_im,
-                    ..
-                } = self.split();
-                let w = |k: usize| Complex::new(w_re[k][l], w_im[k][l]);
-                let (imax, _) = (0..n).fold((0, 0.0), |acc, k| {
-                    let size = w(k).norm_sqr();
-                    if size > acc.1 { (k, size) } else { acc }
-                });
-                let inverse = w(imax).inv();
-                for k in 0..n {
-                    let zk = w(k) * inverse;
-                    (z_re[k][l], z_im[k][l]) = (zk.re, zk.im);
-                }
-            }
-            self.multiply();
-            self.update(lambda, scale_c, largest);
-        }
-        (!self.active.iter().any(|&a| a)).then_some(())
-    }
-
-    /// Each active lane's s ← the root of zᵀP(s)z = (zᵀz) s² + (zᵀC̃z) s + zᵀΛz = 0 nearest
-    /// it (bilinear forms: P is complex symmetric); a lane stops when ‖P(s) z‖ =
-    /// ‖s² z + s C̃z + Λz‖ is below 1e-13 of the scale of its terms
+    /// Each lane of `lanes`: s ← the root of zᵀP(s)z = (zᵀz) s² + (zᵀC̃z) s + zᵀΛz = 0
+    /// nearest it (bilinear forms: P is complex symmetric); its mode stops iterating when
+    /// ‖P(s) z‖ = ‖s² z + s C̃z + Λz‖ is below 1e-13 of the scale of its terms
     /// (|s|² + |s| max|c̃| + max ω²) ‖z‖. The sums run over the lanes at once.
-    fn update(&mut self, lambda: &[f64], scale_c: f64, largest: f64) {
+    fn update(&mut self, lambda: &[f64], lanes: &[bool; L], scale_c: f64, largest: f64) {
         let n = self.n();
         let lambda = &lambda[..n];
         let Self {
@@ -638,12 +724,17 @@ impl<const N: usize, const L: usize> Group<N, L> {
         }
         let (mut s_re, mut s_im, mut s2_re, mut s2_im) = (zero, zero, zero, zero);
         for l in 0..L {
-            let s = nearest_root(
-                Complex::new(a_re[l], a_im[l]),
-                Complex::new(b_re[l], b_im[l]),
-                Complex::new(d_re[l], d_im[l]),
-                eigenvalues[l],
-            );
+            // The other lanes keep their s (the sums of the others run along: vectorized).
+            let s = if lanes[l] {
+                nearest_root(
+                    Complex::new(a_re[l], a_im[l]),
+                    Complex::new(b_re[l], b_im[l]),
+                    Complex::new(d_re[l], d_im[l]),
+                    eigenvalues[l],
+                )
+            } else {
+                eigenvalues[l]
+            };
             let s2 = s * s;
             (s_re[l], s_im[l], s2_re[l], s2_im[l]) = (s.re, s.im, s2.re, s2.im);
         }
@@ -660,7 +751,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
             }
         }
         for l in 0..L {
-            if !active[l] {
+            if !lanes[l] {
                 continue;
             }
             let s = Complex::new(s_re[l], s_im[l]);

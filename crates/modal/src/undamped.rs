@@ -65,19 +65,25 @@ pub fn undamped_modes_eigen(
     system: &LinearSystem,
     options: &ModalOptions,
 ) -> Result<Vec<UndampedMode>, ModalError> {
-    Ok(modes_from_basis(&ModalBasis::of(system)?, system, options))
+    Ok(modes_from_basis(&ModalBasis::of(system)?, options))
 }
 
-/// The undamped modes of `basis` (computed from `system`), shapes scaled by `options`.
-pub(crate) fn modes_from_basis(
-    basis: &ModalBasis,
-    system: &LinearSystem,
-    options: &ModalOptions,
-) -> Vec<UndampedMode> {
+/// The undamped modes of `basis`, shapes scaled by `options`. The basis's φ_j is already
+/// mass-normalized (φᵀMφ = 1), so it is the mode's `mass_normalized` shape, its sign turned to
+/// that of the scaled shape.
+pub(crate) fn modes_from_basis(basis: &ModalBasis, options: &ModalOptions) -> Vec<UndampedMode> {
     (0..basis.lambda().len())
         .map(|j| {
             let phi = DVector::from_column_slice(basis.mode(j));
-            UndampedMode::from_shape(basis.lambda()[j].sqrt(), phi, system.mass(), options)
+            let (shape, normalization) = normalize(phi.clone(), options.normalization_tolerance);
+            // shape = φ / φ_c for the scaling component c, so φ · shape = |φ|² / φ_c.
+            let mass_normalized = if phi.dot(&shape) < 0.0 { -phi } else { phi };
+            UndampedMode {
+                omega: basis.lambda()[j].sqrt(),
+                shape,
+                normalization,
+                mass_normalized,
+            }
         })
         .collect()
 }
@@ -109,20 +115,7 @@ impl ModalBasis {
                 system.stiffness().diagonal().iter().copied(),
             ));
         }
-        // φ = L⁻ᵀ v by back substitution, mode by mode in place; column i of L (contiguous) is
-        // row i of Lᵀ.
-        let factor = l.as_slice();
-        for v in phi.chunks_exact_mut(n.max(1)) {
-            for i in (0..n).rev() {
-                let column = &factor[i * n..(i + 1) * n];
-                let tail: f64 = column[i + 1..]
-                    .iter()
-                    .zip(&v[i + 1..])
-                    .map(|(a, b)| a * b)
-                    .sum();
-                v[i] = (v[i] - tail) / column[i];
-            }
-        }
+        back_substitute(l, &mut phi, n);
         Ok(Self { lambda, phi })
     }
 
@@ -150,6 +143,49 @@ impl ModalBasis {
     pub fn phi(&self) -> &[f64] {
         &self.phi
     }
+}
+
+/// φ_j = L⁻ᵀ v_j for every mode at once, Φ and V by rows in `phi` (mode j at `j n`): V
+/// turned to components by rows (component i of every mode together), then for
+/// i = n−1 … 0: x_i = (v_i − Σ_{k>i} l_ki x_k) / l_ii across the modes (column i of L is row i
+/// of Lᵀ; vectorized, no chain of divisions), and turned back. Compiled once per size from 2
+/// to 12 and once for any.
+fn back_substitute(l: &DMatrix<f64>, phi: &mut [f64], n: usize) {
+    macro_rules! sized {
+        ($($n:literal)*) => {
+            match n {
+                $($n => back_substitute_sized::<$n>(l.as_slice(), phi, n),)*
+                _ => back_substitute_sized::<0>(l.as_slice(), phi, n),
+            }
+        };
+    }
+    sized!(2 3 4 5 6 7 8 9 10 11 12)
+}
+
+/// [`back_substitute`] for `N` coordinates (0: any number).
+#[inline(always)]
+fn back_substitute_sized<const N: usize>(factor: &[f64], phi: &mut [f64], n: usize) {
+    let n = crate::size::<N>(n);
+    if phi.len() != n * n || factor.len() != n * n {
+        return;
+    }
+    transpose::<N>(phi, n);
+    let mut tail = vec![0.0; n];
+    for i in (0..n).rev() {
+        let column = &factor[i * n..(i + 1) * n];
+        tail.fill(0.0);
+        let (head, later) = phi.split_at_mut((i + 1) * n);
+        for (row_k, lki) in later.chunks_exact(n).zip(&column[i + 1..]) {
+            for (t, x) in tail.iter_mut().zip(row_k) {
+                *t += lki * x;
+            }
+        }
+        let pivot = column[i];
+        for (x, t) in head[i * n..].iter_mut().zip(&tail) {
+            *x = (*x - t) / pivot;
+        }
+    }
+    transpose::<N>(phi, n);
 }
 
 /// The eigenvalues of the symmetric n×n matrix `a()` (row-major) in ascending order and the
@@ -181,10 +217,10 @@ fn symmetric_pairs(a: impl Fn() -> Vec<f64>, n: usize) -> (Vec<f64>, Vec<f64>) {
     (values, vectors)
 }
 
-/// L⁻¹ A L⁻ᵀ in row-major order (`symmetrize`: averaged with its transpose against rounding),
-/// by forward substitutions on contiguous columns: Y = L⁻¹ A column by column, then each row
-/// of Y through L⁻¹ again (R = L⁻¹ Yᵀ = (L⁻¹ A L⁻ᵀ)ᵀ, stored by columns, which is the result
-/// by rows). Compiled once per size from 2 to 12 (the loops' bounds known) and once for any.
+/// L⁻¹ A L⁻ᵀ in row-major order (`symmetrize`: averaged with its transpose against rounding):
+/// Y = L⁻¹ A, then R = L⁻¹ Yᵀ = (L⁻¹ A L⁻ᵀ)ᵀ, each by forward substitution on all columns at
+/// once ([`forward_rows`]). Compiled once per size from 2 to 12 (the loops' bounds known) and
+/// once for any.
 fn reduced_rows(l: &DMatrix<f64>, a: &DMatrix<f64>, symmetrize: bool) -> Vec<f64> {
     macro_rules! sized {
         ($($n:literal)*) => {
@@ -197,8 +233,44 @@ fn reduced_rows(l: &DMatrix<f64>, a: &DMatrix<f64>, symmetrize: bool) -> Vec<f64
     sized!(2 3 4 5 6 7 8 9 10 11 12)
 }
 
-/// [`reduced_rows`] for `N` coordinates (0: any number), in one buffer: Y in place of a copy
-/// of A, transposed in place, then every column through L⁻¹ again.
+/// X ← L⁻¹ X for the row-major n × n `x` and L's column-major slice: for j = 0 … n−1, row j
+/// divided by l_jj, then l_ij times row j subtracted from each row i > j. Each entry sees the
+/// operations of a column's forward substitution, in the same order; the rows make them
+/// independent and contiguous (vectorized, no chain of divisions).
+#[inline(always)]
+fn forward_rows<const N: usize>(factor: &[f64], x: &mut [f64], n: usize) {
+    let n = crate::size::<N>(n);
+    let (factor, x) = (&factor[..n * n], &mut x[..n * n]);
+    for j in 0..n {
+        let column = &factor[j * n..(j + 1) * n];
+        let (head, tail) = x.split_at_mut((j + 1) * n);
+        let row_j = &mut head[j * n..];
+        let pivot = column[j];
+        for v in row_j.iter_mut() {
+            *v /= pivot;
+        }
+        for (row_i, lij) in tail.chunks_exact_mut(n).zip(&column[j + 1..]) {
+            for (v, w) in row_i.iter_mut().zip(row_j.iter()) {
+                *v -= lij * w;
+            }
+        }
+    }
+}
+
+/// The n × n buffer `x` transposed in place.
+#[inline(always)]
+fn transpose<const N: usize>(x: &mut [f64], n: usize) {
+    let n = crate::size::<N>(n);
+    let x = &mut x[..n * n];
+    for i in 0..n {
+        for j in i + 1..n {
+            x.swap(i * n + j, j * n + i);
+        }
+    }
+}
+
+/// [`reduced_rows`] for `N` coordinates (0: any number), in one buffer: A (column-major) turned
+/// to rows, Y = L⁻¹ A, Yᵀ, R = L⁻¹ Yᵀ, and Rᵀ = L⁻¹ A L⁻ᵀ.
 #[inline(always)]
 fn reduced_rows_sized<const N: usize>(
     l: &DMatrix<f64>,
@@ -207,29 +279,12 @@ fn reduced_rows_sized<const N: usize>(
 ) -> Vec<f64> {
     let n = crate::size::<N>(l.nrows());
     let factor = &l.as_slice()[..n * n];
-    let forward = |y: &mut [f64]| {
-        let y = &mut y[..n];
-        for j in 0..n {
-            let column = &factor[j * n..(j + 1) * n];
-            y[j] /= column[j];
-            let yj = y[j];
-            for (yi, lij) in y[j + 1..].iter_mut().zip(&column[j + 1..]) {
-                *yi -= lij * yj;
-            }
-        }
-    };
     let mut r = a.as_slice()[..n * n].to_vec();
-    for column in r.chunks_exact_mut(n) {
-        forward(column);
-    }
-    for i in 0..n {
-        for j in i + 1..n {
-            r.swap(i * n + j, j * n + i);
-        }
-    }
-    for column in r.chunks_exact_mut(n) {
-        forward(column);
-    }
+    transpose::<N>(&mut r, n);
+    forward_rows::<N>(factor, &mut r, n);
+    transpose::<N>(&mut r, n);
+    forward_rows::<N>(factor, &mut r, n);
+    transpose::<N>(&mut r, n);
     if symmetrize {
         for i in 0..n {
             for j in i + 1..n {
