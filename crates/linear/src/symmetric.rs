@@ -166,8 +166,12 @@ fn tridiagonalize<const N: usize>(
     if w.is_empty() {
         return;
     }
-    // Q = H_{n−1} ⋯ H_2, accumulated from the inside: Qᵀ ← Qᵀ H_k for k = 2 … n−1. Before
-    // H_k, Qᵀ is the identity outside its leading k×k block, so only that block changes.
+    // Q = H_{n−1} ⋯ H_2, accumulated from the inside: Q ← H_k Q = Q − u (uᵀQ)/h for
+    // k = 2 … n−1, Q by rows in `w` (then transposed to Qᵀ). Before H_k, Q is the identity
+    // outside its leading k×k block, so only that block changes. uᵀQ is a sum of Q's rows and
+    // the update subtracts a multiple of it from each row: contiguous, vectorized, each entry
+    // summed in the order of a dot product of a row of Qᵀ with u.
+    let w = &mut w[..n * n];
     w.fill(0.0);
     for i in 0..n {
         w[i * n + i] = 1.0;
@@ -177,12 +181,25 @@ fn tridiagonalize<const N: usize>(
             continue;
         }
         let u = &a[k * n..k * n + k];
-        for r in 0..k {
-            let row = &mut w[r * n..r * n + k];
-            let s = row.iter().zip(u).map(|(x, y)| x * y).sum::<f64>() / h[k];
-            for (x, y) in row.iter_mut().zip(u) {
-                *x -= s * y;
+        let s = &mut p[..k];
+        s.fill(0.0);
+        for (row, uc) in w.chunks_exact(n).zip(u) {
+            for (sr, x) in s.iter_mut().zip(&row[..k]) {
+                *sr += x * uc;
             }
+        }
+        for sr in s.iter_mut() {
+            *sr /= h[k];
+        }
+        for (row, uc) in w.chunks_exact_mut(n).zip(u) {
+            for (x, sr) in row[..k].iter_mut().zip(s.iter()) {
+                *x -= sr * uc;
+            }
+        }
+    }
+    for i in 0..n {
+        for j in i + 1..n {
+            w.swap(i * n + j, j * n + i);
         }
     }
 }

@@ -14,6 +14,13 @@ use crate::undamped::{ModalBasis, UndampedMode};
 /// Most iterations per mode (the iteration converges cubically; one or two are usual).
 const MAX_ITERATIONS: usize = 12;
 
+/// A start whose relative residual exceeds this takes [`SWEEPS`] Gauss–Seidel sweeps before
+/// its first step: the step roughly cubes the residual, and the test wants 1e-13.
+const SWEEP_ABOVE: f64 = 1e-5;
+
+/// Gauss–Seidel sweeps for a start far from its mode.
+const SWEEPS: usize = 2;
+
 /// The damped modes by two-sided Rayleigh-quotient iteration on the quadratic eigenproblem in
 /// the mass-normalized undamped modal coordinates q = Φ z (ΦᵀMΦ = I, ΦᵀKΦ = Λ = diag ω_j²,
 /// C̃ = ΦᵀCΦ):
@@ -21,20 +28,24 @@ const MAX_ITERATIONS: usize = 12;
 /// `P(s) z = (s² I + s C̃ + Λ) z = 0`.
 ///
 /// For mode j it starts from s = −c̃_jj/2 + i√(ω_j² − c̃_jj²/4) (the mode's own damping) and
-/// the first-order vector z_j = 1, z_k = −s c̃_kj/(s² + s c̃_kk + ω_k²), then repeats
-/// z ← P(s)⁻¹ P'(s) z (P' = 2sI + C̃) and s ← the root of zᵀP(s)z = 0 nearest s (P is complex
-/// symmetric, so this two-sided quotient converges cubically) until the residual ‖P(s)z‖ is
-/// below 1e-13 of the scale of its terms. The result is accepted only if every mode converged
-/// (at most 12 iterations), the n roots are distinct and clearly complex, and together with their
-/// conjugates they reproduce tr A = −tr C̃ and det A = Π ω_j² of the state matrix (Vieta) to
-/// 1e-10; otherwise `None` (an overdamped mode, a near-double root, a start that fell on
-/// another mode's root) and the caller uses the Schur route.
+/// the first-order vector z_j = 1, z_k = −s c̃_kj/(s² + s c̃_kk + ω_k²), and takes s ← the root
+/// of zᵀP(s)z = 0 nearest s. A start whose residual is still above 1e-5 of the scale of its
+/// terms (typically a mode in a cluster of near-equal frequencies, such as six wheel-hop modes)
+/// is first improved by two Gauss–Seidel sweeps on the rows k ≠ j of P(s)z = 0 and its
+/// quotient taken again. Then it repeats z ← P(s)⁻¹ P'(s) z (P' = 2sI + C̃) and the quotient
+/// (P is complex symmetric, so this two-sided quotient converges cubically) until the residual
+/// ‖P(s)z‖ is below 1e-13 of the scale of its terms. The result is accepted only if every mode
+/// converged (at most 12 iterations), the n roots are distinct and clearly complex, and
+/// together with their conjugates they reproduce tr A = −tr C̃ and det A = Π ω_j² of the state
+/// matrix (Vieta) to 1e-10; otherwise `None` (an overdamped mode, a near-double root, a start
+/// that fell on another mode's root) and the caller uses the Schur route.
 ///
 /// The code is compiled once per size from 2 to 12 coordinates (the loops unrolled, the
-/// buffers' lengths known), where all modes iterate in lock-step, each step's arithmetic
-/// running over the modes at once (vectorized; a converged mode rides along and is left
-/// alone), and once for any size, mode by mode. Both do the same operations per mode in the
-/// same order, so they give the same bits.
+/// buffers' lengths known), where lanes of up to six modes (four from 7 coordinates on)
+/// iterate in lock-step, each step's arithmetic running over the lanes at once (vectorized); a
+/// lane whose mode has converged takes the next mode not yet started, so no lane idles while
+/// modes remain. It is compiled once more for any size, one mode at a time. Each mode sees the
+/// same operations in the same order either way, so both give the same bits.
 #[must_use]
 pub fn damped_modes_newton(
     system: &LinearSystem,
@@ -100,6 +111,8 @@ fn modes_from(
 pub(crate) struct Roots {
     pub(crate) values: Vec<Complex<f64>>,
     pub(crate) vectors: Vec<Complex<f64>>,
+    /// Rayleigh-quotient steps (solves) taken by all modes together.
+    pub(crate) steps: usize,
 }
 
 /// The iteration and its acceptance tests of [`damped_modes_newton`] for the damping matrix,
@@ -141,6 +154,7 @@ fn roots<const N: usize, const L: usize>(
     }
     let lambda = &lambda[..n];
     let mut group = Group::<N, L>::new(damping, phi, n);
+    group.starts(lambda)?;
     let scale_c = group.c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let largest = lambda.iter().copied().fold(0.0, f64::max);
     let mut roots = vec![Complex::new(0.0, 0.0); n];
@@ -154,7 +168,7 @@ fn roots<const N: usize, const L: usize>(
             let mut fresh = [false; L];
             for lane in 0..L {
                 if !busy[lane] && next < n {
-                    group.load(lane, next, lambda)?;
+                    group.load(lane, next, lambda);
                     (busy[lane], fresh[lane]) = (true, true);
                     next += 1;
                 }
@@ -165,6 +179,14 @@ fn roots<const N: usize, const L: usize>(
             group.multiply();
             group.update(lambda, &fresh, scale_c, largest);
             group.record(&mut busy, phi, options, &mut roots, &mut vectors)?;
+            // A start still far from its mode first takes Gauss–Seidel sweeps.
+            let far = group.far(&fresh);
+            if far.contains(&true) {
+                group.sweep(&far, lambda);
+                group.multiply();
+                group.update(lambda, &far, scale_c, largest);
+                group.record(&mut busy, phi, options, &mut roots, &mut vectors)?;
+            }
         }
         if !busy.contains(&true) {
             break;
@@ -207,6 +229,7 @@ fn roots<const N: usize, const L: usize>(
     Some(Roots {
         values: roots,
         vectors,
+        steps: group.total_steps,
     })
 }
 
@@ -274,6 +297,9 @@ struct Group<const N: usize, const L: usize> {
     /// side then solution in that order (x), each pivot's inverse, z, C̃z and w = P'(s)z then
     /// P(s)⁻¹w (n entries each).
     reals: Vec<Lane<L>>,
+    /// Every mode's start: Re and Im of s_j (n each), then of z (n² each, z_k of mode j at
+    /// `k n + j`).
+    start: Vec<f64>,
     /// Each lane's mode.
     mode: [usize; L],
     /// Each lane's s.
@@ -282,6 +308,10 @@ struct Group<const N: usize, const L: usize> {
     active: [bool; L],
     /// The steps each lane's mode has taken.
     steps: [usize; L],
+    /// Each lane's last relative residual, squared (‖P(s)z‖ over the scale of its terms).
+    distance: [f64; L],
+    /// The steps of the modes recorded so far.
+    total_steps: usize,
 }
 
 /// A group's buffers, borrowed apart: the permuted C̃ (`cp`, a triangle) and Λ (`lp`, n), the
@@ -350,10 +380,13 @@ impl<const N: usize, const L: usize> Group<N, L> {
             n,
             c,
             reals: vec![[0.0; L]; 3 * row(n, n) + 11 * n],
+            start: vec![0.0; 2 * n * (n + 1)],
             mode: [0; L],
             s: [Complex::new(0.0, 0.0); L],
             active: [false; L],
             steps: [0; L],
+            distance: [0.0; L],
+            total_steps: 0,
         }
     }
 
@@ -401,20 +434,51 @@ impl<const N: usize, const L: usize> Group<N, L> {
         Self::parts(&mut self.reals, n)
     }
 
-    /// Lane `lane` takes mode j: its C̃ and Λ in j's elimination order, and the start
-    /// s = −c̃_jj/2 + i√(ω_j² − c̃_jj²/4), z_k = −s c̃_kj / (s² + s c̃_kk + ω_k²), z_j = 1;
-    /// `None` if the mode's own damping is critical or more.
-    fn load(&mut self, lane: usize, j: usize, lambda: &[f64]) -> Option<()> {
+    /// Every mode's start, the modes being the inner (vectorized) loop: s_j = −c̃_jj/2 +
+    /// i√(ω_j² − c̃_jj²/4) (the mode's own damping) and the first-order vector z_k =
+    /// −s_j c̃_kj / (s_j² + s_j c̃_kk + ω_k²), z_j = 1 (at `k n + j`), in `Complex`'s arithmetic;
+    /// `None` if a mode's own damping is critical or more.
+    fn starts(&mut self, lambda: &[f64]) -> Option<()> {
+        let n = self.n();
+        let (lambda, c) = (&lambda[..n], &self.c[..n * n]);
+        let (s_re, rest) = self.start.split_at_mut(n);
+        let (s_im, rest) = rest.split_at_mut(n);
+        let (z_re, z_im) = rest.split_at_mut(n * n);
+        for j in 0..n {
+            let cjj = c[j * n + j];
+            let disc = lambda[j] - 0.25 * cjj * cjj;
+            if disc <= 0.0 {
+                return None;
+            }
+            (s_re[j], s_im[j]) = (-0.5 * cjj, disc.sqrt());
+        }
+        for (k, (c_row, lk)) in c.chunks_exact(n).zip(lambda).enumerate() {
+            let ckk = c_row[k];
+            let (z_re, z_im) = (&mut z_re[k * n..(k + 1) * n], &mut z_im[k * n..(k + 1) * n]);
+            for j in 0..n {
+                let (sr, si, ckj) = (s_re[j], s_im[j], c_row[j]);
+                let (square_re, square_im) = (sr * sr - si * si, sr * si + si * sr);
+                let (den_re, den_im) = ((square_re + sr * ckk) + lk, square_im + si * ckk);
+                let (num_re, num_im) = (-(sr * ckj), -(si * ckj));
+                let norm = den_re * den_re + den_im * den_im;
+                z_re[j] = (num_re * den_re + num_im * den_im) / norm;
+                z_im[j] = (num_im * den_re - num_re * den_im) / norm;
+            }
+            (z_re[k], z_im[k]) = (1.0, 0.0);
+        }
+        Some(())
+    }
+
+    /// Lane `lane` takes mode j: its C̃ and Λ in j's elimination order and its start
+    /// ([`Group::starts`]).
+    fn load(&mut self, lane: usize, j: usize, lambda: &[f64]) {
         let n = self.n();
         let lambda = &lambda[..n];
         let c = &self.c[..n * n];
-        let cjj = c[j * n + j];
-        let disc = lambda[j] - 0.25 * cjj * cjj;
-        if disc <= 0.0 {
-            return None;
-        }
-        let s = Complex::new(-0.5 * cjj, disc.sqrt());
-        (self.mode[lane], self.s[lane]) = (j, s);
+        let (s_re, rest) = self.start.split_at(n);
+        let (s_im, rest) = rest.split_at(n);
+        let (start_re, start_im) = rest.split_at(n * n);
+        (self.mode[lane], self.s[lane]) = (j, Complex::new(s_re[j], s_im[j]));
         (self.active[lane], self.steps[lane]) = (true, 0);
         let Split {
             cp, lp, z_re, z_im, ..
@@ -430,15 +494,9 @@ impl<const N: usize, const L: usize> Group<N, L> {
             cp[last][lane] = c_row[j];
             lp[a][lane] = lambda[ra];
         }
-        for (k, lk) in lambda.iter().enumerate() {
-            let zk = if k == j {
-                Complex::new(1.0, 0.0)
-            } else {
-                -(s * c[k * n + j]) / (s * s + s * c[k * n + k] + lk)
-            };
-            (z_re[k][lane], z_im[k][lane]) = (zk.re, zk.im);
+        for k in 0..n {
+            (z_re[k][lane], z_im[k][lane]) = (start_re[k * n + j], start_im[k * n + j]);
         }
-        Some(())
     }
 
     /// For every lane of `busy` whose mode has converged: the root (refused unless clearly
@@ -458,6 +516,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
                 continue;
             }
             busy[lane] = false;
+            self.total_steps += self.steps[lane];
             let (s, j) = (self.s[lane], self.mode[lane]);
             // Squared; an overflowing |s|² declines too.
             let tolerance = options.critical_tolerance;
@@ -490,6 +549,71 @@ impl<const N: usize, const L: usize> Group<N, L> {
             }
         }
         Some(())
+    }
+
+    /// The lanes of `lanes` whose mode still iterates with a relative residual above
+    /// [`SWEEP_ABOVE`]: one Rayleigh-quotient step from there would not reach the test.
+    fn far(&self, lanes: &[bool; L]) -> [bool; L] {
+        let mut far = [false; L];
+        for l in 0..L {
+            far[l] = lanes[l] && self.active[l] && self.distance[l] > SWEEP_ABOVE * SWEEP_ABOVE;
+        }
+        far
+    }
+
+    /// [`SWEEPS`] Gauss–Seidel sweeps on the rows k ≠ j of P(s) z = 0 in each lane of `lanes`
+    /// (s fixed at the lane's quotient, z_j = 1 kept): z_k ← −s (Σ_{m≠k} c̃_km z_m) / (s² +
+    /// s c̃_kk + ω_k²) for k = 0 … n−1, each row using the rows before it. This corrects the
+    /// first-order start within a cluster of near-equal frequencies (the wheel-hop modes),
+    /// where the start is poor, so that one step then converges. The other lanes are left as
+    /// they are.
+    fn sweep(&mut self, lanes: &[bool; L], lambda: &[f64]) {
+        let n = self.n();
+        let (lambda, c) = (&lambda[..n], &self.c[..n * n]);
+        let (s_lanes, modes) = (&self.s, &self.mode);
+        let Split {
+            inv_re,
+            inv_im,
+            z_re,
+            z_im,
+            ..
+        } = Self::parts(&mut self.reals, n);
+        let (mut s_re, mut s_im) = ([0.0; L], [0.0; L]);
+        for l in 0..L {
+            (s_re[l], s_im[l]) = (s_lanes[l].re, s_lanes[l].im);
+        }
+        let (s2_re, s2_im) = product((&s_re, &s_im), (&s_re, &s_im));
+        // 1 / (s² + s c̃_kk + ω_k²) per row and lane.
+        for (k, lk) in lambda.iter().enumerate() {
+            let ckk = c[k * n + k];
+            for l in 0..L {
+                let d_re = s2_re[l] + s_re[l] * ckk + lk;
+                let d_im = s2_im[l] + s_im[l] * ckk;
+                let norm = d_re * d_re + d_im * d_im;
+                (inv_re[k][l], inv_im[k][l]) = (d_re / norm, -d_im / norm);
+            }
+        }
+        for _ in 0..SWEEPS {
+            for (k, c_row) in c.chunks_exact(n).enumerate() {
+                let (mut t_re, mut t_im) = ([0.0; L], [0.0; L]);
+                for (m, ckm) in c_row.iter().enumerate() {
+                    if m == k {
+                        continue;
+                    }
+                    for l in 0..L {
+                        t_re[l] += ckm * z_re[m][l];
+                        t_im[l] += ckm * z_im[m][l];
+                    }
+                }
+                let st = product((&s_re, &s_im), (&t_re, &t_im));
+                let (re, im) = product((&st.0, &st.1), (&inv_re[k], &inv_im[k]));
+                for l in 0..L {
+                    if lanes[l] && modes[l] != k {
+                        (z_re[k][l], z_im[k][l]) = (-re[l], -im[l]);
+                    }
+                }
+            }
+        }
     }
 
     /// cz = C̃ z in every lane.
@@ -528,43 +652,59 @@ impl<const N: usize, const L: usize> Group<N, L> {
                 return None;
             }
             self.steps[l] += 1;
-            // w = P'(s) z = 2 s z + C̃ z.
-            let twice = self.s[l] * 2.0;
-            let Split {
-                z_re,
-                z_im,
-                cz_re,
-                cz_im,
-                w_re,
-                w_im,
-                ..
-            } = self.split();
-            for k in 0..n {
-                let z = Complex::new(z_re[k][l], z_im[k][l]);
-                let w = z * twice + Complex::new(cz_re[k][l], cz_im[k][l]);
-                (w_re[k][l], w_im[k][l]) = (w.re, w.im);
+        }
+        // w = P'(s) z = 2 s z + C̃ z in every lane (an idle lane's w is not used).
+        let (mut twice_re, mut twice_im) = ([0.0; L], [0.0; L]);
+        for l in 0..L {
+            (twice_re[l], twice_im[l]) = (self.s[l].re * 2.0, self.s[l].im * 2.0);
+        }
+        let Split {
+            z_re,
+            z_im,
+            cz_re,
+            cz_im,
+            w_re,
+            w_im,
+            ..
+        } = self.split();
+        for k in 0..n {
+            let (re, im) = product((&z_re[k], &z_im[k]), (&twice_re, &twice_im));
+            for l in 0..L {
+                w_re[k][l] = re[l] + cz_re[k][l];
+                w_im[k][l] = im[l] + cz_im[k][l];
             }
         }
         if !self.solve() {
             return None;
         }
-        for l in (0..L).filter(|&l| active[l]) {
-            let Split {
-                z_re,
-                z_im,
-                w_re,
-                w_im,
-                ..
-            } = self.split();
-            let w = |k: usize| Complex::new(w_re[k][l], w_im[k][l]);
-            let (imax, _) = (0..n).fold((0, 0.0), |acc, k| {
-                let size = w(k).norm_sqr();
-                if size > acc.1 { (k, size) } else { acc }
-            });
-            let inverse = w(imax).inv();
-            for k in 0..n {
-                let zk = w(k) * inverse;
-                (z_re[k][l], z_im[k][l]) = (zk.re, zk.im);
+        let Split {
+            z_re,
+            z_im,
+            w_re,
+            w_im,
+            ..
+        } = self.split();
+        // z = w / w_m for each lane's first component m of largest modulus (active lanes).
+        let (mut largest, mut at) = ([0.0; L], [0; L]);
+        for k in 0..n {
+            for l in 0..L {
+                let size = w_re[k][l] * w_re[k][l] + w_im[k][l] * w_im[k][l];
+                if size > largest[l] {
+                    (largest[l], at[l]) = (size, k);
+                }
+            }
+        }
+        let (mut inv_re, mut inv_im) = ([0.0; L], [0.0; L]);
+        for l in 0..L {
+            let inverse = Complex::new(w_re[at[l]][l], w_im[at[l]][l]).inv();
+            (inv_re[l], inv_im[l]) = (inverse.re, inverse.im);
+        }
+        for k in 0..n {
+            let (re, im) = product((&w_re[k], &w_im[k]), (&inv_re, &inv_im));
+            for l in 0..L {
+                if active[l] {
+                    (z_re[k][l], z_im[k][l]) = (re[l], im[l]);
+                }
             }
         }
         self.multiply();
@@ -620,12 +760,14 @@ impl<const N: usize, const L: usize> Group<N, L> {
                 im[l] += s2_im[l];
             }
         }
+        // x = w in each lane's order: components before j, after j, then j.
         for l in 0..L {
             let j = modes[l];
-            for a in 0..n {
-                let from = order(a, j, n);
+            for a in 0..n - 1 {
+                let from = a + usize::from(a >= j);
                 (x_re[a][l], x_im[a][l]) = (w_re[from][l], w_im[from][l]);
             }
+            (x_re[n - 1][l], x_im[n - 1][l]) = (w_re[j][l], w_im[j][l]);
         }
         for k in 0..n {
             let (p_re, p_im) = (u_re[row(k, n)], u_im[row(k, n)]);
@@ -673,17 +815,19 @@ impl<const N: usize, const L: usize> Group<N, L> {
             }
             (x_re[k], x_im[k]) = product((&sum_re, &sum_im), (&inv_re[k], &inv_im[k]));
         }
+        let mut finite = true;
         for l in (0..L).filter(|&l| active[l]) {
             let j = modes[l];
-            for a in 0..n {
-                let to = order(a, j, n);
+            for a in 0..n - 1 {
+                let to = a + usize::from(a >= j);
                 (w_re[to][l], w_im[to][l]) = (x_re[a][l], x_im[a][l]);
-                if !(w_re[to][l].is_finite() && w_im[to][l].is_finite()) {
-                    return false;
-                }
+            }
+            (w_re[j][l], w_im[j][l]) = (x_re[n - 1][l], x_im[n - 1][l]);
+            for (re, im) in w_re.iter().zip(w_im.iter()) {
+                finite &= re[l].is_finite() && im[l].is_finite();
             }
         }
-        true
+        finite
     }
 
     /// Each lane of `lanes`: s ← the root of zᵀP(s)z = (zᵀz) s² + (zᵀC̃z) s + zᵀΛz = 0
@@ -697,6 +841,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
             reals,
             s: eigenvalues,
             active,
+            distance,
             ..
         } = self;
         let Split {
@@ -757,7 +902,9 @@ impl<const N: usize, const L: usize> Group<N, L> {
             let s = Complex::new(s_re[l], s_im[l]);
             let size = s.norm_sqr() + s.norm_sqr().sqrt() * scale_c + largest;
             eigenvalues[l] = s;
-            active[l] = residual[l] > 1e-26 * size * size * z_norm[l];
+            distance[l] = residual[l] / (size * size * z_norm[l]);
+            // A NaN residual keeps the mode iterating (its next solve then fails).
+            active[l] = residual[l] > 1e-26 * size * size * z_norm[l] || residual[l].is_nan();
         }
     }
 }
@@ -873,6 +1020,51 @@ mod tests {
             }
         }
         assert!(accepted >= 40, "accepted only {accepted} of 44");
+    }
+
+    /// Six near-equal frequencies (a wheel-hop cluster, 200–205 rad/s) among six separated
+    /// ones, M = I, K = diag ω², C = 0.4 GGᵀ (G uniform in (−1, 1)): from the first-order starts
+    /// alone the modes take 29 solves (every one at least two; a NumPy replay of the
+    /// iteration), with the Gauss–Seidel sweeps 18 (the separated modes one each). The test
+    /// asserts fewer than two per mode and agreement with the Schur route.
+    #[test]
+    fn sweeps_save_solves_around_a_cluster() {
+        let omega = [
+            26.0, 28.0, 38.0, 66.0, 79.0, 168.0, 200.1, 200.5, 204.1, 204.4, 204.7, 205.3,
+        ];
+        let n = omega.len();
+        let mut state = 7u64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let g = DMatrix::from_fn(n, n, |_, _| next());
+        let system = LinearSystem::new(
+            DMatrix::identity(n, n),
+            &g * g.transpose() * 0.4,
+            DMatrix::from_diagonal(&DVector::from_iterator(n, omega.iter().map(|w| w * w))),
+            DMatrix::zeros(n, 1),
+            DMatrix::zeros(n, 1),
+            DVector::zeros(n),
+        )
+        .expect("a valid system");
+        let o = ModalOptions::default();
+        let basis = ModalBasis::of(&system).unwrap();
+        let roots = damped_roots(system.damping(), basis.phi(), basis.lambda(), &o, false)
+            .expect("lightly damped, distinct: accepted");
+        assert!(roots.steps < 2 * n, "{} solves for {n} modes", roots.steps);
+        let mut values = roots.values;
+        values.sort_by(crate::damped::ascending);
+        let schur = crate::damped_modes_eigen(&system, &o).unwrap();
+        for (a, b) in values.iter().zip(&schur) {
+            assert!(
+                (a - b.eigenvalue).norm() <= 1e-11 * b.eigenvalue.norm(),
+                "{a} vs {}",
+                b.eigenvalue
+            );
+        }
     }
 
     #[test]
