@@ -41,7 +41,7 @@ const SWEEPS: usize = 2;
 /// that fell on another mode's root) and the caller uses the Schur route.
 ///
 /// The code is compiled once per size from 2 to 12 coordinates (the loops unrolled, the
-/// buffers' lengths known), where lanes of up to six modes (four from 7 coordinates on)
+/// buffers' lengths known), where lanes of up to six modes (three or four from 7 on)
 /// iterate in lock-step, each step's arithmetic running over the lanes at once (vectorized); a
 /// lane whose mode has converged takes the next mode not yet started, so no lane idles while
 /// modes remain. It is compiled once more for any size, one mode at a time. Each mode sees the
