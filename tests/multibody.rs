@@ -451,6 +451,14 @@ fn newton_route_accepts_the_examples_and_matches_schur() {
             ModalAnalysis::of(&sys, &fast).unwrap().damped.len(),
             schur.len()
         );
+        // One solve per mode (the wheeled model's starts far from their modes take the
+        // Gauss–Seidel sweeps first; its mode at exactly √(k/m) needs none): README's count.
+        let steps = roverdyn::modal::newton_steps(&sys, &o);
+        let expected = match sys.dof() {
+            12 => 11,
+            n => n,
+        };
+        assert_eq!(steps, Some(expected), "{file}");
     }
     // An overdamped platform has real eigenvalues: the route declines, Route::Newton falls back.
     let p = Platform::from_toml_file(root.join("tests/data/overdamped.toml")).unwrap();

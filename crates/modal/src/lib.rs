@@ -43,7 +43,7 @@ pub use damped::{
 };
 pub use error::ModalError;
 pub use fixed::{DampedMode3, DampedModes3, ModalAnalysis3, System3, UndampedMode3};
-pub use newton::damped_modes_newton;
+pub use newton::{damped_modes_newton, newton_steps};
 pub use polynomial::{MAX_ROOT_ITERATIONS, MatrixPolynomial, aberth};
 pub use shapes::Normalization;
 pub use undamped::{ModalBasis, UndampedMode, undamped_modes_eigen, undamped_modes_polynomial};

@@ -65,6 +65,22 @@ pub fn damped_modes_newton(
     modes_from(system.damping(), &phi, &lambda, options)
 }
 
+/// The Rayleigh-quotient steps (one complex solve each) that [`damped_modes_newton`] takes
+/// for all modes of `system` together, `None` when it declines: the measure of its cost that
+/// README's benchmarks and the tests quote.
+#[must_use]
+pub fn newton_steps(system: &LinearSystem, options: &ModalOptions) -> Option<usize> {
+    let basis = ModalBasis::of(system).ok()?;
+    damped_roots(
+        system.damping(),
+        basis.phi(),
+        basis.lambda(),
+        options,
+        false,
+    )
+    .map(|r| r.steps)
+}
+
 /// [`damped_modes_newton`] from the undamped modes' basis (the full analysis computes it once
 /// for both analyses).
 pub(crate) fn damped_modes_from_basis(
@@ -333,6 +349,16 @@ struct Split<'a, const L: usize> {
     w_im: &'a mut [Lane<L>],
 }
 
+/// Each lane's complex number as its real and imaginary parts apart.
+#[inline(always)]
+fn apart<const L: usize>(values: &[Complex<f64>; L]) -> (Lane<L>, Lane<L>) {
+    let (mut re, mut im) = ([0.0; L], [0.0; L]);
+    for l in 0..L {
+        (re[l], im[l]) = (values[l].re, values[l].im);
+    }
+    (re, im)
+}
+
 /// The complex product (a_re + i a_im)(b_re + i b_im) lane by lane, as `Complex`'s `Mul`.
 #[inline(always)]
 fn product<const L: usize>(
@@ -578,10 +604,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
             z_im,
             ..
         } = Self::parts(&mut self.reals, n);
-        let (mut s_re, mut s_im) = ([0.0; L], [0.0; L]);
-        for l in 0..L {
-            (s_re[l], s_im[l]) = (s_lanes[l].re, s_lanes[l].im);
-        }
+        let (s_re, s_im) = apart(s_lanes);
         let (s2_re, s2_im) = product((&s_re, &s_im), (&s_re, &s_im));
         // 1 / (s² + s c̃_kk + ω_k²) per row and lane.
         for (k, lk) in lambda.iter().enumerate() {
@@ -654,9 +677,9 @@ impl<const N: usize, const L: usize> Group<N, L> {
             self.steps[l] += 1;
         }
         // w = P'(s) z = 2 s z + C̃ z in every lane (an idle lane's w is not used).
-        let (mut twice_re, mut twice_im) = ([0.0; L], [0.0; L]);
+        let (mut twice_re, mut twice_im) = apart(&self.s);
         for l in 0..L {
-            (twice_re[l], twice_im[l]) = (self.s[l].re * 2.0, self.s[l].im * 2.0);
+            (twice_re[l], twice_im[l]) = (twice_re[l] * 2.0, twice_im[l] * 2.0);
         }
         let Split {
             z_re,
@@ -738,10 +761,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
             ..
         } = Self::parts(&mut self.reals, n);
         // Each lane's P in its order: s C̃ everywhere, s² + ω² added on the diagonal.
-        let (mut s_re, mut s_im) = ([0.0; L], [0.0; L]);
-        for l in 0..L {
-            (s_re[l], s_im[l]) = (s_lanes[l].re, s_lanes[l].im);
-        }
+        let (s_re, s_im) = apart(s_lanes);
         let (s2_re, s2_im) = product((&s_re, &s_im), (&s_re, &s_im));
         for ((re, im), c) in u_re[..triangle]
             .iter_mut()
