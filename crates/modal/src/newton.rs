@@ -142,11 +142,33 @@ pub(crate) fn damped_roots(
     options: &ModalOptions,
     vectors: bool,
 ) -> Option<Roots> {
+    roots_on(Isa::Widest, damping, phi, lambda, options, vectors)
+}
+
+/// Which build of the iteration runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Isa {
+    /// The widest vector instructions the CPU has, chosen at run time.
+    Widest,
+    /// The target's baseline instruction set (the tests compare the two builds' bits).
+    #[cfg_attr(not(test), allow(dead_code))]
+    Baseline,
+}
+
+/// [`damped_roots`] on the build `isa`.
+fn roots_on(
+    isa: Isa,
+    damping: &DMatrix<f64>,
+    phi: &[f64],
+    lambda: &[f64],
+    options: &ModalOptions,
+    vectors: bool,
+) -> Option<Roots> {
     macro_rules! sized {
         ($($n:literal => $l:literal),*) => {
             match lambda.len() {
-                $($n => roots::<$n, $l>(damping, phi, lambda, options, vectors),)*
-                _ => roots::<0, 1>(damping, phi, lambda, options, vectors),
+                $($n => roots::<$n, $l>(isa, damping, phi, lambda, options, vectors),)*
+                _ => roots::<0, 1>(isa, damping, phi, lambda, options, vectors),
             }
         };
     }
@@ -154,10 +176,60 @@ pub(crate) fn damped_roots(
         12 => 4)
 }
 
-/// [`damped_roots`] for `N` coordinates (0: any number) with `L` lanes (L ≤ n): each lane
-/// holds one mode until it converges and then takes the next mode not yet started, so the
-/// lanes stay busy however many steps each mode needs.
+/// [`damped_roots`] for `N` coordinates (0: any number) with `L` lanes (L ≤ n), compiled for
+/// the baseline instruction set and for the widest vectors the CPU may have (AVX2 on x86-64),
+/// chosen when it runs (`pulp`'s dispatch). Both give the same bits: the same operations in the
+/// same order, only more lanes per instruction (no fused multiply-adds: Rust never contracts a
+/// product and a sum into one).
 fn roots<const N: usize, const L: usize>(
+    isa: Isa,
+    damping: &DMatrix<f64>,
+    phi: &[f64],
+    lambda: &[f64],
+    options: &ModalOptions,
+    keep_vectors: bool,
+) -> Option<Roots> {
+    let iteration = Iteration::<N, L> {
+        damping,
+        phi,
+        lambda,
+        options,
+        keep_vectors,
+    };
+    match isa {
+        Isa::Widest => pulp::Arch::new().dispatch(iteration),
+        Isa::Baseline => pulp::WithSimd::with_simd(iteration, pulp::Scalar::new()),
+    }
+}
+
+/// The arguments of [`iterate`], for `pulp` to compile it once per instruction set.
+struct Iteration<'a, const N: usize, const L: usize> {
+    damping: &'a DMatrix<f64>,
+    phi: &'a [f64],
+    lambda: &'a [f64],
+    options: &'a ModalOptions,
+    keep_vectors: bool,
+}
+
+impl<const N: usize, const L: usize> pulp::WithSimd for Iteration<'_, N, L> {
+    type Output = Option<Roots>;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _: S) -> Option<Roots> {
+        iterate::<N, L>(
+            self.damping,
+            self.phi,
+            self.lambda,
+            self.options,
+            self.keep_vectors,
+        )
+    }
+}
+
+/// The iteration of [`roots`]: each lane holds one mode until it converges and then takes the
+/// next mode not yet started, so the lanes stay busy however many steps each mode needs.
+#[inline(always)]
+fn iterate<const N: usize, const L: usize>(
     damping: &DMatrix<f64>,
     phi: &[f64],
     lambda: &[f64],
@@ -297,8 +369,30 @@ const fn row(a: usize, n: usize) -> usize {
     a * (2 * n + 1 - a) / 2
 }
 
-/// One number per lane.
-type Lane<const L: usize> = [f64; L];
+/// One number per lane, aligned to 32 bytes so that the lanes' arithmetic may read its operands
+/// straight from memory (an aligned vector load folded into the operation).
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[repr(C, align(32))]
+struct Lane<const L: usize>([f64; L]);
+
+impl<const L: usize> Lane<L> {
+    const ZERO: Self = Self([0.0; L]);
+}
+
+impl<const L: usize> std::ops::Index<usize> for Lane<L> {
+    type Output = f64;
+    #[inline(always)]
+    fn index(&self, l: usize) -> &f64 {
+        &self.0[l]
+    }
+}
+
+impl<const L: usize> std::ops::IndexMut<usize> for Lane<L> {
+    #[inline(always)]
+    fn index_mut(&mut self, l: usize) -> &mut f64 {
+        &mut self.0[l]
+    }
+}
 
 /// The iteration's state for `L` lanes, each holding one mode, iterated in lock-step (the
 /// inner loops run over the lanes, the same operations on independent data, which
@@ -352,7 +446,7 @@ struct Split<'a, const L: usize> {
 /// Each lane's complex number as its real and imaginary parts apart.
 #[inline(always)]
 fn apart<const L: usize>(values: &[Complex<f64>; L]) -> (Lane<L>, Lane<L>) {
-    let (mut re, mut im) = ([0.0; L], [0.0; L]);
+    let (mut re, mut im) = (Lane::ZERO, Lane::ZERO);
     for l in 0..L {
         (re[l], im[l]) = (values[l].re, values[l].im);
     }
@@ -365,7 +459,7 @@ fn product<const L: usize>(
     (a_re, a_im): (&Lane<L>, &Lane<L>),
     (b_re, b_im): (&Lane<L>, &Lane<L>),
 ) -> (Lane<L>, Lane<L>) {
-    let (mut re, mut im) = ([0.0; L], [0.0; L]);
+    let (mut re, mut im) = (Lane::ZERO, Lane::ZERO);
     for l in 0..L {
         re[l] = a_re[l] * b_re[l] - a_im[l] * b_im[l];
     }
@@ -398,6 +492,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
     }
 
     /// The buffers with C̃ = ΦᵀCΦ computed.
+    #[inline(always)]
     fn new(damping: &DMatrix<f64>, phi: &[f64], n: usize) -> Self {
         let mut c = vec![0.0; n * n];
         let mut scratch = vec![0.0; n];
@@ -405,7 +500,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
         Self {
             n,
             c,
-            reals: vec![[0.0; L]; 3 * row(n, n) + 11 * n],
+            reals: vec![Lane::ZERO; 3 * row(n, n) + 11 * n],
             start: vec![0.0; 2 * n * (n + 1)],
             mode: [0; L],
             s: [Complex::new(0.0, 0.0); L],
@@ -464,6 +559,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
     /// i√(ω_j² − c̃_jj²/4) (the mode's own damping) and the first-order vector z_k =
     /// −s_j c̃_kj / (s_j² + s_j c̃_kk + ω_k²), z_j = 1 (at `k n + j`), in `Complex`'s arithmetic;
     /// `None` if a mode's own damping is critical or more.
+    #[inline(always)]
     fn starts(&mut self, lambda: &[f64]) -> Option<()> {
         let n = self.n();
         let (lambda, c) = (&lambda[..n], &self.c[..n * n]);
@@ -497,6 +593,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
 
     /// Lane `lane` takes mode j: its C̃ and Λ in j's elimination order and its start
     /// ([`Group::starts`]).
+    #[inline(always)]
     fn load(&mut self, lane: usize, j: usize, lambda: &[f64]) {
         let n = self.n();
         let lambda = &lambda[..n];
@@ -528,6 +625,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
     /// For every lane of `busy` whose mode has converged: the root (refused unless clearly
     /// complex, Im s > τ |s|) and, when kept, the shape q = Φ z = Σ_k z_k φ_k, recorded at the
     /// mode's place; the lane is then free.
+    #[inline(always)]
     fn record(
         &mut self,
         busy: &mut [bool; L],
@@ -579,6 +677,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
 
     /// The lanes of `lanes` whose mode still iterates with a relative residual above
     /// [`SWEEP_ABOVE`]: one Rayleigh-quotient step from there would not reach the test.
+    #[inline(always)]
     fn far(&self, lanes: &[bool; L]) -> [bool; L] {
         let mut far = [false; L];
         for l in 0..L {
@@ -593,6 +692,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
     /// first-order start within a cluster of near-equal frequencies (the wheel-hop modes),
     /// where the start is poor, so that one step then converges. The other lanes are left as
     /// they are.
+    #[inline(always)]
     fn sweep(&mut self, lanes: &[bool; L], lambda: &[f64]) {
         let n = self.n();
         let (lambda, c) = (&lambda[..n], &self.c[..n * n]);
@@ -618,7 +718,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
         }
         for _ in 0..SWEEPS {
             for (k, c_row) in c.chunks_exact(n).enumerate() {
-                let (mut t_re, mut t_im) = ([0.0; L], [0.0; L]);
+                let (mut t_re, mut t_im) = (Lane::ZERO, Lane::ZERO);
                 for (m, ckm) in c_row.iter().enumerate() {
                     if m == k {
                         continue;
@@ -640,6 +740,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
     }
 
     /// cz = C̃ z in every lane.
+    #[inline(always)]
     fn multiply(&mut self) {
         let n = self.n();
         let c = &self.c[..n * n];
@@ -651,7 +752,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
             ..
         } = Self::parts(&mut self.reals, n);
         for (i, row) in c.chunks_exact(n).enumerate() {
-            let (mut re, mut im) = ([0.0; L], [0.0; L]);
+            let (mut re, mut im) = (Lane::ZERO, Lane::ZERO);
             for ((v_re, v_im), cik) in z_re.iter().zip(z_im.iter()).zip(row) {
                 for l in 0..L {
                     re[l] += v_re[l] * cik;
@@ -667,6 +768,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
     /// One Rayleigh-quotient step for every active lane: z ← P(s)⁻¹ P'(s) z scaled so that its
     /// largest component is 1, and cz = C̃z; `None` if a mode has taken its most steps, or its
     /// solve failed.
+    #[inline(always)]
     fn step(&mut self) -> Option<()> {
         let n = self.n();
         let active = self.active;
@@ -717,7 +819,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
                 }
             }
         }
-        let (mut inv_re, mut inv_im) = ([0.0; L], [0.0; L]);
+        let (mut inv_re, mut inv_im) = (Lane::ZERO, Lane::ZERO);
         for l in 0..L {
             let inverse = Complex::new(w_re[at[l]][l], w_im[at[l]][l]).inv();
             (inv_re[l], inv_im[l]) = (inverse.re, inverse.im);
@@ -743,6 +845,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
     /// residual test then fails and the Schur route answers. `false` if a pivot of an active
     /// lane is exactly zero or its solution is not finite (the other lanes are solved too,
     /// and ignored).
+    #[inline(always)]
     fn solve(&mut self) -> bool {
         let n = self.n();
         let triangle = row(n, n);
@@ -791,7 +894,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
         }
         for k in 0..n {
             let (p_re, p_im) = (u_re[row(k, n)], u_im[row(k, n)]);
-            let mut norm = [0.0; L];
+            let mut norm = Lane::<L>::ZERO;
             for l in 0..L {
                 norm[l] = p_re[l] * p_re[l] + p_im[l] * p_im[l];
             }
@@ -854,6 +957,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
     /// nearest it (bilinear forms: P is complex symmetric); its mode stops iterating when
     /// ‖P(s) z‖ = ‖s² z + s C̃z + Λz‖ is below 1e-13 of the scale of its terms
     /// (|s|² + |s| max|c̃| + max ω²) ‖z‖. The sums run over the lanes at once.
+    #[inline(always)]
     fn update(&mut self, lambda: &[f64], lanes: &[bool; L], scale_c: f64, largest: f64) {
         let n = self.n();
         let lambda = &lambda[..n];
@@ -871,7 +975,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
             cz_im,
             ..
         } = Self::parts(reals, n);
-        let zero = [0.0; L];
+        let zero = Lane::<L>::ZERO;
         let (mut a_re, mut a_im, mut b_re, mut b_im) = (zero, zero, zero, zero);
         let (mut d_re, mut d_im) = (zero, zero);
         for k in 0..n {
@@ -949,6 +1053,7 @@ fn nearest_root(
 
 /// The principal square root by the real half-angle formulas (one real square root of |z|
 /// instead of the polar form's hypot and atan2: this is the iteration's hot path).
+#[inline(always)]
 fn principal_sqrt(z: Complex<f64>) -> Complex<f64> {
     let modulus = (z.re * z.re + z.im * z.im).sqrt();
     let x = (0.5 * (modulus + z.re.abs())).sqrt();
@@ -1023,7 +1128,9 @@ mod tests {
     }
 
     /// The lock-step code of every compiled size (2–12) and the mode-by-mode code for any size
-    /// give the same bits, values and vectors (the same operations per mode in the same order).
+    /// give the same bits, values and vectors (the same operations per mode in the same order),
+    /// and so do the build for the widest vectors this CPU has (AVX2 on a recent x86-64) and
+    /// the baseline build.
     #[test]
     fn lock_step_and_mode_by_mode_give_the_same_bits() {
         let o = ModalOptions::default();
@@ -1034,8 +1141,10 @@ mod tests {
                 let basis = ModalBasis::of(&system).unwrap();
                 let (phi, lambda, damping) = (basis.phi(), basis.lambda(), system.damping());
                 let sized = damped_roots(damping, phi, lambda, &o, true);
-                let any = roots::<0, 1>(damping, phi, lambda, &o, true);
+                let any = roots::<0, 1>(Isa::Widest, damping, phi, lambda, &o, true);
                 assert_eq!(sized, any, "n = {n}, seed {seed}");
+                let baseline = roots_on(Isa::Baseline, damping, phi, lambda, &o, true);
+                assert_eq!(sized, baseline, "n = {n}, seed {seed}: baseline build");
                 accepted += usize::from(sized.is_some());
             }
         }
