@@ -45,7 +45,9 @@ const SWEEPS: usize = 2;
 /// iterate in lock-step, each step's arithmetic running over the lanes at once (vectorized); a
 /// lane whose mode has converged takes the next mode not yet started, so no lane idles while
 /// modes remain. It is compiled once more for any size, one mode at a time. Each mode sees the
-/// same operations in the same order either way, so both give the same bits.
+/// same operations in the same order either way, so both give the same bits. Every one of these
+/// builds exists twice, for the baseline instruction set and for AVX2, and the widest the CPU
+/// has runs (chosen at run time); again the same bits.
 #[must_use]
 pub fn damped_modes_newton(
     system: &LinearSystem,
