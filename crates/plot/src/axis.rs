@@ -104,20 +104,39 @@ pub fn decade_label(k: i32) -> String {
 /// (±1 around zero), no finite value the range \[−1, 1\].
 #[must_use]
 pub fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
-    let (lo, hi) = values
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
+    let (lo, hi) = extremes(values);
     if lo > hi {
         return (-1.0, 1.0);
     }
-    if hi - lo <= f64::MIN_POSITIVE * 1e10 + 1e-12 * hi.abs().max(lo.abs()) {
+    if is_single(lo, hi) {
         let pad = if hi == 0.0 { 1.0 } else { 0.1 * hi.abs() };
         return (lo - pad, hi + pad);
     }
     let pad = 0.05 * (hi - lo);
     (lo - pad, hi + pad)
+}
+
+/// The one value of the finite `values` when they are all one number to within 1e-12 of it
+/// (the case [`range`] pads by ±10 %, whose ticks then need not show the value itself: a
+/// figure says it in words instead), else `None` (also when none is finite).
+#[must_use]
+pub fn single(values: impl Iterator<Item = f64>) -> Option<f64> {
+    let (lo, hi) = extremes(values);
+    (lo <= hi && is_single(lo, hi)).then_some(0.5 * (lo + hi))
+}
+
+/// The smallest and largest finite value (∞ and −∞ when there is none).
+fn extremes(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        })
+}
+
+/// Whether \[lo, hi\] (lo ≤ hi) is one value to the axes' resolution.
+fn is_single(lo: f64, hi: f64) -> bool {
+    hi - lo <= f64::MIN_POSITIVE * 1e10 + 1e-12 * hi.abs().max(lo.abs())
 }
 
 /// The envelope of a long series for drawing: the minimum and maximum of each of `buckets`
@@ -198,6 +217,9 @@ mod tests {
         assert_eq!(range([1.0, f64::NAN, 3.0].into_iter()), (0.9, 3.1));
         assert_eq!(range([f64::INFINITY].into_iter()), (-1.0, 1.0));
         assert_eq!(range([0.0].into_iter()), (-1.0, 1.0));
+        assert_eq!(single([204.5, f64::NAN, 204.5].into_iter()), Some(204.5));
+        assert_eq!(single([204.5, 204.6].into_iter()), None);
+        assert_eq!(single([f64::NAN].into_iter()), None);
     }
 
     #[test]

@@ -1,6 +1,6 @@
 //! The four figures. Each takes plain numbers and returns its [`Svg`].
 
-use crate::axis::{decimate, range};
+use crate::axis::{decimate, range, single};
 use crate::panel::{
     GAP_X, GAP_Y, INK, LEGEND, MARGIN_L, MARGIN_T, MARK, NOTE, PANEL_H, PANEL_TITLE, PANEL_W,
     Panel, Scale, WHITE, color, page,
@@ -345,14 +345,20 @@ pub fn modal_map(data: &ModalMap) -> Svg {
             MARGIN_T + 16.0 + (j / 2) as f64 * (PANEL_H + GAP_Y),
             PANEL_W,
         );
-        let values = map
-            .curves
-            .iter()
-            .flat_map(|(_, s)| s[j].iter().copied())
-            .chain(file_omegas.get(j).copied());
-        let (lo, hi) = range(values);
+        let values = || {
+            map.curves
+                .iter()
+                .flat_map(|(_, s)| s[j].iter().copied())
+                .chain(file_omegas.get(j).copied())
+        };
+        let (lo, hi) = range(values());
         let (x, y) = (panel.x_linear(a0, a1), panel.y_linear(lo, hi));
-        let title = format!("ω{}", j + 1);
+        // A frequency that does not move (a wheel hop the tower does not couple) is drawn flat
+        // on a padded axis whose ticks need not show it: the title does.
+        let title = match single(values()) {
+            Some(v) => format!("ω{} = {v:.6} rad/s at every angle", j + 1),
+            None => format!("ω{}", j + 1),
+        };
         panel.draw(&mut svg, &title, (&x, "azimuth ψ [°]"), (&y, "ω [rad/s]"));
         let curves: Vec<Curve> = map
             .curves

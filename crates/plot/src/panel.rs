@@ -182,9 +182,11 @@ impl Panel {
             &with_exponent(xlabel, x_exponent),
             &AXIS_LABEL,
         );
-        // Clear of the widest tick label (digits ≈ 0.56 em), within the left margin.
+        // Clear of the widest tick label (DejaVu Sans digits are 0.636 em wide; the turned
+        // label's descenders reach 3 px right of its baseline), within the left margin (its
+        // ascenders reach 9 px left).
         let widest = ys.iter().map(|(_, t)| t.chars().count()).max().unwrap_or(0);
-        let beside = 5.0 + widest as f64 * 0.56 * Y_TICK.size + 8.0;
+        let beside = 5.0 + widest as f64 * 0.64 * Y_TICK.size + 5.0;
         svg.text(
             self.x0 - beside.clamp(62.0, MARGIN_L - 10.0),
             self.y0 + self.height / 2.0,

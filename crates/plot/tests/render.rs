@@ -151,6 +151,28 @@ fn modal_map_and_mode_shapes_render() {
     });
     let (_, _, pixels) = png_of(&svg);
     assert!(inked(&pixels) > 0.2);
+    assert!(
+        !svg.finish().contains("at every angle"),
+        "both frequencies move"
+    );
+
+    // A frequency that does not move is named with its value: the padded axis's ticks
+    // (190 … 220) would not show 204.124.
+    let svg = roverdyn_plot::modal_map(&ModalMap {
+        title: "map".into(),
+        subtitle: String::new(),
+        map: MapCurves {
+            azimuths: azimuths.clone(),
+            curves: vec![(0.0, vec![series(30.0), vec![204.124; azimuths.len()]])],
+        },
+        file: (0.0, vec![31.0, 204.124]),
+    });
+    let text = svg.finish();
+    assert!(
+        text.contains("ω2 = 204.124000 rad/s at every angle"),
+        "{text}"
+    );
+    assert!(!text.contains("ω1 = "));
 
     let plate = vec![[-0.5, 0.0, -0.3], [0.5, 0.0, -0.3], [0.5, 0.0, 0.3]];
     let svg = roverdyn_plot::mode_shapes(&ModeShapes {
