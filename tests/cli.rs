@@ -146,6 +146,30 @@ fn bad(name: &str, text: &str, extra: &[&str]) -> (String, String) {
     )
 }
 
+/// A value with control characters (an escape sequence, a bell, a line break) is quoted in the
+/// message with their escapes: printed raw it would recolour the terminal, ring it, or split
+/// the one-line message.
+#[test]
+fn messages_escape_the_control_characters_they_quote() {
+    let out = roverdyn(&[
+        "map",
+        "examples/tower.toml",
+        "--azimuth",
+        "0:1\u{1b}[31mX\n:1",
+        "--elevation",
+        "0:0:1",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains(r"1\u{1b}[31mX"),
+        "the value is quoted with its escapes: {stderr}"
+    );
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(!stderr.trim_end().chars().any(char::is_control), "{stderr}");
+}
+
 #[test]
 fn bad_inputs_exit_2_with_one_message_naming_file_and_key() {
     let cases: Vec<(&str, String, Vec<&str>)> = vec![

@@ -89,7 +89,7 @@ const MODELS: [&str; 6] = [
 /// Values a flag may take: ordinary ones most of the time, else the extremes that broke
 /// things before.
 const ORDINARY: [&str; 10] = ["0", "1", "2", "0.5", "10", "90", "3.7", "0.01", "0.3", "-1"];
-const EXTREME: [&str; 14] = [
+const EXTREME: [&str; 15] = [
     "1e-9",
     "1e9",
     "1e300",
@@ -104,6 +104,8 @@ const EXTREME: [&str; 14] = [
     "18446744073709551615",
     "-0",
     "1e-3",
+    // An escape sequence and a bell: a message quoting it must print their escapes.
+    "1\u{1b}[31m\u{7}",
 ];
 
 /// Text values a model or scenario key may be given instead of its own.
@@ -169,11 +171,16 @@ fn mutate(text: &str, c: &mut Choices<'_>) -> String {
                 lines.truncate(at + 1);
             }
             _ => {
-                // Replace a character by a random printable one.
+                // Replace a character by a random printable one, or now and then by a
+                // control character (an escape, a bell, a tab) that messages must not echo.
                 let chars: Vec<char> = lines[at].chars().collect();
                 if !chars.is_empty() {
                     let i = c.below(chars.len());
-                    let replacement = char::from(b' ' + c.below(95) as u8);
+                    let replacement = if c.chance(10) {
+                        ['\u{1b}', '\u{7}', '\t', '\r'][c.below(4)]
+                    } else {
+                        char::from(b' ' + c.below(95) as u8)
+                    };
                     lines[at] = chars
                         .iter()
                         .enumerate()
@@ -768,6 +775,16 @@ fn check(case: &Case, dir: &Path) -> Result<(), String> {
         format!("panicked: {message}")
     })?;
     count(case, outcome.code);
+    if let Some(ch) = outcome
+        .stderr
+        .chars()
+        .find(|ch| ch.is_control() && *ch != '\n')
+    {
+        return Err(format!(
+            "stderr echoes the control character {ch:?}: {:?}",
+            outcome.stderr
+        ));
+    }
     if outcome.code == 2 && std::env::var_os("ROVERDYN_FUZZ_VERBOSE").is_some() {
         eprintln!(
             "refused: {}",

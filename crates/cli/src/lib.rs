@@ -254,7 +254,7 @@ where
                     Outcome {
                         code: 2,
                         stdout: String::new(),
-                        stderr: format!("{} (see --help)\n", message.join(" ")),
+                        stderr: format!("{} (see --help)\n", printable(&message.join(" "))),
                     }
                 }
             };
@@ -275,7 +275,10 @@ where
         } => tune(model, limits.as_deref(), free, output),
         _ => run(&cli, &mut warnings).map(|stdout| (stdout, 0)),
     };
-    let mut stderr: String = warnings.iter().map(|w| format!("warning: {w}\n")).collect();
+    let mut stderr: String = warnings
+        .iter()
+        .map(|w| format!("warning: {}\n", printable(w)))
+        .collect();
     match result {
         Ok((stdout, code)) => Outcome {
             code,
@@ -283,7 +286,7 @@ where
             stderr,
         },
         Err(message) => {
-            stderr.push_str(&format!("error: {message}\n"));
+            stderr.push_str(&format!("error: {}\n", printable(&message)));
             Outcome {
                 code: 2,
                 stdout: String::new(),
@@ -291,6 +294,21 @@ where
             }
         }
     }
+}
+
+/// `text` with every control character written as its escape (`\u{1b}`, `\t`): messages quote
+/// what the user typed or what a file holds, and printing it raw could move the terminal's
+/// cursor, recolour it or ring its bell, and would split the one-line message.
+fn printable(text: &str) -> String {
+    text.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
 }
 
 /// Runs the command and returns what to print, or the one error message; warnings are
