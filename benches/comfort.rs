@@ -2,7 +2,7 @@
 //! speed, 2000 frequencies, on the paper platform and the tower model (6 DOF) with the
 //! payload's acceleration, as `roverdyn comfort` computes it; and the sensitivities of the
 //! paper platform to all its parameters (group `sensitivity`). Run: `cargo bench --bench
-//! comfort` (README, "Benchmarks").
+//! comfort` (figures: BENCHMARKS.md).
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use roverdyn::comfort::{Point, RandomRoad, ride};

@@ -3,7 +3,7 @@
 //! Ids: `undamped_eigen`, `undamped_polynomial`, `damped_eigen`, `damped_polynomial`,
 //! `full_analysis` (static equilibrium + analysis I + analysis II + shapes), each with a
 //! `fixed` (SMatrix, 3 DOF) and a `dynamic` (DMatrix, any DOF) variant.
-//! Run: `cargo bench --bench modal` (README, "Benchmarks").
+//! Run: `cargo bench --bench modal` (figures: BENCHMARKS.md).
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use roverdyn::modal::{

@@ -5,7 +5,7 @@
 //! eigenproblem by our solver and by nalgebra's, and a 10 s slewing run with dopri5 at
 //! 1 kHz output (azimuth 0 → 90°, elevation 0 → 30° in 2 s; also with q'' of every sample),
 //! and the derivation of the equations of a platform on 1000 suspensions (element by element).
-//! Run: `cargo bench --bench multibody` (README, "Benchmarks").
+//! Run: `cargo bench --bench multibody` (figures: BENCHMARKS.md).
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use roverdyn::excitation::{Slew, SmoothRoad};

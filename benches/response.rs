@@ -2,7 +2,7 @@
 //! paper's platform (group `response`): 10 s of free vibration from y0 = 0.02 m with 1 kHz
 //! output, a 10 s ISO 8608 class C run at 2 m/s, and the transmissibility at 10,000
 //! frequencies. Before timing, each method's largest
-//! state error against the exact solution is printed (README, "Benchmarks").
+//! state error against the exact solution is printed (BENCHMARKS.md).
 //! Run: `cargo bench --bench response`.
 
 use criterion::{Criterion, criterion_group, criterion_main};

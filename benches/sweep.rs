@@ -6,7 +6,7 @@
 //! grid as the command computes it: `Sweep::run` over 11 azimuths × 71 dampings on one
 //! thread, CSV text included, where a row of dampings shares the undamped modes of its M and
 //! K (reported per variant: `row/…` time ÷ 781). The whole-process figures (output written)
-//! are in README, *Sweeps*.
+//! are in BENCHMARKS.md, *Sweeps*.
 //! Run: `cargo bench --bench sweep`.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};

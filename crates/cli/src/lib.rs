@@ -145,7 +145,7 @@ enum Command {
     Check {
         /// The TOML model file.
         model: PathBuf,
-        /// The limits file (every key optional; defaults: README, "check").
+        /// The limits file (every key optional; defaults: docs/cli.md, "check").
         #[arg(long)]
         limits: Option<PathBuf>,
         /// Output format.

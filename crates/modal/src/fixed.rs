@@ -393,7 +393,7 @@ impl System3 {
 
     /// Static equilibrium, analysis I (closed-form cubic; the eigen route for repeated
     /// frequencies) and analysis II (Newton from the undamped modes; the Schur route as
-    /// fallback): the fastest accurate combination in the `modal` benchmark (README).
+    /// fallback): the fastest accurate combination in the `modal` benchmark (BENCHMARKS.md).
     ///
     /// # Errors
     /// As the routes.

@@ -69,7 +69,7 @@ pub fn damped_modes_newton(
 
 /// The Rayleigh-quotient steps (one complex solve each) that [`damped_modes_newton`] takes
 /// for all modes of `system` together, `None` when it declines: the measure of its cost that
-/// README's benchmarks and the tests quote.
+/// BENCHMARKS.md and the tests quote.
 #[must_use]
 pub fn newton_steps(system: &LinearSystem, options: &ModalOptions) -> Option<usize> {
     let basis = ModalBasis::of(system).ok()?;

@@ -1,5 +1,5 @@
 //! `roverdyn check`: design limits (a limits file, every key optional) checked on a model, with
-//! a verdict a CI pipeline can use. Format: README, "check".
+//! a verdict a CI pipeline can use. Format: docs/cli.md, "check".
 //!
 //! Checks, each with its value, limit and verdict:
 //! - `separation`: the smallest relative gap (ω_{j+1} − ω_j)/ω_j between adjacent natural

@@ -1,6 +1,6 @@
 //! `roverdyn comfort`: the random-road ride of a model at one speed, ISO 2631-1 weighted at a
 //! point — the request ([`ComfortRequest`]), and the JSON document and text of its answer
-//! ([`ComfortReport`], keys exact: README, "comfort").
+//! ([`ComfortReport`], keys exact: docs/cli.md, "comfort").
 
 use std::fmt::Write as _;
 

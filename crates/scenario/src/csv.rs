@@ -1,4 +1,4 @@
-//! The CSV schemas (README, "CLI reference"): `simulate` (whole or streamed block by block) and
+//! The CSV schemas (docs/cli.md): `simulate` (whole or streamed block by block) and
 //! `frf`. Every number is written by [`crate::numbers::push`].
 
 use std::fmt::Write as _;

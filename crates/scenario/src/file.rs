@@ -1,5 +1,5 @@
 //! The scenario file (`--scenario run.toml`): `[simulation]`, `[excitation]` and `[slew]`
-//! tables, every key optional, unknown keys rejected. Format: README, "Scenario file".
+//! tables, every key optional, unknown keys rejected. Format: docs/cli.md, "Scenario file".
 
 use std::path::{Path, PathBuf};
 

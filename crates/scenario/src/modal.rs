@@ -1,5 +1,5 @@
 //! The modal report of `roverdyn modal`: the JSON document ([`ModalReport`], serde) and the
-//! readable tables (format: README, "CLI reference").
+//! readable tables (format: docs/cli.md, "modal").
 
 use std::fmt::Write;
 use std::path::Path;

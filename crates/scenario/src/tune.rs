@@ -1,5 +1,5 @@
 //! `roverdyn tune`: change the free parameters of a model until `check` passes, preferring the
-//! smallest change. Format of the free-parameter file: README, "tune".
+//! smallest change. Format of the free-parameter file: docs/cli.md, "tune".
 //!
 //! Each `[[free]]` group is one variable: every key it matches (key paths as in
 //! `sensitivity`, `*` matching one segment: a name or an index) takes the group's value,
