@@ -132,3 +132,54 @@ fn symmetric_platform_roll_mode_has_zero_bounce_and_finite_shape() {
     );
     assert_relative_eq!(damped_roll.shape[2].re, 1.0);
 }
+
+/// The equations derived from the energies for a chain of payloads (one listed before its
+/// carrier) equal the SymPy derivation of tests/reference/payload_tree.py, written from
+/// docs/conventions.md's displacement rule alone, to 1e-13 of each matrix's largest entry.
+#[test]
+fn payload_chain_matches_the_sympy_derivation() {
+    let text =
+        std::fs::read_to_string(root().join("tests/reference/payload_reference.json")).unwrap();
+    let reference: Value = serde_json::from_str(&text).unwrap();
+    let platform =
+        Platform::from_toml_file(root().join(reference["model"].as_str().unwrap())).unwrap();
+    let eq = roverdyn::lagrange::derive_equations(&platform, &Default::default());
+    // SymPy orders the bodies as the file lists them; roverdyn too (platform first).
+    let names: Vec<String> = Layout::of(&platform)
+        .names()
+        .iter()
+        .map(|n| n.to_string())
+        .collect();
+    let expected_names: Vec<String> = reference["dof"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap().replace("_platform", ""))
+        .collect();
+    assert_eq!(names, expected_names);
+    let matrix = |key: &str| {
+        let rows = reference[key].as_array().unwrap();
+        nalgebra::DMatrix::from_fn(rows.len(), rows.len(), |i, j| num(&rows[i][j]))
+    };
+    for (key, derived) in [
+        ("mass", &eq.mass),
+        ("stiffness", &eq.stiffness),
+        ("damping", &eq.damping),
+    ] {
+        let expected = matrix(key);
+        let scale = expected.amax();
+        assert!(
+            (derived - &expected).amax() <= 1e-13 * scale,
+            "{key}: {derived} vs {expected}"
+        );
+    }
+    let f: Vec<f64> = reference["gravity_load"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(num)
+        .collect();
+    for (a, b) in eq.gravity_load.iter().zip(&f) {
+        assert!((a - b).abs() <= 1e-13 * 1500.0, "{a} vs {b}");
+    }
+}

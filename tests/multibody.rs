@@ -513,3 +513,26 @@ fn tower_frf_matches_a_long_simulation() {
         );
     }
 }
+
+fn model(name: &str) -> Platform {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    Platform::from_toml_file(root.join(name)).unwrap()
+}
+
+#[test]
+fn stiff_payload_mounts_converge_to_the_composite_body() {
+    // Every mount (tower and payloads) stiffened: the lowest three modes tend to one rigid
+    // body's, built independently of the layout, at the penalty rate O(1/k).
+    for name in ["examples/payloads.toml", "tests/data/payload_tree.toml"] {
+        let p = model(name);
+        let e2 = gap(&stiffened_mounts(&p, 1e2));
+        let e3 = gap(&stiffened_mounts(&p, 1e3));
+        let e4 = gap(&stiffened_mounts(&p, 1e4));
+        assert!(e2 < 1e-2 && e2 > 1e-7, "{name}: {e2:e}");
+        for (a, b) in [(e2, e3), (e3, e4)] {
+            let ratio = b / a;
+            assert!((0.07..0.13).contains(&ratio), "{name}: {a:e} -> {b:e}");
+        }
+        assert!(e4 < 1e-4, "{name}: {e4:e}");
+    }
+}

@@ -75,6 +75,10 @@ def analyse(path):
 def main():
     files = [ROOT / "examples/paper.toml"] + sorted((ROOT / "tests/data").glob("*.toml"))
     out = {}
+    # The hand formulas here are the 3-DOF platform's: models with a tower, payloads or wheels
+    # have their own references (tests/multibody.rs, tests/reference/payload_tree.py).
+    files = [f for f in files if not any(k in tomllib.loads(f.read_text()) for k in ("tower", "payload"))
+             and "unsprung_mass" not in f.read_text()]
     for f in files:
         name = str(f.relative_to(ROOT))
         out[name] = analyse(f)

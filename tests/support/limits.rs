@@ -2,47 +2,26 @@
 //! `cargo xtask validate`: the rigid-mount composite body and the two-mass quarter car.
 
 use nalgebra::{DMatrix, SymmetricEigen};
-use roverdyn::model::{Body, Mount, Platform, Suspension, Tower, Wheel};
+use roverdyn::model::{Body, Platform, Suspension, Wheel};
 
-/// The platform with every tower mount's stiffness multiplied by `factor`.
+/// The platform with every mount's stiffness (the tower's and every payload's) multiplied by
+/// `factor`, through the model's typed parameters.
 ///
 /// # Panics
-/// If the platform has no tower or `factor` is not positive.
+/// If the platform has no mounts or `factor` is not positive.
 #[must_use]
 pub fn stiffened_mounts(platform: &Platform, factor: f64) -> Platform {
-    let t = platform.tower().expect("a tower");
-    let mounts = t
-        .mounts()
-        .iter()
-        .enumerate()
-        .map(|(j, m)| {
-            Mount::new(
-                j + 1,
-                m.name().map(str::to_string),
-                m.x(),
-                m.z(),
-                m.stiffness() * factor,
-                m.damping(),
-            )
-            .expect("valid mount")
-        })
-        .collect();
-    let tower = Tower::new(
-        t.parts().clone(),
-        t.base(),
-        t.centre_of_mass(),
-        mounts,
-        t.azimuth(),
-        t.elevation(),
-    )
-    .expect("valid tower");
-    let bare = Platform::new(
-        platform.body().clone(),
-        platform.suspensions().to_vec(),
-        platform.gravity(),
-    )
-    .expect("valid platform");
-    bare.with_tower(tower).expect("valid labels")
+    let mut values = Vec::new();
+    for pattern in ["tower.mount.*.stiffness", "payload.*.mount.*.stiffness"] {
+        for param in platform.params(pattern).unwrap_or_default() {
+            let k = platform.get(&param).expect("a listed parameter");
+            values.push((param, k * factor));
+        }
+    }
+    assert!(!values.is_empty(), "a model with mounts");
+    platform
+        .with_values(&values)
+        .expect("stiffer mounts are valid")
 }
 
 /// Undamped natural frequencies \[rad/s\] (ascending) of the pencil (K, M).
@@ -60,18 +39,18 @@ pub fn frequencies(stiffness: &DMatrix<f64>, mass: &DMatrix<f64>) -> Vec<f64> {
     w
 }
 
-/// The frequencies of one rigid body made of the platform and its tower locked to it
-/// (docs/conventions.md, rigid-mount check): the tower's mass at G by the point-velocity rule
-/// v_G = (−θ' y_g, y' + θ' x_g − φ' z_g, φ' y_g) and its central tensor J_w at its frozen angles,
-/// on the platform's suspensions (K the bare platform's K = Σ k_i g_i g_iᵀ, g_i = (1, x_i, −z_i)).
+/// The frequencies of one rigid body made of the platform and every mounted body (the tower,
+/// the payloads) locked to it (docs/conventions.md, rigid-mount check): each body's mass at its
+/// centre of mass G by the platform's point-velocity rule
+/// v_G = (−θ' y_g, y' + θ' x_g − φ' z_g, φ' y_g) and its central tensor J (the tower's at its
+/// frozen angles), on the platform's suspensions (K the bare platform's K = Σ k_i g_i g_iᵀ,
+/// g_i = (1, x_i, −z_i)).
 ///
 /// # Panics
-/// If the platform has no tower or has unsprung wheels.
+/// If the platform has unsprung wheels.
 #[must_use]
 pub fn composite_frequencies(platform: &Platform) -> Vec<f64> {
-    let t = platform.tower().expect("a tower");
     let b = platform.body();
-    let (m, [x, y, z], j) = (t.mass(), t.centre_of_mass(), t.inertia_tensor());
     let mut mass = DMatrix::from_row_slice(
         3,
         3,
@@ -87,13 +66,22 @@ pub fn composite_frequencies(platform: &Platform) -> Vec<f64> {
             b.roll_inertia(),
         ],
     );
-    // Rows of v_G in (y', θ', φ'): x, y and z components.
-    let v = DMatrix::from_row_slice(3, 3, &[0.0, -y, 0.0, 1.0, x, -z, 0.0, 0.0, y]);
-    mass += v.transpose() * &v * m;
-    mass[(1, 1)] += j[(2, 2)];
-    mass[(2, 2)] += j[(0, 0)];
-    mass[(1, 2)] += j[(0, 2)];
-    mass[(2, 1)] += j[(0, 2)];
+    let tower = platform
+        .tower()
+        .map(|t| (t.mass(), t.centre_of_mass(), t.inertia_tensor()));
+    let payloads = platform
+        .payloads()
+        .iter()
+        .map(|p| (p.mass(), p.centre_of_mass(), p.inertia()));
+    for (m, [x, y, z], j) in tower.into_iter().chain(payloads) {
+        // Rows of v_G in (y', θ', φ'): x, y and z components.
+        let v = DMatrix::from_row_slice(3, 3, &[0.0, -y, 0.0, 1.0, x, -z, 0.0, 0.0, y]);
+        mass += v.transpose() * &v * m;
+        mass[(1, 1)] += j[(2, 2)];
+        mass[(2, 2)] += j[(0, 0)];
+        mass[(1, 2)] += j[(0, 2)];
+        mass[(2, 1)] += j[(0, 2)];
+    }
     let mut k = DMatrix::zeros(3, 3);
     for s in platform.suspensions() {
         assert!(s.wheel().is_none(), "no wheels in the composite check");

@@ -87,8 +87,9 @@ enum Command {
         /// (default: the tower's centre of mass, or S).
         #[arg(long, allow_hyphen_values = true)]
         point: Option<String>,
-        /// The body the point rides on (default: the tower when there is one).
-        #[arg(long, value_enum)]
+        /// The body the point rides on: platform, tower or a payload's name (default: the tower
+        /// when there is one).
+        #[arg(long)]
         body: Option<roverdyn_scenario::BodyName>,
         /// Output format (JSON only).
         #[arg(long, value_enum, default_value_t = ExportFormat::Json)]
@@ -120,8 +121,9 @@ enum Command {
         /// The point x,y,z [m, platform axes from S] (default: the tower's centre of mass, or S).
         #[arg(long)]
         point: Option<String>,
-        /// The body the point rides on (default: the tower when there is one).
-        #[arg(long, value_enum)]
+        /// The body the point rides on: platform, tower or a payload's name (default: the tower
+        /// when there is one).
+        #[arg(long)]
         body: Option<roverdyn_scenario::BodyName>,
         /// Log-spaced frequencies over the road's band.
         #[arg(long, default_value_t = roverdyn::comfort::DEFAULT_FREQUENCIES)]
@@ -396,7 +398,7 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
                 speed: *speed,
                 correlation: *correlation,
                 point,
-                body: *body,
+                body: body.clone(),
                 frequencies: *frequencies,
             };
             let report = roverdyn_scenario::ComfortReport::compute(&platform, &request)
@@ -483,7 +485,7 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
             let platform = roverdyn_scenario::load_platform(model, *azimuth, *elevation)
                 .map_err(|e| e.to_string())?;
             let point = point.as_deref().map(parse_point).transpose()?;
-            let document = roverdyn_scenario::StateSpaceExport::of(&platform, point, *body)
+            let document = roverdyn_scenario::StateSpaceExport::of(&platform, point, body.clone())
                 .map_err(|e| format!("{}: {e}", model.display()))?
                 .to_json();
             match output {

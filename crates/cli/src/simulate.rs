@@ -93,8 +93,9 @@ pub struct SimulateArgs {
     /// point x,y,z [m, platform axes from S].
     #[arg(long)]
     point: Option<String>,
-    /// The body the point rides on (default: the tower when there is one).
-    #[arg(long, value_enum)]
+    /// The body the point rides on: platform, tower or a payload's name (default: the tower
+    /// when there is one).
+    #[arg(long)]
     body: Option<roverdyn_scenario::BodyName>,
     /// Add the point's ISO 2631-1 weighted accelerations (Wk vertical, Wd horizontal).
     #[arg(long)]
@@ -150,7 +151,7 @@ impl SimulateArgs {
             azimuth: self.azimuth,
             elevation: self.elevation,
             point: self.point.as_deref().map(crate::parse_point).transpose()?,
-            body: self.body,
+            body: self.body.clone(),
             weighted: self.weighted,
         })
     }

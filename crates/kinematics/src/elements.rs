@@ -6,6 +6,9 @@ use crate::coordinates::Scalar;
 use crate::frame::{BodyFrame, Rotation};
 
 /// Where an end of an element is attached.
+// A body frame carries its carriers' levers inline so that frames stay `Copy` (they are built
+// once per layout and read, never copied in a stepping loop): the size is accepted.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Attachment {
     /// The point (x, z) \[m from S\] of a body moving in bounce, pitch and roll.

@@ -12,9 +12,25 @@ pub enum Rotation {
     Exact,
 }
 
-/// A rigid body that moves in bounce, pitch and roll (docs/conventions.md, "Several bodies"): the
-/// indices of its three coordinates in q, the reference point they refer to (at rest, platform
-/// axes from S), and the body it rides on horizontally.
+/// How far a body's reference point moves horizontally with one of the bodies below it: by
+/// −θ_k h forward and φ_k h to the right (h the height of the point above that body's own
+/// reference point), θ_k, φ_k that body's pitch and roll.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lever {
+    /// Index of the carrying body's pitch coordinate.
+    pub pitch: usize,
+    /// Index of the carrying body's roll coordinate.
+    pub roll: usize,
+    /// The height h \[m\] of the carried point above the carrying body's reference point.
+    pub height: f64,
+}
+
+/// The longest chain of carriers a body frame follows (`roverdyn_model::MAX_CARRIER_DEPTH`).
+pub const MAX_LEVERS: usize = roverdyn_model::MAX_CARRIER_DEPTH;
+
+/// A rigid body that moves in bounce, pitch and roll (docs/conventions.md, "Several bodies" and
+/// "Payload bodies"): the indices of its three coordinates in q, the reference point they refer
+/// to (at rest, platform axes from S), and the bodies it rides on horizontally.
 ///
 /// The coordinates are the vertical displacement of the reference point and the absolute pitch
 /// and roll of the body (signs as the platform's).
@@ -28,10 +44,11 @@ pub struct BodyFrame {
     pub roll: usize,
     /// The reference point (x₀, y₀, z₀) \[m from S\].
     pub origin: [f64; 3],
-    /// The pitch and roll coordinates of the body that carries this one horizontally (the
-    /// tower's base moves with the platform: its mounts are rigid in shear); `None` for the
-    /// platform, whose reference point S does not move horizontally.
-    pub carrier: Option<(usize, usize)>,
+    /// The horizontal motion of the reference point, one [`Lever`] per body below it (mounts
+    /// are rigid in shear, so a base point moves horizontally as a point of its carrier, and
+    /// that carrier's base as a point of its own): Δx(B) = −Σ θ_k h_k, Δz(B) = Σ φ_k h_k.
+    /// All `None` for the platform, whose reference point S does not move horizontally.
+    pub carriers: [Option<Lever>; MAX_LEVERS],
 }
 
 impl BodyFrame {
@@ -41,7 +58,7 @@ impl BodyFrame {
         pitch: 1,
         roll: 2,
         origin: [0.0; 3],
-        carrier: None,
+        carriers: [None; MAX_LEVERS],
     };
 
     /// Vertical displacement \[m\] of the body point at (x, z) \[m from S\] in the plane of the
@@ -93,10 +110,10 @@ impl BodyFrame {
 
     /// Small-angle velocity \[m/s\] of the body point r = (x, y, z) \[m from S\] for rates q':
     ///
-    /// `(−θ_c' y₀ − θ' d_y,  y' + θ' d_x − φ' d_z,  φ_c' y₀ + φ' d_y)`, d = r − origin,
+    /// `(−θ' d_y − Σ θ_k' h_k,  y' + θ' d_x − φ' d_z,  φ' d_y + Σ φ_k' h_k)`, d = r − origin,
     ///
-    /// where θ_c, φ_c are the carrier's rotations (the reference point moves horizontally with
-    /// the carrier at its height y₀). For the platform (origin S, no carrier) this is
+    /// where θ_k, φ_k are the rotations of the bodies below (the reference point moves
+    /// horizontally with each at its lever h_k, [`BodyFrame::carriers`]). For the platform (origin S, no carrier) this is
     /// `(−θ' y, y' + θ' x − φ' z, φ' y)`; for the tower's centre of mass it is docs/conventions.md's
     /// `v_G = (−y_b θ' − d_y θ_w', y_w' + d_x θ_w' − d_z φ_w', y_b φ' + d_y φ_w')`.
     #[must_use]
@@ -108,9 +125,9 @@ impl BodyFrame {
         ];
         let (y, theta, phi) = (q_dot[self.bounce], q_dot[self.pitch], q_dot[self.roll]);
         let mut v = [theta * (-d[1]), y + theta * d[0] - phi * d[2], phi * d[1]];
-        if let Some((carrier_pitch, carrier_roll)) = self.carrier {
-            v[0] -= q_dot[carrier_pitch] * self.origin[1];
-            v[2] += q_dot[carrier_roll] * self.origin[1];
+        for lever in self.carriers.iter().flatten() {
+            v[0] -= q_dot[lever.pitch] * lever.height;
+            v[2] += q_dot[lever.roll] * lever.height;
         }
         v
     }
@@ -141,7 +158,15 @@ mod tests {
         pitch: 4,
         roll: 5,
         origin: [0.05, 0.12, -0.02],
-        carrier: Some((1, 2)),
+        carriers: {
+            let mut c = [None; MAX_LEVERS];
+            c[0] = Some(Lever {
+                pitch: 1,
+                roll: 2,
+                height: 0.12,
+            });
+            c
+        },
     };
 
     #[test]

@@ -1,23 +1,76 @@
 //! The layout of a platform model: its bodies, its generalized coordinates in their fixed
 //! order, and its elements.
 
-use roverdyn_model::Platform;
+use roverdyn_model::{Carrier, Platform};
 
 use crate::coordinates::{Coordinate, DOF_NAMES, Quantity, TOWER_DOF_NAMES};
 use crate::elements::{Attachment, Element, ElementKind};
-use crate::frame::{BodyFrame, Rotation};
+use crate::frame::{BodyFrame, Lever, MAX_LEVERS, Rotation};
+
+/// What a body of the layout is: which part of the model owns its inertia.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BodyKind {
+    /// The platform (the model's `Body`).
+    Platform,
+    /// The actuator tower.
+    Tower,
+    /// The payload at this position of `Platform::payloads`.
+    Payload(usize),
+    /// The unsprung wheel under the suspension at this position.
+    Wheel(usize),
+}
+
+/// How a body moves.
+// A body frame carries its carriers' levers inline so that frames stay `Copy` (they are built
+// once per layout and read, never copied in a stepping loop): the size is accepted.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Motion {
+    /// Bounce, pitch and roll of a rigid body.
+    Rigid(BodyFrame),
+    /// Vertical translation only: the coordinate at this index (an unsprung wheel).
+    Vertical(usize),
+}
+
+/// One body of a layout: what it is, its name (`platform`, `tower`, the payload's name,
+/// `wheel_<label>`), how it moves and the body it stands on (an index into
+/// [`Layout::bodies`]; `None` for the platform and for wheels, which stand on the road).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LayoutBody {
+    /// What it is.
+    pub kind: BodyKind,
+    /// Its name.
+    pub name: String,
+    /// How it moves.
+    pub motion: Motion,
+    /// The body it stands on.
+    pub carrier: Option<usize>,
+}
+
+impl LayoutBody {
+    /// The rigid body's frame (`None` for a wheel).
+    #[must_use]
+    pub fn frame(&self) -> Option<BodyFrame> {
+        match self.motion {
+            Motion::Rigid(frame) => Some(frame),
+            Motion::Vertical(_) => None,
+        }
+    }
+}
 
 /// The bodies, coordinates and elements of a [`Platform`] (docs/conventions.md, "Several bodies").
 ///
-/// Coordinates, in this order everywhere: `y, theta, phi` (the platform), then
+/// Bodies, in this order: the platform, the tower, the payloads in the model's order, the
+/// wheels. Coordinates, in the same order: `y, theta, phi` (the platform), then
 /// `y_w, theta_w, phi_w` when there is a tower (its base B's vertical displacement and its
-/// absolute pitch and roll), then `wheel_<label>` for each suspension with an unsprung mass.
+/// absolute pitch and roll), then `y_<name>, theta_<name>, phi_<name>` per payload, then
+/// `wheel_<label>` for each suspension with an unsprung mass.
 /// Elements, in this order: per suspension its spring/damper (to the road, or to its wheel)
-/// followed by its tire when it has a wheel; then the tower's mounts.
+/// followed by its tire when it has a wheel; then the tower's mounts; then each payload's.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Layout {
     coordinates: Vec<Coordinate>,
-    tower: Option<BodyFrame>,
+    bodies: Vec<LayoutBody>,
     wheels: Vec<Option<usize>>,
     elements: Vec<Element>,
     inputs: usize,
@@ -34,29 +87,116 @@ impl Layout {
     /// ```
     #[must_use]
     pub fn of(platform: &Platform) -> Self {
-        let mut coordinates: Vec<Coordinate> = rigid(DOF_NAMES).collect();
-        let tower = platform.tower().map(|t| {
-            let first = coordinates.len();
-            coordinates.extend(rigid(TOWER_DOF_NAMES));
+        let mut coordinates: Vec<Coordinate> = rigid(DOF_NAMES.map(str::to_string)).collect();
+        let mut bodies = vec![LayoutBody {
+            kind: BodyKind::Platform,
+            name: "platform".to_string(),
+            motion: Motion::Rigid(BodyFrame::PLATFORM),
+            carrier: None,
+        }];
+        let tower_first = coordinates.len();
+        if platform.tower().is_some() {
+            coordinates.extend(rigid(TOWER_DOF_NAMES.map(str::to_string)));
+        }
+        let payloads = platform.payloads();
+        let payload_first = coordinates.len();
+        for p in payloads {
+            let n = p.name();
+            coordinates.extend(rigid([
+                format!("y_{n}"),
+                format!("theta_{n}"),
+                format!("phi_{n}"),
+            ]));
+        }
+        let payload_index = |name: &str| payloads.iter().position(|p| p.name() == name);
+        // A rigid body whose coordinates start at `first`, with base point `base` on
+        // `carrier`: its levers follow the carriers down to the platform (docs/conventions.md,
+        // the displacement rule applied recursively).
+        let frame = |first: usize, base: [f64; 3], carrier: &Carrier| {
+            let mut carriers = [None; MAX_LEVERS];
+            let mut height = base[1];
+            let mut below = carrier.clone();
+            for slot in &mut carriers {
+                let (pitch, roll, origin_height, next) = match &below {
+                    Carrier::Platform => (1, 2, 0.0, None),
+                    Carrier::Tower => {
+                        let y_b = platform.tower().map_or(0.0, |t| t.base()[1]);
+                        (
+                            tower_first + 1,
+                            tower_first + 2,
+                            y_b,
+                            Some(Carrier::Platform),
+                        )
+                    }
+                    Carrier::Payload(name) => {
+                        let k = payload_index(name).expect("a validated carrier exists");
+                        let first = payload_first + 3 * k;
+                        let p = &payloads[k];
+                        (first + 1, first + 2, p.base()[1], Some(p.carrier().clone()))
+                    }
+                };
+                *slot = Some(Lever {
+                    pitch,
+                    roll,
+                    height: height - origin_height,
+                });
+                height = origin_height;
+                match next {
+                    Some(c) => below = c,
+                    None => break,
+                }
+            }
             BodyFrame {
                 bounce: first,
                 pitch: first + 1,
                 roll: first + 2,
-                origin: t.base(),
-                carrier: Some((BodyFrame::PLATFORM.pitch, BodyFrame::PLATFORM.roll)),
+                origin: base,
+                carriers,
             }
-        });
+        };
+        let body_index = |carrier: &Carrier| match carrier {
+            Carrier::Platform => 0,
+            Carrier::Tower => 1,
+            Carrier::Payload(name) => {
+                1 + usize::from(platform.tower().is_some())
+                    + payload_index(name).expect("a validated carrier exists")
+            }
+        };
+        if let Some(t) = platform.tower() {
+            bodies.push(LayoutBody {
+                kind: BodyKind::Tower,
+                name: "tower".to_string(),
+                motion: Motion::Rigid(frame(tower_first, t.base(), &Carrier::Platform)),
+                carrier: Some(0),
+            });
+        }
+        for (i, p) in payloads.iter().enumerate() {
+            bodies.push(LayoutBody {
+                kind: BodyKind::Payload(i),
+                name: p.name().to_string(),
+                motion: Motion::Rigid(frame(payload_first + 3 * i, p.base(), p.carrier())),
+                carrier: Some(body_index(p.carrier())),
+            });
+        }
         let wheels: Vec<Option<usize>> = platform
             .suspensions()
             .iter()
             .enumerate()
             .map(|(i, s)| {
                 s.wheel().map(|_| {
+                    let name = format!("wheel_{}", platform.suspension_label(i));
                     coordinates.push(Coordinate {
-                        name: format!("wheel_{}", platform.suspension_label(i)),
+                        name: name.clone(),
                         quantity: Quantity::Length,
                     });
-                    coordinates.len() - 1
+                    let index = coordinates.len() - 1;
+                    bodies.push(LayoutBody {
+                        kind: BodyKind::Wheel(i),
+                        name,
+                        motion: Motion::Vertical(index),
+                        carrier: None,
+                    });
+                    index
                 })
             })
             .collect();
@@ -99,26 +239,52 @@ impl Layout {
                 )),
             }
         }
-        if let (Some(t), Some(frame)) = (platform.tower(), tower) {
-            for (j, m) in t.mounts().iter().enumerate() {
+        // Mounts: between each mounted body and its carrier, at the mount's (x, z).
+        let mounted = platform
+            .tower()
+            .map(|t| {
+                (
+                    t.mounts(),
+                    (0..t.mounts().len())
+                        .map(|j| platform.mount_label(j))
+                        .collect::<Vec<_>>(),
+                )
+            })
+            .into_iter()
+            .chain(payloads.iter().map(|p| {
+                (
+                    p.mounts(),
+                    (0..p.mounts().len()).map(|j| p.mount_label(j)).collect(),
+                )
+            }));
+        let rigid_bodies: Vec<&LayoutBody> = bodies
+            .iter()
+            .filter(|b| matches!(b.kind, BodyKind::Tower | BodyKind::Payload(_)))
+            .collect();
+        for ((mounts, labels), body) in mounted.zip(rigid_bodies) {
+            let frame = body.frame().expect("mounted bodies are rigid");
+            let below = bodies[body.carrier.expect("mounted bodies stand on a carrier")]
+                .frame()
+                .expect("carriers are rigid");
+            for (m, label) in mounts.iter().zip(labels) {
                 let on = |frame| Attachment::Body {
                     frame,
                     x: m.x(),
                     z: m.z(),
                 };
                 elements.push(element(
-                    &platform.mount_label(j),
+                    &label,
                     ElementKind::Mount,
                     m.stiffness(),
                     m.damping(),
                     on(frame),
-                    on(BodyFrame::PLATFORM),
+                    on(below),
                 ));
             }
         }
         Self {
             coordinates,
-            tower,
+            bodies,
             wheels,
             elements,
             inputs: platform.suspensions().len(),
@@ -164,7 +330,22 @@ impl Layout {
     /// The tower's frame, when there is a tower.
     #[must_use]
     pub fn tower_frame(&self) -> Option<BodyFrame> {
-        self.tower
+        self.frame_of("tower")
+    }
+
+    /// The bodies in their order (platform, tower, payloads, wheels).
+    #[must_use]
+    pub fn bodies(&self) -> &[LayoutBody] {
+        &self.bodies
+    }
+
+    /// The frame of the rigid body called `name` (`platform`, `tower` or a payload's name).
+    #[must_use]
+    pub fn frame_of(&self, name: &str) -> Option<BodyFrame> {
+        self.bodies
+            .iter()
+            .find(|b| b.name == name)
+            .and_then(LayoutBody::frame)
     }
 
     /// The coordinate index of suspension `i`'s wheel, when it has one.
@@ -195,14 +376,11 @@ impl Layout {
 }
 
 /// A rigid body's bounce, pitch and roll coordinates.
-fn rigid(names: [&'static str; 3]) -> impl Iterator<Item = Coordinate> {
+fn rigid(names: [String; 3]) -> impl Iterator<Item = Coordinate> {
     names
         .into_iter()
         .zip([Quantity::Length, Quantity::Angle, Quantity::Angle])
-        .map(|(name, quantity)| Coordinate {
-            name: name.to_string(),
-            quantity,
-        })
+        .map(|(name, quantity)| Coordinate { name, quantity })
 }
 
 fn element(

@@ -36,8 +36,8 @@ mod layout;
 
 pub use coordinates::{Coordinate, DOF_NAMES, Quantity, Scalar, TOWER_DOF_NAMES};
 pub use elements::{Attachment, Element, ElementKind};
-pub use frame::{BodyFrame, Rotation};
-pub use layout::Layout;
+pub use frame::{BodyFrame, Lever, MAX_LEVERS, Rotation};
+pub use layout::{BodyKind, Layout, LayoutBody, Motion};
 
 #[cfg(test)]
 mod tests {

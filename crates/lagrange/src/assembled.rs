@@ -2,7 +2,7 @@
 //! check of [`crate::derive_equations`].
 
 use nalgebra::{DMatrix, DVector};
-use roverdyn_kinematics::Layout;
+use roverdyn_kinematics::{BodyFrame, BodyKind, Layout, Motion};
 use roverdyn_model::Platform;
 
 use crate::EquationsOfMotion;
@@ -21,7 +21,11 @@ use crate::EquationsOfMotion;
 /// - every element: `K += k g gᵀ`, `C += c g gᵀ`, and for an element on the road under
 ///   suspension i, column i of B_u and B_v gets `k g`, `c g`; with g_p = e_y + x e_θ − z e_φ
 ///   for the platform point, g = g_p (suspension on the road), g_p − e_u (suspension on its
-///   wheel), e_u (tire), e_yw + (x_j − x_b) e_θw − (z_j − z_b) e_φw − g_p (mount j).
+///   wheel), e_u (tire), e_yw + (x_j − x_b) e_θw − (z_j − z_b) e_φw − g_p (mount j);
+/// - payloads (docs/conventions.md, "Payload bodies"): `M += m_P AᵀA` with A the three rows of
+///   the centre of mass's velocity (its own pitch and roll at lever d_y, its carriers' at their
+///   levers), `+ J_P` on (θ_P, φ_P); `f_g −= m_P g (1, d_x, −d_z)`; mount j between the
+///   payload's point and its carrier's point at (x_j, z_j).
 #[must_use]
 pub fn assemble_equations(platform: &Platform) -> EquationsOfMotion {
     let layout = Layout::of(platform);
@@ -102,6 +106,51 @@ pub fn assemble_equations(platform: &Platform) -> EquationsOfMotion {
             g[yw] += 1.0;
             g[tw] += m.x() - x_b;
             g[pw] -= m.z() - z_b;
+            add(g, m.stiffness(), m.damping(), None);
+        }
+    }
+    // Payloads: M += m_P AᵀA with A the rows of v_G (the point-velocity rule, its levers
+    // written out), + J_P on (θ_P, φ_P); f_g −= m_P g (1, d_x, −d_z); each mount
+    // g = g_P(x_j, z_j) − g_carrier(x_j, z_j).
+    let point = |f: &BodyFrame, x: f64, z: f64| {
+        let mut g = DVector::zeros(n);
+        g[f.bounce] = 1.0;
+        g[f.pitch] = x - f.origin[0];
+        g[f.roll] = -(z - f.origin[2]);
+        g
+    };
+    for body in layout.bodies() {
+        let (BodyKind::Payload(i), Motion::Rigid(f)) = (body.kind, body.motion) else {
+            continue;
+        };
+        let p = &platform.payloads()[i];
+        let below = body
+            .carrier
+            .and_then(|c| layout.bodies()[c].frame())
+            .expect("a payload stands on a rigid carrier");
+        let (m_p, centre) = (p.mass(), p.centre_of_mass());
+        let d: [f64; 3] = std::array::from_fn(|k| centre[k] - f.origin[k]);
+        let (mut ax, mut ay, mut az) = (DVector::zeros(n), DVector::zeros(n), DVector::zeros(n));
+        ax[f.pitch] = -d[1];
+        ay[f.bounce] = 1.0;
+        ay[f.pitch] = d[0];
+        ay[f.roll] = -d[2];
+        az[f.roll] = d[1];
+        for lever in f.carriers.iter().flatten() {
+            ax[lever.pitch] -= lever.height;
+            az[lever.roll] += lever.height;
+        }
+        mass += (&ax * ax.transpose() + &ay * ay.transpose() + &az * az.transpose()) * m_p;
+        let j = p.inertia();
+        mass[(f.pitch, f.pitch)] += j[(2, 2)];
+        mass[(f.roll, f.roll)] += j[(0, 0)];
+        mass[(f.pitch, f.roll)] += j[(0, 2)];
+        mass[(f.roll, f.pitch)] += j[(0, 2)];
+        gravity_load[f.bounce] -= m_p * g_acc;
+        gravity_load[f.pitch] -= m_p * g_acc * d[0];
+        gravity_load[f.roll] += m_p * g_acc * d[2];
+        for m in p.mounts() {
+            let g = point(&f, m.x(), m.z()) - point(&below, m.x(), m.z());
             add(g, m.stiffness(), m.damping(), None);
         }
     }

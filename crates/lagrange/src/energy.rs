@@ -2,7 +2,7 @@
 //! forces of the platform model (paper §3, items 2.2 and 2.3; docs/conventions.md "Several
 //! bodies"), summed over its bodies and elements.
 
-use roverdyn_kinematics::{BodyFrame, Element, Layout, Rotation, Scalar};
+use roverdyn_kinematics::{BodyFrame, BodyKind, Element, Layout, Motion, Rotation, Scalar};
 use roverdyn_model::{Body, Platform, Tower};
 
 /// The tower's azimuth ψ, elevation ϑ \[rad\] and their rates \[rad/s\] at one instant.
@@ -98,7 +98,8 @@ pub(crate) fn rotational_energy_of_parts<D: Scalar>(
 /// [`Layout`]), with the tower frozen at its own angles:
 ///
 /// `T = ½ m y'² + ½ ωᵀ J ω` (platform) `+ ½ m_w |v_G|² + T_rot` (tower, v_G by the point
-/// velocity rule of [`BodyFrame::point_velocity`]) `+ Σ ½ m_u y_u'²` (wheels).
+/// velocity rule of [`BodyFrame::point_velocity`]) `+ Σ ½ m_P |v_G,P|² + ½ Ω_Pᵀ J_P Ω_P`
+/// (payloads) `+ Σ ½ m_u y_u'²` (wheels).
 #[must_use]
 pub fn kinetic_energy<D: Scalar>(platform: &Platform, layout: &Layout, q: &[D], q_dot: &[D]) -> D {
     let angles = platform.tower().map(TowerAngles::frozen);
@@ -131,17 +132,55 @@ pub(crate) fn kinetic_energy_but_tower_rotation<D: Scalar>(
     layout: &Layout,
     q_dot: &[D],
 ) -> D {
-    let mut t = platform_kinetic_energy(platform.body(), q_dot);
-    if let (Some(tower), Some(frame)) = (platform.tower(), layout.tower_frame()) {
-        let v = frame.point_velocity(q_dot, tower.centre_of_mass());
-        t += (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) * (0.5 * tower.mass());
-    }
-    for (i, s) in platform.suspensions().iter().enumerate() {
-        if let (Some(wheel), Some(k)) = (s.wheel(), layout.wheel_coordinate(i)) {
-            t += q_dot[k] * q_dot[k] * (0.5 * wheel.mass());
+    let mut t = D::from(0.0);
+    for body in layout.bodies() {
+        match (body.kind, body.motion) {
+            (BodyKind::Platform, _) => t = platform_kinetic_energy(platform.body(), q_dot),
+            (BodyKind::Tower, Motion::Rigid(frame)) => {
+                if let Some(tower) = platform.tower() {
+                    t += translation_energy(&frame, q_dot, tower.centre_of_mass(), tower.mass());
+                }
+            }
+            (BodyKind::Payload(i), Motion::Rigid(frame)) => {
+                let p = &platform.payloads()[i];
+                t += translation_energy(&frame, q_dot, p.centre_of_mass(), p.mass());
+                t += payload_rotational_energy(&p.inertia(), &frame, q_dot);
+            }
+            (BodyKind::Wheel(i), Motion::Vertical(k)) => {
+                if let Some(wheel) = platform.suspensions()[i].wheel() {
+                    t += q_dot[k] * q_dot[k] * (0.5 * wheel.mass());
+                }
+            }
+            _ => {}
         }
     }
     t
+}
+
+/// ½ m |v_G|² \[J\] of a body of `mass` whose centre of mass is at `centre_of_mass`, v_G by the
+/// point velocity rule of [`BodyFrame::point_velocity`].
+fn translation_energy<D: Scalar>(
+    frame: &BodyFrame,
+    q_dot: &[D],
+    centre_of_mass: [f64; 3],
+    mass: f64,
+) -> D {
+    let v = frame.point_velocity(q_dot, centre_of_mass);
+    (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]) * (0.5 * mass)
+}
+
+/// ½ Ωᵀ J Ω \[J\] of a payload with central inertia tensor `inertia` (platform axes at rest),
+/// Ω = (φ', 0, θ') its small-angle angular velocity (docs/conventions.md, "Payload bodies").
+fn payload_rotational_energy<D: Scalar>(
+    inertia: &nalgebra::Matrix3<f64>,
+    frame: &BodyFrame,
+    q_dot: &[D],
+) -> D {
+    let (roll, pitch) = (q_dot[frame.roll], q_dot[frame.pitch]);
+    (roll * roll * inertia[(0, 0)]
+        + pitch * pitch * inertia[(2, 2)]
+        + roll * pitch * (2.0 * inertia[(0, 2)]))
+        * 0.5
 }
 
 /// Potential energy V \[J\] for coordinates `q` and road inputs `u` \[m\] (one per suspension):
@@ -163,18 +202,40 @@ pub fn potential_energy<D: Scalar>(
         acc + element_potential(e, q, u, rotation)
     });
     let g = platform.gravity();
-    let mut v = elastic + q[0] * (platform.body().mass() * g);
-    if let (Some(tower), Some(frame)) = (platform.tower(), layout.tower_frame()) {
-        let [x, _, z] = tower.centre_of_mass();
-        let height = frame.vertical_displacement(q, x, z, Rotation::SmallAngle);
-        v += height * (tower.mass() * g);
-    }
-    for (i, s) in platform.suspensions().iter().enumerate() {
-        if let (Some(wheel), Some(k)) = (s.wheel(), layout.wheel_coordinate(i)) {
-            v += q[k] * (wheel.mass() * g);
+    let mut v = elastic;
+    for body in layout.bodies() {
+        match (body.kind, body.motion) {
+            (BodyKind::Platform, _) => v += q[0] * (platform.body().mass() * g),
+            (BodyKind::Tower, Motion::Rigid(frame)) => {
+                if let Some(tower) = platform.tower() {
+                    v += gravity_energy(&frame, q, tower.centre_of_mass(), tower.mass() * g);
+                }
+            }
+            (BodyKind::Payload(i), Motion::Rigid(frame)) => {
+                let p = &platform.payloads()[i];
+                v += gravity_energy(&frame, q, p.centre_of_mass(), p.mass() * g);
+            }
+            (BodyKind::Wheel(i), Motion::Vertical(k)) => {
+                if let Some(wheel) = platform.suspensions()[i].wheel() {
+                    v += q[k] * (wheel.mass() * g);
+                }
+            }
+            _ => {}
         }
     }
     v
+}
+
+/// m g Δy(G) \[J\]: the weight m g of a body times the linear vertical displacement of its
+/// centre of mass.
+fn gravity_energy<D: Scalar>(
+    frame: &BodyFrame,
+    q: &[D],
+    centre_of_mass: [f64; 3],
+    weight: f64,
+) -> D {
+    let [x, _, z] = centre_of_mass;
+    frame.vertical_displacement(q, x, z, Rotation::SmallAngle) * weight
 }
 
 /// Rayleigh dissipation function D \[W/2\] = `Σ ½ c_e δ_e'²` over the elements, for

@@ -174,7 +174,7 @@ impl TurningTower {
             pitch: 1,
             roll: 2,
             origin: [0.0; 3],
-            carrier: None,
+            carriers: [None; roverdyn_kinematics::MAX_LEVERS],
         };
         let zero = HyperDual::from(0.0);
         let mut v = [zero; 4];

@@ -76,3 +76,20 @@ fn exact_rotation_linearizes_like_small_angle_with_a_tower() {
     );
     assert_same(&exact, &small);
 }
+
+#[test]
+fn payload_trees_derived_equal_assembled() {
+    for (name, dof) in [
+        ("examples/payloads.toml", 12),
+        ("tests/data/payload_tree.toml", 15),
+    ] {
+        for (az, el) in [(0.0, 0.0), (40.0, 15.0), (-110.0, 30.0)] {
+            let p = load(name)
+                .with_tower_angles(f64::to_radians(az), f64::to_radians(el))
+                .unwrap();
+            let d = derive_equations(&p, &DerivationOptions::default());
+            assert_eq!(d.mass.nrows(), dof, "{name}");
+            assert_same(&d, &assemble_equations(&p));
+        }
+    }
+}

@@ -30,6 +30,22 @@ pub enum Part {
         /// The mount's `name`, when it has one.
         name: Option<String>,
     },
+    /// The `index`-th `[[payload]]` table (1-based) and its name.
+    Payload {
+        /// 1-based position in the file or list.
+        index: usize,
+        /// The payload's name.
+        name: String,
+    },
+    /// The `index`-th `[[payload.mount]]` table (1-based) of the payload `payload`.
+    PayloadMount {
+        /// The payload's name.
+        payload: String,
+        /// 1-based position among the payload's mounts.
+        index: usize,
+        /// The mount's `name`, when it has one.
+        name: Option<String>,
+    },
 }
 
 impl fmt::Display for Part {
@@ -49,6 +65,18 @@ impl fmt::Display for Part {
                 index,
                 name: Some(name),
             } => write!(f, "tower.mount {index} (\"{name}\")"),
+            Part::Payload { index, name } => write!(f, "payload {index} (\"{name}\")"),
+            Part::PayloadMount {
+                payload,
+                index,
+                name,
+            } => {
+                write!(f, "payload \"{payload}\" mount {index}")?;
+                match name {
+                    Some(name) => write!(f, " (\"{name}\")"),
+                    None => Ok(()),
+                }
+            }
         }
     }
 }
@@ -142,8 +170,112 @@ pub enum ModelError {
         part: Part,
         /// The name.
         name: String,
-        /// The element that has it first.
-        other: Part,
+        /// The element that has it first (boxed: it keeps the error small).
+        other: Box<Part>,
+    },
+    /// A payload's name is not allowed.
+    #[error("{part}: name \"{name}\" is not allowed: {reason}")]
+    BadName {
+        /// The payload.
+        part: Part,
+        /// The name.
+        name: String,
+        /// Why not.
+        reason: &'static str,
+    },
+    /// A payload's inertia tensor is not symmetric.
+    #[error(
+        "{part}: `inertia` must be symmetric: row {row}, column {column} holds {upper} kg m^2 but row {column}, column {row} holds {lower} kg m^2", upper = roverdyn_num::num(.upper), lower = roverdyn_num::num(.lower)
+    )]
+    InertiaNotSymmetric {
+        /// The payload.
+        part: Part,
+        /// 1-based row of the upper entry.
+        row: usize,
+        /// 1-based column of the upper entry.
+        column: usize,
+        /// The entry above the diagonal.
+        upper: f64,
+        /// The entry below it.
+        lower: f64,
+    },
+    /// A payload's inertia tensor is not positive definite.
+    #[error(
+        "{part}: `inertia` must be positive definite, its smallest eigenvalue is {smallest} kg m^2", smallest = roverdyn_num::num(.smallest)
+    )]
+    InertiaNotPositiveDefinite {
+        /// The payload.
+        part: Part,
+        /// The tensor's smallest eigenvalue.
+        smallest: f64,
+    },
+    /// Fewer than three mounts under a payload.
+    #[error("{part}: at least 3 mounts are needed, got {count}")]
+    PayloadTooFewMounts {
+        /// The payload.
+        part: Part,
+        /// How many were given.
+        count: usize,
+    },
+    /// A payload's mount points lie on one line.
+    #[error("{part}: mount points are collinear: {freedom} of the payload")]
+    PayloadMountsCollinear {
+        /// The payload.
+        part: Part,
+        /// The free motion.
+        freedom: &'static str,
+    },
+    /// A payload's `on` names no body of the model.
+    #[error("{part}: `on` = \"{on}\" names no body of the model ({known})")]
+    UnknownCarrier {
+        /// The payload.
+        part: Part,
+        /// The carrier's name as given.
+        on: String,
+        /// What it could be.
+        known: String,
+    },
+    /// The payloads' carriers form a cycle.
+    #[error("payload: the carriers form a cycle: {cycle}")]
+    CarrierCycle {
+        /// The names around the cycle, `a -> b -> a`.
+        cycle: String,
+    },
+    /// A chain of carriers is deeper than the kinematics follows.
+    #[error("{part}: carried {depth} bodies above the platform, at most {max} are supported")]
+    CarrierChainTooDeep {
+        /// The payload.
+        part: Part,
+        /// Its depth (the platform's bodies count 1).
+        depth: usize,
+        /// [`crate::MAX_CARRIER_DEPTH`].
+        max: usize,
+    },
+    /// A key path is not a parameter of a model.
+    #[error("`{key}` is not a model parameter: {reason}")]
+    UnknownParameter {
+        /// The key path as given.
+        key: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A key path names a parameter this model does not have.
+    #[error("`{key}`: {reason}")]
+    NoSuchParameter {
+        /// The key path.
+        key: String,
+        /// What the model lacks.
+        reason: String,
+    },
+    /// Setting a parameter gave an invalid model.
+    #[error("{key} = {value}: {source}", value = roverdyn_num::num(.value))]
+    Parameter {
+        /// The parameter's key path.
+        key: String,
+        /// The value it was set to.
+        value: f64,
+        /// What is wrong with the model.
+        source: Box<ModelError>,
     },
     /// The model file could not be read.
     #[error("{}: cannot read the model file: {reason}", path.display())]

@@ -1,94 +1,130 @@
-//! Loading a [`Platform`] from a TOML model file (format in README, "Model file").
+//! Loading a [`Platform`] from a TOML model file (format in docs/model-file.md), and the plain
+//! description ([`ModelSpec`]) that loading, [`Platform::with`] and writing a model share: a
+//! platform is always built from it by the same validating constructors.
 
 use std::path::Path;
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::body::Body;
 use crate::error::{ModelError, Part};
+use crate::payload::{Carrier, Payload};
 use crate::platform::{DEFAULT_GRAVITY, Platform};
 use crate::suspension::{Suspension, Wheel};
 use crate::tower::{ActuatorTower, Mount, RigidPart, Tower};
 
-#[derive(Debug, Deserialize)]
+/// Every value of a model file, as plain numbers (the file's tables).
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-struct ModelFile {
-    body: BodyTable,
-    environment: Option<EnvironmentTable>,
+pub(crate) struct ModelSpec {
+    pub(crate) body: BodyTable,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(crate) environment: Option<EnvironmentTable>,
     #[serde(default)]
-    suspension: Vec<SuspensionTable>,
-    tower: Option<TowerTable>,
+    pub(crate) suspension: Vec<SuspensionTable>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(crate) tower: Option<TowerTable>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub(crate) payload: Vec<PayloadTable>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-struct TowerTable {
+pub(crate) struct TowerTable {
     #[serde(default)]
-    azimuth_deg: f64,
+    pub(crate) azimuth_deg: f64,
     #[serde(default)]
-    elevation_deg: f64,
-    base: PointTable,
-    centre_of_mass: PointTable,
-    body: PartTable,
-    rotor: PartTable,
+    pub(crate) elevation_deg: f64,
+    pub(crate) base: PointTable,
+    pub(crate) centre_of_mass: PointTable,
+    pub(crate) body: PartTable,
+    pub(crate) rotor: PartTable,
     #[serde(default)]
-    mount: Vec<MountTable>,
+    pub(crate) mount: Vec<MountTable>,
+    /// A tower whose angles were set in radians keeps them through a description whose degrees
+    /// are left as written: (ψ_deg, ϑ_deg as written, ψ, ϑ). Not part of the file.
+    #[serde(skip)]
+    pub(crate) radians: Option<[f64; 4]>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Copy, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-struct PointTable {
-    x: f64,
-    y: f64,
-    z: f64,
+pub(crate) struct PointTable {
+    pub(crate) x: f64,
+    pub(crate) y: f64,
+    pub(crate) z: f64,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-struct PartTable {
-    mass: f64,
-    inertia_xi: f64,
-    inertia_eta: f64,
-    inertia_zeta: f64,
+pub(crate) struct PartTable {
+    pub(crate) mass: f64,
+    pub(crate) inertia_xi: f64,
+    pub(crate) inertia_eta: f64,
+    pub(crate) inertia_zeta: f64,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-struct MountTable {
-    name: Option<String>,
-    x: f64,
-    z: f64,
-    stiffness: f64,
-    damping: f64,
+pub(crate) struct MountTable {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(crate) name: Option<String>,
+    pub(crate) x: f64,
+    pub(crate) z: f64,
+    pub(crate) stiffness: f64,
+    pub(crate) damping: f64,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-struct BodyTable {
-    mass: f64,
-    roll_inertia: f64,
-    pitch_inertia: f64,
+pub(crate) struct BodyTable {
+    pub(crate) mass: f64,
+    pub(crate) roll_inertia: f64,
+    pub(crate) pitch_inertia: f64,
     #[serde(default)]
-    roll_pitch_product: f64,
+    pub(crate) roll_pitch_product: f64,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-struct EnvironmentTable {
-    gravity: Option<f64>,
+pub(crate) struct EnvironmentTable {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(crate) gravity: Option<f64>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Clone, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
-struct SuspensionTable {
-    name: Option<String>,
-    x: f64,
-    z: f64,
-    stiffness: f64,
-    damping: f64,
-    unsprung_mass: Option<f64>,
-    tire_stiffness: Option<f64>,
-    tire_damping: Option<f64>,
+pub(crate) struct SuspensionTable {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(crate) name: Option<String>,
+    pub(crate) x: f64,
+    pub(crate) z: f64,
+    pub(crate) stiffness: f64,
+    pub(crate) damping: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(crate) unsprung_mass: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(crate) tire_stiffness: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(crate) tire_damping: Option<f64>,
+}
+
+#[derive(Debug, Clone, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct PayloadTable {
+    pub(crate) name: String,
+    #[serde(default = "on_platform")]
+    pub(crate) on: String,
+    pub(crate) mass: f64,
+    pub(crate) inertia: [[f64; 3]; 3],
+    pub(crate) base: PointTable,
+    pub(crate) centre_of_mass: PointTable,
+    #[serde(default)]
+    pub(crate) mount: Vec<MountTable>,
+}
+
+fn on_platform() -> String {
+    "platform".to_string()
 }
 
 impl Platform {
@@ -125,12 +161,12 @@ impl Platform {
         };
         let deserializer =
             toml::Deserializer::parse(text).map_err(|e| syntax(&e, String::new()))?;
-        let file: ModelFile = serde_path_to_error::deserialize(deserializer).map_err(|e| {
+        let file: ModelSpec = serde_path_to_error::deserialize(deserializer).map_err(|e| {
             // An unknown key is already named by the message: name only its table.
             let unknown = e.inner().message().starts_with("unknown field");
             syntax(e.inner(), key_path(e.path(), unknown))
         })?;
-        file.into_platform().map_err(|source| ModelError::InFile {
+        file.build().map_err(|source| ModelError::InFile {
             path: path.to_path_buf(),
             source: Box::new(source),
         })
@@ -151,8 +187,120 @@ impl Platform {
     }
 }
 
-impl ModelFile {
-    fn into_platform(self) -> Result<Platform, ModelError> {
+impl Platform {
+    /// The model as a model file's text (TOML; comments are not kept). Loading it gives this
+    /// platform back, value for value.
+    ///
+    /// # Example
+    /// ```
+    /// use roverdyn_model::Platform;
+    /// let text = Platform::paper().to_toml_string();
+    /// assert_eq!(Platform::from_toml_str(&text, "paper.toml".as_ref())?, Platform::paper());
+    /// # Ok::<(), roverdyn_model::ModelError>(())
+    /// ```
+    #[must_use]
+    pub fn to_toml_string(&self) -> String {
+        // Plain tables of numbers and strings always serialize.
+        toml::to_string(&self.spec()).unwrap_or_default()
+    }
+
+    /// The model's values as a model file holds them.
+    pub(crate) fn spec(&self) -> ModelSpec {
+        let b = self.body();
+        let body = BodyTable {
+            mass: b.mass(),
+            roll_inertia: b.roll_inertia(),
+            pitch_inertia: b.pitch_inertia(),
+            roll_pitch_product: b.roll_pitch_product(),
+        };
+        let suspension = self
+            .suspensions()
+            .iter()
+            .map(|s| SuspensionTable {
+                name: s.name().map(str::to_string),
+                x: s.x(),
+                z: s.z(),
+                stiffness: s.stiffness(),
+                damping: s.damping(),
+                unsprung_mass: s.wheel().map(Wheel::mass),
+                tire_stiffness: s.wheel().map(Wheel::tire_stiffness),
+                tire_damping: s.wheel().map(Wheel::tire_damping),
+            })
+            .collect();
+        let point = |p: [f64; 3]| PointTable {
+            x: p[0],
+            y: p[1],
+            z: p[2],
+        };
+        let mounts = |mounts: &[Mount]| {
+            mounts
+                .iter()
+                .map(|m| MountTable {
+                    name: m.name().map(str::to_string),
+                    x: m.x(),
+                    z: m.z(),
+                    stiffness: m.stiffness(),
+                    damping: m.damping(),
+                })
+                .collect()
+        };
+        let part = |p: &RigidPart| {
+            let [xi, eta, zeta] = p.principal_inertias();
+            PartTable {
+                mass: p.mass(),
+                inertia_xi: xi,
+                inertia_eta: eta,
+                inertia_zeta: zeta,
+            }
+        };
+        let tower = self.tower().map(|t| TowerTable {
+            azimuth_deg: t.azimuth_deg(),
+            elevation_deg: t.elevation_deg(),
+            base: point(t.base()),
+            centre_of_mass: point(t.centre_of_mass()),
+            body: part(t.parts().body()),
+            rotor: part(t.parts().rotor()),
+            mount: mounts(t.mounts()),
+            radians: (!t.angles_in_degrees()).then(|| {
+                [
+                    t.azimuth_deg(),
+                    t.elevation_deg(),
+                    t.azimuth(),
+                    t.elevation(),
+                ]
+            }),
+        });
+        let payload = self
+            .payloads()
+            .iter()
+            .map(|p| {
+                let j = p.inertia();
+                PayloadTable {
+                    name: p.name().to_string(),
+                    on: p.carrier().name().to_string(),
+                    mass: p.mass(),
+                    inertia: std::array::from_fn(|r| std::array::from_fn(|c| j[(r, c)])),
+                    base: point(p.base()),
+                    centre_of_mass: point(p.centre_of_mass()),
+                    mount: mounts(p.mounts()),
+                }
+            })
+            .collect();
+        ModelSpec {
+            body,
+            environment: Some(EnvironmentTable {
+                gravity: Some(self.gravity()),
+            }),
+            suspension,
+            tower,
+            payload,
+        }
+    }
+}
+
+impl ModelSpec {
+    /// The platform these values describe, validated part by part.
+    pub(crate) fn build(self) -> Result<Platform, ModelError> {
         let b = self.body;
         let body = Body::new(
             b.mass,
@@ -170,11 +318,45 @@ impl ModelFile {
             .environment
             .and_then(|e| e.gravity)
             .unwrap_or(DEFAULT_GRAVITY);
-        let platform = Platform::new(body, suspensions, gravity)?;
-        match self.tower {
-            None => Ok(platform),
-            Some(t) => platform.with_tower(t.into_tower()?),
+        let mut platform = Platform::new(body, suspensions, gravity)?;
+        if let Some(t) = self.tower {
+            platform = platform.with_tower(t.into_tower()?)?;
         }
+        if self.payload.is_empty() {
+            return Ok(platform);
+        }
+        let payloads = self
+            .payload
+            .into_iter()
+            .enumerate()
+            .map(|(i, p)| p.into_payload(i + 1))
+            .collect::<Result<Vec<_>, _>>()?;
+        platform.with_payloads(payloads)
+    }
+}
+
+impl PayloadTable {
+    fn into_payload(self, index: usize) -> Result<Payload, ModelError> {
+        let mounts = self
+            .mount
+            .into_iter()
+            .enumerate()
+            .map(|(j, m)| {
+                Mount::on_payload(&self.name, j + 1, m.name, m.x, m.z, m.stiffness, m.damping)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let inertia = nalgebra::Matrix3::from_fn(|r, c| self.inertia[r][c]);
+        let point = |p: PointTable| [p.x, p.y, p.z];
+        Payload::new(
+            index,
+            &self.name,
+            Carrier::from_name(&self.on),
+            self.mass,
+            inertia,
+            point(self.base),
+            point(self.centre_of_mass),
+            mounts,
+        )
     }
 }
 
@@ -225,14 +407,23 @@ impl TowerTable {
             .map(|(j, m)| Mount::new(j + 1, m.name, m.x, m.z, m.stiffness, m.damping))
             .collect::<Result<Vec<_>, _>>()?;
         let point = |p: PointTable| [p.x, p.y, p.z];
-        Tower::new(
+        let tower = Tower::new(
             parts,
             point(self.base),
             point(self.centre_of_mass),
             mounts,
-            self.azimuth_deg.to_radians(),
-            self.elevation_deg.to_radians(),
-        )
+            0.0,
+            0.0,
+        )?;
+        match self.radians {
+            Some([az_deg, el_deg, az, el])
+                if az_deg.to_bits() == self.azimuth_deg.to_bits()
+                    && el_deg.to_bits() == self.elevation_deg.to_bits() =>
+            {
+                tower.at_angles(az, el)
+            }
+            _ => tower.at_angles_deg(self.azimuth_deg, self.elevation_deg),
+        }
     }
 }
 

@@ -24,12 +24,16 @@
 mod body;
 mod error;
 mod file;
+mod param;
+mod payload;
 mod platform;
 mod suspension;
 mod tower;
 
 pub use body::Body;
 pub use error::{ModelError, Part};
-pub use platform::{COLLINEAR_TOLERANCE, DEFAULT_GRAVITY, Platform};
+pub use param::{Axis, Mounted, Param, PrincipalAxis, TowerPartName};
+pub use payload::{Carrier, Payload, RESERVED_NAMES};
+pub use platform::{COLLINEAR_TOLERANCE, DEFAULT_GRAVITY, MAX_CARRIER_DEPTH, Platform};
 pub use suspension::{Suspension, Wheel};
 pub use tower::{ActuatorTower, Mount, Point, RigidPart, Tower, TowerInertias};

@@ -2,8 +2,13 @@
 
 use crate::body::Body;
 use crate::error::{ModelError, Part, non_negative};
+use crate::payload::{Carrier, Payload};
 use crate::suspension::Suspension;
 use crate::tower::Tower;
+
+/// How many bodies a payload may stand above the platform (the tower and each payload count
+/// one): the kinematics follows a carrier chain of at most this length.
+pub const MAX_CARRIER_DEPTH: usize = 8;
 
 /// Standard gravity used when a model does not give one \[m/s²\].
 pub const DEFAULT_GRAVITY: f64 = 9.81;
@@ -15,14 +20,17 @@ pub const COLLINEAR_TOLERANCE: f64 = 1e-12;
 
 /// A validated platform: a [`Body`], at least three [`Suspension`]s whose points do not lie on
 /// one line (so K is positive definite), gravity g ≥ 0 acting along −y, and optionally the
-/// actuator [`Tower`] on its mounts. Suspension and mount labels ([`Platform::suspension_label`],
-/// [`Platform::mount_label`]) are unique, so every output column has its own name.
+/// actuator [`Tower`] on its mounts, and any number of [`Payload`]s whose carriers form a tree
+/// rooted at the platform. Suspension and mount labels ([`Platform::suspension_label`],
+/// [`Platform::mount_label`], [`Payload::mount_label`]) are unique, so every output column has
+/// its own name.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Platform {
     body: Body,
     suspensions: Vec<Suspension>,
     gravity: f64,
     tower: Option<Tower>,
+    payloads: Vec<Payload>,
 }
 
 impl Platform {
@@ -58,6 +66,7 @@ impl Platform {
             suspensions,
             gravity,
             tower: None,
+            payloads: Vec::new(),
         };
         platform.check_labels()?;
         Ok(platform)
@@ -72,6 +81,129 @@ impl Platform {
         self.tower = Some(tower);
         self.check_labels()?;
         Ok(self)
+    }
+
+    /// The same platform carrying `payloads` (replacing any it had), in their order: a
+    /// carrier may come before or after the payloads it carries.
+    ///
+    /// # Errors
+    /// [`ModelError::DuplicateName`] for a payload name used twice or a mount label repeated
+    /// anywhere in the model, [`ModelError::UnknownCarrier`] for an `on` that names no body
+    /// (`"tower"` without a tower too), [`ModelError::CarrierCycle`],
+    /// [`ModelError::CarrierChainTooDeep`].
+    pub fn with_payloads(mut self, payloads: Vec<Payload>) -> Result<Self, ModelError> {
+        self.payloads = payloads;
+        self.check_carriers()?;
+        self.check_labels()?;
+        Ok(self)
+    }
+
+    /// The payloads, in input order (their coordinates follow the tower's in this order).
+    #[must_use]
+    pub fn payloads(&self) -> &[Payload] {
+        &self.payloads
+    }
+
+    /// The centre of mass \[m from S\] of the rigid body called `name`: `platform` (S
+    /// itself), `tower` or a payload's name; `None` when the model has no such body.
+    #[must_use]
+    pub fn centre_of_mass_of(&self, name: &str) -> Option<crate::Point> {
+        match name {
+            "platform" => Some([0.0; 3]),
+            "tower" => self.tower.as_ref().map(Tower::centre_of_mass),
+            _ => self.payload(name).map(Payload::centre_of_mass),
+        }
+    }
+
+    /// The payload called `name`.
+    #[must_use]
+    pub fn payload(&self, name: &str) -> Option<&Payload> {
+        self.payloads.iter().find(|p| p.name() == name)
+    }
+
+    /// The carriers from `payload`'s down to the platform (excluded): e.g. `[Tower]` for a
+    /// payload on the tower, `[Payload("mast"), Platform]`… without the platform itself.
+    ///
+    /// # Panics
+    /// Never for a validated platform (the chain ends at the platform).
+    #[must_use]
+    pub fn carrier_chain(&self, payload: &Payload) -> Vec<Carrier> {
+        let mut chain = Vec::new();
+        let mut carrier = payload.carrier().clone();
+        while carrier != Carrier::Platform && chain.len() <= self.payloads.len() {
+            chain.push(carrier.clone());
+            carrier = match &carrier {
+                Carrier::Payload(name) => self
+                    .payload(name)
+                    .map_or(Carrier::Platform, |p| p.carrier().clone()),
+                _ => Carrier::Platform,
+            };
+        }
+        chain
+    }
+
+    fn check_carriers(&self) -> Result<(), ModelError> {
+        let part = |i: usize, p: &Payload| Part::Payload {
+            index: i + 1,
+            name: p.name().to_string(),
+        };
+        for (i, p) in self.payloads.iter().enumerate() {
+            if let Some(j) = self.payloads[..i].iter().position(|o| o.name() == p.name()) {
+                return Err(ModelError::DuplicateName {
+                    part: part(i, p),
+                    name: p.name().to_string(),
+                    other: Box::new(part(j, &self.payloads[j])),
+                });
+            }
+        }
+        for (i, p) in self.payloads.iter().enumerate() {
+            let known = match p.carrier() {
+                Carrier::Platform => true,
+                Carrier::Tower => self.tower.is_some(),
+                Carrier::Payload(name) => self.payload(name).is_some(),
+            };
+            if !known {
+                let mut names = vec!["platform".to_string()];
+                if self.tower.is_some() {
+                    names.push("tower".to_string());
+                }
+                names.extend(self.payloads.iter().map(|o| o.name().to_string()));
+                return Err(ModelError::UnknownCarrier {
+                    part: part(i, p),
+                    on: p.carrier().name().to_string(),
+                    known: format!("the bodies are {}", names.join(", ")),
+                });
+            }
+        }
+        for p in &self.payloads {
+            // Follow the carriers from p: back at p within as many steps as there are
+            // payloads is a cycle (one not through p is reported from its own members).
+            let mut path = vec![p.name().to_string()];
+            let mut carrier = p.carrier();
+            while let Carrier::Payload(name) = carrier {
+                path.push(name.clone());
+                if name == p.name() {
+                    return Err(ModelError::CarrierCycle {
+                        cycle: path.join(" -> "),
+                    });
+                }
+                match self.payload(name) {
+                    Some(next) if path.len() <= self.payloads.len() => carrier = next.carrier(),
+                    _ => break,
+                }
+            }
+        }
+        for (i, p) in self.payloads.iter().enumerate() {
+            let depth = self.carrier_chain(p).len() + 1;
+            if depth > MAX_CARRIER_DEPTH {
+                return Err(ModelError::CarrierChainTooDeep {
+                    part: part(i, p),
+                    depth,
+                    max: MAX_CARRIER_DEPTH,
+                });
+            }
+        }
+        Ok(())
     }
 
     /// The same platform with its tower frozen at azimuth ψ and elevation ϑ \[rad\]; a platform
@@ -114,7 +246,58 @@ impl Platform {
         label(name, index, "mount")
     }
 
+    /// The key-path segment of an element in its group (param.rs): its name, or its 1-based
+    /// position when it has none.
+    pub(crate) fn segment(name: Option<&str>, index: usize) -> String {
+        name.map_or_else(|| (index + 1).to_string(), str::to_string)
+    }
+
     fn check_labels(&self) -> Result<(), ModelError> {
+        // Within a group (the suspensions, the tower's mounts, one payload's mounts) every key
+        // path segment names one element: a name such as "2" may not shadow the second,
+        // unnamed, element's position.
+        let tower_mounts: Vec<(Option<&str>, Part)> = self
+            .tower
+            .iter()
+            .flat_map(|t| t.mounts().iter().enumerate())
+            .map(|(j, m)| {
+                let part = Part::Mount {
+                    index: j + 1,
+                    name: m.name().map(str::to_string),
+                };
+                (m.name(), part)
+            })
+            .collect();
+        let mut groups = vec![tower_mounts];
+        for p in &self.payloads {
+            groups.push(
+                p.mounts()
+                    .iter()
+                    .enumerate()
+                    .map(|(j, m)| {
+                        let part = Part::PayloadMount {
+                            payload: p.name().to_string(),
+                            index: j + 1,
+                            name: m.name().map(str::to_string),
+                        };
+                        (m.name(), part)
+                    })
+                    .collect(),
+            );
+        }
+        for group in &groups {
+            for (j, (name, part)) in group.iter().enumerate() {
+                let segment = Self::segment(*name, j);
+                if let Some(k) = (0..j).find(|&k| Self::segment(group[k].0, k) == segment) {
+                    return Err(ModelError::DuplicateName {
+                        part: part.clone(),
+                        name: segment,
+                        other: Box::new(group[k].1.clone()),
+                    });
+                }
+            }
+        }
+
         let mut seen: Vec<(String, Part)> = Vec::new();
         let suspensions = self.suspensions.iter().enumerate().map(|(i, s)| {
             let part = Part::Suspension {
@@ -135,12 +318,22 @@ impl Platform {
             };
             (self.mount_label(j), part)
         });
-        for (name, part) in suspensions.chain(mounts) {
+        let payload_mounts = self.payloads.iter().flat_map(|p| {
+            p.mounts().iter().enumerate().map(move |(j, m)| {
+                let part = Part::PayloadMount {
+                    payload: p.name().to_string(),
+                    index: j + 1,
+                    name: m.name().map(str::to_string),
+                };
+                (p.mount_label(j), part)
+            })
+        });
+        for (name, part) in suspensions.chain(mounts).chain(payload_mounts) {
             if let Some((_, other)) = seen.iter().find(|(n, _)| *n == name) {
                 return Err(ModelError::DuplicateName {
                     part,
                     name,
-                    other: other.clone(),
+                    other: Box::new(other.clone()),
                 });
             }
             seen.push((name, part));
@@ -190,7 +383,7 @@ impl Platform {
 
 /// An output label: `name` with the characters a CSV header cannot hold replaced by `_`, or
 /// `prefix` and the 1-based position.
-fn label(name: Option<&str>, index: usize, prefix: &str) -> String {
+pub(crate) fn label(name: Option<&str>, index: usize, prefix: &str) -> String {
     name.map_or_else(
         || format!("{prefix}{}", index + 1),
         |n| n.replace([',', ' ', '"'], "_"),

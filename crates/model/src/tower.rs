@@ -183,7 +183,41 @@ impl Mount {
             index,
             name: name.clone(),
         };
-        check_element(&part, x, z, stiffness, damping)?;
+        Self::of_part(&part, name, x, z, stiffness, damping)
+    }
+
+    /// A mount under the payload called `payload`, at `x`, `z` \[m from S\] with stiffness
+    /// \[N/m\] and damping \[N s/m\]; `index` (1-based) only labels error messages.
+    ///
+    /// # Errors
+    /// As [`Mount::new`].
+    pub fn on_payload(
+        payload: &str,
+        index: usize,
+        name: Option<String>,
+        x: f64,
+        z: f64,
+        stiffness: f64,
+        damping: f64,
+    ) -> Result<Self, ModelError> {
+        let part = Part::PayloadMount {
+            payload: payload.to_string(),
+            index,
+            name: name.clone(),
+        };
+        Self::of_part(&part, name, x, z, stiffness, damping)
+    }
+
+    /// A mount whose errors name `part`.
+    fn of_part(
+        part: &Part,
+        name: Option<String>,
+        x: f64,
+        z: f64,
+        stiffness: f64,
+        damping: f64,
+    ) -> Result<Self, ModelError> {
+        check_element(part, x, z, stiffness, damping)?;
         Ok(Self {
             name,
             x,
@@ -233,7 +267,7 @@ pub type Point = [f64; 3];
 ///
 /// A `Tower` that exists has finite points and angles and ≥ 3 mounts whose (x, z) points are
 /// not collinear (so the tower's own bounce, pitch and roll are all restrained).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Tower {
     parts: ActuatorTower,
     base: Point,
@@ -241,6 +275,21 @@ pub struct Tower {
     mounts: Vec<Mount>,
     azimuth: f64,
     elevation: f64,
+    /// The angles in degrees as given, when they were ([`Tower::at_angles_deg`]): what
+    /// `tower.azimuth_deg` reads back exactly (ψ = ψ_deg.to_radians() is what the physics uses).
+    angles_deg: Option<(f64, f64)>,
+}
+
+/// Two towers are equal when their physics is: the angles compare in radians.
+impl PartialEq for Tower {
+    fn eq(&self, other: &Self) -> bool {
+        self.parts == other.parts
+            && self.base == other.base
+            && self.centre_of_mass == other.centre_of_mass
+            && self.mounts == other.mounts
+            && self.azimuth.to_bits() == other.azimuth.to_bits()
+            && self.elevation.to_bits() == other.elevation.to_bits()
+    }
 }
 
 impl Tower {
@@ -294,6 +343,7 @@ impl Tower {
             mounts,
             azimuth: 0.0,
             elevation: 0.0,
+            angles_deg: None,
         };
         tower.at_angles(azimuth, elevation)
     }
@@ -305,7 +355,37 @@ impl Tower {
     pub fn at_angles(mut self, azimuth: f64, elevation: f64) -> Result<Self, ModelError> {
         self.azimuth = finite(&Part::Tower, "azimuth_deg", azimuth)?;
         self.elevation = finite(&Part::Tower, "elevation_deg", elevation)?;
+        self.angles_deg = None;
         Ok(self)
+    }
+
+    /// The same tower frozen at azimuth and elevation given in degrees (ψ = `azimuth_deg`
+    /// converted by `f64::to_radians`, as a model file's `tower.azimuth_deg` is).
+    ///
+    /// # Errors
+    /// [`ModelError::NotFinite`] for a non-finite angle.
+    pub fn at_angles_deg(self, azimuth_deg: f64, elevation_deg: f64) -> Result<Self, ModelError> {
+        let mut tower = self.at_angles(azimuth_deg.to_radians(), elevation_deg.to_radians())?;
+        tower.angles_deg = Some((azimuth_deg, elevation_deg));
+        Ok(tower)
+    }
+
+    /// Whether the angles were given in degrees ([`Tower::at_angles_deg`]).
+    #[must_use]
+    pub fn angles_in_degrees(&self) -> bool {
+        self.angles_deg.is_some()
+    }
+
+    /// Frozen azimuth ψ \[deg\]: as given when it was given in degrees.
+    #[must_use]
+    pub fn azimuth_deg(&self) -> f64 {
+        self.angles_deg.map_or(self.azimuth.to_degrees(), |a| a.0)
+    }
+
+    /// Frozen elevation ϑ \[deg\]: as given when it was given in degrees.
+    #[must_use]
+    pub fn elevation_deg(&self) -> f64 {
+        self.angles_deg.map_or(self.elevation.to_degrees(), |a| a.1)
     }
 
     /// The two rigid parts and their inertias.

@@ -466,7 +466,7 @@ fn modal_points(
 /// the largest lift ratio with its suspension.
 struct SpeedRide {
     total: f64,
-    body: &'static str,
+    body: String,
     lift: Option<(f64, String)>,
 }
 
@@ -500,7 +500,7 @@ fn ride_checks(platform: &Platform, ride: &RideLimits) -> Result<Vec<CheckResult
             .map(|(ratio, label)| (ratio, label.to_string()));
         Ok(SpeedRide {
             total: report.weighted_rms()[3],
-            body: report.body.name(),
+            body: report.body.name().to_string(),
             lift,
         })
     };
@@ -539,7 +539,7 @@ fn ride_checks(platform: &Platform, ride: &RideLimits) -> Result<Vec<CheckResult
     ) in speeds.iter().zip(results)
     {
         if weighted.as_ref().is_none_or(|(v, _, _)| total > *v) {
-            weighted = Some((total, speed, body.into()));
+            weighted = Some((total, speed, body));
         }
         if let Some((ratio, label)) = worst {
             if lift.as_ref().is_none_or(|(v, _, _)| ratio > *v) {

@@ -12,46 +12,78 @@ use serde_json::{Map, Value, json};
 
 use crate::error::ScenarioError;
 
-/// Which body a comfort point rides on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
-#[serde(rename_all = "lowercase")]
-pub enum BodyName {
-    /// The platform (reference point S).
-    Platform,
-    /// The tower (needs a `[tower]`).
-    Tower,
+/// Which rigid body a comfort or output point rides on, by name: `platform`, `tower` or a
+/// payload's name.
+#[derive(Debug, Clone, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(transparent)]
+pub struct BodyName(pub String);
+
+impl std::str::FromStr for BodyName {
+    type Err = String;
+
+    fn from_str(name: &str) -> Result<Self, String> {
+        if name.is_empty() {
+            Err("a body name is platform, tower or a payload's name".into())
+        } else {
+            Ok(Self(name.to_string()))
+        }
+    }
 }
 
 impl BodyName {
     /// Its name in files, flags and documents.
     #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Platform => "platform",
-            Self::Tower => "tower",
-        }
+    pub fn name(&self) -> &str {
+        &self.0
+    }
+
+    /// The default body: the tower when there is one, else the platform.
+    #[must_use]
+    pub fn default_for(platform: &Platform) -> Self {
+        Self(
+            if platform.tower().is_some() {
+                "tower"
+            } else {
+                "platform"
+            }
+            .to_string(),
+        )
     }
 }
 
-/// The frame of `body` (default: the tower when there is one, else the platform).
+/// The frame of `body` (default: the tower when there is one, else the platform) and the
+/// body's centre of mass (the default point on it) \[m from S\].
 ///
 /// # Errors
-/// [`ScenarioError::NoTower`] for the tower of a model without one.
+/// [`ScenarioError::NoTower`] for the tower of a model without one,
+/// [`ScenarioError::UnknownBody`] for a name that is no rigid body of the model.
 pub fn frame_of(
     platform: &Platform,
     layout: &Layout,
-    body: Option<BodyName>,
-) -> Result<roverdyn::kinematics::BodyFrame, ScenarioError> {
-    match body.unwrap_or(if platform.tower().is_some() {
-        BodyName::Tower
-    } else {
-        BodyName::Platform
-    }) {
-        BodyName::Platform => Ok(layout.platform_frame()),
-        BodyName::Tower => layout.tower_frame().ok_or(ScenarioError::NoTower {
+    body: Option<&BodyName>,
+) -> Result<(roverdyn::kinematics::BodyFrame, [f64; 3]), ScenarioError> {
+    let body = body
+        .cloned()
+        .unwrap_or_else(|| BodyName::default_for(platform));
+    let name = body.name();
+    let centre = platform.centre_of_mass_of(name);
+    match (layout.frame_of(name), centre) {
+        (Some(frame), Some(centre)) => Ok((frame, centre)),
+        _ if name == "tower" => Err(ScenarioError::NoTower {
             what: "--body tower needs".into(),
         }),
+        _ => {
+            let known: Vec<&str> = layout
+                .bodies()
+                .iter()
+                .filter(|b| b.frame().is_some())
+                .map(|b| b.name.as_str())
+                .collect();
+            Err(ScenarioError::UnknownBody {
+                name: name.to_string(),
+                known: known.join(", "),
+            })
+        }
     }
 }
 
@@ -121,18 +153,12 @@ impl ComfortReport {
         }
         iso.correlation = request.correlation;
         let layout = Layout::of(platform);
-        let body = request.body.unwrap_or(if platform.tower().is_some() {
-            BodyName::Tower
-        } else {
-            BodyName::Platform
-        });
-        let frame = frame_of(platform, &layout, Some(body))?;
-        let point = request
-            .point
-            .unwrap_or_else(|| match (body, platform.tower()) {
-                (BodyName::Tower, Some(t)) => t.centre_of_mass(),
-                _ => [0.0; 3],
-            });
+        let body = request
+            .body
+            .clone()
+            .unwrap_or_else(|| BodyName::default_for(platform));
+        let (frame, centre) = frame_of(platform, &layout, Some(&body))?;
+        let point = request.point.unwrap_or(centre);
         let system = platform
             .linear_system()
             .map_err(|e| range("the model", e.to_string()))?;

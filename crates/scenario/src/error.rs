@@ -51,6 +51,14 @@ pub enum ScenarioError {
         /// The setting and its verb, e.g. `--slew needs`.
         what: String,
     },
+    /// A body name that is no rigid body of the model.
+    #[error("--body {name}: the model has no body of that name (its bodies are {known})")]
+    UnknownBody {
+        /// The name given.
+        name: String,
+        /// The model's rigid bodies.
+        known: String,
+    },
     /// A number that must be finite is not.
     #[error("{place} must be finite, got {value}", value = roverdyn_num::num(.value))]
     NotFinite {

@@ -46,7 +46,7 @@ pub struct StateSpaceExport {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ExportPoint {
     /// `platform` or `tower`.
-    pub body: &'static str,
+    pub body: String,
     /// (x, y, z) \[m from S, platform axes\].
     pub position: [f64; 3],
 }
@@ -75,16 +75,12 @@ impl StateSpaceExport {
             });
         }
         let layout = Layout::of(platform);
-        let body = body.unwrap_or(if platform.tower().is_some() {
-            BodyName::Tower
-        } else {
-            BodyName::Platform
-        });
-        let frame = frame_of(platform, &layout, Some(body))?;
-        let position = point.unwrap_or_else(|| match (body, platform.tower()) {
-            (BodyName::Tower, Some(t)) => t.centre_of_mass(),
-            _ => [0.0; 3],
-        });
+        let (frame, centre) = frame_of(platform, &layout, body.as_ref())?;
+        let body_name = body
+            .unwrap_or_else(|| BodyName::default_for(platform))
+            .name()
+            .to_string();
+        let position = point.unwrap_or(centre);
         let system = platform.linear_system().map_err(|e| ScenarioError::Range {
             place: "the model".into(),
             message: e.to_string(),
@@ -157,7 +153,7 @@ impl StateSpaceExport {
             inputs: input_names,
             outputs,
             point: ExportPoint {
-                body: body.name(),
+                body: body_name,
                 position,
             },
         };

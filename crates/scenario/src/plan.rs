@@ -281,7 +281,7 @@ impl Scenario {
             .or_else(|| sim.plot.as_ref().map(|p| relative_to(file_path, p)));
         let weighted = flags.weighted || sim.weighted.unwrap_or(false);
         let position = flags.point.or(sim.point);
-        let body = flags.body.or(sim.body);
+        let body = flags.body.clone().or_else(|| sim.body.clone());
         if position.is_none() && (weighted || body.is_some()) {
             return Err(ScenarioError::Needs {
                 what: if weighted { "--weighted" } else { "--body" },
@@ -297,7 +297,7 @@ impl Scenario {
                         value: *v,
                     });
                 }
-                let frame = crate::comfort::frame_of(&platform, &layout, body)?;
+                let (frame, _) = crate::comfort::frame_of(&platform, &layout, body.as_ref())?;
                 Some((roverdyn::comfort::Point { frame, position: p }, weighted))
             }
         };
