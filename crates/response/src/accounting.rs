@@ -1,9 +1,14 @@
-//! Per-element outputs and the energy account of a response.
+//! Per-element outputs and the energy account of a response (a slewing run's with the work of
+//! the drives).
 
+use nalgebra::DVector;
 use roverdyn_kinematics::{Layout, Rotation};
+use roverdyn_lagrange::{SlewState, TimeVaryingTerms};
 use roverdyn_linear::LinearSystem;
 
-use crate::{Response, ResponseError};
+use crate::error::ResponseError;
+use crate::samples::Response;
+use crate::slewing::Slewing;
 
 /// Checks that `what` (with `dof` coordinates and `inputs` road inputs) fits `response`.
 pub(crate) fn fits(
@@ -292,4 +297,53 @@ pub(crate) fn cumulative(t: &[f64], f: &[f64]) -> Vec<f64> {
         out[k + 1] = out[k] + 0.5 * h * (f[k] + f[k + 1]);
     }
     out
+}
+
+/// The energy account of a slewing run (see [`Energies`]): T = ½ x'ᵀ M(t) x' with the mass
+/// matrix at each sample's angles, and the work of the slewing drives
+///
+/// `drive_work = ∫ [x'ᵀ r(t) − ½ x'ᵀ Ṁ x' − x'ᵀ (Ṅ − P) x] dt`, r = (b − ȧ) − (Ṅ − P) q_st,
+///
+/// so that kinetic + elastic + dissipated − road_work − drive_work = E(0) (the gyroscopic
+/// term does no work).
+///
+/// # Errors
+/// [`ResponseError::Mismatch`] if the system, the layout or the tower is not the response's.
+pub fn energy_slewing(
+    system: &LinearSystem,
+    layout: &Layout,
+    response: &Response,
+    slewing: &Slewing<'_>,
+) -> Result<Energies, ResponseError> {
+    let mut account = energy(system, layout, response)?;
+    let tower_dof = slewing.tower.terms(&slewing.state(0.0)).mass.nrows();
+    fits(
+        "the slewing tower",
+        (tower_dof, system.road_displacement_input().ncols()),
+        response,
+    )?;
+    let q_static = system.static_equilibrium();
+    let mut power = Vec::with_capacity(response.len());
+    let mut last: Option<(SlewState, TimeVaryingTerms)> = None;
+    for k in 0..response.len() {
+        // The terms of the last sample again while the tower's motion is the same.
+        let state = slewing.state(response.t[k]);
+        if last.as_ref().is_none_or(|(s, _)| *s != state) {
+            last = Some((state, slewing.tower.terms(&state)));
+        }
+        let Some((_, terms)) = &last else {
+            continue;
+        };
+        let x = DVector::from_column_slice(response.q(k));
+        let v = DVector::from_column_slice(response.q_dot(k));
+        account.kinetic[k] = 0.5 * v.dot(&(&terms.mass * &v));
+        let r = &terms.load - &terms.stiffness_correction * &q_static;
+        power.push(
+            v.dot(&r)
+                - 0.5 * v.dot(&(&terms.mass_rate * &v))
+                - v.dot(&(&terms.stiffness_correction * &x)),
+        );
+    }
+    account.drive_work = cumulative(&response.t, &power);
+    Ok(account)
 }

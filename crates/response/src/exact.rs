@@ -1,9 +1,25 @@
-//! The exact discretization: matrix exponential with first-order hold on the inputs.
+//! The exact discretization of the constant system: matrix exponential with first-order hold
+//! on the inputs (its own route: it needs constant coefficients).
 
 use nalgebra::DMatrix;
 
-use crate::dense::{Pieces, Problem, Recorder, dot};
-use crate::{Response, ResponseError};
+use crate::constant::{ConstantSystem, dot};
+use crate::error::ResponseError;
+use crate::problem::{Excitation, Problem};
+use crate::samples::Response;
+
+/// The constant system's state forcing at t (see [`ConstantSystem::forcing`]) with the road's
+/// inputs there read into `u`, `u_dot`: whether it is zero.
+fn forcing(
+    system: &ConstantSystem<'_>,
+    road: &Excitation<'_>,
+    t: f64,
+    span: (f64, f64),
+    (u, u_dot): (&mut [f64], &mut [f64]),
+    force: &mut [f64],
+) -> bool {
+    system.forcing(road.read(t, span, u, u_dot), force)
+}
 
 /// Φ = e^{AΔt}, Γ_a and Γ_b (each 2n × 2n, row-major) of the first-order-hold step
 /// x_{k+1} = Φ x_k + Γ_a b_k + Γ_b (b_{k+1} − b_k), from the exponential of
@@ -41,15 +57,17 @@ pub(crate) fn discretize(a: &[f64], m: usize, dt: f64) -> Discrete {
     }
 }
 
+/// The exact method over `steps` output intervals of `dt`, steps split at the road's
+/// breakpoints (a split step's matrices made for its length).
 pub(crate) fn run(
-    p: &Problem<'_>,
+    p: &mut Problem<'_, ConstantSystem<'_>>,
     out: &mut Response,
     x0: &[f64],
     dt: f64,
     steps: usize,
 ) -> Result<(), ResponseError> {
-    let discrete = discretize(&p.a, 2 * p.n, dt);
-    if p.n == 3 {
+    let discrete = discretize(&p.equations.a, 2 * p.equations.n, dt);
+    if p.equations.n == 3 {
         run_fixed::<6, 3>(p, out, &discrete, x0, dt, steps)
     } else {
         run_dynamic(p, out, &discrete, x0, dt, steps)
@@ -59,7 +77,7 @@ pub(crate) fn run(
 /// The stepping loop on fixed-size arrays (state size `M` = 2 `N`), which the compiler
 /// unrolls: the hot path for the 3-DOF platform.
 fn run_fixed<const M: usize, const N: usize>(
-    p: &Problem<'_>,
+    p: &mut Problem<'_, ConstantSystem<'_>>,
     out: &mut Response,
     d: &Discrete,
     x0: &[f64],
@@ -75,20 +93,15 @@ fn run_fixed<const M: usize, const N: usize>(
         std::array::from_fn(|j| std::array::from_fn(|i| d.gamma_a[i * M + N + j]));
     let gb: [[f64; M]; N] =
         std::array::from_fn(|j| std::array::from_fn(|i| d.gamma_b[i * M + N + j]));
-    let mut rec = Recorder::new(out, p, steps + 1);
-    let (mut u, mut u_dot) = (vec![0.0; p.inputs], vec![0.0; p.inputs]);
+    let (system, road, mut rec) = p.split(out, steps + 1);
+    let system = &*system;
+    let (mut u, mut u_dot) = (vec![0.0; road.inputs()], vec![0.0; road.inputs()]);
     let (mut force, mut next_force) = ([0.0; N], [0.0; N]);
     let mut x: [f64; M] = std::array::from_fn(|i| x0[i]);
-    let t_end = steps as f64 * dt;
-    let mut silent = p.forcing(
-        0.0,
-        p.span_after(0.0, t_end),
-        &mut u,
-        &mut u_dot,
-        &mut force,
-    );
+    let inputs = (&mut u[..], &mut u_dot[..]);
+    let mut silent = forcing(system, road, 0.0, road.span_after(0.0), inputs, &mut force);
     rec.push_array::<N>(0.0, &x[..N], &x[N..], &u, &u_dot);
-    if p.silent && !rec.streaming() {
+    if road.silent && !rec.streaming() {
         // Free vibration: x_{k+1} = Φ x_k written straight into the output buffers.
         let (t_out, q_out, v_out) = rec.fill_rest(steps);
         for (k, ((t, q), v)) in t_out
@@ -105,16 +118,18 @@ fn run_fixed<const M: usize, const N: usize>(
         return rec.finish(steps);
     }
     let mut evaluations = 0;
-    for piece in Pieces::new(p, dt, steps) {
+    for piece in road.pieces(dt, steps) {
         if rec.failed() {
             break;
         }
         let span = piece.span();
         if piece.after_breakpoint {
-            silent = p.forcing(piece.start, span, &mut u, &mut u_dot, &mut force);
+            let inputs = (&mut u[..], &mut u_dot[..]);
+            silent = forcing(system, road, piece.start, span, inputs, &mut force);
         }
         let t = piece.end(dt);
-        let next_silent = p.forcing(t, span, &mut u, &mut u_dot, &mut next_force);
+        let inputs = (&mut u[..], &mut u_dot[..]);
+        let next_silent = forcing(system, road, t, span, inputs, &mut next_force);
         if piece.whole {
             let mut next = propagate(&x);
             if !(silent && next_silent) {
@@ -129,7 +144,7 @@ fn run_fixed<const M: usize, const N: usize>(
         } else {
             let mut next = [0.0; M];
             step(
-                &discretize(&p.a, M, piece.h),
+                &discretize(&system.a, M, piece.h),
                 N,
                 &x,
                 &force,
@@ -145,7 +160,7 @@ fn run_fixed<const M: usize, const N: usize>(
             rec.push_array::<N>(t, &x[..N], &x[N..], &u, &u_dot);
         }
         if piece.knot_at_end() {
-            p.knot(&mut rec, t, &x, span, t_end);
+            road.knot(&mut rec, t, &x, span);
         }
     }
     rec.finish(evaluations)
@@ -168,42 +183,39 @@ fn step(d: &Discrete, n: usize, x: &[f64], force: &[f64], next_force: &[f64], ne
 
 /// The stepping loop for any size.
 fn run_dynamic(
-    p: &Problem<'_>,
+    p: &mut Problem<'_, ConstantSystem<'_>>,
     out: &mut Response,
     d: &Discrete,
     x0: &[f64],
     dt: f64,
     steps: usize,
 ) -> Result<(), ResponseError> {
-    let (n, m) = (p.n, 2 * p.n);
-    let mut rec = Recorder::new(out, p, steps + 1);
-    let (mut u, mut u_dot) = (vec![0.0; p.inputs], vec![0.0; p.inputs]);
+    let (system, road, mut rec) = p.split(out, steps + 1);
+    let system = &*system;
+    let (n, m) = (system.n, 2 * system.n);
+    let (mut u, mut u_dot) = (vec![0.0; road.inputs()], vec![0.0; road.inputs()]);
     let (mut force, mut next_force) = (vec![0.0; n], vec![0.0; n]);
     let mut x = x0.to_vec();
     let mut next = vec![0.0; m];
-    let t_end = steps as f64 * dt;
-    let mut silent = p.forcing(
-        0.0,
-        p.span_after(0.0, t_end),
-        &mut u,
-        &mut u_dot,
-        &mut force,
-    );
+    let inputs = (&mut u[..], &mut u_dot[..]);
+    let mut silent = forcing(system, road, 0.0, road.span_after(0.0), inputs, &mut force);
     rec.push(0.0, &x, &u, &u_dot);
     let mut evaluations = 0;
-    for piece in Pieces::new(p, dt, steps) {
+    for piece in road.pieces(dt, steps) {
         if rec.failed() {
             break;
         }
         let span = piece.span();
         if piece.after_breakpoint {
-            silent = p.forcing(piece.start, span, &mut u, &mut u_dot, &mut force);
+            let inputs = (&mut u[..], &mut u_dot[..]);
+            silent = forcing(system, road, piece.start, span, inputs, &mut force);
         }
         let t = piece.end(dt);
-        let next_silent = p.forcing(t, span, &mut u, &mut u_dot, &mut next_force);
+        let inputs = (&mut u[..], &mut u_dot[..]);
+        let next_silent = forcing(system, road, t, span, inputs, &mut next_force);
         if !piece.whole {
             step(
-                &discretize(&p.a, m, piece.h),
+                &discretize(&system.a, m, piece.h),
                 n,
                 &x,
                 &force,
@@ -225,7 +237,7 @@ fn run_dynamic(
             rec.push(t, &x, &u, &u_dot);
         }
         if piece.knot_at_end() {
-            p.knot(&mut rec, t, &x, span, t_end);
+            road.knot(&mut rec, t, &x, span);
         }
     }
     rec.finish(evaluations)
@@ -242,13 +254,15 @@ mod tests {
     fn fixed_and_dynamic_loops_agree() {
         let system = LinearSystem::from_platform(&Platform::paper()).unwrap();
         let road = Harmonic::uniform(6, 0.01, 31.0, 0.2).unwrap();
-        let p = Problem::new(&system, &road);
+        let mut p = Problem::new(ConstantSystem::new(&system), &road, 0.5);
         let x0 = [0.01, 0.0, 0.002, 0.0, 0.1, 0.0];
-        let d = discretize(&p.a, 6, 1e-3);
+        let d = discretize(&p.equations.a, 6, 1e-3);
         let mut a = Response::default();
-        run_fixed::<6, 3>(&p, &mut a, &d, &x0, 1e-3, 500).unwrap();
+        a.set_equations(&p.equations, None);
+        run_fixed::<6, 3>(&mut p, &mut a, &d, &x0, 1e-3, 500).unwrap();
         let mut b = Response::default();
-        run_dynamic(&p, &mut b, &d, &x0, 1e-3, 500).unwrap();
+        b.set_equations(&p.equations, None);
+        run_dynamic(&mut p, &mut b, &d, &x0, 1e-3, 500).unwrap();
         for k in 0..a.len() {
             for i in 0..3 {
                 assert!((a.q(k)[i] - b.q(k)[i]).abs() <= 1e-15 + 1e-12 * b.q(k)[i].abs());

@@ -7,7 +7,7 @@ use nalgebra::{Complex, DMatrix, DVector};
 use roverdyn_linear::LinearSystem;
 use roverdyn_model::Platform;
 
-use crate::ResponseError;
+use crate::error::ResponseError;
 
 /// A pattern of road inputs p_i.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

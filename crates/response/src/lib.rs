@@ -25,6 +25,10 @@
 //! [`roverdyn_excitation::STEPS_PER_BUMP`] steps — and records the state there
 //! ([`Response::knots`]) for the energy account to integrate across.
 //!
+//! rk4, dopri5 and newmark are written once over one right-hand side, [`RightHandSide`]
+//! (M(t) q'' = f(t, q, q', u, u')): the constant system above ([`simulate`]) and the slewing
+//! tower's time-varying system ([`simulate_slewing`]) implement it.
+//!
 //! [`energy`] gives the energy account (kinetic + elastic, dissipated, work of the road) and
 //! [`element_outputs`] the deflection and force of every element (suspensions, tires, mounts); [`frf`] the frequency
 //! response (transmissibility) from road-input patterns.
@@ -42,21 +46,40 @@
 //! ```
 #![deny(missing_docs)]
 
+// The modules depend on each other one way only (A ← B: B uses A), error below them all:
+//   rhs (the right-hand-side trait) ← constant, slewing (its implementations)
+//   ← samples (Response; q'' from the equations) ← recorder ← problem (with grid, the
+//   fixed-step pieces) ← integrators (generic over the trait), exact (the constant system);
+//   samples, slewing ← accounting. frf stands apart.
 mod accounting;
-mod dense;
+mod constant;
 mod error;
 mod exact;
 pub mod frf;
+mod grid;
 mod integrators;
+mod problem;
+mod recorder;
+mod rhs;
+mod samples;
 mod slewing;
 
-pub use accounting::{ElementOutputs, Energies, element_outputs, energy};
+pub use accounting::{ElementOutputs, Energies, element_outputs, energy, energy_slewing};
 pub use error::ResponseError;
-pub use slewing::{Slewing, energy_slewing};
+pub use rhs::{ImplicitStep, RightHandSide, RoadInputs};
+pub use samples::{Knot, Response};
+pub use slewing::Slewing;
+
+use std::cell::RefCell;
 
 use nalgebra::DVector;
 use roverdyn_excitation::RoadInput;
 use roverdyn_linear::LinearSystem;
+
+use constant::ConstantSystem;
+use problem::Problem;
+use recorder::Sink;
+use slewing::SlewingSystem;
 
 /// The time-integration method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -123,169 +146,6 @@ impl Default for SimulationOptions {
     }
 }
 
-/// A computed response: samples at t_k = k Δt from 0 to the duration inclusive.
-#[derive(Debug, Clone, Default)]
-pub struct Response {
-    dof: usize,
-    inputs: usize,
-    /// Sample times \[s\].
-    pub t: Vec<f64>,
-    q: Vec<f64>,
-    q_dot: Vec<f64>,
-    /// q'' = A_lower x + M⁻¹(B_u u + B_v u'), computed from the samples on first use.
-    q_ddot: std::sync::OnceLock<Vec<f64>>,
-    /// A slewing run's time-varying equations, for q'' (instead of `lower`, `bu`, `bv`).
-    slewing: Option<std::sync::Arc<slewing::Equations>>,
-    /// The lower n rows of A (row-major), and M⁻¹B_u, M⁻¹B_v (row-major), for q''.
-    lower: Vec<f64>,
-    bu: Vec<f64>,
-    bv: Vec<f64>,
-    u: Vec<f64>,
-    u_dot: Vec<f64>,
-    /// Inputs of a silent road (all zero), returned by [`Response::u`] when none are stored.
-    zeros: Vec<f64>,
-    /// Right-hand-side evaluations (rk4, dopri5) or steps (exact, newmark).
-    pub evaluations: usize,
-    /// The state at every road breakpoint the solver stepped onto, ascending in t.
-    knots: Vec<Knot>,
-}
-
-/// The state at a road breakpoint t, where u or u' is not smooth (an obstacle's end): the
-/// solvers step onto every breakpoint, and the energy account integrates across it piece by
-/// piece with these one-sided values instead of across the kink.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Knot {
-    /// Time \[s\].
-    pub t: f64,
-    /// q (relative to static equilibrium).
-    pub q: Vec<f64>,
-    /// q'.
-    pub q_dot: Vec<f64>,
-    /// u: the limit from before \[0\] and after \[1\] the breakpoint.
-    pub u: [Vec<f64>; 2],
-    /// u': the limit from before \[0\] and after \[1\].
-    pub u_dot: [Vec<f64>; 2],
-}
-
-/// Equal when the samples and the model behind q'' are equal; whether q'' has been computed yet
-/// (a cache) does not matter.
-impl PartialEq for Response {
-    fn eq(&self, other: &Self) -> bool {
-        (self.dof, self.inputs, self.evaluations) == (other.dof, other.inputs, other.evaluations)
-            && self.t == other.t
-            && self.q == other.q
-            && self.q_dot == other.q_dot
-            && self.u == other.u
-            && self.u_dot == other.u_dot
-            && self.lower == other.lower
-            && self.bu == other.bu
-            && self.bv == other.bv
-            && self.slewing == other.slewing
-            && self.knots == other.knots
-    }
-}
-
-impl Response {
-    /// Number of samples.
-    #[must_use]
-    pub fn len(&self) -> usize {
-        self.t.len()
-    }
-
-    /// Whether there are no samples.
-    #[must_use]
-    pub fn is_empty(&self) -> bool {
-        self.t.is_empty()
-    }
-
-    /// Degrees of freedom n.
-    #[must_use]
-    pub fn dof(&self) -> usize {
-        self.dof
-    }
-
-    /// Number of road inputs (suspensions the excitation drives).
-    #[must_use]
-    pub fn inputs(&self) -> usize {
-        self.inputs
-    }
-
-    /// q at sample k (relative to static equilibrium).
-    #[must_use]
-    pub fn q(&self, k: usize) -> &[f64] {
-        &self.q[k * self.dof..(k + 1) * self.dof]
-    }
-
-    /// q' at sample k.
-    #[must_use]
-    pub fn q_dot(&self, k: usize) -> &[f64] {
-        &self.q_dot[k * self.dof..(k + 1) * self.dof]
-    }
-
-    /// q'' at sample k.
-    #[must_use]
-    pub fn q_ddot(&self, k: usize) -> &[f64] {
-        &self.accelerations()[k * self.dof..(k + 1) * self.dof]
-    }
-
-    /// Every sample's q'' from the equation of motion, q'' = A_lower x + M⁻¹(B_u u + B_v u')
-    /// (a slewing run: from the time-varying equations at each sample's time), which each
-    /// method satisfies at its samples; computed once, on first use.
-    fn accelerations(&self) -> &[f64] {
-        self.q_ddot.get_or_init(|| {
-            if let Some(equations) = &self.slewing {
-                return equations.accelerations(self);
-            }
-            let (n, m) = (self.dof, self.inputs);
-            let mut out = Vec::with_capacity(self.t.len() * n);
-            for k in 0..self.t.len() {
-                let (q, qd, u, ud) = (self.q(k), self.q_dot(k), self.u(k), self.u_dot(k));
-                for i in 0..n {
-                    let row = &self.lower[i * 2 * n..(i + 1) * 2 * n];
-                    let mut a: f64 = row[..n].iter().zip(q).map(|(r, x)| r * x).sum::<f64>()
-                        + row[n..].iter().zip(qd).map(|(r, x)| r * x).sum::<f64>();
-                    if !self.u.is_empty() {
-                        a += self.bu[i * m..(i + 1) * m]
-                            .iter()
-                            .zip(u)
-                            .map(|(b, x)| b * x)
-                            .sum::<f64>()
-                            + self.bv[i * m..(i + 1) * m]
-                                .iter()
-                                .zip(ud)
-                                .map(|(b, x)| b * x)
-                                .sum::<f64>();
-                    }
-                    out.push(a);
-                }
-            }
-            out
-        })
-    }
-
-    /// The states at the road's breakpoints inside the run (see [`Knot`]), ascending.
-    #[must_use]
-    pub fn knots(&self) -> &[Knot] {
-        &self.knots
-    }
-
-    /// Road inputs u at sample k.
-    #[must_use]
-    pub fn u(&self, k: usize) -> &[f64] {
-        self.u
-            .get(k * self.inputs..(k + 1) * self.inputs)
-            .unwrap_or(&self.zeros)
-    }
-
-    /// Road input rates u' at sample k.
-    #[must_use]
-    pub fn u_dot(&self, k: usize) -> &[f64] {
-        self.u_dot
-            .get(k * self.inputs..(k + 1) * self.inputs)
-            .unwrap_or(&self.zeros)
-    }
-}
-
 /// Simulates `system` under `road` (see the crate docs for the methods).
 ///
 /// # Errors
@@ -317,13 +177,13 @@ pub fn simulate_into(
     response: &mut Response,
 ) -> Result<(), ResponseError> {
     let (x0, steps) = check(system, road, options)?;
-    let problem = dense::Problem::new(system, road).with_breakpoints(steps as f64 * options.dt);
-    run_method(&problem, system, options, &x0, steps, response)
+    let mut problem = Problem::new(ConstantSystem::new(system), road, steps as f64 * options.dt);
+    run_constant(&mut problem, system, options, &x0, steps, response)
 }
 
-/// Runs the chosen method on a prepared problem.
-fn run_method(
-    problem: &dense::Problem<'_>,
+/// Runs the chosen method on the constant system.
+fn run_constant(
+    problem: &mut Problem<'_, ConstantSystem<'_>>,
     system: &LinearSystem,
     options: &SimulationOptions,
     x0: &[f64],
@@ -331,19 +191,17 @@ fn run_method(
     out: &mut Response,
 ) -> Result<(), ResponseError> {
     let dt = options.dt;
+    out.set_equations(&problem.equations, None);
     match options.method {
         Method::Exact => exact::run(problem, out, x0, dt, steps),
-        Method::Rk4 => integrators::rk4(problem, out, system, x0, dt, steps),
-        Method::Dopri5 => integrators::dopri5(
-            problem,
-            out,
-            x0,
-            dt,
-            steps,
-            (options.rtol, options.atol),
-            &[],
-        ),
-        Method::Newmark => integrators::newmark(problem, out, system, x0, dt, steps),
+        Method::Rk4 => {
+            integrators::check_rk4_step(system, dt)?;
+            integrators::rk4(problem, out, x0, dt, steps)
+        }
+        Method::Dopri5 => {
+            integrators::dopri5(problem, out, x0, dt, steps, (options.rtol, options.atol))
+        }
+        Method::Newmark => integrators::newmark(problem, out, x0, dt, steps),
     }
 }
 
@@ -376,18 +234,18 @@ pub fn simulate_blocks(
     each: &mut dyn FnMut(&Response) -> Result<(), ResponseError>,
 ) -> Result<BlockRun, ResponseError> {
     let (x0, steps) = check_steps(system, road, options, false)?;
-    let mut problem = dense::Problem::new(system, road).with_breakpoints(steps as f64 * options.dt);
+    let mut problem = Problem::new(ConstantSystem::new(system), road, steps as f64 * options.dt);
     let mut delivered = 0;
     let mut counting = |r: &Response| {
         delivered += r.len() - usize::from(delivered > 0);
         each(r)
     };
-    problem.sink = Some(std::cell::RefCell::new(dense::Sink {
+    problem.sink = Some(RefCell::new(Sink {
         block: block.max(1),
         each: &mut counting,
     }));
     let mut out = Response::default();
-    run_method(&problem, system, options, &x0, steps, &mut out)?;
+    run_constant(&mut problem, system, options, &x0, steps, &mut out)?;
     let evaluations = out.evaluations;
     drop(problem);
     Ok(BlockRun {
@@ -431,11 +289,15 @@ pub fn simulate_slewing(
             steps: MIN_STEPS_PER_SLEW,
         });
     }
-    let mut problem = dense::Problem::new(system, road).with_breakpoints(steps as f64 * options.dt);
-    problem.turning = Some(slewing::Ltv::new(system, *slewing));
+    let equations = SlewingSystem::new(system, *slewing);
     let mut out = Response::default();
+    // q'' of the samples from the time-varying equations (the frozen system's matrices kept
+    // beside them, as in every response).
+    out.set_equations(&ConstantSystem::new(system), Some(equations.equations()));
+    let mut problem = Problem::new(equations, road, steps as f64 * options.dt);
     let dt = options.dt;
     match options.method {
+        Method::Exact => return Err(ResponseError::ExactWhileSlewing),
         Method::Rk4 => {
             for t in slewing.slew.breakpoints() {
                 let state = slewing.state(t);
@@ -447,29 +309,14 @@ pub fn simulate_slewing(
                     .map_err(|_| ResponseError::NonFinite { t })?;
                 integrators::check_rk4_step(&frozen, dt)?;
             }
-            integrators::rk4_unchecked(&problem, &mut out, &x0, dt, steps)?;
+            integrators::rk4(&mut problem, &mut out, &x0, dt, steps)?;
         }
         Method::Dopri5 => {
-            let breakpoints = slewing.slew.breakpoints();
-            integrators::dopri5(
-                &problem,
-                &mut out,
-                &x0,
-                dt,
-                steps,
-                (options.rtol, options.atol),
-                &breakpoints,
-            )?;
+            let tolerances = (options.rtol, options.atol);
+            integrators::dopri5(&mut problem, &mut out, &x0, dt, steps, tolerances)?;
         }
-        Method::Newmark | Method::Exact => {
-            let ltv = problem
-                .turning
-                .as_ref()
-                .ok_or(ResponseError::ExactWhileSlewing)?;
-            slewing::newmark(&problem, ltv, &mut out, &x0, dt, steps)?;
-        }
+        Method::Newmark => integrators::newmark(&mut problem, &mut out, &x0, dt, steps)?,
     }
-    out.slewing = problem.turning.as_ref().map(slewing::Ltv::equations);
     Ok(out)
 }
 
@@ -595,7 +442,7 @@ pub fn steps_per_period(system: &LinearSystem, dt: f64) -> (f64, f64) {
 #[must_use]
 pub fn state(response: &Response, k: usize) -> DVector<f64> {
     DVector::from_iterator(
-        2 * response.dof,
+        2 * response.dof(),
         response.q(k).iter().chain(response.q_dot(k)).copied(),
     )
 }

@@ -1,0 +1,83 @@
+//! Newmark-β with β = ¼, γ = ½ (average acceleration): implicit, unconditionally stable for
+//! linear systems, second order.
+
+use nalgebra::DVector;
+
+use crate::error::ResponseError;
+use crate::problem::Problem;
+use crate::rhs::{ImplicitStep, RightHandSide};
+use crate::samples::Response;
+
+/// Newmark's β of the average-acceleration method.
+const BETA: f64 = 0.25;
+/// Newmark's γ of the average-acceleration method.
+const GAMMA: f64 = 0.5;
+
+/// Newmark-β in acceleration form: over each step of length h, with the predictors
+/// q̃ = q_k + h v_k + (½ − β) h² a_k and ṽ = v_k + (1 − γ) h a_k, the acceleration a_{k+1} at
+/// the step's end t_{k+1} solves the equations of motion there with
+/// q_{k+1} = q̃ + β h² a_{k+1}, v_{k+1} = ṽ + γ h a_{k+1}
+/// ([`RightHandSide::implicit_acceleration`]: for a linear system
+/// (M + γh D + βh² S) a_{k+1} = r(t_{k+1}) − D ṽ − S q̃). Steps are split at the road's
+/// breakpoints ([`crate::grid::Pieces`]), after which the acceleration restarts from the
+/// inputs' right-hand limit.
+pub(crate) fn newmark<E: RightHandSide>(
+    p: &mut Problem<'_, E>,
+    out: &mut Response,
+    x0: &[f64],
+    dt: f64,
+    steps: usize,
+) -> Result<(), ResponseError> {
+    let (equations, road, mut rec) = p.split(out, steps + 1);
+    let n = equations.dof();
+    let (mut u, mut u_dot) = (vec![0.0; road.inputs()], vec![0.0; road.inputs()]);
+    let mut q = DVector::from_column_slice(&x0[..n]);
+    let mut v = DVector::from_column_slice(&x0[n..]);
+    let inputs = road.read(0.0, road.span_after(0.0), &mut u, &mut u_dot);
+    let mut a = equations.acceleration(0.0, inputs, &q, &v)?;
+    let mut x = vec![0.0; 2 * n];
+    let write = |x: &mut Vec<f64>, q: &DVector<f64>, v: &DVector<f64>| {
+        x[..n].copy_from_slice(q.as_slice());
+        x[n..].copy_from_slice(v.as_slice());
+    };
+    write(&mut x, &q, &v);
+    rec.push(0.0, &x, &u, &u_dot);
+    let mut solves = 0;
+    for piece in road.pieces(dt, steps) {
+        if rec.failed() {
+            break;
+        }
+        let (h, span) = (piece.h, piece.span());
+        if piece.after_breakpoint {
+            // The load jumps here, and with it the acceleration: its right-hand limit.
+            let inputs = road.read(piece.start, span, &mut u, &mut u_dot);
+            a = equations.acceleration(piece.start, inputs, &q, &v)?;
+        }
+        let end = piece.end(dt);
+        let predictor_v = &v + &a * ((1.0 - GAMMA) * h);
+        let predictor_q = &q + &v * h + &a * ((0.5 - BETA) * h * h);
+        let step = ImplicitStep {
+            h,
+            beta: BETA,
+            gamma: GAMMA,
+            q: &predictor_q,
+            q_dot: &predictor_v,
+        };
+        let inputs = road.read(end, span, &mut u, &mut u_dot);
+        let a_new = equations.implicit_acceleration(end, inputs, step)?;
+        q = predictor_q + &a_new * (BETA * h * h);
+        v = predictor_v + &a_new * (GAMMA * h);
+        a = a_new;
+        solves += 1;
+        if piece.sample.is_some() || piece.knot_at_end() {
+            write(&mut x, &q, &v);
+        }
+        if piece.sample.is_some() {
+            rec.push(end, &x, &u, &u_dot);
+        }
+        if piece.knot_at_end() {
+            road.knot(&mut rec, end, &x, span);
+        }
+    }
+    rec.finish(solves)
+}

@@ -1,0 +1,131 @@
+//! The classical Runge–Kutta method of order 4 with a fixed step, and its stability limit.
+
+use nalgebra::{Complex, Schur};
+use roverdyn_linear::LinearSystem;
+
+use crate::error::ResponseError;
+use crate::problem::Problem;
+use crate::rhs::RightHandSide;
+use crate::samples::Response;
+
+/// The largest stable RK4 step for eigenvalue λ: the boundary of |R(hλ)| ≤ 1 along the ray,
+/// R(z) = 1 + z + z²/2 + z³/6 + z⁴/24, by bisection.
+fn rk4_limit(lambda: Complex<f64>) -> f64 {
+    let r = |h: f64| {
+        let z = lambda * h;
+        (Complex::new(1.0, 0.0) + z + z * z / 2.0 + z * z * z / 6.0 + z * z * z * z / 24.0).norm()
+    };
+    let scale = lambda.norm();
+    if scale == 0.0 {
+        return f64::INFINITY;
+    }
+    let (mut lo, mut hi) = (0.0, 3.2 / scale);
+    if r(hi) <= 1.0 {
+        return hi;
+    }
+    for _ in 0..80 {
+        let mid = 0.5 * (lo + hi);
+        if r(mid) <= 1.0 + 1e-15 {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    lo
+}
+
+/// Checks Δt against the RK4 stability limit of every eigenvalue of A.
+pub(crate) fn check_rk4_step(system: &LinearSystem, dt: f64) -> Result<(), ResponseError> {
+    let a = system.state_space().a;
+    let eigenvalues = Schur::new(a).complex_eigenvalues();
+    let (limit, eigenvalue) = eigenvalues.iter().map(|&l| (rk4_limit(l), l.norm())).fold(
+        (f64::INFINITY, 0.0),
+        |acc, x| if x.0 < acc.0 { x } else { acc },
+    );
+    if dt > limit {
+        return Err(ResponseError::StabilityLimit {
+            method: "rk4",
+            dt,
+            limit,
+            eigenvalue,
+        });
+    }
+    Ok(())
+}
+
+/// RK4 over `steps` output intervals of `dt` (the caller has checked the stability limit). An
+/// output interval with road breakpoints inside is split there ([`crate::grid::Pieces`]);
+/// after a breakpoint the first stage is evaluated again with the inputs' right-hand limit.
+pub(crate) fn rk4<E: RightHandSide>(
+    p: &mut Problem<'_, E>,
+    out: &mut Response,
+    x0: &[f64],
+    dt: f64,
+    steps: usize,
+) -> Result<(), ResponseError> {
+    let (equations, road, mut rec) = p.split(out, steps + 1);
+    let m = 2 * equations.dof();
+    let (mut u, mut u_dot) = (vec![0.0; road.inputs()], vec![0.0; road.inputs()]);
+    let mut x = x0.to_vec();
+    let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (
+        vec![0.0; m],
+        vec![0.0; m],
+        vec![0.0; m],
+        vec![0.0; m],
+        vec![0.0; m],
+    );
+    road.prepare(equations, 0.0, road.span_after(0.0), &mut u, &mut u_dot);
+    equations.derivative(&x, &mut k1);
+    rec.push(0.0, &x, &u, &u_dot);
+    let mut evaluations = 1;
+    for piece in road.pieces(dt, steps) {
+        if rec.failed() {
+            break;
+        }
+        let (t, h, span) = (piece.start, piece.h, piece.span());
+        if piece.after_breakpoint {
+            road.prepare(equations, t, span, &mut u, &mut u_dot);
+            equations.derivative(&x, &mut k1);
+            evaluations += 1;
+        }
+        // k1 holds f(t, x) from the previous step.
+        for i in 0..m {
+            tmp[i] = x[i] + 0.5 * h * k1[i];
+        }
+        road.prepare(equations, t + 0.5 * h, span, &mut u, &mut u_dot);
+        equations.derivative(&tmp, &mut k2);
+        for i in 0..m {
+            tmp[i] = x[i] + 0.5 * h * k2[i];
+        }
+        equations.derivative(&tmp, &mut k3);
+        for i in 0..m {
+            tmp[i] = x[i] + h * k3[i];
+        }
+        road.prepare(equations, t + h, span, &mut u, &mut u_dot);
+        equations.derivative(&tmp, &mut k4);
+        for i in 0..m {
+            x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+        equations.derivative(&x, &mut k1);
+        evaluations += 4;
+        if let Some(k) = piece.sample {
+            rec.push(k as f64 * dt, &x, &u, &u_dot);
+        }
+        if piece.knot_at_end() {
+            road.knot(&mut rec, t + h, &x, span);
+        }
+    }
+    rec.finish(evaluations)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rk4_limit_on_the_axes() {
+        // Imaginary axis: 2√2; negative real axis: 2.785293563…
+        assert!((rk4_limit(Complex::new(0.0, 1.0)) - 2.0 * 2f64.sqrt()).abs() < 1e-9);
+        assert!((rk4_limit(Complex::new(-1.0, 0.0)) - 2.785_293_563_405_282).abs() < 1e-9);
+    }
+}

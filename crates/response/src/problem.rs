@@ -1,0 +1,150 @@
+//! A run as the integrators see it ([`Problem`]): the equations of motion, the road with its
+//! breakpoints inside the run ([`Excitation`]), and where the samples go.
+
+use std::cell::RefCell;
+
+use roverdyn_excitation::RoadInput;
+
+use crate::grid::{Pieces, next_breakpoint};
+use crate::recorder::{Recorder, Sink};
+use crate::rhs::{RightHandSide, RoadInputs};
+use crate::samples::Response;
+
+/// The equations `E`, the excitation, and the sink of a streamed run.
+pub(crate) struct Problem<'a, E> {
+    /// The right-hand side.
+    pub equations: E,
+    /// The road and its breakpoints.
+    pub road: Excitation<'a>,
+    /// Where samples go block by block instead of into one response (see
+    /// [`crate::simulate_blocks`]).
+    pub sink: Option<RefCell<Sink<'a>>>,
+}
+
+impl<'a, E: RightHandSide> Problem<'a, E> {
+    /// `equations` under `road` over a run ending at `t_end`.
+    pub fn new(equations: E, road: &'a dyn RoadInput, t_end: f64) -> Self {
+        Self {
+            equations,
+            road: Excitation::new(road, t_end),
+            sink: None,
+        }
+    }
+
+    /// The run's parts, borrowed apart for an integrator's loop: the equations, the
+    /// excitation, and the recorder of `samples` samples into `out`.
+    pub fn split<'r>(
+        &'r mut self,
+        out: &'r mut Response,
+        samples: usize,
+    ) -> (&'r mut E, &'r Excitation<'a>, Recorder<'r, 'a>) {
+        let sizes = (self.equations.dof(), self.road.inputs());
+        let rec = Recorder::new(out, self.sink.as_ref(), sizes, self.road.silent, samples);
+        (&mut self.equations, &self.road, rec)
+    }
+}
+
+/// The road as the integrators read it: its inputs, whether it ever moves, and its
+/// breakpoints inside the run.
+pub(crate) struct Excitation<'a> {
+    /// The excitation.
+    road: &'a dyn RoadInput,
+    /// The road never moves (its inputs are zero at all times).
+    pub silent: bool,
+    /// The road's breakpoints strictly inside (0, t_end), ascending: no step crosses one.
+    pub breakpoints: Vec<f64>,
+    /// The run's end.
+    t_end: f64,
+}
+
+impl<'a> Excitation<'a> {
+    fn new(road: &'a dyn RoadInput, t_end: f64) -> Self {
+        let silent = road.is_silent();
+        let breakpoints = if silent {
+            Vec::new()
+        } else {
+            road.breakpoints(0.0, t_end)
+                .into_iter()
+                .filter(|&b| b > 0.0 && b < t_end)
+                .collect()
+        };
+        Self {
+            road,
+            silent,
+            breakpoints,
+            t_end,
+        }
+    }
+
+    /// Number of road inputs N.
+    pub fn inputs(&self) -> usize {
+        self.road.suspensions()
+    }
+
+    /// The longest step the road allows between `from` and `to` ([`RoadInput::max_step`]).
+    pub fn max_step(&self, from: f64, to: f64) -> f64 {
+        self.road.max_step(from, to)
+    }
+
+    /// The steps of a fixed-step method over `steps` output intervals of `dt`.
+    pub fn pieces(&self, dt: f64, steps: usize) -> Pieces<'_> {
+        Pieces::new(&self.breakpoints, self.road, dt, steps)
+    }
+
+    /// The span from t to the next breakpoint after it (or the run's end): for evaluating the
+    /// right-hand limit of the inputs at t.
+    pub fn span_after(&self, t: f64) -> (f64, f64) {
+        let next = next_breakpoint(&self.breakpoints, t);
+        (t, next.map_or(self.t_end, |&b| b.max(t)))
+    }
+
+    /// The road's inputs at t into `u`, `u_dot`, as the equations take them (`None`, and the
+    /// buffers left as they are, for a road that never moves).
+    ///
+    /// `span` is the step t belongs to (no breakpoint inside): at a breakpoint the inputs
+    /// are the one-sided limit from within it.
+    pub fn read<'b>(
+        &self,
+        t: f64,
+        span: (f64, f64),
+        u: &'b mut [f64],
+        u_dot: &'b mut [f64],
+    ) -> RoadInputs<'b> {
+        if self.silent {
+            return None;
+        }
+        self.road.inputs_within(t, span, u, u_dot);
+        Some((u, u_dot))
+    }
+
+    /// Reads the inputs at t (see [`Excitation::read`]) and prepares `equations` there.
+    pub fn prepare<E: RightHandSide>(
+        &self,
+        equations: &mut E,
+        t: f64,
+        span: (f64, f64),
+        u: &mut [f64],
+        u_dot: &mut [f64],
+    ) {
+        equations.prepare(t, self.read(t, span, u, u_dot));
+    }
+
+    /// The road inputs at t alone (for recording a sample): `u`, `u_dot` are left as they are
+    /// for a road that never moves.
+    pub fn sample_inputs(&self, t: f64, u: &mut [f64], u_dot: &mut [f64]) {
+        if !self.silent {
+            self.road.inputs(t, u, u_dot);
+        }
+    }
+
+    /// Records a knot at breakpoint t with state x, the step before it being `before`.
+    pub fn knot(&self, rec: &mut Recorder<'_, '_>, t: f64, x: &[f64], before: (f64, f64)) {
+        let m = self.inputs();
+        let (mut u0, mut v0, mut u1, mut v1) =
+            (vec![0.0; m], vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+        self.road.inputs_within(t, before, &mut u0, &mut v0);
+        self.road
+            .inputs_within(t, self.span_after(t), &mut u1, &mut v1);
+        rec.knot(t, x, (&u0, &v0), (&u1, &v1));
+    }
+}
