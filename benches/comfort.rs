@@ -35,7 +35,7 @@ fn comfort(c: &mut Criterion) {
     }
     group.finish();
     let text =
-        roverdyn_scenario::ModelText::read(&root.join("examples/paper.toml")).expect("a model");
+        roverdyn_scenario::LoadedModel::read(&root.join("examples/paper.toml")).expect("a model");
     c.bench_function("sensitivity/paper_all_parameters", |b| {
         b.iter(|| roverdyn_scenario::sensitivity(black_box(&text)))
     });

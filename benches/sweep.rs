@@ -10,13 +10,13 @@
 //! Run: `cargo bench --bench sweep`.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use roverdyn_scenario::ModelText;
+use roverdyn_scenario::LoadedModel;
 use roverdyn_scenario::sweep::{Design, Sweep, Vary};
 use std::hint::black_box;
 
 fn prepared(model: &str, keys: &[&str]) -> Sweep {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let text = ModelText::read(&root.join(model)).expect("a valid model");
+    let text = LoadedModel::read(&root.join(model)).expect("a valid model");
     let axes = keys
         .iter()
         .map(|k| Vary::parse(k).expect("a range"))

@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use roverdyn_scenario::ModelText;
+use roverdyn_scenario::LoadedModel;
 use roverdyn_scenario::sweep::{Design, Sweep, Vary};
 
 fn root() -> PathBuf {
@@ -21,8 +21,8 @@ fn roverdyn(args: &[&str]) -> Output {
         .expect("the binary runs")
 }
 
-fn text(name: &str) -> ModelText {
-    ModelText::read(&root().join(name)).expect("a valid model")
+fn text(name: &str) -> LoadedModel {
+    LoadedModel::read(&root().join(name)).expect("a valid model")
 }
 
 /// Every variant of `sweep` by the fast and the rebuilt route: ω and ζ to 1e-9 relative.

@@ -3,7 +3,7 @@
 //! re-analyses.
 
 use roverdyn::prelude::*;
-use roverdyn_scenario::{ModelText, sensitivity};
+use roverdyn_scenario::{LoadedModel, sensitivity};
 
 /// The largest deviation of the analytic ∂ω_j/∂p and ∂ζ_j/∂p of `text` from central
 /// differences of re-analysed models (step 1e-4 of each value), relative to the largest entry
@@ -12,9 +12,9 @@ use roverdyn_scenario::{ModelText, sensitivity};
 /// # Panics
 /// If the model or a moved copy is invalid (callers pass committed models).
 #[must_use]
-pub fn sensitivity_deviation(text: &ModelText) -> f64 {
+pub fn sensitivity_deviation(text: &LoadedModel) -> f64 {
     let s = sensitivity(text).expect("sensitivities");
-    let modes = |t: &ModelText| {
+    let modes = |t: &LoadedModel| {
         let a = t.platform().expect("a model").modal().expect("an analysis");
         (
             a.undamped.iter().map(|m| m.omega).collect::<Vec<f64>>(),
@@ -25,8 +25,8 @@ pub fn sensitivity_deviation(text: &ModelText) -> f64 {
     for (k, p) in text.parameters().iter().enumerate() {
         let h = 1e-4 * p.value.abs().max(1.0);
         let (up, down) = (
-            modes(&text.with(p, p.value + h)),
-            modes(&text.with(p, p.value - h)),
+            modes(&text.with(p, p.value + h).expect("a moved model")),
+            modes(&text.with(p, p.value - h).expect("a moved model")),
         );
         for (analytic, (u, d)) in [
             (&s.d_omega, (&up.0, &down.0)),

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use roverdyn_scenario::{FreeFile, Limits, ModelText, check, tune};
+use roverdyn_scenario::{FreeFile, Limits, LoadedModel, check, tune};
 use roverdyn_suite::design::sensitivity_deviation;
 
 fn line(ok: &mut bool, what: &str, value: f64, bound: f64) {
@@ -20,7 +20,7 @@ pub fn run(root: &Path) -> Result<bool, roverdyn_scenario::ScenarioError> {
     println!("\n10. Design commands: sensitivities, tune and check");
     let mut ok = true;
     for name in ["paper.toml", "tower.toml"] {
-        let text = ModelText::read(&root.join("examples").join(name))?;
+        let text = LoadedModel::read(&root.join("examples").join(name))?;
         line(
             &mut ok,
             &format!(
@@ -30,7 +30,7 @@ pub fn run(root: &Path) -> Result<bool, roverdyn_scenario::ScenarioError> {
             1e-6,
         );
     }
-    let text = ModelText::read(&root.join("examples/paper.toml"))?;
+    let text = LoadedModel::read(&root.join("examples/paper.toml"))?;
     let limits = Limits::from_toml_file(&root.join("examples/damping.toml"))?;
     let free = FreeFile::from_toml_file(&root.join("examples/free.toml"))?;
     let tuned = tune(&text, &limits, &free)?;

@@ -455,7 +455,7 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
             Ok(format!("wrote {}\n", output.display()))
         }
         Command::Sensitivity { model, format } => {
-            let text = roverdyn_scenario::ModelText::read(model).map_err(|e| e.to_string())?;
+            let text = roverdyn_scenario::LoadedModel::read(model).map_err(|e| e.to_string())?;
             let s = roverdyn_scenario::sensitivity(&text).map_err(|e| e.to_string())?;
             if !s.is_finite() {
                 return Err(format!(
@@ -568,7 +568,7 @@ fn tune(
 ) -> Result<(String, u8), String> {
     let limits = load_limits(limits)?;
     let free = roverdyn_scenario::FreeFile::from_toml_file(free).map_err(|e| e.to_string())?;
-    let text = roverdyn_scenario::ModelText::read(model).map_err(|e| e.to_string())?;
+    let text = roverdyn_scenario::LoadedModel::read(model).map_err(|e| e.to_string())?;
     let tuned = roverdyn_scenario::tune(&text, &limits, &free)
         .map_err(|e| format!("{}: {e}", model.display()))?;
     let mut report = tuned.text(model);

@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
-use roverdyn_scenario::ModelText;
+use roverdyn_scenario::LoadedModel;
 use roverdyn_scenario::sweep::{Design, Sweep, Task, Vary};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -153,7 +153,7 @@ pub fn run(args: &SweepArgs) -> Result<String, String> {
         .map(|v| Vary::parse(v))
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| e.to_string())?;
-    let text = ModelText::read(&args.model).map_err(|e| e.to_string())?;
+    let text = LoadedModel::read(&args.model).map_err(|e| e.to_string())?;
     let sweep = Sweep::new(text, axes, design)
         .and_then(|s| s.with_task(task))
         .map_err(|e| format!("{}: {e}", args.model.display()))?;

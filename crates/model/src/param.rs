@@ -310,6 +310,35 @@ impl FromStr for Param {
     }
 }
 
+impl Param {
+    /// The one-sided bound the model's validation puts on this parameter by itself, as
+    /// `(bound, strict)`: a value must exceed `bound` (`strict`) or reach it. Stiffnesses,
+    /// masses and inertias are `(0, true)`, dampings and gravity `(0, false)`; `None` for
+    /// parameters without such a bound (positions, angles, the product of inertia, tensor
+    /// entries). Other rules (definiteness, collinearity) still apply through
+    /// [`Platform::with`].
+    #[must_use]
+    pub fn lower_bound(&self) -> Option<(f64, bool)> {
+        use Param as P;
+        match self {
+            P::BodyMass
+            | P::BodyRollInertia
+            | P::BodyPitchInertia
+            | P::SuspensionStiffness(_)
+            | P::UnsprungMass(_)
+            | P::TireStiffness(_)
+            | P::TowerPartMass(_)
+            | P::TowerPartInertia(..)
+            | P::MountStiffness { .. }
+            | P::PayloadMass(_) => Some((0.0, true)),
+            P::Gravity | P::SuspensionDamping(_) | P::TireDamping(_) | P::MountDamping { .. } => {
+                Some((0.0, false))
+            }
+            _ => None,
+        }
+    }
+}
+
 impl fmt::Display for Param {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let mounted = |body: &Mounted| match body {
@@ -731,6 +760,43 @@ impl Platform {
             });
         }
         Ok(matches)
+    }
+
+    /// The output label of the element `param` belongs to (a suspension's, tire's or mount's:
+    /// `Platform::suspension_label`, `Platform::mount_label`, `Payload::mount_label`); `None`
+    /// for a parameter of no element or an element the model does not have.
+    #[must_use]
+    pub fn element_label(&self, param: &Param) -> Option<String> {
+        use Param as P;
+        match param {
+            P::SuspensionX(l)
+            | P::SuspensionZ(l)
+            | P::SuspensionStiffness(l)
+            | P::SuspensionDamping(l)
+            | P::UnsprungMass(l)
+            | P::TireStiffness(l)
+            | P::TireDamping(l) => {
+                let names: Vec<Option<&str>> =
+                    self.suspensions().iter().map(|s| s.name()).collect();
+                find(&names, l).map(|i| self.suspension_label(i))
+            }
+            P::MountX { body, mount }
+            | P::MountZ { body, mount }
+            | P::MountStiffness { body, mount }
+            | P::MountDamping { body, mount } => match body {
+                Mounted::Tower => {
+                    let names: Vec<Option<&str>> =
+                        self.tower()?.mounts().iter().map(|m| m.name()).collect();
+                    find(&names, mount).map(|j| self.mount_label(j))
+                }
+                Mounted::Payload(name) => {
+                    let p = self.payload(name)?;
+                    let names: Vec<Option<&str>> = p.mounts().iter().map(|m| m.name()).collect();
+                    find(&names, mount).map(|j| p.mount_label(j))
+                }
+            },
+            _ => None,
+        }
     }
 
     /// `param` with its labels as [`Platform::parameters`] writes them (a suspension or mount

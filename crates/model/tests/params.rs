@@ -109,6 +109,8 @@ fn patterns_expand_over_one_segment() {
             .collect()
     };
     assert_eq!(names("suspension.*.damping").len(), 6);
+    assert_eq!(names("*.mass"), ["body.mass"]);
+    assert!(platform.params("suspension.*").is_err());
     assert_eq!(
         names("payload.*.mass"),
         ["payload.battery.mass", "payload.camera.mass"]
@@ -291,4 +293,30 @@ fn set(table: &mut toml::Table, path: &str, value: f64) -> bool {
     t.insert(segments[k].to_string(), toml::Value::Float(value));
     *table = doc.as_table().unwrap().clone();
     true
+}
+
+/// `Param::lower_bound` is the rule `with` applies: at the bound a strict parameter is refused
+/// and a non-strict one accepted; just below it both are refused (above it other rules, such
+/// as I_x I_z > p², may still refuse a value).
+#[test]
+fn lower_bounds_are_the_rules_with_applies() {
+    let mut checked = 0;
+    for file in models() {
+        let platform = Platform::from_toml_file(&file).unwrap();
+        for param in platform.parameters() {
+            let Some((bound, strict)) = param.lower_bound() else {
+                continue;
+            };
+            let at = platform.with(&param, bound);
+            assert_eq!(
+                at.is_err(),
+                strict,
+                "{}: {param} at {bound}",
+                file.display()
+            );
+            assert!(platform.with(&param, bound - 1e-9).is_err(), "{param}");
+            checked += 1;
+        }
+    }
+    assert!(checked > 100, "{checked}");
 }

@@ -78,5 +78,5 @@ pub use plan::{Overrides, Scenario, load_platform, parse_coordinates};
 #[cfg(feature = "figures")]
 pub use report::html_report;
 pub use road::{RoadSpec, describe_road};
-pub use sensitivity::{ModelText, Parameter, Sensitivity, sensitivity};
+pub use sensitivity::{LoadedModel, Parameter, Sensitivity, sensitivity};
 pub use tune::{FreeFile, FreeGroup, Tuned, TunedGroup, tune};

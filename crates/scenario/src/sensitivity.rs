@@ -10,85 +10,52 @@
 //! (s² M + s C + K) x = 0 with symmetric matrices the left vector is x itself, and
 //! ∂s/∂p = −xᵀ (s² ∂M + s ∂C + ∂K) x / xᵀ (2 s M + C) x (plain transposes); ζ = −Re s/|s|.
 //! The matrix derivatives ∂M, ∂C, ∂K are written from the model's structure for the
-//! elements' stiffnesses, dampings and positions, the unsprung masses and the platform's mass
-//! and inertias (`closed_form_derivatives`); the tower's parameters take central differences
-//! of the derived matrices with the parameter moved by ±10⁻⁶ of its size (exact to rounding
-//! for its masses and inertias, which M is linear in; O(10⁻¹²) for the angles).
+//! elements' stiffnesses, dampings and positions, the unsprung masses, the platform's mass and
+//! inertias and gravity (`closed_form_derivatives`, matched on the typed [`Param`]); the
+//! tower's and payloads' inertial and geometric parameters take central differences of the
+//! derived matrices with the parameter moved by ±10⁻⁶ of its size through `Platform::with`
+//! (exact to rounding for masses and inertias, which M is linear in; O(10⁻¹²) for the angles).
+//!
+//! Every parameter of the model is listed (`Platform::parameters`), whether or not the file
+//! writes it (a product of inertia of 0, the default gravity, a tire damping of 0).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use nalgebra::{Complex, DMatrix};
+use roverdyn::model::Param;
 use roverdyn::prelude::*;
 use serde::Serialize;
 
 use crate::error::ScenarioError;
 
-/// A parameter of the model file: its key path, its value, and where it sits in the TOML.
+/// A parameter of a model: its typed name, its canonical key path and its value.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Parameter {
-    /// The key path, e.g. `suspension.3.stiffness`.
+    /// The key path, e.g. `suspension.3.stiffness` (`param`'s canonical one).
     pub key: String,
-    /// The value as written.
+    /// The value in the model, in the unit of its key path.
     pub value: f64,
-    /// The TOML path to it: table keys and array indices.
-    path: Vec<Segment>,
+    /// The parameter.
+    pub param: Param,
 }
 
-#[derive(Debug, Clone, PartialEq)]
-enum Segment {
-    Key(String),
-    Index(usize),
-}
-
-/// The model file as a TOML table, with its parameters (and the platform it describes, once
-/// built).
+/// A model read from a file: the validated platform and the file's path (for messages and
+/// for writing a changed model back).
 #[derive(Debug, Clone)]
-pub struct ModelText {
-    table: toml::Table,
-    path: std::path::PathBuf,
-    platform: Option<Platform>,
+pub struct LoadedModel {
+    platform: Platform,
+    path: PathBuf,
 }
 
-/// Keys whose values are parameters, per table (the model file's schema).
-const BODY: [&str; 4] = [
-    "mass",
-    "roll_inertia",
-    "pitch_inertia",
-    "roll_pitch_product",
-];
-const SUSPENSION: [&str; 7] = [
-    "x",
-    "z",
-    "stiffness",
-    "damping",
-    "unsprung_mass",
-    "tire_stiffness",
-    "tire_damping",
-];
-const PART: [&str; 4] = ["mass", "inertia_xi", "inertia_eta", "inertia_zeta"];
-const MOUNT: [&str; 4] = ["x", "z", "stiffness", "damping"];
-
-fn number(v: &toml::Value) -> Option<f64> {
-    v.as_float().or_else(|| v.as_integer().map(|i| i as f64))
-}
-
-impl ModelText {
-    /// Reads a model file: as TOML, and as the platform it describes.
+impl LoadedModel {
+    /// Reads a model file.
     ///
     /// # Errors
-    /// [`ScenarioError::Read`], [`ScenarioError::Syntax`], or the model's own
-    /// [`ScenarioError::Model`].
+    /// The model's own [`ScenarioError::Model`].
     pub fn read(path: &Path) -> Result<Self, ScenarioError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        let table = crate::file::parse_toml(&text, path)?;
-        let platform = Platform::from_toml_str(&text, path)?;
         Ok(Self {
-            table,
+            platform: Platform::from_toml_file(path)?,
             path: path.to_path_buf(),
-            platform: Some(platform),
         })
     }
 
@@ -98,121 +65,93 @@ impl ModelText {
         &self.path
     }
 
-    /// The model file's text (comments are not kept).
+    /// The model as a model file's text (comments are not kept).
     ///
     /// # Errors
-    /// [`ScenarioError::Range`] if the table cannot be written (it always can).
+    /// Never: kept fallible for the callers that write it.
     pub fn to_toml(&self) -> Result<String, ScenarioError> {
-        toml::to_string(&self.table).map_err(|e| ScenarioError::Range {
-            place: self.path.display().to_string(),
-            message: e.to_string(),
+        Ok(self.platform.to_toml_string())
+    }
+
+    /// The platform.
+    ///
+    /// # Errors
+    /// Never: the platform was validated when it was read or changed.
+    pub fn platform(&self) -> Result<Platform, ScenarioError> {
+        Ok(self.platform.clone())
+    }
+
+    /// Every parameter of the model in its order (`Platform::parameters`).
+    #[must_use]
+    pub fn parameters(&self) -> Vec<Parameter> {
+        self.platform
+            .parameters()
+            .into_iter()
+            .filter_map(|param| {
+                let value = self.platform.get(&param).ok()?;
+                Some(Parameter {
+                    key: param.to_string(),
+                    value,
+                    param,
+                })
+            })
+            .collect()
+    }
+
+    /// The parameters `pattern` names (`*` for any one segment), with their values.
+    ///
+    /// # Errors
+    /// The model's message when the pattern names no parameter of the model.
+    pub fn matching(&self, pattern: &str) -> Result<Vec<Parameter>, String> {
+        let params = self.platform.params(pattern).map_err(|e| e.to_string())?;
+        Ok(params
+            .into_iter()
+            .filter_map(|param| {
+                let value = self.platform.get(&param).ok()?;
+                Some(Parameter {
+                    key: param.to_string(),
+                    value,
+                    param,
+                })
+            })
+            .collect())
+    }
+
+    /// A copy with every `(parameter, value)` set, validated as loading the edited file is.
+    ///
+    /// # Errors
+    /// [`ScenarioError::Model`]: the file and what is wrong, as the edited file would report it.
+    pub fn with_values<'p>(
+        &self,
+        values: impl IntoIterator<Item = (&'p Parameter, f64)>,
+    ) -> Result<Self, ScenarioError> {
+        let values: Vec<(Param, f64)> = values
+            .into_iter()
+            .map(|(p, v)| (p.param.clone(), v))
+            .collect();
+        let platform = self.platform.with_values(&values).map_err(|e| {
+            // The message the edited file gives: its path, then what is wrong.
+            let source = match e {
+                roverdyn::model::ModelError::Parameter { source, .. } => source,
+                other => Box::new(other),
+            };
+            ScenarioError::Model(roverdyn::model::ModelError::InFile {
+                path: self.path.clone(),
+                source,
+            })
+        })?;
+        Ok(Self {
+            platform,
+            path: self.path.clone(),
         })
     }
 
-    /// The platform this text describes.
+    /// A copy with `parameter` set to `value`.
     ///
     /// # Errors
-    /// The model's own [`ScenarioError::Model`].
-    pub fn platform(&self) -> Result<Platform, ScenarioError> {
-        match &self.platform {
-            Some(p) => Ok(p.clone()),
-            None => Ok(Platform::from_toml_str(&self.to_toml()?, &self.path)?),
-        }
-    }
-
-    /// Every parameter of the file in its order: body, suspensions, tower angles, parts,
-    /// mounts.
-    #[must_use]
-    pub fn parameters(&self) -> Vec<Parameter> {
-        let mut out = Vec::new();
-        let key = |k: &str| Segment::Key(k.to_string());
-        let mut leaves = |table: &toml::Table, names: &[&str], prefix: &str, path: Vec<Segment>| {
-            for name in names {
-                if let Some(v) = table.get(*name).and_then(number) {
-                    let mut p = path.clone();
-                    p.push(key(name));
-                    out.push(Parameter {
-                        key: format!("{prefix}.{name}"),
-                        value: v,
-                        path: p,
-                    });
-                }
-            }
-        };
-        if let Some(body) = self.table.get("body").and_then(toml::Value::as_table) {
-            leaves(body, &BODY, "body", vec![key("body")]);
-        }
-        let label = |t: &toml::Table, i: usize| {
-            t.get("name")
-                .and_then(toml::Value::as_str)
-                .map_or_else(|| (i + 1).to_string(), str::to_string)
-        };
-        if let Some(list) = self.table.get("suspension").and_then(toml::Value::as_array) {
-            for (i, s) in list.iter().enumerate() {
-                if let Some(t) = s.as_table() {
-                    let prefix = format!("suspension.{}", label(t, i));
-                    leaves(
-                        t,
-                        &SUSPENSION,
-                        &prefix,
-                        vec![key("suspension"), Segment::Index(i)],
-                    );
-                }
-            }
-        }
-        if let Some(tower) = self.table.get("tower").and_then(toml::Value::as_table) {
-            leaves(
-                tower,
-                &["azimuth_deg", "elevation_deg"],
-                "tower",
-                vec![key("tower")],
-            );
-            for part in ["body", "rotor"] {
-                if let Some(t) = tower.get(part).and_then(toml::Value::as_table) {
-                    leaves(
-                        t,
-                        &PART,
-                        &format!("tower.{part}"),
-                        vec![key("tower"), key(part)],
-                    );
-                }
-            }
-            if let Some(list) = tower.get("mount").and_then(toml::Value::as_array) {
-                for (i, m) in list.iter().enumerate() {
-                    if let Some(t) = m.as_table() {
-                        let prefix = format!("tower.mount.{}", label(t, i));
-                        leaves(
-                            t,
-                            &MOUNT,
-                            &prefix,
-                            vec![key("tower"), key("mount"), Segment::Index(i)],
-                        );
-                    }
-                }
-            }
-        }
-        out
-    }
-
-    /// A copy with `parameter` set to `value`.
-    #[must_use]
-    pub fn with(&self, parameter: &Parameter, value: f64) -> Self {
-        let mut copy = self.clone();
-        copy.platform = None;
-        let mut node: Option<&mut toml::Value> = None;
-        for (k, segment) in parameter.path.iter().enumerate() {
-            let next = match (k, segment, node) {
-                (0, Segment::Key(name), _) => copy.table.get_mut(name),
-                (_, Segment::Key(name), Some(v)) => v.as_table_mut().and_then(|t| t.get_mut(name)),
-                (_, Segment::Index(i), Some(v)) => v.as_array_mut().and_then(|a| a.get_mut(*i)),
-                _ => None,
-            };
-            node = next;
-        }
-        if let Some(v) = node {
-            *v = toml::Value::Float(value);
-        }
-        copy
+    /// As [`LoadedModel::with_values`].
+    pub fn with(&self, parameter: &Parameter, value: f64) -> Result<Self, ScenarioError> {
+        self.with_values([(parameter, value)])
     }
 }
 
@@ -235,14 +174,17 @@ pub struct Sensitivity {
 /// where they have a closed form: an element's stiffness or damping (∂K or ∂C = g gᵀ, g its
 /// deflection's gradient), its position (∂K = k (∂g gᵀ + g ∂gᵀ), the same for C with c; the
 /// gradient is linear in the position, so ∂g is a difference of two gradients, exactly), an
-/// unsprung mass (∂M = e_w e_wᵀ) and the platform's mass and inertias (∂M = e_y e_yᵀ,
-/// e_φ e_φᵀ, e_θ e_θᵀ, −(e_θ e_φᵀ + e_φ e_θᵀ) for the product). `None` for the tower's
-/// parameters, which take [`matrix_derivatives`].
+/// unsprung mass (∂M = e_w e_wᵀ), the platform's mass and inertias (∂M = e_y e_yᵀ,
+/// e_φ e_φᵀ, e_θ e_θᵀ, −(e_θ e_φᵀ + e_φ e_θᵀ) for the product) and gravity (no matrix holds
+/// it). `None` for the tower's and the payloads' inertial and geometric parameters, which take
+/// [`matrix_derivatives`].
 pub(crate) fn closed_form_derivatives(
+    platform: &Platform,
     layout: &roverdyn::kinematics::Layout,
     parameter: &Parameter,
 ) -> Option<[DMatrix<f64>; 3]> {
     use roverdyn::kinematics::{Attachment, ElementKind};
+    use roverdyn::model::Param as P;
     let n = layout.dof();
     let inputs = layout.inputs();
     let zero = || DMatrix::zeros(n, n);
@@ -252,72 +194,65 @@ pub(crate) fn closed_form_derivatives(
         v[i] = 1.0;
         v
     };
-    let parts: Vec<&str> = parameter.key.split('.').collect();
     let frame = layout.platform_frame();
-    match parts.as_slice() {
-        ["body", what] => {
-            let (y, theta, phi) = (unit(frame.bounce), unit(frame.pitch), unit(frame.roll));
-            let dm = match *what {
-                "mass" => outer(&y, &y),
-                "roll_inertia" => outer(&phi, &phi),
-                "pitch_inertia" => outer(&theta, &theta),
-                "roll_pitch_product" => -(outer(&theta, &phi) + outer(&phi, &theta)),
-                _ => return None,
-            };
-            Some([dm, zero(), zero()])
+    let (y, theta, phi) = (unit(frame.bounce), unit(frame.pitch), unit(frame.roll));
+    let body = |dm: DMatrix<f64>| Some([dm, zero(), zero()]);
+    match &parameter.param {
+        P::BodyMass => return body(outer(&y, &y)),
+        P::BodyRollInertia => return body(outer(&phi, &phi)),
+        P::BodyPitchInertia => return body(outer(&theta, &theta)),
+        P::BodyRollPitchProduct => return body(-(outer(&theta, &phi) + outer(&phi, &theta))),
+        P::Gravity => return Some([zero(), zero(), zero()]),
+        _ => {}
+    }
+    let label = platform.element_label(&parameter.param)?;
+    let find = |k: ElementKind| {
+        layout
+            .elements()
+            .iter()
+            .position(|e| e.kind == k && e.label == label)
+    };
+    let element = |k: usize| &layout.elements()[k];
+    let g = |k: usize| element(k).gradient(n, inputs).0;
+    let gg = |k: usize| outer(&g(k), &g(k));
+    let own = || match &parameter.param {
+        P::MountX { .. } | P::MountZ { .. } | P::MountStiffness { .. } | P::MountDamping { .. } => {
+            find(ElementKind::Mount)
         }
-        ["suspension", label, what] | ["tower", "mount", label, what] => {
-            let mount = parts[0] == "tower";
-            let kind = |k: ElementKind| {
-                layout
-                    .elements()
-                    .iter()
-                    .position(|e| e.kind == k && e.label == *label)
+        _ => find(ElementKind::Suspension),
+    };
+    match &parameter.param {
+        P::SuspensionStiffness(_) | P::MountStiffness { .. } => Some([zero(), zero(), gg(own()?)]),
+        P::SuspensionDamping(_) | P::MountDamping { .. } => Some([zero(), gg(own()?), zero()]),
+        P::TireStiffness(_) => Some([zero(), zero(), gg(find(ElementKind::Tire)?)]),
+        P::TireDamping(_) => Some([zero(), gg(find(ElementKind::Tire)?), zero()]),
+        P::UnsprungMass(_) => {
+            // The tire's upper end is the wheel: its coordinate carries the mass.
+            let Attachment::Wheel { index } = element(find(ElementKind::Tire)?).upper else {
+                return None;
             };
-            let own = kind(if mount {
-                ElementKind::Mount
-            } else {
-                ElementKind::Suspension
-            })?;
-            let element = |k: usize| &layout.elements()[k];
-            let g = |k: usize| element(k).gradient(n, inputs).0;
-            let gg = |k: usize| outer(&g(k), &g(k));
-            match *what {
-                "stiffness" => Some([zero(), zero(), gg(own)]),
-                "damping" => Some([zero(), gg(own), zero()]),
-                "tire_stiffness" => Some([zero(), zero(), gg(kind(ElementKind::Tire)?)]),
-                "tire_damping" => Some([zero(), gg(kind(ElementKind::Tire)?), zero()]),
-                "unsprung_mass" => {
-                    let index = (0..inputs).find(|&i| {
-                        layout.elements().iter().any(|e| {
-                            e.kind == ElementKind::Tire
-                                && e.label == *label
-                                && e.road_input() == Some(i)
-                        })
-                    })?;
-                    let w = unit(layout.wheel_coordinate(index)?);
-                    Some([outer(&w, &w), zero(), zero()])
-                }
-                "x" | "z" => {
-                    // The element moved by 1 m along the axis: both ends on bodies move.
-                    let mut moved = element(own).clone();
-                    for end in [&mut moved.upper, &mut moved.lower] {
-                        if let Attachment::Body { x, z, .. } = end {
-                            if *what == "x" {
-                                *x += 1.0;
-                            } else {
-                                *z += 1.0;
-                            }
-                        }
+            let w = unit(index);
+            Some([outer(&w, &w), zero(), zero()])
+        }
+        P::SuspensionX(_) | P::SuspensionZ(_) | P::MountX { .. } | P::MountZ { .. } => {
+            let along_x = matches!(parameter.param, P::SuspensionX(_) | P::MountX { .. });
+            // The element moved by 1 m along the axis: both ends on bodies move.
+            let own = own()?;
+            let mut moved = element(own).clone();
+            for end in [&mut moved.upper, &mut moved.lower] {
+                if let Attachment::Body { x, z, .. } = end {
+                    if along_x {
+                        *x += 1.0;
+                    } else {
+                        *z += 1.0;
                     }
-                    let (base, shifted) = (g(own), moved.gradient(n, inputs).0);
-                    let dg: Vec<f64> = shifted.iter().zip(&base).map(|(a, b)| a - b).collect();
-                    let sym = outer(&dg, &base) + outer(&base, &dg);
-                    let e = element(own);
-                    Some([zero(), &sym * e.damping, &sym * e.stiffness])
                 }
-                _ => None,
             }
+            let (base, shifted) = (g(own), moved.gradient(n, inputs).0);
+            let dg: Vec<f64> = shifted.iter().zip(&base).map(|(a, b)| a - b).collect();
+            let sym = outer(&dg, &base) + outer(&base, &dg);
+            let e = element(own);
+            Some([zero(), &sym * e.damping, &sym * e.stiffness])
         }
         _ => None,
     }
@@ -325,12 +260,12 @@ pub(crate) fn closed_form_derivatives(
 
 /// The derivative matrices (∂M, ∂C, ∂K) of `text` in `parameter`, by central differences.
 fn matrix_derivatives(
-    text: &ModelText,
+    text: &LoadedModel,
     parameter: &Parameter,
 ) -> Result<[DMatrix<f64>; 3], ScenarioError> {
     let h = 1e-6 * parameter.value.abs().max(1.0);
     let system = |v: f64| -> Result<LinearSystem, ScenarioError> {
-        text.with(parameter, v)
+        text.with(parameter, v)?
             .platform()?
             .linear_system()
             .map_err(|e| ScenarioError::Range {
@@ -363,7 +298,7 @@ fn bilinear(x: &[Complex<f64>], a: &DMatrix<f64>) -> Complex<f64> {
 /// The model's errors; [`ScenarioError::Range`] for a parameter whose neighbourhood is not a
 /// valid model (a stiffness of 0 moved below it) or for repeated frequencies, where the
 /// derivatives are not defined.
-pub fn sensitivity(text: &ModelText) -> Result<Sensitivity, ScenarioError> {
+pub fn sensitivity(text: &LoadedModel) -> Result<Sensitivity, ScenarioError> {
     let platform = text.platform()?;
     let system = platform.linear_system().map_err(|e| ScenarioError::Range {
         place: text.path.display().to_string(),
@@ -394,7 +329,7 @@ pub fn sensitivity(text: &ModelText) -> Result<Sensitivity, ScenarioError> {
     );
     let layout = roverdyn::kinematics::Layout::of(&platform);
     for p in &parameters {
-        let [dm, dc, dk] = match closed_form_derivatives(&layout, p) {
+        let [dm, dc, dk] = match closed_form_derivatives(&platform, &layout, p) {
             Some(d) => d,
             None => matrix_derivatives(text, p)?,
         };
@@ -503,11 +438,12 @@ mod tests {
     fn closed_forms_agree_with_differences_of_the_derived_matrices() {
         let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
         let mut closed = 0;
-        for name in ["paper.toml", "tower.toml"] {
-            let text = ModelText::read(&root.join(name)).unwrap();
-            let layout = roverdyn::kinematics::Layout::of(&text.platform().unwrap());
+        for name in ["paper.toml", "tower.toml", "payloads.toml"] {
+            let text = LoadedModel::read(&root.join(name)).unwrap();
+            let platform = text.platform().unwrap();
+            let layout = roverdyn::kinematics::Layout::of(&platform);
             for p in text.parameters() {
-                let Some(exact) = closed_form_derivatives(&layout, &p) else {
+                let Some(exact) = closed_form_derivatives(&platform, &layout, &p) else {
                     continue;
                 };
                 closed += 1;
@@ -522,6 +458,7 @@ mod tests {
                 }
             }
         }
-        assert!(closed >= 27 + 24 + 16, "closed forms used: {closed}");
+        // paper 29 (body, gravity, suspensions), tower 29 + 16 mount keys, payloads 45 + 28.
+        assert!(closed >= 29 + 45 + 73, "closed forms used: {closed}");
     }
 }

@@ -18,11 +18,12 @@
 //! Evaluation. Stiffness, damping, tire and unsprung-mass values and the platform's mass and
 //! inertias enter M, C and K linearly, so a variant of those is M₀ + Σ Δp ∂M/∂p (and C, K)
 //! with the exact derivative matrices written from the model's structure (the ones
-//! `sensitivity` uses), assembled once: no TOML, no derivation per variant; the tower's angles
-//! give M from the turning tower's energy at the angles, as `map` computes it. Any other key
-//! (a position, a tower part) rebuilds the platform from the modified model file, the
-//! reference route; so does a value outside its key's range, so that the error row carries
-//! the model file's own message. Tests compare both routes on random variants.
+//! `sensitivity` uses), assembled once: no derivation per variant; the tower's angles give M
+//! from the turning tower's energy at the angles, as `map` computes it. Any other key (a
+//! position, a tower part, a payload's mass or inertia) rebuilds the platform with
+//! `Platform::with_values`, the reference route; so does a value outside its key's range
+//! (`Param::lower_bound`), so that the error row carries the model's own message. Tests
+//! compare both routes on random variants.
 
 use std::fmt::Write as _;
 
@@ -30,7 +31,7 @@ use nalgebra::DMatrix;
 use roverdyn::prelude::*;
 
 use crate::error::ScenarioError;
-use crate::sensitivity::{ModelText, Parameter, closed_form_derivatives};
+use crate::sensitivity::{LoadedModel, Parameter, closed_form_derivatives};
 
 /// Most variants in one design (10¹²: a guard against a typo in a step, not a memory bound —
 /// a sweep streams).
@@ -147,7 +148,7 @@ struct Reuse {
 /// A prepared sweep: the model, the axes with the parameters each key matched, the design.
 #[derive(Debug, Clone)]
 pub struct Sweep {
-    text: ModelText,
+    text: LoadedModel,
     axes: Vec<(Vary, Vec<Parameter>, Route)>,
     design: Design,
     base: LinearSystem,
@@ -174,22 +175,23 @@ pub enum Task {
     Check(crate::check::Limits),
 }
 
-/// Whether `key` (with `*` for any one segment) names `parameter`.
-fn matches(key: &str, parameter: &str) -> bool {
-    let (a, b): (Vec<&str>, Vec<&str>) = (key.split('.').collect(), parameter.split('.').collect());
-    a.len() == b.len() && a.iter().zip(&b).all(|(x, y)| *x == "*" || x == y)
-}
-
-/// The range a linear key's value must stay in, as the model file checks it: (lowest,
-/// strict). `None` for keys that are not linear in M, C and K.
-fn linear_range(key: &str) -> Option<(f64, bool)> {
-    let last = key.rsplit('.').next()?;
-    let body = key.starts_with("body.");
-    match last {
-        "stiffness" | "tire_stiffness" | "unsprung_mass" => Some((0.0, true)),
-        "damping" | "tire_damping" => Some((0.0, false)),
-        "mass" | "roll_inertia" | "pitch_inertia" if body => Some((0.0, true)),
-        "roll_pitch_product" if body => Some((f64::NEG_INFINITY, false)),
+/// The range a parameter linear in M, C and K must stay in, as the model checks it: (lowest,
+/// strict). `None` for parameters that are not linear in M, C and K (positions, angles, the
+/// tower's and payloads' inertial parameters), which take the rebuilt route.
+fn linear_range(param: &roverdyn::model::Param) -> Option<(f64, bool)> {
+    use roverdyn::model::Param as P;
+    match param {
+        P::BodyRollPitchProduct => Some((f64::NEG_INFINITY, false)),
+        P::BodyMass
+        | P::BodyRollInertia
+        | P::BodyPitchInertia
+        | P::SuspensionStiffness(_)
+        | P::SuspensionDamping(_)
+        | P::UnsprungMass(_)
+        | P::TireStiffness(_)
+        | P::TireDamping(_)
+        | P::MountStiffness { .. }
+        | P::MountDamping { .. } => param.lower_bound(),
         _ => None,
     }
 }
@@ -201,7 +203,7 @@ impl Sweep {
     /// [`ScenarioError::Range`] for a key that matches no parameter of the model, a key given
     /// twice, no axis, an LHS of 0 samples or bounds where FROM = TO is not the only value, or a
     /// design of more than [`MAX_VARIANTS`]; the model's own errors.
-    pub fn new(text: ModelText, axes: Vec<Vary>, design: Design) -> Result<Self, ScenarioError> {
+    pub fn new(text: LoadedModel, axes: Vec<Vary>, design: Design) -> Result<Self, ScenarioError> {
         let range = |place: &str, message: String| ScenarioError::Range {
             place: place.into(),
             message,
@@ -223,20 +225,14 @@ impl Sweep {
                 ),
             ));
         }
-        let parameters = text.parameters();
         let mut prepared: Vec<(Vary, Vec<Parameter>, Route)> = Vec::with_capacity(axes.len());
         for vary in axes {
-            let matched: Vec<Parameter> = parameters
-                .iter()
-                .filter(|p| matches(&vary.key, &p.key))
-                .cloned()
-                .collect();
-            if matched.is_empty() {
-                return Err(range(
+            let matched = text.matching(&vary.key).map_err(|reason| {
+                range(
                     &format!("--vary {}", vary.key),
-                    "matches no parameter of the model (keys as `roverdyn sensitivity` lists them, `*` for any one segment)".into(),
-                ));
-            }
+                    format!("matches no parameter of the model (keys as `roverdyn sensitivity` lists them, `*` for any one segment): {reason}"),
+                )
+            })?;
             for (other, theirs, _) in &prepared {
                 if let Some(p) = matched.iter().find(|p| theirs.contains(p)) {
                     return Err(range(
@@ -248,13 +244,16 @@ impl Sweep {
             let linear = matched
                 .iter()
                 .map(|p| {
-                    let range = linear_range(&p.key)?;
-                    Some((range, (p.value, closed_form_derivatives(&layout, p)?)))
+                    let range = linear_range(&p.param)?;
+                    Some((
+                        range,
+                        (p.value, closed_form_derivatives(&platform, &layout, p)?),
+                    ))
                 })
                 .collect::<Option<Vec<_>>>();
-            let angle = match vary.key.as_str() {
-                "tower.azimuth_deg" => Some(false),
-                "tower.elevation_deg" => Some(true),
+            let angle = match matched.as_slice() {
+                [p] if p.param == roverdyn::model::Param::TowerAzimuth => Some(false),
+                [p] if p.param == roverdyn::model::Param::TowerElevation => Some(true),
                 _ => None,
             };
             let route = match (angle, linear) {
@@ -366,12 +365,17 @@ impl Sweep {
     /// none.
     fn outcome(&self, values: &[f64], reuse: &mut Reuse) -> Result<Vec<f64>, String> {
         let platform = || -> Result<Platform, String> {
-            let mut text = self.text.clone();
-            for ((_, parameters, _), value) in self.axes.iter().zip(values) {
-                for p in parameters {
-                    text = text.with(p, *value);
-                }
-            }
+            let assignments =
+                self.axes
+                    .iter()
+                    .zip(values)
+                    .flat_map(|((_, parameters, _), value)| {
+                        parameters.iter().map(move |p| (p, *value))
+                    });
+            let text = self
+                .text
+                .with_values(assignments)
+                .map_err(|e| e.to_string())?;
             text.platform().map_err(|e| e.to_string())
         };
         match &self.task {
@@ -557,14 +561,18 @@ impl Sweep {
         (finite && zeta.len() == 3).then_some((omega, zeta))
     }
 
-    /// The reference route: the model file with the values written in, parsed and derived.
+    /// The reference route: the model with the values set by `Platform::with_values` (validated
+    /// as the edited file would be) and derived.
     pub fn evaluate_rebuilt(&self, values: &[f64]) -> Outcome {
-        let mut text = self.text.clone();
-        for ((_, parameters, _), value) in self.axes.iter().zip(values) {
-            for p in parameters {
-                text = text.with(p, *value);
-            }
-        }
+        let assignments = self
+            .axes
+            .iter()
+            .zip(values)
+            .flat_map(|((_, parameters, _), value)| parameters.iter().map(move |p| (p, *value)));
+        let text = self
+            .text
+            .with_values(assignments)
+            .map_err(|e| e.to_string())?;
         let platform = text.platform().map_err(|e| e.to_string())?;
         let place = self.text.path().display();
         let system = platform
@@ -1045,18 +1053,6 @@ fn permute(v: u64, n: u64, key: u64) -> u64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn keys_match_by_segments_with_wildcards() {
-        assert!(matches("suspension.*.damping", "suspension.3.damping"));
-        assert!(matches("suspension.w1.damping", "suspension.w1.damping"));
-        assert!(!matches(
-            "suspension.*.damping",
-            "suspension.3.tire_damping"
-        ));
-        assert!(!matches("suspension.*", "suspension.3.damping"));
-        assert!(matches("*.mass", "body.mass"));
-    }
 
     #[test]
     fn the_feistel_walk_permutes_every_size() {

@@ -23,7 +23,7 @@ use serde::Deserialize;
 
 use crate::check::{CheckResult, Limits, check};
 use crate::error::ScenarioError;
-use crate::sensitivity::{ModelText, Parameter};
+use crate::sensitivity::{LoadedModel, Parameter};
 
 /// Iterations of the search.
 const MAX_ITERATIONS: u64 = 400;
@@ -85,12 +85,6 @@ impl FreeFile {
         }
         Ok(file)
     }
-}
-
-/// Whether key path `key` matches `pattern` (`*` matches one dot-separated segment).
-fn matches(pattern: &str, key: &str) -> bool {
-    let (p, k): (Vec<&str>, Vec<&str>) = (pattern.split('.').collect(), key.split('.').collect());
-    p.len() == k.len() && p.iter().zip(&k).all(|(a, b)| *a == "*" || a == b)
 }
 
 /// A group resolved against the model: its parameters, bounds, scale and starting value.
@@ -157,7 +151,7 @@ pub struct TunedGroup {
 #[derive(Debug, Clone)]
 pub struct Tuned {
     /// The model with the tuned values.
-    pub model: ModelText,
+    pub model: LoadedModel,
     /// Per group, before and after.
     pub groups: Vec<TunedGroup>,
     /// The checks before.
@@ -222,20 +216,23 @@ impl Tuned {
 }
 
 /// The model with every variable at its unit coordinate.
-fn design(model: &ModelText, variables: &[Variable], units: &[f64]) -> ModelText {
-    let mut text = model.clone();
-    for (v, t) in variables.iter().zip(units) {
+///
+/// # Errors
+/// The model's, for a design it rejects.
+fn design(
+    model: &LoadedModel,
+    variables: &[Variable],
+    units: &[f64],
+) -> Result<LoadedModel, ScenarioError> {
+    model.with_values(variables.iter().zip(units).flat_map(|(v, t)| {
         let value = v.value(*t);
-        for p in &v.parameters {
-            text = text.with(p, value);
-        }
-    }
-    text
+        v.parameters.iter().map(move |p| (p, value))
+    }))
 }
 
 /// The cost of the search (module docs), and its count of evaluations.
 struct Search<'a> {
-    model: &'a ModelText,
+    model: &'a LoadedModel,
     variables: &'a [Variable],
     limits: &'a Limits,
     evaluations: std::sync::Arc<std::sync::atomic::AtomicUsize>,
@@ -245,7 +242,10 @@ impl Search<'_> {
     fn evaluate(&self, units: &[f64]) -> Option<(f64, Vec<CheckResult>)> {
         self.evaluations
             .fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let platform = design(self.model, self.variables, units).platform().ok()?;
+        let platform = design(self.model, self.variables, units)
+            .ok()?
+            .platform()
+            .ok()?;
         let results = check(&platform, self.limits).ok()?;
         let violations: f64 = results.iter().map(|r| violation(r).powi(2)).sum();
         let change: f64 = self
@@ -283,13 +283,19 @@ impl CostFunction for Search<'_> {
 /// # Errors
 /// [`ScenarioError::Range`] for a group that matches no parameter of the model or whose bounds
 /// a log scale cannot take; the model's and the checks' own errors for the starting design.
-pub fn tune(model: &ModelText, limits: &Limits, free: &FreeFile) -> Result<Tuned, ScenarioError> {
+pub fn tune(model: &LoadedModel, limits: &Limits, free: &FreeFile) -> Result<Tuned, ScenarioError> {
     let parameters = model.parameters();
     let mut variables = Vec::with_capacity(free.free.len());
     for (i, g) in free.free.iter().enumerate() {
+        // Every parameter a key names, once, in the model's order.
+        let named: Vec<Parameter> = g
+            .keys
+            .iter()
+            .flat_map(|k| model.matching(k).unwrap_or_default())
+            .collect();
         let matched: Vec<Parameter> = parameters
             .iter()
-            .filter(|p| g.keys.iter().any(|k| matches(k, &p.key)))
+            .filter(|p| named.iter().any(|n| n.param == p.param))
             .cloned()
             .collect();
         if matched.is_empty() {
@@ -347,7 +353,7 @@ pub fn tune(model: &ModelText, limits: &Limits, free: &FreeFile) -> Result<Tuned
         })?;
     let best = result.state().best_param.clone().unwrap_or(origin);
     let best: Vec<f64> = best.iter().map(|t| t.clamp(0.0, 1.0)).collect();
-    let tuned = design(model, &variables, &best);
+    let tuned = design(model, &variables, &best)?;
     let after = check(&tuned.platform()?, limits)?;
     let groups = variables
         .iter()
@@ -365,21 +371,4 @@ pub fn tune(model: &ModelText, limits: &Limits, free: &FreeFile) -> Result<Tuned
         after,
         evaluations: evaluations.load(std::sync::atomic::Ordering::Relaxed),
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn wildcards_match_one_segment() {
-        assert!(matches("suspension.*.damping", "suspension.3.damping"));
-        assert!(matches("suspension.*.damping", "suspension.front.damping"));
-        assert!(!matches("suspension.*.damping", "suspension.3.stiffness"));
-        assert!(!matches("suspension.*", "suspension.3.damping"));
-        assert!(matches(
-            "tower.mount.w1.stiffness",
-            "tower.mount.w1.stiffness"
-        ));
-    }
 }

@@ -4,10 +4,10 @@
 use std::path::Path;
 
 use roverdyn::prelude::*;
-use roverdyn_scenario::{ModelText, sensitivity};
+use roverdyn_scenario::{LoadedModel, sensitivity};
 
-fn model(name: &str) -> ModelText {
-    ModelText::read(
+fn model(name: &str) -> LoadedModel {
+    LoadedModel::read(
         &Path::new(env!("CARGO_MANIFEST_DIR"))
             .join("../../examples")
             .join(name),
@@ -16,9 +16,15 @@ fn model(name: &str) -> ModelText {
 }
 
 /// ω_j and ζ_j of the model with parameter k at `value`.
-fn modes(text: &ModelText, k: usize, value: f64) -> (Vec<f64>, Vec<f64>) {
+fn modes(text: &LoadedModel, k: usize, value: f64) -> (Vec<f64>, Vec<f64>) {
     let p = &text.parameters()[k];
-    let a = text.with(p, value).platform().unwrap().modal().unwrap();
+    let a = text
+        .with(p, value)
+        .unwrap()
+        .platform()
+        .unwrap()
+        .modal()
+        .unwrap();
     (
         a.undamped.iter().map(|m| m.omega).collect(),
         a.damped.iter().map(|m| m.zeta()).collect(),
