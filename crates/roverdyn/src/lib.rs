@@ -8,7 +8,8 @@
 //! model ([`model`]) → kinematics ([`kinematics`]) → Lagrange derivation ([`lagrange`]) →
 //! linear system ([`linear`]) → modal analysis I and II ([`modal`]) and time and frequency
 //! response ([`response`]); road inputs ([`excitation`]) beside them; ride and ISO 2631
-//! comfort on random roads ([`comfort`]).
+//! comfort on random roads ([`comfort`]); the designer's algorithms over typed models —
+//! sensitivities, modal maps ([`design`]).
 //!
 //! ```
 //! use roverdyn::prelude::*;
@@ -21,6 +22,7 @@
 #![deny(missing_docs)]
 
 pub use roverdyn_comfort as comfort;
+pub use roverdyn_design as design;
 pub use roverdyn_excitation as excitation;
 pub use roverdyn_kinematics as kinematics;
 pub use roverdyn_lagrange as lagrange;

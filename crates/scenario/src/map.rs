@@ -5,7 +5,6 @@
 use std::fmt::Write as _;
 
 use roverdyn::lagrange::TurningTower;
-use roverdyn::modal::{ModalAnalysis, ModalOptions, Route};
 use roverdyn::prelude::*;
 
 use crate::error::ScenarioError;
@@ -90,53 +89,10 @@ pub(crate) fn grid_values(
     }
 }
 
-/// One grid point's undamped frequencies (ascending) and damping ratios.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Point {
-    /// ψ \[deg\].
-    pub azimuth: f64,
-    /// ϑ \[deg\].
-    pub elevation: f64,
-    /// ω_j \[rad/s\], ascending.
-    pub omega: Vec<f64>,
-    /// ζ_j of the damped modes in ascending ω_n.
-    pub zeta: Vec<f64>,
-}
+pub(crate) use roverdyn::design::ratios_of;
+pub use roverdyn::design::{Point, damping_ratios, frequencies};
 
-/// Damping ratios of the damped analysis, one per mode in ascending ω_n: a complex pair gives
-/// ζ = −Re s/|s|; two real roots s₁, s₂ (an overdamped mode, taken in ascending |s|) give the
-/// equivalent ζ = (|s₁| + |s₂|)/(2√(s₁s₂)).
-#[must_use]
-pub fn damping_ratios(a: &ModalAnalysis) -> Vec<f64> {
-    ratios_of(a.damped.iter().map(|m| m.eigenvalue))
-}
-
-/// [`damping_ratios`] from the damped entries' eigenvalues (one per pair, `im` > 0, or per
-/// real root).
-pub(crate) fn ratios_of(eigenvalues: impl Iterator<Item = nalgebra::Complex<f64>>) -> Vec<f64> {
-    let mut pairs: Vec<(f64, f64)> = Vec::new();
-    let mut real: Vec<f64> = Vec::new();
-    for s in eigenvalues {
-        if s.im > 0.0 {
-            let omega = s.norm();
-            pairs.push((omega, -s.re / omega));
-        } else {
-            real.push(s.re.abs());
-        }
-    }
-    real.sort_by(f64::total_cmp);
-    for two in real.chunks(2) {
-        if let [a, b] = two {
-            let omega = (a * b).sqrt();
-            pairs.push((omega, (a + b) / (2.0 * omega)));
-        }
-    }
-    pairs.sort_by(|x, y| x.0.total_cmp(&y.0));
-    pairs.into_iter().map(|(_, zeta)| zeta).collect()
-}
-
-/// The frozen-tower analysis at (`azimuth`, `elevation`) \[deg\]: M at the angles, analyses I
-/// and II.
+/// The frozen-tower analysis at (`azimuth`, `elevation`) \[deg\] (`roverdyn_design::analyse`).
 ///
 /// # Errors
 /// [`ScenarioError::GridPoint`] naming the angles.
@@ -146,50 +102,10 @@ pub fn analyse(
     azimuth: f64,
     elevation: f64,
 ) -> Result<Point, ScenarioError> {
-    let at = |message: String| ScenarioError::GridPoint {
-        azimuth,
-        elevation,
-        message,
-    };
-    if !(azimuth.is_finite() && elevation.is_finite()) {
-        return Err(at("angles must be finite".into()));
-    }
-    // M at the angles: the constant part and the tower's rotational part (derived from the
-    // parts' energy, as `modal` derives it; checked equal in roverdyn-lagrange's tests).
-    let system = system
-        .with_mass(turning.mass_at_rest(azimuth.to_radians(), elevation.to_radians()))
-        .map_err(|e| at(e.to_string()))?;
-    // The damped modes refined from the undamped ones (Schur when that declines): the same
-    // numbers to ~1e-15, several times faster on a grid.
-    let (omega, zeta) = frequencies(&system).map_err(at)?;
-    Ok(Point {
-        azimuth,
-        elevation,
-        omega,
-        zeta,
-    })
+    roverdyn::design::analyse(turning, system, azimuth, elevation).map_err(grid_point)
 }
 
-/// The undamped frequencies (ascending) and the damping ratios ([`damping_ratios`]) of
-/// `system`, by the Newton route (the Schur route where it declines).
-///
-/// # Errors
-/// The analysis' message, or that a value is not finite.
-pub fn frequencies(system: &LinearSystem) -> Result<(Vec<f64>, Vec<f64>), String> {
-    let options = ModalOptions {
-        route: Route::Newton,
-        ..ModalOptions::default()
-    };
-    let spectrum = roverdyn::modal::Spectrum::of(system, &options).map_err(|e| e.to_string())?;
-    let zeta = ratios_of(spectrum.eigenvalues.iter().copied());
-    let omega = spectrum.omega;
-    if omega.iter().chain(&zeta).any(|v| !v.is_finite()) || zeta.len() != omega.len() {
-        return Err("the analysis produced a non-finite value".into());
-    }
-    Ok((omega, zeta))
-}
-
-/// Computes every grid point, on as many threads as the machine has (the order is kept).
+/// Computes every grid point on every core (`roverdyn_design::map`; the order is kept).
 ///
 /// # Errors
 /// The first grid point's [`ScenarioError::GridPoint`].
@@ -198,30 +114,27 @@ pub fn compute(
     system: &LinearSystem,
     angles: &[(f64, f64)],
 ) -> Result<Vec<Point>, ScenarioError> {
-    let threads = std::thread::available_parallelism().map_or(1, usize::from);
-    let chunk = angles.len().div_ceil(threads).max(1);
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = angles
-            .chunks(chunk)
-            .map(|part| {
-                scope.spawn(move || {
-                    part.iter()
-                        .map(|&(az, el)| analyse(turning, system, az, el))
-                        .collect::<Result<Vec<_>, _>>()
-                })
-            })
-            .collect();
-        let mut points = Vec::with_capacity(angles.len());
-        for h in handles {
-            let part = h.join().map_err(|_| ScenarioError::GridPoint {
-                azimuth: f64::NAN,
-                elevation: f64::NAN,
-                message: "a map thread failed".into(),
-            })?;
-            points.extend(part?);
-        }
-        Ok(points)
-    })
+    roverdyn::design::map(turning, system, angles).map_err(grid_point)
+}
+
+/// A map's error as the scenario reports it.
+fn grid_point(e: roverdyn::design::DesignError) -> ScenarioError {
+    match e {
+        roverdyn::design::DesignError::GridPoint {
+            azimuth,
+            elevation,
+            message,
+        } => ScenarioError::GridPoint {
+            azimuth,
+            elevation,
+            message,
+        },
+        other => ScenarioError::GridPoint {
+            azimuth: f64::NAN,
+            elevation: f64::NAN,
+            message: other.to_string(),
+        },
+    }
 }
 
 /// The closest approach of two adjacent frequencies over the grid, as the summary line.

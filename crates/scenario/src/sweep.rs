@@ -31,7 +31,8 @@ use nalgebra::DMatrix;
 use roverdyn::prelude::*;
 
 use crate::error::ScenarioError;
-use crate::sensitivity::{LoadedModel, Parameter, closed_form_derivatives};
+use crate::sensitivity::{LoadedModel, Parameter};
+use roverdyn::design::closed_form_derivatives;
 
 /// Most variants in one design (10¹²: a guard against a typo in a step, not a memory bound —
 /// a sweep streams).
@@ -247,7 +248,10 @@ impl Sweep {
                     let range = linear_range(&p.param)?;
                     Some((
                         range,
-                        (p.value, closed_form_derivatives(&platform, &layout, p)?),
+                        (
+                            p.value,
+                            closed_form_derivatives(&platform, &layout, &p.param)?,
+                        ),
                     ))
                 })
                 .collect::<Option<Vec<_>>>();

@@ -1,0 +1,42 @@
+//! Errors of the design algorithms.
+
+use roverdyn_model::ModelError;
+
+/// Everything that can go wrong in a design algorithm; messages name the parameter, the value
+/// or the grid point.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum DesignError {
+    /// The model (or a changed copy of it) is invalid.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+    /// The model's equations or their analysis failed.
+    #[error("{0}")]
+    Analysis(String),
+    /// Two natural frequencies coincide, where a derivative is not defined.
+    #[error("repeated natural frequency {omega} rad/s: its sensitivities are not defined", omega = roverdyn_num::num(.omega))]
+    RepeatedFrequency {
+        /// The repeated frequency \[rad/s\].
+        omega: f64,
+    },
+    /// A parameter's neighbourhood (for a central difference) is not a valid model.
+    #[error("{key}: moved to {value}: {reason}", value = roverdyn_num::num(.value))]
+    Neighbourhood {
+        /// The parameter's key path.
+        key: String,
+        /// The value it was moved to.
+        value: f64,
+        /// Why the moved model fails.
+        reason: String,
+    },
+    /// The analysis failed at a point of a modal map.
+    #[error("at azimuth {azimuth} deg, elevation {elevation} deg: {message}", azimuth = roverdyn_num::num(.azimuth), elevation = roverdyn_num::num(.elevation))]
+    GridPoint {
+        /// ψ \[deg\].
+        azimuth: f64,
+        /// ϑ \[deg\].
+        elevation: f64,
+        /// Why.
+        message: String,
+    },
+}

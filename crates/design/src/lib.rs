@@ -1,0 +1,35 @@
+//! # roverdyn-design
+//!
+//! The designer's algorithms over typed models: they take a validated
+//! [`roverdyn_model::Platform`] and its typed parameters ([`roverdyn_model::Param`]) and return
+//! typed values — no file formats, no flag names (those are `roverdyn-scenario`'s and the
+//! CLI's). Today:
+//!
+//! - [`sensitivity`]: ∂ω_j/∂p, ∂ζ_j/∂p, ∂s_j/∂p for every parameter of a model, from the
+//!   derivative matrices ∂M, ∂C, ∂K ([`derivatives`]: closed forms from the model's structure,
+//!   central differences through `Platform::with` elsewhere);
+//! - [`map`]: analyses I and II over a grid of the tower's azimuth and elevation.
+//!
+//! Units are SI (angles of a map in degrees, as the model file writes them); frame and signs
+//! as docs/conventions.md.
+//!
+//! ```
+//! use roverdyn_model::{Param, Platform};
+//! let paper = Platform::paper();
+//! let stiffer = paper.with(&"suspension.1.stiffness".parse::<Param>()?, 45_000.0)?;
+//! let before = roverdyn_design::sensitivity(&paper)?;
+//! let after = roverdyn_design::sensitivity(&stiffer)?;
+//! assert_eq!(before.parameters, after.parameters);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+#![deny(missing_docs)]
+
+mod error;
+mod map;
+mod sensitivity;
+
+pub use error::DesignError;
+pub use map::{Point, analyse, damping_ratios, frequencies, map, ratios_of};
+pub use sensitivity::{
+    Sensitivity, closed_form_derivatives, derivatives, matrix_derivatives, sensitivity,
+};
