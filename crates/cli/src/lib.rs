@@ -415,7 +415,7 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
                     .iter()
                     .map(|m| m.frequency_hz())
                     .collect();
-                let [x, y, z] = report.point;
+                let [x, y, z] = report.comfort.point;
                 let [_, _, _, total] = report.weighted_rms();
                 let svg = plot::comfort(
                     &report,
@@ -425,7 +425,7 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
                         plot::case_name(model),
                         class.trim().to_ascii_uppercase(),
                         speed,
-                        report.body.name()
+                        report.comfort.body
                     ),
                     format!(
                         "acceleration PSDs, unweighted and ISO 2631-1 weighted; total weighted r.m.s. {total:.4} m/s² ({})",

@@ -10,7 +10,10 @@ pub enum DesignError {
     /// The model (or a changed copy of it) is invalid.
     #[error(transparent)]
     Model(#[from] ModelError),
-    /// The model's equations or their analysis failed.
+    /// The model's equations failed their checks (an ill-conditioned model).
+    #[error("{0}")]
+    Equations(String),
+    /// The model's analysis failed.
     #[error("{0}")]
     Analysis(String),
     /// Two natural frequencies coincide, where a derivative is not defined.
@@ -28,6 +31,23 @@ pub enum DesignError {
         value: f64,
         /// Why the moved model fails.
         reason: String,
+    },
+    /// A request's value is out of its range; `what` names it (`class`, `speed`,
+    /// `correlation`, `point`), as the request's field does.
+    #[error("{what}: {reason}")]
+    Request {
+        /// Which value.
+        what: &'static str,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// A body name that names no rigid body of the model.
+    #[error("the model has no body `{name}` (its bodies are {known})")]
+    NoSuchBody {
+        /// The name given.
+        name: String,
+        /// The model's rigid bodies.
+        known: String,
     },
     /// The analysis failed at a point of a modal map.
     #[error("at azimuth {azimuth} deg, elevation {elevation} deg: {message}", azimuth = roverdyn_num::num(.azimuth), elevation = roverdyn_num::num(.elevation))]

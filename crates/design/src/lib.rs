@@ -8,7 +8,9 @@
 //! - [`sensitivity`]: ∂ω_j/∂p, ∂ζ_j/∂p, ∂s_j/∂p for every parameter of a model, from the
 //!   derivative matrices ∂M, ∂C, ∂K ([`derivatives`]: closed forms from the model's structure,
 //!   central differences through `Platform::with` elsewhere);
-//! - [`map`]: analyses I and II over a grid of the tower's azimuth and elevation.
+//! - [`map`]: analyses I and II over a grid of the tower's azimuth and elevation;
+//! - [`comfort`]: the ride on an ISO 8608 random road at a point of any rigid body, ISO 2631-1
+//!   weighted, with the suspensions' lift ratios.
 //!
 //! Units are SI (angles of a map in degrees, as the model file writes them); frame and signs
 //! as docs/conventions.md.
@@ -24,10 +26,12 @@
 //! ```
 #![deny(missing_docs)]
 
+mod comfort;
 mod error;
 mod map;
 mod sensitivity;
 
+pub use comfort::{Comfort, ComfortRequest, body_frame, comfort, default_body};
 pub use error::DesignError;
 pub use map::{Point, analyse, damping_ratios, frequencies, map, ratios_of};
 pub use sensitivity::{

@@ -9,7 +9,7 @@
 //! linear system ([`linear`]) → modal analysis I and II ([`modal`]) and time and frequency
 //! response ([`response`]); road inputs ([`excitation`]) beside them; ride and ISO 2631
 //! comfort on random roads ([`comfort`]); the designer's algorithms over typed models —
-//! sensitivities, modal maps ([`design`]).
+//! sensitivities, modal maps, the ride at a point ([`design`]).
 //!
 //! ```
 //! use roverdyn::prelude::*;

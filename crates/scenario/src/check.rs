@@ -500,7 +500,7 @@ fn ride_checks(platform: &Platform, ride: &RideLimits) -> Result<Vec<CheckResult
             .map(|(ratio, label)| (ratio, label.to_string()));
         Ok(SpeedRide {
             total: report.weighted_rms()[3],
-            body: report.body.name().to_string(),
+            body: report.comfort.body.clone(),
             lift,
         })
     };

@@ -4,8 +4,7 @@
 
 use std::fmt::Write as _;
 
-use roverdyn::comfort::{Point, RandomRoad, Ride, WD, WK, comfort_label, ride};
-use roverdyn::excitation::Iso8608;
+use roverdyn::comfort::comfort_label;
 use roverdyn::kinematics::Layout;
 use roverdyn::prelude::*;
 use serde_json::{Map, Value, json};
@@ -40,14 +39,7 @@ impl BodyName {
     /// The default body: the tower when there is one, else the platform.
     #[must_use]
     pub fn default_for(platform: &Platform) -> Self {
-        Self(
-            if platform.tower().is_some() {
-                "tower"
-            } else {
-                "platform"
-            }
-            .to_string(),
-        )
+        Self(roverdyn::design::default_body(platform).to_string())
     }
 }
 
@@ -65,26 +57,20 @@ pub fn frame_of(
     let body = body
         .cloned()
         .unwrap_or_else(|| BodyName::default_for(platform));
-    let name = body.name();
-    let centre = platform.centre_of_mass_of(name);
-    match (layout.frame_of(name), centre) {
-        (Some(frame), Some(centre)) => Ok((frame, centre)),
-        _ if name == "tower" => Err(ScenarioError::NoTower {
-            what: "--body tower needs".into(),
-        }),
-        _ => {
-            let known: Vec<&str> = layout
-                .bodies()
-                .iter()
-                .filter(|b| b.frame().is_some())
-                .map(|b| b.name.as_str())
-                .collect();
-            Err(ScenarioError::UnknownBody {
-                name: name.to_string(),
-                known: known.join(", "),
-            })
+    roverdyn::design::body_frame(platform, layout, body.name()).map_err(|e| match e {
+        roverdyn::design::DesignError::NoSuchBody { name, .. } if name == "tower" => {
+            ScenarioError::NoTower {
+                what: "--body tower needs".into(),
+            }
         }
-    }
+        roverdyn::design::DesignError::NoSuchBody { name, known } => {
+            ScenarioError::UnknownBody { name, known }
+        }
+        other => ScenarioError::Range {
+            place: "--body".into(),
+            message: other.to_string(),
+        },
+    })
 }
 
 /// What to compute: the road class and speed, the tracks' correlation, the point.
@@ -105,148 +91,83 @@ pub struct ComfortRequest {
     pub frequencies: usize,
 }
 
-/// The answer: the ride spectra and the point they were taken at.
+/// The answer: the ride (`roverdyn_design::Comfort`: spectra, point, body) and the request.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ComfortReport {
     /// The request.
     pub request: ComfortRequest,
-    /// The body and point used.
-    pub body: BodyName,
-    /// The point used \[m\].
-    pub point: [f64; 3],
-    /// Coordinate names.
-    pub names: Vec<String>,
-    /// The spectra.
-    pub ride: Ride,
+    /// The ride at the point.
+    pub comfort: roverdyn::design::Comfort,
 }
 
 impl ComfortReport {
-    /// Computes the ride of `platform` for `request`.
+    /// Computes the ride of `platform` for `request` (`roverdyn_design::comfort`).
     ///
     /// # Errors
-    /// [`ScenarioError::Range`] for a bad class, speed, correlation, point or body;
-    /// [`ScenarioError::NoTower`] for `--body tower` without a tower; the ride's own errors.
+    /// [`ScenarioError::Range`] for a bad class, speed or correlation (naming the flag),
+    /// [`ScenarioError::NotFinite`] for a point, [`ScenarioError::NoTower`] for `--body tower`
+    /// without a tower, [`ScenarioError::UnknownBody`]; the ride's own errors.
     pub fn compute(platform: &Platform, request: &ComfortRequest) -> Result<Self, ScenarioError> {
-        let range = |place: &str, message: String| ScenarioError::Range {
-            place: place.into(),
-            message,
-        };
-        let mut iso =
-            Iso8608::class(&request.class, 1).map_err(|e| range("--class", e.to_string()))?;
-        if !(request.speed.is_finite() && request.speed > 0.0) {
-            return Err(range(
-                "--speed",
-                format!("must be > 0 m/s, got {}", request.speed),
-            ));
-        }
-        if !(0.0..=1.0).contains(&request.correlation) {
-            return Err(range(
-                "--correlation",
-                format!("must be in [0, 1], got {}", request.correlation),
-            ));
-        }
+        use roverdyn::design::DesignError;
         if let Some(v) = request.point.iter().flatten().find(|v| !v.is_finite()) {
             return Err(ScenarioError::NotFinite {
                 place: "--point".into(),
                 value: *v,
             });
         }
-        iso.correlation = request.correlation;
-        let layout = Layout::of(platform);
-        let body = request
-            .body
-            .clone()
-            .unwrap_or_else(|| BodyName::default_for(platform));
-        let (frame, centre) = frame_of(platform, &layout, Some(&body))?;
-        let point = request.point.unwrap_or(centre);
-        let system = platform
-            .linear_system()
-            .map_err(|e| range("the model", e.to_string()))?;
-        let road = RandomRoad {
-            iso,
+        let typed = roverdyn::design::ComfortRequest {
+            class: request.class.clone(),
             speed: request.speed,
+            correlation: request.correlation,
+            point: request.point,
+            body: request.body.as_ref().map(|b| b.name().to_string()),
+            frequencies: request.frequencies,
         };
-        let ride = ride(
-            &system,
-            &layout,
-            platform,
-            &road,
-            &Point {
-                frame,
-                position: point,
+        let range = |place: &str, message: String| ScenarioError::Range {
+            place: place.into(),
+            message,
+        };
+        let comfort = roverdyn::design::comfort(platform, &typed).map_err(|e| match e {
+            DesignError::Request { what, reason } => range(&format!("--{what}"), reason),
+            DesignError::NoSuchBody { name, .. } if name == "tower" => ScenarioError::NoTower {
+                what: "--body tower needs".into(),
             },
-            request.frequencies,
-        )
-        .map_err(|e| range("comfort", e.to_string()))?;
-        let report = Self {
+            DesignError::NoSuchBody { name, known } => ScenarioError::UnknownBody { name, known },
+            DesignError::Equations(message) => range("the model", message),
+            other => range("comfort", other.to_string()),
+        })?;
+        Ok(Self {
             request: request.clone(),
-            body,
-            point,
-            names: layout.names().into_iter().map(String::from).collect(),
-            ride,
-        };
-        if let Some(v) = report.numbers().find(|v| !v.is_finite()) {
-            return Err(range(
-                "comfort",
-                format!("a result is not finite ({v}); the model is too ill-conditioned"),
-            ));
-        }
-        Ok(report)
+            comfort,
+        })
     }
 
     /// Unweighted r.m.s. of the point's acceleration: vertical, longitudinal, lateral \[m/s²\].
     #[must_use]
     pub fn acceleration_rms(&self) -> [f64; 3] {
-        let r = &self.ride;
-        [0, 1, 2].map(|a| r.rms(&r.point[a]))
+        self.comfort.acceleration_rms()
     }
 
     /// Weighted r.m.s. (Wk vertical, Wd horizontal) and the total √Σ a_w² (k = 1) \[m/s²\].
     #[must_use]
     pub fn weighted_rms(&self) -> [f64; 4] {
-        let r = &self.ride;
-        let v = r.weighted_rms(&r.point[0], &WK);
-        let x = r.weighted_rms(&r.point[1], &WD);
-        let y = r.weighted_rms(&r.point[2], &WD);
-        [v, x, y, (v * v + x * x + y * y).sqrt()]
+        self.comfort.weighted_rms()
     }
 
-    /// The largest ratio of dynamic (r.m.s.) to static contact load over the suspensions with
-    /// a static load, and that suspension's label: the wheel-lift risk.
+    /// The largest ratio of dynamic to static contact load and that suspension's label.
     #[must_use]
     pub fn largest_lift_ratio(&self) -> Option<(f64, &str)> {
-        let r = &self.ride;
-        r.suspensions
-            .iter()
-            .filter(|s| s.static_load > 0.0)
-            .map(|s| (r.rms(&s.load) / s.static_load, s.label.as_str()))
-            .max_by(|a, b| a.0.total_cmp(&b.0))
-    }
-
-    /// Every number the documents print.
-    fn numbers(&self) -> impl Iterator<Item = f64> + '_ {
-        let r = &self.ride;
-        self.acceleration_rms()
-            .into_iter()
-            .chain(self.weighted_rms())
-            .chain(r.coordinates.iter().map(|c| r.rms(c)))
-            .chain(r.coordinates.iter().map(|c| r.rms_derivative(c, 2)))
-            .chain(
-                r.suspensions
-                    .iter()
-                    .flat_map(|s| [r.rms(&s.travel), r.rms(&s.load), s.static_load]),
-            )
-            .chain(r.point[0].iter().copied())
+        self.comfort.largest_lift_ratio()
     }
 
     /// The JSON document (keys exact), pretty-printed with a final newline.
     #[must_use]
     pub fn to_json(&self) -> String {
-        let r = &self.ride;
+        let r = &self.comfort.ride;
         let [av, ax, ay] = self.acceleration_rms();
         let [wv, wx, wy, total] = self.weighted_rms();
         let mut coordinates = Map::new();
-        for (name, psd) in self.names.iter().zip(&r.coordinates) {
+        for (name, psd) in self.comfort.names.iter().zip(&r.coordinates) {
             coordinates.insert(
                 name.clone(),
                 json!({
@@ -270,7 +191,7 @@ impl ComfortReport {
         let doc = json!({
             "speed": self.request.speed,
             "class": self.request.class.trim().to_ascii_uppercase(),
-            "point": { "body": self.body.name(), "position": self.point },
+            "point": { "body": self.comfort.body, "position": self.comfort.point },
             "acceleration_rms": { "vertical": av, "longitudinal": ax, "lateral": ay },
             "weighted_rms": { "vertical": wv, "longitudinal": wx, "lateral": wy, "total": total },
             "comfort": comfort_label(total),
@@ -289,7 +210,7 @@ impl ComfortReport {
     /// The readable summary.
     #[must_use]
     pub fn text(&self, model: &std::path::Path) -> String {
-        let r = &self.ride;
+        let r = &self.comfort.ride;
         let [av, ax, ay] = self.acceleration_rms();
         let [wv, wx, wy, total] = self.weighted_rms();
         let mut out = String::new();
@@ -302,11 +223,11 @@ impl ComfortReport {
             self.request.speed,
             self.request.correlation
         );
-        let [x, y, z] = self.point;
+        let [x, y, z] = self.comfort.point;
         let _ = writeln!(
             out,
             "Point on the {} at x = {x} m, y = {y} m, z = {z} m (platform axes from S)",
-            self.body.name()
+            self.comfort.body
         );
         let _ = writeln!(
             out,
@@ -330,7 +251,7 @@ impl ComfortReport {
             "Coordinates  {:>16} {:>16} {:>16}",
             "displacement", "velocity", "acceleration"
         );
-        for (name, psd) in self.names.iter().zip(&r.coordinates) {
+        for (name, psd) in self.comfort.names.iter().zip(&r.coordinates) {
             let _ = writeln!(
                 out,
                 "  {name:<10} {:>16.6e} {:>16.6e} {:>16.6e}",

@@ -436,7 +436,7 @@ pub fn comfort(
     subtitle: String,
 ) -> Svg {
     use roverdyn::comfort::{WD, WK};
-    let r = &report.ride;
+    let r = &report.comfort.ride;
     let f = &r.frequency_hz;
     let weighted = |psd: &[f64], w: &roverdyn::comfort::Weighting| -> Vec<f64> {
         psd.iter()
