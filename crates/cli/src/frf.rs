@@ -1,12 +1,9 @@
-//! `roverdyn frf`: transmissibility from road-input patterns to y, θ, φ.
+//! `roverdyn frf`: the flags, `roverdyn_scenario::FrfRun`, the CSV and the figure.
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use clap::Args;
-use roverdyn::kinematics::Layout;
-use roverdyn::prelude::*;
-use roverdyn::response::frf::{InputPattern, frequency_response, log_frequencies};
 
 use roverdyn_scenario::figures as plot;
 
@@ -46,41 +43,25 @@ pub fn run(args: &FrfArgs) -> Result<String, String> {
     }
     let platform = roverdyn_scenario::load_platform(&args.model, args.azimuth, args.elevation)
         .map_err(|e| e.to_string())?;
-    let layout = Layout::of(&platform);
-    let n_susp = platform.suspensions().len();
-    if args.suspension == 0 || args.suspension > n_susp {
-        return Err(format!(
-            "--suspension must be in 1..={n_susp}, got {}",
-            args.suspension
-        ));
-    }
-    let system = platform
-        .linear_system()
-        .map_err(|e| format!("{}: {e}", args.model.display()))?;
-    let omegas = log_frequencies(args.from, args.to, args.points).map_err(|e| e.to_string())?;
-    let patterns = [
-        InputPattern::Bounce,
-        InputPattern::Roll,
-        InputPattern::Pitch,
-        InputPattern::Single(args.suspension - 1),
-    ];
-    let weights: Vec<Vec<f64>> = patterns.iter().map(|p| p.weights(&platform)).collect();
-    let h = frequency_response(&system, &weights, &omegas)
-        .map_err(|e| format!("{}: {e}", args.model.display()))?;
-    let n = system.dof();
-    let csv = roverdyn_scenario::frf_csv(&args.model, &layout, &patterns, &omegas, &h)
+    let request = roverdyn_scenario::FrfRequest {
+        from: args.from,
+        to: args.to,
+        points: args.points,
+        suspension: args.suspension,
+    };
+    let run = roverdyn_scenario::FrfRun::compute(platform, &args.model, &request)
+        .map_err(|e| e.to_string())?;
+    let (layout, patterns, omegas, h) = (&run.layout, &run.patterns, &run.omegas, &run.h);
+    let n = layout.dof();
+    let csv = roverdyn_scenario::frf_csv(&args.model, layout, patterns, omegas, h)
         .map_err(|e| e.to_string())?;
     let mut summary = String::new();
     let mut files = crate::output::Outputs::default();
     if let Some(path) = &args.plot {
-        let natural: Vec<f64> = platform
-            .modal()
-            .map_err(|e| e.to_string())?
-            .undamped
-            .iter()
-            .map(|m| m.omega)
-            .collect();
-        let curves = plot::pattern_magnitudes(&patterns, &h, omegas.len(), n);
+        let natural = run
+            .natural_frequencies(&args.model)
+            .map_err(|e| e.to_string())?;
+        let curves = plot::pattern_magnitudes(patterns, h, omegas.len(), n);
         let title = format!(
             "{} — transmissibility from road input",
             plot::case_name(&args.model)
@@ -89,7 +70,7 @@ pub fn run(args: &FrfArgs) -> Result<String, String> {
             "|H(iω)| from a unit road input in each pattern, {} frequencies",
             omegas.len()
         );
-        let svg = plot::frequency_response(&layout, &omegas, &curves, &natural, title, subtitle);
+        let svg = plot::frequency_response(layout, omegas, &curves, &natural, title, subtitle);
         let bytes = plot::encode(path, &svg)?;
         files.add(path, bytes, "plot");
         let _ = writeln!(summary, "wrote {}", path.display());

@@ -51,6 +51,7 @@ mod export;
 #[cfg(feature = "figures")]
 pub mod figures;
 mod file;
+mod frf;
 pub mod map;
 mod modal;
 pub mod numbers;
@@ -73,6 +74,7 @@ pub use file::{
     ExcitationTable, MethodName, PerSuspension, RoadKind, ScenarioFile, SimulationTable, SlewEnds,
     SlewTable, Track,
 };
+pub use frf::{FrfRequest, FrfRun};
 pub use modal::{DampedEntry, ModalReport, TowerEntry, UndampedEntry, check_finite, text};
 pub use plan::{Overrides, Scenario, load_platform, parse_coordinates};
 #[cfg(feature = "figures")]
