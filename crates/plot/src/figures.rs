@@ -441,15 +441,20 @@ pub struct ModeShapes {
 
 /// One row per mode: the structure seen from the side (x forward to the right, y up) and from
 /// behind (z to the right, y up), at rest dashed and displaced solid, at one length scale for
-/// every view; beside them the mode's numbers.
+/// every view; beside them the mode's numbers, in a column that widens to its longest line
+/// (up to 480 px; longer lines wrap after a comma) so that no text is cut at the
+/// page's edge, and rows that grow when their notes need more lines.
 #[must_use]
 pub fn mode_shapes(data: &ModeShapes) -> Svg {
     const VIEW_W: f64 = 380.0;
     const VIEW_H: f64 = 170.0;
-    const NOTES_W: f64 = 300.0;
     let left = 30.0;
-    let width = left + 2.0 * VIEW_W + 40.0 + NOTES_W;
-    let row_h = VIEW_H + 50.0;
+    let notes: Vec<Vec<String>> = data.modes.iter().map(|m| m.lines.clone()).collect();
+    let (notes, notes_w) = notes_column(notes);
+    let width = left + 2.0 * VIEW_W + 40.0 + notes_w;
+    let most = notes.iter().map(Vec::len).max().unwrap_or(0);
+    // The notes start 20 px below the row's title and end clear of the next row's title.
+    let row_h = (VIEW_H + 50.0).max(20.0 + NOTE_LINE * most as f64 + 16.0);
     let height = MARGIN_T + 16.0 + data.modes.len() as f64 * row_h;
     let mut svg = Svg::new(width, height);
     page(&mut svg, &data.title, &data.subtitle);
@@ -513,11 +518,97 @@ pub fn mode_shapes(data: &ModeShapes) -> Svg {
             });
         }
         let notes_x = left + 2.0 * VIEW_W + 40.0;
-        for (k, line) in mode.lines.iter().enumerate() {
-            svg.text(notes_x, y0 + 20.0 + 14.0 * k as f64, line, &NOTE);
+        for (k, line) in notes[row].iter().enumerate() {
+            svg.text(notes_x, y0 + 20.0 + NOTE_LINE * k as f64, line, &NOTE);
         }
     }
     svg
+}
+
+/// The mode figure's notes column's usual width \[px\]: lines that fit it are written as given.
+const NOTES_W: f64 = 300.0;
+/// The widest the notes column grows to fit its longest line \[px\]; beyond it lines wrap.
+const NOTES_MAX: f64 = 480.0;
+/// Clear space kept between a note's end and the page's edge \[px\].
+const NOTES_PAD: f64 = 10.0;
+/// The set-in of a wrapped note's continuation lines (two no-break spaces).
+const CONTINUED: &str = "\u{a0}\u{a0}";
+/// The distance between two note lines' baselines \[px\].
+const NOTE_LINE: f64 = 14.0;
+
+/// The notes of every mode laid into one column, and its width: [`NOTES_W`] when every line fits
+/// it (then the lines are unchanged), else the longest line's width (whole pixels) up to
+/// [`NOTES_MAX`], lines longer than that wrapped ([`wrap`]). Widths are measured in the embedded
+/// font ([`crate::text_width`]).
+fn notes_column(notes: Vec<Vec<String>>) -> (Vec<Vec<String>>, f64) {
+    let width = |line: &str| crate::text_width(line, NOTE.size);
+    let widest = notes
+        .iter()
+        .flatten()
+        .map(|l| width(l))
+        .fold(0.0f64, f64::max);
+    if widest + NOTES_PAD <= NOTES_W {
+        return (notes, NOTES_W);
+    }
+    let column = (widest + NOTES_PAD).ceil().min(NOTES_MAX);
+    let limit = column - NOTES_PAD;
+    let wrapped: Vec<Vec<String>> = notes
+        .into_iter()
+        .map(|lines| {
+            lines
+                .into_iter()
+                .flat_map(|line| wrap(&line, limit, &width))
+                .collect()
+        })
+        .collect();
+    (wrapped, column)
+}
+
+/// `line` broken after its commas into lines no wider than `limit`, an item longer than that
+/// broken between its characters: the continuations keep the line's indent and are set in by
+/// two no-break spaces (SVG collapses ordinary leading spaces).
+fn wrap(line: &str, limit: f64, width: &impl Fn(&str) -> f64) -> Vec<String> {
+    if width(line) <= limit {
+        return vec![line.to_string()];
+    }
+    let indent: String = line.chars().take_while(|c| *c == ' ').collect();
+    let items: Vec<&str> = line.trim_start().split(',').map(str::trim).collect();
+    let last = items.len() - 1;
+    let mut lines: Vec<String> = Vec::new();
+    let mut current = indent.clone();
+    for (k, item) in items.iter().enumerate() {
+        let comma = if k < last { "," } else { "" };
+        let candidate = if k == 0 {
+            format!("{current}{item}{comma}")
+        } else {
+            format!("{current}  {item}{comma}")
+        };
+        if k == 0 || width(&candidate) <= limit {
+            current = candidate;
+        } else {
+            lines.push(current);
+            current = format!("{indent}{CONTINUED}{item}{comma}");
+        }
+    }
+    lines.push(current);
+    lines
+        .into_iter()
+        .flat_map(|line| {
+            if width(&line) <= limit {
+                return vec![line];
+            }
+            let mut pieces = vec![String::new()];
+            for c in line.chars() {
+                let last = pieces.last_mut().expect("one piece at least");
+                last.push(c);
+                if width(last) > limit && last.chars().count() > 1 {
+                    last.pop();
+                    pieces.push(format!("{indent}{CONTINUED}{c}"));
+                }
+            }
+            pieces
+        })
+        .collect()
 }
 
 /// The (min, max) of finite values, (−1, 1) without any.
@@ -584,16 +675,41 @@ pub struct Mark {
     pub kind: u8,
 }
 
+/// A body drawn in the layout from above by its outline (a payload: the polygon through its
+/// mounts), named, with its own marked points (its mounts).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outline {
+    /// Its name, written beside it (or inside it, where it fits).
+    pub label: String,
+    /// Its corners (x, z) \[m\], in order around it (the drawing closes it).
+    pub points: Vec<(f64, f64)>,
+    /// Its points (mounts): small squares in the outline's colour (their `kind` is not read),
+    /// labelled where a label fits clear of every other label and mark.
+    pub mounts: Vec<Mark>,
+}
+
 /// The layout seen from above: x forward to the right, z (right) down the page; suspensions
 /// as circles, mounts as squares, reference points (S, B, G) as crosses, each labelled; the
-/// platform as the rectangle through its suspensions.
+/// platform as the rectangle through its suspensions. Each outline (a payload) is a closed line
+/// in a colour of its own, its mounts small squares in that colour; its name is written where it
+/// overlaps no other label or mark (inside the outline, else beside it), and its mounts' labels
+/// where they fit clear of the others — a label with no room is left out (the report's tables
+/// list every mount). Without outlines the figure is the one drawn before payloads existed.
 #[must_use]
-pub fn layout_top(title: &str, marks: &[Mark]) -> Svg {
+pub fn layout_top(title: &str, marks: &[Mark], outlines: &[Outline]) -> Svg {
     let (width, height) = (560.0, 380.0);
     let mut svg = Svg::new(width, height);
     page(&mut svg, title, "seen from above: x forward →, z (right) ↓");
-    let xs = span(marks.iter().map(|m| m.x));
-    let zs = span(marks.iter().map(|m| m.z));
+    let corners = || {
+        outlines.iter().flat_map(|o| {
+            o.points
+                .iter()
+                .copied()
+                .chain(o.mounts.iter().map(|m| (m.x, m.z)))
+        })
+    };
+    let xs = span(marks.iter().map(|m| m.x).chain(corners().map(|p| p.0)));
+    let zs = span(marks.iter().map(|m| m.z).chain(corners().map(|p| p.1)));
     let (frame_x, frame_y, frame_w, frame_h) = (40.0, 56.0, width - 80.0, height - 86.0);
     let margin = 0.15 * (xs.1 - xs.0).max(zs.1 - zs.0).max(1e-3);
     let scale =
@@ -614,15 +730,34 @@ pub fn layout_top(title: &str, marks: &[Mark]) -> Svg {
         ..NOTE
     };
     // Reference points sit close together (S, B, G): their labels are stacked.
-    let mut references = 0.0;
-    for m in marks {
-        let (px, py) = at(m.x, m.z);
-        let lift = if m.kind == 2 {
-            references += 1.0;
-            14.0 * (references - 1.0)
+    let lift = |k: usize| {
+        if marks[k].kind == 2 {
+            14.0 * marks[..k].iter().filter(|m| m.kind == 2).count() as f64
         } else {
             0.0
-        };
+        }
+    };
+    // The outlines' colours (after the platform's, the suspensions' and the mounts') and their
+    // corners on the page; drawn under the marks, so that a reference point stays visible.
+    let inks: Vec<Color> = (0..outlines.len()).map(|k| color(3 + k % 3)).collect();
+    let polygons: Vec<Vec<(f64, f64)>> = outlines
+        .iter()
+        .map(|o| o.points.iter().map(|(x, z)| at(*x, *z)).collect())
+        .collect();
+    for (polygon, ink) in polygons.iter().zip(&inks) {
+        let closed: Vec<(f64, f64)> = polygon.iter().chain(polygon.first()).copied().collect();
+        svg.polyline(&closed, &Stroke::solid(*ink, 1.2));
+    }
+    for (outline, ink) in outlines.iter().zip(&inks) {
+        for m in &outline.mounts {
+            let (px, py) = at(m.x, m.z);
+            svg.rect(px - 3.0, py - 3.0, 6.0, 6.0, Some(*ink), None);
+        }
+    }
+    // What the outlines' labels must keep clear of: every mark and its label.
+    let mut taken: Vec<[f64; 4]> = Vec::new();
+    for (k, m) in marks.iter().enumerate() {
+        let (px, py) = at(m.x, m.z);
         match m.kind {
             0 => svg.circle(px, py, 6.0, Some(WHITE), &Stroke::solid(color(1), 1.5)),
             1 => svg.rect(px - 4.0, py - 4.0, 8.0, 8.0, Some(color(2)), None),
@@ -632,7 +767,118 @@ pub fn layout_top(title: &str, marks: &[Mark]) -> Svg {
                 svg.line(px - 5.0, py + 5.0, px + 5.0, py - 5.0, &ink);
             }
         }
-        svg.text(px + 8.0, py - 6.0 + lift, &m.label, &label);
+        svg.text(px + 8.0, py - 6.0 + lift(k), &m.label, &label);
+        taken.push([px - 6.0, py - 6.0, px + 6.0, py + 6.0]);
+        taken.push(text_box(px + 8.0, py - 6.0 + lift(k), &label, &m.label));
+    }
+    for outline in outlines {
+        for m in &outline.mounts {
+            let (px, py) = at(m.x, m.z);
+            taken.push([px - 3.0, py - 3.0, px + 3.0, py + 3.0]);
+        }
+    }
+    let frame = [frame_x, frame_y, frame_x + frame_w, frame_y + frame_h];
+    let fits = |b: &[f64; 4], taken: &[[f64; 4]]| {
+        b[0] >= frame[0]
+            && b[1] >= frame[1]
+            && b[2] <= frame[2]
+            && b[3] <= frame[3]
+            && !taken.iter().any(|t| overlap(t, b))
+    };
+    // The names: inside the outline where the name fits there, else above it, left, right or
+    // below it, farther out step by step; where nothing is free, above it.
+    for ((outline, polygon), ink) in outlines.iter().zip(&polygons).zip(&inks) {
+        let style = TextStyle {
+            color: *ink,
+            ..label
+        };
+        let w = style.width(&outline.label);
+        let (x0, x1) = span(polygon.iter().map(|p| p.0));
+        let (y0, y1) = span(polygon.iter().map(|p| p.1));
+        let (mid, middle) = ((x0 + x1) / 2.0 - w / 2.0, (y0 + y1) / 2.0 + 3.5);
+        let within = |b: &[f64; 4]| {
+            [(b[0], b[1]), (b[2], b[1]), (b[2], b[3]), (b[0], b[3])]
+                .iter()
+                .all(|p| contains(polygon, *p))
+        };
+        let inside = (mid, middle);
+        let beside = (0..4).flat_map(|far| {
+            let d = 12.0 * f64::from(far);
+            [
+                (mid, y0 - 6.0 - d),
+                (x0 - 8.0 - w - d, middle),
+                (x1 + 8.0 + d, middle),
+                (mid, y1 + 14.0 + d),
+            ]
+        });
+        let inside_box = text_box(inside.0, inside.1, &style, &outline.label);
+        let (x, y) = if within(&inside_box) && fits(&inside_box, &taken) {
+            inside
+        } else {
+            beside
+                .into_iter()
+                .find(|(x, y)| fits(&text_box(*x, *y, &style, &outline.label), &taken))
+                .unwrap_or((mid, y0 - 6.0))
+        };
+        svg.text(x, y, &outline.label, &style);
+        taken.push(text_box(x, y, &style, &outline.label));
+    }
+    // The outlines' mounts' labels: beside the mark where there is room, else left out.
+    for (outline, ink) in outlines.iter().zip(&inks) {
+        let style = TextStyle {
+            color: *ink,
+            ..label
+        };
+        for m in &outline.mounts {
+            let (px, py) = at(m.x, m.z);
+            let w = style.width(&m.label);
+            let place = [
+                (px + 6.0, py - 5.0),
+                (px + 6.0, py + 12.0),
+                (px - 6.0 - w, py - 5.0),
+                (px - 6.0 - w, py + 12.0),
+            ]
+            .into_iter()
+            .find(|(x, y)| fits(&text_box(*x, *y, &style, &m.label), &taken));
+            if let Some((x, y)) = place {
+                svg.text(x, y, &m.label, &style);
+                taken.push(text_box(x, y, &style, &m.label));
+            }
+        }
     }
     svg
+}
+
+/// Whether the point p lies inside the polygon (even–odd rule; a polygon of fewer than three
+/// corners contains nothing).
+fn contains(polygon: &[(f64, f64)], p: (f64, f64)) -> bool {
+    if polygon.len() < 3 {
+        return false;
+    }
+    let mut inside = false;
+    let mut j = polygon.len() - 1;
+    for (i, a) in polygon.iter().enumerate() {
+        let b = polygon[j];
+        if (a.1 > p.1) != (b.1 > p.1) && p.0 < (b.0 - a.0) * (p.1 - a.1) / (b.1 - a.1) + a.0 {
+            inside = !inside;
+        }
+        j = i;
+    }
+    inside
+}
+
+/// The box (left, top, right, bottom) \[px\] a start-anchored `text` at baseline (x, y) covers,
+/// by [`TextStyle::width`]'s estimate, with a pixel to spare.
+fn text_box(x: f64, y: f64, style: &TextStyle, text: &str) -> [f64; 4] {
+    [
+        x - 1.0,
+        y - 0.8 * style.size - 1.0,
+        x + style.width(text) + 1.0,
+        y + 0.25 * style.size + 1.0,
+    ]
+}
+
+/// Whether two boxes (left, top, right, bottom) overlap.
+fn overlap(a: &[f64; 4], b: &[f64; 4]) -> bool {
+    a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3]
 }

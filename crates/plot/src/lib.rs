@@ -8,7 +8,8 @@
 //!   natural frequencies marked;
 //! - [`modal_map`]: the natural frequencies over the tower's azimuth, one curve per elevation;
 //! - [`mode_shapes`]: every mode drawn from the side and from behind (the paper's Figs. 4–6);
-//! - [`layout_top`]: the layout from above (suspensions, mounts, reference points).
+//! - [`layout_top`]: the layout from above (suspensions, mounts, reference points, payloads'
+//!   outlines).
 //!
 //! Each figure is an SVG document ([`Svg`]); [`encode`] writes it as SVG text or renders it to
 //! PNG with [resvg](https://docs.rs/resvg) and the embedded DejaVu Sans, so both formats show
@@ -16,6 +17,7 @@
 
 mod axis;
 mod figures;
+mod font;
 mod panel;
 mod svg;
 
@@ -24,7 +26,7 @@ use std::sync::{Arc, OnceLock};
 
 pub use axis::{Ticks, decade_label, decimate, range, single};
 pub use figures::{
-    Axis, Curve, FrequencyResponse, MapCurves, Mark, ModalMap, ModeShapes, ModeView, Part,
+    Axis, Curve, FrequencyResponse, MapCurves, Mark, ModalMap, ModeShapes, ModeView, Outline, Part,
     PartKind, RoadTraces, TimeHistory, Trace, frequency_response, layout_top, modal_map,
     mode_shapes, time_history,
 };
@@ -118,6 +120,27 @@ fn fonts() -> Arc<resvg::usvg::fontdb::Database> {
             Arc::new(db)
         })
         .clone()
+}
+
+/// Width \[px\] of `text` set at `size` px in the embedded font: the sum of its characters'
+/// advance widths (DejaVu Sans's `hmtx`; kerning, which moves a line by well under a pixel, is
+/// left out). Placing text where it must not be cut (the mode figure's notes column) uses this
+/// instead of [`TextStyle::width`]'s estimate, which is up to 10 % too wide for digits and
+/// spaces. A character the font lacks counts as the font's missing-glyph box. Runs of spaces
+/// count once and leading and trailing spaces not at all, as SVG sets them.
+#[must_use]
+pub fn text_width(text: &str, size: f64) -> f64 {
+    let font = font::metrics();
+    let mut units = 0u32;
+    let mut space = false;
+    for c in text.trim_matches(' ').chars() {
+        if c == ' ' && space {
+            continue;
+        }
+        space = c == ' ';
+        units += u32::from(font.advance(c));
+    }
+    f64::from(units) / f64::from(font.units_per_em) * size
 }
 
 /// Renders SVG text to PNG bytes with the embedded font, one pixel per SVG unit.

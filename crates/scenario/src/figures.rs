@@ -1,16 +1,16 @@
 //! The commands' figures (feature `figures`): results turned into roverdyn-plot's plain data —
 //! the coordinates' names and units, the road input, the mode-shape drawing's geometry by the
-//! kinematics' body frames — and written as SVG or PNG by the file's extension.
+//! kinematics' body frames, the layout from above — and written as SVG or PNG by the file's extension.
 
 use std::path::Path;
 
-use roverdyn::kinematics::{Attachment, BodyFrame, ElementKind, Layout};
+use roverdyn::kinematics::{Attachment, BodyFrame, BodyKind, ElementKind, Layout, LayoutBody};
 use roverdyn::modal::UndampedMode;
 use roverdyn::prelude::*;
 use roverdyn::response::Response;
 use roverdyn_plot::{
-    Axis, Curve, Format, FrequencyResponse, ModalMap, ModeShapes, ModeView, Part, PartKind,
-    RoadTraces, TimeHistory, Trace,
+    Axis, Curve, Format, FrequencyResponse, Mark, ModalMap, ModeShapes, ModeView, Outline, Part,
+    PartKind, RoadTraces, TimeHistory, Trace,
 };
 pub use roverdyn_plot::{MapCurves, Svg};
 
@@ -208,6 +208,72 @@ pub fn modal_map(map: MapCurves, file: (f64, Vec<f64>), title: String, subtitle:
     })
 }
 
+/// The layout from above: the suspensions, the reference point S, the tower's mounts and its
+/// points B and G, and each payload's outline through its mounts, named (the report's drawing).
+#[must_use]
+pub fn layout(platform: &Platform, title: String) -> Svg {
+    let mut marks: Vec<Mark> = platform
+        .suspensions()
+        .iter()
+        .enumerate()
+        .map(|(i, s)| Mark {
+            label: platform.suspension_label(i),
+            x: s.x(),
+            z: s.z(),
+            kind: 0,
+        })
+        .collect();
+    marks.push(Mark {
+        label: "S".into(),
+        x: 0.0,
+        z: 0.0,
+        kind: 2,
+    });
+    if let Some(t) = platform.tower() {
+        for (i, m) in t.mounts().iter().enumerate() {
+            marks.push(Mark {
+                label: platform.mount_label(i),
+                x: m.x(),
+                z: m.z(),
+                kind: 1,
+            });
+        }
+        for (label, p) in [("B", t.base()), ("G", t.centre_of_mass())] {
+            marks.push(Mark {
+                label: label.into(),
+                x: p[0],
+                z: p[2],
+                kind: 2,
+            });
+        }
+    }
+    let outlines: Vec<Outline> = platform
+        .payloads()
+        .iter()
+        .map(|p| {
+            let corners: Vec<(f64, f64)> = p.mounts().iter().map(|m| (m.x(), m.z())).collect();
+            let mut points = mount_outline(&corners);
+            points.pop();
+            Outline {
+                label: p.name().to_string(),
+                points,
+                mounts: p
+                    .mounts()
+                    .iter()
+                    .enumerate()
+                    .map(|(i, m)| Mark {
+                        label: p.mount_label(i),
+                        x: m.x(),
+                        z: m.z(),
+                        kind: 1,
+                    })
+                    .collect(),
+            }
+        })
+        .collect();
+    roverdyn_plot::layout_top(&title, &marks, &outlines)
+}
+
 /// Small displacement of the body point `r` in the mode `shape` (the small-angle point
 /// velocity of docs/conventions.md is linear in its rates, so the same map takes q to the
 /// displacement).
@@ -216,7 +282,8 @@ fn moved(frame: &BodyFrame, shape: &[f64], r: [f64; 3]) -> [f64; 3] {
 }
 
 /// The mode-shape drawing: the platform's plate, each suspension (with its wheel and tire),
-/// the tower's mount plane and mast and its mounts, at rest and in every undamped mode.
+/// every body on mounts — the tower's mount plane and mast, each payload's box — with its
+/// mounts, at rest and in every undamped mode.
 #[must_use]
 pub fn mode_shapes(
     platform: &Platform,
@@ -299,8 +366,8 @@ pub fn mode_shapes(
             for chunk in tops.chunks(3) {
                 lines.push(format!("  {}", chunk.join(",  ")));
             }
-            if let (Some(tower), Some(frame)) = (platform.tower(), layout.tower_frame()) {
-                tower_parts(tower, layout, &frame, &platform_frame, shape, &mut parts);
+            for body in layout.bodies() {
+                mounted_parts(platform, layout, body, shape, &mut parts);
             }
             ModeView {
                 title: format!(
@@ -329,57 +396,101 @@ fn spring(rest: [[f64; 3]; 2], shift: [[f64; 3]; 2]) -> Part {
     }
 }
 
-/// The tower: its mount plane (through the mounts at the base's height), the mast from the
-/// base to the centre of mass, and each mount between the platform and the tower.
-fn tower_parts(
-    tower: &roverdyn::model::Tower,
-    layout: &Layout,
-    frame: &BodyFrame,
-    platform_frame: &BodyFrame,
-    shape: &[f64],
-    parts: &mut Vec<Part>,
-) {
-    let base = tower.base();
-    let mounts: Vec<(f64, f64)> = layout
+/// The mounts of the rigid body with frame `frame`: each mount's (x, z) and the frame of the
+/// body it stands on, in the layout's order.
+fn mounts_of(layout: &Layout, frame: &BodyFrame) -> Vec<(f64, f64, BodyFrame)> {
+    layout
         .elements()
         .iter()
         .filter(|e| e.kind == ElementKind::Mount)
-        .filter_map(|e| match e.upper {
-            Attachment::Body { x, z, .. } => Some((x, z)),
+        .filter_map(|e| match (e.upper, e.lower) {
+            (Attachment::Body { frame: on, x, z }, Attachment::Body { frame: below, .. })
+                if on.bounce == frame.bounce =>
+            {
+                Some((x, z, below))
+            }
             _ => None,
         })
-        .collect();
-    let mut outline: Vec<[f64; 3]> = mounts.iter().map(|(x, z)| [*x, base[1], *z]).collect();
-    // Around the mounts' centroid, so that the outline is a simple polygon.
-    let (cx, cz) = mounts
+        .collect()
+}
+
+/// The closed polygon through the points (x, z), ordered around their centroid so that it is
+/// a simple polygon (the first point repeated at the end; empty without points).
+fn mount_outline(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let (cx, cz) = points
         .iter()
         .fold((0.0, 0.0), |(a, b), (x, z)| (a + x, b + z));
-    let count = mounts.len().max(1) as f64;
+    let count = points.len().max(1) as f64;
     let (cx, cz) = (cx / count, cz / count);
+    let mut outline = points.to_vec();
     outline.sort_by(|a, b| {
-        (a[2] - cz)
-            .atan2(a[0] - cx)
-            .total_cmp(&(b[2] - cz).atan2(b[0] - cx))
+        (a.1 - cz)
+            .atan2(a.0 - cx)
+            .total_cmp(&(b.1 - cz).atan2(b.0 - cx))
     });
     if let Some(first) = outline.first().copied() {
         outline.push(first);
     }
-    parts.push(Part {
+    outline
+}
+
+/// A body drawn from its points at rest, moved as points of `frame` in the mode.
+fn body_part(frame: &BodyFrame, shape: &[f64], rest: Vec<[f64; 3]>) -> Part {
+    Part {
         kind: PartKind::Body,
-        shift: outline.iter().map(|r| moved(frame, shape, *r)).collect(),
-        rest: outline,
-    });
-    let mast = vec![base, tower.centre_of_mass()];
-    parts.push(Part {
-        kind: PartKind::Body,
-        shift: mast.iter().map(|r| moved(frame, shape, *r)).collect(),
-        rest: mast,
-    });
-    for (x, z) in mounts {
-        let (low, high) = ([x, 0.0, z], [x, base[1], z]);
+        shift: rest.iter().map(|r| moved(frame, shape, *r)).collect(),
+        rest,
+    }
+}
+
+/// A rigid body on mounts (the tower, a payload; nothing for the platform and the wheels): its
+/// mount plane (the polygon through its mounts at its base's height), then the tower's mast from
+/// its base B to its centre of mass G, or a payload's box between its mount plane and G's
+/// height; then each mount, from the carrier's point at the carrier's top (the platform's plate,
+/// the top of the tower's mast or of the carrying payload's box) to the body's point in its mount
+/// plane. Every point moves with its own body's frame (the displacement of a point is linear in
+/// q, so the mode shape is passed as q).
+fn mounted_parts(
+    platform: &Platform,
+    layout: &Layout,
+    body: &LayoutBody,
+    shape: &[f64],
+    parts: &mut Vec<Part>,
+) {
+    let (Some(frame), Some(carrier), Some(centre)) = (
+        body.frame(),
+        body.carrier,
+        platform.centre_of_mass_of(&body.name),
+    ) else {
+        return;
+    };
+    // The carrier's top: the platform's plate (S's height), the top of the tower's mast or of
+    // the carrying payload's box (its centre of mass's height).
+    let top = layout
+        .bodies()
+        .get(carrier)
+        .and_then(|c| platform.centre_of_mass_of(&c.name))
+        .map_or(0.0, |g| g[1]);
+    let base = frame.origin;
+    let mounts = mounts_of(layout, &frame);
+    let corners: Vec<(f64, f64)> = mounts.iter().map(|(x, z, _)| (*x, *z)).collect();
+    let outline = mount_outline(&corners);
+    let at = |y: f64| -> Vec<[f64; 3]> { outline.iter().map(|(x, z)| [*x, y, *z]).collect() };
+    parts.push(body_part(&frame, shape, at(base[1])));
+    if body.kind == BodyKind::Tower {
+        parts.push(body_part(&frame, shape, vec![base, centre]));
+    } else {
+        parts.push(body_part(&frame, shape, at(centre[1])));
+        for (x, z) in corners.iter() {
+            let edge = vec![[*x, base[1], *z], [*x, centre[1], *z]];
+            parts.push(body_part(&frame, shape, edge));
+        }
+    }
+    for (x, z, below) in mounts {
+        let (low, high) = ([x, top, z], [x, base[1], z]);
         parts.push(spring(
             [low, high],
-            [moved(platform_frame, shape, low), moved(frame, shape, high)],
+            [moved(&below, shape, low), moved(&frame, shape, high)],
         ));
     }
 }
@@ -478,4 +589,166 @@ pub fn comfort(
         natural,
         natural_unit: "Hz".into(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use roverdyn::kinematics::Rotation;
+
+    fn model(file: &str) -> Platform {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("../..")
+            .join(file);
+        Platform::from_toml_file(&path).expect("the model loads")
+    }
+
+    /// Any q: a point's drawn displacement is linear in it.
+    fn some_shape(n: usize) -> Vec<f64> {
+        (0..n).map(|i| ((i * 7 + 3) % 11) as f64 - 5.0).collect()
+    }
+
+    /// Points bit for bit (the drawing's points are the model's numbers, not computed again).
+    fn bits(points: &[[f64; 3]]) -> Vec<[u64; 3]> {
+        points.iter().map(|p| p.map(f64::to_bits)).collect()
+    }
+
+    /// The (x, z) of the points of a part, sorted.
+    fn corners(part: &Part) -> Vec<(f64, f64)> {
+        let mut c: Vec<(f64, f64)> = part.rest.iter().map(|r| (r[0], r[2])).collect();
+        c.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        c.dedup();
+        c
+    }
+
+    #[test]
+    fn every_body_on_mounts_is_drawn_with_its_own_mounts_moving_with_its_own_frame() {
+        for file in ["examples/payloads.toml", "tests/data/payload_tree.toml"] {
+            let platform = model(file);
+            let layout = Layout::of(&platform);
+            let shape = some_shape(layout.dof());
+            let mut drawn = 0;
+            for body in layout.bodies() {
+                let mut parts = Vec::new();
+                mounted_parts(&platform, &layout, body, &shape, &mut parts);
+                let (frame, mounts, base, centre) = match body.kind {
+                    BodyKind::Platform | BodyKind::Wheel(_) => {
+                        assert!(parts.is_empty(), "{file}: {} is not on mounts", body.name);
+                        continue;
+                    }
+                    BodyKind::Tower => {
+                        let t = platform.tower().unwrap();
+                        (
+                            body.frame().unwrap(),
+                            t.mounts(),
+                            t.base(),
+                            t.centre_of_mass(),
+                        )
+                    }
+                    BodyKind::Payload(i) => {
+                        let p = &platform.payloads()[i];
+                        (
+                            body.frame().unwrap(),
+                            p.mounts(),
+                            p.base(),
+                            p.centre_of_mass(),
+                        )
+                    }
+                };
+                drawn += 1;
+                let k = mounts.len();
+                let mut expected: Vec<(f64, f64)> = mounts.iter().map(|m| (m.x(), m.z())).collect();
+                expected.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+                // Mount plane (closed) through exactly this body's mounts, at its base's height.
+                assert_eq!(parts[0].rest.len(), k + 1, "{file}: {}", body.name);
+                assert_eq!(corners(&parts[0]), expected, "{file}: {}", body.name);
+                assert!(
+                    parts[0]
+                        .rest
+                        .iter()
+                        .all(|r| r[1].to_bits() == base[1].to_bits())
+                );
+                let springs = if body.kind == BodyKind::Tower {
+                    // The tower's mast, B to G.
+                    assert_eq!(bits(&parts[1].rest), bits(&[base, centre]));
+                    &parts[2..]
+                } else {
+                    // The box: its top at G's height, a vertical edge at every mount.
+                    assert_eq!(corners(&parts[1]), expected);
+                    assert!(
+                        parts[1]
+                            .rest
+                            .iter()
+                            .all(|r| r[1].to_bits() == centre[1].to_bits())
+                    );
+                    for (edge, m) in parts[2..2 + k].iter().zip(mounts) {
+                        let ends = [[m.x(), base[1], m.z()], [m.x(), centre[1], m.z()]];
+                        assert_eq!(bits(&edge.rest), bits(&ends));
+                    }
+                    &parts[2 + k..]
+                };
+                assert_eq!(springs.len(), k, "{file}: {}", body.name);
+                // Every body point moves as a point of its body.
+                for part in &parts[..parts.len() - k] {
+                    assert_eq!(part.kind, PartKind::Body);
+                    for (r, s) in part.rest.iter().zip(&part.shift) {
+                        assert_eq!(bits(&[*s]), bits(&[frame.point_velocity(&shape, *r)]));
+                    }
+                }
+                // Each mount: from the carrier's top, moving with the carrier, up to the body's
+                // point in its mount plane, moving with the body; its ends' vertical motions
+                // are the mount's end displacements.
+                let carrier = &layout.bodies()[body.carrier.unwrap()];
+                let below = carrier.frame().unwrap();
+                let top = platform.centre_of_mass_of(&carrier.name).unwrap()[1];
+                for (spring, m) in springs.iter().zip(mounts) {
+                    assert_eq!(spring.kind, PartKind::Spring);
+                    let (low, high) = ([m.x(), top, m.z()], [m.x(), base[1], m.z()]);
+                    assert_eq!(bits(&spring.rest), bits(&[low, high]));
+                    let moved = [
+                        below.point_velocity(&shape, low),
+                        frame.point_velocity(&shape, high),
+                    ];
+                    assert_eq!(bits(&spring.shift), bits(&moved));
+                    let lift =
+                        frame.vertical_displacement(&shape, m.x(), m.z(), Rotation::SmallAngle);
+                    assert!((spring.shift[1][1] - lift).abs() < 1e-12);
+                }
+            }
+            assert_eq!(drawn, 1 + platform.payloads().len(), "{file}");
+        }
+    }
+
+    #[test]
+    fn a_payload_on_a_payload_stands_on_its_carriers_box() {
+        // tests/data/payload_tree.toml: the head on the mast on the tower.
+        let platform = model("tests/data/payload_tree.toml");
+        let layout = Layout::of(&platform);
+        let head = layout.bodies().iter().find(|b| b.name == "head").unwrap();
+        assert_eq!(layout.bodies()[head.carrier.unwrap()].name, "mast");
+        let mut parts = Vec::new();
+        let shape = some_shape(layout.dof());
+        mounted_parts(&platform, &layout, head, &shape, &mut parts);
+        let springs: Vec<&Part> = parts
+            .iter()
+            .filter(|p| p.kind == PartKind::Spring)
+            .collect();
+        assert_eq!(springs.len(), 3);
+        for s in springs {
+            // From the mast's top (its G at 0.85 m) to the head's mount plane (1.02 m).
+            assert!((s.rest[0][1] - 0.85).abs() < 1e-12 && (s.rest[1][1] - 1.02).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn the_layout_names_every_payload() {
+        let text = layout(&model("examples/payloads.toml"), "payloads".into()).finish();
+        for name in ["battery", "camera"] {
+            assert!(text.contains(&format!(">{name}</text>")), "{name}");
+        }
+        // The battery's mount polygon is drawn closed, in its own colour.
+        assert!(text.contains("stroke=\"#8a4fb0\""), "{text}");
+        let tower = layout(&model("examples/tower.toml"), "tower".into()).finish();
+        assert!(!tower.contains("#8a4fb0"), "no payload, no outline");
+    }
 }

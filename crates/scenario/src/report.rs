@@ -1,7 +1,8 @@
 //! `roverdyn report`: one self-contained HTML page a designer can mail (feature `figures`):
-//! the model, its layout from above, static equilibrium, analyses I and II, the mode shapes,
-//! the frequency response to the payload, the modal map over the tower's envelope, comfort
-//! against speed and the `check` table. Every figure is inline SVG; the page loads nothing.
+//! the model (its tower and payloads with their mounts), its layout from above, static
+//! equilibrium, analyses I and II, the mode shapes, the frequency response to the payload, the
+//! modal map over the tower's envelope, comfort against speed and the `check` table. Every
+//! figure is inline SVG; the page loads nothing.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -130,23 +131,6 @@ pub fn html_report(
         ],
         &rows,
     );
-    let mut marks: Vec<roverdyn_plot::Mark> = platform
-        .suspensions()
-        .iter()
-        .enumerate()
-        .map(|(i, s)| roverdyn_plot::Mark {
-            label: platform.suspension_label(i),
-            x: s.x(),
-            z: s.z(),
-            kind: 0,
-        })
-        .collect();
-    marks.push(roverdyn_plot::Mark {
-        label: "S".into(),
-        x: 0.0,
-        z: 0.0,
-        kind: 2,
-    });
     if let Some(t) = platform.tower() {
         let _ = writeln!(
             out,
@@ -161,43 +145,30 @@ pub fn html_report(
             t.centre_of_mass()[1],
             t.centre_of_mass()[2]
         );
-        let rows: Vec<Vec<String>> = t
-            .mounts()
-            .iter()
-            .enumerate()
-            .map(|(i, m)| {
-                vec![
-                    platform.mount_label(i),
-                    format!("{}", m.x()),
-                    format!("{}", m.z()),
-                    format!("{}", m.stiffness()),
-                    format!("{}", m.damping()),
-                ]
-            })
+        let labels: Vec<String> = (0..t.mounts().len())
+            .map(|i| platform.mount_label(i))
             .collect();
-        table(
-            &mut out,
-            &["mount", "x [m]", "z [m]", "k [N/m]", "c [N s/m]"],
-            &rows,
-        );
-        for (i, m) in t.mounts().iter().enumerate() {
-            marks.push(roverdyn_plot::Mark {
-                label: platform.mount_label(i),
-                x: m.x(),
-                z: m.z(),
-                kind: 1,
-            });
-        }
-        for (label, p) in [("B", t.base()), ("G", t.centre_of_mass())] {
-            marks.push(roverdyn_plot::Mark {
-                label: label.into(),
-                x: p[0],
-                z: p[2],
-                kind: 2,
-            });
-        }
+        mount_table(&mut out, t.mounts(), &labels);
     }
-    out.push_str(&roverdyn_plot::layout_top(&format!("{name} — layout"), &marks).finish());
+    for p in platform.payloads() {
+        let (b, g) = (p.base(), p.centre_of_mass());
+        let _ = writeln!(
+            out,
+            "<p>Payload {}: on {}, {} kg, base B = ({}, {}, {}) m, centre of mass G = ({}, {}, {}) m.</p>",
+            escape(p.name()),
+            escape(p.carrier().name()),
+            p.mass(),
+            b[0],
+            b[1],
+            b[2],
+            g[0],
+            g[1],
+            g[2]
+        );
+        let labels: Vec<String> = (0..p.mounts().len()).map(|i| p.mount_label(i)).collect();
+        mount_table(&mut out, p.mounts(), &labels);
+    }
+    out.push_str(&figures::layout(platform, format!("{name} — layout")).finish());
 
     out.push_str("<h2>2. Static equilibrium</h2>\n");
     let rows: Vec<Vec<String>> = layout
@@ -384,6 +355,28 @@ pub fn html_report(
     check_rows(&mut out, &results);
     out.push_str("</body></html>\n");
     Ok(out)
+}
+
+/// A mounted body's mounts: label, position, stiffness and damping.
+fn mount_table(out: &mut String, mounts: &[roverdyn::model::Mount], labels: &[String]) {
+    let rows: Vec<Vec<String>> = mounts
+        .iter()
+        .zip(labels)
+        .map(|(m, label)| {
+            vec![
+                label.clone(),
+                format!("{}", m.x()),
+                format!("{}", m.z()),
+                format!("{}", m.stiffness()),
+                format!("{}", m.damping()),
+            ]
+        })
+        .collect();
+    table(
+        out,
+        &["mount", "x [m]", "z [m]", "k [N/m]", "c [N s/m]"],
+        &rows,
+    );
 }
 
 fn check_rows(out: &mut String, results: &[CheckResult]) {
