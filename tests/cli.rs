@@ -837,6 +837,405 @@ fn bad_tower_and_wheel_values_exit_2_naming_the_key() {
     assert!(stderr.contains("--elevation must be finite"), "{stderr}");
 }
 
+/// examples/payloads.toml (a battery box on the platform, a camera on the tower) with each
+/// `(from, to)` replaced once.
+fn payloads_with(edits: &[(&str, &str)]) -> String {
+    let mut text = std::fs::read_to_string(root().join("examples/payloads.toml")).unwrap();
+    for (from, to) in edits {
+        assert!(
+            text.contains(from),
+            "{from:?} not in examples/payloads.toml"
+        );
+        text = text.replacen(from, to, 1);
+    }
+    text
+}
+
+/// examples/payloads.toml without the text from `from` up to (not including) `to` (the end of
+/// the file when `to` is empty).
+fn payloads_without(from: &str, to: &str) -> String {
+    let text = std::fs::read_to_string(root().join("examples/payloads.toml")).unwrap();
+    let start = text
+        .find(from)
+        .expect("the start is in examples/payloads.toml");
+    let end = if to.is_empty() {
+        text.len()
+    } else {
+        start + text[start..].find(to).expect("the end follows the start")
+    };
+    format!("{}{}", &text[..start], &text[end..])
+}
+
+/// The temporary directory of the payload models (each test writes files of its own names).
+fn payload_dir() -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("payloads");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// `roverdyn modal` on each `(file name, text, needles)`: exit 2, nothing on stdout, one line on
+/// stderr naming the file, `payload` and every needle (the name, key or value at fault), no
+/// panic and no control character.
+fn refused_payloads(cases: &[(&str, String, Vec<&str>)]) {
+    let dir = payload_dir();
+    for (name, text, needles) in cases {
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        let out = roverdyn(&["modal", path.to_str().unwrap()]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{name}: {stderr}");
+        assert!(out.stdout.is_empty(), "{name}: stdout {:?}", out.stdout);
+        assert_eq!(
+            stderr.lines().count(),
+            1,
+            "{name}: one line expected: {stderr:?}"
+        );
+        assert!(stderr.starts_with("error: "), "{name}: {stderr}");
+        assert!(
+            stderr.contains(path.to_str().unwrap()),
+            "{name}: the file is not named in {stderr}"
+        );
+        assert!(
+            stderr.contains("payload"),
+            "{name}: `payload` not in {stderr}"
+        );
+        for needle in needles {
+            assert!(
+                stderr.contains(needle),
+                "{name}: {needle:?} not in {stderr}"
+            );
+        }
+        assert!(!stderr.contains("panicked"), "{name}: {stderr}");
+        assert!(
+            !stderr.trim_end().chars().any(char::is_control),
+            "{name}: {stderr:?}"
+        );
+    }
+}
+
+#[test]
+fn a_cycle_of_payload_carriers_exits_2_naming_it() {
+    refused_payloads(&[
+        (
+            "cycle_of_two.toml",
+            payloads_with(&[
+                ("on = \"platform\"", "on = \"camera\""),
+                ("on = \"tower\"", "on = \"battery\""),
+            ]),
+            vec!["the carriers form a cycle: battery -> camera -> battery"],
+        ),
+        (
+            "cycle_of_one.toml",
+            payloads_with(&[("on = \"tower\"", "on = \"camera\"")]),
+            vec!["the carriers form a cycle: camera -> camera"],
+        ),
+    ]);
+}
+
+#[test]
+fn an_unknown_payload_carrier_exits_2_naming_it() {
+    refused_payloads(&[
+        (
+            "unknown_carrier.toml",
+            payloads_with(&[("on = \"tower\"", "on = \"turret\"")]),
+            vec![
+                "payload 2 (\"camera\")",
+                "`on` = \"turret\" names no body of the model",
+                "platform, tower, battery, camera",
+            ],
+        ),
+        (
+            "tower_without_tower.toml",
+            payloads_without("[tower]", "# A 12 kg battery box"),
+            vec![
+                "payload 2 (\"camera\")",
+                "`on` = \"tower\" names no body of the model",
+                "(the bodies are platform, battery, camera)",
+            ],
+        ),
+    ]);
+}
+
+#[test]
+fn a_duplicate_or_reserved_payload_name_exits_2_naming_it() {
+    refused_payloads(&[
+        (
+            "duplicate_payload.toml",
+            payloads_with(&[("name = \"camera\"", "name = \"battery\"")]),
+            vec![
+                "payload 2 (\"battery\"): name \"battery\" is already used by payload 1 (\"battery\")",
+            ],
+        ),
+        (
+            "reserved_platform.toml",
+            payloads_with(&[("name = \"camera\"", "name = \"platform\"")]),
+            vec![
+                "payload 2 (\"platform\"): name \"platform\" is not allowed",
+                "reserved",
+            ],
+        ),
+        (
+            "reserved_tower.toml",
+            payloads_with(&[("name = \"battery\"", "name = \"tower\"")]),
+            vec![
+                "payload 1 (\"tower\"): name \"tower\" is not allowed",
+                "reserved",
+            ],
+        ),
+        (
+            "reserved_w.toml",
+            payloads_with(&[("name = \"camera\"", "name = \"w\"")]),
+            vec!["payload 2 (\"w\"): name \"w\" is not allowed", "reserved"],
+        ),
+    ]);
+}
+
+#[test]
+fn a_mount_name_used_twice_in_the_model_exits_2_naming_both() {
+    refused_payloads(&[
+        (
+            "mount_as_other_payloads.toml",
+            payloads_with(&[("name = \"c1\"", "name = \"b1\"")]),
+            vec![
+                "payload \"camera\" mount 1 (\"b1\"): name \"b1\" is already used by payload \"battery\" mount 1 (\"b1\")",
+            ],
+        ),
+        (
+            "mount_as_own.toml",
+            payloads_with(&[("name = \"c2\"", "name = \"c1\"")]),
+            vec![
+                "payload \"camera\" mount 2 (\"c1\"): name \"c1\" is already used by payload \"camera\" mount 1 (\"c1\")",
+            ],
+        ),
+        (
+            "mount_as_towers.toml",
+            payloads_with(&[("name = \"b3\"", "name = \"w3\"")]),
+            vec![
+                "payload \"battery\" mount 3 (\"w3\"): name \"w3\" is already used by tower.mount 3 (\"w3\")",
+            ],
+        ),
+        (
+            "mount_as_suspension.toml",
+            payloads_with(&[("name = \"c3\"", "name = \"6\"")]),
+            vec![
+                "payload \"camera\" mount 3 (\"6\"): name \"6\" is already used by suspension 6 (\"6\")",
+            ],
+        ),
+    ]);
+}
+
+#[test]
+fn too_few_or_collinear_payload_mounts_exit_2_naming_the_payload() {
+    refused_payloads(&[
+        (
+            "two_payload_mounts.toml",
+            payloads_without("[[payload.mount]]\nname = \"c3\"", ""),
+            vec!["payload 2 (\"camera\"): at least 3 mounts are needed, got 2"],
+        ),
+        (
+            "no_payload_mounts.toml",
+            payloads_without("[[payload.mount]]\nname = \"c1\"", ""),
+            vec!["payload 2 (\"camera\"): at least 3 mounts are needed, got 0"],
+        ),
+        (
+            "collinear_payload_mounts.toml",
+            payloads_with(&[("name = \"c3\"\nx = 0.05", "name = \"c3\"\nx = 0.16")]),
+            vec!["payload 2 (\"camera\"): mount points are collinear: pitch is unrestrained"],
+        ),
+        (
+            "collinear_battery_mounts.toml",
+            payloads_with(&[
+                (
+                    "name = \"b1\"\nx = -0.33\nz = 0.10",
+                    "name = \"b1\"\nx = -0.33\nz = 0.0",
+                ),
+                (
+                    "name = \"b2\"\nx = -0.33\nz = -0.10",
+                    "name = \"b2\"\nx = -0.45\nz = 0.0",
+                ),
+                (
+                    "name = \"b4\"\nx = -0.57\nz = -0.10",
+                    "name = \"b4\"\nx = -0.57\nz = 0.0",
+                ),
+                (
+                    "name = \"b3\"\nx = -0.57\nz = 0.10",
+                    "name = \"b3\"\nx = -0.50\nz = 0.0",
+                ),
+            ]),
+            vec!["payload 1 (\"battery\"): mount points are collinear: roll is unrestrained"],
+        ),
+    ]);
+}
+
+#[test]
+fn a_payload_inertia_not_symmetric_positive_definite_exits_2_naming_it() {
+    refused_payloads(&[
+        (
+            "inertia_asymmetric.toml",
+            payloads_with(&[("[0.0002, 0.0,    0.0077]]", "[0.0003, 0.0,    0.0077]]")]),
+            vec![
+                "payload 2 (\"camera\"): `inertia` must be symmetric",
+                "row 1, column 3 holds 0.0002 kg m^2 but row 3, column 1 holds 0.0003 kg m^2",
+            ],
+        ),
+        (
+            "inertia_negative.toml",
+            payloads_with(&[("[[0.0881,", "[[-0.0881,")]),
+            vec![
+                "payload 1 (\"battery\"): `inertia` must be positive definite",
+                "its smallest eigenvalue is -0.0881 kg m^2",
+            ],
+        ),
+        (
+            "inertia_indefinite.toml",
+            payloads_with(&[
+                ("[[0.0060, 0.0,    0.0002]", "[[0.0060, 0.0,    0.01]"),
+                ("[0.0002, 0.0,    0.0077]]", "[0.01, 0.0,    0.0077]]"),
+            ]),
+            vec![
+                "payload 2 (\"camera\"): `inertia` must be positive definite",
+                "its smallest eigenvalue is -0.0031",
+            ],
+        ),
+        (
+            "inertia_nan.toml",
+            payloads_with(&[("[0.0,    0.0077, 0.0]", "[0.0,    nan, 0.0]")]),
+            vec!["payload 2 (\"camera\"): `inertia` must be finite, got NaN"],
+        ),
+    ]);
+}
+
+#[test]
+fn a_bad_payload_name_exits_2_quoting_it() {
+    refused_payloads(&[
+        (
+            "name_upper.toml",
+            payloads_with(&[("name = \"camera\"", "name = \"Camera\"")]),
+            vec![
+                "payload 2 (\"Camera\"): name \"Camera\" is not allowed",
+                "a-z, 0-9 and _",
+            ],
+        ),
+        (
+            "name_dash.toml",
+            payloads_with(&[("name = \"battery\"", "name = \"battery-1\"")]),
+            vec!["payload 1 (\"battery-1\"): name \"battery-1\" is not allowed"],
+        ),
+        (
+            "name_empty.toml",
+            payloads_with(&[("name = \"camera\"", "name = \"\"")]),
+            vec!["payload 2 (\"\"): name \"\" is not allowed"],
+        ),
+        (
+            "name_escape.toml",
+            payloads_with(&[("name = \"camera\"", "name = \"cam\\u001b[31m\"")]),
+            vec![r#"name "cam\u{1b}[31m" is not allowed"#],
+        ),
+        (
+            "name_missing.toml",
+            payloads_with(&[("name = \"camera\"\n", "")]),
+            vec!["missing field `name`"],
+        ),
+    ]);
+}
+
+/// The modal document of `text` (written as `name`): its `dof` and undamped frequencies.
+fn modal_of(name: &str, text: &str) -> (Vec<String>, Vec<f64>) {
+    let path = payload_dir().join(name);
+    std::fs::write(&path, text).unwrap();
+    let out = roverdyn(&["modal", path.to_str().unwrap(), "--format", "json"]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{name}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.stderr.is_empty(), "{name}");
+    let doc: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let dof = doc["dof"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_str().unwrap().to_string())
+        .collect();
+    let omega = doc["undamped"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["omega"].as_f64().unwrap())
+        .collect();
+    (dof, omega)
+}
+
+#[test]
+fn a_payload_listed_before_its_carrier_is_the_same_model() {
+    // The battery rides on the camera, which the file lists after it; the same two tables in
+    // the other order are the same model, with the coordinates in file order.
+    let before = payloads_with(&[("on = \"platform\"", "on = \"camera\"")]);
+    let battery = before.find("# A 12 kg battery box").unwrap();
+    let camera = before.find("# A 2.5 kg camera head").unwrap();
+    let after = format!(
+        "{}{}\n{}",
+        &before[..battery],
+        &before[camera..],
+        &before[battery..camera]
+    );
+    let (dof_before, w_before) = modal_of("carried_before_carrier.toml", &before);
+    let (dof_after, w_after) = modal_of("carried_after_carrier.toml", &after);
+    let coordinates = |names: [&str; 2]| -> Vec<String> {
+        let mut dof: Vec<String> = ["y", "theta", "phi", "y_w", "theta_w", "phi_w"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        for n in names {
+            dof.extend(["y_", "theta_", "phi_"].iter().map(|c| format!("{c}{n}")));
+        }
+        dof
+    };
+    assert_eq!(dof_before, coordinates(["battery", "camera"]));
+    assert_eq!(dof_after, coordinates(["camera", "battery"]));
+    assert_eq!(w_before.len(), 12);
+    for (a, b) in w_before.iter().zip(&w_after) {
+        assert_relative_eq!(*a, *b, max_relative = 1e-10);
+    }
+}
+
+#[test]
+fn modal_json_of_the_payloads_example_names_their_coordinates() {
+    let out = roverdyn(&["modal", "examples/payloads.toml", "--format", "json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(
+        doc["dof"],
+        serde_json::json!([
+            "y",
+            "theta",
+            "phi",
+            "y_w",
+            "theta_w",
+            "phi_w",
+            "y_battery",
+            "theta_battery",
+            "phi_battery",
+            "y_camera",
+            "theta_camera",
+            "phi_camera"
+        ])
+    );
+    assert_eq!(doc["static_equilibrium"].as_array().unwrap().len(), 12);
+    let modes = doc["undamped"].as_array().unwrap();
+    assert_eq!(modes.len(), 12);
+    assert!(
+        modes
+            .iter()
+            .all(|m| m["shape"].as_array().unwrap().len() == 12)
+    );
+}
+
 #[test]
 fn simulate_tower_and_wheels_writes_every_coordinate_and_element() {
     let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("tower_wheels.csv");

@@ -1,8 +1,11 @@
 //! Fuzzing campaign of the `roverdyn` command, on the stable toolchain: generated and mutated
-//! model files, scenario files, profile CSVs and flags for every subcommand, run in-process by
-//! `roverdyn_cli::invoke`. Every input must give exit 0 or 2 (or 1 for a `check` that fails,
-//! with its report), never a panic; on 2 nothing on stdout and an `error:` line on stderr; on 0
-//! (and a check's 1) no NaN, infinity or null printed.
+//! model files (with generated `[[payload]]` trees too), scenario files, profile CSVs and flags
+//! for every subcommand, run in-process by `roverdyn_cli::invoke`. Every input must give exit 0
+//! or 2 (or 1 for a `check` that fails, with its report), never a panic; on 2 nothing on stdout
+//! and one `error:` line on stderr (after any warnings); on 0 (and a check's 1) no NaN,
+//! infinity or null printed; never a control character on stderr. A model whose generated
+//! payloads hold a fault no model may pass (a cycle of carriers, a reserved name, an
+//! asymmetric inertia, …) and that was not mutated must be refused with exit 2.
 //!
 //! Inputs are built from a *choice sequence* drawn by proptest (a vector of integers the
 //! builder consumes, 0 when it runs out), so that a failure shrinks to a short sequence, that
@@ -46,16 +49,23 @@ impl Choices<'_> {
 }
 
 /// One input: the arguments (after the program name) and the files they name, by file name
-/// inside the case's directory (`@` in an argument is replaced by that directory).
+/// inside the case's directory (`@` in an argument is replaced by that directory); `refuse`
+/// when the command's model holds a payload no model may pass (it must exit 2).
 #[derive(Debug, Clone, PartialEq)]
 struct Case {
     args: Vec<String>,
     files: Vec<(String, String)>,
+    refuse: bool,
 }
 
 impl Case {
     fn to_json(&self) -> Value {
-        json!({ "args": self.args, "files": self.files.iter().map(|(n, t)| json!([n, t])).collect::<Vec<_>>() })
+        let files: Vec<Value> = self.files.iter().map(|(n, t)| json!([n, t])).collect();
+        if self.refuse {
+            json!({ "args": self.args, "files": files, "refuse": true })
+        } else {
+            json!({ "args": self.args, "files": files })
+        }
     }
 
     fn from_json(v: &Value) -> Self {
@@ -73,17 +83,28 @@ impl Case {
                 .flatten()
                 .map(|p| (strings(&p[0]), strings(&p[1])))
                 .collect(),
+            refuse: v["refuse"].as_bool().unwrap_or(false),
         }
     }
 }
 
-const MODELS: [&str; 6] = [
+const MODELS: [&str; 8] = [
     "examples/paper.toml",
     "examples/tower.toml",
     "tests/data/overdamped.toml",
     "tests/data/symmetric.toml",
     "tests/data/eight_wheels.toml",
     "tests/data/tower_wheels.toml",
+    "examples/payloads.toml",
+    "tests/data/payload_chain.toml",
+];
+
+/// The committed models with a tower.
+const TOWER_MODELS: [&str; 4] = [
+    "examples/tower.toml",
+    "tests/data/tower_wheels.toml",
+    "examples/payloads.toml",
+    "tests/data/payload_tree.toml",
 ];
 
 /// Values a flag may take: ordinary ones most of the time, else the extremes that broke
@@ -108,8 +129,9 @@ const EXTREME: [&str; 15] = [
     "1\u{1b}[31m\u{7}",
 ];
 
-/// Text values a model or scenario key may be given instead of its own.
-const TOML_VALUES: [&str; 16] = [
+/// Text values a model or scenario key may be given instead of its own (the last ones aimed at
+/// a payload's keys: a carrier or name, a tensor, a point).
+const TOML_VALUES: [&str; 22] = [
     "0",
     "-1",
     "1e300",
@@ -126,10 +148,16 @@ const TOML_VALUES: [&str; 16] = [
     "-0.0",
     "true",
     "0.001",
+    "\"tower\"",
+    "\"platform\"",
+    "\"camera\"",
+    "\"w\"",
+    "[[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, 1.0]]",
+    "{ x = 0.0, y = 0.1, z = 0.0 }",
 ];
 
 /// Lines a mutation may insert.
-const LINES: [&str; 8] = [
+const LINES: [&str; 14] = [
     "zz = 1",
     "[[suspension]]",
     "[tower]",
@@ -138,6 +166,12 @@ const LINES: [&str; 8] = [
     "x = 0.1",
     "unsprung_mass = 20",
     "[body",
+    "[[payload]]",
+    "[[payload.mount]]",
+    "on = \"tower\"",
+    "name = \"camera\"",
+    "inertia = [[0.1, 0.0, 0.0], [0.0, 0.1, 0.0], [0.0, 0.0, 0.1]]",
+    "on = \"mast\"",
 ];
 
 /// Applies up to three mutations to a TOML (or CSV) text.
@@ -223,15 +257,36 @@ fn step(c: &mut Choices<'_>) -> String {
     )
 }
 
-/// The model file of a case (a committed one, mutated or not); with `tower`, one with a tower
-/// nine times in ten.
-fn model(c: &mut Choices<'_>, files: &mut Vec<(String, String)>, tower: bool) -> String {
+/// The model file of a case: a committed one, `percent` times in 100 with generated payloads
+/// ([`payloads`]), mutated or not; with `tower`, one with a tower nine times in ten. `refuse`
+/// is set when the file is certain to be refused (a payload fault, unmutated).
+fn model(
+    c: &mut Choices<'_>,
+    files: &mut Vec<(String, String)>,
+    refuse: &mut bool,
+    tower: bool,
+    percent: usize,
+) -> String {
     let base = if tower && c.chance(90) {
-        c.pick(&["examples/tower.toml", "tests/data/tower_wheels.toml"])
+        c.pick(&TOWER_MODELS)
     } else {
         c.pick(&MODELS)
     };
-    files.push(("model.toml".into(), committed(base, 40, c)));
+    let mut text = std::fs::read_to_string(root().join(base))
+        .unwrap_or_else(|e| panic!("the committed {base}: {e}"));
+    // Not at a run-out choice (0): the inputs of a short sequence stay the committed files.
+    let mut invalid = false;
+    if !c.chance(100 - percent) {
+        let (tables, bad) = payloads(c, &text);
+        text.push_str(&tables);
+        invalid = bad;
+    }
+    if c.chance(40) {
+        text = mutate(&text, c);
+    } else {
+        *refuse |= invalid;
+    }
+    files.push(("model.toml".into(), text));
     "@/model.toml".into()
 }
 
@@ -244,6 +299,303 @@ fn committed(path: &str, percent: usize, c: &mut Choices<'_>) -> String {
     } else {
         text
     }
+}
+
+/// Names a generated payload may take instead of its own (TOML string contents): reserved,
+/// malformed, or quoting a control character.
+const BAD_NAMES: [&str; 8] = [
+    "platform",
+    "tower",
+    "w",
+    "Cam",
+    "a-b",
+    "",
+    "x y",
+    "cam\\u001b[31m",
+];
+
+/// The `[[payload]]` names of a model file's text, in file order.
+fn payload_names(text: &str) -> Vec<String> {
+    let mut names = Vec::new();
+    let mut in_payload = false;
+    for line in text.lines().map(str::trim) {
+        if line.starts_with('[') {
+            in_payload = line == "[[payload]]";
+        } else if let Some(rest) = line.strip_prefix("name = \"").filter(|_| in_payload) {
+            names.push(rest.split('"').next().unwrap_or_default().to_string());
+            in_payload = false;
+        }
+    }
+    names
+}
+
+/// One to three `[[payload]]` tables for a model file whose text is `base`: random carriers
+/// (the platform, the tower, another payload — earlier or later in the file, so that carriers
+/// may also form a cycle — or a body that is not there), names, inertias, points and mounts;
+/// each payload with one fault in four (a bad or repeated name, mass, inertia, point, too few
+/// or collinear mounts, a mount name used twice, a bad mount value, a missing or unknown key).
+/// A run-out choice sequence gives one valid payload on the platform. Returns the tables and
+/// whether the model must be refused (a fault no model may pass).
+fn payloads(c: &mut Choices<'_>, base: &str) -> (String, bool) {
+    let tower = base.lines().any(|l| l.trim() == "[tower]");
+    let existing = payload_names(base);
+    let count = 1 + c.below(3);
+    let words = ["cam", "box", "mast", "head", "lidar_2"];
+    let mut names: Vec<String> = (0..count)
+        .map(|i| format!("{}{i}", c.pick(&words)))
+        .collect();
+    let mut invalid = false;
+    // Which payload has which fault: a choice per payload (0, a run-out choice, is none).
+    let faults: Vec<usize> = (0..count)
+        .map(|_| if c.chance(75) { 0 } else { 1 + c.below(10) })
+        .collect();
+    for (i, &fault) in faults.iter().enumerate() {
+        if fault == 1 {
+            // A bad name, or one another payload has.
+            let k = c.below(BAD_NAMES.len() + 2);
+            names[i] = match k {
+                k if k < BAD_NAMES.len() => BAD_NAMES[k].to_string(),
+                k if k == BAD_NAMES.len() && i > 0 => names[c.below(i)].clone(),
+                _ => existing
+                    .first()
+                    .cloned()
+                    .unwrap_or_else(|| "platform".into()),
+            };
+            invalid = true;
+        }
+    }
+    // Carriers (None: the default, the platform): another payload one time in four (so that
+    // carriers may form a cycle), the payload itself one in twenty.
+    let carriers: Vec<Option<String>> = (0..count)
+        .map(|i| match c.below(20) {
+            0..=5 => None,
+            6 | 7 => Some("platform".to_string()),
+            8..=10 => Some(if tower { "tower" } else { "platform" }.to_string()),
+            11..=15 if count > 1 => Some(names[(i + 1 + c.below(count - 1)) % count].clone()),
+            11..=15 => None,
+            16 => Some(names[i].clone()),
+            17 => Some(
+                existing
+                    .get(c.below(existing.len().max(1)))
+                    .cloned()
+                    .unwrap_or_else(|| "tower".into()),
+            ),
+            _ => Some(
+                c.pick(&["nowhere", "tower", "", "Platform", "w"])
+                    .to_string(),
+            ),
+        })
+        .collect();
+    let known = |on: &str| {
+        on == "platform"
+            || (on == "tower" && tower)
+            || names.iter().any(|n| n == on)
+            || existing.iter().any(|n| n == on)
+    };
+    for on in carriers.iter().flatten() {
+        invalid |= !known(on);
+    }
+    // A cycle among the generated payloads (the file's own form a tree).
+    for start in 0..count {
+        let mut at = start;
+        for _ in 0..count {
+            let Some(next) = carriers[at]
+                .as_ref()
+                .and_then(|on| names.iter().position(|n| n == on))
+            else {
+                break;
+            };
+            at = next;
+            if at == start {
+                invalid = true;
+                break;
+            }
+        }
+    }
+    let mut text = String::new();
+    // The first mount label of each payload so far.
+    let mut first_labels: Vec<String> = Vec::new();
+    for (i, &fault) in faults.iter().enumerate() {
+        let name = &names[i];
+        text.push_str(&format!("\n[[payload]]\nname = \"{name}\"\n"));
+        if let Some(on) = &carriers[i] {
+            text.push_str(&format!("on = \"{on}\"\n"));
+        }
+        let mass = if fault == 2 {
+            let (value, bad) = [
+                ("0.0", true),
+                ("-1.0", true),
+                ("nan", true),
+                ("inf", true),
+                ("1e300", false),
+                ("1e-300", false),
+            ][c.below(6)];
+            invalid |= bad;
+            value
+        } else {
+            c.pick(&["2.5", "12.0", "0.8"])
+        };
+        let [jx, jy, jz] = [
+            ["0.01", "0.02", "0.015"],
+            ["0.3", "0.5", "0.4"],
+            ["0.0881", "0.1525", "0.1156"],
+        ][c.below(3)];
+        let xz = c.pick(&["0.0", "0.001", "-0.002"]);
+        let tensor = |d: [&str; 3], upper: &str, lower: &str| {
+            format!(
+                "[[{}, 0.0, {upper}], [0.0, {}, 0.0], [{lower}, 0.0, {}]]",
+                d[0], d[1], d[2]
+            )
+        };
+        let inertia = if fault == 3 {
+            let (value, bad) = match c.below(10) {
+                0 => (tensor([jx, jy, jz], "0.002", "0.001"), true),
+                1 => (tensor([jx, jy, jz], "1.0", "1.0"), true),
+                2 => (tensor(["-0.3", jy, jz], xz, xz), true),
+                3 => (tensor([jx, "nan", jz], xz, xz), true),
+                4 => (tensor(["0.0", "0.0", "0.0"], "0.0", "0.0"), true),
+                5 => (tensor([jx, jy, "0.0"], "0.0", "0.0"), true),
+                6 => ("[[1.0, 0.0], [0.0, 1.0]]".to_string(), true),
+                7 => (tensor([jx, jy, jz], "0.0", "-0.0"), false),
+                8 => (tensor(["1e300", "1e300", "1e300"], xz, xz), false),
+                _ => (tensor(["1e-300", "1e-300", "1e-300"], "0.0", "0.0"), false),
+            };
+            invalid |= bad;
+            value
+        } else {
+            tensor([jx, jy, jz], xz, xz)
+        };
+        let (bx, by, bz, g) = [
+            (0.2, 0.1, 0.0, "{ x = 0.2, y = 0.2, z = 0.0 }"),
+            (-0.3, 0.15, 0.1, "{ x = -0.28, y = 0.3, z = 0.12 }"),
+            (0.0, 0.62, 0.0, "{ x = 0.02, y = 0.7, z = 0.0 }"),
+        ][c.below(3)];
+        let mut base = format!("{{ x = {bx:?}, y = {by:?}, z = {bz:?} }}");
+        let mut centre = g.to_string();
+        if fault == 4 {
+            let (value, bad) = [
+                ("{ x = nan, y = 0.1, z = 0.0 }", true),
+                ("{ x = 0.1, z = 0.0 }", true),
+                ("{ x = 0.1, y = 0.1, z = 0.0, w = 1.0 }", true),
+                ("\"here\"", true),
+                ("{ x = 0.1, y = 1e300, z = 0.0 }", false),
+            ][c.below(5)];
+            invalid |= bad;
+            if c.chance(50) {
+                base = value.to_string();
+            } else {
+                centre = value.to_string();
+            }
+        }
+        // A missing, mistyped, repeated or unknown key, or the mass.
+        text.push_str(match (fault == 9).then(|| c.below(4)) {
+            Some(0) => "",
+            Some(1) => "mass = \"heavy\"\n",
+            Some(2) => "mass = 1.0\nmass = 2.0\n",
+            Some(_) => "zz = 1.0\n",
+            None => "",
+        });
+        if fault == 9 {
+            invalid = true;
+        } else {
+            text.push_str(&format!("mass = {mass}\n"));
+        }
+        text.push_str(&format!(
+            "inertia = {inertia}\nbase = {base}\ncentre_of_mass = {centre}\n"
+        ));
+        // Mounts: three or four around the base point, unnamed or named after the payload.
+        let mut count = 3 + c.below(2);
+        if fault == 5 {
+            count = c.below(3);
+            invalid = true;
+        }
+        let mut layout: Vec<(f64, f64)> = [
+            [(0.1, 0.1), (0.1, -0.1), (-0.1, 0.0), (-0.1, 0.1)],
+            [(0.05, 0.05), (0.05, -0.05), (-0.05, 0.0), (-0.05, 0.05)],
+            [(0.3, 0.2), (0.3, -0.2), (-0.3, 0.0), (-0.3, 0.2)],
+        ][c.below(3)]
+        .to_vec();
+        if fault == 6 {
+            let k = c.below(4);
+            invalid |= k < 3;
+            layout = (0..4)
+                .map(|j| {
+                    let s = f64::from(j) * 0.1 - 0.1;
+                    match k {
+                        0 => (s, 0.0),          // along x: roll free
+                        1 => (0.0, s),          // along z: pitch free
+                        2 => (0.05, 0.05),      // one point
+                        _ => (s, 1e-3 * s * s), // nearly collinear, but not
+                    }
+                })
+                .collect();
+        }
+        let named = c.chance(50);
+        let mut labels: Vec<Option<String>> = (0..count)
+            .map(|j| named.then(|| format!("{name}_m{}", j + 1)))
+            .collect();
+        if fault == 7 && count > 0 {
+            // A mount label another element has: suspension 1's, a tower mount's, the payload's
+            // own first mount's, a position its other (unnamed) mounts take (and suspension
+            // 2's label), an earlier payload's first mount's.
+            let own_first = labels[0]
+                .clone()
+                .unwrap_or_else(|| format!("{name}_mount1"));
+            match c.below(5) {
+                1 if tower => labels[count - 1] = Some("w1".into()),
+                2 if count > 1 => labels[count - 1] = Some(own_first),
+                3 => {
+                    labels.iter_mut().for_each(|l| *l = None);
+                    labels[0] = Some("2".into());
+                }
+                4 if !first_labels.is_empty() => {
+                    labels[count - 1] = Some(first_labels[c.below(first_labels.len())].clone());
+                }
+                _ => labels[count - 1] = Some("1".into()),
+            }
+            invalid = true;
+        }
+        if count > 0 {
+            first_labels.push(
+                labels[0]
+                    .clone()
+                    .unwrap_or_else(|| format!("{name}_mount1")),
+            );
+        }
+        let stiffness = if fault == 8 {
+            let (value, bad) = [
+                ("0.0", true),
+                ("-1.0", true),
+                ("nan", true),
+                ("1e300", false),
+                ("1e-300", false),
+            ][c.below(5)];
+            invalid |= bad;
+            value
+        } else {
+            c.pick(&["2.0e4", "5.0e3", "1.5e5"])
+        };
+        let damping = if fault == 10 {
+            let (value, bad) = [("-1.0", true), ("nan", true), ("1e300", false)][c.below(3)];
+            invalid |= bad;
+            value
+        } else {
+            c.pick(&["20.0", "0.0", "60.0"])
+        };
+        for j in 0..count {
+            let (dx, dz) = layout[j % layout.len()];
+            text.push_str("\n[[payload.mount]]\n");
+            if let Some(label) = &labels[j] {
+                text.push_str(&format!("name = \"{label}\"\n"));
+            }
+            text.push_str(&format!(
+                "x = {:?}\nz = {:?}\nstiffness = {stiffness}\ndamping = {damping}\n",
+                bx + dx,
+                bz + dz
+            ));
+        }
+    }
+    (text, invalid)
 }
 
 /// A limits file for `tune` and `report`: modal limits and a ride grid of two speeds (so that an
@@ -260,6 +612,7 @@ fn limits(c: &mut Choices<'_>) -> String {
 
 fn build(c: &mut Choices<'_>) -> Case {
     let mut files = Vec::new();
+    let mut refuse = false;
     let mut args: Vec<String> = Vec::new();
     let push = |args: &mut Vec<String>, flag: &str, value: String| {
         args.push(flag.into());
@@ -277,7 +630,7 @@ fn build(c: &mut Choices<'_>) -> Case {
         16 => {
             args.push("report".into());
             let tower = c.chance(50);
-            args.push(model(c, &mut files, tower));
+            args.push(model(c, &mut files, &mut refuse, tower, 10));
             if c.chance(50) {
                 files.push(("limits.toml".into(), limits(c)));
                 push(&mut args, "--limits", "@/limits.toml".into());
@@ -294,7 +647,7 @@ fn build(c: &mut Choices<'_>) -> Case {
         15 => {
             args.push("tune".into());
             let tower = c.chance(50);
-            args.push(model(c, &mut files, tower));
+            args.push(model(c, &mut files, &mut refuse, tower, 0));
             files.push(("limits.toml".into(), limits(c)));
             push(&mut args, "--limits", "@/limits.toml".into());
             files.push(("free.toml".into(), committed("examples/free.toml", 60, c)));
@@ -306,7 +659,7 @@ fn build(c: &mut Choices<'_>) -> Case {
         14 => {
             args.push("export".into());
             let tower = c.chance(50);
-            args.push(model(c, &mut files, tower));
+            args.push(model(c, &mut files, &mut refuse, tower, 25));
             for _ in 0..c.below(4) {
                 match c.below(5) {
                     0 => push(
@@ -318,7 +671,8 @@ fn build(c: &mut Choices<'_>) -> Case {
                     1 => push(
                         &mut args,
                         "--body",
-                        c.pick(&["platform", "tower", "wheel"]).into(),
+                        c.pick(&["platform", "tower", "wheel", "camera", "cam0", "mast"])
+                            .into(),
                     ),
                     2 => push(&mut args, "--azimuth", number(c)),
                     3 => push(&mut args, "--elevation", number(c)),
@@ -332,7 +686,7 @@ fn build(c: &mut Choices<'_>) -> Case {
         13 => {
             args.push("sweep".into());
             let tower = c.chance(50);
-            args.push(model(c, &mut files, tower));
+            args.push(model(c, &mut files, &mut refuse, tower, 25));
             // At most 3 axes of at most 9 values: a few hundred variants per input.
             for _ in 0..=c.below(3) {
                 let key = c.pick(&[
@@ -346,6 +700,10 @@ fn build(c: &mut Choices<'_>) -> Case {
                     "suspension.*.tire_stiffness",
                     "nope.key",
                     "suspension.*",
+                    "payload.*.mass",
+                    "payload.*.mount.*.stiffness",
+                    "payload.camera.inertia.xz",
+                    "payload.*.base.y",
                 ]);
                 let range = either(
                     c,
@@ -411,7 +769,7 @@ fn build(c: &mut Choices<'_>) -> Case {
         12 => {
             args.push("sensitivity".into());
             let tower = c.chance(50);
-            args.push(model(c, &mut files, tower));
+            args.push(model(c, &mut files, &mut refuse, tower, 25));
             if c.chance(50) {
                 push(
                     &mut args,
@@ -423,7 +781,7 @@ fn build(c: &mut Choices<'_>) -> Case {
         11 => {
             args.push("check".into());
             let tower = c.chance(50);
-            args.push(model(c, &mut files, tower));
+            args.push(model(c, &mut files, &mut refuse, tower, 10));
             if c.chance(70) {
                 let text = committed("examples/limits.toml", 60, c);
                 files.push(("limits.toml".into(), text));
@@ -440,7 +798,7 @@ fn build(c: &mut Choices<'_>) -> Case {
         10 => {
             args.push("comfort".into());
             let tower = c.chance(50);
-            args.push(model(c, &mut files, tower));
+            args.push(model(c, &mut files, &mut refuse, tower, 25));
             if c.chance(90) {
                 push(
                     &mut args,
@@ -463,7 +821,8 @@ fn build(c: &mut Choices<'_>) -> Case {
                     2 => push(
                         &mut args,
                         "--body",
-                        c.pick(&["platform", "tower", "wheel"]).into(),
+                        c.pick(&["platform", "tower", "wheel", "camera", "cam0", "mast"])
+                            .into(),
                     ),
                     3 => push(
                         &mut args,
@@ -477,7 +836,7 @@ fn build(c: &mut Choices<'_>) -> Case {
         0..=2 => {
             args.push("modal".into());
             let tower = c.chance(50);
-            args.push(model(c, &mut files, tower));
+            args.push(model(c, &mut files, &mut refuse, tower, 25));
             let mut used = [false; 4];
             for _ in 0..c.below(4) {
                 let which = if tower { c.below(4) } else { 3 };
@@ -504,11 +863,11 @@ fn build(c: &mut Choices<'_>) -> Case {
                     .replace("paper.toml", "model.toml")
                     .replace("resonance.csv", "scenario.csv");
                 files.push(("scenario.toml".into(), mutate(&text, c)));
-                model(c, &mut files, false);
+                model(c, &mut files, &mut false, false, 25);
                 push(&mut args, "--scenario", "@/scenario.toml".into());
             } else {
                 let tower = c.chance(30);
-                args.push(model(c, &mut files, tower));
+                args.push(model(c, &mut files, &mut refuse, tower, 25));
             }
             push(&mut args, "--duration", duration(c));
             if c.chance(70) {
@@ -528,7 +887,8 @@ fn build(c: &mut Choices<'_>) -> Case {
                     push(
                         &mut args,
                         "--body",
-                        c.pick(&["platform", "tower", "x"]).into(),
+                        c.pick(&["platform", "tower", "x", "battery", "head"])
+                            .into(),
                     );
                 }
             }
@@ -603,6 +963,8 @@ fn build(c: &mut Choices<'_>) -> Case {
                             "y=nan",
                             "y",
                             "theta_w=0.1",
+                            "y_camera=0.01",
+                            "phi_cam0=0.02",
                         ])
                         .into(),
                     ),
@@ -644,7 +1006,7 @@ fn build(c: &mut Choices<'_>) -> Case {
         }
         7 | 8 => {
             args.push("frf".into());
-            args.push(model(c, &mut files, false));
+            args.push(model(c, &mut files, &mut refuse, false, 25));
             for _ in 0..c.below(5) {
                 match c.below(6) {
                     0 => push(&mut args, "--from", number(c)),
@@ -671,7 +1033,7 @@ fn build(c: &mut Choices<'_>) -> Case {
         }
         _ => {
             args.push("map".into());
-            args.push(model(c, &mut files, true));
+            args.push(model(c, &mut files, &mut refuse, true, 25));
             let (good, bad) = (
                 ["0:180:30", "0:10:5", "0:0:1", "-90:90:45", "0:60:20"],
                 [
@@ -697,7 +1059,11 @@ fn build(c: &mut Choices<'_>) -> Case {
             }
         }
     }
-    Case { args, files }
+    Case {
+        args,
+        files,
+        refuse,
+    }
 }
 
 /// Outcomes of the campaign by subcommand (modal, simulate, frf, map, comfort, check,
@@ -718,7 +1084,24 @@ static COUNTS: [[AtomicUsize; 2]; 12] = [
     [AtomicUsize::new(0), AtomicUsize::new(0)],
 ];
 
+/// Cases whose model has payloads: run (exit 0 or 1), refused, and refused as they had to be.
+static PAYLOAD_COUNTS: [AtomicUsize; 3] = [
+    AtomicUsize::new(0),
+    AtomicUsize::new(0),
+    AtomicUsize::new(0),
+];
+
 fn count(case: &Case, code: u8) {
+    let payloads = case
+        .files
+        .iter()
+        .any(|(n, t)| n == "model.toml" && t.contains("[[payload]]"));
+    if payloads {
+        PAYLOAD_COUNTS[usize::from(code == 2)].fetch_add(1, Ordering::Relaxed);
+        if case.refuse && code == 2 {
+            PAYLOAD_COUNTS[2].fetch_add(1, Ordering::Relaxed);
+        }
+    }
     let command = [
         "modal",
         "simulate",
@@ -775,6 +1158,12 @@ fn check(case: &Case, dir: &Path) -> Result<(), String> {
         format!("panicked: {message}")
     })?;
     count(case, outcome.code);
+    if case.refuse && outcome.code != 2 {
+        return Err(format!(
+            "a model with an invalid payload was not refused: exit {}",
+            outcome.code
+        ));
+    }
     if let Some(ch) = outcome
         .stderr
         .chars()
@@ -830,13 +1219,18 @@ fn check(case: &Case, dir: &Path) -> Result<(), String> {
             if !outcome.stdout.is_empty() {
                 return Err("exit 2 with output on stdout".into());
             }
-            if !outcome
+            // One `error:` line after any warnings (clap's whole help is the exception: a
+            // missing subcommand).
+            let lines: Vec<&str> = outcome
                 .stderr
                 .lines()
-                .any(|l| l.starts_with("error:") || l.starts_with("Usage:"))
-            {
+                .filter(|l| !l.starts_with("warning: "))
+                .collect();
+            let help = outcome.stderr.lines().any(|l| l.starts_with("Usage:"));
+            let one_error = lines.len() == 1 && lines[0].starts_with("error: ");
+            if !(help || one_error) {
                 return Err(format!(
-                    "exit 2 without an error line: {:?}",
+                    "exit 2 without exactly one error line: {:?}",
                     outcome.stderr
                 ));
             }
@@ -895,7 +1289,8 @@ fn generated_inputs_keep_the_contract() {
     let mut runner =
         TestRunner::new_with_rng(config, TestRng::from_seed(RngAlgorithm::ChaCha, &bytes));
     let dir = std::env::temp_dir().join(format!("roverdyn-fuzz-{}-{seed}", std::process::id()));
-    let result = runner.run(&proptest::collection::vec(any::<u32>(), 0..48), |choices| {
+    // Up to 64 choices: a model with payloads takes about ten per payload.
+    let result = runner.run(&proptest::collection::vec(any::<u32>(), 0..64), |choices| {
         let case = build(&mut Choices {
             values: &choices,
             next: 0,
@@ -918,6 +1313,8 @@ fn generated_inputs_keep_the_contract() {
             let _ = std::fs::write(corpus().join(&name), format!("{case}\n"));
             eprintln!("saved tests/fuzz-corpus/{name}");
         }
+        // The panic hook above is silent: say why here.
+        eprintln!("{message}");
         panic!("{message}");
     }
     let summary: Vec<String> = [
@@ -942,8 +1339,12 @@ fn generated_inputs_keep_the_contract() {
         format!("{name} {} ok / {} refused", load(ok), load(err))
     })
     .collect();
+    let payloads = |i: usize| PAYLOAD_COUNTS[i].load(Ordering::Relaxed);
     eprintln!(
-        "fuzz: {cases} inputs from seed {seed}, no failure ({})",
-        summary.join(", ")
+        "fuzz: {cases} inputs from seed {seed}, no failure ({}; models with payloads {} ok / {} refused, {} of them with a fault that must be refused)",
+        summary.join(", "),
+        payloads(0),
+        payloads(1),
+        payloads(2)
     );
 }

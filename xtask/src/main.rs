@@ -12,6 +12,7 @@ mod comfort;
 mod design;
 mod figures;
 mod multibody;
+mod payloads;
 mod roads;
 mod screenshot;
 mod validate;

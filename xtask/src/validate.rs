@@ -257,6 +257,7 @@ fn validate(root: &Path) -> Result<bool, roverdyn::Error> {
             ok = false;
         }
     }
+    ok &= crate::payloads::run(root)?;
     if ok {
         println!("\nvalidate: all checks passed");
     }
