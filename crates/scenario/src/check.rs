@@ -361,12 +361,17 @@ pub fn check(platform: &Platform, limits: &Limits) -> Result<Vec<CheckResult>, S
             limit: limits.min_separation,
             pass: gap >= limits.min_separation,
             detail: format!(
-                "omega_{j} = {:.4} and omega_{} = {:.4} rad/s{}: beat period 2 pi/gap = {:.3} s",
+                "omega_{j} = {:.4} and omega_{} = {:.4} rad/s{}: beat period 2 pi/gap = {}",
                 p.omega[j - 1],
                 j + 1,
                 p.omega[j],
                 at(p),
-                std::f64::consts::TAU / delta
+                // Equal frequencies (a repeated mode) have no finite beat period.
+                if delta > 0.0 {
+                    format!("{:.3} s", std::f64::consts::TAU / delta)
+                } else {
+                    "unbounded (equal frequencies)".to_string()
+                }
             ),
         });
     }
