@@ -2322,6 +2322,11 @@ fn check_exit_codes_and_values() {
             "[ride]\nmax_weighted_rms = \"high\"\n",
             "ride.max_weighted_rms: invalid type",
         ),
+        // The limits file's key, not a flag the command does not have.
+        (
+            "[ride]\nclass = \"Z\"\n",
+            "bad-limits.toml: ride.class: `class` must be one of A, B, C",
+        ),
     ] {
         let bad = dir.join("bad-limits.toml");
         std::fs::write(&bad, body).unwrap();

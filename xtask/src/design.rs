@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use roverdyn_scenario::{FreeFile, Limits, LoadedModel, check, tune};
+use roverdyn_scenario::{FreeFile, LimitsFile, LoadedModel, check, tune};
 use roverdyn_suite::design::sensitivity_deviation;
 
 fn line(ok: &mut bool, what: &str, value: f64, bound: f64) {
@@ -31,11 +31,11 @@ pub fn run(root: &Path) -> Result<bool, roverdyn_scenario::ScenarioError> {
         );
     }
     let text = LoadedModel::read(&root.join("examples/paper.toml"))?;
-    let limits = Limits::from_toml_file(&root.join("examples/damping.toml"))?;
+    let limits = LimitsFile::from_toml_file(&root.join("examples/damping.toml"))?;
     let free = FreeFile::from_toml_file(&root.join("examples/free.toml"))?;
     let tuned = tune(&text, &limits, &free)?;
-    let after = check(&tuned.model.platform()?, &limits)?;
-    let failing = after.iter().filter(|r| !r.pass).count();
+    let after = check(&tuned.platform, &limits)?;
+    let failing = after.failed();
     line(
         &mut ok,
         "tune examples/paper.toml (dampers, examples/damping.toml): checks failing after",
@@ -43,6 +43,7 @@ pub fn run(root: &Path) -> Result<bool, roverdyn_scenario::ScenarioError> {
         0.0,
     );
     let zeta = after
+        .results
         .iter()
         .find(|r| r.name == "damping")
         .map_or(f64::NAN, |r| r.value);

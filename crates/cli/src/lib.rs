@@ -504,10 +504,12 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
 /// The limits file, or the defaults without one.
 pub(crate) fn load_limits(
     path: Option<&std::path::Path>,
-) -> Result<roverdyn_scenario::Limits, String> {
+) -> Result<roverdyn::design::Limits, String> {
     match path {
-        Some(path) => roverdyn_scenario::Limits::from_toml_file(path).map_err(|e| e.to_string()),
-        None => Ok(roverdyn_scenario::Limits::default()),
+        Some(path) => {
+            roverdyn_scenario::LimitsFile::from_toml_file(path).map_err(|e| e.to_string())
+        }
+        None => Ok(roverdyn::design::Limits::default()),
     }
 }
 
@@ -537,23 +539,12 @@ fn check(
     let limits = load_limits(limits)?;
     let platform =
         roverdyn_scenario::load_platform(model, None, None).map_err(|e| e.to_string())?;
-    let results = roverdyn_scenario::check(&platform, &limits)
+    let report = roverdyn_scenario::check(&platform, &limits)
         .map_err(|e| format!("{}: {e}", model.display()))?;
-    if let Some(r) = results
-        .iter()
-        .find(|r| !(r.value.is_finite() && r.limit.is_finite()))
-    {
-        return Err(format!(
-            "{}: check `{}` gave a non-finite value ({}); the model is too ill-conditioned",
-            model.display(),
-            r.name,
-            r.value
-        ));
-    }
-    let code = u8::from(!results.iter().all(|r| r.pass));
+    let code = u8::from(!report.passed());
     let out = match format {
-        Format::Text => roverdyn_scenario::check_text(model, &results),
-        Format::Json => roverdyn_scenario::check_json(&results),
+        Format::Text => roverdyn_scenario::check_text(model, &report),
+        Format::Json => roverdyn_scenario::check_json(&report),
     };
     Ok((out, code))
 }
@@ -571,7 +562,7 @@ fn tune(
     let text = roverdyn_scenario::LoadedModel::read(model).map_err(|e| e.to_string())?;
     let tuned = roverdyn_scenario::tune(&text, &limits, &free)
         .map_err(|e| format!("{}: {e}", model.display()))?;
-    let mut report = tuned.text(model);
+    let mut report = roverdyn_scenario::tune_text(model, &tuned);
     if !tuned.passes() {
         return Ok((report, 1));
     }
@@ -579,7 +570,7 @@ fn tune(
     let body = format!(
         "# Tuned by `roverdyn tune` from {} (comments of the original are not kept).\n{}",
         model.display(),
-        tuned.model.to_toml().map_err(|e| e.to_string())?
+        tuned.platform.to_toml_string()
     );
     files.add(output, body.into_bytes(), "tuned model");
     files.commit()?;

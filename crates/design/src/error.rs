@@ -59,4 +59,32 @@ pub enum DesignError {
         /// Why.
         message: String,
     },
+    /// A design limit out of its range; `key` names it as a limits file does
+    /// (`ride.speed`, `band 2`, `tower_envelope.step_deg`).
+    #[error("{key}: {reason}")]
+    Limit {
+        /// The limit's key path.
+        key: String,
+        /// What is wrong with it, with the numbers.
+        reason: String,
+    },
+    /// A check whose value is not finite: the model is too ill-conditioned to judge.
+    #[error("check `{check}` gave a non-finite value ({value}); the model is too ill-conditioned")]
+    NotFiniteCheck {
+        /// The check's name.
+        check: String,
+        /// Its value.
+        value: f64,
+    },
+    /// The search of a tune failed.
+    #[error("tune: {0}")]
+    Search(String),
+    /// A free group of a tune is not usable; `group` counts from 1.
+    #[error("free {group}: {reason}")]
+    Free {
+        /// Which group (1-based).
+        group: usize,
+        /// What is wrong with it.
+        reason: String,
+    },
 }

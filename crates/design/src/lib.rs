@@ -10,7 +10,12 @@
 //!   central differences through `Platform::with` elsewhere);
 //! - [`map`]: analyses I and II over a grid of the tower's azimuth and elevation;
 //! - [`comfort`]: the ride on an ISO 8608 random road at a point of any rigid body, ISO 2631-1
-//!   weighted, with the suspensions' lift ratios.
+//!   weighted, with the suspensions' lift ratios;
+//! - [`check`]: design [`Limits`] (frequency separation, damping, bands, the ride over a speed
+//!   grid, static sag and tilt) with a verdict ([`CheckReport::passed`]);
+//! - [`tune`]: free parameter groups changed, least, until `check` passes (Nelder–Mead);
+//! - [`state_space`]: A, B, C, D with named states, road inputs and the accelerations of a
+//!   point as outputs.
 //!
 //! Units are SI (angles of a map in degrees, as the model file writes them); frame and signs
 //! as docs/conventions.md.
@@ -26,14 +31,23 @@
 //! ```
 #![deny(missing_docs)]
 
+mod check;
 mod comfort;
 mod error;
 mod map;
+mod parallel;
 mod sensitivity;
+mod state_space;
+mod tune;
 
+pub use check::{
+    Band, CheckReport, CheckResult, Envelope, Limits, Relation, RideLimits, StaticLimits, check,
+};
 pub use comfort::{Comfort, ComfortRequest, body_frame, comfort, default_body};
 pub use error::DesignError;
-pub use map::{Point, analyse, damping_ratios, frequencies, map, ratios_of};
+pub use map::{MAX_POINTS, Point, analyse, damping_ratios, frequencies, map, ratios_of};
 pub use sensitivity::{
     Sensitivity, closed_form_derivatives, derivatives, matrix_derivatives, sensitivity,
 };
+pub use state_space::{StateSpace, state_space};
+pub use tune::{FreeGroup, Tuned, TunedGroup, tune};

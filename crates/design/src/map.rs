@@ -7,6 +7,9 @@ use roverdyn_modal::{ModalAnalysis, ModalOptions, Route, Spectrum};
 
 use crate::DesignError;
 
+/// Most grid points a map computes (a guard against a step that is a typo).
+pub const MAX_POINTS: usize = 1_000_000;
+
 /// The modes at one point of a map.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Point {
@@ -127,28 +130,13 @@ pub fn map(
     system: &LinearSystem,
     angles: &[(f64, f64)],
 ) -> Result<Vec<Point>, DesignError> {
-    let threads = std::thread::available_parallelism().map_or(1, usize::from);
-    let chunk = angles.len().div_ceil(threads).max(1);
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = angles
-            .chunks(chunk)
-            .map(|part| {
-                scope.spawn(move || {
-                    part.iter()
-                        .map(|&(az, el)| analyse(turning, system, az, el))
-                        .collect::<Result<Vec<_>, _>>()
-                })
-            })
-            .collect();
-        let mut points = Vec::with_capacity(angles.len());
-        for h in handles {
-            let part = h.join().map_err(|_| DesignError::GridPoint {
-                azimuth: f64::NAN,
-                elevation: f64::NAN,
-                message: "a map thread failed".into(),
-            })?;
-            points.extend(part?);
-        }
-        Ok(points)
-    })
+    crate::parallel::map_in_order(
+        angles,
+        |&(az, el)| analyse(turning, system, az, el),
+        || DesignError::GridPoint {
+            azimuth: f64::NAN,
+            elevation: f64::NAN,
+            message: "a map thread failed".into(),
+        },
+    )
 }

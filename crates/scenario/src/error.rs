@@ -189,6 +189,9 @@ pub enum ScenarioError {
     /// The slew's parameters are invalid.
     #[error("--slew: {0}")]
     Slew(roverdyn::excitation::ExcitationError),
+    /// A design algorithm failed (its message names the parameter, the limit or the point).
+    #[error(transparent)]
+    Design(#[from] roverdyn::design::DesignError),
     /// An analysis or response of the scenario failed.
     #[error(transparent)]
     Response(#[from] roverdyn::response::ResponseError),
@@ -228,4 +231,18 @@ pub enum ScenarioError {
         /// What is wrong, with the numbers.
         message: String,
     },
+}
+
+/// A design algorithm's error as the scenario reports it: the model's own, a failing
+/// analysis as "the model: …", the rest as the design crate words it.
+pub(crate) fn design_error(e: roverdyn::design::DesignError) -> ScenarioError {
+    use roverdyn::design::DesignError;
+    match e {
+        DesignError::Model(e) => ScenarioError::Model(e),
+        DesignError::Equations(message) | DesignError::Analysis(message) => ScenarioError::Range {
+            place: "the model".into(),
+            message,
+        },
+        other => ScenarioError::Design(other),
+    }
 }

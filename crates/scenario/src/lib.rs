@@ -63,9 +63,7 @@ mod sensitivity;
 pub mod sweep;
 mod tune;
 
-pub use check::{
-    Band, CheckResult, Envelope, Limits, RideLimits, StaticLimits, check, check_json, check_text,
-};
+pub use check::{LimitsFile, check, check_json, check_text};
 pub use comfort::{BodyName, ComfortReport, ComfortRequest};
 pub use csv::{STREAM_BLOCK, SimulateCsv, StreamedRun, frf_csv};
 pub use error::{Place, ScenarioError};
@@ -81,4 +79,4 @@ pub use plan::{Overrides, Scenario, load_platform, parse_coordinates};
 pub use report::html_report;
 pub use road::{RoadSpec, describe_road};
 pub use sensitivity::{LoadedModel, Parameter, Sensitivity, sensitivity};
-pub use tune::{FreeFile, FreeGroup, Tuned, TunedGroup, tune};
+pub use tune::{FreeFile, FreeGroup, tune, tune_text};

@@ -10,8 +10,7 @@ use roverdyn::prelude::*;
 use crate::error::ScenarioError;
 use roverdyn_num::Num;
 
-/// Most grid points a map computes (a guard against a step that is a typo).
-pub const MAX_POINTS: usize = 1_000_000;
+pub use roverdyn::design::MAX_POINTS;
 
 /// The grid values of `FROM:TO:STEP` (or a single value) \[deg\].
 ///

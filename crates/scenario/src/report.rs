@@ -12,11 +12,12 @@ use roverdyn::lagrange::TurningTower;
 use roverdyn::prelude::*;
 use roverdyn::response::frf::{InputPattern, frequency_response, log_frequencies};
 
-use crate::check::{CheckResult, Limits, check};
+use crate::check::check;
 use crate::error::ScenarioError;
 use crate::figures;
 use crate::map::compute;
 use crate::{ComfortReport, ComfortRequest};
+use roverdyn::design::{CheckResult, Limits};
 
 fn escape(s: &str) -> String {
     s.replace('&', "&amp;")
@@ -65,7 +66,7 @@ pub fn html_report(
         .map_err(|e| analysis_error(model, e))?;
     let analysis = platform.modal().map_err(|e| analysis_error(model, e))?;
     crate::check_finite(model, &analysis)?;
-    let results = check(platform, limits)?;
+    let results = check(platform, limits)?.results;
     let mut out = String::with_capacity(1 << 20);
     let _ = write!(
         out,

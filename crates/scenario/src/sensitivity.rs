@@ -118,20 +118,26 @@ impl LoadedModel {
             .into_iter()
             .map(|(p, v)| (p.param.clone(), v))
             .collect();
-        let platform = self.platform.with_values(&values).map_err(|e| {
-            // The message the edited file gives: its path, then what is wrong.
-            let source = match e {
-                roverdyn::model::ModelError::Parameter { source, .. } => source,
-                other => Box::new(other),
-            };
-            ScenarioError::Model(roverdyn::model::ModelError::InFile {
-                path: self.path.clone(),
-                source,
-            })
-        })?;
+        let platform = self
+            .platform
+            .with_values(&values)
+            .map_err(|e| self.in_file(e))?;
         Ok(Self {
             platform,
             path: self.path.clone(),
+        })
+    }
+
+    /// A changed model's error as the edited file would give it: its path, then what is wrong.
+    #[must_use]
+    pub fn in_file(&self, e: roverdyn::model::ModelError) -> ScenarioError {
+        let source = match e {
+            roverdyn::model::ModelError::Parameter { source, .. } => source,
+            other => Box::new(other),
+        };
+        ScenarioError::Model(roverdyn::model::ModelError::InFile {
+            path: self.path.clone(),
+            source,
         })
     }
 

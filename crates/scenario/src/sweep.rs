@@ -173,7 +173,7 @@ pub enum Task {
     /// `acceleration_rms_{vertical,longitudinal,lateral}` \[m/s²\] as `comfort` computes them.
     Comfort(crate::comfort::ComfortRequest),
     /// The design checks: `pass` (`true`/`false`), then each check's value under its name.
-    Check(crate::check::Limits),
+    Check(roverdyn::design::Limits),
 }
 
 /// The range a parameter linear in M, C and K must stay in, as the model checks it: (lowest,
@@ -355,7 +355,7 @@ impl Sweep {
                 .to_vec()
             }
             Task::Check(limits) => {
-                let results = crate::check::check(&self.text.platform()?, limits)?;
+                let results = crate::check::check(&self.text.platform()?, limits)?.results;
                 std::iter::once("pass".to_string())
                     .chain(results.into_iter().map(|r| r.name))
                     .collect()
@@ -399,8 +399,9 @@ impl Sweep {
                 }
             }
             Task::Check(limits) => {
-                let results =
-                    crate::check::check(&platform()?, limits).map_err(|e| e.to_string())?;
+                let results = crate::check::check(&platform()?, limits)
+                    .map_err(|e| e.to_string())?
+                    .results;
                 let names_match = results.len() + 1 == self.columns.len()
                     && results
                         .iter()

@@ -1,0 +1,273 @@
+//! `check`, `tune` and `state_space` against independent routes: the modal analysis read
+//! directly, the static equilibrium solved directly, and the point acceleration from M q'' =
+//! −C q' − K q + B_u u + B_v u' by a dense solve.
+
+use std::f64::consts::TAU;
+
+use approx::assert_relative_eq;
+use nalgebra::DVector;
+use roverdyn_design::{Band, DesignError, FreeGroup, Limits, Relation, check, state_space, tune};
+use roverdyn_kinematics::Layout;
+use roverdyn_linear::LinearSystem;
+use roverdyn_modal::{ModalAnalysis, ModalOptions};
+use roverdyn_model::{Param, Platform};
+
+fn example(name: &str) -> Platform {
+    let path = format!("{}/../../examples/{name}", env!("CARGO_MANIFEST_DIR"));
+    Platform::from_toml_file(path).expect("a bundled example")
+}
+
+/// A few speeds keep the ride part quick; the modal and static parts are what is checked.
+fn quick_limits() -> Limits {
+    let mut limits = Limits::default();
+    limits.ride.points = 2;
+    limits
+}
+
+#[test]
+fn check_values_equal_the_modal_analysis_and_the_static_equilibrium() {
+    let paper = Platform::paper();
+    let mut limits = quick_limits();
+    limits.band.push(Band {
+        name: "motor".into(),
+        from_hz: 4.0,
+        to_hz: 6.0,
+    });
+    let report = check(&paper, &limits).unwrap();
+    let names: Vec<&str> = report.results.iter().map(|r| r.name.as_str()).collect();
+    assert_eq!(
+        names,
+        [
+            "separation",
+            "damping",
+            "band motor",
+            "ride weighted_rms",
+            "ride lift_ratio",
+            "static sag",
+            "static tilt"
+        ]
+    );
+    let system = LinearSystem::from_platform(&paper).unwrap();
+    let analysis = ModalAnalysis::of(&system, &ModalOptions::default()).unwrap();
+    let omega: Vec<f64> = analysis.undamped.iter().map(|m| m.omega).collect();
+    let gap = omega
+        .windows(2)
+        .map(|w| (w[1] - w[0]) / w[0])
+        .fold(f64::INFINITY, f64::min);
+    let zeta = analysis
+        .damped
+        .iter()
+        .map(|m| -m.eigenvalue.re / m.eigenvalue.norm())
+        .fold(f64::INFINITY, f64::min);
+    let nearest = omega
+        .iter()
+        .map(|w| w / TAU)
+        .min_by(|a, b| (a - 5.0).abs().total_cmp(&(b - 5.0).abs()))
+        .unwrap();
+    let q = system.static_equilibrium();
+    let by_name = |n: &str| report.results.iter().find(|r| r.name == n).unwrap();
+    assert_relative_eq!(by_name("separation").value, gap, max_relative = 1e-12);
+    assert_relative_eq!(by_name("damping").value, zeta, max_relative = 1e-9);
+    assert_relative_eq!(by_name("band motor").value, nearest, max_relative = 1e-12);
+    assert_eq!(by_name("static sag").value.to_bits(), q[0].abs().to_bits());
+    let tilt = q[1].abs().max(q[2].abs()).to_degrees();
+    assert_relative_eq!(by_name("static tilt").value, tilt, max_relative = 1e-15);
+    // Verdicts follow the relation of value to limit.
+    for r in &report.results {
+        let holds = match r.relation {
+            Relation::AtLeast => r.value >= r.limit,
+            Relation::AtMost => r.value <= r.limit,
+            Relation::Outside => true, // the band's verdict is inside/outside, checked below
+        };
+        if r.relation != Relation::Outside {
+            assert_eq!(r.pass, holds, "{}", r.name);
+        }
+    }
+    let inside = (4.0..=6.0).contains(&nearest);
+    assert_eq!(by_name("band motor").pass, !inside);
+    assert_eq!(report.passed(), report.failed() == 0);
+}
+
+#[test]
+fn a_tower_model_is_checked_at_every_point_of_its_envelope() {
+    let tower = example("tower.toml");
+    let mut limits = quick_limits();
+    limits.tower_envelope.azimuth_deg = [0.0, 90.0];
+    limits.tower_envelope.elevation_deg = [0.0, 30.0];
+    limits.tower_envelope.step_deg = 45.0; // azimuths 0, 45, 90; elevations 0, 30
+    assert_eq!(limits.tower_envelope.angles().len(), 6);
+    let report = check(&tower, &limits).unwrap();
+    let system = LinearSystem::from_platform(&tower).unwrap();
+    let turning = roverdyn_lagrange::TurningTower::new(&tower).unwrap();
+    let points = roverdyn_design::map(&turning, &system, &limits.tower_envelope.angles()).unwrap();
+    let worst_gap = points
+        .iter()
+        .flat_map(|p| p.omega.windows(2).map(|w| (w[1] - w[0]) / w[0]))
+        .fold(f64::INFINITY, f64::min);
+    assert_eq!(report.results[0].value.to_bits(), worst_gap.to_bits());
+    assert!(report.results[0].detail.contains(" at azimuth "));
+}
+
+#[test]
+fn limits_out_of_range_are_named_by_their_key() {
+    let paper = Platform::paper();
+    type Spoil = Box<dyn Fn(&mut Limits)>;
+    let cases: Vec<(&str, Spoil)> = vec![
+        ("min_damping", Box::new(|l| l.min_damping = -0.1)),
+        ("ride.class", Box::new(|l| l.ride.class = "Z".into())),
+        ("ride.speed", Box::new(|l| l.ride.speed = [3.0, 1.0])),
+        ("ride.points", Box::new(|l| l.ride.points = 0)),
+        ("ride.correlation", Box::new(|l| l.ride.correlation = 1.5)),
+        ("static.max_sag", Box::new(|l| l.statics.max_sag = f64::NAN)),
+        (
+            "tower_envelope.step_deg",
+            Box::new(|l| l.tower_envelope.step_deg = 0.0),
+        ),
+        (
+            "band 1",
+            Box::new(|l| {
+                l.band.push(Band {
+                    name: "b".into(),
+                    from_hz: 6.0,
+                    to_hz: 5.0,
+                });
+            }),
+        ),
+    ];
+    for (key, spoil) in cases {
+        let mut limits = Limits::default();
+        spoil(&mut limits);
+        match check(&paper, &limits) {
+            Err(DesignError::Limit { key: k, .. }) => assert_eq!(k, key),
+            other => panic!("{key}: expected a Limit error, got {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn tune_leaves_a_passing_model_with_its_groups_at_the_tuned_values() {
+    let paper = Platform::paper();
+    // examples/damping.toml: limits a damper change can meet.
+    let mut limits = quick_limits();
+    limits.min_damping = 0.2;
+    limits.ride.speed = [0.5, 1.5];
+    limits.ride.max_weighted_rms = 1.25;
+    limits.ride.max_lift_ratio = 1.1;
+    let dampers = paper.params("suspension.*.damping").unwrap();
+    let free = [FreeGroup {
+        params: dampers.clone(),
+        min: 50.0,
+        max: 5000.0,
+    }];
+    let tuned = tune(&paper, &limits, &free).unwrap();
+    assert!(!tuned.before.passed());
+    assert!(tuned.passes(), "{:?}", tuned.after);
+    let after = tuned.groups[0].after;
+    assert!((50.0..=5000.0).contains(&after));
+    for p in &dampers {
+        assert_eq!(tuned.platform.get(p).unwrap().to_bits(), after.to_bits());
+        assert_eq!(
+            tuned.groups[0].before[0].to_bits(),
+            paper.get(p).unwrap().to_bits()
+        );
+    }
+    // The least change: the smallest damping ratio ends close above its limit.
+    let zeta = tuned.after.results[1].value;
+    assert!(
+        zeta >= 0.2 && (zeta - 0.2) / 0.2 < 5e-3,
+        "zeta {zeta} not just above 0.2"
+    );
+    // A recheck of the tuned model gives the report's own verdicts.
+    assert_eq!(check(&tuned.platform, &limits).unwrap(), tuned.after);
+}
+
+#[test]
+fn tune_refuses_unusable_groups() {
+    let paper = Platform::paper();
+    let param: Param = "body.mass".parse().unwrap();
+    for (group, expected) in [
+        (
+            FreeGroup {
+                params: vec![],
+                min: 1.0,
+                max: 2.0,
+            },
+            "free 1: has no parameter",
+        ),
+        (
+            FreeGroup {
+                params: vec![param.clone()],
+                min: 2.0,
+                max: 1.0,
+            },
+            "free 1: needs finite min < max, got 2 .. 1",
+        ),
+    ] {
+        let e = tune(&paper, &Limits::default(), &[group]).unwrap_err();
+        assert_eq!(e.to_string(), expected);
+    }
+}
+
+#[test]
+fn state_space_outputs_equal_the_point_acceleration_from_the_equations_of_motion() {
+    for model in [
+        Platform::paper(),
+        example("tower.toml"),
+        example("payloads.toml"),
+    ] {
+        let system = LinearSystem::from_platform(&model).unwrap();
+        let layout = Layout::of(&model);
+        let n = system.dof();
+        let bodies: Vec<String> = layout
+            .bodies()
+            .iter()
+            .filter(|b| b.frame().is_some())
+            .map(|b| b.name.clone())
+            .collect();
+        for body in &bodies {
+            let point = [0.3, -0.2, 0.15];
+            let ss = state_space(&model, Some(point), Some(body)).unwrap();
+            let inputs = ss.b.ncols() / 2;
+            // A state and an input, deterministic and of mixed signs.
+            let x = DVector::from_fn(2 * n, |i, _| ((i as f64 + 1.0) * 0.37).sin() * 1e-2);
+            let w = DVector::from_fn(2 * inputs, |i, _| ((i as f64 + 2.0) * 0.71).cos() * 1e-2);
+            let y = &ss.c * &x + &ss.d * &w;
+            // The second route: q'' from the equations of motion, then the point's rule.
+            let (q, q_dot) = (x.rows(0, n), x.rows(n, n));
+            let (u, u_dot) = (w.rows(0, inputs), w.rows(inputs, inputs));
+            let rhs = -(system.damping() * q_dot) - system.stiffness() * q
+                + system.road_displacement_input() * u
+                + system.road_velocity_input() * u_dot;
+            let q_ddot = system.mass().clone().lu().solve(&rhs).unwrap();
+            let frame = layout.frame_of(body).unwrap();
+            let a = frame.point_velocity(q_ddot.as_slice(), point);
+            let scale = a.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+            for (k, v) in [a[1], a[0], a[2]].iter().enumerate() {
+                assert!(
+                    (y[n + k] - v).abs() <= 1e-10 * scale,
+                    "{body}: output {} {} vs {v}",
+                    ss.outputs[n + k],
+                    y[n + k]
+                );
+            }
+            for k in 0..n {
+                assert_eq!(
+                    y[k].to_bits(),
+                    x[k].to_bits(),
+                    "{body}: coordinate output {k}"
+                );
+            }
+            assert_eq!(ss.body, *body);
+            assert_eq!(ss.states.len(), 2 * n);
+            assert_eq!(ss.outputs.len(), n + 3);
+        }
+    }
+    assert!(matches!(
+        state_space(&Platform::paper(), None, Some("tower")),
+        Err(DesignError::NoSuchBody { .. })
+    ));
+    assert!(matches!(
+        state_space(&Platform::paper(), Some([f64::NAN, 0.0, 0.0]), None),
+        Err(DesignError::Request { what: "point", .. })
+    ));
+}
