@@ -2046,7 +2046,7 @@ fn comfort_refuses_bad_requests_in_one_line() {
         ),
         (
             vec!["--class", "C", "--speed", "2", "--point", "1,2"],
-            "--point: expected x,y,z",
+            "'--point <POINT>': expected x,y,z",
         ),
         (
             vec!["--class", "C", "--speed", "2", "--body", "tower"],

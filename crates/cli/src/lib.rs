@@ -85,8 +85,8 @@ enum Command {
         elevation: Option<f64>,
         /// The comfort point x,y,z [m, platform axes from S] whose accelerations are outputs
         /// (default: the tower's centre of mass, or S).
-        #[arg(long, allow_hyphen_values = true)]
-        point: Option<String>,
+        #[arg(long, allow_hyphen_values = true, value_parser = roverdyn_scenario::parse_point)]
+        point: Option<[f64; 3]>,
         /// The body the point rides on: platform, tower or a payload's name (default: the tower
         /// when there is one).
         #[arg(long)]
@@ -119,8 +119,8 @@ enum Command {
         #[arg(long, default_value_t = 0.0)]
         correlation: f64,
         /// The point x,y,z [m, platform axes from S] (default: the tower's centre of mass, or S).
-        #[arg(long)]
-        point: Option<String>,
+        #[arg(long, allow_hyphen_values = true, value_parser = roverdyn_scenario::parse_point)]
+        point: Option<[f64; 3]>,
         /// The body the point rides on: platform, tower or a payload's name (default: the tower
         /// when there is one).
         #[arg(long)]
@@ -392,7 +392,7 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
             }
             let platform = roverdyn_scenario::load_platform(model, *azimuth, *elevation)
                 .map_err(|e| e.to_string())?;
-            let point = point.as_deref().map(parse_point).transpose()?;
+            let point = *point;
             let request = roverdyn_scenario::ComfortRequest {
                 class: class.clone(),
                 speed: *speed,
@@ -484,7 +484,7 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
         } => {
             let platform = roverdyn_scenario::load_platform(model, *azimuth, *elevation)
                 .map_err(|e| e.to_string())?;
-            let point = point.as_deref().map(parse_point).transpose()?;
+            let point = *point;
             let document = roverdyn_scenario::StateSpaceExport::of(&platform, point, body.clone())
                 .map_err(|e| format!("{}: {e}", model.display()))?
                 .to_json();
@@ -576,21 +576,6 @@ fn tune(
     files.commit()?;
     report.push_str(&format!("wrote {}\n", output.display()));
     Ok((report, 0))
-}
-
-/// `x,y,z` \[m\] of `--point`.
-pub(crate) fn parse_point(text: &str) -> Result<[f64; 3], String> {
-    let values: Vec<&str> = text.split(',').map(str::trim).collect();
-    let [x, y, z] = values.as_slice() else {
-        return Err(format!("--point: expected x,y,z in metres, got `{text}`"));
-    };
-    let number = |s: &str| {
-        s.parse::<f64>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| format!("--point: `{s}` is not a finite number"))
-    };
-    Ok([number(x)?, number(y)?, number(z)?])
 }
 
 /// Analysis II with the tower slewing in azimuth at `rate` \[rad/s\] at its frozen angles.

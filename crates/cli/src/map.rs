@@ -5,10 +5,8 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use clap::Args;
-use roverdyn::kinematics::Layout;
-use roverdyn::lagrange::TurningTower;
 use roverdyn::prelude::*;
-use roverdyn_scenario::map::{MAX_POINTS, analyse, closest_approach, compute, grid, map_csv};
+use roverdyn_scenario::map::{MapRun, closest_approach};
 
 use roverdyn_scenario::figures as plot;
 
@@ -36,49 +34,24 @@ pub fn run(args: &MapArgs) -> Result<String, String> {
     }
     let model = &args.model;
     let platform = Platform::from_toml_file(model).map_err(|e| e.to_string())?;
-    let Some(tower) = platform.tower() else {
-        return Err(format!(
-            "{}: roverdyn map needs a [tower] table in the model",
-            model.display()
-        ));
-    };
-    // As written in the file (the degrees → radians → degrees round trip's rounding removed).
-    let degrees = roverdyn_scenario::numbers::degrees;
-    let (file_azimuth, file_elevation) = (degrees(tower.azimuth()), degrees(tower.elevation()));
-    let azimuths = match &args.azimuth {
-        Some(text) => grid("--azimuth", text).map_err(|e| e.to_string())?,
-        None => vec![file_azimuth],
-    };
-    let elevations = match &args.elevation {
-        Some(text) => grid("--elevation", text).map_err(|e| e.to_string())?,
-        None => vec![file_elevation],
-    };
-    if azimuths.len().saturating_mul(elevations.len()) > MAX_POINTS {
-        return Err(format!(
-            "the grid has {} x {} points, more than the {MAX_POINTS} a map computes",
-            azimuths.len(),
-            elevations.len()
-        ));
-    }
-    let layout = Layout::of(&platform);
-    let system = platform
-        .linear_system()
-        .map_err(|e| format!("{}: {e}", model.display()))?;
-    let turning = TurningTower::new(&platform)
-        .ok_or_else(|| format!("{}: the model has no tower", model.display()))?;
-    let angles: Vec<(f64, f64)> = elevations
-        .iter()
-        .flat_map(|&el| azimuths.iter().map(move |&az| (az, el)))
-        .collect();
-    let points =
-        compute(&turning, &system, &angles).map_err(|e| format!("{}: {e}", model.display()))?;
-    let n = layout.dof();
-
-    let csv = map_csv(&points, n);
-
+    let run = MapRun::compute(
+        model,
+        &platform,
+        args.azimuth.as_deref(),
+        args.elevation.as_deref(),
+    )
+    .map_err(|e| e.to_string())?;
+    let MapRun {
+        azimuths,
+        elevations,
+        points,
+        file_angles: (file_azimuth, file_elevation),
+        at_file,
+        dof: n,
+    } = &run;
+    let (file_azimuth, file_elevation, n) = (*file_azimuth, *file_elevation, *n);
+    let csv = run.csv();
     let mut summary = String::new();
-    let at_file = analyse(&turning, &system, file_azimuth, file_elevation)
-        .map_err(|e| format!("{}: {e}", model.display()))?;
     let mut files = crate::output::Outputs::default();
     if let Some(path) = &args.plot {
         if azimuths.len() < 2 {
@@ -93,7 +66,7 @@ pub fn run(args: &MapArgs) -> Result<String, String> {
         let subtitle = format!(
             "frozen tower, analysis I at each (ψ, ϑ); the model file's angles ψ = {file_azimuth}°, ϑ = {file_elevation}°"
         );
-        let curves = plot::map_curves(&points, &azimuths, &elevations, file_elevation);
+        let curves = plot::map_curves(points, azimuths, elevations, file_elevation);
         let svg = plot::modal_map(
             curves,
             (file_azimuth, at_file.omega.clone()),
@@ -119,7 +92,7 @@ pub fn run(args: &MapArgs) -> Result<String, String> {
                 elevations.len()
             );
             out.push_str(&summary);
-            out.push_str(&closest_approach(&points));
+            out.push_str(&closest_approach(points));
             Ok(out)
         }
     }

@@ -171,6 +171,14 @@ pub enum ScenarioError {
         /// What is wrong, with the file's name.
         message: String,
     },
+    /// A map grid of more points than a map computes.
+    #[error("the grid has {azimuths} x {elevations} points, more than the {max} a map computes", max = crate::map::MAX_POINTS)]
+    MapGrid {
+        /// Azimuths of the grid.
+        azimuths: usize,
+        /// Elevations of the grid.
+        elevations: usize,
+    },
     /// A slew option without `--slew`.
     #[error("{option} needs --slew")]
     SlewOption {

@@ -74,7 +74,7 @@ pub use file::{
 };
 pub use frf::{FrfRequest, FrfRun};
 pub use modal::{DampedEntry, ModalReport, TowerEntry, UndampedEntry, check_finite, text};
-pub use plan::{Overrides, Scenario, load_platform, parse_coordinates};
+pub use plan::{Overrides, Scenario, load_platform, parse_coordinates, parse_point};
 #[cfg(feature = "figures")]
 pub use report::html_report;
 pub use road::{RoadSpec, describe_road};

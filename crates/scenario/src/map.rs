@@ -136,6 +136,94 @@ fn grid_point(e: roverdyn::design::DesignError) -> ScenarioError {
     }
 }
 
+/// A `roverdyn map` run: the grids (the model file's angles where a grid is not given), the
+/// analyses at every point and at the file's own angles.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapRun {
+    /// ψ values \[deg\].
+    pub azimuths: Vec<f64>,
+    /// ϑ values \[deg\].
+    pub elevations: Vec<f64>,
+    /// The points, elevation outermost.
+    pub points: Vec<Point>,
+    /// The model file's angles (ψ, ϑ) \[deg\], as written.
+    pub file_angles: (f64, f64),
+    /// The analysis at the file's angles.
+    pub at_file: Point,
+    /// Degrees of freedom (frequencies per point).
+    pub dof: usize,
+}
+
+impl MapRun {
+    /// The map of `platform` (read from `model`, which names it in messages) over the grids
+    /// `azimuth` and `elevation` (`FROM:TO:STEP` or one value, as `--azimuth`/`--elevation`).
+    ///
+    /// # Errors
+    /// [`ScenarioError::NoTower`] without a tower, [`ScenarioError::Range`] for a malformed
+    /// grid, [`ScenarioError::MapGrid`] for too many points, the analyses' errors named by
+    /// the model file.
+    pub fn compute(
+        model: &std::path::Path,
+        platform: &Platform,
+        azimuth: Option<&str>,
+        elevation: Option<&str>,
+    ) -> Result<Self, ScenarioError> {
+        let Some(tower) = platform.tower() else {
+            return Err(ScenarioError::NoTower {
+                what: format!("{}: roverdyn map needs", model.display()),
+            });
+        };
+        // As written in the file (the degrees → radians → degrees round trip's rounding
+        // removed).
+        let degrees = crate::numbers::degrees;
+        let file_angles = (degrees(tower.azimuth()), degrees(tower.elevation()));
+        let azimuths = match azimuth {
+            Some(text) => grid("--azimuth", text)?,
+            None => vec![file_angles.0],
+        };
+        let elevations = match elevation {
+            Some(text) => grid("--elevation", text)?,
+            None => vec![file_angles.1],
+        };
+        if azimuths.len().saturating_mul(elevations.len()) > MAX_POINTS {
+            return Err(ScenarioError::MapGrid {
+                azimuths: azimuths.len(),
+                elevations: elevations.len(),
+            });
+        }
+        let in_model = |message: String| ScenarioError::Range {
+            place: model.display().to_string(),
+            message,
+        };
+        let system = platform
+            .linear_system()
+            .map_err(|e| in_model(e.to_string()))?;
+        let turning =
+            TurningTower::new(platform).ok_or_else(|| in_model("the model has no tower".into()))?;
+        let angles: Vec<(f64, f64)> = elevations
+            .iter()
+            .flat_map(|&el| azimuths.iter().map(move |&az| (az, el)))
+            .collect();
+        let points = compute(&turning, &system, &angles).map_err(|e| in_model(e.to_string()))?;
+        let at_file = analyse(&turning, &system, file_angles.0, file_angles.1)
+            .map_err(|e| in_model(e.to_string()))?;
+        Ok(Self {
+            azimuths,
+            elevations,
+            points,
+            file_angles,
+            at_file,
+            dof: system.dof(),
+        })
+    }
+
+    /// The CSV (`map_csv`).
+    #[must_use]
+    pub fn csv(&self) -> String {
+        map_csv(&self.points, self.dof)
+    }
+}
+
 /// The closest approach of two adjacent frequencies over the grid, as the summary line.
 #[must_use]
 pub fn closest_approach(points: &[Point]) -> String {

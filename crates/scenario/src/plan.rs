@@ -10,80 +10,141 @@ use std::path::{Path, PathBuf};
 
 use roverdyn::excitation::{RoadInput, Slew};
 use roverdyn::kinematics::Layout;
+use roverdyn::lagrange::TurningTower;
 use roverdyn::prelude::*;
-use roverdyn::response::{Method, SimulationOptions};
+use roverdyn::response::{Method, Response, ResponseError, SimulationOptions, Slewing};
 
 use crate::error::ScenarioError;
 use crate::file::{MethodName, RoadKind, ScenarioFile, SlewEnds, SlewTable, Track};
 use crate::road::{RoadSpec, describe_road};
 
-/// The command line's values, each optional: given, they win over the scenario file.
+/// The run's settings as the command line gives them, each optional: given, they win over
+/// the scenario file, whose keys win over the defaults (the defaults are stated here). With
+/// feature `clap` this is the `simulate` command's flags (its help is these docs; units in
+/// brackets). The switches (`energy`, `absolute`, `weighted`) only turn on: unset, the file's
+/// value stands.
+#[allow(rustdoc::broken_intra_doc_links)]
 #[derive(Debug, Clone, Default, PartialEq)]
+#[cfg_attr(feature = "clap", derive(clap::Args))]
 pub struct Overrides {
-    /// The model file.
+    /// The TOML model file (or `model` in the scenario's [simulation] table).
     pub model: Option<PathBuf>,
-    /// Duration \[s\] (default 10).
+    /// Duration [s] (default 10).
+    #[cfg_attr(feature = "clap", arg(long))]
     pub duration: Option<f64>,
-    /// Output interval and fixed step \[s\] (default 0.001).
+    /// Output interval and fixed step [s] (default 0.001).
+    #[cfg_attr(feature = "clap", arg(long))]
     pub dt: Option<f64>,
     /// Integration method.
+    #[cfg_attr(feature = "clap", arg(long, value_enum))]
     pub method: Option<MethodName>,
-    /// dopri5 relative tolerance.
+    /// dopri5 relative tolerance (default 1e-9).
+    #[cfg_attr(feature = "clap", arg(long))]
     pub rtol: Option<f64>,
-    /// dopri5 absolute tolerance.
+    /// dopri5 absolute tolerance (default 1e-12).
+    #[cfg_attr(feature = "clap", arg(long))]
     pub atol: Option<f64>,
-    /// Initial displacement, `y=0.02,theta=0`.
+    /// Initial displacement relative to static equilibrium, e.g. y=0.02,theta=0,phi=0 [m, rad].
+    #[cfg_attr(feature = "clap", arg(long))]
     pub initial: Option<String>,
-    /// Initial velocity, `y=0.1`.
+    /// Initial velocity, e.g. y=0.1 [m/s, rad/s].
+    #[cfg_attr(feature = "clap", arg(long = "initial-velocity"))]
     pub initial_velocity: Option<String>,
-    /// The road.
+    /// Road excitation.
+    #[cfg_attr(feature = "clap", arg(long, value_enum))]
     pub road: Option<RoadKind>,
-    /// harmonic: amplitude at every suspension \[m\].
+    /// harmonic: amplitude A [m] at every suspension.
+    #[cfg_attr(feature = "clap", arg(long))]
     pub amplitude: Option<f64>,
-    /// harmonic: circular frequency \[rad/s\].
+    /// harmonic: circular frequency [rad/s].
+    #[cfg_attr(feature = "clap", arg(long))]
     pub omega: Option<f64>,
-    /// harmonic: phase \[rad\].
+    /// harmonic: phase [rad] (default 0).
+    #[cfg_attr(feature = "clap", arg(long))]
     pub phase: Option<f64>,
-    /// bump/curb: height \[m\].
+    /// bump/curb: height [m] (negative: pothole or step down).
+    #[cfg_attr(feature = "clap", arg(long))]
     pub height: Option<f64>,
-    /// bump/curb: length \[m\].
+    /// bump/curb: bump length or rise length [m].
+    #[cfg_attr(feature = "clap", arg(long))]
     pub length: Option<f64>,
-    /// Forward speed \[m/s\].
+    /// bump/curb/iso8608/profile: forward speed [m/s].
+    #[cfg_attr(feature = "clap", arg(long))]
     pub speed: Option<f64>,
-    /// bump/curb: start of the obstacle ahead of S \[m\].
+    /// bump/curb: ground distance of the obstacle's start ahead of the centre of mass [m] (default 1).
+    #[cfg_attr(feature = "clap", arg(long))]
     pub start: Option<f64>,
-    /// bump/curb: the track.
+    /// bump/curb: which wheel track (default both).
+    #[cfg_attr(feature = "clap", arg(long, value_enum))]
     pub track: Option<Track>,
-    /// iso8608: class A..H.
+    /// iso8608: road class A..H.
+    #[cfg_attr(feature = "clap", arg(long))]
     pub class: Option<String>,
-    /// iso8608: seed.
+    /// iso8608: seed of the random phases (default 1).
+    #[cfg_attr(feature = "clap", arg(long))]
     pub seed: Option<u64>,
-    /// profile: the CSV file.
+    /// profile: the distance,left,right CSV [m].
+    #[cfg_attr(feature = "clap", arg(long))]
     pub profile: Option<PathBuf>,
-    /// The CSV file.
+    /// Write the CSV here instead of stdout.
+    #[cfg_attr(feature = "clap", arg(long))]
     pub output: Option<PathBuf>,
-    /// The figure.
+    /// Write a six-panel figure (y, theta, phi and their rates) to this .svg or .png file.
+    #[cfg_attr(feature = "clap", arg(long))]
     pub plot: Option<PathBuf>,
-    /// Energy columns (a switch: `false` leaves the file's value).
+    /// Add the energy columns (kinetic, elastic, dissipated, road_work, energy_balance).
+    #[cfg_attr(feature = "clap", arg(long))]
     pub energy: bool,
-    /// Absolute outputs (a switch: `false` leaves the file's value).
+    /// Report q, deflections and forces absolute (static equilibrium added).
+    #[cfg_attr(feature = "clap", arg(long))]
     pub absolute: bool,
-    /// A point \[m, platform axes from S\] whose accelerations get columns.
+    /// Add the columns point_acc_vertical, point_acc_longitudinal, point_acc_lateral of the
+    /// point x,y,z [m, platform axes from S].
+    #[cfg_attr(
+        feature = "clap",
+        arg(long, allow_hyphen_values = true, value_parser = parse_point)
+    )]
     pub point: Option<[f64; 3]>,
-    /// The body the point rides on (default: the tower when there is one).
+    /// The body the point rides on: platform, tower or a payload's name (default: the tower
+    /// when there is one).
+    #[cfg_attr(feature = "clap", arg(long))]
     pub body: Option<crate::BodyName>,
-    /// Add the point's weighted accelerations (a switch).
+    /// Add the point's ISO 2631-1 weighted accelerations (Wk vertical, Wd horizontal).
+    #[cfg_attr(feature = "clap", arg(long))]
     pub weighted: bool,
-    /// `azimuth_deg=FROM:TO[,elevation_deg=FROM:TO]`.
+    /// Slew the tower: azimuth_deg=FROM:TO[,elevation_deg=FROM:TO] [deg], quintic rest-to-rest.
+    #[cfg_attr(feature = "clap", arg(long))]
     pub slew: Option<String>,
-    /// Duration of the slew \[s\].
+    /// Duration of the slew [s].
+    #[cfg_attr(feature = "clap", arg(long = "slew-duration"))]
     pub slew_duration: Option<f64>,
-    /// Start of the slew \[s\].
+    /// Start of the slew [s] (default 0).
+    #[cfg_attr(feature = "clap", arg(long = "slew-start"))]
     pub slew_start: Option<f64>,
-    /// Tower azimuth \[deg\] over the model's.
+    /// Tower azimuth [deg] (overrides the model's tower.azimuth_deg).
+    #[cfg_attr(feature = "clap", arg(long))]
     pub azimuth: Option<f64>,
-    /// Tower elevation \[deg\] over the model's.
+    /// Tower elevation [deg] (overrides the model's tower.elevation_deg).
+    #[cfg_attr(feature = "clap", arg(long))]
     pub elevation: Option<f64>,
+}
+
+/// `x,y,z` \[m\] of a point: three finite numbers.
+///
+/// # Errors
+/// What is wrong, with the text.
+pub fn parse_point(text: &str) -> Result<[f64; 3], String> {
+    let values: Vec<&str> = text.split(',').map(str::trim).collect();
+    let [x, y, z] = values.as_slice() else {
+        return Err(format!("expected x,y,z in metres, got `{text}`"));
+    };
+    let number = |s: &str| {
+        s.parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| format!("`{s}` is not a finite number"))
+    };
+    Ok([number(x)?, number(y)?, number(z)?])
 }
 
 /// A resolved simulation: everything a run needs, checked.
@@ -105,6 +166,8 @@ pub struct Scenario {
     pub road: Box<dyn RoadInput>,
     /// The slew, when the tower turns.
     pub slew: Option<Slew>,
+    /// The turning tower's time-varying terms, when the tower turns.
+    pub turning: Option<TurningTower>,
     /// The CSV file (else stdout).
     pub output: Option<PathBuf>,
     /// The figure.
@@ -271,6 +334,7 @@ impl Scenario {
         )?;
         let road = road_spec.build(&platform, options.duration)?;
         let slew = build_slew(flags, file.slew.as_ref(), &scenario_name, &platform)?;
+        let turning = slew.as_ref().and_then(|_| TurningTower::new(&platform));
         let output = flags
             .output
             .clone()
@@ -310,12 +374,34 @@ impl Scenario {
             road_spec,
             road,
             slew,
+            turning,
             output,
             plot,
             energy: flags.energy || sim.energy.unwrap_or(false),
             absolute: flags.absolute || sim.absolute.unwrap_or(false),
             point,
         })
+    }
+
+    /// The slew with the tower's time-varying terms, when the tower turns.
+    #[must_use]
+    pub fn slewing(&self) -> Option<Slewing<'_>> {
+        match (&self.turning, &self.slew) {
+            (Some(tower), Some(slew)) => Some(Slewing { tower, slew }),
+            _ => None,
+        }
+    }
+
+    /// The run: the response to the road, the tower slewing when it turns.
+    ///
+    /// # Errors
+    /// The response's [`ResponseError`].
+    pub fn simulate(&self) -> Result<Response, ResponseError> {
+        let (system, road, options) = (&self.system, self.road.as_ref(), &self.options);
+        match self.slewing() {
+            Some(s) => roverdyn::response::simulate_slewing(system, &s, road, options),
+            None => roverdyn::response::simulate(system, road, options),
+        }
     }
 
     /// The case in words for a figure's title: the road (and the slew).
