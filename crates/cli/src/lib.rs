@@ -464,8 +464,8 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
                 ));
             }
             Ok(match format {
-                Format::Text => s.text(model),
-                Format::Json => s.to_json(),
+                Format::Text => roverdyn_scenario::sensitivity_text(model, &s),
+                Format::Json => roverdyn_scenario::sensitivity_json(&s),
             })
         }
         Command::Simulate(args) => simulate::run(args, warnings),

@@ -13,7 +13,7 @@
 //!   [`SimulateCsv`] (the `simulate` CSV, whole or streamed block by block), [`frf_csv`],
 //!   and the modal map ([`map`]: grid, analysis per point on every core, CSV, closest
 //!   approach), [`ComfortReport`] (the `comfort` document: random-road ride, ISO 2631-1
-//!   weighted), [`Sensitivity`] (`sensitivity`: ∂ω, ∂ζ, ∂s for every parameter of the model
+//!   weighted), [`sensitivity`] (`sensitivity`: ∂ω, ∂ζ, ∂s for every parameter of the model
 //!   file by its key path), [`check`] (`check`: design limits, pass/fail), [`tune`] (`tune`:
 //!   the free parameters changed, least, until `check` passes), [`sweep`] (`sweep`: the
 //!   modal analysis of every variant of a design space, sharded and streamed),
@@ -78,5 +78,6 @@ pub use plan::{Overrides, Scenario, load_platform, parse_coordinates, parse_poin
 #[cfg(feature = "figures")]
 pub use report::html_report;
 pub use road::{RoadSpec, describe_road};
-pub use sensitivity::{LoadedModel, Parameter, Sensitivity, sensitivity};
+pub use roverdyn::design::Sensitivity;
+pub use sensitivity::{LoadedModel, Parameter, sensitivity, sensitivity_json, sensitivity_text};
 pub use tune::{FreeFile, FreeGroup, tune, tune_text};

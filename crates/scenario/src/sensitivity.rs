@@ -1,7 +1,8 @@
 //! `roverdyn sensitivity` and the model the design commands read: [`LoadedModel`] (a validated
-//! platform and its file's path), its [`Parameter`]s by key path, and the sensitivities'
-//! document ([`Sensitivity`]: JSON keys exact, docs/cli.md "sensitivity") computed by
-//! `roverdyn_design::sensitivity` (the mathematics is documented there).
+//! platform and its file's path), its [`Parameter`]s by key path, and the document
+//! ([`sensitivity_json`]: JSON keys exact, docs/cli.md "sensitivity") and table
+//! ([`sensitivity_text`]) of `roverdyn_design::sensitivity`'s numbers (the mathematics is
+//! documented there).
 //!
 //! Parameters are named by their key paths (`body.mass`, `suspension.3.stiffness`,
 //! `tower.mount.w1.damping`, `tower.azimuth_deg`, `payload.camera.mass`; suspensions and mounts
@@ -11,9 +12,9 @@
 
 use std::path::{Path, PathBuf};
 
+use roverdyn::design::Sensitivity;
 use roverdyn::model::Param;
 use roverdyn::prelude::*;
-use serde::Serialize;
 
 use crate::error::ScenarioError;
 
@@ -150,22 +151,6 @@ impl LoadedModel {
     }
 }
 
-/// The sensitivities of a model as `roverdyn sensitivity` reports them: per mode (ascending,
-/// as `modal`) and parameter (by key path). Computed by `roverdyn_design::sensitivity`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Sensitivity {
-    /// Key paths of the parameters, in the model's order.
-    pub parameters: Vec<String>,
-    /// ∂ω_j/∂p of the undamped modes \[rad/s per unit\].
-    pub d_omega: Vec<Vec<f64>>,
-    /// ∂ζ_j/∂p of the damped modes \[1 per unit\].
-    pub d_zeta: Vec<Vec<f64>>,
-    /// ∂(Re s_j)/∂p \[1/s per unit\].
-    pub d_re: Vec<Vec<f64>>,
-    /// ∂(Im s_j)/∂p \[rad/s per unit\].
-    pub d_im: Vec<Vec<f64>>,
-}
-
 /// The sensitivities of the model in `text` (`roverdyn_design::sensitivity`).
 ///
 /// # Errors
@@ -174,7 +159,7 @@ pub struct Sensitivity {
 /// the model's own errors.
 pub fn sensitivity(text: &LoadedModel) -> Result<Sensitivity, ScenarioError> {
     use roverdyn::design::DesignError;
-    let s = roverdyn::design::sensitivity(&text.platform).map_err(|e| match e {
+    roverdyn::design::sensitivity(&text.platform).map_err(|e| match e {
         DesignError::Model(e) => ScenarioError::Model(e),
         DesignError::Neighbourhood { key, value, reason } => ScenarioError::Range {
             place: key,
@@ -184,75 +169,62 @@ pub fn sensitivity(text: &LoadedModel) -> Result<Sensitivity, ScenarioError> {
             place: text.path.display().to_string(),
             message: other.to_string(),
         },
-    })?;
-    Ok(Sensitivity {
-        parameters: s.parameters.iter().map(ToString::to_string).collect(),
-        d_omega: s.d_omega,
-        d_zeta: s.d_zeta,
-        d_re: s.d_re,
-        d_im: s.d_im,
     })
 }
 
-impl Sensitivity {
-    /// Every number is finite.
-    #[must_use]
-    pub fn is_finite(&self) -> bool {
-        [&self.d_omega, &self.d_zeta, &self.d_re, &self.d_im]
-            .iter()
-            .all(|m| m.iter().flatten().all(|v| v.is_finite()))
-    }
+/// The document of `sensitivity --format json` (keys exact: `parameters` by key path,
+/// `d_omega`, `d_zeta`, `d_re`, `d_im` by mode then parameter), pretty-printed with a final
+/// newline.
+#[must_use]
+pub fn sensitivity_json(s: &Sensitivity) -> String {
+    let doc = serde_json::json!({
+        "parameters": s.parameters.iter().map(ToString::to_string).collect::<Vec<_>>(),
+        "d_omega": s.d_omega,
+        "d_zeta": s.d_zeta,
+        "d_re": s.d_re,
+        "d_im": s.d_im,
+    });
+    let mut out = serde_json::to_string_pretty(&doc).unwrap_or_default();
+    out.push('\n');
+    out
+}
 
-    /// The JSON document (keys exact), pretty-printed with a final newline.
-    #[must_use]
-    pub fn to_json(&self) -> String {
-        let mut out = serde_json::to_string_pretty(self).unwrap_or_default();
+/// The readable table: per parameter, ∂ω_j/∂p of every mode, and ∂ζ_j/∂p.
+#[must_use]
+pub fn sensitivity_text(model: &Path, s: &Sensitivity) -> String {
+    use std::fmt::Write as _;
+    let mut out = format!(
+        "roverdyn sensitivity: {} ({} parameters, {} modes; per unit of the value as written, per degree for *_deg)\n\n",
+        model.display(),
+        s.parameters.len(),
+        s.d_omega.len()
+    );
+    let names: Vec<String> = s.parameters.iter().map(ToString::to_string).collect();
+    let width = names.iter().map(String::len).max().unwrap_or(9).max(9);
+    for (title, table) in [
+        (
+            "d omega_j / dp [rad/s per unit], modes ascending",
+            &s.d_omega,
+        ),
+        (
+            "d zeta_j / dp [1 per unit], damped modes ascending",
+            &s.d_zeta,
+        ),
+    ] {
+        let _ = writeln!(out, "{title}");
+        let _ = write!(out, "  {:<width$}", "parameter");
+        for j in 0..table.len() {
+            let _ = write!(out, " {:>13}", format!("mode {}", j + 1));
+        }
         out.push('\n');
-        out
-    }
-
-    /// The readable table: per parameter, ∂ω_j/∂p of every mode, and ∂ζ_j/∂p.
-    #[must_use]
-    pub fn text(&self, model: &Path) -> String {
-        use std::fmt::Write as _;
-        let mut out = format!(
-            "roverdyn sensitivity: {} ({} parameters, {} modes; per unit of the value as written, per degree for *_deg)\n\n",
-            model.display(),
-            self.parameters.len(),
-            self.d_omega.len()
-        );
-        let width = self
-            .parameters
-            .iter()
-            .map(String::len)
-            .max()
-            .unwrap_or(9)
-            .max(9);
-        for (title, table) in [
-            (
-                "d omega_j / dp [rad/s per unit], modes ascending",
-                &self.d_omega,
-            ),
-            (
-                "d zeta_j / dp [1 per unit], damped modes ascending",
-                &self.d_zeta,
-            ),
-        ] {
-            let _ = writeln!(out, "{title}");
-            let _ = write!(out, "  {:<width$}", "parameter");
-            for j in 0..table.len() {
-                let _ = write!(out, " {:>13}", format!("mode {}", j + 1));
-            }
-            out.push('\n');
-            for (k, name) in self.parameters.iter().enumerate() {
-                let _ = write!(out, "  {name:<width$}");
-                for row in table {
-                    let _ = write!(out, " {:>13.5e}", row[k]);
-                }
-                out.push('\n');
+        for (k, name) in names.iter().enumerate() {
+            let _ = write!(out, "  {name:<width$}");
+            for row in table {
+                let _ = write!(out, " {:>13.5e}", row[k]);
             }
             out.push('\n');
         }
-        out
+        out.push('\n');
     }
+    out
 }
