@@ -560,8 +560,8 @@ fn tune(
     let limits = load_limits(limits)?;
     let free = roverdyn_scenario::FreeFile::from_toml_file(free).map_err(|e| e.to_string())?;
     let text = roverdyn_scenario::LoadedModel::read(model).map_err(|e| e.to_string())?;
-    let tuned = roverdyn_scenario::tune(&text, &limits, &free)
-        .map_err(|e| format!("{}: {e}", model.display()))?;
+    // The errors name their file: the model, or the free-parameter file and its group.
+    let tuned = roverdyn_scenario::tune(&text, &limits, &free).map_err(|e| e.to_string())?;
     let mut report = roverdyn_scenario::tune_text(model, &tuned);
     if !tuned.passes() {
         return Ok((report, 1));

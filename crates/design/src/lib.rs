@@ -50,4 +50,4 @@ pub use sensitivity::{
     Sensitivity, closed_form_derivatives, derivatives, matrix_derivatives, sensitivity,
 };
 pub use state_space::{StateSpace, state_space};
-pub use tune::{FreeGroup, Tuned, TunedGroup, tune};
+pub use tune::{FreeGroup, TuneOptions, Tuned, TunedGroup, tune, tune_with};

@@ -111,7 +111,10 @@ pub fn closed_form_derivatives(
 }
 
 /// The derivative matrices (∂M, ∂C, ∂K) of `platform` in `param`, by central differences of
-/// the derived matrices, the model moved by ±10⁻⁶ of the value through `Platform::with`.
+/// the derived matrices, the model moved through `Platform::with` by h = ±10⁻⁶ max(|p|, 1) —
+/// or, for a parameter with a lower bound closer than 2h (an inertia of 10⁻⁷ kg m²), by half
+/// its distance to the bound (such parameters enter the matrices linearly, so the difference
+/// stays exact); at the bound itself (a zero damping), a forward difference.
 ///
 /// # Errors
 /// [`DesignError::Model`] when the model has no such parameter;
@@ -121,7 +124,14 @@ pub fn matrix_derivatives(
     param: &Param,
 ) -> Result<[DMatrix<f64>; 3], DesignError> {
     let value = platform.get(param)?;
-    let h = 1e-6 * value.abs().max(1.0);
+    let mut h = 1e-6 * value.abs().max(1.0);
+    let room = param.lower_bound().map(|(bound, _)| value - bound);
+    if let Some(room) = room.filter(|r| *r > 0.0 && *r <= 2.0 * h) {
+        // The bounded parameters (masses, inertias, stiffnesses, dampings) enter the matrices
+        // linearly, so a step of half the room is exact and keeps the roundoff small.
+        h = 0.5 * room;
+    }
+    let central = room.is_none_or(|r| r > 0.0);
     let system = |v: f64| -> Result<LinearSystem, DesignError> {
         let moved = |reason: String| DesignError::Neighbourhood {
             key: param.to_string(),
@@ -131,8 +141,12 @@ pub fn matrix_derivatives(
         let platform = platform.with(param, v).map_err(|e| moved(e.to_string()))?;
         LinearSystem::from_platform(&platform).map_err(|e| moved(e.to_string()))
     };
-    let (up, down) = (system(value + h)?, system(value - h)?);
-    let d = |a: &DMatrix<f64>, b: &DMatrix<f64>| (a - b) / (2.0 * h);
+    let (up, down, span) = if central {
+        (system(value + h)?, system(value - h)?, 2.0 * h)
+    } else {
+        (system(value + h)?, system(value)?, h)
+    };
+    let d = |a: &DMatrix<f64>, b: &DMatrix<f64>| (a - b) / span;
     Ok([
         d(up.mass(), down.mass()),
         d(up.damping(), down.damping()),

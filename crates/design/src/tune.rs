@@ -8,11 +8,15 @@
 //!
 //! with the first sum the change of each of the G groups from its starting value (the
 //! geometric mean of its parameters' values, brought into the bounds; a relative change for
-//! linear groups) and v_i each failing check's violation relative to its limit: every passing
+//! linear groups) and v_i each failing check's violation relative to its limit (at least
+//! 10⁻³): every passing
 //! design costs less than every failing one (a change within the bounds costs at most
 //! (ln(max/min))² per group, below 10³), and among passing designs the least changed wins.
-//! Up to 400 iterations from a simplex of ±25 % of each range.
+//! Up to 400 iterations and 1000 cost evaluations from a simplex of ±25 % of each range; the
+//! best design evaluated wins. A violation against a zero limit is relative to the check's
+//! value in the starting design. One parameter in two groups is refused.
 
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use argmin::core::{CostFunction, Executor};
@@ -21,12 +25,30 @@ use roverdyn_model::{Param, Platform};
 
 use crate::{CheckReport, CheckResult, DesignError, Limits, check};
 
-/// Iterations of the search.
-const MAX_ITERATIONS: u64 = 400;
+/// The search's budget.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TuneOptions {
+    /// Nelder–Mead iterations (default 400).
+    pub max_iterations: u64,
+    /// Cost evaluations, each a model change and a check (default 1000): an iteration takes
+    /// one to n + 2 of them, so the iterations alone do not bound the time.
+    pub max_evaluations: usize,
+}
+
+impl Default for TuneOptions {
+    fn default() -> Self {
+        Self {
+            max_iterations: 400,
+            max_evaluations: 1000,
+        }
+    }
+}
 /// Weight of the violations.
 const VIOLATION_WEIGHT: f64 = 1e4;
 /// What failing at all costs, per group: more than any change within the bounds.
 const FAILING: f64 = 1e3;
+/// The search's stop when the evaluations are spent.
+const BUDGET_SPENT: &str = "the evaluation budget is spent";
 
 /// One variable of the search: parameters that take one value, within \[`min`, `max`\].
 #[derive(Debug, Clone, PartialEq)]
@@ -80,13 +102,28 @@ impl Variable {
     }
 }
 
-/// How far a check is from passing, relative to its limit (0 when it passes).
-fn violation(r: &CheckResult) -> f64 {
+/// How far a check is from passing, relative to `scale` (its limit, or for a zero limit its
+/// value in the starting design): 0 when it passes, never a division by zero.
+fn violation(r: &CheckResult, scale: f64) -> f64 {
     if r.pass {
         return 0.0;
     }
-    let scale = r.limit.abs().max(f64::MIN_POSITIVE);
     ((r.value - r.limit).abs() / scale).max(1e-3)
+}
+
+/// The scale of each check's violation: its limit; for a zero limit, its starting value (so a
+/// design halfway to it is half as far); 1 when both are zero.
+fn scales(before: &CheckReport) -> Vec<f64> {
+    before
+        .results
+        .iter()
+        .map(|r| {
+            [r.limit.abs(), r.value.abs()]
+                .into_iter()
+                .find(|v| *v > 0.0 && v.is_finite())
+                .unwrap_or(1.0)
+        })
+        .collect()
 }
 
 /// One tuned group: before and after.
@@ -140,12 +177,15 @@ fn design(
     Ok(platform.with_values(&values)?)
 }
 
-/// The cost of the search (module docs), and its count of evaluations.
+/// The cost of the search (module docs), its count of evaluations and the best design seen.
 struct Search<'a> {
     platform: &'a Platform,
     variables: &'a [Variable],
     limits: &'a Limits,
     evaluations: &'a AtomicUsize,
+    budget: usize,
+    scales: &'a [f64],
+    best: &'a Mutex<Option<(f64, Vec<f64>)>>,
 }
 
 impl Search<'_> {
@@ -153,7 +193,12 @@ impl Search<'_> {
         self.evaluations.fetch_add(1, Ordering::Relaxed);
         let candidate = design(self.platform, self.variables, units).ok()?;
         let report = check(&candidate, self.limits).ok()?;
-        let violations: f64 = report.results.iter().map(|r| violation(r).powi(2)).sum();
+        let violations: f64 = report
+            .results
+            .iter()
+            .zip(self.scales)
+            .map(|(r, scale)| violation(r, *scale).powi(2))
+            .sum();
         let change: f64 = self
             .variables
             .iter()
@@ -177,8 +222,19 @@ impl CostFunction for Search<'_> {
     type Output = f64;
 
     fn cost(&self, units: &Self::Param) -> Result<f64, argmin::core::Error> {
+        if self.evaluations.load(Ordering::Relaxed) >= self.budget {
+            return Err(argmin::core::Error::msg(BUDGET_SPENT));
+        }
         // A design the model rejects (or whose analysis fails) is as bad as can be.
-        Ok(self.evaluate(units).unwrap_or(f64::MAX / 4.0))
+        let cost = self.evaluate(units).unwrap_or(f64::MAX / 4.0);
+        let mut best = self
+            .best
+            .lock()
+            .map_err(|_| argmin::core::Error::msg("poisoned"))?;
+        if best.as_ref().is_none_or(|(c, _)| cost < *c) {
+            *best = Some((cost, units.clone()));
+        }
+        Ok(cost)
     }
 }
 
@@ -186,7 +242,8 @@ impl CostFunction for Search<'_> {
 ///
 /// # Errors
 /// [`DesignError::Free`] for a group without parameters, with bounds that are not finite with
-/// min < max, or whose parameters the model does not have; the checks' errors for the
+/// min < max, whose parameters the model does not have, or with a parameter of an earlier
+/// group; the checks' errors for the
 /// starting design and the model's for the tuned one.
 ///
 /// # Example
@@ -205,6 +262,19 @@ pub fn tune(
     platform: &Platform,
     limits: &Limits,
     free: &[FreeGroup],
+) -> Result<Tuned, DesignError> {
+    tune_with(platform, limits, free, &TuneOptions::default())
+}
+
+/// [`tune`] within the budget `options`.
+///
+/// # Errors
+/// As [`tune`].
+pub fn tune_with(
+    platform: &Platform,
+    limits: &Limits,
+    free: &[FreeGroup],
+    options: &TuneOptions,
 ) -> Result<Tuned, DesignError> {
     let mut variables = Vec::with_capacity(free.len());
     for (i, g) in free.iter().enumerate() {
@@ -226,6 +296,22 @@ pub fn tune(
             .iter()
             .map(|p| Ok((p.clone(), platform.get(p).map_err(|e| bad(e.to_string()))?)))
             .collect::<Result<Vec<_>, DesignError>>()?;
+        // One parameter, one value: it cannot be in two groups (nor twice in one).
+        for (k, (p, _)) in params.iter().enumerate() {
+            let canonical = platform.canonical(p);
+            let earlier = free[..i]
+                .iter()
+                .position(|h| h.params.iter().any(|q| platform.canonical(q) == canonical));
+            if let Some(h) = earlier {
+                return Err(bad(format!("`{canonical}` is in free {} already", h + 1)));
+            }
+            if params[..k]
+                .iter()
+                .any(|(q, _)| platform.canonical(q) == canonical)
+            {
+                return Err(bad(format!("`{canonical}` is named twice")));
+            }
+        }
         let log = g.min > 0.0;
         let start = if log && params.iter().all(|(_, v)| *v > 0.0) {
             (params.iter().map(|(_, v)| v.ln()).sum::<f64>() / params.len() as f64).exp()
@@ -242,11 +328,15 @@ pub fn tune(
     }
     let before = check(platform, limits)?;
     let evaluations = AtomicUsize::new(0);
+    let seen = Mutex::new(None);
     let search = Search {
         platform,
         variables: &variables,
         limits,
         evaluations: &evaluations,
+        budget: options.max_evaluations,
+        scales: &scales(&before),
+        best: &seen,
     };
     let origin: Vec<f64> = variables.iter().map(|v| v.unit(v.start)).collect();
     // The starting simplex: the start and one step of a quarter of each range.
@@ -264,11 +354,19 @@ pub fn tune(
     let solver = NelderMead::new(simplex)
         .with_sd_tolerance(1e-9)
         .map_err(search_failed)?;
-    let result = Executor::new(search, solver)
-        .configure(|state| state.max_iters(MAX_ITERATIONS))
+    let best = match Executor::new(search, solver)
+        .configure(|state| state.max_iters(options.max_iterations))
         .run()
-        .map_err(search_failed)?;
-    let best = result.state().best_param.clone().unwrap_or(origin);
+    {
+        Ok(result) => result.state().best_param.clone().unwrap_or(origin),
+        // The budget spent: the best design evaluated.
+        Err(e) if e.to_string() == BUDGET_SPENT => seen
+            .into_inner()
+            .ok()
+            .flatten()
+            .map_or(origin, |(_, units)| units),
+        Err(e) => return Err(search_failed(e)),
+    };
     let best: Vec<f64> = best.iter().map(|t| t.clamp(0.0, 1.0)).collect();
     let tuned = design(platform, &variables, &best)?;
     let after = check(&tuned, limits)?;

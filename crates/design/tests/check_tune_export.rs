@@ -271,3 +271,144 @@ fn state_space_outputs_equal_the_point_acceleration_from_the_equations_of_motion
         Err(DesignError::Request { what: "point", .. })
     ));
 }
+
+#[test]
+fn tune_against_a_zero_limit_stays_finite_and_within_its_budget() {
+    // Issue 18: a zero limit made every violation infinite, so the search never converged
+    // (1,202 evaluations, minutes) and reported the unchanged model.
+    let paper = Platform::paper();
+    let mut limits = quick_limits();
+    limits.ride.points = 1;
+    // Only the sag fails: no design meets a zero limit (the sag is never exactly zero).
+    limits.min_damping = 0.0;
+    limits.ride.max_lift_ratio = 1e3;
+    limits.statics.max_sag = 0.0;
+    let free = [FreeGroup {
+        params: paper.params("suspension.*.stiffness").unwrap(),
+        min: 1e4,
+        max: 1e6,
+    }];
+    let tuned = tune(&paper, &limits, &free).unwrap();
+    let sag = |r: &roverdyn_design::CheckReport| {
+        r.results
+            .iter()
+            .find(|c| c.name == "static sag")
+            .unwrap()
+            .value
+    };
+    assert!(!tuned.passes());
+    assert!(
+        tuned.evaluations <= 1000,
+        "{} evaluations",
+        tuned.evaluations
+    );
+    // The best design is the stiffest: the sag falls as the stiffness rises.
+    assert!(sag(&tuned.after) < 0.2 * sag(&tuned.before), "{tuned:?}");
+    assert!(tuned.groups[0].after > 0.9e6, "{}", tuned.groups[0].after);
+}
+
+#[test]
+fn tune_stops_at_its_evaluation_budget_with_the_best_design_seen() {
+    let paper = Platform::paper();
+    let mut limits = quick_limits();
+    limits.ride.points = 1;
+    limits.min_damping = 0.99; // unreachable: the search runs until the budget stops it
+    let free: Vec<FreeGroup> = paper
+        .params("suspension.*.damping")
+        .unwrap()
+        .into_iter()
+        .map(|p| FreeGroup {
+            params: vec![p],
+            min: 10.0,
+            max: 5000.0,
+        })
+        .collect();
+    let options = roverdyn_design::TuneOptions {
+        max_iterations: 400,
+        max_evaluations: 25,
+    };
+    let tuned = roverdyn_design::tune_with(&paper, &limits, &free, &options).unwrap();
+    assert_eq!(tuned.evaluations, 25);
+    assert!(!tuned.passes());
+    // The best seen is no worse than the start.
+    let zeta = |r: &roverdyn_design::CheckReport| r.results[1].value;
+    assert!(zeta(&tuned.after) >= zeta(&tuned.before));
+}
+
+#[test]
+fn tune_refuses_a_parameter_in_two_groups() {
+    let paper = Platform::paper();
+    let all = paper.params("suspension.*.damping").unwrap();
+    let one: Param = "suspension.1.damping".parse().unwrap();
+    let groups = [
+        FreeGroup {
+            params: all,
+            min: 10.0,
+            max: 5000.0,
+        },
+        FreeGroup {
+            params: vec![one.clone()],
+            min: 10.0,
+            max: 5000.0,
+        },
+    ];
+    let e = tune(&paper, &Limits::default(), &groups).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "free 2: `suspension.1.damping` is in free 1 already"
+    );
+    let twice = [FreeGroup {
+        params: vec![one.clone(), one],
+        min: 10.0,
+        max: 5000.0,
+    }];
+    let e = tune(&paper, &Limits::default(), &twice).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "free 1: `suspension.1.damping` is named twice"
+    );
+}
+
+#[test]
+fn sensitivity_to_a_tiny_rotor_inertia_agrees_with_re_analyses() {
+    // Issue 18: the difference step was absolute (±1e-6), so an inertia of 1e-7 kg m² moved
+    // to a negative value and was refused.
+    let param: Param = "tower.rotor.inertia_xi".parse().unwrap();
+    let tower = example("tower.toml").with(&param, 1e-7).unwrap();
+    let s = roverdyn_design::sensitivity(&tower).unwrap();
+    let k = s.parameters.iter().position(|p| *p == param).unwrap();
+    let omega = |p: &Platform| -> Vec<f64> {
+        let system = LinearSystem::from_platform(p).unwrap();
+        let a = ModalAnalysis::of(&system, &ModalOptions::default()).unwrap();
+        a.undamped.iter().map(|m| m.omega).collect()
+    };
+    let h = 1e-9; // 1 % of the value
+    let (up, down) = (
+        omega(&tower.with(&param, 1e-7 + h).unwrap()),
+        omega(&tower.with(&param, 1e-7 - h).unwrap()),
+    );
+    for j in 0..up.len() {
+        let difference = (up[j] - down[j]) / (2.0 * h);
+        let analytic = s.d_omega[j][k];
+        assert!(
+            (analytic - difference).abs() <= 1e-4 * difference.abs().max(1.0),
+            "mode {j}: {analytic} vs {difference}"
+        );
+    }
+    // A zero damping (its bound) differences forward, not into a negative value.
+    let damper: Param = "tower.mount.w1.damping".parse().unwrap();
+    let undamped_mount = example("tower.toml").with(&damper, 0.0).unwrap();
+    let m = roverdyn_design::matrix_derivatives(&undamped_mount, &damper).unwrap();
+    let c = roverdyn_design::closed_form_derivatives(
+        &undamped_mount,
+        &Layout::of(&undamped_mount),
+        &damper,
+    )
+    .expect("a mount damping has a closed form");
+    assert!(
+        (&m[1] - &c[1]).amax() <= 1e-6 * c[1].amax(),
+        "{} vs {}",
+        m[1],
+        c[1]
+    );
+}

@@ -5,7 +5,7 @@
 //! `sensitivity`, `*` matching one segment: a name or an index) takes the group's value,
 //! within \[`min`, `max`\].
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use roverdyn::design::{Limits, Tuned};
 use serde::Deserialize;
@@ -31,6 +31,9 @@ pub struct FreeGroup {
 pub struct FreeFile {
     /// The groups.
     pub free: Vec<FreeGroup>,
+    /// The file it was read from (names it in messages).
+    #[serde(skip)]
+    pub path: PathBuf,
 }
 
 impl FreeFile {
@@ -44,7 +47,8 @@ impl FreeFile {
             path: path.to_path_buf(),
             source,
         })?;
-        let file: Self = crate::file::parse_toml(&text, path)?;
+        let mut file: Self = crate::file::parse_toml(&text, path)?;
+        file.path = path.to_path_buf();
         let bad = |place: String, message: String| ScenarioError::Range { place, message };
         if file.free.is_empty() {
             return Err(bad(
@@ -69,7 +73,7 @@ impl FreeFile {
     /// The groups with the parameters their keys match, each once and in the model's order.
     ///
     /// # Errors
-    /// [`ScenarioError::Range`] for a group that matches no parameter of the model.
+    /// [`ScenarioError::Range`] for a key that matches no parameter of the model.
     pub fn groups(
         &self,
         model: &LoadedModel,
@@ -77,11 +81,14 @@ impl FreeFile {
         let parameters = model.parameters();
         let mut groups = Vec::with_capacity(self.free.len());
         for (i, g) in self.free.iter().enumerate() {
-            let named: Vec<Parameter> = g
-                .keys
-                .iter()
-                .flat_map(|k| model.matching(k).unwrap_or_default())
-                .collect();
+            let mut named: Vec<Parameter> = Vec::new();
+            for k in &g.keys {
+                // A key that names nothing is a typo, not a wish: refuse it.
+                named.extend(model.matching(k).map_err(|message| ScenarioError::Range {
+                    place: format!("{}: free {}", self.path.display(), i + 1),
+                    message,
+                })?);
+            }
             let params: Vec<_> = parameters
                 .iter()
                 .filter(|p| named.iter().any(|n| n.param == p.param))
@@ -89,7 +96,7 @@ impl FreeFile {
                 .collect();
             if params.is_empty() {
                 return Err(ScenarioError::Range {
-                    place: format!("free {}", i + 1),
+                    place: format!("{}: free {}", self.path.display(), i + 1),
                     message: format!("the keys {:?} match no parameter of the model", g.keys),
                 });
             }
@@ -106,15 +113,23 @@ impl FreeFile {
 /// Tunes `model`'s free parameters (`free`) against `limits` (`roverdyn_design::tune`).
 ///
 /// # Errors
-/// [`ScenarioError::Range`] for a group that matches no parameter of the model; the search's,
-/// the model's and the checks' own errors (a tuned model the model file rejects is named as
-/// the edited file would be).
+/// [`ScenarioError::Range`] naming the free-parameter file and the group for a key that
+/// matches nothing or a parameter in two groups; the model's errors naming the model file (a
+/// tuned model the model file rejects as the edited file would be named); the search's and
+/// the checks' errors prefixed with the model file.
 pub fn tune(model: &LoadedModel, limits: &Limits, free: &FreeFile) -> Result<Tuned, ScenarioError> {
     let groups = free.groups(model)?;
     let platform = model.platform()?;
     roverdyn::design::tune(&platform, limits, &groups).map_err(|e| match e {
         roverdyn::design::DesignError::Model(e) => model.in_file(e),
-        other => design_error(other),
+        roverdyn::design::DesignError::Free { group, reason } => ScenarioError::Range {
+            place: format!("{}: free {group}", free.path.display()),
+            message: reason,
+        },
+        other => ScenarioError::Range {
+            place: model.path().display().to_string(),
+            message: design_error(other).to_string(),
+        },
     })
 }
 
