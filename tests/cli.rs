@@ -2464,8 +2464,76 @@ fn tune_meets_the_limits_with_the_smallest_change() {
         missing.to_str().unwrap(),
     ]);
     assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("match no parameter of the model"));
+    let message = String::from_utf8_lossy(&out.stderr);
+    // The free-parameter file and its group are named, the model file not (twice or at all).
+    assert!(
+        message.contains(
+            "free-bad.toml: free 1: `suspension.*.springiness`: no parameter of the model matches"
+        ),
+        "{message}"
+    );
+    assert!(!message.contains("paper.toml"), "{message}");
     assert!(out.stdout.is_empty());
+
+    // One parameter in two groups is refused, naming the later group.
+    std::fs::write(
+        &free,
+        "[[free]]\nkeys = [\"suspension.*.damping\"]\nmin = 10.0\nmax = 5000.0\n\
+         [[free]]\nkeys = [\"suspension.1.damping\"]\nmin = 10.0\nmax = 5000.0\n",
+    )
+    .unwrap();
+    let out = roverdyn(&[
+        "tune",
+        "examples/paper.toml",
+        "--free",
+        free.to_str().unwrap(),
+        "--output",
+        missing.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&out.stderr)
+            .contains("free-bad.toml: free 2: `suspension.1.damping` is in free 1 already")
+    );
+}
+
+/// `report` over a tower envelope of extreme ranges: the report's map keeps to its point cap
+/// (it panicked on a capacity overflow for ±1e300, and ran for minutes for 0..1e7 in steps of
+/// 1e6).
+#[test]
+fn report_map_keeps_to_its_point_cap_on_extreme_envelopes() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    for (i, envelope) in [
+        "azimuth_deg = [-1e300, 1e300]\nstep_deg = 1e299\n",
+        "azimuth_deg = [0.0, 1e7]\nstep_deg = 1e6\n",
+    ]
+    .iter()
+    .enumerate()
+    {
+        let limits = dir.join(format!("envelope-{i}.toml"));
+        std::fs::write(
+            &limits,
+            format!("[ride]\npoints = 1\n[tower_envelope]\n{envelope}"),
+        )
+        .unwrap();
+        let page = dir.join(format!("envelope-{i}.html"));
+        let out = roverdyn(&[
+            "report",
+            "examples/tower.toml",
+            "--limits",
+            limits.to_str().unwrap(),
+            "--output",
+            page.to_str().unwrap(),
+        ]);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{envelope}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let html = std::fs::read_to_string(&page).unwrap();
+        assert!(html.contains("over the tower's envelope"), "{envelope}");
+    }
 }
 
 /// `report`: one self-contained page with every section, its figures inline.

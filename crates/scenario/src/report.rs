@@ -273,25 +273,21 @@ pub fn html_report(
 
     if let Some(turning) = TurningTower::new(platform) {
         out.push_str("<h2>7. Natural frequencies over the tower's envelope</h2>\n");
-        let e = &limits.tower_envelope;
-        let grid = |[from, to]: [f64; 2], step: f64| -> Vec<f64> {
-            let count = ((to - from) / step).floor() as usize;
-            (0..=count).map(|k| from + k as f64 * step).collect()
-        };
-        let azimuths = grid(e.azimuth_deg, e.step_deg.min(5.0));
-        let elevations = grid(e.elevation_deg, e.step_deg);
+        let (azimuths, elevations) = report_grid(&limits.tower_envelope);
         let angles: Vec<(f64, f64)> = elevations
             .iter()
             .flat_map(|&el| azimuths.iter().map(move |&az| (az, el)))
             .collect();
         let points = compute(&turning, &system, &angles)?;
-        let tower = platform.tower().expect("a turning tower has a tower");
-        let file = (crate::numbers::degrees(tower.azimuth()), natural.clone());
+        let (azimuth, elevation) = platform
+            .tower()
+            .map_or((0.0, 0.0), |t| (t.azimuth(), t.elevation()));
+        let file = (crate::numbers::degrees(azimuth), natural.clone());
         let curves = figures::map_curves(
             &points,
             &azimuths,
             &elevations,
-            crate::numbers::degrees(tower.elevation()),
+            crate::numbers::degrees(elevation),
         );
         out.push_str(
             &figures::modal_map(
@@ -378,6 +374,48 @@ fn mount_table(out: &mut String, mounts: &[roverdyn::model::Mount], labels: &[St
         &["mount", "x [m]", "z [m]", "k [N/m]", "c [N s/m]"],
         &rows,
     );
+}
+
+/// Most points of the report's map (its figure draws one curve per elevation).
+const REPORT_MAP_POINTS: f64 = 20_000.0;
+
+/// The report map's grid over the tower's envelope: the envelope's elevations, and its
+/// azimuths every 5° where the envelope's step is coarser — unless that makes more than
+/// [`REPORT_MAP_POINTS`] points, when the envelope's own step stands; an envelope of more
+/// points than that is thinned (the step of its longer axis doubled until it fits).
+fn report_grid(e: &roverdyn::design::Envelope) -> (Vec<f64>, Vec<f64>) {
+    let span = |[from, to]: [f64; 2]| to - from;
+    let count = |range: [f64; 2], step: f64| (span(range) / step).floor() + 1.0;
+    let mut azimuth_step = e.step_deg.min(5.0);
+    let mut elevation_step = e.step_deg;
+    if count(e.azimuth_deg, azimuth_step) * count(e.elevation_deg, elevation_step)
+        > REPORT_MAP_POINTS
+    {
+        azimuth_step = e.step_deg;
+    }
+    // Thin the axis with more points, a doubling at a time (each halves its count).
+    loop {
+        let (a, b) = (
+            count(e.azimuth_deg, azimuth_step),
+            count(e.elevation_deg, elevation_step),
+        );
+        if a * b <= REPORT_MAP_POINTS {
+            break;
+        }
+        if a >= b {
+            azimuth_step *= 2.0;
+        } else {
+            elevation_step *= 2.0;
+        }
+    }
+    let grid = |[from, to]: [f64; 2], step: f64| -> Vec<f64> {
+        let n = (span([from, to]) / step).floor() as usize;
+        (0..=n).map(|k| from + k as f64 * step).collect()
+    };
+    (
+        grid(e.azimuth_deg, azimuth_step),
+        grid(e.elevation_deg, elevation_step),
+    )
 }
 
 fn check_rows(out: &mut String, results: &[CheckResult]) {
