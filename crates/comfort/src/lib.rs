@@ -16,7 +16,10 @@ mod spectra;
 mod weighting;
 
 pub use error::ComfortError;
-pub use spectra::{DEFAULT_FREQUENCIES, Point, RandomRoad, Ride, SuspensionSpectra, ride};
+pub use spectra::{
+    DEFAULT_FREQUENCIES, Point, RandomRoad, Ride, SuspensionSpectra, largest_log_step,
+    minimum_frequencies, ride,
+};
 pub use weighting::{DigitalWeighting, WD, WK, Weighting};
 
 /// ISO 2631-1 Annex C's likely reaction to a total weighted acceleration `a_w` \[m/s²\] (public

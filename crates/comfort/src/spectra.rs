@@ -24,6 +24,29 @@ use crate::weighting::Weighting;
 /// Frequencies of the grid unless asked otherwise.
 pub const DEFAULT_FREQUENCIES: usize = 2000;
 
+/// The largest log step ln(f_{k+1}/f_k) of a grid that resolves a mode of damping ratio ζ:
+/// ζ/2 (four points across its half-power band 2ζ f), and never more than 0.05 (the road's
+/// spectrum and the weightings' corners). On the bundled models and a heavily damped one, at
+/// 0.5, 2 and 5 m/s, every r.m.s. of the comfort document is then within 0.5 % of a grid of
+/// 200,000 frequencies (the mean squares are trapezoid sums; their error falls as the step
+/// squared); a step of ζ gives about 1 %, of 2ζ about 5 %.
+#[must_use]
+pub fn largest_log_step(zeta_min: f64) -> f64 {
+    (0.5 * zeta_min).min(0.05)
+}
+
+/// The fewest frequencies of a log grid over `band` \[Hz\] whose step resolves a least damping
+/// ratio `zeta_min` ([`largest_log_step`]); `None` when that is more than a grid can hold
+/// (10⁶) or the ratio is not positive.
+#[must_use]
+pub fn minimum_frequencies((lo, hi): (f64, f64), zeta_min: f64) -> Option<usize> {
+    if zeta_min.is_nan() || zeta_min <= 0.0 {
+        return None;
+    }
+    let intervals = ((hi / lo).ln() / largest_log_step(zeta_min)).ceil();
+    (intervals.is_finite() && intervals < 1e6).then(|| (intervals as usize + 1).max(2))
+}
+
 /// A random road driven over at a speed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RandomRoad {

@@ -24,7 +24,9 @@ pub struct ComfortRequest {
     /// Its body (`platform`, `tower` or a payload's name); `None`: the tower with a tower,
     /// else the platform.
     pub body: Option<String>,
-    /// Frequencies of the grid.
+    /// Frequencies of the grid, at least: raised to what the model's least damped mode needs
+    /// (`roverdyn_comfort::minimum_frequencies`), so every result is within 1 % of the
+    /// converged one.
     pub frequencies: usize,
 }
 
@@ -179,6 +181,25 @@ pub fn comfort(platform: &Platform, request: &ComfortRequest) -> Result<Comfort,
         iso,
         speed: request.speed,
     };
+    // The grid must resolve the least damped mode: refine a coarser request.
+    let (_, zeta) = crate::map::frequencies(&system).map_err(DesignError::Analysis)?;
+    let zeta_min = zeta.iter().copied().fold(f64::INFINITY, f64::min);
+    let needed = roverdyn_comfort::minimum_frequencies(road.band_hz(), zeta_min).ok_or_else(|| {
+        bad(
+            "frequencies",
+            format!(
+                "the least damped mode (zeta = {}) needs a log step of at most {} over the road's band, more than the 1000000 frequencies a grid holds",
+                roverdyn_num::num(&zeta_min),
+                roverdyn_num::num(&roverdyn_comfort::largest_log_step(zeta_min))
+            ),
+        )
+    })?;
+    // (A request of fewer than two is refused by the grid itself.)
+    let frequencies = if request.frequencies >= 2 {
+        request.frequencies.max(needed)
+    } else {
+        request.frequencies
+    };
     let ride = ride(
         &system,
         &layout,
@@ -188,7 +209,7 @@ pub fn comfort(platform: &Platform, request: &ComfortRequest) -> Result<Comfort,
             frame,
             position: point,
         },
-        request.frequencies,
+        frequencies,
     )
     .map_err(|e| DesignError::Analysis(e.to_string()))?;
     let comfort = Comfort {

@@ -412,3 +412,50 @@ fn sensitivity_to_a_tiny_rotor_inertia_agrees_with_re_analyses() {
         c[1]
     );
 }
+
+#[test]
+fn a_coarse_comfort_grid_is_refined_to_within_one_percent_of_the_converged_ride() {
+    // Issue 18: `--frequencies 2` was taken as given, 35 % off the converged weighted r.m.s.
+    let models = [
+        Platform::paper(),
+        example("tower.toml"),
+        example("payloads.toml"),
+        Platform::from_toml_file(format!(
+            "{}/../../tests/data/overdamped.toml",
+            env!("CARGO_MANIFEST_DIR")
+        ))
+        .unwrap(),
+    ];
+    for model in &models {
+        for speed in [0.5, 3.0] {
+            let request = |frequencies| roverdyn_design::ComfortRequest {
+                class: "C".into(),
+                speed,
+                correlation: 0.0,
+                point: None,
+                body: None,
+                frequencies,
+            };
+            let coarse = roverdyn_design::comfort(model, &request(2)).unwrap();
+            let fine = roverdyn_design::comfort(model, &request(50_000)).unwrap();
+            assert!(coarse.ride.frequency_hz.len() > 2);
+            for (a, b) in coarse.numbers().zip(fine.numbers()).take(8) {
+                assert!(
+                    (a - b).abs() <= 0.01 * b.abs(),
+                    "{speed} m/s, {} frequencies: {a} vs {b}",
+                    coarse.ride.frequency_hz.len()
+                );
+            }
+            let loads = |c: &roverdyn_design::Comfort| -> Vec<f64> {
+                c.ride
+                    .suspensions
+                    .iter()
+                    .map(|s| c.ride.rms(&s.load))
+                    .collect()
+            };
+            for (a, b) in loads(&coarse).iter().zip(loads(&fine)) {
+                assert!((a - b).abs() <= 0.01 * b.abs(), "load {a} vs {b}");
+            }
+        }
+    }
+}
