@@ -2795,3 +2795,144 @@ fn exported_state_space_matches_modal_and_simulate() {
         }
     }
 }
+
+/// Issue 18's messages: one line, shortest digits, the flag or key named, nothing accepted
+/// silently. Each case failed before its fix.
+#[test]
+fn messages_are_one_line_with_the_shortest_digits_and_refuse_what_they_cannot_mean() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("messages");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = |name: &str, text: &str| -> String {
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        path.to_str().unwrap().to_string()
+    };
+    let paper = std::fs::read_to_string(root().join("examples/paper.toml")).unwrap();
+    let huge_limit = file("huge-limit.toml", "min_separation = 1e300\n");
+    let huge_envelope = file(
+        "huge-envelope.toml",
+        "[tower_envelope]\nazimuth_deg = [-1e300, 1e300]\nstep_deg = 1.0\n",
+    );
+    let one_angle = file(
+        "one-angle.toml",
+        "[slew]\nazimuth_deg = [0.0]\nduration = 1.0\n",
+    );
+    let control = file(
+        "control.toml",
+        &paper.replacen("name = \"2\"", "name = \"2\\u001b[31m\"", 1),
+    );
+    let comma = file(
+        "comma.toml",
+        &paper.replacen("name = \"2\"", "name = \"a,b\"", 1),
+    );
+    let same = dir.join("same.svg");
+    let same = same.to_str().unwrap();
+    // (arguments, exit code, what stdout or stderr holds, what it must not hold)
+    let cases: Vec<(Vec<&str>, i32, &str, &str)> = vec![
+        (
+            vec!["check", "examples/paper.toml", "--limits", &huge_limit],
+            1,
+            ">= 1e300 ",
+            "00000000000",
+        ),
+        (
+            vec!["check", "examples/tower.toml", "--limits", &huge_envelope],
+            2,
+            "e302 grid points",
+            "0000000000000000000",
+        ),
+        (
+            vec![
+                "comfort",
+                "examples/paper.toml",
+                "--class",
+                "C",
+                "--speed",
+                "1e-300",
+            ],
+            0,
+            "at 1e-300 m/s",
+            "00000000000",
+        ),
+        (
+            vec![
+                "simulate",
+                "examples/paper.toml",
+                "--duration",
+                "0.01",
+                "--output",
+                same,
+                "--plot",
+                same,
+            ],
+            2,
+            "cannot both be written to one file",
+            "No such file",
+        ),
+        (
+            vec!["simulate", "examples/tower.toml", "--scenario", &one_angle],
+            2,
+            "slew.azimuth_deg: expected [FROM, TO] in degrees (two numbers), got 1 number",
+            "untagged",
+        ),
+        (
+            vec![],
+            2,
+            "error: roverdyn needs a command: modal, simulate",
+            "Usage",
+        ),
+        (vec!["modal", &control], 2, "is not allowed", "\u{1b}"),
+        (
+            vec!["modal", &comma],
+            2,
+            "name \"a,b\" is not allowed",
+            "omega",
+        ),
+        (
+            vec![
+                "simulate",
+                "examples/tower.toml",
+                "--slew",
+                "",
+                "--slew-duration",
+                "1",
+            ],
+            2,
+            "--slew: expected azimuth_deg=FROM:TO",
+            "t,y",
+        ),
+        (
+            vec![
+                "simulate",
+                "examples/tower.toml",
+                "--slew",
+                "azimuth_deg=0:90,azimuth_deg=0:10",
+                "--slew-duration",
+                "1",
+            ],
+            2,
+            "--slew: `azimuth_deg` is given twice",
+            "t,y",
+        ),
+        (
+            vec!["simulate", "examples/paper.toml", "--initial", "y=1,y=2"],
+            2,
+            "--initial: `y` is given twice",
+            "t,y",
+        ),
+    ];
+    for (args, code, needle, absent) in cases {
+        let out = roverdyn(&args);
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(code), "{args:?}: {stderr}");
+        let text = if code == 2 { &stderr } else { &stdout };
+        assert!(text.contains(needle), "{args:?}: {text}");
+        assert!(!text.contains(absent), "{args:?}: {text}");
+        if code == 2 {
+            assert!(stdout.is_empty(), "{args:?}");
+            assert_eq!(stderr.lines().count(), 1, "{args:?}: {stderr}");
+        }
+    }
+    assert!(!Path::new(same).exists());
+}

@@ -241,11 +241,22 @@ where
                     stdout: rendered,
                     stderr: String::new(),
                 },
-                ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => Outcome {
-                    code: 2,
-                    stdout: String::new(),
-                    stderr: rendered,
-                },
+                // No command: one line naming them (the help is --help's).
+                ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+                    use clap::CommandFactory as _;
+                    let commands: Vec<String> = Cli::command()
+                        .get_subcommands()
+                        .map(|c| c.get_name().to_string())
+                        .collect();
+                    Outcome {
+                        code: 2,
+                        stdout: String::new(),
+                        stderr: format!(
+                            "error: roverdyn needs a command: {} (see --help)\n",
+                            commands.join(", ")
+                        ),
+                    }
+                }
                 _ => {
                     // clap's message up to its first blank line (tips and usage follow it).
                     let message: Vec<&str> = rendered

@@ -45,6 +45,22 @@ impl Outputs {
     /// Writes every file, or none of the regular ones: on an error the temporaries are removed
     /// and the message names the file. Devices and pipes are written last, in place.
     pub fn commit(self) -> Result<(), String> {
+        // Two outputs to one file (`--output a.svg --plot a.svg`): refuse before writing.
+        let same = |a: &Path, b: &Path| {
+            a == b
+                || std::path::absolute(a)
+                    .ok()
+                    .zip(std::path::absolute(b).ok())
+                    .is_some_and(|(x, y)| x == y)
+        };
+        for (k, (path, _, what)) in self.files.iter().enumerate() {
+            if let Some((_, _, other)) = self.files[..k].iter().find(|(p, _, _)| same(p, path)) {
+                return Err(format!(
+                    "{}: the {other} and the {what} cannot both be written to one file",
+                    path.display()
+                ));
+            }
+        }
         let mut renames: Vec<(PathBuf, PathBuf, &Path)> = Vec::new();
         let remove_all = |renames: &[(PathBuf, PathBuf, &Path)]| {
             for (temporary, _, _) in renames {

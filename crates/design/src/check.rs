@@ -24,6 +24,7 @@ use roverdyn_lagrange::TurningTower;
 use roverdyn_linear::LinearSystem;
 use roverdyn_modal::{ModalAnalysis, ModalOptions};
 use roverdyn_model::Platform;
+use roverdyn_num::num;
 
 use crate::map::{MAX_POINTS, Point, damping_ratios, map};
 use crate::{ComfortRequest, DesignError, comfort};
@@ -182,13 +183,16 @@ impl Limits {
         ];
         for (key, v) in non_negative {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(bad(key, format!("must be finite and >= 0, got {v}")));
+                return Err(bad(
+                    key,
+                    format!("must be finite and >= 0, got {}", num(&v)),
+                ));
             }
         }
         if self.ride.correlation > 1.0 {
             return Err(bad(
                 "ride.correlation",
-                format!("must be in [0, 1], got {}", self.ride.correlation),
+                format!("must be in [0, 1], got {}", num(&self.ride.correlation)),
             ));
         }
         for (i, b) in self.band.iter().enumerate() {
@@ -201,7 +205,8 @@ impl Limits {
                     &format!("band {}", i + 1),
                     format!(
                         "needs 0 <= from_hz < to_hz, got {} .. {}",
-                        b.from_hz, b.to_hz
+                        num(&b.from_hz),
+                        num(&b.to_hz)
                     ),
                 ));
             }
@@ -211,7 +216,7 @@ impl Limits {
         if !(lo.is_finite() && hi.is_finite() && 0.0 < lo && lo <= hi) {
             return Err(bad(
                 "ride.speed",
-                format!("needs 0 < FROM <= TO m/s, got [{lo}, {hi}]"),
+                format!("needs 0 < FROM <= TO m/s, got [{}, {}]", num(&lo), num(&hi)),
             ));
         }
         if !(1..=1000).contains(&self.ride.points) {
@@ -226,13 +231,16 @@ impl Limits {
             ("tower_envelope.elevation_deg", e.elevation_deg),
         ] {
             if !(a.is_finite() && b.is_finite() && a <= b) {
-                return Err(bad(key, format!("needs finite FROM <= TO, got [{a}, {b}]")));
+                return Err(bad(
+                    key,
+                    format!("needs finite FROM <= TO, got [{}, {}]", num(&a), num(&b)),
+                ));
             }
         }
         if !(e.step_deg.is_finite() && e.step_deg > 0.0) {
             return Err(bad(
                 "tower_envelope.step_deg",
-                format!("must be > 0, got {}", e.step_deg),
+                format!("must be > 0, got {}", num(&e.step_deg)),
             ));
         }
         let points = ((e.azimuth_deg[1] - e.azimuth_deg[0]) / e.step_deg + 1.0)
@@ -240,7 +248,10 @@ impl Limits {
         if points > MAX_POINTS as f64 {
             return Err(bad(
                 "tower_envelope.step_deg",
-                format!("{points} grid points, more than {MAX_POINTS}"),
+                format!(
+                    "{} grid points, more than {MAX_POINTS}",
+                    num(&points.floor())
+                ),
             ));
         }
         Ok(())

@@ -79,6 +79,21 @@ pub(crate) fn check_element(
     stiffness: f64,
     damping: f64,
 ) -> Result<(), ModelError> {
+    let name = match part {
+        Part::Suspension { name, .. }
+        | Part::Mount { name, .. }
+        | Part::PayloadMount { name, .. } => name.as_deref(),
+        _ => None,
+    };
+    // The name becomes output columns (`force_<name>`): no control characters, commas or
+    // quotes, which would break a CSV header or a terminal.
+    if let Some(name) = name.filter(|n| n.chars().any(|c| c.is_control() || c == ',' || c == '"')) {
+        return Err(ModelError::BadName {
+            part: part.clone(),
+            name: name.to_string(),
+            reason: "an element's name holds no control characters, commas or quotes (it names output columns)",
+        });
+    }
     finite(part, "x", x)?;
     finite(part, "z", z)?;
     positive(part, "stiffness", stiffness, "N/m")?;

@@ -5,7 +5,8 @@
 //! `1e300` a 1 with 300 zeros. [`Num`] keeps `{}` for magnitudes from 1e-4 up to (not
 //! including) 1e15, and zero, and writes every other finite value as `{:e}` (the same shortest
 //! digits, scientific: `1e-300`, `-3.5e20`). NaN and the infinities are written as `NaN`, `inf`
-//! and `-inf`. Either way the text reads back to the same `f64`.
+//! and `-inf`. Either way the text reads back to the same `f64`. A width and alignment
+//! (`{:>12}`) pad the text; a precision does not apply.
 //!
 //! ```
 //! use roverdyn_num::Num;
@@ -31,11 +32,14 @@ impl fmt::Display for Num {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let v = self.0;
         let magnitude = v.abs();
-        if !v.is_finite() || v == 0.0 || (SMALLEST_PLAIN..LARGEST_PLAIN).contains(&magnitude) {
-            write!(f, "{v}")
-        } else {
-            write!(f, "{v:e}")
-        }
+        let text =
+            if !v.is_finite() || v == 0.0 || (SMALLEST_PLAIN..LARGEST_PLAIN).contains(&magnitude) {
+                format!("{v}")
+            } else {
+                format!("{v:e}")
+            };
+        // A width and alignment (`{:<10}`) apply to the text.
+        f.pad(&text)
     }
 }
 

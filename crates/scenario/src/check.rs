@@ -180,7 +180,7 @@ pub fn check_text(model: &Path, report: &CheckReport) -> String {
             r.name,
             r.value,
             r.relation.symbol(),
-            r.limit,
+            roverdyn_num::num(&r.limit),
             if r.pass { "PASS" } else { "FAIL" },
             r.detail
         );

@@ -220,14 +220,17 @@ impl ComfortReport {
             "roverdyn comfort: {} on an ISO 8608 class {} road at {} m/s (tracks' correlation {}; {lo:.4}..{hi:.4} Hz)\n",
             model.display(),
             self.request.class.trim().to_ascii_uppercase(),
-            self.request.speed,
-            self.request.correlation
+            roverdyn_num::num(&self.request.speed),
+            roverdyn_num::num(&self.request.correlation)
         );
         let [x, y, z] = self.comfort.point;
         let _ = writeln!(
             out,
-            "Point on the {} at x = {x} m, y = {y} m, z = {z} m (platform axes from S)",
-            self.comfort.body
+            "Point on the {} at x = {} m, y = {} m, z = {} m (platform axes from S)",
+            self.comfort.body,
+            roverdyn_num::num(&x),
+            roverdyn_num::num(&y),
+            roverdyn_num::num(&z)
         );
         let _ = writeln!(
             out,

@@ -94,13 +94,49 @@ pub enum PerSuspension {
 }
 
 /// An angle's `FROM:TO` in `[slew]` \[deg\]: the flag's text or two numbers.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum SlewEnds {
     /// `"0:90"`.
     Text(String),
     /// `[0, 90]`.
     Pair([f64; 2]),
+}
+
+impl<'de> Deserialize<'de> for SlewEnds {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct Ends;
+        impl<'de> serde::de::Visitor<'de> for Ends {
+            type Value = SlewEnds;
+
+            fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str("\"FROM:TO\" or [FROM, TO] in degrees")
+            }
+
+            fn visit_str<E: serde::de::Error>(self, text: &str) -> Result<SlewEnds, E> {
+                Ok(SlewEnds::Text(text.to_string()))
+            }
+
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<SlewEnds, A::Error> {
+                let mut values = Vec::new();
+                while let Some(v) = seq.next_element::<f64>()? {
+                    values.push(v);
+                }
+                match values.as_slice() {
+                    [from, to] => Ok(SlewEnds::Pair([*from, *to])),
+                    _ => Err(serde::de::Error::custom(format!(
+                        "expected [FROM, TO] in degrees (two numbers), got {} number{}",
+                        values.len(),
+                        if values.len() == 1 { "" } else { "s" }
+                    ))),
+                }
+            }
+        }
+        deserializer.deserialize_any(Ends)
+    }
 }
 
 /// A scenario file.

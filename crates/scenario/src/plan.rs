@@ -473,6 +473,7 @@ pub fn parse_coordinates(
     text: &str,
 ) -> Result<Vec<f64>, ScenarioError> {
     let mut q = vec![0.0; layout.dof()];
+    let mut given = vec![false; layout.dof()];
     for item in text.split(',').filter(|s| !s.trim().is_empty()) {
         let (name, value) = item.split_once('=').ok_or_else(|| ScenarioError::Form {
             place: flag.into(),
@@ -497,6 +498,12 @@ pub fn parse_coordinates(
             return Err(ScenarioError::NotFinite {
                 place: format!("{flag}: {}", name.trim()),
                 value: v,
+            });
+        }
+        if std::mem::replace(&mut given[index], true) {
+            return Err(ScenarioError::Range {
+                place: flag.into(),
+                message: format!("`{}` is given twice", name.trim()),
             });
         }
         q[index] = v;
@@ -604,6 +611,14 @@ fn build_slew(
         }
     }
     if let Some(text) = &flags.slew {
+        let mut given: Vec<&str> = Vec::new();
+        if text.split(',').all(|s| s.trim().is_empty()) {
+            return Err(ScenarioError::Form {
+                place: "--slew".into(),
+                expected: "azimuth_deg=FROM:TO or elevation_deg=FROM:TO",
+                text: text.clone(),
+            });
+        }
         for item in text.split(',').filter(|s| !s.trim().is_empty()) {
             let Some((key, ends)) = item.split_once('=') else {
                 return Err(ScenarioError::Form {
@@ -612,6 +627,13 @@ fn build_slew(
                     text: item.into(),
                 });
             };
+            if given.contains(&key.trim()) {
+                return Err(ScenarioError::Range {
+                    place: "--slew".into(),
+                    message: format!("`{}` is given twice", key.trim()),
+                });
+            }
+            given.push(key.trim());
             let ends = slew_ends(&format!("--slew {}", key.trim()), ends)?;
             match key.trim() {
                 "azimuth_deg" => azimuth = ends,

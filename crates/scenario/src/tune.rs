@@ -158,7 +158,7 @@ pub fn tune_text(model: &Path, tuned: &Tuned) -> String {
             if b.pass { "PASS" } else { "FAIL" },
             a.value,
             if a.pass { "PASS" } else { "FAIL" },
-            a.limit
+            roverdyn_num::num(&a.limit)
         );
     }
     let failing: Vec<String> = tuned
@@ -166,7 +166,14 @@ pub fn tune_text(model: &Path, tuned: &Tuned) -> String {
         .results
         .iter()
         .filter(|r| !r.pass)
-        .map(|r| format!("{} (best {:.6}, limit {})", r.name, r.value, r.limit))
+        .map(|r| {
+            format!(
+                "{} (best {:.6}, limit {})",
+                r.name,
+                r.value,
+                roverdyn_num::num(&r.limit)
+            )
+        })
         .collect();
     let _ = writeln!(
         out,
