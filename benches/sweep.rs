@@ -1,10 +1,11 @@
 //! Criterion benchmarks of the sweep's variant evaluation (group `sweep`): one variant of the
 //! paper platform with all six dampers and all six stiffnesses varied (the 3-DOF fixed-size
 //! route), and one of the tower model over azimuth × mount damping (M from the turning
-//! tower, C replaced, the Newton analysis); the values are drawn by the design as `sweep`
-//! draws them, a random variant each time (nothing shared between variants). Then the tower's
-//! grid as the command computes it: `Sweep::run` over 11 azimuths × 71 dampings on one
-//! thread, CSV text included, where a row of dampings shares the undamped modes of its M and
+//! tower, C replaced, the Newton analysis), by `roverdyn_design::sweep::Sweep::modes`; the
+//! values are drawn by the design as `sweep` draws them, a random variant each time (nothing
+//! shared between variants). Then the tower's grid as the command computes it:
+//! `roverdyn_scenario::sweep::Sweep::run` over 11 azimuths × 71 dampings on one thread, CSV
+//! text included, where a row of dampings shares the undamped modes of its M and
 //! K (reported per variant: `row/…` time ÷ 781). The whole-process figures (output written)
 //! are in BENCHMARKS.md, *Sweeps*.
 //! Run: `cargo bench --bench sweep`.
@@ -52,9 +53,10 @@ fn sweep(c: &mut Criterion) {
         let mut v = 0u64;
         group.bench_function(BenchmarkId::new("variant", id), |b| {
             b.iter(|| {
+                let sweep = sweep.typed();
                 v = (v + 7919) % sweep.variants();
-                let values = sweep.values(v);
-                sweep.evaluate(black_box(&values))
+                let values = sweep.values(v).expect("a variant of the design");
+                sweep.modes(black_box(&values))
             })
         });
     }

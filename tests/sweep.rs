@@ -1,7 +1,9 @@
-//! `roverdyn sweep` and `sweep-merge`: the fast route (M, C, K assembled from the exact
-//! derivative matrices) against the reference route (the model file rewritten, parsed and
-//! derived) on random variants; shards that merge to exactly the unsharded CSV; the Latin
-//! hypercube's strata and the Sobol design's nets; invalid variants as error rows; bad arguments as exit 2.
+//! `roverdyn sweep` and `sweep-merge` end to end: the command's rows (on two threads, the
+//! undamped basis reused along grid rows) against the typed sweep's rebuilt route; shards that
+//! merge to exactly the unsharded CSV; invalid variants as error rows; the `check` and
+//! `comfort` rows against the single commands; `--resume`; bad arguments as exit 2. The typed
+//! API (fast routes against a full re-analysis, the designs' strata and nets) is tested in
+//! `crates/design/tests/sweep.rs`.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -23,98 +25,6 @@ fn roverdyn(args: &[&str]) -> Output {
 
 fn text(name: &str) -> LoadedModel {
     LoadedModel::read(&root().join(name)).expect("a valid model")
-}
-
-/// Every variant of `sweep` by the fast and the rebuilt route: ω and ζ to 1e-9 relative.
-fn routes_agree(sweep: &Sweep, model: &str) {
-    for v in 0..sweep.variants() {
-        let values = sweep.values(v);
-        let (fast, reference) = (sweep.evaluate(&values), sweep.evaluate_rebuilt(&values));
-        let ((w1, z1), (w2, z2)) = (fast.unwrap(), reference.unwrap());
-        for (a, b) in w1.iter().zip(&w2).chain(z1.iter().zip(&z2)) {
-            assert!(
-                (a - b).abs() <= 1e-9 * b.abs(),
-                "{model} variant {v} {values:?}: {a} vs {b}"
-            );
-        }
-    }
-}
-
-/// Random variants of every linear key kind, by both routes: ω and ζ agree to 1e-9 relative
-/// (the two routes round differently: the fast one adds Δp ∂K/∂p to K₀, the reference derives
-/// K from the energies with the new value).
-#[test]
-fn fast_route_agrees_with_the_rebuilt_model() {
-    let cases: [(&str, &[&str]); 2] = [
-        (
-            "examples/paper.toml",
-            &[
-                "suspension.*.damping=100:900:100",
-                "suspension.2.stiffness=20000:80000:10000",
-                "body.mass=100:200:10",
-                "body.roll_inertia=30:40:1",
-            ],
-        ),
-        (
-            "tests/data/tower_wheels.toml",
-            &[
-                "suspension.*.tire_stiffness=100000:300000:50000",
-                "suspension.1.unsprung_mass=2:10:1",
-                "tower.mount.*.damping=50:400:50",
-                "body.pitch_inertia=80:140:10",
-            ],
-        ),
-    ];
-    for (model, keys) in cases {
-        let axes = keys.iter().map(|k| Vary::parse(k).unwrap()).collect();
-        let design = Design::Lhs {
-            samples: 40,
-            seed: 7,
-        };
-        let sweep = Sweep::new(text(model), axes, design).unwrap();
-        assert!(
-            sweep.is_fast(),
-            "{model}: every key here is linear in M, C, K"
-        );
-        routes_agree(&sweep, model);
-    }
-}
-
-/// A position is not linear in M, C and K: it takes the rebuilt route.
-#[test]
-fn nonlinear_keys_rebuild_the_model() {
-    let sweep = Sweep::new(
-        text("examples/tower.toml"),
-        vec![Vary::parse("suspension.1.x=0.5:0.7:0.1").unwrap()],
-        Design::Grid,
-    )
-    .unwrap();
-    assert!(!sweep.is_fast());
-    let values = sweep.values(1);
-    assert_eq!(sweep.evaluate(&values), sweep.evaluate_rebuilt(&values));
-}
-
-/// The tower's angles take M from the turning tower's energy (as `map` does), with damping
-/// and mass axes beside them: the same ω and ζ as the rebuilt model to 1e-9.
-#[test]
-fn tower_angles_agree_with_the_rebuilt_model() {
-    let axes = [
-        "tower.azimuth_deg=0:180:1",
-        "tower.elevation_deg=-10:60:1",
-        "tower.mount.*.damping=50:400:10",
-        "body.mass=120:180:1",
-    ];
-    let sweep = Sweep::new(
-        text("examples/tower.toml"),
-        axes.iter().map(|k| Vary::parse(k).unwrap()).collect(),
-        Design::Lhs {
-            samples: 30,
-            seed: 5,
-        },
-    )
-    .unwrap();
-    assert!(sweep.is_fast());
-    routes_agree(&sweep, "examples/tower.toml");
 }
 
 /// A grid whose last axis is a damping reuses the undamped modes of M and K along each row of
@@ -144,13 +54,15 @@ fn reused_undamped_modes_agree_with_the_rebuilt_model() {
         let csv = String::from_utf8(out.stdout).unwrap();
         let rows: Vec<&str> = csv.lines().skip(1).collect();
         assert_eq!(rows.len() as u64, sweep.variants());
-        let n = sweep.dof();
+        let typed = sweep.typed();
+        let n = typed.dof();
         for (v, row) in rows.iter().enumerate() {
             let fields: Vec<&str> = row.split(',').collect();
-            let values = sweep.values(v as u64);
-            match sweep.evaluate_rebuilt(&values) {
-                Ok((w, z)) => {
-                    for (field, expected) in fields[4..4 + 2 * n].iter().zip(w.iter().chain(&z)) {
+            let values = typed.values(v as u64).unwrap();
+            match typed.modes_rebuilt(&values) {
+                Ok(modes) => {
+                    let expected = modes.omega.iter().chain(&modes.zeta);
+                    for (field, expected) in fields[4..4 + 2 * n].iter().zip(expected) {
                         let got: f64 = field.parse().unwrap();
                         assert!(
                             (got - expected).abs() <= 1e-9 * expected.abs(),
@@ -161,84 +73,6 @@ fn reused_undamped_modes_agree_with_the_rebuilt_model() {
                 Err(_) => assert!(fields[4].is_empty() && row.contains("damping"), "{row}"),
             }
         }
-    }
-}
-
-/// Along every axis of an LHS design each of the N strata holds exactly one point.
-#[test]
-fn latin_hypercube_fills_every_stratum_once() {
-    let axes = vec![
-        Vary::parse("suspension.*.damping=100:900:100").unwrap(),
-        Vary::parse("body.mass=100:200:10").unwrap(),
-    ];
-    let n = 97;
-    let sweep = Sweep::new(
-        text("examples/paper.toml"),
-        axes,
-        Design::Lhs {
-            samples: n,
-            seed: 3,
-        },
-    )
-    .unwrap();
-    let bounds = [(100.0, 900.0), (100.0, 200.0)];
-    for (axis, (from, to)) in bounds.iter().enumerate() {
-        let mut seen = vec![false; n as usize];
-        for v in 0..n {
-            let x = sweep.values(v)[axis];
-            assert!(x >= *from && x < *to, "{x}");
-            let stratum = ((x - from) / (to - from) * n as f64).floor() as usize;
-            assert!(!seen[stratum], "axis {axis}: stratum {stratum} twice");
-            seen[stratum] = true;
-        }
-    }
-}
-
-/// A Sobol design of N = 2⁸ points is a (0, 8, 2)-net in the box of two axes: every
-/// elementary box of 2^a × 2^b cells (a + b = 8) holds exactly one point, so along each axis
-/// every one of the N strata holds one. Points 2¹⁶ + v (the next replicate) form a net too but
-/// are other points; another seed gives other points.
-#[test]
-fn sobol_points_form_a_net_in_every_replicate() {
-    let axes = || {
-        vec![
-            Vary::parse("suspension.*.damping=100:900:100").unwrap(),
-            Vary::parse("body.mass=100:200:10").unwrap(),
-        ]
-    };
-    let design = |samples, seed| Design::Sobol { samples, seed };
-    let block = roverdyn_scenario::sweep::SOBOL_BLOCK;
-    let sweep = Sweep::new(text("examples/paper.toml"), axes(), design(2 * block, 5)).unwrap();
-    let other = Sweep::new(text("examples/paper.toml"), axes(), design(256, 6)).unwrap();
-    let unit = |v: u64| {
-        let x = sweep.values(v);
-        let u = [(x[0] - 100.0) / 800.0, (x[1] - 100.0) / 100.0];
-        assert!(u.iter().all(|u| (0.0..1.0).contains(u)), "{v}: {x:?}");
-        u
-    };
-    for first in [0, block] {
-        for a in 0..=8u32 {
-            let (cells_x, cells_y) = (1u64 << a, 1u64 << (8 - a));
-            let mut seen = vec![false; 256];
-            for v in first..first + 256 {
-                let u = unit(v);
-                let (i, j) = (
-                    (u[0] * cells_x as f64) as u64,
-                    (u[1] * cells_y as f64) as u64,
-                );
-                let cell = (i * cells_y + j) as usize;
-                assert!(
-                    !seen[cell],
-                    "replicate at {first}, 2^{a} x 2^{}: cell twice",
-                    8 - a
-                );
-                seen[cell] = true;
-            }
-        }
-    }
-    for v in 0..256 {
-        assert_ne!(sweep.values(v), sweep.values(v + block), "variant {v}");
-        assert_ne!(sweep.values(v), other.values(v), "variant {v}");
     }
 }
 

@@ -164,7 +164,7 @@ pub fn run(args: &SweepArgs) -> Result<String, String> {
                 |e: std::io::Error| format!("{}: cannot write the CSV: {e}", path.display());
             // In place, block by block (flushed): an interrupted run leaves its complete rows.
             let (file, start, resumed) = if args.resume {
-                resume(path, &header, shard)?
+                roverdyn_scenario::sweep::resume(path, &header, shard).map_err(|e| e.to_string())?
             } else {
                 let mut file = std::fs::File::create(path).map_err(cannot)?;
                 std::io::Write::write_all(&mut file, header.as_bytes()).map_err(cannot)?;
@@ -220,81 +220,6 @@ pub fn run(args: &SweepArgs) -> Result<String, String> {
             Ok(csv)
         }
     }
-}
-
-/// Opens `path` to continue a sweep: its header must be `header`; a partial last line (the
-/// run was interrupted while writing it) is cut; the next variant is the one after the last
-/// complete row's, which must belong to `shard`. A missing or empty file starts afresh.
-/// Returns (the file, positioned at its end; the first variant to compute; the last one found).
-fn resume(
-    path: &std::path::Path,
-    header: &str,
-    shard: (u64, u64),
-) -> Result<(std::fs::File, u64, Option<u64>), String> {
-    use std::io::{Read, Seek, SeekFrom, Write};
-    let at = |e: std::io::Error| format!("{}: cannot continue the CSV: {e}", path.display());
-    let mut file = std::fs::OpenOptions::new()
-        .read(true)
-        .write(true)
-        .create(true)
-        .truncate(false)
-        .open(path)
-        .map_err(at)?;
-    let length = file.metadata().map_err(at)?.len();
-    if length == 0 {
-        file.write_all(header.as_bytes()).map_err(at)?;
-        return Ok((file, 0, None));
-    }
-    let mut head = vec![0u8; header.len().min(length as usize)];
-    file.read_exact(&mut head).map_err(at)?;
-    if head != header.as_bytes() {
-        return Err(format!(
-            "{}: --resume: the file's header is not this sweep's (other keys, model or task)",
-            path.display()
-        ));
-    }
-    // The last complete line: search back from the end in blocks.
-    let tail_len = length.min(1 << 16);
-    file.seek(SeekFrom::Start(length - tail_len)).map_err(at)?;
-    let mut tail = vec![0u8; tail_len as usize];
-    file.read_exact(&mut tail).map_err(at)?;
-    let end = tail
-        .iter()
-        .rposition(|b| *b == b'\n')
-        .map(|i| length - tail_len + i as u64 + 1)
-        .ok_or_else(|| format!("{}: --resume: no complete line at the end", path.display()))?;
-    let body = &tail[..(end - (length - tail_len)) as usize];
-    let last_line = body[..body.len() - 1]
-        .rsplit(|b| *b == b'\n')
-        .next()
-        .unwrap_or_default();
-    let last = if end <= header.len() as u64 {
-        None
-    } else {
-        let text = String::from_utf8_lossy(last_line);
-        let v = text
-            .split(',')
-            .next()
-            .and_then(|v| v.parse::<u64>().ok())
-            .ok_or_else(|| {
-                format!(
-                    "{}: --resume: the last row has no variant number",
-                    path.display()
-                )
-            })?;
-        if v % shard.1 != shard.0 - 1 {
-            return Err(format!(
-                "{}: --resume: the last row is variant {v}, not of shard {}/{}",
-                path.display(),
-                shard.0,
-                shard.1
-            ));
-        }
-        Some(v)
-    };
-    file.set_len(end).map_err(at)?;
-    file.seek(SeekFrom::End(0)).map_err(at)?;
-    Ok((file, last.map_or(0, |v| v + 1), last))
 }
 
 #[derive(Debug, Args)]

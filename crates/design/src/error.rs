@@ -1,6 +1,6 @@
 //! Errors of the design algorithms.
 
-use roverdyn_model::ModelError;
+use roverdyn_model::{ModelError, Param};
 
 /// Everything that can go wrong in a design algorithm; messages name the parameter, the value
 /// or the grid point.
@@ -58,5 +58,65 @@ pub enum DesignError {
         elevation: f64,
         /// Why.
         message: String,
+    },
+    /// A sweep without axes.
+    #[error("a sweep needs at least one axis")]
+    NoAxes,
+    /// A Sobol design over more axes than the sequence has dimensions.
+    #[error("a sobol design has at most {max} axes, got {axes}")]
+    SobolAxes {
+        /// The axes given.
+        axes: usize,
+        /// The most the sequence has ([`crate::sweep::SOBOL_AXES`]).
+        max: usize,
+    },
+    /// A sweep's axis that sets no parameter.
+    #[error("axis {} sets no parameter", .axis + 1)]
+    NoParameters {
+        /// The axis (0-based).
+        axis: usize,
+    },
+    /// A sweep's axis without values, or with a value that is not finite.
+    #[error("axis {}: {}", .axis + 1, match .value { Some(v) => format!("value {} is not finite", roverdyn_num::num(v)), None => "no values".to_string() })]
+    AxisValues {
+        /// The axis (0-based).
+        axis: usize,
+        /// The value that is not finite; `None` for no values at all.
+        value: Option<f64>,
+    },
+    /// A parameter set by two axes of a sweep (or twice by one).
+    #[error("axis {}: `{param}` is also set by axis {}", .axis + 1, .other + 1)]
+    RepeatedParameter {
+        /// The parameter.
+        param: Param,
+        /// The axis that sets it again (0-based).
+        axis: usize,
+        /// The axis that sets it first (0-based; `axis` itself when it lists it twice).
+        other: usize,
+    },
+    /// A design of more variants than a sweep takes.
+    #[error("the design has more than {max} variants")]
+    TooManyVariants {
+        /// The most ([`crate::sweep::MAX_VARIANTS`]).
+        max: u64,
+    },
+    /// A drawn design (Latin hypercube, Sobol) of 0 points.
+    #[error("a drawn design needs at least 1 sample")]
+    NoSamples,
+    /// A variant index beyond the design.
+    #[error("variant {index} is not in the design of {variants} variants")]
+    NoSuchVariant {
+        /// The index asked for.
+        index: u64,
+        /// The design's number of variants.
+        variants: u64,
+    },
+    /// A variant's values that do not match the sweep's axes.
+    #[error("{values} values for {axes} axes")]
+    ValueCount {
+        /// The sweep's axes.
+        axes: usize,
+        /// The values given.
+        values: usize,
     },
 }

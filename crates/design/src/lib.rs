@@ -10,7 +10,12 @@
 //!   central differences through `Platform::with` elsewhere);
 //! - [`map`]: analyses I and II over a grid of the tower's azimuth and elevation;
 //! - [`comfort`]: the ride on an ISO 8608 random road at a point of any rigid body, ISO 2631-1
-//!   weighted, with the suspensions' lift ratios.
+//!   weighted, with the suspensions' lift ratios;
+//! - [`sweep`]: a design space over typed parameters (grid, Latin hypercube, Sobol) and the
+//!   natural frequencies and damping ratios of its variants as typed rows, by fast routes from
+//!   the exact derivative matrices (the undamped basis reused while M and K repeat) beside the
+//!   rebuilt reference route. A public module, unlike the others: its names (`Design`, `Vary`,
+//!   `Variant`, `MAX_VARIANTS`) read as the sweep's only under its path.
 //!
 //! Units are SI (angles of a map in degrees, as the model file writes them); frame and signs
 //! as docs/conventions.md.
@@ -30,6 +35,7 @@ mod comfort;
 mod error;
 mod map;
 mod sensitivity;
+pub mod sweep;
 
 pub use comfort::{Comfort, ComfortRequest, body_frame, comfort, default_body};
 pub use error::DesignError;

@@ -16,7 +16,8 @@
 //!   weighted), [`Sensitivity`] (`sensitivity`: ∂ω, ∂ζ, ∂s for every parameter of the model
 //!   file by its key path), [`check`] (`check`: design limits, pass/fail), [`tune`] (`tune`:
 //!   the free parameters changed, least, until `check` passes), [`sweep`] (`sweep`: the
-//!   modal analysis of every variant of a design space, sharded and streamed),
+//!   CSV of every variant of a design space — the variants' analysis is
+//!   `roverdyn_design::sweep`'s —, sharded, streamed, resumed and merged),
 //!   [`StateSpaceExport`] (`export`: A, B, C, D with named states, inputs and outputs);
 //! - `figures` (feature `figures`): the commands' figures from these results, drawn by
 //!   roverdyn-plot, and `html_report` (`report`: one self-contained HTML page).

@@ -89,7 +89,6 @@ pub(crate) fn grid_values(
     }
 }
 
-pub(crate) use roverdyn::design::ratios_of;
 pub use roverdyn::design::{Point, damping_ratios, frequencies};
 
 /// The frozen-tower analysis at (`azimuth`, `elevation`) \[deg\] (`roverdyn_design::analyse`).
