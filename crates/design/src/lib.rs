@@ -15,7 +15,12 @@
 //!   grid, static sag and tilt) with a verdict ([`CheckReport::passed`]);
 //! - [`tune`]: free parameter groups changed, least, until `check` passes (Nelder–Mead);
 //! - [`state_space`]: A, B, C, D with named states, road inputs and the accelerations of a
-//!   point as outputs.
+//!   point as outputs;
+//! - [`sweep`]: a design space over typed parameters (grid, Latin hypercube, Sobol) and the
+//!   natural frequencies and damping ratios of its variants as typed rows, by fast routes from
+//!   the exact derivative matrices (the undamped basis reused while M and K repeat) beside the
+//!   rebuilt reference route. A public module, unlike the others: its names (`Design`, `Vary`,
+//!   `Variant`, `MAX_VARIANTS`) read as the sweep's only under its path.
 //!
 //! Units are SI (angles of a map in degrees, as the model file writes them); frame and signs
 //! as docs/conventions.md.
@@ -38,6 +43,7 @@ mod map;
 mod parallel;
 mod sensitivity;
 mod state_space;
+pub mod sweep;
 mod tune;
 
 pub use check::{
