@@ -409,7 +409,7 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
                 speed: *speed,
                 correlation: *correlation,
                 point,
-                body: body.clone(),
+                body: body.as_ref().map(|b| b.name().to_string()),
                 frequencies: *frequencies,
             };
             let report = roverdyn_scenario::ComfortReport::compute(&platform, &request)

@@ -73,23 +73,7 @@ pub fn frame_of(
     })
 }
 
-/// What to compute: the road class and speed, the tracks' correlation, the point.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ComfortRequest {
-    /// ISO 8608 class letter.
-    pub class: String,
-    /// Speed \[m/s\].
-    pub speed: f64,
-    /// Correlation ρ of the two tracks, in \[0, 1\].
-    pub correlation: f64,
-    /// The point \[m, platform axes from S\]; `None`: the tower's centre of mass with a
-    /// tower, else S.
-    pub point: Option<[f64; 3]>,
-    /// Its body; `None`: the tower with a tower, else the platform.
-    pub body: Option<BodyName>,
-    /// Frequencies of the grid.
-    pub frequencies: usize,
-}
+pub use roverdyn::design::ComfortRequest;
 
 /// The answer: the ride (`roverdyn_design::Comfort`: spectra, point, body) and the request.
 #[derive(Debug, Clone, PartialEq)]
@@ -115,19 +99,11 @@ impl ComfortReport {
                 value: *v,
             });
         }
-        let typed = roverdyn::design::ComfortRequest {
-            class: request.class.clone(),
-            speed: request.speed,
-            correlation: request.correlation,
-            point: request.point,
-            body: request.body.as_ref().map(|b| b.name().to_string()),
-            frequencies: request.frequencies,
-        };
         let range = |place: &str, message: String| ScenarioError::Range {
             place: place.into(),
             message,
         };
-        let comfort = roverdyn::design::comfort(platform, &typed).map_err(|e| match e {
+        let comfort = roverdyn::design::comfort(platform, request).map_err(|e| match e {
             DesignError::Request { what, reason } => range(&format!("--{what}"), reason),
             DesignError::NoSuchBody { name, .. } if name == "tower" => ScenarioError::NoTower {
                 what: "--body tower needs".into(),
