@@ -5,22 +5,27 @@
 //! cargo build --release --example instruction_counts
 //! valgrind --tool=callgrind target/release/examples/instruction_counts modal examples/tower.toml 1000
 //! valgrind --tool=callgrind target/release/examples/instruction_counts slew 1
+//! valgrind --tool=callgrind target/release/examples/instruction_counts response rk4 10
 //! ```
 //!
 //! `modal MODEL N`: N full analyses by the Newton route (divide the total by N); `slew N`: N
 //! 10 s slewing runs of `examples/tower.toml` with dopri5 at 1 kHz, as `cargo bench --bench
-//! multibody` times them.
+//! multibody` times them; `response METHOD N`: N of `cargo bench --bench response`'s runs of
+//! METHOD (exact, rk4, dopri5, newmark: 10 s of the paper platform's free vibration from
+//! y0 = 0.02 m at 1 kHz, the buffers reused).
 
 use roverdyn::excitation::{Slew, SmoothRoad};
 use roverdyn::lagrange::TurningTower;
 use roverdyn::modal::{ModalAnalysis, ModalOptions, Route};
 use roverdyn::prelude::*;
-use roverdyn::response::{Method, SimulationOptions, Slewing, simulate_slewing};
+use roverdyn::response::{
+    Method, Response, SimulationOptions, Slewing, simulate_into, simulate_slewing,
+};
 use std::hint::black_box;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let usage = "usage: instruction_counts modal MODEL N | slew N";
+    let usage = "usage: instruction_counts modal MODEL N | slew N | response METHOD N";
     match args
         .iter()
         .map(String::as_str)
@@ -66,6 +71,28 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                     &road,
                     &options,
                 )?);
+            }
+        }
+        ["response", method, n] => {
+            let method = match *method {
+                "exact" => Method::Exact,
+                "rk4" => Method::Rk4,
+                "dopri5" => Method::Dopri5,
+                "newmark" => Method::Newmark,
+                _ => return Err(usage.into()),
+            };
+            let system = Platform::paper().linear_system()?;
+            let road = SmoothRoad { suspensions: 6 };
+            let options = SimulationOptions {
+                duration: 10.0,
+                dt: 1e-3,
+                method,
+                initial: vec![0.02, 0.0, 0.0],
+                ..SimulationOptions::default()
+            };
+            let mut out = Response::default();
+            for _ in 0..n.parse::<usize>()? {
+                simulate_into(black_box(&system), &road, black_box(&options), &mut out)?;
             }
         }
         _ => return Err(usage.into()),

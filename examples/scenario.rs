@@ -34,9 +34,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .as_ref()
         .ok_or("the scenario names no output")?;
     let mut writer = std::io::BufWriter::new(std::fs::File::create(out)?);
-    let run = csv.stream(scenario.road.as_ref(), &scenario.options, &mut |text| {
-        writer.write_all(text.as_bytes()).map_err(|e| e.to_string())
-    })?;
+    let run = csv.stream(
+        scenario.road.as_ref(),
+        &scenario.options,
+        scenario.slewing().as_ref(),
+        &mut |text| writer.write_all(text.as_bytes()).map_err(|e| e.to_string()),
+        &mut |_, _| {},
+    )?;
     writer.flush()?;
     println!(
         "wrote {} ({} samples, t = 0..{} s): {}",

@@ -1551,6 +1551,238 @@ fn simulate_slewing_tower_writes_angles_and_drive_work() {
     assert!(String::from_utf8_lossy(&bare.stderr).contains("--slew needs a [tower] table"));
 }
 
+/// Issue 18: a 1e-12 s slew ran, and the platform reached y = 3e6 m. A slew shorter than
+/// 1e-6 × max(its start, dt) is refused up front, naming the flag or the file's key and the
+/// bound; one at the bound runs.
+#[test]
+fn simulate_refuses_a_slew_too_short_for_double_precision() {
+    let run = |extra: &[&str]| {
+        let mut args = vec!["simulate", "examples/tower.toml", "--duration", "0.6"];
+        args.extend(extra);
+        roverdyn(&args)
+    };
+    for (args, needle) in [
+        (
+            vec!["--slew", "azimuth_deg=0:90", "--slew-duration", "1e-12"],
+            "--slew-duration: 1e-12 s is shorter than 1e-9 s, the shortest slew the run \
+             resolves in double precision (1e-6 x max(slew start, dt))",
+        ),
+        (
+            vec![
+                "--slew",
+                "azimuth_deg=0:90",
+                "--slew-duration",
+                "4e-7",
+                "--slew-start",
+                "0.5",
+            ],
+            "--slew-duration: 4e-7 s is shorter than 5e-7 s",
+        ),
+    ] {
+        let out = run(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(out.stdout.is_empty());
+        let msg = String::from_utf8(out.stderr).unwrap();
+        assert!(msg.contains(needle), "{args:?}: {msg}");
+        assert_eq!(msg.lines().count(), 1, "{msg}");
+    }
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let scenario = dir.join("short_slew.toml");
+    std::fs::write(
+        &scenario,
+        format!(
+            "[simulation]\nmodel = {:?}\nduration = 0.6\n[slew]\nazimuth_deg = \"0:90\"\nduration = 1e-7\nstart = 0.5\n",
+            root().join("examples/tower.toml").display().to_string()
+        ),
+    )
+    .unwrap();
+    let out = roverdyn(&["simulate", "--scenario", scenario.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let msg = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        msg.contains("short_slew.toml: [slew] duration: 1e-7 s is shorter than 5e-7 s"),
+        "{msg}"
+    );
+    let at_bound = run(&["--slew", "azimuth_deg=0:90", "--slew-duration", "1e-9"]);
+    assert_eq!(
+        at_bound.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&at_bound.stderr)
+    );
+}
+
+/// Issue 18: `--duration 1600 --dt 1e-4 --plot p.png` with the CSV on stdout aborted
+/// (`memory allocation of 4800000491 bytes failed`; where it did not, it peaked at 4.35 GB):
+/// the estimate counted the samples, not the element outputs and the CSV text. Kept whole,
+/// such a run is refused before it starts, saying how to run it, and writes nothing.
+#[test]
+fn simulate_refuses_up_front_what_stdout_cannot_hold() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let figure = dir.join("too_large.png");
+    let _ = std::fs::remove_file(&figure);
+    let started = std::time::Instant::now();
+    let out = roverdyn(&[
+        "simulate",
+        "examples/paper.toml",
+        "--duration",
+        "1600",
+        "--dt",
+        "1e-4",
+        "--plot",
+        figure.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    let msg = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        msg.contains("1.600000e7 samples would need")
+            && msg.contains("or write the CSV with --output FILE, which streams it"),
+        "{msg}"
+    );
+    assert!(
+        started.elapsed().as_secs_f64() < 5.0,
+        "refused before the run"
+    );
+    assert!(!figure.exists());
+}
+
+/// With `--output`, a run streams whatever else it writes — a figure, a slew, a slew's energy
+/// account, a weighted point: the CSV is the one the whole run prints on stdout byte for byte
+/// (a frozen run's energy integrals, taken block by block, differ from the whole run's by
+/// rounding: left out here), and the figure (kept as the envelopes it draws) the whole run's
+/// figure. 10,001 samples: three blocks of the stream, and more than the figure's 3,000 points
+/// per curve.
+#[test]
+fn simulate_streams_figures_and_slews_as_the_whole_run_writes_them() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let cases: [&[&str]; 2] = [
+        &[
+            "examples/tower.toml",
+            "--slew",
+            "azimuth_deg=0:90,elevation_deg=0:30",
+            "--slew-duration",
+            "2",
+            "--slew-start",
+            "0.5",
+            "--road",
+            "bump",
+            "--height",
+            "0.03",
+            "--length",
+            "0.3",
+            "--speed",
+            "1.5",
+            "--energy",
+            "--point",
+            "0.1,0.5,0",
+            "--weighted",
+        ],
+        &[
+            "examples/paper.toml",
+            "--road",
+            "iso8608",
+            "--class",
+            "C",
+            "--speed",
+            "2",
+            "--absolute",
+        ],
+    ];
+    for (k, case) in cases.iter().enumerate() {
+        let whole_png = dir.join(format!("whole_{k}.svg"));
+        let streamed_png = dir.join(format!("streamed_{k}.svg"));
+        let csv = dir.join(format!("streamed_{k}.csv"));
+        let mut whole = vec!["simulate"];
+        whole.extend(case.iter());
+        whole.extend(["--plot", whole_png.to_str().unwrap()]);
+        let printed = roverdyn(&whole);
+        assert_eq!(
+            printed.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&printed.stderr)
+        );
+        let mut streamed = vec!["simulate"];
+        streamed.extend(case.iter());
+        streamed.extend([
+            "--output",
+            csv.to_str().unwrap(),
+            "--plot",
+            streamed_png.to_str().unwrap(),
+        ]);
+        let written = roverdyn(&streamed);
+        assert_eq!(written.status.code(), Some(0));
+        let summary = String::from_utf8(written.stdout).unwrap();
+        assert!(summary.contains("(10001 samples, t = 0..10 s"), "{summary}");
+        assert!(summary.ends_with(&format!("wrote {}\n", streamed_png.display())));
+        assert!(
+            std::fs::read(&csv).unwrap() == printed.stdout,
+            "case {k}: the CSV"
+        );
+        assert!(
+            std::fs::read(&whole_png).unwrap() == std::fs::read(&streamed_png).unwrap(),
+            "case {k}: the figure"
+        );
+    }
+    // One file for both is refused before anything is written.
+    let same = dir.join("same.svg");
+    let out = roverdyn(&[
+        "simulate",
+        "examples/paper.toml",
+        "--output",
+        same.to_str().unwrap(),
+        "--plot",
+        same.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("cannot both be written to one file"));
+    assert!(!same.exists());
+}
+
+/// A streamed run with a figure keeps one block and the figure's envelopes: 10⁶ samples run in
+/// a 256 MiB address space (before, the whole response, its element outputs and a 300 MB text
+/// buffer were allocated, and the run aborted).
+#[cfg(unix)]
+#[test]
+fn a_streamed_run_with_a_figure_runs_in_bounded_memory() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let figure = dir.join("bounded.svg");
+    let out = Command::new("sh")
+        .arg("-c")
+        .arg("ulimit -v 262144 && exec \"$0\" \"$@\"")
+        .arg(env!("CARGO_BIN_EXE_roverdyn"))
+        .args([
+            "simulate",
+            "examples/paper.toml",
+            "--duration",
+            "100",
+            "--dt",
+            "1e-4",
+            "--initial",
+            "y=0.02",
+            "--output",
+            "/dev/null",
+            "--plot",
+            figure.to_str().unwrap(),
+        ])
+        .current_dir(root())
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        String::from_utf8(out.stdout)
+            .unwrap()
+            .contains("1000001 samples")
+    );
+    assert!(std::fs::metadata(&figure).unwrap().len() > 10_000);
+}
+
 #[test]
 fn modal_azimuth_rate_adds_the_gyroscopic_terms() {
     let json = |args: &[&str]| -> Value {
@@ -1637,7 +1869,7 @@ fn extreme_flags_and_usage_errors_are_one_line_errors() {
         ),
         (
             vec!["simulate", "examples/paper.toml", "--duration", "1e6"],
-            "or write the CSV with --output FILE and no --plot, which streams it",
+            "or write the CSV with --output FILE, which streams it",
         ),
         (
             vec![
@@ -1919,10 +2151,16 @@ fn the_scenario_library_writes_the_commands_csv() {
         energy: scenario.energy,
         point: scenario.point,
     }
-    .stream(scenario.road.as_ref(), &scenario.options, &mut |block| {
-        text.push_str(block);
-        Ok(())
-    })
+    .stream(
+        scenario.road.as_ref(),
+        &scenario.options,
+        scenario.slewing().as_ref(),
+        &mut |block| {
+            text.push_str(block);
+            Ok(())
+        },
+        &mut |_, _| {},
+    )
     .unwrap();
     assert_eq!(std::fs::read_to_string(&from_cli).unwrap(), text);
 }

@@ -193,6 +193,7 @@ mod slewing {
     use roverdyn::prelude::*;
     use roverdyn::response::{
         Method, SimulationOptions, Slewing, energy_slewing, simulate_slewing,
+        simulate_slewing_with_energy,
     };
 
     /// The tower model, its linear system and its turning tower.
@@ -240,8 +241,10 @@ mod slewing {
             tower: &tower,
             slew,
         };
-        let r = simulate_with(&system, &slewing, &options);
-        let e = energy_slewing(&system, &Layout::of(&p), &r, &slewing).unwrap();
+        let layout = Layout::of(&p);
+        let road = SmoothRoad { suspensions: 6 };
+        let r = simulate_slewing_with_energy(&system, &layout, &slewing, &road, &options).unwrap();
+        let e = energy_slewing(&system, &layout, &r, &slewing).unwrap();
         let drive = e.drive_work.iter().map(|w| w.abs()).fold(0.0, f64::max);
         let worst = (0..r.len()).map(|k| e.balance(k).abs()).fold(0.0, f64::max);
         (r, worst / drive)
@@ -309,6 +312,256 @@ mod slewing {
         // A clone computes the same q'' on its own.
         assert_eq!(copy.q_ddot(1000), r.q_ddot(1000));
         assert_eq!(copy, r);
+    }
+
+    /// The second route to a slew's drive work: a run 200 samples per slew (dopri5, rtol
+    /// 1e-11, without the energy audit), the drive power x'ᵀr − ½x'ᵀṀx' − x'ᵀ(Ṅ − P)x with
+    /// r = (b − ȧ) − (Ṅ − P)q_st from the turning tower's terms at each sample, and Simpson's
+    /// rule over the slew (the power is zero outside it, smooth inside, and the slew's ends
+    /// are samples: the rule's error is of order (Δt/T)⁴, 1e-9 here).
+    fn drive_work_on_a_fine_grid(slew: &Slew) -> f64 {
+        let (_, system, tower) = turning_tower();
+        let slewing = Slewing {
+            tower: &tower,
+            slew,
+        };
+        let [start, end] = slew.breakpoints();
+        let dt = (end - start) / 200.0;
+        let options = SimulationOptions {
+            duration: end + 10.0 * dt,
+            dt,
+            method: Method::Dopri5,
+            rtol: 1e-11,
+            atol: 1e-14,
+            ..SimulationOptions::default()
+        };
+        let r = simulate_with(&system, &slewing, &options);
+        let q_st = system.static_equilibrium();
+        let first = (start / dt).round() as usize;
+        assert!(
+            (r.t[first] - start).abs() < 1e-9 * dt && (r.t[first + 200] - end).abs() < 1e-9 * dt
+        );
+        let power = |k: usize| {
+            let terms = tower.terms(&slewing.state(r.t[k]));
+            let x = nalgebra::DVector::from_column_slice(r.q(k));
+            let v = nalgebra::DVector::from_column_slice(r.q_dot(k));
+            let load = &terms.load - &terms.stiffness_correction * &q_st;
+            v.dot(&load)
+                - 0.5 * v.dot(&(&terms.mass_rate * &v))
+                - v.dot(&(&terms.stiffness_correction * &x))
+        };
+        (0..100)
+            .map(|j| {
+                let k = first + 2 * j;
+                dt / 3.0 * (power(k) + 4.0 * power(k + 1) + power(k + 2))
+            })
+            .sum()
+    }
+
+    /// Issue 18: a 90° azimuth slew in 1 ms at Δt = 1 ms gave `drive_work` 0 and an energy
+    /// balance of 12.7 J (the account integrated the drive power at the samples, where it is
+    /// zero). The account follows the integrator's steps: at Δt = 1 ms dopri5 balances a 1 ms
+    /// and a 10 ms slew within 1e-6 of the drive work (measured 1.3e-10, 7.8e-9), and the work
+    /// agrees with the fine-grid quadrature within 1e-6 (4.0e-8, 2.5e-8). rk4 and newmark
+    /// refuse Δt = 1 ms for these slews (they would step over them); with the step their
+    /// documented tolerances (1e-6, 1e-3) need on so violent a slew — T/100 and T/200 — they
+    /// balance within them (rk4 1.3e-8, 6.7e-9; newmark 2.2e-4, 1.7e-4) and agree with the
+    /// second route within 1e-6 and 1e-3 (rk4 6.1e-8, 2.9e-8; newmark 2.1e-4). Their balance
+    /// is their integration error: at the admitted T/20 it is 1.2e-5 (rk4) and 2.3e-2
+    /// (newmark), and the second route says the same.
+    #[test]
+    fn short_slews_balance_the_drive_work_with_every_method() {
+        for duration in [1e-3, 1e-2] {
+            let slew = Slew::new(
+                (0.0, std::f64::consts::FRAC_PI_2),
+                (0.0, 0.0),
+                0.2,
+                duration,
+            )
+            .unwrap();
+            let reference = drive_work_on_a_fine_grid(&slew);
+            assert!(reference > 1e-3, "the drives do work: {reference:e} J");
+            for (method, dt, balance_tolerance, agreement) in [
+                (Method::Dopri5, 1e-3, 1e-6, 1e-6),
+                (Method::Rk4, duration / 100.0, 1e-6, 1e-6),
+                (Method::Newmark, duration / 200.0, 1e-3, 1e-3),
+            ] {
+                if method != Method::Dopri5 {
+                    let coarse = SimulationOptions {
+                        duration: 0.3,
+                        method,
+                        ..SimulationOptions::default()
+                    };
+                    let (_, system, tower) = turning_tower();
+                    let slewing = Slewing {
+                        tower: &tower,
+                        slew: &slew,
+                    };
+                    let refused = simulate_slewing(
+                        &system,
+                        &slewing,
+                        &SmoothRoad { suspensions: 6 },
+                        &coarse,
+                    );
+                    assert!(
+                        matches!(
+                            refused,
+                            Err(roverdyn::response::ResponseError::SlewNotResolved { .. })
+                        ),
+                        "{method:?} at 1 ms: {refused:?}"
+                    );
+                }
+                let (_, e) = account(method, &slew, 0.3, dt);
+                let drive = e.drive_work[e.drive_work.len() - 1];
+                let worst = (0..e.kinetic.len())
+                    .map(|k| e.balance(k).abs())
+                    .fold(0.0, f64::max);
+                assert!(
+                    worst < balance_tolerance * drive,
+                    "{method:?}, T = {duration} s: balance {worst:e} J of {drive:e} J"
+                );
+                assert!(
+                    (drive - reference).abs() < agreement * reference,
+                    "{method:?}, T = {duration} s: drive work {drive:e} J, fine grid {reference:e} J"
+                );
+            }
+        }
+    }
+
+    /// The energy account of a run at 1 kHz output (rtol 1e-10) with step `dt`.
+    fn account(
+        method: Method,
+        slew: &Slew,
+        duration: f64,
+        dt: f64,
+    ) -> (roverdyn::response::Response, roverdyn::response::Energies) {
+        let options = SimulationOptions {
+            duration,
+            dt,
+            method,
+            rtol: 1e-10,
+            atol: 1e-13,
+            ..SimulationOptions::default()
+        };
+        let (p, system, tower) = turning_tower();
+        let slewing = Slewing {
+            tower: &tower,
+            slew,
+        };
+        let layout = Layout::of(&p);
+        let road = SmoothRoad { suspensions: 6 };
+        let r = simulate_slewing_with_energy(&system, &layout, &slewing, &road, &options).unwrap();
+        let e = energy_slewing(&system, &layout, &r, &slewing).unwrap();
+        (r, e)
+    }
+
+    /// rk4 and newmark split their step at the slew's start and end, where the jerk jumps
+    /// (as dopri5 lands there): before, a slew starting half-way through a step cost rk4 its
+    /// order over that step — 6.2e-4 of the peak against dopri5 at rtol 1e-12 instead of the
+    /// 3.5e-6 of the same slew started on a sample (now 3.4e-6 for both). Each split leaves a
+    /// knot at the slew's start and end inside their output intervals.
+    #[test]
+    fn fixed_steps_split_at_the_slew_start_and_end() {
+        let (_, system, tower) = turning_tower();
+        let road = SmoothRoad { suspensions: 6 };
+        let run = |method: Method, start: f64, tight: bool| {
+            let slew = Slew::new((0.0, 1.6), (0.0, 0.35), start, 0.05).unwrap();
+            let slewing = Slewing {
+                tower: &tower,
+                slew: &slew,
+            };
+            let options = SimulationOptions {
+                duration: 0.3,
+                method,
+                rtol: if tight { 1e-12 } else { 1e-9 },
+                atol: if tight { 1e-15 } else { 1e-12 },
+                ..SimulationOptions::default()
+            };
+            simulate_slewing(&system, &slewing, &road, &options).unwrap()
+        };
+        let error = |r: &roverdyn::response::Response, reference: &roverdyn::response::Response| {
+            let (mut worst, mut peak) = (0.0f64, 0.0f64);
+            for k in 0..r.len() {
+                for i in 0..r.dof() {
+                    worst = worst.max((r.q(k)[i] - reference.q(k)[i]).abs());
+                    peak = peak.max(reference.q(k)[i].abs());
+                }
+            }
+            worst / peak
+        };
+        let on_grid = error(
+            &run(Method::Rk4, 0.1, false),
+            &run(Method::Dopri5, 0.1, true),
+        );
+        let off = run(Method::Rk4, 0.1005, false);
+        let off_grid = error(&off, &run(Method::Dopri5, 0.1005, true));
+        assert!(on_grid < 1e-5, "{on_grid:e}");
+        assert!(
+            off_grid < 2.0 * on_grid,
+            "off the grid {off_grid:e}, on it {on_grid:e}"
+        );
+        for r in [off, run(Method::Newmark, 0.1005, false)] {
+            let knots: Vec<f64> = r.knots().iter().map(|k| k.t).collect();
+            assert_eq!(knots.len(), 2, "{knots:?}");
+            assert!(
+                (knots[0] - 0.1005).abs() < 1e-12 && (knots[1] - 0.1505).abs() < 1e-12,
+                "{knots:?}"
+            );
+        }
+    }
+
+    /// A slew shorter than `shortest_slew` (1e-6 of the later of its start and Δt) is refused;
+    /// one just above it is resolved: the same slew started at 0.5 s, where the times carry
+    /// 1.1e-16 s of rounding, and at 0 gives the same response within 1e-7 of its peak
+    /// (measured 6.5e-10 at twice the bound: the rounding's effect, some 10–30 ulp(start)/T,
+    /// is what the bound keeps small).
+    #[test]
+    fn a_slew_too_short_for_double_precision_is_refused_and_one_above_is_resolved() {
+        use roverdyn::response::{ResponseError, shortest_slew};
+        let (_, system, tower) = turning_tower();
+        let road = SmoothRoad { suspensions: 6 };
+        let run = |start: f64, duration: f64, length: f64| {
+            let slew = Slew::new(
+                (0.0, std::f64::consts::FRAC_PI_2),
+                (0.0, 0.0),
+                start,
+                duration,
+            )
+            .unwrap();
+            let slewing = Slewing {
+                tower: &tower,
+                slew: &slew,
+            };
+            let options = SimulationOptions {
+                duration: length,
+                method: Method::Dopri5,
+                ..SimulationOptions::default()
+            };
+            simulate_slewing(&system, &slewing, &road, &options)
+        };
+        assert!((shortest_slew(0.0, 1e-3) - 1e-9).abs() < 1e-24);
+        assert!((shortest_slew(0.5, 1e-3) - 5e-7).abs() < 1e-21);
+        for (start, duration) in [(0.0, 1e-12), (0.0, 9e-10), (0.5, 4e-7), (100.0, 5e-5)] {
+            let shortest = shortest_slew(start, 1e-3);
+            let refused = run(start, duration, start + 0.01);
+            assert!(
+                matches!(refused, Err(ResponseError::SlewTooShort { duration: d, shortest: s })
+                    if d.to_bits() == duration.to_bits() && s.to_bits() == shortest.to_bits()),
+                "{start}, {duration}: {refused:?}"
+            );
+        }
+        let duration = 2.0 * shortest_slew(0.5, 1e-3);
+        let early = run(0.0, duration, 0.1).unwrap();
+        let late = run(0.5, duration, 0.6).unwrap();
+        let (mut worst, mut peak) = (0.0f64, 0.0f64);
+        for k in 0..early.len() {
+            for i in 0..early.dof() {
+                worst = worst.max((late.q(k + 500)[i] - early.q(k)[i]).abs());
+                peak = peak.max(early.q(k)[i].abs());
+            }
+        }
+        assert!(peak > 1e-2, "{peak:e}");
+        assert!(worst < 1e-7 * peak, "{worst:e} of {peak:e}");
     }
 
     #[test]

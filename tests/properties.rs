@@ -356,13 +356,14 @@ proptest! {
     ) {
         use roverdyn::excitation::Slew;
         use roverdyn::lagrange::TurningTower;
-        use roverdyn::response::{Slewing, energy_slewing, simulate_slewing};
+        use roverdyn::response::{Slewing, energy_slewing, simulate_slewing_with_energy};
         let sys = LinearSystem::from_platform(&p).unwrap();
         let fastest = damped_modes_eigen(&sys, &ModalOptions::default()).unwrap().iter().map(|m| m.omega_n()).fold(0.0, f64::max);
         let dt = (std::f64::consts::TAU / fastest / 240.0).min(1e-3);
-        // The audit integrates the sampled drive power by Simpson's rule, whose error falls as
-        // (Δt / slew)⁴ whatever the solver's tolerance: a slew of 1200 samples keeps it below
-        // 1e-6 of the work even for a heavy rotor slewing fast (300 samples left 2e-4).
+        // The account integrates the rates along the solver's own steps (its stages and
+        // weights), so the balance measures the integration; the slew spans 1200 samples (when
+        // the account was taken from the samples by Simpson's rule, 300 left 2e-4 of the work
+        // for a heavy rotor slewing fast).
         let duration = 2400.0 * dt;
         let slew = Slew::new((ends.0, ends.1), (ends.2, ends.3), 0.1 * duration, 0.5 * duration).unwrap();
         let tower = TurningTower::new(&p).unwrap();
@@ -370,8 +371,9 @@ proptest! {
         let road = SmoothRoad { suspensions: p.suspensions().len() };
         for (method, tolerance) in [(Method::Dopri5, 1e-5), (Method::Rk4, 1e-4)] {
             let options = SimulationOptions { duration, dt, method, ..SimulationOptions::default() };
-            let r = simulate_slewing(&sys, &slewing, &road, &options).unwrap();
-            let e = energy_slewing(&sys, &Layout::of(&p), &r, &slewing).unwrap();
+            let layout = Layout::of(&p);
+            let r = simulate_slewing_with_energy(&sys, &layout, &slewing, &road, &options).unwrap();
+            let e = energy_slewing(&sys, &layout, &r, &slewing).unwrap();
             let scale = e.drive_work.iter().chain(&e.kinetic).map(|w| w.abs()).fold(0.0, f64::max);
             prop_assume!(scale > 1e-14);
             let worst = (0..r.len()).map(|k| e.balance(k).abs()).fold(0.0, f64::max);

@@ -11,7 +11,10 @@ use roverdyn::lagrange::{
 };
 use roverdyn::modal::{ModalOptions, damped_modes_gyroscopic};
 use roverdyn::prelude::*;
-use roverdyn::response::{Method, SimulationOptions, Slewing, energy_slewing, simulate_slewing};
+use roverdyn::response::{
+    Method, SimulationOptions, Slewing, energy_slewing, simulate_slewing,
+    simulate_slewing_with_energy,
+};
 use roverdyn_suite::limits::{
     composite_frequencies, four_corner_platform, hand_turning_terms, quarter_car_frequencies,
     stiffened_mounts,
@@ -242,8 +245,9 @@ pub fn run(root: &Path) -> Result<bool, roverdyn::Error> {
         ..SimulationOptions::default()
     };
     let road = SmoothRoad { suspensions: 6 };
-    let r = simulate_slewing(&system, &slewing, &road, &options)?;
-    let e = energy_slewing(&system, &Layout::of(&tower), &r, &slewing)?;
+    let layout = Layout::of(&tower);
+    let r = simulate_slewing_with_energy(&system, &layout, &slewing, &road, &options)?;
+    let e = energy_slewing(&system, &layout, &r, &slewing)?;
     let drive = e.drive_work.iter().map(|v| v.abs()).fold(0.0, f64::max);
     let balance = (0..r.len()).map(|k| e.balance(k).abs()).fold(0.0, f64::max);
     c.check(

@@ -30,10 +30,29 @@ impl Target {
     }
 }
 
+/// Whether two output paths name one file (`--output a.svg --plot a.svg`).
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    a == b
+        || std::path::absolute(a)
+            .ok()
+            .zip(std::path::absolute(b).ok())
+            .is_some_and(|(x, y)| x == y)
+}
+
+/// The message for two outputs, the `first` and the `second`, to one file `path`.
+pub fn one_file(path: &Path, first: &str, second: &str) -> String {
+    format!(
+        "{}: the {first} and the {second} cannot both be written to one file",
+        path.display()
+    )
+}
+
 /// The files a run will write.
 #[derive(Default)]
 pub struct Outputs {
     files: Vec<(PathBuf, Vec<u8>, &'static str)>,
+    /// A file written already (a streamed CSV), renamed into place with the others.
+    streamed: Option<Stream>,
 }
 
 impl Outputs {
@@ -42,25 +61,36 @@ impl Outputs {
         self.files.push((path.to_path_buf(), bytes, what));
     }
 
+    /// Adds a streamed file, written in full: [`Outputs::commit`] renames it into place with
+    /// the others, or removes it with them.
+    pub fn add_stream(&mut self, stream: Stream) {
+        self.streamed = Some(stream);
+    }
+
     /// Writes every file, or none of the regular ones: on an error the temporaries are removed
     /// and the message names the file. Devices and pipes are written last, in place.
-    pub fn commit(self) -> Result<(), String> {
+    pub fn commit(mut self) -> Result<(), String> {
         // Two outputs to one file (`--output a.svg --plot a.svg`): refuse before writing.
-        let same = |a: &Path, b: &Path| {
-            a == b
-                || std::path::absolute(a)
-                    .ok()
-                    .zip(std::path::absolute(b).ok())
-                    .is_some_and(|(x, y)| x == y)
-        };
         for (k, (path, _, what)) in self.files.iter().enumerate() {
-            if let Some((_, _, other)) = self.files[..k].iter().find(|(p, _, _)| same(p, path)) {
-                return Err(format!(
-                    "{}: the {other} and the {what} cannot both be written to one file",
-                    path.display()
-                ));
+            if let Some((_, _, other)) = self.files[..k].iter().find(|(p, _, _)| same_file(p, path))
+            {
+                return Err(one_file(path, other, what));
             }
         }
+        if let Some(stream) = &self.streamed {
+            if let Some((path, _, what)) = self
+                .files
+                .iter()
+                .find(|(p, _, _)| same_file(p, &stream.path))
+            {
+                return Err(one_file(path, "CSV", what));
+            }
+        }
+        // The streamed file's temporary is complete before any other file is written.
+        let streamed = match self.streamed.take() {
+            Some(stream) => Some(stream.finish()?),
+            None => None,
+        };
         let mut renames: Vec<(PathBuf, PathBuf, &Path)> = Vec::new();
         let remove_all = |renames: &[(PathBuf, PathBuf, &Path)]| {
             for (temporary, _, _) in renames {
@@ -87,13 +117,37 @@ impl Outputs {
                 return Err(format!("{}: cannot write the {what}: {e}", path.display()));
             }
         }
+        // The streamed file last: it is the largest, and its temporary goes with it on an error.
+        let streamed_rename = streamed.as_ref().and_then(Finished::rename);
+        if let Some(rename) = streamed_rename {
+            renames.push(rename);
+        }
         for (index, (temporary, file, path)) in renames.iter().enumerate() {
             if let Err(e) = std::fs::rename(temporary, file) {
                 remove_all(&renames[index..]);
                 return Err(format!("{}: cannot write the file: {e}", path.display()));
             }
         }
+        drop(streamed);
         Ok(())
+    }
+}
+
+/// A streamed file written in full and flushed, not yet in place (see [`Stream::finish`]).
+pub struct Finished {
+    stream: Stream,
+}
+
+impl Finished {
+    /// The (temporary, file, path) rename that puts it in place; `None` for a device or pipe,
+    /// written in place already.
+    fn rename(&self) -> Option<(PathBuf, PathBuf, &Path)> {
+        match &self.stream.target {
+            Target::InPlace => None,
+            Target::Replace { file, temporary } => {
+                Some((temporary.clone(), file.clone(), self.stream.path.as_path()))
+            }
+        }
     }
 }
 
@@ -139,6 +193,17 @@ impl Stream {
             .as_mut()
             .map_or(Ok(()), |w| w.write_all(text.as_bytes()))
             .map_err(|e| format!("{}: cannot write the CSV: {e}", path.display()))
+    }
+
+    /// Flushes the file, leaving its temporary to be renamed into place with the run's other
+    /// files ([`Outputs::add_stream`]); dropped unrenamed, the temporary is removed.
+    pub fn finish(mut self) -> Result<Finished, String> {
+        let path = self.path.clone();
+        let flushed = self.writer.take().map_or(Ok(()), |w| {
+            w.into_inner().map(drop).map_err(|e| e.into_error())
+        });
+        flushed.map_err(|e| format!("{}: cannot write the CSV: {e}", path.display()))?;
+        Ok(Finished { stream: self })
     }
 
     /// Flushes and renames the file into place.

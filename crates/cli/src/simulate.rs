@@ -39,43 +39,28 @@ pub fn run(args: &SimulateArgs, warnings: &mut Vec<String>) -> Result<String, St
         point: scenario.point,
     };
     let method = scenario.options.method.as_str();
-    // A CSV to a file without a figure streams: memory stays that of one block.
-    if let (Some(path), None, None) = (&scenario.output, &scenario.plot, &scenario.slew) {
-        let mut file = crate::output::Stream::create(path)?;
-        let run = csv
-            .stream(scenario.road.as_ref(), &scenario.options, &mut |text| {
-                file.write(text)
-            })
-            .map_err(|e| e.to_string())?;
-        file.commit()?;
-        return Ok(format!(
-            "wrote {} ({} samples, t = 0..{} s, method {method}, {} evaluations)\n",
-            path.display(),
-            run.samples,
-            run.last_t,
-            run.evaluations
-        ));
-    }
     let slewing = scenario.slewing();
-    let response = scenario.simulate().map_err(|e| match e {
-        // Kept whole (CSV on stdout, a figure): say how to run it with bounded memory.
-        ResponseError::TooManySamples { .. } if slewing.is_none() => {
-            format!("{e}; or write the CSV with --output FILE and no --plot, which streams it")
-        }
-        _ => e.to_string(),
-    })?;
-    let text = csv
-        .whole(&response, slewing.as_ref())
-        .map_err(|e| e.to_string())?;
-    let mut summary = String::new();
-    let mut files = crate::output::Outputs::default();
-    if let Some(path) = &scenario.plot {
-        let q_st: Vec<f64> = scenario
-            .system
-            .static_equilibrium()
-            .iter()
-            .copied()
-            .collect();
+    let samples = ((scenario.options.duration / scenario.options.dt).round() + 1.0).max(0.0);
+    let q_st: Vec<f64> = scenario
+        .system
+        .static_equilibrium()
+        .iter()
+        .copied()
+        .collect();
+    let inputs = scenario.system.road_displacement_input().ncols();
+    // The figure keeps only the envelopes it draws, whatever the run's length.
+    let mut figure = scenario.plot.as_ref().map(|_| {
+        plot::TimeHistoryData::new(
+            &scenario.layout,
+            scenario.absolute.then_some(q_st.as_slice()),
+            inputs,
+            samples as usize,
+        )
+    });
+    let figure_bytes = |figure: &plot::TimeHistoryData| -> Result<Option<Vec<u8>>, String> {
+        let Some(path) = &scenario.plot else {
+            return Ok(None);
+        };
         let subtitle = format!(
             "{}; {}; method {method}",
             scenario.start(),
@@ -90,38 +75,83 @@ pub fn run(args: &SimulateArgs, warnings: &mut Vec<String>) -> Result<String, St
             plot::case_name(&scenario.model),
             scenario.title()
         );
-        let svg = plot::time_history(
-            &response,
-            &scenario.layout,
-            &scenario.platform,
-            scenario.absolute.then_some(q_st.as_slice()),
-            title,
-            subtitle,
+        let svg = figure.svg(&scenario.platform, title, subtitle);
+        plot::encode(path, &svg)
+            .map(Some)
+            .map_err(|e| format!("--plot {}: {e}", path.display()))
+    };
+    // A CSV to a file streams: memory stays that of one block (and the figure's envelopes).
+    if let Some(path) = &scenario.output {
+        if let Some(p) = scenario
+            .plot
+            .as_ref()
+            .filter(|p| crate::output::same_file(path, p))
+        {
+            return Err(crate::output::one_file(p, "CSV", "plot"));
+        }
+        let mut file = crate::output::Stream::create(path)?;
+        let run = csv
+            .stream(
+                scenario.road.as_ref(),
+                &scenario.options,
+                slewing.as_ref(),
+                &mut |text| file.write(text),
+                &mut |block, from| {
+                    if let Some(f) = figure.as_mut() {
+                        f.add(block, from);
+                    }
+                },
+            )
+            .map_err(|e| e.to_string())?;
+        let mut files = crate::output::Outputs::default();
+        let mut summary = format!(
+            "wrote {} ({} samples, t = 0..{} s, method {method}, {} evaluations)\n",
+            path.display(),
+            run.samples,
+            run.last_t,
+            run.evaluations
         );
-        let bytes =
-            plot::encode(path, &svg).map_err(|e| format!("--plot {}: {e}", path.display()))?;
-        files.add(path, bytes, "plot");
-    }
-    match &scenario.output {
-        Some(path) => {
-            files.add(path, text.into_bytes(), "CSV");
-            files.commit()?;
-            let _ = writeln!(
-                summary,
-                "wrote {} ({} samples, t = 0..{} s, method {method}, {} evaluations)",
-                path.display(),
-                response.len(),
-                response.t[response.len() - 1],
-                response.evaluations
-            );
-            if let Some(p) = &scenario.plot {
+        if let (Some(p), Some(f)) = (&scenario.plot, &figure) {
+            if let Some(bytes) = figure_bytes(f)? {
+                files.add(p, bytes, "plot");
                 let _ = writeln!(summary, "wrote {}", p.display());
             }
-            Ok(summary)
         }
-        None => {
-            files.commit()?;
-            Ok(text)
+        files.add_stream(file);
+        files.commit()?;
+        return Ok(summary);
+    }
+    // The CSV goes to stdout whole: refused before the run when it would not fit.
+    let budget = roverdyn::response::MEMORY_BUDGET_BYTES;
+    if let Some(bytes) = csv.whole_bytes(&scenario.options, slewing.is_some()) {
+        if bytes > budget {
+            let e = ResponseError::TooManySamples {
+                samples,
+                bytes,
+                budget,
+            };
+            return Err(format!(
+                "{e}; or write the CSV with --output FILE, which streams it"
+            ));
         }
     }
+    let response = scenario.simulate().map_err(|e| match e {
+        // Kept whole (CSV on stdout): say how to run it with bounded memory.
+        ResponseError::TooManySamples { .. } => {
+            format!("{e}; or write the CSV with --output FILE, which streams it")
+        }
+        _ => e.to_string(),
+    })?;
+    let text = csv
+        .whole(&response, slewing.as_ref())
+        .map_err(|e| e.to_string())?;
+    let mut files = crate::output::Outputs::default();
+    if let (Some(path), Some(f)) = (&scenario.plot, figure.as_mut()) {
+        f.add(&response, 0);
+        if let Some(bytes) = figure_bytes(f)? {
+            files.add(path, bytes, "plot");
+        }
+    }
+    files.commit()?;
+    Ok(text)
 }

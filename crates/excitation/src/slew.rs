@@ -119,6 +119,18 @@ impl Slew {
         (self.azimuth, self.elevation)
     }
 
+    /// The slew's start \[s\].
+    #[must_use]
+    pub fn start(&self) -> f64 {
+        self.start
+    }
+
+    /// The slew's duration \[s\].
+    #[must_use]
+    pub fn duration(&self) -> f64 {
+        self.duration
+    }
+
     /// The times where the motion's jerk jumps: the start and the end of the slew \[s\].
     #[must_use]
     pub fn breakpoints(&self) -> [f64; 2] {

@@ -177,9 +177,127 @@ pub fn decimate(t: &[f64], v: &[f64], buckets: usize) -> Vec<(f64, f64)> {
     out
 }
 
+/// [`decimate`] built one sample at a time, for a series too long to keep (a streamed run's
+/// figure): made for the series' length and bucket count, fed every sample in time order,
+/// its [`Envelope::points`] are then exactly `decimate(t, v, buckets)` of the whole series.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Envelope {
+    /// Samples per run (0: the series is kept whole).
+    per: usize,
+    /// Samples pushed so far.
+    pushed: usize,
+    /// The points of the runs closed so far.
+    points: Vec<(f64, f64)>,
+    /// The open run's first time, and its lowest and highest finite samples (index, t, v).
+    start: f64,
+    low: Option<(usize, f64, f64)>,
+    high: Option<(usize, f64, f64)>,
+}
+
+impl Envelope {
+    /// The envelope of a series of `len` samples in `buckets` runs, as [`decimate`] takes it.
+    #[must_use]
+    pub fn new(len: usize, buckets: usize) -> Self {
+        let per = if len <= 2 * buckets {
+            0
+        } else {
+            len.div_ceil(buckets.max(1))
+        };
+        Self {
+            per,
+            pushed: 0,
+            points: Vec::new(),
+            start: 0.0,
+            low: None,
+            high: None,
+        }
+    }
+
+    /// The next sample (t, v).
+    pub fn push(&mut self, t: f64, v: f64) {
+        let i = self.pushed;
+        self.pushed += 1;
+        if self.per == 0 {
+            self.points.push((t, v));
+            return;
+        }
+        if i % self.per == 0 {
+            if i > 0 {
+                let run = self.run();
+                self.points.extend(run);
+            }
+            (self.start, self.low, self.high) = (t, None, None);
+        }
+        if v.is_finite() {
+            if self.low.is_none_or(|(_, _, low)| v < low) {
+                self.low = Some((i, t, v));
+            }
+            if self.high.is_none_or(|(_, _, high)| v > high) {
+                self.high = Some((i, t, v));
+            }
+        }
+    }
+
+    /// The open run's points: its extremes in time order, or a gap.
+    fn run(&self) -> Vec<(f64, f64)> {
+        match (self.low, self.high) {
+            (Some(a), Some(b)) => {
+                let (a, b) = if a.0 <= b.0 { (a, b) } else { (b, a) };
+                let mut out = vec![(a.1, a.2)];
+                if b.0 != a.0 {
+                    out.push((b.1, b.2));
+                }
+                out
+            }
+            _ => vec![(self.start, f64::NAN)],
+        }
+    }
+
+    /// The points so far: every sample of a short series, the extremes of each run of a long
+    /// one (the open run's too).
+    #[must_use]
+    pub fn points(&self) -> Vec<(f64, f64)> {
+        let mut out = self.points.clone();
+        if self.per > 0 && self.pushed > 0 {
+            out.extend(self.run());
+        }
+        out
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The envelope built sample by sample is `decimate` of the whole series, for short and
+    /// long series, runs that do not divide the length, ties, and runs without a finite value.
+    #[test]
+    fn envelope_is_decimate_one_sample_at_a_time() {
+        for len in [0, 1, 7, 200, 201, 1000, 1003, 5000] {
+            let t: Vec<f64> = (0..len).map(|k| k as f64 * 1e-3).collect();
+            let v: Vec<f64> = (0..len)
+                .map(|k| match k {
+                    k if (400..460).contains(&k) => f64::NAN,
+                    k if k % 97 == 5 => 1.0,
+                    k => ((k as f64) * 0.37).sin().round(),
+                })
+                .collect();
+            for buckets in [1, 3, 100, 1500] {
+                let mut envelope = Envelope::new(len, buckets);
+                for (a, b) in t.iter().zip(&v) {
+                    envelope.push(*a, *b);
+                }
+                let (got, want) = (envelope.points(), decimate(&t, &v, buckets));
+                assert_eq!(got.len(), want.len(), "len {len}, buckets {buckets}");
+                for (g, w) in got.iter().zip(&want) {
+                    assert!(
+                        g.0.to_bits() == w.0.to_bits() && g.1.to_bits() == w.1.to_bits(),
+                        "len {len}, buckets {buckets}: {g:?} vs {w:?}"
+                    );
+                }
+            }
+        }
+    }
 
     #[test]
     fn ticks_share_one_format() {

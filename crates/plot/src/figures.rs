@@ -1,6 +1,6 @@
 //! The four figures. Each takes plain numbers and returns its [`Svg`].
 
-use crate::axis::{decimate, range, single};
+use crate::axis::{Envelope, decimate, range, single};
 use crate::panel::{
     GAP_X, GAP_Y, INK, LEGEND, MARGIN_L, MARGIN_T, MARK, NOTE, PANEL_H, PANEL_TITLE, PANEL_W,
     Panel, Scale, WHITE, color, page,
@@ -24,15 +24,34 @@ pub struct Curve {
 /// Draws `curves` in a panel's clip, one colour each, against `x` (decimated).
 fn draw_curves(svg: &mut Svg, panel: &Panel, xs: (&[f64], &Scale), y: &Scale, curves: &[Curve]) {
     let (abscissa, x) = xs;
+    let series: Vec<(&[f64], &[f64])> = curves
+        .iter()
+        .map(|c| (abscissa, c.values.as_slice()))
+        .collect();
+    draw_series(svg, panel, x, y, &series);
+}
+
+/// Draws each (abscissa, values) series in a panel's clip, one colour each (decimated).
+fn draw_series(svg: &mut Svg, panel: &Panel, x: &Scale, y: &Scale, series: &[(&[f64], &[f64])]) {
     panel.clip(svg, |svg| {
-        for (k, curve) in curves.iter().enumerate() {
-            let points: Vec<(f64, f64)> = decimate(abscissa, &curve.values, BUCKETS)
+        for (k, (abscissa, values)) in series.iter().enumerate() {
+            let points: Vec<(f64, f64)> = decimate(abscissa, values, BUCKETS)
                 .into_iter()
                 .map(|(a, v)| (x.px(a), y.px(v)))
                 .collect();
             svg.polyline(&points, &Stroke::solid(color(k), 1.2));
         }
     });
+}
+
+impl Envelope {
+    /// The envelope a time-history figure draws of a series of `len` samples: with it a long
+    /// run's figure needs no more than its envelope kept (a [`Trace`]'s `times`), and is the
+    /// same figure as from every sample.
+    #[must_use]
+    pub fn drawn(len: usize) -> Self {
+        Self::new(len, BUCKETS)
+    }
 }
 
 /// Writes `entries` (text, colour) left to right from (x, y), wrapping at `right`; returns the
@@ -66,6 +85,8 @@ pub struct Trace {
     pub unit: String,
     /// One value per time.
     pub values: Vec<f64>,
+    /// The values' own times (an [`Envelope`] of a long run); `None`: the figure's `t`.
+    pub times: Option<Vec<f64>>,
 }
 
 /// The road input panel: the road height under each suspension.
@@ -73,6 +94,8 @@ pub struct Trace {
 pub struct RoadTraces {
     /// One curve per suspension, named by its label.
     pub curves: Vec<Curve>,
+    /// Each curve's own times (envelopes of a long run); `None`: the figure's `t`.
+    pub times: Option<Vec<Vec<f64>>>,
 }
 
 /// The time-history figure's data.
@@ -82,7 +105,8 @@ pub struct TimeHistory<'a> {
     pub title: String,
     /// Second line (method, initial condition, reference of the coordinates).
     pub subtitle: String,
-    /// Times \[s\], ascending.
+    /// Times \[s\], ascending: the axis runs from the first to the last, and a trace without
+    /// `times` of its own has one value per time.
     pub t: &'a [f64],
     /// The road input, drawn across the top; `None` without a road.
     pub road: Option<RoadTraces>,
@@ -115,7 +139,16 @@ pub fn time_history(data: &TimeHistory<'_>) -> Svg {
             (&x, "t [s]"),
             (&y, "u [m]"),
         );
-        draw_curves(&mut svg, &panel, (data.t, &x), &y, &road.curves);
+        let series: Vec<(&[f64], &[f64])> = road
+            .curves
+            .iter()
+            .enumerate()
+            .map(|(k, c)| {
+                let t = road.times.as_ref().map_or(data.t, |t| t[k].as_slice());
+                (t, c.values.as_slice())
+            })
+            .collect();
+        draw_series(&mut svg, &panel, &x, &y, &series);
         let entries: Vec<(String, Color)> = road
             .curves
             .iter()
@@ -142,17 +175,8 @@ pub fn time_history(data: &TimeHistory<'_>) -> Svg {
             let (lo, hi) = range(trace.values.iter().copied());
             let (x, y) = (panel.x_linear(t0, t1), panel.y_linear(lo, hi));
             panel.draw(&mut svg, &trace.title, (&x, "t [s]"), (&y, &trace.unit));
-            let curve = Curve {
-                name: String::new(),
-                values: trace.values.clone(),
-            };
-            draw_curves(
-                &mut svg,
-                &panel,
-                (data.t, &x),
-                &y,
-                std::slice::from_ref(&curve),
-            );
+            let t = trace.times.as_deref().unwrap_or(data.t);
+            draw_series(&mut svg, &panel, &x, &y, &[(t, trace.values.as_slice())]);
         }
     }
     svg

@@ -24,7 +24,7 @@ mod svg;
 use std::path::Path;
 use std::sync::{Arc, OnceLock};
 
-pub use axis::{Ticks, decade_label, decimate, range, single};
+pub use axis::{Envelope, Ticks, decade_label, decimate, range, single};
 pub use figures::{
     Axis, Curve, FrequencyResponse, MapCurves, Mark, ModalMap, ModeShapes, ModeView, Outline, Part,
     PartKind, RoadTraces, TimeHistory, Trace, frequency_response, layout_top, modal_map,

@@ -72,6 +72,7 @@ fn time_history_renders() {
         title: name.into(),
         unit: format!("{name} [m]"),
         values,
+        times: None,
     };
     let svg = roverdyn_plot::time_history(&TimeHistory {
         title: "case — harmonic".into(),
@@ -82,6 +83,7 @@ fn time_history_renders() {
                 name: "1".into(),
                 values: wave(30.0),
             }],
+            times: None,
         }),
         rows: vec![(trace("y", wave(20.0)), trace("dy/dt", wave(25.0)))],
     });

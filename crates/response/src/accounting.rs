@@ -2,11 +2,13 @@
 //! the drives).
 
 use nalgebra::DVector;
-use roverdyn_kinematics::{Layout, Rotation};
+use roverdyn_kinematics::{Element, Layout, Rotation};
 use roverdyn_lagrange::{SlewState, TimeVaryingTerms};
 use roverdyn_linear::LinearSystem;
 
+use crate::audit::{Audit, INTEGRALS};
 use crate::error::ResponseError;
+use crate::rhs::{RightHandSide, RoadInputs};
 use crate::samples::Response;
 use crate::slewing::Slewing;
 
@@ -163,21 +165,9 @@ pub fn energy(
         (Vec::with_capacity(samples), Vec::with_capacity(samples));
     let (mut dissipation_rate, mut road_power) =
         (Vec::with_capacity(samples), Vec::with_capacity(samples));
-    let on_road: Vec<Option<usize>> = layout.elements().iter().map(|e| e.road_input()).collect();
-    let r = Rotation::SmallAngle;
-    // (V, Σ c δ'², −Σ f u') at one state and input.
+    let on_road = road_inputs(layout);
     let rates = |q: &[f64], qd: &[f64], u: &[f64], ud: &[f64]| {
-        let (mut v, mut rate, mut power) = (0.0, 0.0, 0.0);
-        for (e, &road) in layout.elements().iter().zip(&on_road) {
-            let d = e.deflection(q, u, r);
-            let dd = e.deflection_rate(q, qd, ud, r);
-            v += 0.5 * e.stiffness * d * d;
-            rate += e.damping * dd * dd;
-            if let Some(i) = road {
-                power -= (e.stiffness * d + e.damping * dd) * ud[i];
-            }
-        }
-        (v, rate, power)
+        element_rates(layout.elements(), &on_road, (q, qd), (u, ud))
     };
     for k in 0..samples {
         let (q, qd, u, ud) = (
@@ -207,6 +197,63 @@ pub fn energy(
         road_work: cumulative_across(&response.t, &road_power, &power_knots),
         drive_work: vec![0.0; samples],
     })
+}
+
+/// The road input each element stands on, if any.
+fn road_inputs(layout: &Layout) -> Vec<Option<usize>> {
+    layout.elements().iter().map(|e| e.road_input()).collect()
+}
+
+/// (V, Σ c δ'², −Σ f u') of `elements` (standing on the road inputs `on_road`) at one state
+/// (q, q') and input (u, u').
+fn element_rates(
+    elements: &[Element],
+    on_road: &[Option<usize>],
+    (q, qd): (&[f64], &[f64]),
+    (u, ud): (&[f64], &[f64]),
+) -> (f64, f64, f64) {
+    let r = Rotation::SmallAngle;
+    let (mut v, mut rate, mut power) = (0.0, 0.0, 0.0);
+    for (e, &road) in elements.iter().zip(on_road) {
+        let d = e.deflection(q, u, r);
+        let dd = e.deflection_rate(q, qd, ud, r);
+        v += 0.5 * e.stiffness * d * d;
+        rate += e.damping * dd * dd;
+        if let Some(i) = road {
+            power -= (e.stiffness * d + e.damping * dd) * ud[i];
+        }
+    }
+    (v, rate, power)
+}
+
+/// The rates of the energy account from a layout's elements and the equations' drive power,
+/// for the integrators to take along their steps ([`crate::simulate_slewing_with_energy`]).
+pub(crate) struct ElementAudit<'l> {
+    elements: &'l [Element],
+    on_road: Vec<Option<usize>>,
+    zeros: Vec<f64>,
+}
+
+impl<'l> ElementAudit<'l> {
+    /// The audit of `layout`'s elements (which must fit the run: [`fits`]).
+    pub fn new(layout: &'l Layout) -> Self {
+        Self {
+            elements: layout.elements(),
+            on_road: road_inputs(layout),
+            zeros: vec![0.0; layout.inputs()],
+        }
+    }
+}
+
+impl Audit for ElementAudit<'_> {
+    const ACTIVE: bool = true;
+
+    fn rates<E: RightHandSide>(&self, equations: &E, x: &[f64], road: RoadInputs<'_>) -> [f64; 3] {
+        let (q, qd) = x.split_at(x.len() / 2);
+        let inputs = road.unwrap_or((&self.zeros, &self.zeros));
+        let (_, rate, power) = element_rates(self.elements, &self.on_road, (q, qd), inputs);
+        [rate, power, equations.drive_power(x)]
+    }
 }
 
 /// A knot of a piecewise-smooth integrand: (t, limit from before, limit from after).
@@ -307,25 +354,42 @@ pub(crate) fn cumulative(t: &[f64], f: &[f64]) -> Vec<f64> {
 /// so that kinetic + elastic + dissipated − road_work − drive_work = E(0) (the gyroscopic
 /// term does no work).
 ///
+/// The integrals (dissipated, road work, drive work) are the ones the run took along its own
+/// steps ([`crate::simulate_slewing_with_energy`], [`crate::simulate_slewing_blocks`] with a
+/// layout): a slew can be over between two samples, and the samples alone would miss its work.
+/// They run from t = 0, for a block of a streamed run too (unlike [`energy`]'s, which start
+/// at the block's first sample).
+///
 /// # Errors
-/// [`ResponseError::Mismatch`] if the system, the layout or the tower is not the response's.
+/// [`ResponseError::Mismatch`] if the system, the layout or the tower is not the response's;
+/// [`ResponseError::NoStepIntegrals`] if the run did not take them.
 pub fn energy_slewing(
     system: &LinearSystem,
     layout: &Layout,
     response: &Response,
     slewing: &Slewing<'_>,
 ) -> Result<Energies, ResponseError> {
-    let mut account = energy(system, layout, response)?;
+    fits(
+        "the system",
+        (system.dof(), system.road_displacement_input().ncols()),
+        response,
+    )?;
+    fits("the layout", (layout.dof(), layout.inputs()), response)?;
     let tower_dof = slewing.tower.terms(&slewing.state(0.0)).mass.nrows();
     fits(
         "the slewing tower",
         (tower_dof, system.road_displacement_input().ncols()),
         response,
     )?;
-    let q_static = system.static_equilibrium();
-    let mut power = Vec::with_capacity(response.len());
+    if response.integrals.len() != response.len() * INTEGRALS {
+        return Err(ResponseError::NoStepIntegrals);
+    }
+    let samples = response.len();
+    let on_road = road_inputs(layout);
+    let mut kinetic = Vec::with_capacity(samples);
+    let mut elastic = Vec::with_capacity(samples);
     let mut last: Option<(SlewState, TimeVaryingTerms)> = None;
-    for k in 0..response.len() {
+    for k in 0..samples {
         // The terms of the last sample again while the tower's motion is the same.
         let state = slewing.state(response.t[k]);
         if last.as_ref().is_none_or(|(s, _)| *s != state) {
@@ -334,16 +398,28 @@ pub fn energy_slewing(
         let Some((_, terms)) = &last else {
             continue;
         };
-        let x = DVector::from_column_slice(response.q(k));
         let v = DVector::from_column_slice(response.q_dot(k));
-        account.kinetic[k] = 0.5 * v.dot(&(&terms.mass * &v));
-        let r = &terms.load - &terms.stiffness_correction * &q_static;
-        power.push(
-            v.dot(&r)
-                - 0.5 * v.dot(&(&terms.mass_rate * &v))
-                - v.dot(&(&terms.stiffness_correction * &x)),
+        kinetic.push(0.5 * v.dot(&(&terms.mass * &v)));
+        let (q, qd, u, ud) = (
+            response.q(k),
+            response.q_dot(k),
+            response.u(k),
+            response.u_dot(k),
         );
+        elastic.push(element_rates(layout.elements(), &on_road, (q, qd), (u, ud)).0);
     }
-    account.drive_work = cumulative(&response.t, &power);
-    Ok(account)
+    let integral = |c: usize| -> Vec<f64> {
+        response
+            .integrals
+            .chunks_exact(INTEGRALS)
+            .map(|w| w[c])
+            .collect()
+    };
+    Ok(Energies {
+        kinetic,
+        elastic,
+        dissipated: integral(0),
+        road_work: integral(1),
+        drive_work: integral(2),
+    })
 }

@@ -177,4 +177,20 @@ pub enum ResponseError {
         /// The fewest steps a slew needs.
         steps: f64,
     },
+    /// A slew too short to be resolved in double precision ([`crate::shortest_slew`]).
+    #[error(
+        "`slew-duration` = {duration} s is shorter than {shortest} s, the shortest slew this run resolves in double precision (1e-6 x max(slew start, dt))", duration = roverdyn_num::num(.duration), shortest = roverdyn_num::num(.shortest)
+    )]
+    SlewTooShort {
+        /// The slew's duration \[s\].
+        duration: f64,
+        /// The shortest \[s\].
+        shortest: f64,
+    },
+    /// [`crate::energy_slewing`] of a response whose run did not take the energy integrals
+    /// along its steps.
+    #[error(
+        "the slewing run took no energy integrals along its steps: run it with simulate_slewing_with_energy (or simulate_slewing_blocks with the layout)"
+    )]
+    NoStepIntegrals,
 }

@@ -118,7 +118,7 @@ fn run_fixed<const M: usize, const N: usize>(
         return rec.finish(steps);
     }
     let mut evaluations = 0;
-    for piece in road.pieces(dt, steps) {
+    for piece in road.pieces(dt, steps, &[]) {
         if rec.failed() {
             break;
         }
@@ -201,7 +201,7 @@ fn run_dynamic(
     let mut silent = forcing(system, road, 0.0, road.span_after(0.0), inputs, &mut force);
     rec.push(0.0, &x, &u, &u_dot);
     let mut evaluations = 0;
-    for piece in road.pieces(dt, steps) {
+    for piece in road.pieces(dt, steps, &[]) {
         if rec.failed() {
             break;
         }

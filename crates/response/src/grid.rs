@@ -54,8 +54,16 @@ const BREAKPOINT_SNAP: f64 = 1e-9;
 /// The output grid t_k = k Δt, k = 0..=steps, each output interval split at the breakpoints
 /// inside it. Without a breakpoint inside, a segment starts at k Δt with h = Δt exactly (the
 /// unsplit method's arithmetic, bit for bit).
-struct Segments<'b> {
-    breakpoints: &'b [f64],
+///
+/// Two kinds of breakpoint: the road's (the inputs jump there: a piece ends on one, and the
+/// next starts after one, with the flags the solvers restart and record a knot by) and the
+/// equations' own `splits` (a slew's start and end: the coefficients are continuous there and
+/// only a higher derivative jumps, so the step is split and nothing restarts).
+struct Segments {
+    /// Both kinds merged, ascending.
+    cuts: Vec<f64>,
+    /// Whether each cut is the road's; empty when there are no splits (every cut is).
+    road: Vec<bool>,
     cursor: usize,
     dt: f64,
     steps: usize,
@@ -68,10 +76,19 @@ struct Segments<'b> {
     after_breakpoint: bool,
 }
 
-impl<'b> Segments<'b> {
-    fn new(breakpoints: &'b [f64], dt: f64, steps: usize) -> Self {
+impl Segments {
+    fn new(breakpoints: &[f64], splits: &[f64], dt: f64, steps: usize) -> Self {
+        let (cuts, road) = if splits.is_empty() {
+            (breakpoints.to_vec(), Vec::new())
+        } else {
+            let mut all: Vec<(f64, bool)> = breakpoints.iter().map(|&b| (b, true)).collect();
+            all.extend(splits.iter().map(|&b| (b, false)));
+            all.sort_by(|a, b| a.0.total_cmp(&b.0));
+            all.into_iter().unzip()
+        };
         let mut pieces = Self {
-            breakpoints,
+            cuts,
+            road,
             cursor: 0,
             dt,
             steps,
@@ -84,22 +101,30 @@ impl<'b> Segments<'b> {
         pieces
     }
 
-    /// Advances the cursor past breakpoints at or before `t` (within the snap); whether one
-    /// was there.
+    /// Whether cut `i` is the road's. Out of line: looked at only on a cut, it keeps the walk
+    /// over the grid (every step of a run) as lean as without splits.
+    #[cold]
+    #[inline(never)]
+    fn is_road(&self, i: usize) -> bool {
+        self.road.get(i).copied().unwrap_or(true)
+    }
+
+    /// Advances the cursor past breakpoints at or before `t` (within the snap); whether a
+    /// road breakpoint was there.
     fn skip_to(&mut self, t: f64) -> bool {
         let mut hit = false;
-        while let Some(&b) = self.breakpoints.get(self.cursor) {
+        while let Some(&b) = self.cuts.get(self.cursor) {
             if b > t + BREAKPOINT_SNAP * self.dt {
                 break;
             }
-            hit |= b >= t - BREAKPOINT_SNAP * self.dt;
+            hit |= b >= t - BREAKPOINT_SNAP * self.dt && self.is_road(self.cursor);
             self.cursor += 1;
         }
         hit
     }
 }
 
-impl Iterator for Segments<'_> {
+impl Iterator for Segments {
     type Item = Piece;
 
     fn next(&mut self) -> Option<Piece> {
@@ -109,7 +134,7 @@ impl Iterator for Segments<'_> {
         let grid_start = self.k as f64 * self.dt;
         let end = (self.k + 1) as f64 * self.dt;
         let after_breakpoint = self.after_breakpoint;
-        if let Some(&b) = self.breakpoints.get(self.cursor) {
+        if let Some(&b) = self.cuts.get(self.cursor) {
             if b < end - BREAKPOINT_SNAP * self.dt {
                 let start = self.t;
                 self.t = b;
@@ -120,7 +145,7 @@ impl Iterator for Segments<'_> {
                     h: b - start,
                     sample: None,
                     after_breakpoint,
-                    ends_on_breakpoint: true,
+                    ends_on_breakpoint: self.after_breakpoint,
                     whole: false,
                 });
             }
@@ -155,7 +180,7 @@ const MAX_STEPS_PER_SEGMENT: f64 = 256.0;
 /// into equal steps no longer than the road's [`RoadInput::max_step`] there (a bump shorter
 /// than Δt is crossed in several steps, not one).
 pub(crate) struct Pieces<'b> {
-    segments: Segments<'b>,
+    segments: Segments,
     road: &'b dyn RoadInput,
     /// The segment being divided, the length of its steps and how many remain.
     current: Option<(Piece, f64, usize)>,
@@ -165,10 +190,16 @@ pub(crate) struct Pieces<'b> {
 
 impl<'b> Pieces<'b> {
     /// The steps over `steps` output intervals of `dt`, split at the ascending `breakpoints`
-    /// and divided for `road`.
-    pub fn new(breakpoints: &'b [f64], road: &'b dyn RoadInput, dt: f64, steps: usize) -> Self {
+    /// (the road's) and `splits` (the equations', see [`Segments`]) and divided for `road`.
+    pub fn new(
+        breakpoints: &'b [f64],
+        splits: &'b [f64],
+        road: &'b dyn RoadInput,
+        dt: f64,
+        steps: usize,
+    ) -> Self {
         Self {
-            segments: Segments::new(breakpoints, dt, steps),
+            segments: Segments::new(breakpoints, splits, dt, steps),
             road,
             current: None,
             index: 0,

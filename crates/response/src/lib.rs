@@ -27,9 +27,14 @@
 //!
 //! rk4, dopri5 and newmark are written once over one right-hand side, [`RightHandSide`]
 //! (M(t) q'' = f(t, q, q', u, u')): the constant system above ([`simulate`]) and the slewing
-//! tower's time-varying system ([`simulate_slewing`]) implement it.
+//! tower's time-varying system ([`simulate_slewing`]) implement it. The equations' own
+//! breakpoints (a slew's start and end) are honoured too: dopri5 lands on them, the fixed-step
+//! methods split their step there. A slew shorter than [`shortest_slew`] is refused.
 //!
-//! [`energy`] gives the energy account (kinetic + elastic, dissipated, work of the road) and
+//! [`energy`] gives the energy account (kinetic + elastic, dissipated, work of the road) from a
+//! response's samples; a slewing run takes its integrals — with the drives' work — along the
+//! integrator's own steps instead ([`simulate_slewing_with_energy`], read by
+//! [`energy_slewing`]), so that a slew between two samples is counted; and
 //! [`element_outputs`] the deflection and force of every element (suspensions, tires, mounts); [`frf`] the frequency
 //! response (transmissibility) from road-input patterns.
 //!
@@ -52,6 +57,7 @@
 //   fixed-step pieces) ← integrators (generic over the trait), exact (the constant system);
 //   samples, slewing ← accounting. frf stands apart.
 mod accounting;
+mod audit;
 mod constant;
 mod error;
 mod exact;
@@ -74,8 +80,11 @@ use std::cell::RefCell;
 
 use nalgebra::DVector;
 use roverdyn_excitation::RoadInput;
+use roverdyn_kinematics::Layout;
 use roverdyn_linear::LinearSystem;
 
+use accounting::ElementAudit;
+use audit::{Audit, NoAudit};
 use constant::ConstantSystem;
 use problem::Problem;
 use recorder::Sink;
@@ -260,27 +269,140 @@ pub const MIN_STEPS_PER_SLEW: f64 = 20.0;
 
 /// Simulates `system` while its tower slews (see the `slewing` equations in the crate docs):
 /// rk4, dopri5 (which steps onto the slew's start and end, where the motion's jerk jumps) and
-/// newmark integrate the time-varying system; initial conditions are relative to the static
-/// equilibrium, which the slew does not move. q'' of every sample comes from the time-varying
-/// equations.
+/// newmark (which, like rk4, splits its step there) integrate the time-varying system; initial
+/// conditions are relative to the static equilibrium, which the slew does not move. q'' of
+/// every sample comes from the time-varying equations. The response carries no energy
+/// account: see [`simulate_slewing_with_energy`].
 ///
 /// # Errors
 /// As [`simulate`], [`ResponseError::ExactWhileSlewing`] for [`Method::Exact`] (the
-/// matrix exponential needs constant coefficients), and [`ResponseError::SlewNotResolved`]
+/// matrix exponential needs constant coefficients), [`ResponseError::SlewNotResolved`]
 /// when a fixed step (rk4, newmark) is longer than the slew's duration over
-/// [`MIN_STEPS_PER_SLEW`]. The rk4 stability check uses the frozen
-/// systems at the slew's start and end angles.
+/// [`MIN_STEPS_PER_SLEW`], and [`ResponseError::SlewTooShort`] for a slew shorter than
+/// [`shortest_slew`]. The rk4 stability check uses the frozen systems at the slew's start and
+/// end angles.
 pub fn simulate_slewing(
     system: &LinearSystem,
     slewing: &Slewing<'_>,
     road: &dyn RoadInput,
     options: &SimulationOptions,
 ) -> Result<Response, ResponseError> {
+    let mut out = Response::default();
+    run_slewing(system, slewing, road, options, NoAudit, None, &mut out)?;
+    Ok(out)
+}
+
+/// As [`simulate_slewing`], with the energy account of `layout`'s elements taken along the
+/// integrator's own steps (for [`energy_slewing`]): the rates of the dissipation, of the
+/// road's work and of the drives' work are evaluated at every stage of every accepted step
+/// and integrated with the method's weights (dopri5's 5th-order ones and its dense output at
+/// the samples, RK4's, Newmark's trapezoid), so that a slew over between two samples is
+/// counted in full.
+///
+/// # Errors
+/// As [`simulate_slewing`], and [`ResponseError::Mismatch`] if `layout` is not the system's.
+pub fn simulate_slewing_with_energy(
+    system: &LinearSystem,
+    layout: &Layout,
+    slewing: &Slewing<'_>,
+    road: &dyn RoadInput,
+    options: &SimulationOptions,
+) -> Result<Response, ResponseError> {
+    layout_fits(system, layout)?;
+    let mut out = Response::default();
+    let audit = ElementAudit::new(layout);
+    run_slewing(system, slewing, road, options, audit, None, &mut out)?;
+    Ok(out)
+}
+
+/// As [`simulate_slewing`] (or [`simulate_slewing_with_energy`] when `layout` is given),
+/// handing the samples on block by block as [`simulate_blocks`] does: memory stays that of
+/// one block. With a layout each block carries the energy integrals from t = 0
+/// ([`energy_slewing`] of the block).
+///
+/// # Errors
+/// As [`simulate_slewing_with_energy`], [`ResponseError::TooManySamples`] beyond
+/// [`MAX_STREAMED_SAMPLES`], and whatever `each` returns.
+pub fn simulate_slewing_blocks(
+    system: &LinearSystem,
+    slewing: &Slewing<'_>,
+    road: &dyn RoadInput,
+    options: &SimulationOptions,
+    layout: Option<&Layout>,
+    block: usize,
+    each: &mut dyn FnMut(&Response) -> Result<(), ResponseError>,
+) -> Result<BlockRun, ResponseError> {
+    let mut delivered = 0;
+    let mut counting = |r: &Response| {
+        delivered += r.len() - usize::from(delivered > 0);
+        each(r)
+    };
+    let sink = Sink {
+        block: block.max(1),
+        each: &mut counting,
+    };
+    let mut out = Response::default();
+    match layout {
+        Some(layout) => {
+            layout_fits(system, layout)?;
+            let audit = ElementAudit::new(layout);
+            run_slewing(system, slewing, road, options, audit, Some(sink), &mut out)?;
+        }
+        None => run_slewing(
+            system,
+            slewing,
+            road,
+            options,
+            NoAudit,
+            Some(sink),
+            &mut out,
+        )?,
+    }
+    Ok(BlockRun {
+        samples: delivered,
+        evaluations: out.evaluations,
+    })
+}
+
+/// [`ResponseError::Mismatch`] unless `layout` has the system's coordinates and inputs.
+fn layout_fits(system: &LinearSystem, layout: &Layout) -> Result<(), ResponseError> {
+    let inputs = system.road_displacement_input().ncols();
+    if (layout.dof(), layout.inputs()) == (system.dof(), inputs) {
+        return Ok(());
+    }
+    Err(ResponseError::Mismatch {
+        what: "the layout",
+        expected_dof: layout.dof(),
+        expected_inputs: layout.inputs(),
+        dof: system.dof(),
+        inputs,
+    })
+}
+
+/// The slewing run behind [`simulate_slewing`] and its variants: the checks, then the method
+/// on the time-varying system with `audit` along its steps, into `out` or block by block into
+/// `sink`.
+fn run_slewing<'a, Q: Audit>(
+    system: &LinearSystem,
+    slewing: &Slewing<'_>,
+    road: &'a dyn RoadInput,
+    options: &SimulationOptions,
+    audit: Q,
+    sink: Option<Sink<'a>>,
+    out: &mut Response,
+) -> Result<(), ResponseError> {
     if options.method == Method::Exact {
         return Err(ResponseError::ExactWhileSlewing);
     }
-    let (x0, steps) = check(system, road, options)?;
+    let (x0, steps) = check_steps(system, road, options, sink.is_none())?;
     let [start, end] = slewing.slew.breakpoints();
+    let shortest = shortest_slew(start, options.dt);
+    if slewing.slew.duration() < shortest {
+        return Err(ResponseError::SlewTooShort {
+            duration: slewing.slew.duration(),
+            shortest,
+        });
+    }
     if options.method != Method::Dopri5 && options.dt > (end - start) / MIN_STEPS_PER_SLEW {
         return Err(ResponseError::SlewNotResolved {
             method: options.method.as_str(),
@@ -290,14 +412,14 @@ pub fn simulate_slewing(
         });
     }
     let equations = SlewingSystem::new(system, *slewing);
-    let mut out = Response::default();
     // q'' of the samples from the time-varying equations (the frozen system's matrices kept
     // beside them, as in every response).
     out.set_equations(&ConstantSystem::new(system), Some(equations.equations()));
-    let mut problem = Problem::new(equations, road, steps as f64 * options.dt);
+    let mut problem = Problem::audited(equations, road, steps as f64 * options.dt, audit);
+    problem.sink = sink.map(RefCell::new);
     let dt = options.dt;
     match options.method {
-        Method::Exact => return Err(ResponseError::ExactWhileSlewing),
+        Method::Exact => Err(ResponseError::ExactWhileSlewing),
         Method::Rk4 => {
             for t in slewing.slew.breakpoints() {
                 let state = slewing.state(t);
@@ -309,16 +431,38 @@ pub fn simulate_slewing(
                     .map_err(|_| ResponseError::NonFinite { t })?;
                 integrators::check_rk4_step(&frozen, dt)?;
             }
-            integrators::rk4(&mut problem, &mut out, &x0, dt, steps)?;
+            integrators::rk4(&mut problem, out, &x0, dt, steps)
         }
         Method::Dopri5 => {
             let tolerances = (options.rtol, options.atol);
-            integrators::dopri5(&mut problem, &mut out, &x0, dt, steps, tolerances)?;
+            integrators::dopri5(&mut problem, out, &x0, dt, steps, tolerances)
         }
-        Method::Newmark => integrators::newmark(&mut problem, &mut out, &x0, dt, steps)?,
+        Method::Newmark => integrators::newmark(&mut problem, out, &x0, dt, steps),
     }
-    Ok(out)
 }
+
+/// The shortest slew \[s\] a run that starts it at `start` with output interval `dt`
+/// resolves in double precision: [`SHORTEST_SLEW_RELATIVE`] × max(start, dt), 1 ns for a slew
+/// from t = 0 at Δt = 1 ms.
+///
+/// Two resolutions end there. Near its start the run's times carry the rounding of t
+/// (ulp(start) ≈ 2.2e-16 start), and the slew is τ = (t − start)/T: the stage times' rounding
+/// perturbs the response by about 20 ulp(start)/T (measured on `examples/tower.toml`, a 90°
+/// azimuth slew started at 0.5 s against the same slew from 0: 3.6e-10 at T = 1e-5 s,
+/// 1.1e-9 at 1e-6 s, 1.9e-8 at 1e-7 s, and dopri5 gives up below 1e-9 s), so at the bound
+/// some 4e-9, beside the default rtol of 1e-9. And dopri5's smallest step is 1e-14
+/// max(Δt, t): the bound leaves room for 10⁸ of them in the slew. (The response of the
+/// linear model to a slew much faster than its modes grows as 1/T — the centrifugal loads
+/// J ψ'² act for a time T — so what the bound admits can be a large motion; the energy
+/// account closes on it all the same, within 2e-9 of the drive work down to 1 ns.)
+#[must_use]
+pub fn shortest_slew(start: f64, dt: f64) -> f64 {
+    SHORTEST_SLEW_RELATIVE * start.max(dt)
+}
+
+/// A slew must last at least this fraction of max(its start, Δt) ([`shortest_slew`],
+/// [`ResponseError::SlewTooShort`]).
+pub const SHORTEST_SLEW_RELATIVE: f64 = 1e-6;
 
 /// The checks every run makes: positive duration and step (and tolerances for dopri5), the
 /// road's input count, the initial conditions and a duration that is a whole number of steps.

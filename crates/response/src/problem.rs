@@ -5,13 +5,15 @@ use std::cell::RefCell;
 
 use roverdyn_excitation::RoadInput;
 
+use crate::audit::{Audit, NoAudit};
 use crate::grid::{Pieces, next_breakpoint};
 use crate::recorder::{Recorder, Sink};
 use crate::rhs::{RightHandSide, RoadInputs};
 use crate::samples::Response;
 
-/// The equations `E`, the excitation, and the sink of a streamed run.
-pub(crate) struct Problem<'a, E> {
+/// The equations `E`, the excitation, the sink of a streamed run, and the energy account `A`
+/// the integrators take along their steps (none by default).
+pub(crate) struct Problem<'a, E, A = NoAudit> {
     /// The right-hand side.
     pub equations: E,
     /// The road and its breakpoints.
@@ -19,15 +21,25 @@ pub(crate) struct Problem<'a, E> {
     /// Where samples go block by block instead of into one response (see
     /// [`crate::simulate_blocks`]).
     pub sink: Option<RefCell<Sink<'a>>>,
+    /// The rates integrated along the steps.
+    pub audit: A,
 }
 
 impl<'a, E: RightHandSide> Problem<'a, E> {
     /// `equations` under `road` over a run ending at `t_end`.
     pub fn new(equations: E, road: &'a dyn RoadInput, t_end: f64) -> Self {
+        Self::audited(equations, road, t_end, NoAudit)
+    }
+}
+
+impl<'a, E: RightHandSide, A: Audit> Problem<'a, E, A> {
+    /// As [`Problem::new`], with the energy account `audit` integrated along the steps.
+    pub fn audited(equations: E, road: &'a dyn RoadInput, t_end: f64, audit: A) -> Self {
         Self {
             equations,
             road: Excitation::new(road, t_end),
             sink: None,
+            audit,
         }
     }
 
@@ -38,9 +50,30 @@ impl<'a, E: RightHandSide> Problem<'a, E> {
         out: &'r mut Response,
         samples: usize,
     ) -> (&'r mut E, &'r Excitation<'a>, Recorder<'r, 'a>) {
+        let (equations, road, rec, _) = self.split_audited(out, samples);
+        (equations, road, rec)
+    }
+
+    /// As [`Problem::split`], with the audit.
+    pub fn split_audited<'r>(
+        &'r mut self,
+        out: &'r mut Response,
+        samples: usize,
+    ) -> (&'r mut E, &'r Excitation<'a>, Recorder<'r, 'a>, &'r A) {
         let sizes = (self.equations.dof(), self.road.inputs());
-        let rec = Recorder::new(out, self.sink.as_ref(), sizes, self.road.silent, samples);
-        (&mut self.equations, &self.road, rec)
+        let storage = (self.road.silent, A::ACTIVE);
+        let rec = Recorder::new(out, self.sink.as_ref(), sizes, storage, samples);
+        (&mut self.equations, &self.road, rec, &self.audit)
+    }
+
+    /// The equations' own breakpoints strictly inside the run (where a fixed step is split).
+    pub fn splits(&self) -> Vec<f64> {
+        let t_end = self.road.t_end;
+        self.equations
+            .breakpoints()
+            .into_iter()
+            .filter(|&b| b > 0.0 && b < t_end)
+            .collect()
     }
 }
 
@@ -54,7 +87,7 @@ pub(crate) struct Excitation<'a> {
     /// The road's breakpoints strictly inside (0, t_end), ascending: no step crosses one.
     pub breakpoints: Vec<f64>,
     /// The run's end.
-    t_end: f64,
+    pub t_end: f64,
 }
 
 impl<'a> Excitation<'a> {
@@ -86,9 +119,10 @@ impl<'a> Excitation<'a> {
         self.road.max_step(from, to)
     }
 
-    /// The steps of a fixed-step method over `steps` output intervals of `dt`.
-    pub fn pieces(&self, dt: f64, steps: usize) -> Pieces<'_> {
-        Pieces::new(&self.breakpoints, self.road, dt, steps)
+    /// The steps of a fixed-step method over `steps` output intervals of `dt`, split at the
+    /// road's breakpoints and at `splits` (the equations' own, ascending).
+    pub fn pieces<'s>(&'s self, dt: f64, steps: usize, splits: &'s [f64]) -> Pieces<'s> {
+        Pieces::new(&self.breakpoints, splits, self.road, dt, steps)
     }
 
     /// The span from t to the next breakpoint after it (or the run's end): for evaluating the

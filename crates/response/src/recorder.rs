@@ -4,6 +4,7 @@
 use std::cell::RefCell;
 use std::sync::OnceLock;
 
+use crate::audit::INTEGRALS;
 use crate::error::ResponseError;
 use crate::samples::{Knot, Response};
 
@@ -18,6 +19,8 @@ pub(crate) struct Sink<'a> {
 pub(crate) struct Recorder<'r, 's> {
     response: &'r mut Response,
     store_inputs: bool,
+    /// Whether the energy integrals of each sample are kept (a run with an audit).
+    store_integrals: bool,
     next: usize,
     /// Streaming: the sink, the samples a block holds, and the first error (non-finite or the
     /// sink's), after which samples are dropped.
@@ -30,12 +33,13 @@ pub(crate) struct Recorder<'r, 's> {
 
 impl<'r, 's> Recorder<'r, 's> {
     /// A recorder of `samples` samples of `dof` coordinates and `inputs` road inputs into
-    /// `response` (the inputs kept unless `silent`), handed on block by block to `sink` if any.
+    /// `response` (the inputs kept unless `silent`, the energy integrals if `integrals`),
+    /// handed on block by block to `sink` if any.
     pub fn new(
         response: &'r mut Response,
         sink: Option<&'r RefCell<Sink<'s>>>,
         (dof, inputs): (usize, usize),
-        silent: bool,
+        (silent, integrals): (bool, bool),
         samples: usize,
     ) -> Self {
         let samples = sink.map_or(samples, |s| samples.min(s.borrow().block + 1));
@@ -48,12 +52,14 @@ impl<'r, 's> Recorder<'r, 's> {
         response.evaluations = 0;
         response.knots.clear();
         let stored = if store_inputs { samples * inputs } else { 0 };
+        let kept = if integrals { samples * INTEGRALS } else { 0 };
         for (v, len) in [
             (&mut response.t, samples),
             (&mut response.q, samples * n),
             (&mut response.q_dot, samples * n),
             (&mut response.u, stored),
             (&mut response.u_dot, stored),
+            (&mut response.integrals, kept),
         ] {
             // Sized once; samples are then written in place (cheaper than growing the vectors).
             v.clear();
@@ -62,6 +68,7 @@ impl<'r, 's> Recorder<'r, 's> {
         Self {
             response,
             store_inputs,
+            store_integrals: integrals,
             next: 0,
             sink,
             capacity: samples,
@@ -104,6 +111,9 @@ impl<'r, 's> Recorder<'r, 's> {
             r.u.truncate(count * m);
             r.u_dot.truncate(count * m);
         }
+        if self.store_integrals {
+            r.integrals.truncate(count * INTEGRALS);
+        }
         r.q_ddot = OnceLock::new();
         if let Err(e) = check_finite(r) {
             self.failed = Some(e);
@@ -124,6 +134,11 @@ impl<'r, 's> Recorder<'r, 's> {
         if stored {
             r.u.copy_within(last * m..count * m, 0);
             r.u_dot.copy_within(last * m..count * m, 0);
+        }
+        if self.store_integrals {
+            r.integrals
+                .copy_within(last * INTEGRALS..count * INTEGRALS, 0);
+            r.integrals.resize(self.capacity * INTEGRALS, 0.0);
         }
         r.knots.retain(|k| k.t >= t_last);
         let capacity = self.capacity;
@@ -186,6 +201,16 @@ impl<'r, 's> Recorder<'r, 's> {
         )
     }
 
+    /// The energy integrals (dissipated, road work, drive work from t = 0) of the next sample,
+    /// to be called before its [`Recorder::push`] (a run with an audit only).
+    pub fn integrals(&mut self, w: &[f64; 3]) {
+        if self.failed.is_some() {
+            return;
+        }
+        let k = self.next;
+        self.response.integrals[k * INTEGRALS..(k + 1) * INTEGRALS].copy_from_slice(w);
+    }
+
     /// Records the next sample (t, x = (q, q')) with the inputs.
     #[inline]
     pub fn push(&mut self, t: f64, x: &[f64], u: &[f64], u_dot: &[f64]) {
@@ -236,6 +261,9 @@ impl<'r, 's> Recorder<'r, 's> {
         r.t.truncate(self.next);
         for v in [&mut r.q, &mut r.q_dot] {
             v.truncate(self.next * n);
+        }
+        if self.store_integrals {
+            r.integrals.truncate(self.next * INTEGRALS);
         }
         check_finite(r)?;
         r.evaluations = evaluations;

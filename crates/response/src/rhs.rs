@@ -36,8 +36,9 @@ pub type RoadInputs<'a> = Option<(&'a [f64], &'a [f64])>;
 ///   integrator steps onto them, restarts with the inputs' right-hand limit there and records a
 ///   [`crate::Knot`]. Times where the equations' own coefficients are not smooth come from
 ///   [`breakpoints`](Self::breakpoints): dopri5 lands on them (no step's error estimate spans
-///   one); the fixed-step methods step through them, so whoever runs those must make their step
-///   resolve the change (see [`crate::MIN_STEPS_PER_SLEW`]).
+///   one); the fixed-step methods split their step there (without restarting: the
+///   coefficients are continuous, only a higher derivative jumps), and whoever runs those must
+///   make their step resolve the change between them (see [`crate::MIN_STEPS_PER_SLEW`]).
 /// - **Implicit steps** (Newmark): [`acceleration`](Self::acceleration) at the start and after
 ///   each road breakpoint, and [`implicit_acceleration`](Self::implicit_acceleration) for each
 ///   step's implicit equation.
@@ -51,6 +52,16 @@ pub trait RightHandSide {
     /// end, where its jerk jumps), ascending. Default: none.
     fn breakpoints(&self) -> Vec<f64> {
         Vec::new()
+    }
+
+    /// The rate of work \[W\] of whatever drives the equations' time dependence (a slewing
+    /// tower's drives), at the state `x` and the time of the last [`prepare`](Self::prepare):
+    /// for the turning tower `x'ᵀ r − ½ x'ᵀ Ṁ x' − x'ᵀ (Ṅ − P) x` with
+    /// r = (b − ȧ) − (Ṅ − P) q_st (see [`crate::energy_slewing`]), so that the energy E =
+    /// ½ x'ᵀ M(t) x' + V changes by it besides the dissipation and the road's work. Default:
+    /// zero (constant coefficients do no work).
+    fn drive_power(&self, _x: &[f64]) -> f64 {
+        0.0
     }
 
     /// Evaluates what depends on t alone — the coefficients at t and the load of the road's

@@ -32,6 +32,9 @@ pub struct Response {
     pub evaluations: usize,
     /// The state at every road breakpoint the solver stepped onto, ascending in t.
     pub(crate) knots: Vec<Knot>,
+    /// A run whose energy account was taken along its steps: per sample the integrals
+    /// dissipated, road work and drive work from t = 0 (empty otherwise).
+    pub(crate) integrals: Vec<f64>,
 }
 
 /// The state at a road breakpoint t, where u or u' is not smooth (an obstacle's end): the
@@ -66,6 +69,7 @@ impl PartialEq for Response {
             && self.bv == other.bv
             && self.time_varying == other.time_varying
             && self.knots == other.knots
+            && self.integrals == other.integrals
     }
 }
 

@@ -49,6 +49,11 @@ struct At {
     stiffness: Vec<f64>,
     /// The drives' part of r: (b − ȧ) − (Ṅ − P) q_st.
     drive: Vec<f64>,
+    /// The tower's coordinates and, in their rows and columns, Ṁ and Ṅ − P (the drives'
+    /// power, [`RightHandSide::drive_power`]).
+    coordinates: [usize; 2],
+    mass_rate: [[f64; 2]; 2],
+    stiffness_correction: [[f64; 2]; 2],
     /// r with the road's B_u u + B_v u' at the prepared time.
     load: Vec<f64>,
 }
@@ -185,6 +190,9 @@ impl Equations {
                     damping: self.damping.clone(),
                     stiffness: self.stiffness.clone(),
                     drive: vec![0.0; n],
+                    coordinates: block.coordinates,
+                    mass_rate: [[0.0; 2]; 2],
+                    stiffness_correction: [[0.0; 2]; 2],
                     load: vec![0.0; n],
                 },
                 0,
@@ -203,6 +211,9 @@ impl Equations {
             }
             next.drive[g[i]] = block.load[i] - shift;
         }
+        next.coordinates = g;
+        next.mass_rate = block.mass_rate;
+        next.stiffness_correction = block.stiffness_correction;
         if !cholesky_rows(&next.mass, &mut next.factor, n, first) {
             return;
         }
@@ -305,6 +316,28 @@ impl RightHandSide for SlewingSystem {
             12 => self.derivative_sized::<12>(x, out),
             _ => self.derivative_sized::<0>(x, out),
         }
+    }
+
+    /// x'ᵀ r − ½ x'ᵀ Ṁ x' − x'ᵀ (Ṅ − P) x over the tower's rows and columns (the only ones
+    /// where these terms live), with the matrices last prepared; NaN where they could not be.
+    fn drive_power(&self, x: &[f64]) -> f64 {
+        let Some(at) = self.at.as_ref() else {
+            return f64::NAN;
+        };
+        let n = self.eq.n;
+        let g = at.coordinates;
+        let (q, v) = (&x[..n], &x[n..2 * n]);
+        let mut power = 0.0;
+        for i in 0..2 {
+            let mut inertia = 0.0;
+            let mut stiffness = 0.0;
+            for j in 0..2 {
+                inertia += at.mass_rate[i][j] * v[g[j]];
+                stiffness += at.stiffness_correction[i][j] * q[g[j]];
+            }
+            power += v[g[i]] * (at.drive[g[i]] - 0.5 * inertia - stiffness);
+        }
+        power
     }
 
     /// (M + γh D + βh² S) a = r − D ṽ − S q̃ with D, S, r at t, by LU.

@@ -9,7 +9,7 @@ use roverdyn::prelude::*;
 use roverdyn::response::frf::InputPattern;
 use roverdyn::response::{
     Energies, Response, ResponseError, SimulationOptions, Slewing, element_outputs, energy,
-    energy_slewing, simulate_blocks,
+    energy_slewing, simulate_blocks, simulate_slewing_blocks,
 };
 
 use crate::error::ScenarioError;
@@ -118,6 +118,28 @@ impl SimulateCsv<'_> {
         out
     }
 
+    /// The bytes a run of `options` kept whole ([`SimulateCsv::whole`]: the CSV going to
+    /// stdout) would hold at its peak — its samples (t, q, q', q'', u, u', and while the tower
+    /// slews the energy integrals), the element outputs, the energy account and the CSV text
+    /// at its longest (every field 24 characters and a comma). `None` for a duration or step
+    /// the run itself refuses.
+    #[must_use]
+    pub fn whole_bytes(&self, options: &SimulationOptions, slewing: bool) -> Option<f64> {
+        let (duration, dt) = (options.duration, options.dt);
+        if !(duration.is_finite() && dt.is_finite() && duration > 0.0 && dt > 0.0) {
+            return None;
+        }
+        let samples = (duration / dt).round() + 1.0;
+        let (n, m) = (self.layout.dof() as f64, self.layout.inputs() as f64);
+        let elements = self.layout.elements().len() as f64;
+        let fields = (self.header().matches(',').count() + 1) as f64;
+        let integrals = if slewing && self.energy { 3.0 } else { 0.0 };
+        // kinetic, elastic, the rates, the running integrals and their work vectors.
+        let account = if self.energy { 10.0 } else { 0.0 };
+        let doubles = 1.0 + 3.0 * n + 2.0 * m + integrals + 2.0 * elements + account;
+        Some(samples * (8.0 * doubles + 25.0 * fields + 1.0))
+    }
+
     /// Fresh digital weightings for the point's columns at output step `dt` \[s\], if wanted.
     fn filters(&self, dt: f64) -> PointFilters {
         use roverdyn::comfort::{WD, WK};
@@ -173,8 +195,12 @@ impl SimulateCsv<'_> {
         Ok(csv)
     }
 
-    /// Runs the simulation block by block ([`simulate_blocks`]) and hands the CSV text —
-    /// header first, then each block's rows — to `sink`, so memory stays that of one block.
+    /// Runs the simulation block by block ([`simulate_blocks`], or
+    /// [`simulate_slewing_blocks`] while the tower slews: the energy account then taken along
+    /// the integrator's steps) and hands the CSV text — header first, then each block's rows —
+    /// to `sink`, and each block with the index of its first new sample to `observe` (a
+    /// figure's data), so memory stays that of one block. The text is the same as
+    /// [`SimulateCsv::whole`]'s of the same run.
     ///
     /// # Errors
     /// The run's [`ScenarioError::Response`] (a `sink` error becomes
@@ -183,7 +209,9 @@ impl SimulateCsv<'_> {
         &self,
         road: &dyn RoadInput,
         options: &SimulationOptions,
+        slewing: Option<&Slewing<'_>>,
         sink: &mut dyn FnMut(&str) -> Result<(), String>,
+        observe: &mut dyn FnMut(&Response, usize),
     ) -> Result<StreamedRun, ScenarioError> {
         sink(&self.header()).map_err(ResponseError::Sink)?;
         // What came before the block: the integrals at its first sample and the run's E(0).
@@ -192,10 +220,15 @@ impl SimulateCsv<'_> {
         let (mut text, mut first, mut last_t) = (String::new(), true, 0.0);
         let mut overflow = None;
         let mut filters = self.filters(options.dt);
-        let run = simulate_blocks(self.system, road, options, STREAM_BLOCK, &mut |block| {
+        let mut each = |block: &Response| {
+            // A slewing run's integrals run from t = 0 in every block; a frozen run's start at
+            // the block's first sample, and `before` carries them over.
             let account = self
                 .energy
-                .then(|| energy(self.system, self.layout, block))
+                .then(|| match slewing {
+                    Some(s) => energy_slewing(self.system, self.layout, block, s),
+                    None => energy(self.system, self.layout, block),
+                })
                 .transpose()?;
             let energies = account.as_ref().map(|account| BlockEnergies {
                 account,
@@ -205,9 +238,10 @@ impl SimulateCsv<'_> {
             text.clear();
             // Later blocks begin with the previous block's last sample, written already.
             let from = usize::from(!std::mem::replace(&mut first, false));
+            observe(block, from);
             match self.rows(
                 &mut text,
-                None,
+                slewing,
                 block,
                 from,
                 energies.as_ref(),
@@ -222,13 +256,28 @@ impl SimulateCsv<'_> {
                 }
             }
             sink(&text).map_err(ResponseError::Sink)?;
-            if let Some(e) = &energies {
+            if let (Some(e), None) = (&energies, slewing) {
                 let [d, r, w, _] = e.at(block.len() - 1);
                 before = [d, r, w];
             }
             last_t = block.t[block.len() - 1];
             Ok(())
-        });
+        };
+        let run = match slewing {
+            Some(s) => {
+                let layout = self.energy.then_some(self.layout);
+                simulate_slewing_blocks(
+                    self.system,
+                    s,
+                    road,
+                    options,
+                    layout,
+                    STREAM_BLOCK,
+                    &mut each,
+                )
+            }
+            None => simulate_blocks(self.system, road, options, STREAM_BLOCK, &mut each),
+        };
         match (run, overflow) {
             (_, Some(e)) => Err(e),
             (run, None) => {

@@ -77,51 +77,156 @@ pub fn time_history(
     title: String,
     subtitle: String,
 ) -> Svg {
-    let n = response.len();
-    let rows = shown(layout)
-        .into_iter()
-        .map(|i| {
-            let c = &layout.coordinates()[i];
-            let (name, s) = symbol(&c.name);
-            let add = offset.and_then(|q| q.get(i)).copied().unwrap_or(0.0);
-            let values = (0..n).map(|k| response.q(k)[i] + add).collect();
-            let rates = (0..n).map(|k| response.q_dot(k)[i]).collect();
-            (
-                Trace {
-                    title: name.clone(),
-                    unit: format!("{s} [{}]", c.quantity.unit()),
-                    values,
-                },
-                Trace {
-                    title: format!("d{s}/dt"),
-                    unit: format!("{s}' [{}]", c.quantity.rate_unit()),
-                    values: rates,
-                },
-            )
-        })
-        .collect();
-    // One curve per distinct input, named by every suspension that shares it.
-    let mut curves: Vec<Curve> = Vec::new();
-    for i in 0..response.inputs() {
-        let values: Vec<f64> = (0..n).map(|k| response.u(k)[i]).collect();
-        let label = platform.suspension_label(i);
-        match curves.iter_mut().find(|c| c.values == values) {
-            Some(same) => same.name = format!("{}, {label}", same.name),
-            None => curves.push(Curve {
-                name: label,
-                values,
-            }),
+    let mut data = TimeHistoryData::new(layout, offset, response.inputs(), response.len());
+    data.add(response, 0);
+    data.svg(platform, title, subtitle)
+}
+
+/// A coordinate the time history shows.
+#[derive(Debug, Clone)]
+struct ShownCoordinate {
+    index: usize,
+    offset: f64,
+    name: String,
+    units: [String; 2],
+    envelopes: [roverdyn_plot::Envelope; 2],
+}
+
+/// What the time history draws, gathered as a run goes (a streamed run's blocks, or a whole
+/// response): the envelope of every shown coordinate, its rate and each road input
+/// ([`roverdyn_plot::Envelope::drawn`], at most a few thousand points each whatever the run's
+/// length), which inputs are equal at every sample, and whether any moves. The figure is the
+/// same as from every sample.
+#[derive(Debug, Clone)]
+pub struct TimeHistoryData {
+    /// The shown coordinates: index, offset added, name, units of the value and the rate, and
+    /// the envelopes of both.
+    coordinates: Vec<ShownCoordinate>,
+    /// Each road input's envelope.
+    inputs: Vec<roverdyn_plot::Envelope>,
+    /// `equal[i][j]` (j < i): inputs i and j have been equal at every sample.
+    equal: Vec<Vec<bool>>,
+    /// Some input is not zero at some sample.
+    moving: bool,
+    /// The first and the last sample's times.
+    span: Vec<f64>,
+}
+
+impl TimeHistoryData {
+    /// For a run of `samples` samples of `layout`'s coordinates (plus `offset` when
+    /// absolute) under `inputs` road inputs.
+    #[must_use]
+    pub fn new(layout: &Layout, offset: Option<&[f64]>, inputs: usize, samples: usize) -> Self {
+        let envelope = || roverdyn_plot::Envelope::drawn(samples);
+        let coordinates = shown(layout)
+            .into_iter()
+            .map(|i| {
+                let c = &layout.coordinates()[i];
+                ShownCoordinate {
+                    index: i,
+                    offset: offset.and_then(|q| q.get(i)).copied().unwrap_or(0.0),
+                    name: c.name.clone(),
+                    units: [c.quantity.unit().into(), c.quantity.rate_unit().into()],
+                    envelopes: [envelope(), envelope()],
+                }
+            })
+            .collect();
+        Self {
+            coordinates,
+            inputs: (0..inputs).map(|_| envelope()).collect(),
+            equal: (0..inputs).map(|i| vec![true; i]).collect(),
+            moving: false,
+            span: Vec::new(),
         }
     }
-    let moving = curves.iter().any(|c| c.values.iter().any(|u| *u != 0.0));
-    let road = moving.then_some(RoadTraces { curves });
-    roverdyn_plot::time_history(&TimeHistory {
-        title,
-        subtitle,
-        t: &response.t,
-        road,
-        rows,
-    })
+
+    /// Samples `from..` of `block` (a later block of a streamed run begins with the previous
+    /// block's last sample: `from` = 1 leaves it out).
+    pub fn add(&mut self, block: &Response, from: usize) {
+        for k in from..block.len() {
+            let t = block.t[k];
+            let (q, q_dot) = (block.q(k), block.q_dot(k));
+            for c in &mut self.coordinates {
+                let [value, rate] = &mut c.envelopes;
+                value.push(t, q[c.index] + c.offset);
+                rate.push(t, q_dot[c.index]);
+            }
+            let u = block.u(k);
+            for (i, envelope) in self.inputs.iter_mut().enumerate() {
+                envelope.push(t, u[i]);
+                self.moving |= u[i] != 0.0;
+                for (j, same) in self.equal[i].iter_mut().enumerate() {
+                    // Exactly equal, as comparing the whole series would find them.
+                    *same &= u[i].partial_cmp(&u[j]) == Some(std::cmp::Ordering::Equal);
+                }
+            }
+            match self.span.len() {
+                0 | 1 => self.span.push(t),
+                _ => self.span[1] = t,
+            }
+        }
+    }
+
+    /// The figure.
+    #[must_use]
+    pub fn svg(&self, platform: &Platform, title: String, subtitle: String) -> Svg {
+        let split = |e: &roverdyn_plot::Envelope| -> (Vec<f64>, Vec<f64>) {
+            e.points().into_iter().unzip()
+        };
+        let rows = self
+            .coordinates
+            .iter()
+            .map(|c| {
+                let (name, s) = symbol(&c.name);
+                let [value, rate] = &c.envelopes;
+                let ((t, values), (t_rate, rates)) = (split(value), split(rate));
+                (
+                    Trace {
+                        title: name.clone(),
+                        unit: format!("{s} [{}]", c.units[0]),
+                        values,
+                        times: Some(t),
+                    },
+                    Trace {
+                        title: format!("d{s}/dt"),
+                        unit: format!("{s}' [{}]", c.units[1]),
+                        values: rates,
+                        times: Some(t_rate),
+                    },
+                )
+            })
+            .collect();
+        // One curve per distinct input, named by every suspension that shares it.
+        let mut curves: Vec<Curve> = Vec::new();
+        let mut members: Vec<usize> = Vec::new();
+        let mut times = Vec::new();
+        for i in 0..self.inputs.len() {
+            let label = platform.suspension_label(i);
+            match members.iter().position(|&j| self.equal[i][j]) {
+                Some(c) => curves[c].name = format!("{}, {label}", curves[c].name),
+                None => {
+                    let (t, values) = split(&self.inputs[i]);
+                    curves.push(Curve {
+                        name: label,
+                        values,
+                    });
+                    members.push(i);
+                    times.push(t);
+                }
+            }
+        }
+        let road = self.moving.then_some(RoadTraces {
+            curves,
+            times: Some(times),
+        });
+        roverdyn_plot::time_history(&TimeHistory {
+            title,
+            subtitle,
+            t: &self.span,
+            road,
+            rows,
+        })
+    }
 }
 
 /// The transmissibility figure: |H| of each shown coordinate, one curve per pattern

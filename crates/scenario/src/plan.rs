@@ -334,6 +334,26 @@ impl Scenario {
         )?;
         let road = road_spec.build(&platform, options.duration)?;
         let slew = build_slew(flags, file.slew.as_ref(), &scenario_name, &platform)?;
+        if let Some(slew) = &slew {
+            // Refused here with the flag's or the key's name; the response refuses it too.
+            let shortest = roverdyn::response::shortest_slew(slew.start(), options.dt);
+            if slew.duration() < shortest {
+                let place = if flags.slew_duration.is_some() {
+                    "--slew-duration".to_string()
+                } else {
+                    format!("{scenario_name}: [slew] duration")
+                };
+                return Err(ScenarioError::Range {
+                    place,
+                    message: format!(
+                        "{} s is shorter than {} s, the shortest slew the run resolves in \
+                         double precision (1e-6 x max(slew start, dt))",
+                        roverdyn_num::num(&slew.duration()),
+                        roverdyn_num::num(&shortest)
+                    ),
+                });
+            }
+        }
         let turning = slew.as_ref().and_then(|_| TurningTower::new(&platform));
         let output = flags
             .output
@@ -399,6 +419,14 @@ impl Scenario {
     pub fn simulate(&self) -> Result<Response, ResponseError> {
         let (system, road, options) = (&self.system, self.road.as_ref(), &self.options);
         match self.slewing() {
+            // The energy account of a slewing run is taken along the integrator's steps.
+            Some(s) if self.energy => roverdyn::response::simulate_slewing_with_energy(
+                system,
+                &self.layout,
+                &s,
+                road,
+                options,
+            ),
             Some(s) => roverdyn::response::simulate_slewing(system, &s, road, options),
             None => roverdyn::response::simulate(system, road, options),
         }

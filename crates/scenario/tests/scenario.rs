@@ -261,10 +261,16 @@ fn streamed_and_whole_csv_are_the_same_text() {
     let whole = csv.whole(&response, None).unwrap();
     let mut streamed = String::new();
     let run = csv
-        .stream(s.road.as_ref(), &s.options, &mut |text| {
-            streamed.push_str(text);
-            Ok(())
-        })
+        .stream(
+            s.road.as_ref(),
+            &s.options,
+            None,
+            &mut |text| {
+                streamed.push_str(text);
+                Ok(())
+            },
+            &mut |_, _| {},
+        )
         .unwrap();
     assert_eq!(run.samples, 12_001);
     // 12 001 samples are three blocks: the rows are the same, the energy integrals taken

@@ -1,6 +1,7 @@
 //! Dormand–Prince 5(4): adaptive steps under error control (rtol, atol), landing on every
 //! breakpoint, with Hairer's 4th-order dense output at the output times.
 
+use crate::audit::{Audit, INTEGRALS, add_weighted};
 use crate::error::ResponseError;
 use crate::grid::next_breakpoint;
 use crate::problem::Problem;
@@ -84,8 +85,12 @@ fn weighted_sum(k: &[f64], w: &[f64; 7], out: &mut [f64]) {
 
 /// Dormand–Prince 5(4) with dense output; `tolerances` = (rtol, atol). The step is shortened to
 /// land on every breakpoint of the road and of the equations, so no step crosses one.
-pub(crate) fn dopri5<E: RightHandSide>(
-    p: &mut Problem<'_, E>,
+///
+/// With an audit, the energy integrals are carried as three more components of the state
+/// that the error control does not see: their rates at every stage, the 5th-order weights for
+/// each accepted step, and the same dense output at the samples inside it.
+pub(crate) fn dopri5<E: RightHandSide, Q: Audit>(
+    p: &mut Problem<'_, E, Q>,
     out: &mut Response,
     x0: &[f64],
     dt: f64,
@@ -93,8 +98,14 @@ pub(crate) fn dopri5<E: RightHandSide>(
     (rtol, atol): (f64, f64),
 ) -> Result<(), ResponseError> {
     let t_end = steps as f64 * dt;
-    let (equations, road, mut rec) = p.split(out, steps + 1);
+    let (equations, road, mut rec, audit) = p.split_audited(out, steps + 1);
     let m = 2 * equations.dof();
+    // The audit's rates at the seven stages, the integrals at the step's start and end, and
+    // their dense output's coefficients (as `dense` below) and value at a sample.
+    let mut rates = [[0.0; INTEGRALS]; 7];
+    let (mut w, mut w_new) = ([0.0; INTEGRALS], [0.0; INTEGRALS]);
+    let mut w_dense = [[0.0; INTEGRALS]; 4];
+    let mut w_sample = [0.0; INTEGRALS];
     let (mut u, mut u_dot) = (vec![0.0; road.inputs()], vec![0.0; road.inputs()]);
     // The seven stage derivatives k_j, one after the other (k_j at j m .. (j + 1) m).
     let mut k = vec![0.0; 7 * m];
@@ -113,11 +124,19 @@ pub(crate) fn dopri5<E: RightHandSide>(
             .copied()
             .collect(),
     );
-    let mut f =
-        |t: f64, span: (f64, f64), x: &[f64], out: &mut [f64], u: &mut [f64], ud: &mut [f64]| {
-            road.prepare(equations, t, span, u, ud);
-            equations.derivative(x, out);
-        };
+    let mut f = |t: f64,
+                 span: (f64, f64),
+                 x: &[f64],
+                 out: &mut [f64],
+                 (u, ud): (&mut [f64], &mut [f64]),
+                 rate: &mut [f64; INTEGRALS]| {
+        let inputs = road.read(t, span, u, ud);
+        equations.prepare(t, inputs);
+        equations.derivative(x, out);
+        if Q::ACTIVE {
+            *rate = audit.rates(equations, x, inputs);
+        }
+    };
     let breakpoints = breakpoints.as_slice();
     let after = |t: f64| {
         (
@@ -125,7 +144,17 @@ pub(crate) fn dopri5<E: RightHandSide>(
             next_breakpoint(breakpoints, t).map_or(t_end, |&b| b.max(t)),
         )
     };
-    f(0.0, after(0.0), &x, &mut k[..m], &mut u, &mut u_dot);
+    f(
+        0.0,
+        after(0.0),
+        &x,
+        &mut k[..m],
+        (&mut u[..], &mut u_dot[..]),
+        &mut rates[0],
+    );
+    if Q::ACTIVE {
+        rec.integrals(&w);
+    }
     rec.push(0.0, &x, &u, &u_dot);
     let mut evaluations = 1;
     let scale = |a: f64, b: f64| atol + rtol * a.abs().max(b.abs());
@@ -187,8 +216,8 @@ pub(crate) fn dopri5<E: RightHandSide>(
                 span,
                 &stage,
                 &mut rest[..m],
-                &mut u,
-                &mut u_dot,
+                (&mut u[..], &mut u_dot[..]),
+                &mut rates[s],
             );
         }
         evaluations += 6;
@@ -225,6 +254,20 @@ pub(crate) fn dopri5<E: RightHandSide>(
                     r4[i] = ydiff[i] - h_step * last[i] - bspl[i];
                 }
             }
+            if Q::ACTIVE {
+                w_new = w;
+                add_weighted(&mut w_new, h_step, &rates, &A[6]);
+                if has_sample {
+                    let [ydiff, bspl, r4, r5] = &mut w_dense;
+                    *r5 = [0.0; INTEGRALS];
+                    add_weighted(r5, h_step, &rates, &D);
+                    for c in 0..INTEGRALS {
+                        ydiff[c] = w_new[c] - w[c];
+                        bspl[c] = h_step * rates[0][c] - ydiff[c];
+                        r4[c] = ydiff[c] - h_step * rates[6][c] - bspl[c];
+                    }
+                }
+            }
             while next_sample <= steps && next_sample as f64 * dt <= t_new * (1.0 + 1e-15) {
                 let ts = (next_sample as f64 * dt).min(t_new);
                 let theta = (ts - t) / h_step;
@@ -237,12 +280,23 @@ pub(crate) fn dopri5<E: RightHandSide>(
                         + theta
                             * (ydiff[i] + theta1 * (bspl[i] + theta * (r4[i] + theta1 * r5[i])));
                 }
+                if Q::ACTIVE {
+                    let [ydiff, bspl, r4, r5] = &w_dense;
+                    for c in 0..INTEGRALS {
+                        w_sample[c] = w[c]
+                            + theta
+                                * (ydiff[c]
+                                    + theta1 * (bspl[c] + theta * (r4[c] + theta1 * r5[c])));
+                    }
+                    rec.integrals(&w_sample);
+                }
                 // The inputs at the sample (q'' follows from them and the state).
                 road.sample_inputs(ts, &mut u, &mut u_dot);
                 rec.push(ts, &sample, &u, &u_dot);
                 next_sample += 1;
             }
             x.copy_from_slice(&x_new);
+            w = w_new;
             let lands_on = |list: &[f64]| {
                 next_breakpoint(list, t).is_some_and(|&b| {
                     (b - t_new).abs() <= 1e-15 * t_new.abs().max(f64::MIN_POSITIVE)
@@ -257,10 +311,18 @@ pub(crate) fn dopri5<E: RightHandSide>(
             if on_breakpoint {
                 // The inputs jump here: the first stage of the next step takes their
                 // right-hand limit, not the last stage's left-hand one.
-                f(t_new, after(t_new), &x, &mut k[..m], &mut u, &mut u_dot);
+                f(
+                    t_new,
+                    after(t_new),
+                    &x,
+                    &mut k[..m],
+                    (&mut u[..], &mut u_dot[..]),
+                    &mut rates[0],
+                );
                 evaluations += 1;
             } else {
                 k.copy_within(6 * m.., 0);
+                rates[0] = rates[6];
             }
             t = t_new;
             let factor = (0.9 * err.max(1e-10).powf(-0.2)).clamp(0.2, factor_limit);

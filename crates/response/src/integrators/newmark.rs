@@ -3,6 +3,7 @@
 
 use nalgebra::DVector;
 
+use crate::audit::{Audit, INTEGRALS, add_weighted};
 use crate::error::ResponseError;
 use crate::problem::Problem;
 use crate::rhs::{ImplicitStep, RightHandSide};
@@ -20,15 +21,18 @@ const GAMMA: f64 = 0.5;
 /// ([`RightHandSide::implicit_acceleration`]: for a linear system
 /// (M + γh D + βh² S) a_{k+1} = r(t_{k+1}) − D ṽ − S q̃). Steps are split at the road's
 /// breakpoints ([`crate::grid::Pieces`]), after which the acceleration restarts from the
-/// inputs' right-hand limit.
-pub(crate) fn newmark<E: RightHandSide>(
-    p: &mut Problem<'_, E>,
+/// inputs' right-hand limit, and at the equations' own (nothing restarts there). With an
+/// audit, the energy integrals take the rates at the step's ends by the trapezoidal rule (the
+/// method's own second order).
+pub(crate) fn newmark<E: RightHandSide, Q: Audit>(
+    p: &mut Problem<'_, E, Q>,
     out: &mut Response,
     x0: &[f64],
     dt: f64,
     steps: usize,
 ) -> Result<(), ResponseError> {
-    let (equations, road, mut rec) = p.split(out, steps + 1);
+    let splits = p.splits();
+    let (equations, road, mut rec, audit) = p.split_audited(out, steps + 1);
     let n = equations.dof();
     let (mut u, mut u_dot) = (vec![0.0; road.inputs()], vec![0.0; road.inputs()]);
     let mut q = DVector::from_column_slice(&x0[..n]);
@@ -41,9 +45,16 @@ pub(crate) fn newmark<E: RightHandSide>(
         x[n..].copy_from_slice(v.as_slice());
     };
     write(&mut x, &q, &v);
+    // The audit's rates at the step's start and end, and the integrals so far.
+    let mut rates = [[0.0; INTEGRALS]; 2];
+    let mut w = [0.0; INTEGRALS];
+    if Q::ACTIVE {
+        rates[0] = audit.rates(equations, &x, inputs);
+        rec.integrals(&w);
+    }
     rec.push(0.0, &x, &u, &u_dot);
     let mut solves = 0;
-    for piece in road.pieces(dt, steps) {
+    for piece in road.pieces(dt, steps, &splits) {
         if rec.failed() {
             break;
         }
@@ -52,6 +63,10 @@ pub(crate) fn newmark<E: RightHandSide>(
             // The load jumps here, and with it the acceleration: its right-hand limit.
             let inputs = road.read(piece.start, span, &mut u, &mut u_dot);
             a = equations.acceleration(piece.start, inputs, &q, &v)?;
+            if Q::ACTIVE {
+                write(&mut x, &q, &v);
+                rates[0] = audit.rates(equations, &x, inputs);
+            }
         }
         let end = piece.end(dt);
         let predictor_v = &v + &a * ((1.0 - GAMMA) * h);
@@ -69,6 +84,17 @@ pub(crate) fn newmark<E: RightHandSide>(
         v = predictor_v + &a_new * (GAMMA * h);
         a = a_new;
         solves += 1;
+        if Q::ACTIVE {
+            // The equations were prepared at the step's end by its implicit solve.
+            write(&mut x, &q, &v);
+            let inputs = (!road.silent).then_some((&u[..], &u_dot[..]));
+            rates[1] = audit.rates(equations, &x, inputs);
+            add_weighted(&mut w, h, &rates, &[0.5, 0.5]);
+            rates[0] = rates[1];
+            if piece.sample.is_some() {
+                rec.integrals(&w);
+            }
+        }
         if piece.sample.is_some() || piece.knot_at_end() {
             write(&mut x, &q, &v);
         }

@@ -3,6 +3,7 @@
 use nalgebra::{Complex, Schur};
 use roverdyn_linear::LinearSystem;
 
+use crate::audit::{Audit, INTEGRALS, add_weighted};
 use crate::error::ResponseError;
 use crate::problem::Problem;
 use crate::rhs::RightHandSide;
@@ -53,18 +54,27 @@ pub(crate) fn check_rk4_step(system: &LinearSystem, dt: f64) -> Result<(), Respo
     Ok(())
 }
 
+/// RK4's weights b = (1, 2, 2, 1)/6.
+const RK4_WEIGHTS: [f64; 4] = [1.0 / 6.0, 2.0 / 6.0, 2.0 / 6.0, 1.0 / 6.0];
+
 /// RK4 over `steps` output intervals of `dt` (the caller has checked the stability limit). An
 /// output interval with road breakpoints inside is split there ([`crate::grid::Pieces`]);
 /// after a breakpoint the first stage is evaluated again with the inputs' right-hand limit.
-pub(crate) fn rk4<E: RightHandSide>(
-    p: &mut Problem<'_, E>,
+/// The equations' own breakpoints split the step too (nothing restarts there). With an
+/// audit, the energy integrals take the stages' rates with RK4's weights.
+pub(crate) fn rk4<E: RightHandSide, Q: Audit>(
+    p: &mut Problem<'_, E, Q>,
     out: &mut Response,
     x0: &[f64],
     dt: f64,
     steps: usize,
 ) -> Result<(), ResponseError> {
-    let (equations, road, mut rec) = p.split(out, steps + 1);
+    let splits = p.splits();
+    let (equations, road, mut rec, audit) = p.split_audited(out, steps + 1);
     let m = 2 * equations.dof();
+    // The audit's rates at the four stages, and the integrals so far.
+    let mut rates = [[0.0; INTEGRALS]; 4];
+    let mut w = [0.0; INTEGRALS];
     let (mut u, mut u_dot) = (vec![0.0; road.inputs()], vec![0.0; road.inputs()]);
     let mut x = x0.to_vec();
     let (mut k1, mut k2, mut k3, mut k4, mut tmp) = (
@@ -74,11 +84,20 @@ pub(crate) fn rk4<E: RightHandSide>(
         vec![0.0; m],
         vec![0.0; m],
     );
+    let silent = road.silent;
+    // The rates at state `x`, `equations` prepared with the inputs in `u`, `u_dot`.
+    let at = |equations: &E, x: &[f64], u: &[f64], u_dot: &[f64]| {
+        audit.rates(equations, x, (!silent).then_some((u, u_dot)))
+    };
     road.prepare(equations, 0.0, road.span_after(0.0), &mut u, &mut u_dot);
     equations.derivative(&x, &mut k1);
+    if Q::ACTIVE {
+        rates[0] = at(equations, &x, &u, &u_dot);
+        rec.integrals(&w);
+    }
     rec.push(0.0, &x, &u, &u_dot);
     let mut evaluations = 1;
-    for piece in road.pieces(dt, steps) {
+    for piece in road.pieces(dt, steps, &splits) {
         if rec.failed() {
             break;
         }
@@ -87,6 +106,9 @@ pub(crate) fn rk4<E: RightHandSide>(
             road.prepare(equations, t, span, &mut u, &mut u_dot);
             equations.derivative(&x, &mut k1);
             evaluations += 1;
+            if Q::ACTIVE {
+                rates[0] = at(equations, &x, &u, &u_dot);
+            }
         }
         // k1 holds f(t, x) from the previous step.
         for i in 0..m {
@@ -94,21 +116,37 @@ pub(crate) fn rk4<E: RightHandSide>(
         }
         road.prepare(equations, t + 0.5 * h, span, &mut u, &mut u_dot);
         equations.derivative(&tmp, &mut k2);
+        if Q::ACTIVE {
+            rates[1] = at(equations, &tmp, &u, &u_dot);
+        }
         for i in 0..m {
             tmp[i] = x[i] + 0.5 * h * k2[i];
         }
         equations.derivative(&tmp, &mut k3);
+        if Q::ACTIVE {
+            rates[2] = at(equations, &tmp, &u, &u_dot);
+        }
         for i in 0..m {
             tmp[i] = x[i] + h * k3[i];
         }
         road.prepare(equations, t + h, span, &mut u, &mut u_dot);
         equations.derivative(&tmp, &mut k4);
+        if Q::ACTIVE {
+            rates[3] = at(equations, &tmp, &u, &u_dot);
+        }
         for i in 0..m {
             x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
         }
         equations.derivative(&x, &mut k1);
         evaluations += 4;
+        if Q::ACTIVE {
+            add_weighted(&mut w, h, &rates, &RK4_WEIGHTS);
+            rates[0] = at(equations, &x, &u, &u_dot);
+        }
         if let Some(k) = piece.sample {
+            if Q::ACTIVE {
+                rec.integrals(&w);
+            }
             rec.push(k as f64 * dt, &x, &u, &u_dot);
         }
         if piece.knot_at_end() {
