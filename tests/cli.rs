@@ -1551,6 +1551,62 @@ fn simulate_slewing_tower_writes_angles_and_drive_work() {
     assert!(String::from_utf8_lossy(&bare.stderr).contains("--slew needs a [tower] table"));
 }
 
+/// Issue 18, the command as reported: a 90° azimuth slew in 1 ms at the default dt = 1 ms gave
+/// `drive_work` 0 and `energy_balance` 12.7 J (kinetic 12.6 J): the drive power was
+/// integrated at the samples, where it is zero. Taken along the integrator's steps, the drives'
+/// work is the 12.9 J the tower gains, and the balance closes within 1e-6 of it (measured
+/// 1.2e-9), on stdout and streamed to a file alike.
+#[test]
+fn a_slew_between_two_samples_counts_its_drive_work() {
+    let args = [
+        "simulate",
+        "examples/tower.toml",
+        "--duration",
+        "1",
+        "--slew",
+        "azimuth_deg=0:90",
+        "--slew-duration",
+        "1e-3",
+        "--energy",
+    ];
+    let printed = roverdyn(&args);
+    assert_eq!(
+        printed.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&printed.stderr)
+    );
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let path = dir.join("short_slew_stdout.csv");
+    std::fs::write(&path, &printed.stdout).unwrap();
+    let (header, rows) = read_csv(&path);
+    assert_eq!(rows.len(), 1001);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let (drive, balance, kinetic) = (col("drive_work"), col("energy_balance"), col("kinetic"));
+    let last = &rows[rows.len() - 1];
+    // The slew is over by the second sample: its work is all there, and stays.
+    assert!(
+        last[drive] > 10.0 && last[drive] < 15.0,
+        "drive work {} J",
+        last[drive]
+    );
+    assert!((rows[1][drive] - last[drive]).abs() < 1e-9 * last[drive]);
+    assert!(rows[1][kinetic] > 1.0, "the slew sets the tower moving");
+    let worst = rows.iter().map(|r| r[balance].abs()).fold(0.0, f64::max);
+    assert!(
+        worst <= 1e-6 * last[drive],
+        "balance {worst:e} J of {} J",
+        last[drive]
+    );
+    // Streamed to a file, the same text.
+    let file = dir.join("short_slew_file.csv");
+    let mut streamed = args.to_vec();
+    streamed.extend(["--output", file.to_str().unwrap()]);
+    let written = roverdyn(&streamed);
+    assert_eq!(written.status.code(), Some(0));
+    assert!(std::fs::read(&file).unwrap() == printed.stdout);
+}
+
 /// Issue 18: a 1e-12 s slew ran, and the platform reached y = 3e6 m. A slew shorter than
 /// 1e-6 × max(its start, dt) is refused up front, naming the flag or the file's key and the
 /// bound; one at the bound runs.
