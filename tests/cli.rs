@@ -1304,6 +1304,125 @@ fn simulate_tower_and_wheels_writes_every_coordinate_and_element() {
     );
 }
 
+/// A map grid whose step is longer than its range is refused (`0:360:1e300` was one point at
+/// 360°), and an extreme grid's angle columns and summary are in shortest digits (`1e300`,
+/// not 301 digits) that read back to the grid's angles.
+#[test]
+fn map_grids_that_do_not_fit_are_refused_and_extreme_angles_are_short() {
+    for grid in ["0:360:1e300", "0:1e-10:1", "50:400:1e12"] {
+        let out = roverdyn(&["map", "examples/tower.toml", "--azimuth", grid]);
+        let msg = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{grid}: {msg}");
+        assert!(out.stdout.is_empty());
+        assert!(
+            msg.starts_with("error: --azimuth: the step") && msg.contains("does not divide"),
+            "{grid}: {msg}"
+        );
+    }
+    let out = roverdyn(&[
+        "map",
+        "examples/tower.toml",
+        "--azimuth",
+        "0:2e300:1e300",
+        "--elevation",
+        "-1e-7",
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let csv = String::from_utf8(out.stdout).unwrap();
+    let rows: Vec<Vec<&str>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
+    assert_eq!(rows.len(), 3);
+    for (row, azimuth) in rows.iter().zip([0.0, 1e300, 2e300]) {
+        assert!(row.iter().all(|field| field.len() <= 24), "{row:?}");
+        assert_eq!(
+            row[0].parse::<f64>().unwrap().to_bits(),
+            f64::to_bits(azimuth)
+        );
+        assert_eq!(row[1], "-1e-7");
+    }
+    assert_eq!((rows[1][0], rows[2][0]), ("1e300", "2e300"));
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let path = dir.join("extreme-map.csv");
+    let out = roverdyn(&[
+        "map",
+        "examples/tower.toml",
+        "--azimuth",
+        "1e300",
+        "--output",
+        path.to_str().unwrap(),
+    ]);
+    let summary = String::from_utf8(out.stdout).unwrap();
+    assert!(summary.contains("at azimuth 1e300 deg,"), "{summary}");
+}
+
+/// SIGTERM, SIGINT or SIGHUP during a run removes its temporary output file (a killed run once
+/// left `.NAME.roverdyn-PID.tmp` behind) and ends the process by the signal; no output file
+/// appears.
+#[cfg(unix)]
+#[test]
+fn a_signal_removes_the_temporary_output_files() {
+    use std::os::unix::process::ExitStatusExt;
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("signal-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    for (signal, number) in [("TERM", 15), ("INT", 2), ("HUP", 1)] {
+        let csv = dir.join("long.csv");
+        // A long streamed run: its CSV grows in a temporary sibling until it ends.
+        let mut child = Command::new(env!("CARGO_BIN_EXE_roverdyn"))
+            .args([
+                "simulate",
+                "examples/paper.toml",
+                "--duration",
+                "10000",
+                "--dt",
+                "0.001",
+                "--initial",
+                "y=0.01",
+                "--output",
+                csv.to_str().unwrap(),
+            ])
+            .current_dir(root())
+            .stdout(std::process::Stdio::null())
+            .stderr(std::process::Stdio::null())
+            .spawn()
+            .unwrap();
+        let temporary = dir.join(format!(".long.csv.roverdyn-{}.tmp", child.id()));
+        let start = std::time::Instant::now();
+        while !temporary.exists() {
+            if let Some(status) = child.try_wait().unwrap() {
+                panic!("the run ended before its temporary appeared: {status:?}");
+            }
+            assert!(
+                start.elapsed().as_secs() < 60,
+                "no temporary {} within 60 s",
+                temporary.display()
+            );
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+        let sent = Command::new("kill")
+            .args([format!("-{signal}"), child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(sent.success());
+        let status = child.wait().unwrap();
+        assert_eq!(status.signal(), Some(number), "SIG{signal}: {status:?}");
+        let left: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert!(left.is_empty(), "SIG{signal} left {left:?}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 #[test]
 fn map_writes_the_grid_and_names_the_closest_approach() {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));

@@ -50,26 +50,49 @@ impl Choices<'_> {
 
 /// One input: the arguments (after the program name) and the files they name, by file name
 /// inside the case's directory (`@` in an argument is replaced by that directory); `refuse`
-/// when the command's model holds a payload no model may pass (it must exit 2).
-#[derive(Debug, Clone, PartialEq)]
+/// when the command must exit 2 (its model holds a payload no model may pass, or it resumes or
+/// merges another sweep's file). A sweep's files are made by `setup` (commands run first, their
+/// outcome not judged) and damaged by `damage` ([`damage`]); on exit 0 each pair of `same`
+/// files must be equal (a resumed or merged file and the uninterrupted sweep's).
+#[derive(Debug, Clone, PartialEq, Default)]
 struct Case {
     args: Vec<String>,
     files: Vec<(String, String)>,
     refuse: bool,
+    setup: Vec<Vec<String>>,
+    damage: Vec<Vec<String>>,
+    same: Vec<(String, String)>,
 }
 
 impl Case {
     fn to_json(&self) -> Value {
         let files: Vec<Value> = self.files.iter().map(|(n, t)| json!([n, t])).collect();
+        let mut v = json!({ "args": self.args, "files": files });
         if self.refuse {
-            json!({ "args": self.args, "files": files, "refuse": true })
-        } else {
-            json!({ "args": self.args, "files": files })
+            v["refuse"] = json!(true);
         }
+        if !self.setup.is_empty() {
+            v["setup"] = json!(self.setup);
+        }
+        if !self.damage.is_empty() {
+            v["damage"] = json!(self.damage);
+        }
+        if !self.same.is_empty() {
+            let same: Vec<Value> = self.same.iter().map(|(a, b)| json!([a, b])).collect();
+            v["same"] = json!(same);
+        }
+        v
     }
 
     fn from_json(v: &Value) -> Self {
         let strings = |v: &Value| v.as_str().unwrap_or_default().to_string();
+        let lists = |v: &Value| -> Vec<Vec<String>> {
+            v.as_array()
+                .into_iter()
+                .flatten()
+                .map(|l| l.as_array().into_iter().flatten().map(strings).collect())
+                .collect()
+        };
         Self {
             args: v["args"]
                 .as_array()
@@ -84,6 +107,17 @@ impl Case {
                 .map(|p| (strings(&p[0]), strings(&p[1])))
                 .collect(),
             refuse: v["refuse"].as_bool().unwrap_or(false),
+            setup: lists(&v["setup"]),
+            damage: lists(&v["damage"]),
+            same: lists(&v["same"])
+                .into_iter()
+                .map(|p| {
+                    (
+                        p.first().cloned().unwrap_or_default(),
+                        p.get(1).cloned().unwrap_or_default(),
+                    )
+                })
+                .collect(),
         }
     }
 }
@@ -624,6 +658,7 @@ fn build(c: &mut Choices<'_>) -> Case {
     let command = match c.below(150) {
         148 => 15,
         149 => 16,
+        144..=147 => return sweep_files(c),
         _ => c.below(15),
     };
     match command {
@@ -717,6 +752,11 @@ fn build(c: &mut Choices<'_>) -> Case {
                         "1:2:0.3",
                         "=",
                         "",
+                        // A step longer than the range, one finer than doubles resolve.
+                        "50:400:1e12",
+                        "0:1e-10:1",
+                        "1e17:1.0000000000000003e17:1",
+                        "-1e308:1e308:1e308",
                     ],
                 );
                 push(&mut args, "--vary", format!("{key}={range}"));
@@ -1045,6 +1085,11 @@ fn build(c: &mut Choices<'_>) -> Case {
                     "10:0:5",
                     "0:90",
                     "0:180:7",
+                    "0:360:1e300",
+                    "0:1e-10:1",
+                    "0:2e300:1e300",
+                    "-1e-7",
+                    "-1e308:1e308:1e308",
                 ],
             );
             let (a, e) = (either(c, &good, &bad), either(c, &good, &bad));
@@ -1063,6 +1108,257 @@ fn build(c: &mut Choices<'_>) -> Case {
         args,
         files,
         refuse,
+        ..Case::default()
+    }
+}
+
+/// A sweep's files resumed or merged: a small sweep A written whole (`ref.csv`, the
+/// reference) and as a file or shards, damaged or not (cut anywhere, a row deleted, repeated,
+/// renumbered, given a field or an open quote, a description swapped), then resumed by A or by
+/// another sweep B (another range, seed, design, task, road class, shard count or model value:
+/// it must be refused), or the shards merged (one perhaps missing, repeated or B's). Whatever
+/// the command accepts must be the reference byte for byte.
+fn sweep_files(c: &mut Choices<'_>) -> Case {
+    let mut files = Vec::new();
+    let base = if c.chance(50) {
+        c.pick(&MODELS)
+    } else {
+        c.pick(&TOWER_MODELS)
+    };
+    let text = std::fs::read_to_string(root().join(base)).expect("a committed model");
+    // The same model with one value changed (a body's or payload's first mass).
+    let other = text.replacen("mass = ", "mass = 1", 1);
+    files.push(("model.toml".to_string(), text));
+    files.push(("other.toml".to_string(), other));
+    // One or two distinct keys (an invalid variant's error row among them now and then).
+    let mut keys = vec![
+        [
+            "suspension.*.damping=100:400:100",
+            "suspension.*.damping=-100:200:100",
+        ],
+        ["body.mass=140:160:10", "body.mass=140:150:10"],
+        [
+            "suspension.*.stiffness=30000:50000:10000",
+            "suspension.*.stiffness=-10000:10000:10000",
+        ],
+    ];
+    if TOWER_MODELS.contains(&base) {
+        keys.push([
+            "tower.mount.*.damping=50:150:50",
+            "tower.azimuth_deg=0:90:45",
+        ]);
+    }
+    let mut spec: Vec<String> = Vec::new();
+    for _ in 0..=c.below(2) {
+        let key = keys.remove(c.below(keys.len()));
+        spec.push("--vary".into());
+        spec.push(key[c.below(2)].into());
+    }
+    match c.below(4) {
+        0 => spec.extend(["--design", "lhs", "--samples", "7", "--seed", "2"].map(String::from)),
+        1 => spec.extend(["--design", "sobol", "--samples", "6", "--seed", "5"].map(String::from)),
+        _ => {}
+    }
+    match c.below(6) {
+        0 => spec.extend(["--what", "comfort", "--class", "C", "--speed", "2"].map(String::from)),
+        1 => spec.extend(["--what", "check"].map(String::from)),
+        _ => {}
+    }
+    spec.extend(["--jobs".to_string(), (1 + c.below(2)).to_string()]);
+    // Another sweep: one thing changed.
+    let mut foreign = spec.clone();
+    let mut model = "@/model.toml";
+    match c.below(6) {
+        0 => {
+            // The first axis one step longer.
+            let longer = foreign[1].split_once('=').and_then(|(key, range)| {
+                let parts: Vec<f64> = range.split(':').filter_map(|p| p.parse().ok()).collect();
+                (parts.len() == 3)
+                    .then(|| format!("{key}={}:{}:{}", parts[0], parts[1] + parts[2], parts[2]))
+            });
+            foreign[1] = longer.unwrap_or_else(|| foreign[1].clone());
+        }
+        1 => match foreign.iter().position(|a| a == "--seed") {
+            Some(at) => foreign[at + 1] = "3".into(),
+            None => foreign.extend(["--design", "lhs", "--samples", "4"].map(String::from)),
+        },
+        2 => match foreign.iter().position(|a| a == "--class") {
+            Some(at) => foreign[at + 1] = "D".into(),
+            None => {
+                without(&mut foreign, "--what");
+                foreign.extend(
+                    ["--what", "comfort", "--class", "B", "--speed", "3"].map(String::from),
+                );
+            }
+        },
+        3 => {
+            if foreign.iter().any(|a| a == "--what") {
+                for flag in ["--what", "--class", "--speed"] {
+                    without(&mut foreign, flag);
+                }
+            } else {
+                foreign.extend(["--what", "check"].map(String::from));
+            }
+        }
+        4 => foreign.extend(["--vary".to_string(), "suspension.*.x=0.1".to_string()]),
+        _ => model = "@/other.toml",
+    }
+    let sweep = |model: &str, spec: &[String], extra: &[&str]| -> Vec<String> {
+        let mut args = vec!["sweep".to_string(), model.to_string()];
+        args.extend(spec.iter().cloned());
+        args.extend(extra.iter().map(|a| (*a).to_string()));
+        args
+    };
+    let mut setup = vec![sweep("@/model.toml", &spec, &["--output", "@/ref.csv"])];
+    let mut damage = Vec::new();
+    let lines = |c: &mut Choices<'_>| c.below(12).to_string();
+    let hurt = |c: &mut Choices<'_>, file: &str, damage: &mut Vec<Vec<String>>| {
+        let ops = if c.chance(50) { 0 } else { 1 + c.below(2) };
+        for _ in 0..ops {
+            let op = match c.below(7) {
+                0 => vec!["cut".to_string(), file.into(), c.below(1001).to_string()],
+                1 => vec!["delete".into(), file.into(), lines(c)],
+                2 => vec!["duplicate".into(), file.into(), lines(c)],
+                3 => vec!["field".into(), file.into(), lines(c)],
+                4 => vec!["quote".into(), file.into(), lines(c)],
+                5 => vec![
+                    "renumber".into(),
+                    file.into(),
+                    lines(c),
+                    c.pick(&["0", "1", "999", "x"]).into(),
+                ],
+                _ => vec!["copy".into(), "ref.csv.meta".into(), format!("{file}.meta")],
+            };
+            damage.push(op);
+        }
+    };
+    let (args, same, refuse);
+    if c.chance(50) {
+        // Resume: the file of A (interrupted anywhere, damaged) by A or by B.
+        setup.push(sweep("@/model.toml", &spec, &["--output", "@/sweep.csv"]));
+        hurt(c, "sweep.csv", &mut damage);
+        // (A run-out choice sequence, all zeros, keeps the simple case: A resumes A.)
+        let by_b = !c.chance(60);
+        args = if by_b {
+            sweep(model, &foreign, &["--output", "@/sweep.csv", "--resume"])
+        } else {
+            sweep(
+                "@/model.toml",
+                &spec,
+                &["--output", "@/sweep.csv", "--resume"],
+            )
+        };
+        // A cut never empties the file ([`damage`]): another sweep's is always refused.
+        refuse = by_b;
+        same = vec![
+            ("sweep.csv".to_string(), "ref.csv".to_string()),
+            ("sweep.csv.meta".to_string(), "ref.csv.meta".to_string()),
+        ];
+    } else {
+        // Merge: the shards of A (one perhaps B's), damaged, perhaps one missing or repeated.
+        let n = 2 + c.below(2);
+        let shard_of_b = if c.chance(80) { None } else { Some(c.below(n)) };
+        let mut names = Vec::new();
+        for k in 0..n {
+            let name = format!("s{k}.csv");
+            let shard = format!("{}/{n}", k + 1);
+            let out = format!("@/{name}");
+            setup.push(if shard_of_b == Some(k) {
+                sweep(model, &foreign, &["--shard", &shard, "--output", &out])
+            } else {
+                sweep(
+                    "@/model.toml",
+                    &spec,
+                    &["--shard", &shard, "--output", &out],
+                )
+            });
+            names.push(name);
+        }
+        let target = names[c.below(n)].clone();
+        hurt(c, &target, &mut damage);
+        let mut merged: Vec<String> = names.iter().map(|n| format!("@/{n}")).collect();
+        match c.below(8) {
+            7 => {
+                merged.remove(c.below(n));
+            }
+            6 => merged.push(merged[c.below(n)].clone()),
+            4 | 5 => merged.reverse(),
+            _ => {}
+        }
+        let mut all = vec!["sweep-merge".to_string()];
+        all.extend(merged);
+        if !c.chance(90) {
+            all.extend(["--variants".to_string(), c.pick(&["4", "7", "16"]).into()]);
+        }
+        all.extend(["--output".to_string(), "@/all.csv".to_string()]);
+        args = all;
+        refuse = shard_of_b.is_some();
+        same = vec![
+            ("all.csv".to_string(), "ref.csv".to_string()),
+            ("all.csv.meta".to_string(), "ref.csv.meta".to_string()),
+        ];
+    }
+    Case {
+        args,
+        files,
+        refuse,
+        setup,
+        damage,
+        same,
+    }
+}
+
+/// `args` without `flag` and its value.
+fn without(args: &mut Vec<String>, flag: &str) {
+    if let Some(at) = args.iter().position(|a| a == flag) {
+        args.drain(at..(at + 2).min(args.len()));
+    }
+}
+
+/// Damages the case's files in `dir` by `ops`: `["cut", FILE, PERMILLE]` keeps that share of
+/// its bytes (at least one: an empty file is a fresh start, not another sweep's),
+/// `["delete" | "duplicate" | "field" | "quote", FILE, K]` removes, repeats, extends by a
+/// field or opens a quote in line 1 + K mod (lines − 1) (a row, not the header),
+/// `["renumber", FILE, K, V]` sets that row's variant to V, `["copy", FROM, TO]` copies a file.
+fn damage(dir: &Path, ops: &[Vec<String>]) {
+    for op in ops {
+        let arg = |i: usize| op.get(i).map_or("", String::as_str);
+        let path = dir.join(arg(1));
+        if arg(0) == "copy" {
+            let _ = std::fs::copy(&path, dir.join(arg(2)));
+            continue;
+        }
+        let Ok(text) = std::fs::read(&path) else {
+            continue;
+        };
+        let k: usize = arg(2).parse().unwrap_or(0);
+        if arg(0) == "cut" {
+            let keep = (text.len() * k.min(1000) / 1000).max(1).min(text.len());
+            let _ = std::fs::write(&path, &text[..keep]);
+            continue;
+        }
+        let text = String::from_utf8_lossy(&text).into_owned();
+        let mut lines: Vec<String> = text.split_inclusive('\n').map(String::from).collect();
+        if lines.len() < 2 {
+            continue;
+        }
+        let at = 1 + k % (lines.len() - 1);
+        let line = lines[at].trim_end_matches('\n').to_string();
+        let end = if lines[at].ends_with('\n') { "\n" } else { "" };
+        match arg(0) {
+            "delete" => {
+                lines.remove(at);
+            }
+            "duplicate" => lines.insert(at, format!("{line}\n")),
+            "field" => lines[at] = format!("{line},1{end}"),
+            "quote" => lines[at] = format!("{line}\"{end}"),
+            "renumber" => {
+                let rest = line.split_once(',').map_or("", |(_, r)| r);
+                lines[at] = format!("{},{rest}{end}", arg(3));
+            }
+            _ => {}
+        }
+        let _ = std::fs::write(&path, lines.concat());
     }
 }
 
@@ -1098,7 +1394,8 @@ fn count(case: &Case, code: u8) {
         .any(|(n, t)| n == "model.toml" && t.contains("[[payload]]"));
     if payloads {
         PAYLOAD_COUNTS[usize::from(code == 2)].fetch_add(1, Ordering::Relaxed);
-        if case.refuse && code == 2 {
+        // (A sweep's file case's `refuse` is about the file, not the payloads.)
+        if case.refuse && case.setup.is_empty() && code == 2 {
             PAYLOAD_COUNTS[2].fetch_add(1, Ordering::Relaxed);
         }
     }
@@ -1129,40 +1426,46 @@ fn check(case: &Case, dir: &Path) -> Result<(), String> {
         std::fs::write(dir.join(name), text).map_err(|e| e.to_string())?;
     }
     let place = dir.to_string_lossy().into_owned();
-    let args: Vec<String> = std::iter::once("roverdyn".to_string())
-        .chain(case.args.iter().map(|a| a.replace('@', &place)))
-        .collect();
-    // Each case runs on its own thread under a watchdog: a case that computes for more than
-    // ROVERDYN_FUZZ_TIMEOUT seconds (default 120) is a failure too (a campaign once hung for
-    // 1.5 h on one dopri5 run), saved like a panic; its thread is left behind.
-    let limit = std::env::var("ROVERDYN_FUZZ_TIMEOUT")
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(120u64);
-    let (send, receive) = std::sync::mpsc::channel();
-    let thread_args = args.clone();
-    std::thread::spawn(move || {
-        let outcome = std::panic::catch_unwind(|| roverdyn_cli::invoke(thread_args));
-        let _ = send.send(outcome);
-    });
-    let outcome = match receive.recv_timeout(std::time::Duration::from_secs(limit)) {
-        Ok(outcome) => outcome,
-        Err(_) => return Err(format!("no answer within {limit} s")),
+    let with_dir = |args: &[String]| -> Vec<String> {
+        std::iter::once("roverdyn".to_string())
+            .chain(args.iter().map(|a| a.replace('@', &place)))
+            .collect()
     };
-    let outcome = outcome.map_err(|p| {
-        let message = p
-            .downcast_ref::<String>()
-            .cloned()
-            .or_else(|| p.downcast_ref::<&str>().map(|s| (*s).to_string()))
-            .unwrap_or_default();
-        format!("panicked: {message}")
-    })?;
+    // The setup's outcomes are not judged, but a panic or a hang is a failure like the
+    // command's; `refuse` holds only when every setup command succeeded.
+    let mut setup_ok = true;
+    for setup in &case.setup {
+        setup_ok &= run(with_dir(setup))?.code == 0;
+    }
+    damage(dir, &case.damage);
+    let outcome = run(with_dir(&case.args))?;
     count(case, outcome.code);
-    if case.refuse && outcome.code != 2 {
+    if case.refuse && setup_ok && outcome.code != 2 {
         return Err(format!(
-            "a model with an invalid payload was not refused: exit {}",
+            "{} was not refused: exit {}",
+            if case.setup.is_empty() {
+                "a model with an invalid payload"
+            } else {
+                "another sweep's file"
+            },
             outcome.code
         ));
+    }
+    if outcome.code == 0 {
+        for (a, b) in &case.same {
+            let (a, b) = (dir.join(a), dir.join(b));
+            // Without the reference (its sweep was refused) there is nothing to compare.
+            let Ok(reference) = std::fs::read(&b) else {
+                continue;
+            };
+            if std::fs::read(&a).ok().as_ref() != Some(&reference) {
+                return Err(format!(
+                    "exit 0, but {} is not the uninterrupted sweep's {}",
+                    a.display(),
+                    b.display()
+                ));
+            }
+        }
     }
     if let Some(ch) = outcome
         .stderr
@@ -1214,6 +1517,23 @@ fn check(case: &Case, dir: &Path) -> Result<(), String> {
             if let Some(token) = bad {
                 return Err(format!("exit 0 printed `{token}`"));
             }
+            // The map's and the sweep's CSVs (and the map's summary) write shortest digits: a
+            // number of more than 24 characters is a `{}` of an extreme value.
+            if case
+                .args
+                .first()
+                .is_some_and(|a| a == "map" || a == "sweep")
+            {
+                let long = numbers
+                    .split(|ch: char| ch == ',' || ch.is_whitespace())
+                    .find(|t| t.len() > 24 && t.parse::<f64>().is_ok());
+                if let Some(token) = long {
+                    return Err(format!(
+                        "exit 0 printed a number of {} characters: {token}",
+                        token.len()
+                    ));
+                }
+            }
         }
         2 => {
             if !outcome.stdout.is_empty() {
@@ -1238,6 +1558,33 @@ fn check(case: &Case, dir: &Path) -> Result<(), String> {
         other => return Err(format!("exit code {other}")),
     }
     Ok(())
+}
+
+/// Runs `args` in-process on its own thread under a watchdog: a run that computes for more
+/// than ROVERDYN_FUZZ_TIMEOUT seconds (default 120) is a failure (a campaign once hung for
+/// 1.5 h on one dopri5 run), saved like a panic; its thread is left behind.
+fn run(args: Vec<String>) -> Result<roverdyn_cli::Outcome, String> {
+    let limit = std::env::var("ROVERDYN_FUZZ_TIMEOUT")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(120u64);
+    let (send, receive) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let outcome = std::panic::catch_unwind(|| roverdyn_cli::invoke(args));
+        let _ = send.send(outcome);
+    });
+    let outcome = match receive.recv_timeout(std::time::Duration::from_secs(limit)) {
+        Ok(outcome) => outcome,
+        Err(_) => return Err(format!("no answer within {limit} s")),
+    };
+    outcome.map_err(|p| {
+        let message = p
+            .downcast_ref::<String>()
+            .cloned()
+            .or_else(|| p.downcast_ref::<&str>().map(|s| (*s).to_string()))
+            .unwrap_or_default();
+        format!("panicked: {message}")
+    })
 }
 
 fn corpus() -> PathBuf {

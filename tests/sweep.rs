@@ -383,6 +383,7 @@ fn resume_continues_an_interrupted_file() {
         assert_eq!(roverdyn(&whole).status.code(), Some(0));
         let expected = std::fs::read(&full).unwrap();
         let header_len = expected.iter().position(|b| *b == b'\n').unwrap() + 1;
+        let meta = std::fs::read(dir.join("full.csv.meta")).unwrap();
         for cut in [
             expected.len() / 3,
             expected.len() / 2 + 7,
@@ -392,6 +393,7 @@ fn resume_continues_an_interrupted_file() {
         ] {
             let part = dir.join("part.csv");
             std::fs::write(&part, &expected[..cut]).unwrap();
+            std::fs::write(dir.join("part.csv.meta"), &meta).unwrap();
             let part_path = part.to_str().unwrap().to_string();
             let mut resumed = args.clone();
             resumed.extend(["--output", &part_path, "--resume"]);
@@ -414,9 +416,10 @@ fn resume_continues_an_interrupted_file() {
             );
         }
     }
+    // A file of another header (its description this sweep's) and one without a description.
     let other = dir.join("other.csv");
     std::fs::write(&other, "variant,body.mass,omega_1\n0,1.0,2.0\n").unwrap();
-    let out = roverdyn(&[
+    let args = [
         "sweep",
         "examples/paper.toml",
         "--vary",
@@ -424,8 +427,545 @@ fn resume_continues_an_interrupted_file() {
         "--output",
         other.to_str().unwrap(),
         "--resume",
-    ]);
+    ];
+    let described = roverdyn(&args[..6]);
+    assert_eq!(described.status.code(), Some(0));
+    std::fs::write(&other, "variant,body.mass,omega_1\n0,1.0,2.0\n").unwrap();
+    let out = roverdyn(&args);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("header"));
+    std::fs::remove_file(dir.join("other.csv.meta")).unwrap();
+    let out = roverdyn(&args);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("no "),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A scratch folder for one test, empty.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("roverdyn-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Exit 2, one line on stderr that contains every one of `expected`, nothing on stdout.
+fn refused(out: &Output, expected: &[&str], what: &str) {
+    let message = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{what}: {message}");
+    assert_eq!(message.lines().count(), 1, "{what}: {message}");
+    assert!(out.stdout.is_empty(), "{what}");
+    for e in expected {
+        assert!(message.contains(e), "{what}: {message} (expected `{e}`)");
+    }
+}
+
+/// A step longer than its range (or finer than doubles resolve) is refused, not collapsed to
+/// one variant at TO: `50:400:1e12` once gave one variant at 400.
+#[test]
+fn a_step_that_does_not_fit_its_range_is_refused() {
+    for range in ["50:400:1e12", "0:1e-10:1", "1e17:1.0000000000000003e17:1"] {
+        let vary = format!("suspension.*.damping={range}");
+        let out = roverdyn(&["sweep", "examples/paper.toml", "--vary", &vary]);
+        refused(&out, &["--vary suspension.*.damping: the step"], range);
+    }
+    let one = roverdyn(&[
+        "sweep",
+        "examples/paper.toml",
+        "--vary",
+        "body.mass=150:150:1e12",
+    ]);
+    assert_eq!(one.status.code(), Some(0), "FROM = TO is one value");
+    assert_eq!(String::from_utf8_lossy(&one.stdout).lines().count(), 2);
+}
+
+/// The sweep of `args` (after the model) written to `path` (with its description).
+fn sweep_to(model: &str, args: &[&str], path: &Path) -> Vec<u8> {
+    let mut all = vec!["sweep", model];
+    all.extend_from_slice(args);
+    all.extend(["--output", path.to_str().unwrap()]);
+    let out = roverdyn(&all);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{all:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    std::fs::read(path).unwrap()
+}
+
+/// `--resume` of another sweep's file is refused, whatever differs — the range, the seed, the
+/// design, the road class, the task, a value of the model — naming the file and what differs,
+/// and leaves the file as it was; the same sweep (its model file moved, a comment added)
+/// continues it to exactly the uninterrupted file.
+#[test]
+fn resume_refuses_another_sweeps_file() {
+    let dir = scratch("resume-foreign");
+    let paper = std::fs::read_to_string(root().join("examples/paper.toml")).unwrap();
+    let changed = dir.join("changed.toml");
+    std::fs::write(&changed, paper.replacen("mass = 144.0", "mass = 145.0", 1)).unwrap();
+    assert_ne!(paper, std::fs::read_to_string(&changed).unwrap());
+    let commented = dir.join("commented.toml");
+    std::fs::write(&commented, format!("# a comment\n{paper}")).unwrap();
+    let model = "examples/paper.toml";
+    let base: &[&str] = &[
+        "--vary",
+        "suspension.*.damping=100:800:1",
+        "--design",
+        "lhs",
+        "--samples",
+        "40",
+        "--seed",
+        "3",
+        "--what",
+        "comfort",
+        "--class",
+        "C",
+        "--speed",
+        "2",
+    ];
+    let full = dir.join("full.csv");
+    let expected = sweep_to(model, base, &full);
+    let meta = std::fs::read(dir.join("full.csv.meta")).unwrap();
+    let part = dir.join("part.csv");
+    let cut = expected.len() / 2;
+    let with = |from: &str, to: &str| -> Vec<String> {
+        base.iter()
+            .map(|a| {
+                if *a == from {
+                    to.to_string()
+                } else {
+                    (*a).to_string()
+                }
+            })
+            .collect()
+    };
+    let foreign: [(&str, Vec<String>, &str); 6] = [
+        (
+            model,
+            with(
+                "suspension.*.damping=100:800:1",
+                "suspension.*.damping=100:900:1",
+            ),
+            "its vary is",
+        ),
+        (
+            model,
+            with("3", "4"),
+            "its design is `lhs samples 40 seed 3`",
+        ),
+        (model, with("lhs", "sobol"), "its design is"),
+        (model, with("C", "D"), "its task is `comfort class C"),
+        (
+            model,
+            with("comfort", "modal").into_iter().take(8).collect(),
+            "its task is",
+        ),
+        (changed.to_str().unwrap(), with("", ""), "its model is"),
+    ];
+    for (model, args, expected_message) in &foreign {
+        std::fs::write(&part, &expected[..cut]).unwrap();
+        std::fs::write(dir.join("part.csv.meta"), &meta).unwrap();
+        let mut all = vec!["sweep", *model];
+        all.extend(args.iter().map(String::as_str));
+        all.extend(["--output", part.to_str().unwrap(), "--resume"]);
+        let out = roverdyn(&all);
+        refused(
+            &out,
+            &[
+                "part.csv.meta: --resume: the file is another sweep's",
+                expected_message,
+            ],
+            expected_message,
+        );
+        assert_eq!(
+            std::fs::read(&part).unwrap(),
+            &expected[..cut],
+            "{expected_message}: file kept"
+        );
+    }
+    // The same sweep: its model file moved and commented (the same model value).
+    std::fs::write(&part, &expected[..cut]).unwrap();
+    std::fs::write(dir.join("part.csv.meta"), &meta).unwrap();
+    let mut all = vec!["sweep", commented.to_str().unwrap()];
+    all.extend_from_slice(base);
+    all.extend(["--output", part.to_str().unwrap(), "--resume"]);
+    let out = roverdyn(&all);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(std::fs::read(&part).unwrap(), expected);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `--resume` checks every row it keeps: a row numbered 999 in a design of 8, a missing
+/// variant, a repeated one, a row with an extra field, an unterminated quote, a row of
+/// another shard, values that are not the design's, a number that is not one — each refused
+/// naming the file and line; the file is left as it was.
+#[test]
+fn resume_checks_the_rows_it_keeps() {
+    let dir = scratch("resume-rows");
+    let args: &[&str] = &["--vary", "suspension.1.stiffness=-1000:6000:1000"];
+    let full = dir.join("full.csv");
+    let expected = sweep_to("examples/paper.toml", args, &full);
+    let meta = std::fs::read(dir.join("full.csv.meta")).unwrap();
+    let text = String::from_utf8(expected.clone()).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(
+        lines.len(),
+        9,
+        "a header and 8 variants, the first an error row"
+    );
+    let keep = |rows: &[String]| format!("{}\n{}\n", lines[0], rows.join("\n"));
+    let row = |k: usize| lines[k + 1].to_string();
+    let damaged: [(String, &str); 9] = [
+        (
+            keep(&[row(0), row(1), row(7).replacen('7', "999", 1)]),
+            "line 4: --resume: variant 999 where shard 1/1 has variant 2",
+        ),
+        (
+            keep(&[row(0), row(2), row(3)]),
+            "line 3: --resume: variant 2 where shard 1/1 has variant 1",
+        ),
+        (
+            keep(&[row(0), row(1), row(1)]),
+            "line 4: --resume: variant 1 where",
+        ),
+        (
+            keep(&[row(0), format!("{},9", row(1)), row(2)]),
+            "line 3: --resume: 10 fields, the header has 9",
+        ),
+        (
+            keep(&[row(0), row(1), format!("{}\"x", row(2))]),
+            "line 4: --resume: field 9 opens a quote",
+        ),
+        (
+            keep(&[row(0), row(1).replacen("0.0,", "1.0,", 1)]),
+            "line 3: --resume: variant 1: `suspension.1.stiffness` is 1.0 in the file, 0.0 in this sweep's design",
+        ),
+        (
+            keep(&[row(0), row(1).replacen(',', ",x", 3)]),
+            "line 3: --resume: variant 1:",
+        ),
+        (
+            keep(&[row(0).replacen(",\"", ",1,\"", 1).replacen(",,", ",", 1)]),
+            "line 2: --resume: variant 0: an error row with a value",
+        ),
+        (
+            keep(&[row(1)]),
+            "line 2: --resume: variant 1 where shard 1/1 has variant 0",
+        ),
+    ];
+    let part = dir.join("part.csv");
+    for (content, expected_message) in &damaged {
+        std::fs::write(&part, content).unwrap();
+        std::fs::write(dir.join("part.csv.meta"), &meta).unwrap();
+        let mut all = vec!["sweep", "examples/paper.toml"];
+        all.extend_from_slice(args);
+        all.extend(["--output", part.to_str().unwrap(), "--resume"]);
+        let out = roverdyn(&all);
+        refused(
+            &out,
+            &["part.csv line ", expected_message],
+            expected_message,
+        );
+        assert_eq!(&std::fs::read_to_string(&part).unwrap(), content);
+    }
+    // A shard's file resumed as another shard: its description says so.
+    let shard = dir.join("shard.csv");
+    let mut sharded = args.to_vec();
+    sharded.extend(["--shard", "2/3"]);
+    sweep_to("examples/paper.toml", &sharded, &shard);
+    let mut all = vec!["sweep", "examples/paper.toml"];
+    all.extend_from_slice(args);
+    all.extend([
+        "--shard",
+        "1/3",
+        "--output",
+        shard.to_str().unwrap(),
+        "--resume",
+    ]);
+    refused(
+        &roverdyn(&all),
+        &["its shard is `2/3`, this run's `1/3`"],
+        "shard",
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `sweep-merge` refuses, naming the file and line: a shard cut mid-row, a row with an extra
+/// field or an unterminated quote, a row of another shard, a shard of another sweep with the
+/// same header, a shard without its description, and `--variants` other than the design's
+/// (`--variants 7` of 8 rows once named variant 8 as missing). Merged to a file, the shards
+/// give exactly the unsharded sweep's file and description.
+#[test]
+fn merge_refuses_damaged_and_foreign_shards() {
+    let dir = scratch("merge-damaged");
+    let design: &[&str] = &["--vary", "suspension.1.stiffness=-1000:6000:1000"];
+    let whole = sweep_to("examples/paper.toml", design, &dir.join("whole.csv"));
+    let mut shards = Vec::new();
+    for k in 1..=2 {
+        let path = dir.join(format!("s{k}.csv"));
+        let shard = format!("{k}/2");
+        let mut args = design.to_vec();
+        args.extend(["--shard", &shard]);
+        sweep_to("examples/paper.toml", &args, &path);
+        shards.push(path.to_str().unwrap().to_string());
+    }
+    let merge = |files: &[&str], extra: &[&str]| {
+        let mut args = vec!["sweep-merge"];
+        args.extend_from_slice(files);
+        args.extend_from_slice(extra);
+        roverdyn(&args)
+    };
+    let all = dir.join("all.csv");
+    let out = merge(
+        &[&shards[1], &shards[0]],
+        &["--output", all.to_str().unwrap()],
+    );
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(std::fs::read(&all).unwrap(), whole);
+    assert_eq!(
+        std::fs::read(dir.join("all.csv.meta")).unwrap(),
+        std::fs::read(dir.join("whole.csv.meta")).unwrap()
+    );
+    let text = std::fs::read_to_string(&shards[0]).unwrap();
+    let meta = std::fs::read(format!("{}.meta", shards[0])).unwrap();
+    let damaged = |name: &str, content: &str| {
+        let path = dir.join(name);
+        std::fs::write(&path, content).unwrap();
+        std::fs::write(dir.join(format!("{name}.meta")), &meta).unwrap();
+        path.to_str().unwrap().to_string()
+    };
+    let lines: Vec<&str> = text.lines().collect();
+    let cases = [
+        (
+            damaged("cut.csv", &text[..text.len() - 5]),
+            "cut.csv line 5: the row is cut (no line end)",
+        ),
+        (
+            damaged("extra.csv", &text.replacen(",\n", ",,\n", 2)),
+            "extra.csv line 3: 10 fields, the header has 9",
+        ),
+        (
+            damaged(
+                "quote.csv",
+                &format!("{}\n{}\n{}\"\n", lines[0], lines[1], lines[2]),
+            ),
+            "quote.csv line 3: field 9 opens a quote",
+        ),
+        (
+            damaged(
+                "shard.csv",
+                &format!(
+                    "{}\n{}\n{}\n",
+                    lines[0],
+                    lines[1],
+                    lines[2].replacen('2', "3", 1)
+                ),
+            ),
+            "shard.csv line 3: variant 3 is not of the file's shard 1/2",
+        ),
+        (
+            damaged(
+                "beyond.csv",
+                &format!(
+                    "{}\n{}\n{}\n",
+                    lines[0],
+                    lines[1],
+                    lines[2].replacen('2', "998", 1)
+                ),
+            ),
+            "beyond.csv line 3: variant 998 is beyond the design's 8 variants",
+        ),
+    ];
+    for (file, expected) in &cases {
+        refused(&merge(&[file, &shards[1]], &[]), &[expected], expected);
+    }
+    // Another sweep with the same header: another range of the same key.
+    let other = dir.join("other.csv");
+    sweep_to(
+        "examples/paper.toml",
+        &[
+            "--vary",
+            "suspension.1.stiffness=0:7000:1000",
+            "--shard",
+            "2/2",
+        ],
+        &other,
+    );
+    assert_eq!(
+        std::fs::read_to_string(&other).unwrap().lines().next(),
+        text.lines().next()
+    );
+    refused(
+        &merge(&[&shards[0], other.to_str().unwrap()], &[]),
+        &["other.csv.meta: another sweep than", "its vary is"],
+        "another sweep",
+    );
+    refused(
+        &merge(&[&shards[0], &shards[1]], &["--variants", "7"]),
+        &["--variants 7: the shards' sweep has 8 variants"],
+        "--variants",
+    );
+    std::fs::remove_file(dir.join("cut.csv.meta")).unwrap();
+    refused(
+        &merge(&[dir.join("cut.csv").to_str().unwrap(), &shards[1]], &[]),
+        &["cut.csv: no ", "cut.csv.meta beside it"],
+        "no meta",
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// An output that is an input is refused before anything is written: the model (`sweep`,
+/// `map`), the limits file, a shard (`sweep-merge`), a hard link to the model; the files
+/// stay as they were.
+#[test]
+fn an_output_that_is_an_input_is_refused() {
+    let dir = scratch("output-input");
+    let model = dir.join("model.toml");
+    std::fs::copy(root().join("examples/tower.toml"), &model).unwrap();
+    let limits = dir.join("limits.toml");
+    std::fs::copy(root().join("examples/limits.toml"), &limits).unwrap();
+    let link = dir.join("link.toml");
+    std::fs::hard_link(&model, &link).unwrap();
+    let before = std::fs::read(&model).unwrap();
+    let m = model.to_str().unwrap();
+    let vary = ["--vary", "tower.mount.*.damping=50:400:50"];
+    let cases: [(Vec<&str>, &str); 5] = [
+        (
+            vec!["sweep", m, vary[0], vary[1], "--output", m],
+            "is the model file this run reads",
+        ),
+        (
+            vec![
+                "sweep",
+                m,
+                vary[0],
+                vary[1],
+                "--output",
+                link.to_str().unwrap(),
+            ],
+            "is the model file",
+        ),
+        (
+            vec![
+                "sweep",
+                m,
+                vary[0],
+                vary[1],
+                "--what",
+                "check",
+                "--limits",
+                limits.to_str().unwrap(),
+                "--output",
+                limits.to_str().unwrap(),
+            ],
+            "is the limits file",
+        ),
+        (
+            vec!["map", m, "--azimuth", "0:90:45", "--output", m],
+            "is the model file",
+        ),
+        (
+            vec!["map", m, "--azimuth", "0:90:45", "--plot", m],
+            "--plot",
+        ),
+    ];
+    for (args, expected) in &cases {
+        refused(&roverdyn(args), &[expected], expected);
+        assert_eq!(std::fs::read(&model).unwrap(), before, "{args:?}");
+    }
+    let shard = dir.join("s.csv");
+    let written = sweep_to(m, &vary, &shard);
+    let s = shard.to_str().unwrap();
+    refused(
+        &roverdyn(&["sweep-merge", s, "--output", s]),
+        &["--output", "is the shard this run reads"],
+        "merge",
+    );
+    assert_eq!(std::fs::read(&shard).unwrap(), written);
+    assert!(!dir.join("model.toml.meta").exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Without `--output` the rows stream to stdout as they are computed: the first rows of a
+/// 10⁸-variant design arrive at once, and a reader that closes the pipe (`| head`) ends the
+/// run at the next block, quietly, with code 0 (it once held the whole CSV, 232 s, then
+/// aborted for want of memory).
+#[test]
+fn stdout_streams_and_a_closed_pipe_ends_the_run() {
+    use std::io::BufRead;
+    use std::process::Stdio;
+    let mut child = Command::new(env!("CARGO_BIN_EXE_roverdyn"))
+        .args([
+            "sweep",
+            "examples/paper.toml",
+            "--vary",
+            "suspension.*.damping=50:800:1",
+            "--vary",
+            "suspension.*.stiffness=20000:80000:1",
+            "--design",
+            "lhs",
+            "--samples",
+            "100000000",
+            "--jobs",
+            "2",
+        ])
+        .current_dir(root())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("the binary runs");
+    let stdout = child.stdout.take().unwrap();
+    let (send, receive) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let lines: Vec<String> = std::io::BufReader::new(stdout)
+            .lines()
+            .take(3)
+            .map(Result::unwrap)
+            .collect();
+        // The pipe closes here, as `head -3` closes it.
+        let _ = send.send(lines);
+    });
+    let deadline = std::time::Duration::from_secs(60);
+    let Ok(lines) = receive.recv_timeout(deadline) else {
+        let _ = child.kill();
+        panic!("no rows on stdout within {deadline:?}: stdout does not stream");
+    };
+    assert!(
+        lines[0].starts_with("variant,suspension.*.damping,"),
+        "{lines:?}"
+    );
+    assert!(
+        lines[1].starts_with("0,") && lines[2].starts_with("1,"),
+        "{lines:?}"
+    );
+    let start = std::time::Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if start.elapsed() > deadline {
+            let _ = child.kill();
+            panic!("the run goes on {deadline:?} after its reader closed the pipe");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    let mut stderr = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut stderr).unwrap();
+    assert_eq!(status.code(), Some(0), "{stderr}");
+    assert!(stderr.is_empty(), "{stderr}");
 }

@@ -11,6 +11,7 @@ mod progress;
 mod simulate;
 mod sweep;
 
+pub use output::remove_temporaries;
 pub use progress::enable as enable_progress_bar;
 
 use std::ffi::OsString;
@@ -230,6 +231,27 @@ where
     I: IntoIterator<Item = T>,
     T: Into<OsString> + Clone,
 {
+    invoke_with(args, None)
+}
+
+/// As [`invoke`], but a command whose output streams (`sweep` without `--output`) writes it to
+/// `stdout` block by block as it is computed, in constant memory, instead of into
+/// [`Outcome::stdout`] (which then holds nothing of it). Its arguments are checked before the
+/// first byte, so an error still leaves `stdout` empty; a reader that goes away (a broken
+/// pipe: `roverdyn sweep … | head`) ends the run at the next block, quietly, with code 0.
+pub fn invoke_streaming<I, T>(args: I, stdout: &mut (dyn std::io::Write + Send)) -> Outcome
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    invoke_with(args, Some(stdout))
+}
+
+fn invoke_with<I, T>(args: I, stdout: Option<&mut (dyn std::io::Write + Send)>) -> Outcome
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
     use clap::error::ErrorKind;
     let cli = match Cli::try_parse_from(args) {
         Ok(cli) => cli,
@@ -286,7 +308,7 @@ where
             free,
             output,
         } => tune(model, limits.as_deref(), free, output),
-        _ => run(&cli, &mut warnings).map(|stdout| (stdout, 0)),
+        _ => run(&cli, &mut warnings, stdout).map(|stdout| (stdout, 0)),
     };
     let mut stderr: String = warnings
         .iter()
@@ -326,7 +348,11 @@ fn printable(text: &str) -> String {
 
 /// Runs the command and returns what to print, or the one error message; warnings are
 /// collected in `warnings`.
-fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
+fn run(
+    cli: &Cli,
+    warnings: &mut Vec<String>,
+    stdout: Option<&mut (dyn std::io::Write + Send)>,
+) -> Result<String, String> {
     match &cli.command {
         Command::Modal {
             model,
@@ -482,7 +508,7 @@ fn run(cli: &Cli, warnings: &mut Vec<String>) -> Result<String, String> {
         Command::Simulate(args) => simulate::run(args, warnings),
         Command::Frf(args) => frf::run(args),
         Command::Map(args) => map::run(args),
-        Command::Sweep(args) => sweep::run(args),
+        Command::Sweep(args) => sweep::run(args, stdout),
         Command::SweepMerge(args) => sweep::merge(args),
         Command::Export {
             model,

@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use clap::Args;
 use roverdyn::prelude::*;
 use roverdyn_scenario::map::{MapRun, closest_approach};
+use roverdyn_scenario::numbers::Num;
 
 use roverdyn_scenario::figures as plot;
 
@@ -33,6 +34,13 @@ pub fn run(args: &MapArgs) -> Result<String, String> {
         plot::check_extension(p).map_err(|e| format!("--plot {}: {e}", p.display()))?;
     }
     let model = &args.model;
+    let inputs = [(model.as_path(), "model file")];
+    if let Some(path) = &args.output {
+        crate::output::refuse_inputs(path, "--output", &inputs)?;
+    }
+    if let Some(path) = &args.plot {
+        crate::output::refuse_inputs(path, "--plot", &inputs)?;
+    }
     let platform = Platform::from_toml_file(model).map_err(|e| e.to_string())?;
     let run = MapRun::compute(
         model,
@@ -64,7 +72,9 @@ pub fn run(args: &MapArgs) -> Result<String, String> {
             plot::case_name(model)
         );
         let subtitle = format!(
-            "frozen tower, analysis I at each (ψ, ϑ); the model file's angles ψ = {file_azimuth}°, ϑ = {file_elevation}°"
+            "frozen tower, analysis I at each (ψ, ϑ); the model file's angles ψ = {}°, ϑ = {}°",
+            Num(file_azimuth),
+            Num(file_elevation)
         );
         let curves = plot::map_curves(points, azimuths, elevations, file_elevation);
         let svg = plot::modal_map(

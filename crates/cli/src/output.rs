@@ -6,8 +6,86 @@
 //! pipe — is written in place: renaming a temporary over it would replace the device by a file
 //! (as root, `--output /dev/null` once turned the machine's `/dev/null` into a regular file). A
 //! symbolic link is followed, so the file it points to is replaced and the link stays.
+//!
+//! Every temporary is registered while it exists, so that the binary's handler of SIGINT,
+//! SIGTERM and SIGHUP removes them ([`remove_temporaries`]) before the process ends: a killed
+//! run leaves no `.NAME.roverdyn-PID.tmp` behind. An output that is one of the run's inputs
+//! (`sweep … --output MODEL.toml`) is refused before anything is written ([`refuse_inputs`]).
 
 use std::path::{Path, PathBuf};
+use std::sync::{Mutex, MutexGuard, PoisonError};
+
+/// The temporaries that exist now (written, not yet renamed or removed).
+static TEMPORARIES: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+fn temporaries() -> MutexGuard<'static, Vec<PathBuf>> {
+    TEMPORARIES.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+/// Removes every temporary output file of the runs in progress and keeps the list locked, so
+/// that no run renames or creates one until the process ends: for a signal handler that then
+/// ends the process. Returns how many it removed.
+pub fn remove_temporaries() -> usize {
+    let mut live = temporaries();
+    let count = live.len();
+    for path in live.drain(..) {
+        let _ = std::fs::remove_file(path);
+    }
+    // Held until the process exits: a run that finishes its file now must not put it in place.
+    std::mem::forget(live);
+    count
+}
+
+/// Registers `temporary` before it is created, so that a signal at any moment after finds it.
+fn register(temporary: &Path) {
+    temporaries().push(temporary.to_path_buf());
+}
+
+/// Runs `f` (which renames or removes `temporary`) with the list locked, then forgets
+/// `temporary`: a signal cannot come between the two.
+fn settle<T>(temporary: &Path, f: impl FnOnce() -> std::io::Result<T>) -> std::io::Result<T> {
+    let mut live = temporaries();
+    let out = f();
+    live.retain(|p| p != temporary);
+    out
+}
+
+/// Whether `path` is (or will be created as) a regular file: not a device, pipe or socket.
+pub fn is_regular(path: &Path) -> bool {
+    matches!(Target::of(path), Target::Replace { .. })
+}
+
+/// Whether `a` and `b` are one existing file (the same path after links, or on Unix the same
+/// device and inode: a hard link too).
+fn same_file(a: &Path, b: &Path) -> bool {
+    let (Ok(x), Ok(y)) = (std::fs::metadata(a), std::fs::metadata(b)) else {
+        return false;
+    };
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if x.dev() == y.dev() && x.ino() == y.ino() {
+            return true;
+        }
+    }
+    let _ = (x, y);
+    std::fs::canonicalize(a)
+        .ok()
+        .zip(std::fs::canonicalize(b).ok())
+        .is_some_and(|(p, q)| p == q)
+}
+
+/// Refuses an output `path` (given by `flag`) that is one of the run's `inputs` (path, what it
+/// is): writing it would destroy what the run reads.
+pub fn refuse_inputs(path: &Path, flag: &str, inputs: &[(&Path, &str)]) -> Result<(), String> {
+    match inputs.iter().find(|(input, _)| same_file(path, input)) {
+        Some((_, what)) => Err(format!(
+            "{flag} {}: is the {what} this run reads (writing it would destroy it)",
+            path.display()
+        )),
+        None => Ok(()),
+    }
+}
 
 /// Where the bytes for one output path go.
 enum Target {
@@ -64,7 +142,7 @@ impl Outputs {
         let mut renames: Vec<(PathBuf, PathBuf, &Path)> = Vec::new();
         let remove_all = |renames: &[(PathBuf, PathBuf, &Path)]| {
             for (temporary, _, _) in renames {
-                let _ = std::fs::remove_file(temporary);
+                remove_temporary(temporary);
             }
         };
         let mut in_place = Vec::new();
@@ -72,8 +150,9 @@ impl Outputs {
             match Target::of(path) {
                 Target::InPlace => in_place.push((path, bytes, what)),
                 Target::Replace { file, temporary } => {
+                    register(&temporary);
                     if let Err(e) = std::fs::write(&temporary, bytes) {
-                        let _ = std::fs::remove_file(&temporary);
+                        remove_temporary(&temporary);
                         remove_all(&renames);
                         return Err(format!("{}: cannot write the {what}: {e}", path.display()));
                     }
@@ -88,13 +167,18 @@ impl Outputs {
             }
         }
         for (index, (temporary, file, path)) in renames.iter().enumerate() {
-            if let Err(e) = std::fs::rename(temporary, file) {
+            if let Err(e) = settle(temporary, || std::fs::rename(temporary, file)) {
                 remove_all(&renames[index..]);
                 return Err(format!("{}: cannot write the file: {e}", path.display()));
             }
         }
         Ok(())
     }
+}
+
+/// Removes `temporary` and forgets it.
+fn remove_temporary(temporary: &Path) {
+    let _ = settle(temporary, || std::fs::remove_file(temporary));
 }
 
 /// `dir/.name.roverdyn-<pid>.tmp` beside `path`.
@@ -122,8 +206,15 @@ impl Stream {
             Target::InPlace => path,
             Target::Replace { temporary, .. } => temporary,
         };
-        let file = std::fs::File::create(open)
-            .map_err(|e| format!("{}: cannot write the CSV: {e}", path.display()))?;
+        if let Target::Replace { temporary, .. } = &target {
+            register(temporary);
+        }
+        let file = std::fs::File::create(open).map_err(|e| {
+            if let Target::Replace { temporary, .. } = &target {
+                remove_temporary(temporary);
+            }
+            format!("{}: cannot write the CSV: {e}", path.display())
+        })?;
         Ok(Self {
             path: path.to_path_buf(),
             target,
@@ -150,7 +241,9 @@ impl Stream {
         finished
             .and_then(|()| match &self.target {
                 Target::InPlace => Ok(()),
-                Target::Replace { file, temporary } => std::fs::rename(temporary, file),
+                Target::Replace { file, temporary } => {
+                    settle(temporary, || std::fs::rename(temporary, file))
+                }
             })
             .map_err(|e| format!("{}: cannot write the CSV: {e}", self.path.display()))
     }
@@ -161,7 +254,7 @@ impl Drop for Stream {
         // Committed: the temporary was renamed and this fails harmlessly.
         self.writer.take();
         if let Target::Replace { temporary, .. } = &self.target {
-            let _ = std::fs::remove_file(temporary);
+            remove_temporary(temporary);
         }
     }
 }

@@ -16,14 +16,21 @@ pub use roverdyn::design::MAX_POINTS;
 ///
 /// # Errors
 /// [`ScenarioError::Range`] naming `flag` for a malformed grid, a step that does not divide
-/// the range, or more than [`MAX_POINTS`] points.
+/// the range (a step longer than the range included), consecutive values that double precision
+/// cannot tell apart, or more than [`MAX_POINTS`] points.
 pub fn grid(flag: &str, text: &str) -> Result<Vec<f64>, ScenarioError> {
     grid_values(flag, text, "in degrees (e.g. 0:180:1)", "a map computes")
 }
 
-/// The values of `FROM:TO:STEP` (both ends inclusive) or of a single value; `example` follows
-/// "expected FROM:TO:STEP" in the message for a malformed text, `what` names who refuses more
-/// than [`MAX_POINTS`] values.
+/// The values of `FROM:TO:STEP` (both ends inclusive) or of a single value: the one rule of
+/// `map`'s grids and `sweep`'s axes. `example` follows "expected FROM:TO:STEP" in the message
+/// for a malformed text, `what` names who refuses more than [`MAX_POINTS`] values.
+///
+/// The step must divide TO − FROM into whole intervals to 1e-9 of their number, and FROM < TO
+/// needs at least one (a step longer than the range would leave TO alone: `50:400:1e12` is
+/// refused like `100:100.000001:1`); FROM = TO is the one value whatever the step. Every value
+/// must differ from the one before in double precision (`1e17:1.00000000000001e17:1` would
+/// repeat values).
 pub(crate) fn grid_values(
     flag: &str,
     text: &str,
@@ -52,14 +59,21 @@ pub(crate) fn grid_values(
                     "need FROM <= TO and STEP > 0, got {f}:{t}:{s}"
                 )));
             }
-            let intervals = (to - from) / step;
+            // TO − FROM overflows for ends of opposite signs near the largest double; the
+            // quotients do not.
+            let span = to - from;
+            let intervals = if span.is_finite() {
+                span / step
+            } else {
+                to / step - from / step
+            };
             if !intervals.is_finite() {
                 return Err(range(format!(
                     "{f}..{t} in steps of {s} has more points than a double counts, more than the {MAX_POINTS} {what}"
                 )));
             }
             let whole = intervals.round();
-            if (intervals - whole).abs() > 1e-9 * whole.max(1.0) {
+            if (intervals - whole).abs() > 1e-9 * whole.max(1.0) || (whole == 0.0 && to > from) {
                 return Err(range(format!(
                     "the step {s} does not divide {f}..{t} into whole intervals ({} of them)",
                     Num(intervals)
@@ -72,7 +86,7 @@ pub(crate) fn grid_values(
                 )));
             }
             let count = whole as usize + 1;
-            Ok((0..count)
+            let values: Vec<f64> = (0..count)
                 .map(|k| {
                     if k + 1 == count {
                         to
@@ -80,7 +94,15 @@ pub(crate) fn grid_values(
                         from + k as f64 * step
                     }
                 })
-                .collect())
+                .collect();
+            if let Some(pair) = values.windows(2).find(|pair| pair[1] <= pair[0]) {
+                return Err(range(format!(
+                    "the step {s} is finer than double precision resolves near {}: two values round to {}",
+                    Num(pair[0]),
+                    Num(pair[1])
+                )));
+            }
+            Ok(values)
         }
         _ => Err(range(format!(
             "expected FROM:TO:STEP {example}, got `{text}`"
@@ -239,8 +261,8 @@ pub fn closest_approach(points: &[Point]) -> String {
         Some((j, gap, p)) => format!(
             "closest approach: omega_{j} and omega_{} differ by {gap:.6} rad/s at azimuth {} deg, elevation {} deg ({:.6} and {:.6} rad/s): beat period 2 pi/gap = {} s\n",
             j + 1,
-            p.azimuth,
-            p.elevation,
+            Num(p.azimuth),
+            Num(p.elevation),
             p.omega[j - 1],
             p.omega[j],
             if gap > 0.0 {
@@ -267,7 +289,9 @@ pub fn map_csv(points: &[Point], n: usize) -> String {
     csv.push('\n');
     let mut buffer = zmij::Buffer::new();
     for p in points {
-        let _ = write!(csv, "{},{}", p.azimuth, p.elevation);
+        // The angles as `roverdyn_num::Num` writes them (`{}` for ordinary angles, shortest
+        // scientific digits for extreme ones: `1e300`, not 301 digits).
+        let _ = write!(csv, "{},{}", Num(p.azimuth), Num(p.elevation));
         for v in p.omega.iter().chain(&p.zeta) {
             csv.push(',');
             crate::numbers::push(&mut csv, &mut buffer, *v);
@@ -275,4 +299,63 @@ pub fn map_csv(points: &[Point], n: usize) -> String {
         csv.push('\n');
     }
     csv
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn refusal(text: &str) -> String {
+        match grid("--azimuth", text) {
+            Err(e) => e.to_string(),
+            Ok(values) => panic!("{text} gave {values:?}"),
+        }
+    }
+
+    /// A step longer than its range left TO alone (`50:400:1e12` was one value, 400): refused
+    /// as a step that does not divide the range, like a step a millionth off.
+    #[test]
+    fn a_step_longer_than_the_range_is_refused() {
+        for text in [
+            "50:400:1e12",
+            "0:1e-10:1",
+            "0:360:1e300",
+            "100:100.000001:1",
+        ] {
+            let message = refusal(text);
+            assert!(
+                message.starts_with("--azimuth: the step") && message.contains("does not divide"),
+                "{text}: {message}"
+            );
+        }
+        assert!(refusal("0:360:1e300").contains("1e300 does not divide 0..360"));
+    }
+
+    /// Values that double precision cannot tell apart are refused, not repeated.
+    #[test]
+    fn a_step_below_the_resolution_is_refused() {
+        let message = refusal("1e17:1.0000000000000003e17:1");
+        assert!(message.contains("finer than double precision"), "{message}");
+    }
+
+    /// FROM = TO is one value whatever the step; ordinary grids keep both ends; ends of
+    /// opposite signs near the largest double are counted without overflow.
+    #[test]
+    fn valid_grids_keep_their_values() {
+        assert_eq!(grid("--azimuth", "100:100:1e12").unwrap(), vec![100.0]);
+        assert_eq!(grid("--azimuth", "30").unwrap(), vec![30.0]);
+        assert_eq!(
+            grid("--azimuth", "0:180:45").unwrap(),
+            vec![0.0, 45.0, 90.0, 135.0, 180.0]
+        );
+        assert_eq!(
+            grid("--azimuth", "0:1:0.3333333333").unwrap().len(),
+            4,
+            "a step within 1e-9 of dividing"
+        );
+        assert_eq!(
+            grid("--azimuth", "-1e308:1e308:1e308").unwrap(),
+            vec![-1e308, 0.0, 1e308]
+        );
+    }
 }

@@ -2,6 +2,12 @@
 //! double, by `zmij` (the formatter serde_json uses) — plain decimals for 1e-5 ≤ |v| < 1e16
 //! (`0.0123`, `-4.5`), scientific notation outside (`1.5e-7`, `2e+20`). A 10⁴-sample CSV is
 //! 2 × 10⁵ numbers, which `std::fmt` made the largest cost of a run (about 4× slower).
+//! The map's angle columns (`azimuth_deg`, `elevation_deg`) are the grid's angles as
+//! [`Num`] writes them — `30` as typed, `1e300` rather than 301 digits for an extreme grid.
+
+/// A number in a message or a summary line (`{}` for ordinary magnitudes, shortest
+/// scientific digits outside 1e-4..1e15): the rule of every message, re-exported for the CLI.
+pub use roverdyn_num::Num;
 
 /// Appends `v`; a non-finite value (the solvers refuse them, so never in practice) as std
 /// prints it.

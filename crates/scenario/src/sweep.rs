@@ -24,7 +24,7 @@ use roverdyn::model::ModelError;
 use crate::error::ScenarioError;
 use crate::sensitivity::LoadedModel;
 
-pub use files::{merge, resume};
+pub use files::{META_FORMAT, MergeInput, Resumed, SweepMeta, digest, merge, meta_path, resume};
 pub use typed::{Design, MAX_VARIANTS, SOBOL_AXES, SOBOL_BLOCK};
 
 /// One `--vary KEY=FROM:TO:STEP`.
@@ -38,6 +38,8 @@ pub struct Vary {
     pub to: f64,
     /// The grid values FROM, FROM + STEP, …, TO.
     pub values: Vec<f64>,
+    /// STEP (`None` for one value, `KEY=VALUE`).
+    pub step: Option<f64>,
 }
 
 impl Vary {
@@ -64,12 +66,35 @@ impl Vary {
             "values a sweep axis takes",
         )?;
         let (from, to) = (values[0], values[values.len() - 1]);
+        // The text passed `grid_values`: a third part is a finite number.
+        let step = range
+            .split(':')
+            .nth(2)
+            .and_then(|s| s.trim().parse::<f64>().ok());
         Ok(Self {
             key,
             from,
             to,
             values,
+            step,
         })
+    }
+
+    /// `KEY=FROM:TO:STEP` (or `KEY=VALUE`) with the numbers in shortest digits: equal for two
+    /// texts exactly when they give the same values (the sweep's file description, [`SweepMeta`]).
+    #[must_use]
+    pub fn canonical(&self) -> String {
+        use roverdyn_num::Num;
+        match self.step {
+            Some(step) => format!(
+                "{}={}:{}:{}",
+                self.key,
+                Num(self.from),
+                Num(self.to),
+                Num(step)
+            ),
+            None => format!("{}={}", self.key, Num(self.from)),
+        }
     }
 }
 
@@ -83,7 +108,11 @@ pub const MAX_JOBS: usize = 1024;
 pub struct Sweep {
     sweep: typed::Sweep,
     keys: Vec<String>,
+    /// The axes as [`Vary::canonical`] writes them.
+    axes: Vec<String>,
     path: PathBuf,
+    /// The model value's digest ([`files::digest`] of `Platform::to_toml_string`).
+    model: String,
     /// What each variant computes, and the names of its result columns.
     task: Task,
     columns: Vec<String>,
@@ -116,6 +145,7 @@ impl Sweep {
         let mut unmatched = Vec::with_capacity(axes.len());
         let mut typed_axes = Vec::with_capacity(axes.len());
         let mut keys = Vec::with_capacity(axes.len());
+        let canonical: Vec<String> = axes.iter().map(Vary::canonical).collect();
         for vary in axes {
             let params = match platform.params(&vary.key) {
                 Ok(params) => params,
@@ -174,8 +204,10 @@ impl Sweep {
             .chain((1..=n).map(|j| format!("zeta_{j}")))
             .collect();
         Ok(Self {
+            model: files::digest(&platform.to_toml_string()),
             sweep,
             keys,
+            axes: canonical,
             path: text.path().to_path_buf(),
             task: Task::Modal,
             columns,
@@ -298,6 +330,109 @@ impl Sweep {
         }
     }
 
+    /// The description of this sweep's shard `shard` ((K, N)) for the file beside its CSV
+    /// (`OUTPUT.meta`): the model as a value, the axes, the design, the task, the variants.
+    #[must_use]
+    pub fn meta(&self, shard: (u64, u64)) -> SweepMeta {
+        use roverdyn_num::Num;
+        let design = match self.sweep.design() {
+            Design::Grid => "grid".to_string(),
+            Design::Lhs { samples, seed } => format!("lhs samples {samples} seed {seed}"),
+            Design::Sobol { samples, seed } => format!("sobol samples {samples} seed {seed}"),
+        };
+        let task = match &self.task {
+            Task::Modal => "modal".to_string(),
+            Task::Comfort(r) => {
+                let mut text = format!(
+                    "comfort class {} speed {} correlation {} frequencies {}",
+                    r.class.trim().to_ascii_uppercase(),
+                    Num(r.speed),
+                    Num(r.correlation),
+                    r.frequencies
+                );
+                if let Some([x, y, z]) = r.point {
+                    text.push_str(&format!(" point {},{},{}", Num(x), Num(y), Num(z)));
+                }
+                if let Some(body) = &r.body {
+                    text.push_str(&format!(" body {}", one_line(body)));
+                }
+                text
+            }
+            // The limits as a value (every field, shortest digits), not the file's text.
+            Task::Check(limits) => {
+                format!("check limits {}", files::digest(&format!("{limits:?}")))
+            }
+        };
+        SweepMeta {
+            roverdyn_sweep: META_FORMAT,
+            model_file: one_line(&self.path.display().to_string()).into_owned(),
+            model: self.model.clone(),
+            vary: self.axes.iter().map(|a| one_line(a).into_owned()).collect(),
+            design,
+            task,
+            variants: self.variants(),
+            shard: format!("{}/{}", shard.0, shard.1),
+        }
+    }
+
+    /// Checks a row of this sweep's CSV (split into `fields`, the variant number first) as
+    /// `--resume` keeps it: the variant's values as this sweep writes them, then either the
+    /// task's numbers (and `pass` as `true`/`false`) and an empty `error`, or empty numbers
+    /// and an error in double quotes.
+    ///
+    /// # Errors
+    /// What does not match.
+    fn check_row(&self, variant: u64, fields: &[&str]) -> Result<(), String> {
+        let values = self
+            .sweep
+            .values(variant)
+            .map_err(|e| format!("not a variant of the design: {e}"))?;
+        let keys = values.len();
+        if fields.len() != 2 + keys + self.columns.len() {
+            return Err(format!(
+                "{} fields, a row has {}",
+                fields.len(),
+                2 + keys + self.columns.len()
+            ));
+        }
+        let mut buffer = zmij::Buffer::new();
+        for (k, (value, field)) in values.iter().zip(&fields[1..=keys]).enumerate() {
+            let mut text = String::new();
+            crate::numbers::push(&mut text, &mut buffer, *value);
+            if text != *field {
+                return Err(format!(
+                    "`{}` is {field} in the file, {text} in this sweep's design",
+                    self.keys[k]
+                ));
+            }
+        }
+        let numbers = &fields[1 + keys..fields.len() - 1];
+        let error = fields[fields.len() - 1];
+        if error.is_empty() {
+            for (k, (field, column)) in numbers.iter().zip(&self.columns).enumerate() {
+                let fine = if k == 0 && matches!(self.task, Task::Check(_)) {
+                    matches!(*field, "true" | "false")
+                } else {
+                    field.parse::<f64>().is_ok_and(f64::is_finite)
+                };
+                if !fine {
+                    return Err(format!("`{column}` is `{field}`, not a number"));
+                }
+            }
+            Ok(())
+        } else if !(error.len() >= 2 && error.starts_with('"') && error.ends_with('"')) {
+            Err("the error is not in double quotes".into())
+        } else if let Some(column) = numbers
+            .iter()
+            .zip(&self.columns)
+            .find_map(|(field, column)| (!field.is_empty()).then_some(column))
+        {
+            Err(format!("an error row with a value in `{column}`"))
+        } else {
+            Ok(())
+        }
+    }
+
     /// The CSV header: `variant`, the keys, the task's columns (`omega_1…omega_n`,
     /// `zeta_1…zeta_n` for `modal`), `error`.
     #[must_use]
@@ -347,7 +482,7 @@ impl Sweep {
                     out.push(',');
                 }
                 out.push(',');
-                out.push_str(&quote(message));
+                out.push_str(&quote(&one_line(message)));
                 out.push('\n');
             }
         }
@@ -500,6 +635,25 @@ fn first_of_shard((index, count): (u64, u64), start: u64) -> u64 {
         offset
     } else {
         offset + (start - offset).div_ceil(count) * count
+    }
+}
+
+/// `text` with every control character written as its escape (`\n`, `\u{1b}`): a row is one
+/// line, so that `--resume` and `sweep-merge` can tell a cut row from a complete one.
+fn one_line(text: &str) -> std::borrow::Cow<'_, str> {
+    if text.chars().any(char::is_control) {
+        text.chars()
+            .map(|c| {
+                if c.is_control() {
+                    c.escape_default().to_string()
+                } else {
+                    c.to_string()
+                }
+            })
+            .collect::<String>()
+            .into()
+    } else {
+        text.into()
     }
 }
 
