@@ -701,7 +701,8 @@ fn resume_checks_the_rows_it_keeps() {
 }
 
 /// `sweep-merge` refuses, naming the file and line: a shard cut mid-row, a row with an extra
-/// field or an unterminated quote, a row of another shard, a shard of another sweep with the
+/// field or an unterminated quote, a row of another shard, a row `sweep` cannot write (a quoted
+/// empty error beside numbers, a value that is no number), a shard of another sweep with the
 /// same header, a shard without its description, and `--variants` other than the design's
 /// (`--variants 7` of 8 rows once named variant 8 as missing). Merged to a file, the shards
 /// give exactly the unsharded sweep's file and description.
@@ -789,6 +790,16 @@ fn merge_refuses_damaged_and_foreign_shards() {
                 ),
             ),
             "beyond.csv line 3: variant 998 is beyond the design's 8 variants",
+        ),
+        // Rows `sweep` cannot have written: a quoted empty error beside the numbers (found by
+        // the fuzz campaign), a value that is no number.
+        (
+            damaged("empty.csv", &text.replacen(",\n", ",\"\"\n", 1)),
+            "empty.csv line 3: variant 2: the error `\"\"` is not a message in double quotes",
+        ),
+        (
+            damaged("value.csv", &text.replacen("\n2,1000.0,", "\n2,abc,", 1)),
+            "value.csv line 3: variant 2: a value `abc` that is not a number",
         ),
     ];
     for (file, expected) in &cases {

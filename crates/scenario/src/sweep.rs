@@ -376,9 +376,8 @@ impl Sweep {
     }
 
     /// Checks a row of this sweep's CSV (split into `fields`, the variant number first) as
-    /// `--resume` keeps it: the variant's values as this sweep writes them, then either the
-    /// task's numbers (and `pass` as `true`/`false`) and an empty `error`, or empty numbers
-    /// and an error in double quotes.
+    /// `--resume` keeps it: the variant's values as this sweep writes them, then the task's
+    /// results as [`files::check_results`] wants them.
     ///
     /// # Errors
     /// What does not match.
@@ -406,31 +405,7 @@ impl Sweep {
                 ));
             }
         }
-        let numbers = &fields[1 + keys..fields.len() - 1];
-        let error = fields[fields.len() - 1];
-        if error.is_empty() {
-            for (k, (field, column)) in numbers.iter().zip(&self.columns).enumerate() {
-                let fine = if k == 0 && matches!(self.task, Task::Check(_)) {
-                    matches!(*field, "true" | "false")
-                } else {
-                    field.parse::<f64>().is_ok_and(f64::is_finite)
-                };
-                if !fine {
-                    return Err(format!("`{column}` is `{field}`, not a number"));
-                }
-            }
-            Ok(())
-        } else if !(error.len() >= 2 && error.starts_with('"') && error.ends_with('"')) {
-            Err("the error is not in double quotes".into())
-        } else if let Some(column) = numbers
-            .iter()
-            .zip(&self.columns)
-            .find_map(|(field, column)| (!field.is_empty()).then_some(column))
-        {
-            Err(format!("an error row with a value in `{column}`"))
-        } else {
-            Ok(())
-        }
+        files::check_results(&fields[1 + keys..], &self.columns)
     }
 
     /// The CSV header: `variant`, the keys, the task's columns (`omega_1…omega_n`,

@@ -199,6 +199,44 @@ pub(super) fn fields(row: &str) -> Result<Vec<&str>, String> {
     }
 }
 
+/// Checks the fields of a row after its values — the task's results under `columns`, then
+/// `error` — as `sweep` writes them: finite numbers (`true`/`false` under `pass`) and an empty
+/// error, or no numbers at all and a non-empty error in double quotes.
+///
+/// # Errors
+/// What does not match.
+pub(super) fn check_results(fields: &[&str], columns: &[impl AsRef<str>]) -> Result<(), String> {
+    let Some((error, numbers)) = fields.split_last() else {
+        return Err("the row has no `error` field".into());
+    };
+    let names = columns.iter().map(AsRef::as_ref);
+    if error.is_empty() {
+        for (field, column) in numbers.iter().zip(names) {
+            let fine = if column == "pass" {
+                matches!(*field, "true" | "false")
+            } else {
+                field.parse::<f64>().is_ok_and(f64::is_finite)
+            };
+            if !fine {
+                return Err(format!("`{column}` is `{field}`, not a number"));
+            }
+        }
+        Ok(())
+    } else if !(error.len() > 2 && error.starts_with('"') && error.ends_with('"')) {
+        Err(format!(
+            "the error `{error}` is not a message in double quotes"
+        ))
+    } else if let Some(column) = numbers
+        .iter()
+        .zip(names)
+        .find_map(|(field, column)| (!field.is_empty()).then_some(column))
+    {
+        Err(format!("an error row with a value in `{column}`"))
+    } else {
+        Ok(())
+    }
+}
+
 /// A variant number as `sweep` writes it (decimal digits, no sign).
 fn variant_number(field: &str) -> Option<u64> {
     (!field.is_empty() && field.bytes().all(|b| b.is_ascii_digit()))
@@ -407,7 +445,7 @@ pub fn merge(
             ),
         ));
     }
-    let mut columns = 0;
+    let mut columns = Columns::default();
     let mut header: Option<(String, String)> = None;
     let mut open = Vec::with_capacity(inputs.len());
     let mut line = Vec::new();
@@ -449,9 +487,27 @@ pub fn merge(
         };
         match &header {
             None => {
-                columns = fields(text)
-                    .map_err(|why| error(format!("{name} line 1"), why))?
-                    .len();
+                let names = fields(text).map_err(|why| error(format!("{name} line 1"), why))?;
+                let keys = merged.vary.len();
+                if names.len() < keys + 2
+                    || names[0] != "variant"
+                    || names[names.len() - 1] != "error"
+                {
+                    return Err(error(
+                        format!("{name} line 1"),
+                        format!(
+                            "not a sweep's header of {keys} keys (variant, the keys, the results, error)"
+                        ),
+                    ));
+                }
+                columns = Columns {
+                    count: names.len(),
+                    keys,
+                    results: names[1 + keys..names.len() - 1]
+                        .iter()
+                        .map(|n| (*n).to_string())
+                        .collect(),
+                };
                 header = Some((name.clone(), text.to_string()));
             }
             Some((first_name, h)) if h != text => {
@@ -472,7 +528,7 @@ pub fn merge(
             head: None,
             last: None,
         };
-        advance(&mut input, &mut line, columns, design)?;
+        advance(&mut input, &mut line, &columns, design)?;
         open.push(input);
     }
     let (_, header) = header.unwrap_or_default();
@@ -503,7 +559,7 @@ pub fn merge(
             block.clear();
         }
         expected += 1;
-        advance(&mut open[k], &mut line, columns, design)?;
+        advance(&mut open[k], &mut line, &columns, design)?;
     }
     sink(&block)?;
     if expected != design {
@@ -528,12 +584,21 @@ struct Input {
     last: Option<u64>,
 }
 
-/// Reads `input`'s next row into its head, checked: a whole line of `columns` fields starting
-/// with a variant number below `design`, of the file's shard, after the one before.
+/// The header's shape: its number of fields, of keys, and the results' names.
+#[derive(Debug, Default)]
+struct Columns {
+    count: usize,
+    keys: usize,
+    results: Vec<String>,
+}
+
+/// Reads `input`'s next row into its head, checked: a whole line of the header's fields
+/// starting with a variant number below `design`, of the file's shard, after the one before,
+/// its values finite numbers and its results as [`check_results`] wants them.
 fn advance(
     input: &mut Input,
     line: &mut Vec<u8>,
-    columns: usize,
+    columns: &Columns,
     design: u64,
 ) -> Result<(), ScenarioError> {
     let previous = input.head.as_ref().map(|(v, _)| *v).or(input.last);
@@ -558,10 +623,11 @@ fn advance(
     };
     let row = std::str::from_utf8(row).map_err(|_| refuse("the row is not UTF-8 text".into()))?;
     let found = fields(row).map_err(refuse)?;
-    if found.len() != columns {
+    if found.len() != columns.count {
         return Err(refuse(format!(
-            "{} fields, the header has {columns}",
-            found.len()
+            "{} fields, the header has {}",
+            found.len(),
+            columns.count
         )));
     }
     let variant = variant_number(found[0])
@@ -582,6 +648,16 @@ fn advance(
             "variant {variant} after {p}: the file is not sorted (or repeats a variant)"
         )));
     }
+    if let Some(field) = found[1..=columns.keys]
+        .iter()
+        .find(|f| !f.parse::<f64>().is_ok_and(f64::is_finite))
+    {
+        return Err(refuse(format!(
+            "variant {variant}: a value `{field}` that is not a number"
+        )));
+    }
+    check_results(&found[1 + columns.keys..], &columns.results)
+        .map_err(|why| refuse(format!("variant {variant}: {why}")))?;
     input.last = Some(variant);
     input.head = Some((variant, row.to_string()));
     Ok(())
