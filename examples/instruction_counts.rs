@@ -1,4 +1,4 @@
-//! A loop of one computation, for counting instructions with callgrind (README, "Multi-body"):
+//! A loop of one computation, for counting instructions with callgrind (BENCHMARKS.md):
 //! the counts are steadier than this VM's wall times.
 //!
 //! ```sh

@@ -452,7 +452,7 @@ fn newton_route_accepts_the_examples_and_matches_schur() {
             schur.len()
         );
         // One solve per mode (the wheeled model's starts far from their modes take the
-        // Gauss–Seidel sweeps first; its mode at exactly √(k/m) needs none): README's count.
+        // Gauss–Seidel sweeps first; its mode at exactly √(k/m) needs none): BENCHMARKS.md's count.
         let steps = roverdyn::modal::newton_steps(&sys, &o);
         let expected = match sys.dof() {
             12 => 11,

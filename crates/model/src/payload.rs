@@ -108,8 +108,13 @@ impl Payload {
         for v in inertia.iter() {
             finite(&part, "inertia", *v)?;
         }
+        let mut inertia = inertia;
         for (i, j) in [(0, 1), (0, 2), (1, 2)] {
-            if inertia[(i, j)].to_bits() != inertia[(j, i)].to_bits() {
+            // Equal as numbers (0 and -0 are one product of inertia); the stored tensor then
+            // holds the upper entry on both sides, so it is symmetric to the bit.
+            let (upper, lower) = (inertia[(i, j)], inertia[(j, i)]);
+            #[allow(clippy::float_cmp)] // exact equality is the rule
+            if upper != lower {
                 return Err(ModelError::InertiaNotSymmetric {
                     part,
                     row: i + 1,
@@ -118,6 +123,7 @@ impl Payload {
                     lower: inertia[(j, i)],
                 });
             }
+            inertia[(j, i)] = upper;
         }
         if inertia.cholesky().is_none() {
             let eigenvalues = inertia.symmetric_eigenvalues();
@@ -249,6 +255,16 @@ mod tests {
             [0.0, 0.2, 0.0],
             mounts(),
         )
+    }
+
+    #[test]
+    fn a_signed_zero_product_of_inertia_is_symmetric() {
+        let mut t = Matrix3::from_diagonal(&nalgebra::Vector3::new(0.3, 0.5, 0.4));
+        t[(0, 2)] = -0.0;
+        t[(2, 0)] = 0.0;
+        let p = payload("cam", t).expect("-0 and 0 are one product of inertia");
+        let stored = p.inertia();
+        assert_eq!(stored[(2, 0)].to_bits(), stored[(0, 2)].to_bits());
     }
 
     #[test]

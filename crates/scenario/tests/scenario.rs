@@ -268,7 +268,7 @@ fn streamed_and_whole_csv_are_the_same_text() {
         .unwrap();
     assert_eq!(run.samples, 12_001);
     // 12 001 samples are three blocks: the rows are the same, the energy integrals taken
-    // block by block agree to rounding (README: 3e-11 of the road work).
+    // block by block agree to rounding (docs/cli.md: 3e-11 of the road work).
     let (a, b): (Vec<&str>, Vec<&str>) = (whole.lines().collect(), streamed.lines().collect());
     assert_eq!(a.len(), b.len());
     assert_eq!(a[0], b[0]);
