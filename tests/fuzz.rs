@@ -600,14 +600,25 @@ fn payloads(c: &mut Choices<'_>, base: &str) -> (String, bool) {
 
 /// A limits file for `tune` and `report`: modal limits and a ride grid of two speeds (so that an
 /// optimisation's hundred checks stay quick), mutated or not.
+/// A limit of 0 (which no design meets exactly: `tune` once divided by it) and a tower envelope
+/// of extreme ranges (the report's map once overflowed on them) are among the variations.
 fn limits(c: &mut Choices<'_>) -> String {
-    let text = "min_separation = 0.05\nmin_damping = 0.1\n[ride]\nclass = \"C\"\n\
-                speed = [1.0, 1.5]\npoints = 2\nmax_lift_ratio = 1.1\n[static]\nmax_sag = 0.02\n";
-    if c.chance(60) {
-        mutate(text, c)
-    } else {
-        text.to_string()
+    let separation = c.pick(&["0.05", "0.0", "1e300"]);
+    let sag = c.pick(&["0.02", "0.0", "1e-300"]);
+    let mut text = format!(
+        "min_separation = {separation}\nmin_damping = 0.1\n[ride]\nclass = \"C\"\n\
+         speed = [1.0, 1.5]\npoints = 2\nmax_lift_ratio = 1.1\n[static]\nmax_sag = {sag}\n"
+    );
+    if c.chance(30) {
+        text.push_str("[tower_envelope]\n");
+        text.push_str(c.pick(&[
+            "azimuth_deg = [-1e300, 1e300]\nstep_deg = 1e299\n",
+            "azimuth_deg = [0.0, 1e7]\nstep_deg = 1e6\n",
+            "azimuth_deg = [0.0, 90.0]\nelevation_deg = [0.0, 0.0]\nstep_deg = 45.0\n",
+            "elevation_deg = [0.0, 60.0]\nstep_deg = 1e-3\n",
+        ]));
     }
+    if c.chance(60) { mutate(&text, c) } else { text }
 }
 
 fn build(c: &mut Choices<'_>) -> Case {
