@@ -7,20 +7,21 @@
 //! valgrind --tool=callgrind target/release/examples/instruction_counts slew 1
 //! ```
 //!
-//! `modal MODEL N`: N full analyses by the Newton route (divide the total by N); `slew N`: N
-//! 10 s slewing runs of `examples/tower.toml` with dopri5 at 1 kHz, as `cargo bench --bench
-//! multibody` times them.
+//! `modal MODEL N`: N full analyses by the Newton route (divide the total by N); `fixed MODEL
+//! N`: N full analyses of a 3-DOF model on the fixed-size path (`System3::analyze`, as `cargo
+//! bench --bench modal` times `full_analysis/fixed`); `slew N`: N 10 s slewing runs of
+//! `examples/tower.toml` with dopri5 at 1 kHz, as `cargo bench --bench multibody` times them.
 
 use roverdyn::excitation::{Slew, SmoothRoad};
 use roverdyn::lagrange::TurningTower;
-use roverdyn::modal::{ModalAnalysis, ModalOptions, Route};
+use roverdyn::modal::{ModalAnalysis, ModalOptions, Route, System3};
 use roverdyn::prelude::*;
 use roverdyn::response::{Method, SimulationOptions, Slewing, simulate_slewing};
 use std::hint::black_box;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let usage = "usage: instruction_counts modal MODEL N | slew N";
+    let usage = "usage: instruction_counts modal MODEL N | fixed MODEL N | slew N";
     match args
         .iter()
         .map(String::as_str)
@@ -35,6 +36,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             };
             for _ in 0..n.parse::<usize>()? {
                 black_box(ModalAnalysis::of(black_box(&system), &options)?);
+            }
+        }
+        ["fixed", model, n] => {
+            let system = Platform::from_toml_file(model)?.linear_system()?;
+            let fixed = System3::from_linear(&system).ok_or("the fixed-size path is for 3 DOF")?;
+            let options = ModalOptions::default();
+            for _ in 0..n.parse::<usize>()? {
+                black_box(black_box(&fixed).analyze(&options)?);
             }
         }
         ["slew", n] => {

@@ -154,6 +154,41 @@ proptest! {
         }
     }
 
+    /// The fixed-size path's Newton route is the general one at n = 3: from the same undamped
+    /// modes, the same bits (eigenvalues, regimes, shapes), and the same fallback to the Schur
+    /// route when the Newton route declines (the heavily damped platforms).
+    #[test]
+    fn fixed_size_newton_is_the_general_newton(p in support::platform()) {
+        let sys = LinearSystem::from_platform(&p).unwrap();
+        let o = ModalOptions::default();
+        let undamped = undamped_modes_eigen(&sys, &o).unwrap();
+        let copy: [UndampedMode3; 3] = std::array::from_fn(|j| UndampedMode3 {
+            omega: undamped[j].omega,
+            shape: nalgebra::Vector3::from_column_slice(undamped[j].shape.as_slice()),
+            normalization: undamped[j].normalization,
+            mass_normalized: nalgebra::Vector3::from_column_slice(
+                undamped[j].mass_normalized.as_slice(),
+            ),
+        });
+        let fixed = System3::from_linear(&sys).unwrap();
+        let modes = fixed.damped_newton(&copy, &o).unwrap();
+        match damped_modes_newton(&sys, &undamped, &o) {
+            Some(general) => {
+                prop_assert_eq!(modes.as_slice().len(), general.len());
+                for (a, b) in modes.as_slice().iter().zip(&general) {
+                    let bits = |z: &Complex<f64>| (z.re.to_bits(), z.im.to_bits());
+                    prop_assert_eq!(bits(&a.eigenvalue), bits(&b.eigenvalue));
+                    prop_assert_eq!(a.regime, b.regime);
+                    prop_assert_eq!(a.normalization, b.normalization);
+                    for (x, y) in a.shape.iter().zip(b.shape.iter()) {
+                        prop_assert_eq!(bits(x), bits(y));
+                    }
+                }
+            }
+            None => prop_assert_eq!(modes, fixed.damped_eigen(&o).unwrap()),
+        }
+    }
+
     #[test]
     fn any_size_system_routes_agree(sys in support::linear_system()) {
         let o = ModalOptions::default();

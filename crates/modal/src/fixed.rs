@@ -1,6 +1,9 @@
 //! The 3-DOF fast path on fixed-size matrices (`SMatrix`): the same analyses as the general
-//! path, with no heap allocation, closed-form characteristic polynomials (the paper's eqs. 7
-//! and 11) and null vectors as cross products of two rows (the two equations of eqs. 10/15).
+//! path, closed-form characteristic polynomials (the paper's eqs. 7 and 11) and null vectors
+//! from the adjugate (cross products of two rows: two of the equations of eqs. 10/15).
+//! Analysis II's Newton route is the general one ([`crate::damped_modes_newton`]): its
+//! iteration compiled for n = 3, not a second algorithm. [`System3::analyze`] allocates
+//! nothing unless that route declines.
 
 use std::f64::consts::PI;
 
@@ -9,7 +12,7 @@ use nalgebra::{Complex, ComplexField, Matrix3, Matrix6, Schur, SymmetricEigen, V
 use crate::ModalOptions;
 use crate::damped::Regime;
 use crate::error::ModalError;
-use crate::shapes::Normalization;
+use crate::shapes::{Normalization, normalize};
 
 /// A 3-DOF system on fixed-size matrices: M (symmetric positive definite), C, K.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -101,28 +104,17 @@ impl System3 {
         })
     }
 
-    /// The Newton ratio det P(s) / (det P)'(s) = det P / tr(adj(P) P'), P' = 2 M s + C
-    /// (Jacobi's formula), in scalar complex arithmetic; 0 where the trace vanishes.
-    fn newton_ratio(&self, s: Complex<f64>) -> Complex<f64> {
-        let p = self.quadratic_at(s);
-        let adj = adjugate(&p);
+    /// The Newton ratio det P(s) / (det P)'(s) of P(s) = M s² + C s + K, P' = 2 M s + C, in
+    /// scalar complex arithmetic ([`newton_ratio`]).
+    fn quadratic_newton_ratio(&self, s: Complex<f64>) -> Complex<f64> {
         let two_s = s * 2.0;
-        let mut trace = Complex::new(0.0, 0.0);
-        for i in 0..3 {
-            for j in 0..3 {
-                let dp = Complex::new(
-                    self.mass[(j, i)] * two_s.re + self.damping[(j, i)],
-                    self.mass[(j, i)] * two_s.im,
-                );
-                trace += adj[(i, j)] * dp;
-            }
-        }
-        let det = p[(0, 0)] * adj[(0, 0)] + p[(0, 1)] * adj[(1, 0)] + p[(0, 2)] * adj[(2, 0)];
-        if trace.norm_sqr() > 0.0 {
-            det / trace
-        } else {
-            Complex::new(0.0, 0.0)
-        }
+        let derivative = Matrix3::from_fn(|i, j| {
+            Complex::new(
+                self.mass[(i, j)] * two_s.re + self.damping[(i, j)],
+                self.mass[(i, j)] * two_s.im,
+            )
+        });
+        newton_ratio(&self.quadratic_at(s), &derivative)
     }
 
     /// L⁻¹ for the Cholesky factor M = L Lᵀ.
@@ -167,8 +159,12 @@ impl System3 {
     }
 
     /// Route (b) of analysis I: the cubic det(K − λM) = c0 + c1 λ + c2 λ² + c3 λ³ in closed
-    /// form, its three real roots by the trigonometric formula, one Newton step on the cubic,
-    /// and the shapes as cross products of two rows of K − ω²M (eq. 10).
+    /// form, its three real roots by the trigonometric formula, each polished by one Newton
+    /// step on det(K − λM) evaluated from the matrices (det P / tr(adj(P) P'), Jacobi's
+    /// formula), and the shapes as null vectors of K − λM (eq. 10: the largest column of the
+    /// adjugate). The cubic's coefficients lose digits to cancellation: its roots are off by up
+    /// to 5e-14 relative on variants of the paper's platform, 2e-16 after the step; the Newton
+    /// route of analysis II works in the basis of these shapes and needs them that close.
     ///
     /// # Errors
     /// [`ModalError::NonPositiveEigenvalue`].
@@ -177,7 +173,14 @@ impl System3 {
         options: &ModalOptions,
     ) -> Result<[UndampedMode3; 3], ModalError> {
         let c = determinant_coefficients(&[self.stiffness, -self.mass]);
-        let mut lambdas = cubic_real_roots([c[0], c[1], c[2], c[3]]);
+        let mut lambdas = cubic_real_roots([c[0], c[1], c[2], c[3]]).map(|lambda| {
+            let step = newton_ratio(&(self.stiffness - self.mass * lambda), &-self.mass);
+            if step.is_finite() {
+                lambda - step
+            } else {
+                lambda
+            }
+        });
         lambdas.sort_by(f64::total_cmp);
         let mut out = [UndampedMode3 {
             omega: 0.0,
@@ -236,7 +239,7 @@ impl System3 {
         let c = determinant_coefficients(&[self.stiffness, self.damping, self.mass]);
         let found = crate::polynomial::aberth(&c)?;
         let mut roots: [Complex<f64>; 6] = std::array::from_fn(|i| found[i]);
-        crate::polynomial::aberth_sweep(&mut roots, |s| self.newton_ratio(s));
+        crate::polynomial::aberth_sweep(&mut roots, |s| self.quadratic_newton_ratio(s));
         self.modes_from(roots, "fixed-size characteristic polynomial", options)
     }
 
@@ -246,7 +249,7 @@ impl System3 {
         phi: &Vector3<f64>,
         options: &ModalOptions,
     ) -> UndampedMode3 {
-        let (shape, normalization) = normalize3(phi, options.normalization_tolerance);
+        let (shape, normalization) = normalize(*phi, options.normalization_tolerance);
         let modal_mass = (shape.transpose() * self.mass * shape)[0];
         UndampedMode3 {
             omega: lambda.sqrt(),
@@ -256,14 +259,11 @@ impl System3 {
         }
     }
 
-    /// Analysis II by Newton's method from the undamped modes (light damping): each pair
-    /// starts at the first-order estimate s ≈ −h + i √(ω² − h²), h = ½ φᵀCφ for the
-    /// mass-normalized mode φ, and is refined by Aberth–Newton sweeps on det(M s² + C s + K)
-    /// with the exact ratio det P / (det P)' from the adjugate; the conjugates take part in
-    /// the deflation. The roots are accepted only if they converged, are clearly complex and
-    /// reproduce the trace and determinant of the state matrix (Σ s = −tr M⁻¹C,
-    /// Π s = det K / det M) to 1e-9, so that no root was found twice; otherwise this falls
-    /// back to [`System3::damped_eigen`].
+    /// Analysis II by the Newton route from the undamped modes: [`crate::damped_modes_newton`]
+    /// itself at n = 3 — the same compiled iteration, tolerances and acceptance tests, on the
+    /// same basis (the modes' `mass_normalized` shapes and λ_j = ω_j²), so the same bits from
+    /// the same modes — with its results in arrays (nothing allocated); when it declines, the
+    /// Schur route ([`System3::damped_eigen`]), as the general route falls back to its own.
     ///
     /// # Errors
     /// As [`System3::damped_eigen`] on fallback.
@@ -272,92 +272,43 @@ impl System3 {
         undamped: &[UndampedMode3; 3],
         options: &ModalOptions,
     ) -> Result<DampedModes3, ModalError> {
-        let mut upper: [Complex<f64>; 3] = std::array::from_fn(|j| {
-            let phi = undamped[j].mass_normalized;
-            let h = 0.5 * (phi.transpose() * self.damping * phi)[0];
-            let omega2 = undamped[j].omega * undamped[j].omega;
-            Complex::new(-h, (omega2 - h * h).max(0.0).sqrt())
-        });
-        let ratio = |s: Complex<f64>| self.newton_ratio(s);
-        let mut converged = false;
-        for _ in 0..12 {
-            let mut largest: f64 = 0.0;
-            for j in 0..3 {
-                let z = upper[j];
-                let n = ratio(z);
-                let mut repulsion = (z - z.conj()).inv();
-                for (i, &zi) in upper.iter().enumerate() {
-                    if i != j {
-                        repulsion += (z - zi).inv() + (z - zi.conj()).inv();
-                    }
-                }
-                let w = n / (Complex::new(1.0, 0.0) - n * repulsion);
-                if w.re.is_finite() && w.im.is_finite() {
-                    upper[j] = z - w;
-                    largest = largest.max((w.norm_sqr() / upper[j].norm_sqr()).sqrt());
-                }
-            }
-            // Aberth's iteration converges cubically near simple roots: a sweep that corrects
-            // by δ leaves an error of order δ³, so δ ≤ 1e-5 (relative) means the updated roots
-            // are at rounding level (on the paper's platform: δ = 1.5e-5, then 2e-14).
-            if largest <= 1e-5 {
-                converged = true;
-                break;
-            }
+        let phi: [f64; 9] = std::array::from_fn(|k| undamped[k / 3].mass_normalized[k % 3]);
+        let lambda = undamped.map(|m| m.omega * m.omega);
+        let mut values = [Complex::new(0.0, 0.0); 3];
+        let mut vectors = [Complex::new(0.0, 0.0); 9];
+        if crate::newton::damped_roots_into(
+            self.damping.as_slice(),
+            &phi,
+            &lambda,
+            options,
+            &mut values,
+            &mut vectors,
+        )
+        .is_none()
+        {
+            return self.damped_eigen(options);
         }
-        // A start may converge to the conjugate of its pair; the set of six is what counts.
-        for z in &mut upper {
-            if z.im < 0.0 {
-                *z = z.conj();
-            }
-        }
-        let all: [Complex<f64>; 6] =
-            std::array::from_fn(|i| if i < 3 { upper[i] } else { upper[i - 3].conj() });
-        let sum: f64 = all.iter().map(|s| s.re).sum();
-        let product = all.iter().fold(Complex::new(1.0, 0.0), |p, s| p * s);
-        let trace_m_inv_c = self
-            .mass
-            .try_inverse()
-            .map_or(f64::NAN, |mi| (mi * self.damping).trace());
-        let det_ratio = self.stiffness.determinant() / self.mass.determinant();
-        let magnitude: f64 = all.iter().map(|s| s.norm()).sum();
-        let vieta = (sum + trace_m_inv_c).abs() <= 1e-9 * magnitude
-            && (product.re - det_ratio).abs() <= 1e-9 * det_ratio;
-        let complex = upper
-            .iter()
-            .all(|s| s.im > 0.0 && s.im * s.im > options.critical_tolerance.powi(2) * s.norm_sqr());
-        if converged && vieta && complex {
-            // Three clearly complex pairs: all subcritical, no classification needed.
-            upper.sort_by(|a, b| a.norm_sqr().total_cmp(&b.norm_sqr()));
-            Ok(self.modes_from_subcritical(&upper, options))
-        } else {
-            self.damped_eigen(options)
-        }
-    }
-
-    /// Entries for three subcritical pairs (upper members, already sorted), with their shapes.
-    fn modes_from_subcritical(
-        &self,
-        upper: &[Complex<f64>; 3],
-        options: &ModalOptions,
-    ) -> DampedModes3 {
         let mut entries = [DampedMode3 {
             eigenvalue: Complex::new(0.0, 0.0),
             regime: Regime::Subcritical,
             shape: Vector3::zeros(),
             normalization: Normalization::Bounce,
         }; 6];
-        for (slot, &s) in entries.iter_mut().zip(upper) {
-            let raw = null_vector3(&self.quadratic_at(s));
-            let (shape, normalization) = normalize3(&raw, options.normalization_tolerance);
+        for ((slot, &eigenvalue), q) in entries.iter_mut().zip(&values).zip(vectors.chunks_exact(3))
+        {
+            let (shape, normalization) = normalize(
+                Vector3::from_column_slice(q),
+                options.normalization_tolerance,
+            );
             *slot = DampedMode3 {
-                eigenvalue: s,
+                eigenvalue,
                 regime: Regime::Subcritical,
                 shape,
                 normalization,
             };
         }
-        DampedModes3 { entries, len: 3 }
+        entries[..3].sort_by(|a, b| crate::damped::ascending(&a.eigenvalue, &b.eigenvalue));
+        Ok(DampedModes3 { entries, len: 3 })
     }
 
     fn modes_from(
@@ -377,7 +328,7 @@ impl System3 {
         let mut entries = [blank; 6];
         for (slot, &(s, regime)) in entries.iter_mut().zip(&classified) {
             let raw = null_vector3(&self.quadratic_at(s));
-            let (shape, normalization) = normalize3(&raw, options.normalization_tolerance);
+            let (shape, normalization) = normalize(raw, options.normalization_tolerance);
             *slot = DampedMode3 {
                 eigenvalue: s,
                 regime,
@@ -392,8 +343,9 @@ impl System3 {
     }
 
     /// Static equilibrium, analysis I (closed-form cubic; the eigen route for repeated
-    /// frequencies) and analysis II (Newton from the undamped modes; the Schur route as
-    /// fallback): the fastest accurate combination in the `modal` benchmark (BENCHMARKS.md).
+    /// frequencies) and analysis II (the Newton route from the undamped modes,
+    /// [`System3::damped_newton`]; the Schur route when it declines): the fastest accurate
+    /// combination in the `modal` benchmark (BENCHMARKS.md).
     ///
     /// # Errors
     /// As the routes.
@@ -462,7 +414,7 @@ fn determinant_coefficients<const D: usize>(a: &[Matrix3<f64>; D]) -> [f64; 7] {
 }
 
 /// The three real roots of c0 + c1 x + c2 x² + c3 x³ (a symmetric definite pencil has them)
-/// by the trigonometric formula, each refined by one Newton step.
+/// by the trigonometric formula.
 fn cubic_real_roots(c: [f64; 4]) -> [f64; 3] {
     let (a, b, cc) = (c[2] / c[3], c[1] / c[3], c[0] / c[3]);
     let p = b - a * a / 3.0;
@@ -474,15 +426,11 @@ fn cubic_real_roots(c: [f64; 4]) -> [f64; 3] {
         0.0
     };
     let phi = arg.acos() / 3.0;
-    std::array::from_fn(|k| {
-        let x = 2.0 * r * (phi - 2.0 * PI * k as f64 / 3.0).cos() - a / 3.0;
-        let f = ((c[3] * x + c[2]) * x + c[1]) * x + c[0];
-        let df = (3.0 * c[3] * x + 2.0 * c[2]) * x + c[1];
-        if df != 0.0 { x - f / df } else { x }
-    })
+    std::array::from_fn(|k| 2.0 * r * (phi - 2.0 * PI * k as f64 / 3.0).cos() - a / 3.0)
 }
 
-fn adjugate(p: &Matrix3<Complex<f64>>) -> Matrix3<Complex<f64>> {
+/// adj(P), the transposed cofactors: P adj(P) = det P · I.
+fn adjugate<T: ComplexField<RealField = f64> + Copy>(p: &Matrix3<T>) -> Matrix3<T> {
     let c = |i: usize, j: usize| {
         let (r0, r1) = ((i + 1) % 3, (i + 2) % 3);
         let (c0, c1) = ((j + 1) % 3, (j + 2) % 3);
@@ -491,47 +439,39 @@ fn adjugate(p: &Matrix3<Complex<f64>>) -> Matrix3<Complex<f64>> {
     Matrix3::from_fn(|i, j| c(j, i))
 }
 
-/// Null vector of a rank-2 3 × 3 matrix: the cross product of the two rows whose cross
-/// product is largest (the rows are orthogonal to the null vector: Σ_j a_ij v_j = 0).
+/// The Newton ratio det P / (det P)' of a matrix function P at one point from P and its
+/// derivative P' there: det P / tr(adj(P) P') (Jacobi's formula); 0 where the trace
+/// vanishes. Real for analysis I's K − λM, complex for analysis II's M s² + C s + K.
+fn newton_ratio<T: ComplexField<RealField = f64> + Copy>(
+    p: &Matrix3<T>,
+    derivative: &Matrix3<T>,
+) -> T {
+    let adj = adjugate(p);
+    let mut trace = T::zero();
+    for i in 0..3 {
+        for j in 0..3 {
+            trace += adj[(i, j)] * derivative[(j, i)];
+        }
+    }
+    let det = p[(0, 0)] * adj[(0, 0)] + p[(0, 1)] * adj[(1, 0)] + p[(0, 2)] * adj[(2, 0)];
+    if trace.modulus_squared() > 0.0 {
+        det / trace
+    } else {
+        T::zero()
+    }
+}
+
+/// Null vector of a rank-2 3 × 3 matrix A: the column of adj(A) of largest norm (A adj(A) =
+/// det A · I = 0, and each column is ± the cross product of two rows of A, which are orthogonal
+/// to the null vector: two of the equations of eqs. 10 and 15).
 fn null_vector3<T: ComplexField<RealField = f64> + Copy>(a: &Matrix3<T>) -> Vector3<T> {
-    let row = |i: usize| Vector3::new(a[(i, 0)], a[(i, 1)], a[(i, 2)]);
-    let cross = |x: Vector3<T>, y: Vector3<T>| {
-        Vector3::new(
-            x[1] * y[2] - x[2] * y[1],
-            x[2] * y[0] - x[0] * y[2],
-            x[0] * y[1] - x[1] * y[0],
-        )
-    };
-    let candidates = [
-        cross(row(0), row(1)),
-        cross(row(0), row(2)),
-        cross(row(1), row(2)),
-    ];
-    let mut best = candidates[0];
-    for v in candidates {
+    let adj = adjugate(a);
+    let mut best = adj.column(2).into_owned();
+    for j in [1, 0] {
+        let v = adj.column(j).into_owned();
         if v.norm_squared() > best.norm_squared() {
             best = v;
         }
     }
     best
-}
-
-fn normalize3<T: ComplexField<RealField = f64> + Copy>(
-    v: &Vector3<T>,
-    tolerance: f64,
-) -> (Vector3<T>, Normalization) {
-    let mut imax = 0;
-    for i in 1..3 {
-        if v[i].modulus_squared() > v[imax].modulus_squared() {
-            imax = i;
-        }
-    }
-    let largest = v[imax].modulus_squared();
-    if largest == 0.0 {
-        (*v, Normalization::Max)
-    } else if v[0].modulus_squared() > tolerance * tolerance * largest {
-        (v.map(|x| x / v[0]), Normalization::Bounce)
-    } else {
-        (v.map(|x| x / v[imax]), Normalization::Max)
-    }
 }

@@ -41,13 +41,15 @@ const SWEEPS: usize = 2;
 /// that fell on another mode's root) and the caller uses the Schur route.
 ///
 /// The code is compiled once per size from 2 to 12 coordinates (the loops unrolled, the
-/// buffers' lengths known), where lanes of up to six modes (three or four from 7 on)
+/// buffers arrays on the stack), where lanes of up to six modes (three or four from 7 on)
 /// iterate in lock-step, each step's arithmetic running over the lanes at once (vectorized); a
 /// lane whose mode has converged takes the next mode not yet started, so no lane idles while
-/// modes remain. It is compiled once more for any size, one mode at a time. Each mode sees the
-/// same operations in the same order either way, so both give the same bits. Every one of these
-/// builds exists twice, for the baseline instruction set and for AVX2, and the widest the CPU
-/// has runs (chosen at run time); again the same bits.
+/// modes remain. It is compiled once more for any size, one mode at a time (buffers on the
+/// heap). Each mode sees the same operations in the same order either way, so both give the
+/// same bits. Every one of these builds exists twice, for the baseline instruction set and for
+/// AVX2, and the widest the CPU has runs (chosen at run time); again the same bits. The 3-DOF
+/// fast path ([`crate::System3::damped_newton`]) runs this same code, with its results in
+/// arrays: from the same undamped modes, the same bits.
 #[must_use]
 pub fn damped_modes_newton(
     system: &LinearSystem,
@@ -147,6 +149,22 @@ pub(crate) fn damped_roots(
     roots_on(Isa::Widest, damping, phi, lambda, options, vectors)
 }
 
+/// [`damped_roots`] into the caller's buffers, for C column-major (n²): the roots to `values`
+/// (n), the shapes q = Φ z, unscaled, to `vectors` (mode j at `j n..(j + 1) n`; n², or empty
+/// for none); the steps taken, `None` when the route declines. From 2 to 12 coordinates the
+/// iteration's own buffers are on the stack, so with arrays here nothing is allocated: the
+/// 3-DOF path ([`crate::System3::damped_newton`]) runs the general route's code this way.
+pub(crate) fn damped_roots_into(
+    damping: &[f64],
+    phi: &[f64],
+    lambda: &[f64],
+    options: &ModalOptions,
+    values: &mut [Complex<f64>],
+    vectors: &mut [Complex<f64>],
+) -> Option<usize> {
+    roots_into(Isa::Widest, damping, phi, lambda, options, values, vectors)
+}
+
 /// Which build of the iteration runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Isa {
@@ -157,6 +175,26 @@ enum Isa {
     Baseline,
 }
 
+/// The lanes of the build for `n` coordinates (2 to 12): one per mode up to 6, then 4 (3 at 9).
+const fn lanes(n: usize) -> usize {
+    match n {
+        7 | 8 | 10 | 11 | 12 => 4,
+        9 => 3,
+        _ => n,
+    }
+}
+
+/// Lengths of [`Buffers::start`] and [`Buffers::reals`] for n coordinates (as [`Group`] cuts
+/// them).
+const fn start_len(n: usize) -> usize {
+    2 * n * (n + 1)
+}
+
+/// See [`start_len`].
+const fn reals_len(n: usize) -> usize {
+    3 * row(n, n) + 11 * n
+}
+
 /// [`damped_roots`] on the build `isa`.
 fn roots_on(
     isa: Isa,
@@ -164,39 +202,119 @@ fn roots_on(
     phi: &[f64],
     lambda: &[f64],
     options: &ModalOptions,
-    vectors: bool,
+    keep_vectors: bool,
 ) -> Option<Roots> {
-    macro_rules! sized {
-        ($($n:literal => $l:literal),*) => {
-            match lambda.len() {
-                $($n => roots::<$n, $l>(isa, damping, phi, lambda, options, vectors),)*
-                _ => roots::<0, 1>(isa, damping, phi, lambda, options, vectors),
-            }
-        };
+    let n = lambda.len();
+    if damping.nrows() != n || damping.ncols() != n {
+        return None;
     }
-    sized!(2 => 2, 3 => 3, 4 => 4, 5 => 5, 6 => 6, 7 => 4, 8 => 4, 9 => 3, 10 => 4, 11 => 4,
-        12 => 4)
+    let mut values = vec![Complex::new(0.0, 0.0); n];
+    let mut vectors = vec![Complex::new(0.0, 0.0); if keep_vectors { n * n } else { 0 }];
+    let steps = roots_into(
+        isa,
+        damping.as_slice(),
+        phi,
+        lambda,
+        options,
+        &mut values,
+        &mut vectors,
+    )?;
+    Some(Roots {
+        values,
+        vectors,
+        steps,
+    })
 }
 
-/// [`damped_roots`] for `N` coordinates (0: any number) with `L` lanes (L ≤ n), compiled for
-/// the baseline instruction set and for the widest vectors the CPU may have (AVX2 on x86-64),
-/// chosen when it runs (`pulp`'s dispatch). Both give the same bits: the same operations in the
-/// same order, only more lanes per instruction (no fused multiply-adds: Rust never contracts a
-/// product and a sum into one).
-fn roots<const N: usize, const L: usize>(
+/// [`damped_roots_into`] on the build `isa`: the build compiled for the size, else the one for
+/// any size.
+fn roots_into(
     isa: Isa,
-    damping: &DMatrix<f64>,
+    damping: &[f64],
     phi: &[f64],
     lambda: &[f64],
     options: &ModalOptions,
-    keep_vectors: bool,
-) -> Option<Roots> {
+    values: &mut [Complex<f64>],
+    vectors: &mut [Complex<f64>],
+) -> Option<usize> {
+    macro_rules! sized {
+        ($($n:literal),*) => {
+            match lambda.len() {
+                $($n => on_stack::<$n, { lanes($n) }, { $n * $n }, { start_len($n) },
+                    { reals_len($n) }>(isa, damping, phi, lambda, options, values, vectors),)*
+                _ => on_heap(isa, damping, phi, lambda, options, values, vectors),
+            }
+        };
+    }
+    sized!(2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12)
+}
+
+/// The build for `N` coordinates with `L` lanes (L ≤ N), its buffers arrays on the stack of
+/// lengths `C` = N², `S` = [`start_len`] and `R` = [`reals_len`] (each size in a frame of
+/// its own).
+#[inline(never)]
+fn on_stack<const N: usize, const L: usize, const C: usize, const S: usize, const R: usize>(
+    isa: Isa,
+    damping: &[f64],
+    phi: &[f64],
+    lambda: &[f64],
+    options: &ModalOptions,
+    values: &mut [Complex<f64>],
+    vectors: &mut [Complex<f64>],
+) -> Option<usize> {
+    let (mut c, mut start, mut reals) = ([0.0; C], [0.0; S], [Lane::<L>::ZERO; R]);
+    let buffers = Buffers {
+        c: &mut c,
+        start: &mut start,
+        reals: &mut reals,
+        roots: values,
+        vectors,
+    };
+    solve_on::<N, L>(isa, damping, phi, lambda, options, buffers)
+}
+
+/// The build for any size (one mode at a time), its buffers on the heap.
+fn on_heap(
+    isa: Isa,
+    damping: &[f64],
+    phi: &[f64],
+    lambda: &[f64],
+    options: &ModalOptions,
+    values: &mut [Complex<f64>],
+    vectors: &mut [Complex<f64>],
+) -> Option<usize> {
+    let n = lambda.len();
+    let (mut c, mut start) = (vec![0.0; n * n], vec![0.0; start_len(n)]);
+    let mut reals = vec![Lane::<1>::ZERO; reals_len(n)];
+    let buffers = Buffers {
+        c: &mut c,
+        start: &mut start,
+        reals: &mut reals,
+        roots: values,
+        vectors,
+    };
+    solve_on::<0, 1>(isa, damping, phi, lambda, options, buffers)
+}
+
+/// The iteration for `N` coordinates (0: any number) with `L` lanes (L ≤ n) in the caller's
+/// buffers, compiled for the baseline instruction set and for the widest vectors the CPU may
+/// have (AVX2 on x86-64), chosen when it runs (`pulp`'s dispatch). Both give the same bits: the
+/// same operations in the same order, only more lanes per instruction (no fused multiply-adds:
+/// Rust never contracts a product and a sum into one).
+fn solve_on<const N: usize, const L: usize>(
+    isa: Isa,
+    damping: &[f64],
+    phi: &[f64],
+    lambda: &[f64],
+    options: &ModalOptions,
+    buffers: Buffers<'_, L>,
+) -> Option<usize> {
     let iteration = Iteration::<N, L> {
         damping,
         phi,
         lambda,
         options,
-        keep_vectors,
+        buffers,
     };
     match isa {
         Isa::Widest => pulp::Arch::new().dispatch(iteration),
@@ -204,51 +322,82 @@ fn roots<const N: usize, const L: usize>(
     }
 }
 
+/// The numbers of the iteration for n coordinates, zeroed, borrowed from its caller: arrays on
+/// the stack for the sizes compiled ([`on_stack`]), `Vec`s for any other ([`on_heap`]).
+struct Buffers<'a, const L: usize> {
+    /// C̃ = ΦᵀCΦ (n²).
+    c: &'a mut [f64],
+    /// Every mode's start ([`Group::start`], [`start_len`]).
+    start: &'a mut [f64],
+    /// The lanes' numbers ([`Group::reals`], [`reals_len`]).
+    reals: &'a mut [Lane<L>],
+    /// The roots, one per mode (n).
+    roots: &'a mut [Complex<f64>],
+    /// The shapes q = Φ z (n², mode j at `j n..(j + 1) n`), or empty when not wanted.
+    vectors: &'a mut [Complex<f64>],
+}
+
 /// The arguments of [`iterate`], for `pulp` to compile it once per instruction set.
 struct Iteration<'a, const N: usize, const L: usize> {
-    damping: &'a DMatrix<f64>,
+    /// C, column-major (n²).
+    damping: &'a [f64],
     phi: &'a [f64],
     lambda: &'a [f64],
     options: &'a ModalOptions,
-    keep_vectors: bool,
+    buffers: Buffers<'a, L>,
 }
 
 impl<const N: usize, const L: usize> pulp::WithSimd for Iteration<'_, N, L> {
-    type Output = Option<Roots>;
+    type Output = Option<usize>;
 
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _: S) -> Option<Roots> {
+    fn with_simd<S: pulp::Simd>(self, _: S) -> Option<usize> {
         iterate::<N, L>(
             self.damping,
             self.phi,
             self.lambda,
             self.options,
-            self.keep_vectors,
+            self.buffers,
         )
     }
 }
 
-/// The iteration of [`roots`]: each lane holds one mode until it converges and then takes the
-/// next mode not yet started, so the lanes stay busy however many steps each mode needs.
+/// The iteration of [`solve_on`]: each lane holds one mode until it converges and then takes
+/// the next mode not yet started, so the lanes stay busy however many steps each mode needs.
+/// The roots and shapes go to `buffers`; the steps taken by all modes are returned.
 #[inline(always)]
 fn iterate<const N: usize, const L: usize>(
-    damping: &DMatrix<f64>,
+    damping: &[f64],
     phi: &[f64],
     lambda: &[f64],
     options: &ModalOptions,
-    keep_vectors: bool,
-) -> Option<Roots> {
+    buffers: Buffers<'_, L>,
+) -> Option<usize> {
     let n = crate::size::<N>(lambda.len());
-    if phi.len() != n * n || damping.nrows() != n || damping.ncols() != n || L > n {
+    let Buffers {
+        c,
+        start,
+        reals,
+        roots,
+        vectors,
+    } = buffers;
+    let vectors_fit = vectors.is_empty() || vectors.len() == n * n;
+    if phi.len() != n * n
+        || damping.len() != n * n
+        || L > n
+        || c.len() != n * n
+        || start.len() != start_len(n)
+        || reals.len() != reals_len(n)
+        || roots.len() != n
+        || !vectors_fit
+    {
         return None;
     }
     let lambda = &lambda[..n];
-    let mut group = Group::<N, L>::new(damping, phi, n);
+    let mut group = Group::<N, L>::new(damping, phi, n, c, start, reals);
     group.starts(lambda)?;
     let scale_c = group.c.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let largest = lambda.iter().copied().fold(0.0, f64::max);
-    let mut roots = vec![Complex::new(0.0, 0.0); n];
-    let mut vectors = vec![Complex::new(0.0, 0.0); if keep_vectors { n * n } else { 0 }];
     let mut next = 0;
     // The lanes that hold a mode not yet recorded.
     let mut busy = [false; L];
@@ -268,14 +417,14 @@ fn iterate<const N: usize, const L: usize>(
             }
             group.multiply();
             group.update(lambda, &fresh, scale_c, largest);
-            group.record(&mut busy, phi, options, &mut roots, &mut vectors)?;
+            group.record(&mut busy, phi, options, roots, vectors)?;
             // A start still far from its mode first takes Gauss–Seidel sweeps.
             let far = group.far(&fresh);
             if far.contains(&true) {
                 group.sweep(&far, lambda);
                 group.multiply();
                 group.update(lambda, &far, scale_c, largest);
-                group.record(&mut busy, phi, options, &mut roots, &mut vectors)?;
+                group.record(&mut busy, phi, options, roots, vectors)?;
             }
         }
         if !busy.contains(&true) {
@@ -283,7 +432,7 @@ fn iterate<const N: usize, const L: usize>(
         }
         group.step()?;
         group.update(lambda, &busy, scale_c, largest);
-        group.record(&mut busy, phi, options, &mut roots, &mut vectors)?;
+        group.record(&mut busy, phi, options, roots, vectors)?;
     }
     // Distinct roots, and Vieta on all 2n eigenvalues.
     for a in 0..n {
@@ -316,19 +465,16 @@ fn iterate<const N: usize, const L: usize>(
     if log_ratio.is_nan() || log_ratio.abs() > 1e-10 * n as f64 {
         return None;
     }
-    Some(Roots {
-        values: roots,
-        vectors,
-        steps: group.total_steps,
-    })
+    Some(group.total_steps)
 }
 
-/// C̃ = Φᵀ C Φ (row-major, symmetric) into `c` for Φ given by rows (`phi[j n + i]` = φ_j,i):
+/// C̃ = Φᵀ C Φ (row-major, symmetric) into `c` for C column-major and Φ given by rows
+/// (`phi[j n + i]` = φ_j,i):
 /// t = C φ_k as a sum of C's columns (in `t`, n long), then c̃_jk = φ_j · t for j ≤ k.
 #[inline(always)]
-fn modal_damping(damping: &DMatrix<f64>, phi: &[f64], n: usize, c: &mut [f64], t: &mut [f64]) {
+fn modal_damping(damping: &[f64], phi: &[f64], n: usize, c: &mut [f64], t: &mut [f64]) {
     let (damping, phi, c, t) = (
-        &damping.as_slice()[..n * n],
+        &damping[..n * n],
         &phi[..n * n],
         &mut c[..n * n],
         &mut t[..n],
@@ -400,18 +546,18 @@ impl<const L: usize> std::ops::IndexMut<usize> for Lane<L> {
 /// inner loops run over the lanes, the same operations on independent data, which
 /// vectorizes). Real and imaginary parts are stored apart; matrices are upper triangles
 /// stored by rows ([`row`]).
-struct Group<const N: usize, const L: usize> {
+struct Group<'a, const N: usize, const L: usize> {
     n: usize,
     /// C̃ = ΦᵀCΦ (row-major, n²).
-    c: Vec<f64>,
+    c: &'a mut [f64],
     /// Each lane's C̃ and Λ in its mode's elimination order (n(n+1)/2 and n entries); Re and Im
     /// of P(s) in that order, overwritten by its upper factor (n(n+1)/2 each); the right-hand
     /// side then solution in that order (x), each pivot's inverse, z, C̃z and w = P'(s)z then
     /// P(s)⁻¹w (n entries each).
-    reals: Vec<Lane<L>>,
+    reals: &'a mut [Lane<L>],
     /// Every mode's start: Re and Im of s_j (n each), then of z (n² each, z_k of mode j at
     /// `k n + j`).
-    start: Vec<f64>,
+    start: &'a mut [f64],
     /// Each lane's mode.
     mode: [usize; L],
     /// Each lane's s.
@@ -487,23 +633,30 @@ fn subtract_product<const L: usize>(
     }
 }
 
-impl<const N: usize, const L: usize> Group<N, L> {
+impl<'a, const N: usize, const L: usize> Group<'a, N, L> {
     #[inline(always)]
     fn n(&self) -> usize {
         crate::size::<N>(self.n)
     }
 
-    /// The buffers with C̃ = ΦᵀCΦ computed.
+    /// The state in the zeroed buffers `c` (n²), `start` ([`start_len`]) and `reals`
+    /// ([`reals_len`]), with C̃ = ΦᵀCΦ computed (C column-major).
     #[inline(always)]
-    fn new(damping: &DMatrix<f64>, phi: &[f64], n: usize) -> Self {
-        let mut c = vec![0.0; n * n];
-        let mut scratch = vec![0.0; n];
-        modal_damping(damping, phi, n, &mut c, &mut scratch);
+    fn new(
+        damping: &[f64],
+        phi: &[f64],
+        n: usize,
+        c: &'a mut [f64],
+        start: &'a mut [f64],
+        reals: &'a mut [Lane<L>],
+    ) -> Self {
+        // `start` is written whole by `starts`: its first n numbers hold C φ_k meanwhile.
+        modal_damping(damping, phi, n, c, &mut start[..n]);
         Self {
             n,
             c,
-            reals: vec![Lane::ZERO; 3 * row(n, n) + 11 * n],
-            start: vec![0.0; 2 * n * (n + 1)],
+            reals,
+            start,
             mode: [0; L],
             s: [Complex::new(0.0, 0.0); L],
             active: [false; L],
@@ -554,7 +707,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
     #[inline(always)]
     fn split(&mut self) -> Split<'_, L> {
         let n = self.n();
-        Self::parts(&mut self.reals, n)
+        Self::parts(self.reals, n)
     }
 
     /// Every mode's start, the modes being the inner (vectorized) loop: s_j = −c̃_jj/2 +
@@ -607,7 +760,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
         (self.active[lane], self.steps[lane]) = (true, 0);
         let Split {
             cp, lp, z_re, z_im, ..
-        } = Self::parts(&mut self.reals, n);
+        } = Self::parts(self.reals, n);
         // Row a of the order is row `order(a, j, n)` of C̃ with column j moved to the end.
         for a in 0..n {
             let ra = order(a, j, n);
@@ -651,7 +804,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
             }
             roots[j] = s;
             if !vectors.is_empty() {
-                let Split { z_re, z_im, .. } = Self::parts(&mut self.reals, n);
+                let Split { z_re, z_im, .. } = Self::parts(self.reals, n);
                 let (mut q_re, mut q_im) = ([0.0; N], [0.0; N]);
                 let (q_re, q_im) = if N == 0 {
                     (&mut vec![0.0; n][..], &mut vec![0.0; n][..])
@@ -705,7 +858,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
             z_re,
             z_im,
             ..
-        } = Self::parts(&mut self.reals, n);
+        } = Self::parts(self.reals, n);
         let (s_re, s_im) = apart(s_lanes);
         let (s2_re, s2_im) = product((&s_re, &s_im), (&s_re, &s_im));
         // 1 / (s² + s c̃_kk + ω_k²) per row and lane.
@@ -752,7 +905,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
             cz_re,
             cz_im,
             ..
-        } = Self::parts(&mut self.reals, n);
+        } = Self::parts(self.reals, n);
         for (i, row) in c.chunks_exact(n).enumerate() {
             let (mut re, mut im) = (Lane::ZERO, Lane::ZERO);
             for ((v_re, v_im), cik) in z_re.iter().zip(z_im.iter()).zip(row) {
@@ -864,7 +1017,7 @@ impl<const N: usize, const L: usize> Group<N, L> {
             w_re,
             w_im,
             ..
-        } = Self::parts(&mut self.reals, n);
+        } = Self::parts(self.reals, n);
         // Each lane's P in its order: s C̃ everywhere, s² + ω² added on the diagonal.
         let (s_re, s_im) = apart(s_lanes);
         let (s2_re, s2_im) = product((&s_re, &s_im), (&s_re, &s_im));
@@ -1129,8 +1282,8 @@ mod tests {
         assert!(accepted >= 90, "accepted only {accepted} of 96");
     }
 
-    /// The lock-step code of every compiled size (2–12) and the mode-by-mode code for any size
-    /// give the same bits, values and vectors (the same operations per mode in the same order),
+    /// The lock-step code of every compiled size (2–12, buffers on the stack) and the
+    /// mode-by-mode code for any size (buffers on the heap) give the same bits, values and vectors (the same operations per mode in the same order),
     /// and so do the build for the widest vectors this CPU has (AVX2 on a recent x86-64) and
     /// the baseline build.
     #[test]
@@ -1143,7 +1296,22 @@ mod tests {
                 let basis = ModalBasis::of(&system).unwrap();
                 let (phi, lambda, damping) = (basis.phi(), basis.lambda(), system.damping());
                 let sized = damped_roots(damping, phi, lambda, &o, true);
-                let any = roots::<0, 1>(Isa::Widest, damping, phi, lambda, &o, true);
+                let zero = Complex::new(0.0, 0.0);
+                let (mut values, mut vectors) = (vec![zero; n], vec![zero; n * n]);
+                let steps = on_heap(
+                    Isa::Widest,
+                    damping.as_slice(),
+                    phi,
+                    lambda,
+                    &o,
+                    &mut values,
+                    &mut vectors,
+                );
+                let any = steps.map(|steps| Roots {
+                    values,
+                    vectors,
+                    steps,
+                });
                 assert_eq!(sized, any, "n = {n}, seed {seed}");
                 let baseline = roots_on(Isa::Baseline, damping, phi, lambda, &o, true);
                 assert_eq!(sized, baseline, "n = {n}, seed {seed}: baseline build");

@@ -1,6 +1,7 @@
 //! Scaling of mode shapes and null vectors of (nearly) singular matrices.
 
-use nalgebra::{ComplexField, DMatrix, DVector, FullPivLU};
+use nalgebra::allocator::Allocator;
+use nalgebra::{ComplexField, DMatrix, DVector, DefaultAllocator, Dim, FullPivLU, OVector};
 
 /// How a mode shape is scaled.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -26,11 +27,14 @@ impl Normalization {
 /// Scales `v` so its first component is 1 when that component is larger than `tolerance`
 /// times the largest component (in magnitude, mixed units m and rad); otherwise the largest
 /// component becomes 1. Never divides by zero: a zero vector is returned unchanged. In place:
-/// every component divided by the chosen one.
-pub(crate) fn normalize<T: ComplexField<RealField = f64>>(
-    mut v: DVector<T>,
+/// every component divided by the chosen one. For any length, the fixed-size path's too.
+pub(crate) fn normalize<T: ComplexField<RealField = f64>, D: Dim>(
+    mut v: OVector<T, D>,
     tolerance: f64,
-) -> (DVector<T>, Normalization) {
+) -> (OVector<T, D>, Normalization)
+where
+    DefaultAllocator: Allocator<D>,
+{
     // Squared moduli: the same order without a hypot per component (this runs once per mode).
     let (imax, largest) = v
         .iter()

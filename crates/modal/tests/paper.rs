@@ -108,6 +108,43 @@ fn fixed_size_path_equals_the_general_path() {
     }
 }
 
+/// A heavily damped variant of the paper's platform (ζ = 0.81 in its second mode), found by
+/// `roverdyn sweep examples/paper.toml --design lhs --samples 200000 --vary
+/// suspension.1.damping=0:5000:1 --vary suspension.2.stiffness=1000:100000:1 --vary
+/// body.mass=10:200:1` (variant 189685): the fixed-size path agrees with the general eigen
+/// routes to 1e-14 in ω and the eigenvalues and to 1e-13 in ζ. A 50-digit reference (mpmath)
+/// puts the fixed-size path within 3e-16 of it in the eigenvalues and the Schur route within
+/// 2.2e-15 (6e-15 in ζ); an Aberth iteration on det P stopped at a 1e-5 correction is 9e-14
+/// off here, 2e-12 in ζ_1.
+#[test]
+fn fixed_size_path_is_accurate_on_a_heavily_damped_variant() {
+    let platform = Platform::paper()
+        .with_values(&[
+            ("suspension.1.damping".parse().unwrap(), 3376.1620642911244),
+            ("suspension.2.stiffness".parse().unwrap(), 88278.11976386377),
+            ("body.mass".parse().unwrap(), 123.4895881324405),
+        ])
+        .unwrap();
+    let sys = LinearSystem::from_platform(&platform).unwrap();
+    let o = ModalOptions::default();
+    let general = ModalAnalysis::of(&sys, &o).unwrap();
+    let fixed = System3::from_linear(&sys).unwrap().analyze(&o).unwrap();
+    for (a, b) in fixed.undamped.iter().zip(&general.undamped) {
+        assert_relative_eq!(a.omega, b.omega, max_relative = 1e-14);
+    }
+    assert_eq!(fixed.damped.as_slice().len(), 3);
+    for (a, b) in fixed.damped.as_slice().iter().zip(&general.damped) {
+        let (s, reference) = (a.eigenvalue, b.eigenvalue);
+        assert!(
+            (s - reference).norm() <= 1e-14 * reference.norm(),
+            "{s} vs {reference}"
+        );
+        let zeta = -s.re / s.norm();
+        assert_relative_eq!(zeta, b.zeta(), max_relative = 1e-13);
+    }
+    assert!(general.damped[1].zeta() > 0.8);
+}
+
 #[test]
 fn fixed_size_path_rejects_an_indefinite_mass_matrix() {
     let mut fixed = System3::from_linear(&paper()).unwrap();
