@@ -1,4 +1,4 @@
-//! A loop of one computation, for counting instructions with callgrind (README, "Multi-body"):
+//! A loop of one computation, for counting instructions with callgrind (BENCHMARKS.md):
 //! the counts are steadier than this VM's wall times.
 //!
 //! ```sh
@@ -8,15 +8,17 @@
 //! valgrind --tool=callgrind target/release/examples/instruction_counts response rk4 10
 //! ```
 //!
-//! `modal MODEL N`: N full analyses by the Newton route (divide the total by N); `slew N`: N
-//! 10 s slewing runs of `examples/tower.toml` with dopri5 at 1 kHz, as `cargo bench --bench
-//! multibody` times them; `response METHOD N`: N of `cargo bench --bench response`'s runs of
-//! METHOD (exact, rk4, dopri5, newmark: 10 s of the paper platform's free vibration from
-//! y0 = 0.02 m at 1 kHz, the buffers reused).
+//! `modal MODEL N`: N full analyses by the Newton route (divide the total by N); `fixed MODEL
+//! N`: N full analyses of a 3-DOF model on the fixed-size path (`System3::analyze`, as `cargo
+//! bench --bench modal` times `full_analysis/fixed`); `slew N`: N 10 s slewing runs of
+//! `examples/tower.toml` with dopri5 at 1 kHz, as `cargo bench --bench multibody` times them;
+//! `response METHOD N`: N of `cargo bench --bench response`'s runs of METHOD (exact, rk4,
+//! dopri5, newmark: 10 s of the paper platform's free vibration from y0 = 0.02 m at 1 kHz, the
+//! buffers reused).
 
 use roverdyn::excitation::{Slew, SmoothRoad};
 use roverdyn::lagrange::TurningTower;
-use roverdyn::modal::{ModalAnalysis, ModalOptions, Route};
+use roverdyn::modal::{ModalAnalysis, ModalOptions, Route, System3};
 use roverdyn::prelude::*;
 use roverdyn::response::{
     Method, Response, SimulationOptions, Slewing, simulate_into, simulate_slewing,
@@ -25,7 +27,8 @@ use std::hint::black_box;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let usage = "usage: instruction_counts modal MODEL N | slew N | response METHOD N";
+    let usage =
+        "usage: instruction_counts modal MODEL N | fixed MODEL N | slew N | response METHOD N";
     match args
         .iter()
         .map(String::as_str)
@@ -40,6 +43,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             };
             for _ in 0..n.parse::<usize>()? {
                 black_box(ModalAnalysis::of(black_box(&system), &options)?);
+            }
+        }
+        ["fixed", model, n] => {
+            let system = Platform::from_toml_file(model)?.linear_system()?;
+            let fixed = System3::from_linear(&system).ok_or("the fixed-size path is for 3 DOF")?;
+            let options = ModalOptions::default();
+            for _ in 0..n.parse::<usize>()? {
+                black_box(black_box(&fixed).analyze(&options)?);
             }
         }
         ["slew", n] => {

@@ -85,7 +85,7 @@ pub fn run(args: &SimulateArgs, warnings: &mut Vec<String>) -> Result<String, St
         if let Some(p) = scenario
             .plot
             .as_ref()
-            .filter(|p| crate::output::same_file(path, p))
+            .filter(|p| crate::output::same_output(path, p))
         {
             return Err(crate::output::one_file(p, "CSV", "plot"));
         }
