@@ -1365,7 +1365,8 @@ fn map_grids_that_do_not_fit_are_refused_and_extreme_angles_are_short() {
 
 /// SIGTERM, SIGINT or SIGHUP during a run removes its temporary output file (a killed run once
 /// left `.NAME.roverdyn-PID.tmp` behind) and ends the process by the signal; no output file
-/// appears.
+/// appears — for a plain streamed run, and for one with a figure and a slew (streamed too
+/// since issue 18: the figure is written only at the end, beside the CSV).
 #[cfg(unix)]
 #[test]
 fn a_signal_removes_the_temporary_output_files() {
@@ -1373,22 +1374,29 @@ fn a_signal_removes_the_temporary_output_files() {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("signal-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
-    for (signal, number) in [("TERM", 15), ("INT", 2), ("HUP", 1)] {
+    let figure = dir.join("long.svg");
+    let plain: &[&str] = &["examples/paper.toml", "--initial", "y=0.01"];
+    let slewing: &[&str] = &[
+        "examples/tower.toml",
+        "--slew",
+        "azimuth_deg=0:90",
+        "--slew-duration",
+        "5000",
+        "--energy",
+        "--plot",
+        figure.to_str().unwrap(),
+    ];
+    for ((signal, number), case) in [("TERM", 15), ("INT", 2), ("HUP", 1)]
+        .into_iter()
+        .flat_map(|s| [(s, plain), (s, slewing)])
+    {
         let csv = dir.join("long.csv");
         // A long streamed run: its CSV grows in a temporary sibling until it ends.
         let mut child = Command::new(env!("CARGO_BIN_EXE_roverdyn"))
-            .args([
-                "simulate",
-                "examples/paper.toml",
-                "--duration",
-                "10000",
-                "--dt",
-                "0.001",
-                "--initial",
-                "y=0.01",
-                "--output",
-                csv.to_str().unwrap(),
-            ])
+            .arg("simulate")
+            .args(case)
+            .args(["--duration", "10000", "--dt", "0.001", "--output"])
+            .arg(&csv)
             .current_dir(root())
             .stdout(std::process::Stdio::null())
             .stderr(std::process::Stdio::null())
