@@ -1734,6 +1734,65 @@ fn a_slew_between_two_samples_counts_its_drive_work() {
     assert!(std::fs::read(&file).unwrap() == printed.stdout);
 }
 
+/// As `sweep` and `map` (issue 18): `simulate --output` onto its own model file, scenario
+/// file or road profile is refused before anything is written, and the input is intact.
+#[test]
+fn simulate_refuses_an_output_that_is_one_of_its_inputs() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("simulate-inputs");
+    std::fs::create_dir_all(&dir).unwrap();
+    let model = dir.join("model.toml");
+    let original = std::fs::read(root().join("examples/paper.toml")).unwrap();
+    std::fs::write(&model, &original).unwrap();
+    let scenario = dir.join("scenario.toml");
+    let scenario_text = "[simulation]\nmodel = \"model.toml\"\nduration = 0.1\n";
+    std::fs::write(&scenario, scenario_text).unwrap();
+    let profile = dir.join("road.csv");
+    let profile_text = "distance,left,right\n-10,0,0\n100,0.01,0.01\n";
+    std::fs::write(&profile, profile_text).unwrap();
+    let (m, s, p) = (
+        model.to_str().unwrap(),
+        scenario.to_str().unwrap(),
+        profile.to_str().unwrap(),
+    );
+    for (args, needle) in [
+        (
+            vec!["simulate", m, "--duration", "0.1", "--output", m],
+            format!("--output {m}: is the model file this run reads"),
+        ),
+        (
+            vec!["simulate", "--scenario", s, "--output", s],
+            format!("--output {s}: is the scenario file this run reads"),
+        ),
+        (
+            vec![
+                "simulate",
+                m,
+                "--duration",
+                "0.1",
+                "--road",
+                "profile",
+                "--profile",
+                p,
+                "--speed",
+                "1",
+                "--output",
+                p,
+            ],
+            format!("--output {p}: is the road profile this run reads"),
+        ),
+    ] {
+        let out = roverdyn(&args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(out.stdout.is_empty());
+        let msg = String::from_utf8(out.stderr).unwrap();
+        assert!(msg.contains(&needle), "{args:?}: {msg}");
+        assert_eq!(msg.lines().count(), 1, "{msg}");
+    }
+    assert_eq!(std::fs::read(&model).unwrap(), original);
+    assert_eq!(std::fs::read_to_string(&scenario).unwrap(), scenario_text);
+    assert_eq!(std::fs::read_to_string(&profile).unwrap(), profile_text);
+}
+
 /// Issue 18: a 1e-12 s slew ran, and the platform reached y = 3e6 m. A slew shorter than
 /// 1e-6 × max(its start, dt) is refused up front, naming the flag or the file's key and the
 /// bound; one at the bound runs.

@@ -29,6 +29,19 @@ pub fn run(args: &SimulateArgs, warnings: &mut Vec<String>) -> Result<String, St
     if let Some(p) = &scenario.plot {
         plot::check_extension(p).map_err(|e| format!("--plot {}: {e}", p.display()))?;
     }
+    // An output that is one of the run's inputs is refused before anything is written.
+    let mut inputs = vec![(scenario.model.as_path(), "model file")];
+    if let Some(path) = &args.scenario {
+        inputs.push((path.as_path(), "scenario file"));
+    }
+    if let roverdyn_scenario::RoadSpec::Profile { path, .. } = &scenario.road_spec {
+        inputs.push((path.as_path(), "road profile"));
+    }
+    for (flag, path) in [("--output", &scenario.output), ("--plot", &scenario.plot)] {
+        if let Some(path) = path {
+            crate::output::refuse_inputs(path, flag, &inputs)?;
+        }
+    }
     warnings.extend(scenario.newmark_warning());
     let csv = SimulateCsv {
         platform: &scenario.platform,
