@@ -103,6 +103,116 @@ fn paper_variants_equal_a_full_reanalysis() {
     }
 }
 
+/// `count` values from `from` to `to` spaced evenly on a log scale.
+fn logarithmic(from: f64, to: f64, count: usize) -> Vec<f64> {
+    (0..count)
+        .map(|k| from * (to / from).powf(k as f64 / (count - 1) as f64))
+        .collect()
+}
+
+/// Variants decades away from the model's values — a light body, small inertias, dampings and
+/// a stiffness over twelve decades — where the fast route once parted from the re-analysis:
+/// the closed-form cubic lost its small roots (a body mass of 6.4e-7 kg gave ω₁ = 0.42 rad/s
+/// for 30.15), and M₀ + Δp ∂M/∂p cancelled all but its last digits (roll inertias from 1e-8 to
+/// 2e-5 kg m²: 1,382 of 2,000 variants off by more than 1e-7). Every variant equals the
+/// re-analysis to 1e-9, and the 50-digit reference of `scripts/graded_modes.py` to 1e-12 (ω)
+/// and 1e-9 (ζ) by both routes.
+#[test]
+fn variants_decades_from_the_model_equal_a_reanalysis() {
+    let paper = Platform::paper();
+    let single = |key: &str, values: Vec<f64>| {
+        let params = paper.params(key).expect("the model has the parameter");
+        Sweep::new(&paper, vec![Vary::new(params, values)], Design::Grid).unwrap()
+    };
+    let sweeps = [
+        ("body.mass", logarithmic(1e-9, 1e6, 61)),
+        ("body.mass", vec![6.4e-7]),
+        ("body.roll_inertia", logarithmic(1e-9, 1e5, 57)),
+        (
+            "body.roll_inertia",
+            (1..=2000).map(|k| k as f64 * 1e-8).collect(),
+        ),
+        ("body.pitch_inertia", logarithmic(1e-9, 1e5, 57)),
+        ("suspension.*.damping", logarithmic(1e-9, 1e6, 61)),
+        ("suspension.2.stiffness", logarithmic(1e-3, 1e9, 49)),
+    ];
+    for (key, values) in sweeps {
+        let sweep = single(key, values);
+        assert!(sweep.is_fast());
+        every_variant_equals_a_reanalysis(&paper, &sweep, key);
+    }
+    // (key, value, ω, ζ) printed by `python3 scripts/graded_modes.py`.
+    let reference: [(&str, f64, [f64; 3], [f64; 3]); 5] = [
+        (
+            "body.mass",
+            6.4e-7,
+            [30.15382640248288, 35.77708763672559, 661437.8278419614],
+            [0.027520630576995556, 0.03066607511719336, 566.9533494827763],
+        ),
+        (
+            "body.roll_inertia",
+            1e-8,
+            [29.851753733093783, 43.212150533782506, 2181742.4229536294],
+            [
+                0.027841586611659173,
+                0.03617574683284984,
+                1870.0662221849504,
+            ],
+        ),
+        (
+            "body.roll_inertia",
+            3.5e-8,
+            [29.851753733085676, 43.21215053248275, 1166190.3790186115],
+            [0.02784158661166369, 0.03617574683177329, 999.592442028805],
+        ),
+        (
+            "body.pitch_inertia",
+            1e-9,
+            [34.031732791395214, 45.848571225188344, 10111874.208080526],
+            [
+                0.029278309007930763,
+                0.040282586463302315,
+                8979.798162078107,
+            ],
+        ),
+        (
+            "body.mass",
+            1e9,
+            [0.016065738065148102, 30.427070601444985, 36.928834953897436],
+            [
+                1.4144055104096132e-05,
+                0.027146422463015643,
+                0.03155212642048056,
+            ],
+        ),
+    ];
+    for (key, value, omega, zeta) in reference {
+        let sweep = single(key, vec![value]);
+        let fast = sweep.modes(&[value]).unwrap();
+        let rebuilt = sweep.modes_rebuilt(&[value]).unwrap();
+        for (route, modes) in [("fast", fast), ("rebuilt", rebuilt)] {
+            for (j, ((a, b), (c, d))) in modes
+                .omega
+                .iter()
+                .zip(omega)
+                .zip(modes.zeta.iter().zip(zeta))
+                .enumerate()
+            {
+                assert!(
+                    (a - b).abs() <= 1e-12 * b,
+                    "{route} {key} = {value}: omega_{} = {a}, the reference {b}",
+                    j + 1
+                );
+                assert!(
+                    (c - d).abs() <= 1e-9 * d,
+                    "{route} {key} = {value}: zeta_{} = {c}, the reference {d}",
+                    j + 1
+                );
+            }
+        }
+    }
+}
+
 /// The tower model over its angles (M from the turning tower), the mounts' damping (the last
 /// axis of the grid: one undamped basis per row) and the platform's mass; and a model with
 /// wheels over tires, an unsprung mass, mounts and an inertia.

@@ -235,9 +235,61 @@ fn eigen_route(
         iterations,
         last_correction: f64::NAN,
     })?;
-    let eigenvalues: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
+    let mut eigenvalues: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
     let quadratic = MatrixPolynomial::damped(mass, damping, stiffness)?;
+    polish_light_damping(&quadratic, &mut eigenvalues);
     modes_from_eigenvalues(&quadratic, eigenvalues, "state-space eigenproblem", options)
+}
+
+/// An eigenvalue is polished by [`polish_light_damping`] when its |Re s| is below this
+/// fraction of the largest |s|.
+const LIGHTLY_DAMPED: f64 = 1e-6;
+
+/// The Schur decomposition's eigenvalues carry an absolute error of about ε max|s|, which
+/// is all of a lightly damped mode's Re s but its first digits (dampings of 1e-6 N s/m on the
+/// paper's platform: ζ off by 5e-7 relative): each eigenvalue with |Re s| < [`LIGHTLY_DAMPED`]
+/// max|s| gets Newton steps on det(M s² + C s + K) itself (the ratio by Jacobi's formula,
+/// [`MatrixPolynomial::newton_ratio`]), at most four, while they shrink and stay below 1e-6 |s|
+/// (a step that does not is not taken); a conjugate's partner is its conjugate again. Models
+/// with damping ratios above 1e-6 are not touched.
+fn polish_light_damping(quadratic: &MatrixPolynomial, eigenvalues: &mut [Complex<f64>]) {
+    let largest = eigenvalues.iter().map(|s| s.norm()).fold(0.0, f64::max);
+    for s in eigenvalues.iter_mut() {
+        if s.re.abs() >= LIGHTLY_DAMPED * largest || s.im < 0.0 {
+            continue;
+        }
+        let mut last = f64::INFINITY;
+        for _ in 0..4 {
+            let Some(step) = quadratic.newton_ratio(*s) else {
+                break;
+            };
+            let size = step.norm();
+            if !(size.is_finite() && size < 1e-6 * s.norm() && size < last) {
+                break;
+            }
+            *s -= step;
+            last = size;
+            if size <= f64::EPSILON * s.norm() {
+                break;
+            }
+        }
+        if s.im.abs() <= f64::EPSILON * s.norm() {
+            s.im = 0.0;
+        }
+    }
+    // The lower half of each pair: the conjugate of its polished partner (the nearest one).
+    let upper: Vec<Complex<f64>> = eigenvalues.iter().copied().filter(|s| s.im > 0.0).collect();
+    for s in eigenvalues.iter_mut().filter(|s| s.im < 0.0) {
+        if s.re.abs() >= LIGHTLY_DAMPED * largest {
+            continue;
+        }
+        if let Some(partner) = upper
+            .iter()
+            .min_by(|a, b| (a.conj() - *s).norm().total_cmp(&(b.conj() - *s).norm()))
+        {
+            *s = partner.conj();
+        }
+    }
 }
 
 /// Route (b), the paper's: the 2n roots of det(M s² + C s + K) (eq. 11; closed form for

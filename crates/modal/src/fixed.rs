@@ -5,8 +5,6 @@
 //! iteration compiled for n = 3, not a second algorithm. [`System3::analyze`] allocates
 //! nothing unless that route declines.
 
-use std::f64::consts::PI;
-
 use nalgebra::{Complex, ComplexField, Matrix3, Matrix6, Schur, SymmetricEigen, Vector3};
 
 use crate::ModalOptions;
@@ -159,12 +157,17 @@ impl System3 {
     }
 
     /// Route (b) of analysis I: the cubic det(K − λM) = c0 + c1 λ + c2 λ² + c3 λ³ in closed
-    /// form, its three real roots by the trigonometric formula, each polished by one Newton
-    /// step on det(K − λM) evaluated from the matrices (det P / tr(adj(P) P'), Jacobi's
-    /// formula), and the shapes as null vectors of K − λM (eq. 10: the largest column of the
-    /// adjugate). The cubic's coefficients lose digits to cancellation: its roots are off by up
-    /// to 5e-14 relative on variants of the paper's platform, 2e-16 after the step; the Newton
-    /// route of analysis II works in the basis of these shapes and needs them that close.
+    /// form, its three real roots ([`cubic_positive_roots`]: the largest by the trigonometric
+    /// formula, the smallest by the same formula on the reversed cubic, the middle one by
+    /// Vieta's product, so that each is accurate relative to itself however far apart they
+    /// are), each polished by one Newton step on det(K − λM) evaluated from the matrices
+    /// (det P / tr(adj(P) P'), Jacobi's formula), and the shapes as null vectors of K − λM
+    /// (eq. 10: the largest column of the adjugate). The cubic's coefficients lose digits to
+    /// cancellation: its roots are off by up to 5e-14 relative on variants of the paper's
+    /// platform, 2e-16 after the step; the Newton route of analysis II works in the basis of
+    /// these shapes and needs them that close. (All three roots from one trigonometric formula
+    /// lost the two small ones when the third is far above them — a body mass of 6.4e-7 kg on
+    /// the paper's platform gave ω₁ = 0.42 rad/s for 30.15.)
     ///
     /// # Errors
     /// [`ModalError::NonPositiveEigenvalue`].
@@ -173,7 +176,7 @@ impl System3 {
         options: &ModalOptions,
     ) -> Result<[UndampedMode3; 3], ModalError> {
         let c = determinant_coefficients(&[self.stiffness, -self.mass]);
-        let mut lambdas = cubic_real_roots([c[0], c[1], c[2], c[3]]).map(|lambda| {
+        let mut lambdas = cubic_positive_roots([c[0], c[1], c[2], c[3]]).map(|lambda| {
             let step = newton_ratio(&(self.stiffness - self.mass * lambda), &-self.mass);
             if step.is_finite() {
                 lambda - step
@@ -413,9 +416,26 @@ fn determinant_coefficients<const D: usize>(a: &[Matrix3<f64>; D]) -> [f64; 7] {
     std::array::from_fn(|k| t0[k] - t1[k] + t2[k])
 }
 
-/// The three real roots of c0 + c1 x + c2 x² + c3 x³ (a symmetric definite pencil has them)
-/// by the trigonometric formula.
-fn cubic_real_roots(c: [f64; 4]) -> [f64; 3] {
+/// The three roots of c0 + c1 x + c2 x² + c3 x³ when they are real and positive (a symmetric
+/// definite pencil's det(K − λM) has them; c0 = det K > 0, c3 = −det M < 0), each accurate
+/// relative to itself: the largest by the trigonometric formula ([`largest_real_root`]), the
+/// smallest as the reciprocal of the largest root of the reversed cubic c3 + c2 y + c1 y² +
+/// c0 y³ (y = 1/x), the middle one from Vieta's product x₁x₂x₃ = −c0/c3. The trigonometric
+/// formula's other two roots are 2r cos(φ ∓ 2π/3) − a/3: differences of terms of the largest
+/// root's size, and with cos(3φ) near ±1 (two roots close beside a far one) φ carries √ε of
+/// error — the small roots of a pencil whose frequencies are far apart came out wrong in
+/// every digit.
+fn cubic_positive_roots(c: [f64; 4]) -> [f64; 3] {
+    let largest = largest_real_root(c);
+    let smallest = 1.0 / largest_real_root([c[3], c[2], c[1], c[0]]);
+    let middle = -c[0] / c[3] / (largest * smallest);
+    [smallest, middle, largest]
+}
+
+/// The largest of the three real roots of c0 + c1 x + c2 x² + c3 x³ by the trigonometric
+/// formula: x = 2r cos φ − a/3 with φ = acos(arg)/3 ∈ [0, π/3], where cos is flat, so the
+/// √ε error of φ at arg = ±1 costs only ε.
+fn largest_real_root(c: [f64; 4]) -> f64 {
     let (a, b, cc) = (c[2] / c[3], c[1] / c[3], c[0] / c[3]);
     let p = b - a * a / 3.0;
     let q = 2.0 * a * a * a / 27.0 - a * b / 3.0 + cc;
@@ -425,8 +445,7 @@ fn cubic_real_roots(c: [f64; 4]) -> [f64; 3] {
     } else {
         0.0
     };
-    let phi = arg.acos() / 3.0;
-    std::array::from_fn(|k| 2.0 * r * (phi - 2.0 * PI * k as f64 / 3.0).cos() - a / 3.0)
+    2.0 * r * (arg.acos() / 3.0).cos() - a / 3.0
 }
 
 /// adj(P), the transposed cofactors: P adj(P) = det P · I.

@@ -106,7 +106,8 @@ impl ModalBasis {
     pub fn of(system: &LinearSystem) -> Result<Self, ModalError> {
         let l = system.mass_cholesky_factor();
         let n = system.dof();
-        let (lambda, mut phi) = symmetric_pairs(|| reduced_rows(l, system.stiffness(), true), n);
+        let (mut lambda, mut phi) =
+            symmetric_pairs(|| reduced_rows(l, system.stiffness(), true), n);
         if let Some(value) = lambda.iter().copied().find(|v| *v <= 0.0) {
             return Err(crate::error::non_positive_eigenvalue(
                 "symmetric eigenproblem",
@@ -116,6 +117,7 @@ impl ModalBasis {
             ));
         }
         back_substitute(l, &mut phi, n);
+        polish_graded(system, &mut lambda, &mut phi);
         Ok(Self { lambda, phi })
     }
 
@@ -142,6 +144,51 @@ impl ModalBasis {
     #[must_use]
     pub fn phi(&self) -> &[f64] {
         &self.phi
+    }
+}
+
+/// A mode is polished by [`polish_graded`] when its λ is below this fraction of the largest.
+const GRADED: f64 = 1e-4;
+
+/// The symmetric eigensolver's error is absolute, about ε λ_max, so a mode far below the
+/// largest — a light body or a small inertia beside stiff supports: frequencies decades apart
+/// — can lose digits (a roll inertia of 1e-8 kg m² on the paper's platform put ω₁ 1e-7 off):
+/// each mode with λ_j < [`GRADED`] λ_max gets one step of inverse iteration on the pencil
+/// itself, x = (K − λ_j M)⁻¹ M φ_j, and its Rayleigh quotient λ_j = xᵀKx / xᵀMx with
+/// φ_j = x / √(xᵀMx) (sign kept), accurate relative to λ_j. Models whose frequencies lie within
+/// two decades of each other are not touched, nor a mode with a neighbour within 1e-3 of it;
+/// a step that fails (a singular or non-finite solve) keeps the mode as it was.
+fn polish_graded(system: &LinearSystem, lambda: &mut [f64], phi: &mut [f64]) {
+    let n = lambda.len();
+    let Some(&largest) = lambda.last() else {
+        return;
+    };
+    if phi.len() != n * n || lambda[0] >= GRADED * largest {
+        return;
+    }
+    let (m, k) = (system.mass(), system.stiffness());
+    for j in 0..n {
+        if lambda[j] >= GRADED * largest {
+            break;
+        }
+        // A mode with a neighbour within 1e-3 of it is left: one step of inverse iteration
+        // would turn the two shapes towards one another (the pair's plane is what is known).
+        let near = |i: usize| (lambda[i] - lambda[j]).abs() < 1e-3 * lambda[j];
+        if (j > 0 && near(j - 1)) || (j + 1 < n && near(j + 1)) {
+            continue;
+        }
+        let old = DVector::from_column_slice(&phi[j * n..(j + 1) * n]);
+        let Some(x) = (k - m * lambda[j]).lu().solve(&(m * &old)) else {
+            continue;
+        };
+        let (kx, mx) = ((k * &x).dot(&x), (m * &x).dot(&x));
+        let value = kx / mx;
+        let sign = if x.dot(&(m * &old)) < 0.0 { -1.0 } else { 1.0 };
+        let shape = x * (sign / mx.sqrt());
+        if value.is_finite() && value > 0.0 && shape.iter().all(|v| v.is_finite()) {
+            lambda[j] = value;
+            phi[j * n..(j + 1) * n].copy_from_slice(shape.as_slice());
+        }
     }
 }
 
