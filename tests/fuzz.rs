@@ -62,6 +62,7 @@ struct Case {
     setup: Vec<Vec<String>>,
     damage: Vec<Vec<String>>,
     same: Vec<(String, String)>,
+    agree: Vec<(String, String)>,
 }
 
 impl Case {
@@ -77,9 +78,11 @@ impl Case {
         if !self.damage.is_empty() {
             v["damage"] = json!(self.damage);
         }
-        if !self.same.is_empty() {
-            let same: Vec<Value> = self.same.iter().map(|(a, b)| json!([a, b])).collect();
-            v["same"] = json!(same);
+        for (key, pairs) in [("same", &self.same), ("agree", &self.agree)] {
+            if !pairs.is_empty() {
+                let pairs: Vec<Value> = pairs.iter().map(|(a, b)| json!([a, b])).collect();
+                v[key] = json!(pairs);
+            }
         }
         v
     }
@@ -91,6 +94,17 @@ impl Case {
                 .into_iter()
                 .flatten()
                 .map(|l| l.as_array().into_iter().flatten().map(strings).collect())
+                .collect()
+        };
+        let pairs = |v: &Value| -> Vec<(String, String)> {
+            lists(v)
+                .into_iter()
+                .map(|p| {
+                    (
+                        p.first().cloned().unwrap_or_default(),
+                        p.get(1).cloned().unwrap_or_default(),
+                    )
+                })
                 .collect()
         };
         Self {
@@ -109,15 +123,8 @@ impl Case {
             refuse: v["refuse"].as_bool().unwrap_or(false),
             setup: lists(&v["setup"]),
             damage: lists(&v["damage"]),
-            same: lists(&v["same"])
-                .into_iter()
-                .map(|p| {
-                    (
-                        p.first().cloned().unwrap_or_default(),
-                        p.get(1).cloned().unwrap_or_default(),
-                    )
-                })
-                .collect(),
+            same: pairs(&v["same"]),
+            agree: pairs(&v["agree"]),
         }
     }
 }
@@ -670,6 +677,7 @@ fn build(c: &mut Choices<'_>) -> Case {
         148 => 15,
         149 => 16,
         144..=147 => return sweep_files(c),
+        142 | 143 => return sweep_routes(c),
         _ => c.below(15),
     };
     match command {
@@ -1123,6 +1131,102 @@ fn build(c: &mut Choices<'_>) -> Case {
     }
 }
 
+/// The sweep's two routes against each other at magnitudes decades from the model's values:
+/// a sweep of parameters linear in M, C, K (`--vary body.mass=6.4e-7`, ranges of a few values
+/// between 1e-10 and 5e10 times the unit) by the fast route (`fast.csv`, made by the setup)
+/// and the same sweep with one more axis that only the rebuilt route takes (`suspension.1.x`
+/// at the model's own 0.75 m: the same variants, `rebuilt.csv`). On exit 0 every variant's ω
+/// and ζ agree to 1e-9 ([`agree`]); the fast route once reported ω₁ = 0.42 for 30.15 rad/s.
+fn sweep_routes(c: &mut Choices<'_>) -> Case {
+    let tower = c.chance(40);
+    let model = if tower {
+        "examples/tower.toml"
+    } else {
+        "examples/paper.toml"
+    };
+    let keys: &[&str] = &[
+        "body.mass",
+        "body.roll_inertia",
+        "body.pitch_inertia",
+        "suspension.*.damping",
+        "suspension.2.stiffness",
+        "suspension.*.stiffness",
+        "tower.mount.*.damping",
+        "tower.mount.*.stiffness",
+    ];
+    let text = std::fs::read_to_string(root().join(model)).expect("the example model");
+    let mut spec = vec!["sweep".to_string(), "@/model.toml".to_string()];
+    for _ in 0..=c.below(2) {
+        let key = keys[c.below(if tower { keys.len() } else { keys.len() - 2 })];
+        let mantissa = [1, 2, 3, 5][c.below(4)];
+        let exponent = c.below(21) as i64 - 10;
+        let range = if c.chance(50) {
+            format!("{mantissa}e{exponent}")
+        } else {
+            let last = mantissa * (2 + c.below(4));
+            format!("{mantissa}e{exponent}:{last}e{exponent}:{mantissa}e{exponent}")
+        };
+        spec.extend(["--vary".to_string(), format!("{key}={range}")]);
+    }
+    let mut fast = spec.clone();
+    fast.extend(["--output".into(), "@/fast.csv".into()]);
+    spec.extend(["--vary", "suspension.1.x=0.75", "--output", "@/rebuilt.csv"].map(String::from));
+    Case {
+        args: spec,
+        files: vec![("model.toml".into(), text)],
+        setup: vec![fast],
+        agree: vec![("rebuilt.csv".into(), "fast.csv".into())],
+        ..Case::default()
+    }
+}
+
+/// Whether two sweeps' CSVs `a` and `b` of the same variants agree: row for row, both an
+/// error (a quoted message) or both results, every `omega_*` and `zeta_*` column of both
+/// within 1e-9 relative.
+fn agree(a: &str, b: &str) -> Result<(), String> {
+    let table = |text: &str| -> (Vec<String>, Vec<String>) {
+        let mut lines = text.lines();
+        let header = lines
+            .next()
+            .unwrap_or_default()
+            .split(',')
+            .map(String::from)
+            .collect();
+        (header, lines.map(String::from).collect())
+    };
+    let ((ha, ra), (hb, rb)) = (table(a), table(b));
+    if ra.len() != rb.len() {
+        return Err(format!("{} rows against {}", ra.len(), rb.len()));
+    }
+    let columns: Vec<(usize, usize, &String)> = ha
+        .iter()
+        .enumerate()
+        .filter(|(_, name)| name.starts_with("omega_") || name.starts_with("zeta_"))
+        .filter_map(|(i, name)| Some((i, hb.iter().position(|n| n == name)?, name)))
+        .collect();
+    for (row, (x, y)) in ra.iter().zip(&rb).enumerate() {
+        match (x.contains('"'), y.contains('"')) {
+            (true, true) => continue,
+            (false, false) => {}
+            _ => return Err(format!("row {row}: an error against results: {x} | {y}")),
+        }
+        let (fx, fy): (Vec<&str>, Vec<&str>) = (x.split(',').collect(), y.split(',').collect());
+        for &(i, j, name) in &columns {
+            let (u, v) = (
+                fx.get(i).and_then(|f| f.parse::<f64>().ok()),
+                fy.get(j).and_then(|f| f.parse::<f64>().ok()),
+            );
+            let (Some(u), Some(v)) = (u, v) else {
+                return Err(format!("row {row}: `{name}` is not a number in both"));
+            };
+            if (u - v).abs() > 1e-9 * u.abs().max(v.abs()) {
+                return Err(format!("row {row}: {name} = {u} against {v}"));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// A sweep's files resumed or merged: a small sweep A written whole (`ref.csv`, the
 /// reference) and as a file or shards, damaged or not (cut anywhere, a row deleted, repeated,
 /// renumbered, given a field or an open quote, a description swapped), then resumed by A or by
@@ -1316,6 +1420,7 @@ fn sweep_files(c: &mut Choices<'_>) -> Case {
         setup,
         damage,
         same,
+        ..Case::default()
     }
 }
 
@@ -1476,6 +1581,16 @@ fn check(case: &Case, dir: &Path) -> Result<(), String> {
                     b.display()
                 ));
             }
+        }
+        for (a, b) in &case.agree {
+            // Without the fast route's file (its sweep was refused) there is nothing to compare.
+            let Ok(fast) = std::fs::read_to_string(dir.join(b)) else {
+                continue;
+            };
+            let rebuilt = std::fs::read_to_string(dir.join(a)).map_err(|e| e.to_string())?;
+            agree(&rebuilt, &fast).map_err(|why| {
+                format!("exit 0, but the sweep's routes part ({a} against {b}): {why}")
+            })?;
         }
     }
     if let Some(ch) = outcome
