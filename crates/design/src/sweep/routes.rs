@@ -134,7 +134,8 @@ impl Sweep {
     }
 
     /// The values of the linear axes' parameters, each with its model value and derivative
-    /// matrices; `None` if an axis is not linear or a value is outside its parameters' range.
+    /// matrices; `None` if an axis is not linear, a value is outside its parameters' range or
+    /// below [`FAR_BELOW`] of a parameter's value in the model.
     fn linear_moves<'a>(&'a self, values: &'a [f64]) -> Option<Vec<(f64, &'a Derivatives)>> {
         let mut moves = Vec::new();
         for (axis, value) in self.axes.iter().zip(values) {
@@ -155,6 +156,13 @@ impl Sweep {
             if !value.is_finite() || !inside {
                 return None;
             }
+            // Far below a parameter's model value, M₀ + Δp ∂M/∂p cancels: rebuilt instead.
+            if parts
+                .iter()
+                .any(|(start, _)| value.abs() < FAR_BELOW * start.abs())
+            {
+                return None;
+            }
             // Each parameter moves from its own value in the model to `value`.
             moves.extend(parts.iter().map(|(start, d)| (value - start, d)));
         }
@@ -167,26 +175,18 @@ impl Sweep {
     /// the model's span); M's definiteness is checked by the analysis' Cholesky factor.
     fn fast_three(&self, values: &[f64]) -> Option<(Vec<f64>, Vec<f64>)> {
         let mut system = System3::from_linear(&self.base)?;
-        // |terms| of every entry beside it, for the cancellation check.
-        let mut size = [system.mass, system.damping, system.stiffness].map(|m| m.abs());
         for (delta, [dm, dc, dk]) in self.linear_moves(values)? {
-            for ((target, size), d) in
-                [&mut system.mass, &mut system.damping, &mut system.stiffness]
-                    .into_iter()
-                    .zip(&mut size)
-                    .zip([dm, dc, dk])
-            {
+            for (target, d) in [
+                (&mut system.mass, dm),
+                (&mut system.damping, dc),
+                (&mut system.stiffness, dk),
+            ] {
                 if let Some(d) = d {
-                    add_move(target.as_mut_slice(), size.as_mut_slice(), delta, d);
+                    for (t, x) in target.iter_mut().zip(d.iter()) {
+                        *t += delta * x;
+                    }
                 }
             }
-        }
-        let (m, c, k) = (&system.mass, &system.damping, &system.stiffness);
-        if !keeps_digits(m.as_slice(), size[0].as_slice(), 3)
-            || !keeps_digits(c.as_slice(), size[1].as_slice(), 3)
-            || !keeps_digits(k.as_slice(), size[2].as_slice(), 3)
-        {
-            return None;
         }
         let options = ModalOptions {
             route: ModalRoute::Newton,
@@ -230,18 +230,15 @@ impl Sweep {
         }
         let (system, basis) = reuse.undamped.as_ref()?;
         let mut c: Option<DMatrix<f64>> = None;
-        let mut c_size: Option<DMatrix<f64>> = None;
         for (delta, [_, dc, _]) in &moves {
             if let Some(d) = dc {
                 let target = c.get_or_insert_with(|| self.base.damping().clone());
-                let size = c_size.get_or_insert_with(|| target.abs());
-                add_move(target.as_mut_slice(), size.as_mut_slice(), *delta, d);
+                for (t, x) in target.iter_mut().zip(d.iter()) {
+                    *t += delta * x;
+                }
             }
         }
-        if let (Some(c), Some(size)) = (&c, &c_size) {
-            if !keeps_digits(c.as_slice(), size.as_slice(), system.dof()) {
-                return None;
-            }
+        if let Some(c) = &c {
             system.check_damping(c).ok()?;
         }
         let options = ModalOptions {
@@ -289,25 +286,16 @@ impl Sweep {
             None => None,
         };
         let mut k = None;
-        // |terms| of every moved entry beside it, for the cancellation check.
-        let (mut m_size, mut k_size) = (None, None);
         for (delta, [dm, _, dk]) in moves {
-            for (target, size, d, base) in [
-                (&mut m, &mut m_size, dm, self.base.mass()),
-                (&mut k, &mut k_size, dk, self.base.stiffness()),
+            for (target, d, base) in [
+                (&mut m, dm, self.base.mass()),
+                (&mut k, dk, self.base.stiffness()),
             ] {
                 if let Some(d) = d {
                     let target = target.get_or_insert_with(|| base.clone());
-                    let size = size.get_or_insert_with(|| target.abs());
-                    add_move(target.as_mut_slice(), size.as_mut_slice(), *delta, d);
-                }
-            }
-        }
-        let n = self.base.dof();
-        for (matrix, size) in [(&m, &m_size), (&k, &k_size)] {
-            if let (Some(matrix), Some(size)) = (matrix, size) {
-                if !keeps_digits(matrix.as_slice(), size.as_slice(), n) {
-                    return None;
+                    for (t, x) in target.iter_mut().zip(d.iter()) {
+                        *t += delta * x;
+                    }
                 }
             }
         }
@@ -323,31 +311,12 @@ impl Sweep {
     }
 }
 
-/// A fast-route entry may lose at most this factor to cancellation (about 4 of its 16
-/// digits, 2e-12 relative, to stay within 1e-9 of the rebuilt model).
-const CANCELLATION: f64 = 1e4;
-
-/// `target` += `delta` `d` entry by entry, `size` += |`delta` `d`| (the entries' |terms|).
-fn add_move(target: &mut [f64], size: &mut [f64], delta: f64, d: &DMatrix<f64>) {
-    for ((t, s), x) in target.iter_mut().zip(size.iter_mut()).zip(d.iter()) {
-        let term = delta * x;
-        *t += term;
-        *s += term.abs();
-    }
-}
-
-/// Whether the n × n `matrix` (column-major), each entry a sum of terms of total magnitude
-/// `size`, keeps its digits at the scale of its own diagonal (M, C and K are semidefinite,
-/// |a_ij| ≤ √(a_ii a_jj)): |terms|_ij ≤ [`CANCELLATION`] √|a_ii a_jj|. A move that takes a
-/// parameter from its model value to a far smaller one (a body mass of 144 kg to 6.4e-7 kg:
-/// M₀ + Δp ∂M/∂p = 144 − 143.99999936) cancels all but the last digits of the sum, as does a
-/// damping taken to zero (C's diagonal then is rounding), and the rebuilt route answers
-/// instead.
-fn keeps_digits(matrix: &[f64], size: &[f64], n: usize) -> bool {
-    matrix.len() == n * n
-        && size.len() == n * n
-        && size.iter().enumerate().all(|(index, s)| {
-            let (i, j) = (index % n, index / n);
-            *s <= CANCELLATION * (matrix[i * n + i] * matrix[j * n + j]).abs().sqrt()
-        })
-}
+/// A linear move to a value below this fraction of the parameter's value in the model (in
+/// magnitude) takes the rebuilt route. M₀ + Δp ∂M/∂p then cancels: a body mass of 144 kg
+/// taken to 6.4e-7 kg is 144 − 143.99999936, all but the last digits of the sum lost (the
+/// sweep printed ω₁ 2e-8 off). Above it an entry loses at most a factor 1e4 (4 of its 16
+/// digits, 2e-12 relative): the diagonal terms of M, C and K are sums of the parameters'
+/// non-negative contributions, each at least this fraction of its value in the model, and the
+/// off-diagonal ones are bounded by the diagonal (each contribution is semidefinite, a
+/// product of inertia bounded by the inertias).
+const FAR_BELOW: f64 = 1e-4;
