@@ -134,7 +134,8 @@ impl Sweep {
     }
 
     /// The values of the linear axes' parameters, each with its model value and derivative
-    /// matrices; `None` if an axis is not linear or a value is outside its parameters' range.
+    /// matrices; `None` if an axis is not linear, a value is outside its parameters' range or
+    /// below [`FAR_BELOW`] of a parameter's value in the model.
     fn linear_moves<'a>(&'a self, values: &'a [f64]) -> Option<Vec<(f64, &'a Derivatives)>> {
         let mut moves = Vec::new();
         for (axis, value) in self.axes.iter().zip(values) {
@@ -153,6 +154,13 @@ impl Sweep {
                 *value >= *lowest
             };
             if !value.is_finite() || !inside {
+                return None;
+            }
+            // Far below a parameter's model value, M₀ + Δp ∂M/∂p cancels: rebuilt instead.
+            if parts
+                .iter()
+                .any(|(start, _)| value.abs() < FAR_BELOW * start.abs())
+            {
                 return None;
             }
             // Each parameter moves from its own value in the model to `value`.
@@ -302,3 +310,13 @@ impl Sweep {
         Some(system)
     }
 }
+
+/// A linear move to a value below this fraction of the parameter's value in the model (in
+/// magnitude) takes the rebuilt route. M₀ + Δp ∂M/∂p then cancels: a body mass of 144 kg
+/// taken to 6.4e-7 kg is 144 − 143.99999936, all but the last digits of the sum lost (the
+/// sweep printed ω₁ 2e-8 off). Above it an entry loses at most a factor 1e4 (4 of its 16
+/// digits, 2e-12 relative): the diagonal terms of M, C and K are sums of the parameters'
+/// non-negative contributions, each at least this fraction of its value in the model, and the
+/// off-diagonal ones are bounded by the diagonal (each contribution is semidefinite, a
+/// product of inertia bounded by the inertias).
+const FAR_BELOW: f64 = 1e-4;
