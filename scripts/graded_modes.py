@@ -10,7 +10,7 @@ K = sum k_i g_i g_i^T and C = sum c_i g_i g_i^T with g_i = (1, x_i, z_i) (a coor
 sign does not change the eigenvalues).
 
 Usage: python3 scripts/graded_modes.py   (needs mpmath: pip install mpmath)
-Prints, per case (as the nearest doubles, shortest digits), omega_1..3 [rad/s] of analysis I and zeta_1..3 as roverdyn's sweep reports
+Prints, per case (one parameter, then PAIRED: two at once; as the nearest doubles, shortest digits), omega_1..3 [rad/s] of analysis I and zeta_1..3 as roverdyn's sweep reports
 them (a complex pair: -Re s / |s|; two real roots a <= b paired: (a + b) / (2 sqrt(a b))).
 """
 import mpmath as mp
@@ -21,6 +21,9 @@ SUSPENSIONS = [(0.75, 0.5, 40000), (0.75, -0.3, 40000), (-0.10, 0.5, 50000),
 DAMPING = 80
 CASES = [("body.mass", 6.4e-7), ("body.roll_inertia", 1e-8),
          ("body.roll_inertia", 3.5e-8), ("body.pitch_inertia", 1e-9), ("body.mass", 1e9)]
+# Two parameters at once: a light body under a huge roll inertia, frequencies five decades
+# apart and the roll mode's damping ratio 1.8e-5 (the Schur route once lost 4e-9 of it).
+PAIRED = [(("body.mass", 2e-2), ("body.roll_inertia", 1e8))]
 
 
 def matrices(mass=144.0, roll=35.0, pitch=110.0):
@@ -62,4 +65,9 @@ if __name__ == "__main__":
     for key, value in CASES:
         omega, zeta = modes(*matrices(**{keys[key]: value}))
         print(f'("{key}", {value!r}, [{", ".join(repr(float(w)) for w in omega)}], '
+              f'[{", ".join(repr(float(z)) for z in zeta)}]),')
+    for pairs in PAIRED:
+        omega, zeta = modes(*matrices(**{keys[key]: value for key, value in pairs}))
+        named = ", ".join(f'("{key}", {value!r})' for key, value in pairs)
+        print(f'([{named}], [{", ".join(repr(float(w)) for w in omega)}], '
               f'[{", ".join(repr(float(z)) for z in zeta)}]),')

@@ -237,7 +237,7 @@ fn eigen_route(
     })?;
     let mut eigenvalues: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
     let quadratic = MatrixPolynomial::damped(mass, damping, stiffness)?;
-    polish_light_damping(&quadratic, &mut eigenvalues);
+    polish_light_damping(|s| quadratic.newton_ratio(s), &mut eigenvalues);
     modes_from_eigenvalues(&quadratic, eigenvalues, "state-space eigenproblem", options)
 }
 
@@ -252,7 +252,12 @@ const LIGHTLY_DAMPED: f64 = 1e-6;
 /// [`MatrixPolynomial::newton_ratio`]), at most four, while they shrink and stay below 1e-6 |s|
 /// (a step that does not is not taken); a conjugate's partner is its conjugate again. Models
 /// with damping ratios above 1e-6 are not touched.
-fn polish_light_damping(quadratic: &MatrixPolynomial, eigenvalues: &mut [Complex<f64>]) {
+/// `newton_ratio` is det P / (det P)' at s (`None` where it cannot be formed): the general
+/// route's [`MatrixPolynomial::newton_ratio`], the fixed-size route's adjugate formula.
+pub(crate) fn polish_light_damping(
+    newton_ratio: impl Fn(Complex<f64>) -> Option<Complex<f64>>,
+    eigenvalues: &mut [Complex<f64>],
+) {
     let largest = eigenvalues.iter().map(|s| s.norm()).fold(0.0, f64::max);
     for s in eigenvalues.iter_mut() {
         if s.re.abs() >= LIGHTLY_DAMPED * largest || s.im < 0.0 {
@@ -260,7 +265,7 @@ fn polish_light_damping(quadratic: &MatrixPolynomial, eigenvalues: &mut [Complex
         }
         let mut last = f64::INFINITY;
         for _ in 0..4 {
-            let Some(step) = quadratic.newton_ratio(*s) else {
+            let Some(step) = newton_ratio(*s) else {
                 break;
             };
             let size = step.norm();

@@ -162,7 +162,8 @@ impl System3 {
     /// Vieta's product, so that each is accurate relative to itself however far apart they
     /// are), each polished by one Newton step on det(K − λM) evaluated from the matrices
     /// (det P / tr(adj(P) P'), Jacobi's formula), and the shapes as null vectors of K − λM
-    /// (eq. 10: the largest column of the adjugate). The cubic's coefficients lose digits to
+    /// (eq. 10: the largest column of the adjugate), a mode decades below the largest then
+    /// polished as [`crate::ModalBasis`] polishes its own (one inverse-iteration step). The cubic's coefficients lose digits to
     /// cancellation: its roots are off by up to 5e-14 relative on variants of the paper's
     /// platform, 2e-16 after the step; the Newton route of analysis II works in the basis of
     /// these shapes and needs them that close. (All three roots from one trigonometric formula
@@ -185,27 +186,39 @@ impl System3 {
             }
         });
         lambdas.sort_by(f64::total_cmp);
+        if let Some(bad) = lambdas.iter().find(|l| l.is_nan() || **l <= 0.0) {
+            return Err(ModalError::NonPositiveEigenvalue {
+                route: "fixed-size cubic",
+                value: *bad,
+            });
+        }
+        // The shapes by rows; a mode decades below the largest is polished as the general
+        // basis polishes its own (one step of inverse iteration on the pencil).
+        let mut phi = [0.0; 9];
+        for (row, lambda) in phi.chunks_exact_mut(3).zip(lambdas) {
+            row.copy_from_slice(null_vector3(&(self.stiffness - self.mass * lambda)).as_slice());
+        }
+        crate::undamped::polish_graded(
+            self.mass.as_slice(),
+            self.stiffness.as_slice(),
+            &mut lambdas,
+            &mut phi,
+        );
         let mut out = [UndampedMode3 {
             omega: 0.0,
             shape: Vector3::zeros(),
             normalization: Normalization::Bounce,
             mass_normalized: Vector3::zeros(),
         }; 3];
-        for (slot, lambda) in out.iter_mut().zip(lambdas) {
-            if lambda.is_nan() || lambda <= 0.0 {
-                return Err(ModalError::NonPositiveEigenvalue {
-                    route: "fixed-size cubic",
-                    value: lambda,
-                });
-            }
-            let phi = null_vector3(&(self.stiffness - self.mass * lambda));
-            *slot = self.undamped_mode(lambda, &phi, options);
+        for ((slot, lambda), row) in out.iter_mut().zip(lambdas).zip(phi.chunks_exact(3)) {
+            *slot = self.undamped_mode(lambda, &Vector3::from_column_slice(row), options);
         }
         Ok(out)
     }
 
-    /// Route (a) of analysis II: Schur eigenvalues of the balanced 6 × 6 state matrix, then
-    /// null vectors of M s² + C s + K.
+    /// Route (a) of analysis II: Schur eigenvalues of the balanced 6 × 6 state matrix, a
+    /// lightly damped one polished on det(M s² + C s + K) as the general route polishes its
+    /// own, then null vectors of M s² + C s + K.
     ///
     /// # Errors
     /// [`ModalError::NoConvergence`], [`ModalError::UnpairedEigenvalues`].
@@ -225,11 +238,16 @@ impl System3 {
             last_correction: f64::NAN,
         })?;
         let eig = schur.complex_eigenvalues();
-        self.modes_from(
-            std::array::from_fn(|i| eig[i]),
-            "fixed-size state-space eigenproblem",
-            options,
-        )
+        let mut eigenvalues: [Complex<f64>; 6] = std::array::from_fn(|i| eig[i]);
+        // A lightly damped mode's Re s, polished on the determinant as the general route's.
+        crate::damped::polish_light_damping(
+            |s| {
+                Some(self.quadratic_newton_ratio(s))
+                    .filter(|r| r.re.is_finite() && r.im.is_finite())
+            },
+            &mut eigenvalues,
+        );
+        self.modes_from(eigenvalues, "fixed-size state-space eigenproblem", options)
     }
 
     /// Route (b) of analysis II: the sextic det(M s² + C s + K) in closed form (eq. 11), its

@@ -117,7 +117,12 @@ impl ModalBasis {
             ));
         }
         back_substitute(l, &mut phi, n);
-        polish_graded(system, &mut lambda, &mut phi);
+        polish_graded(
+            system.mass().as_slice(),
+            system.stiffness().as_slice(),
+            &mut lambda,
+            &mut phi,
+        );
         Ok(Self { lambda, phi })
     }
 
@@ -157,16 +162,23 @@ const GRADED: f64 = 1e-4;
 /// itself, x = (K − λ_j M)⁻¹ M φ_j, and its Rayleigh quotient λ_j = xᵀKx / xᵀMx with
 /// φ_j = x / √(xᵀMx) (sign kept), accurate relative to λ_j. Models whose frequencies lie within
 /// two decades of each other are not touched, nor a mode with a neighbour within 1e-3 of it;
-/// a step that fails (a singular or non-finite solve) keeps the mode as it was.
-fn polish_graded(system: &LinearSystem, lambda: &mut [f64], phi: &mut [f64]) {
+/// a step that fails (a singular or non-finite solve) keeps the mode as it was. M and K are
+/// n × n by columns, λ ascending, Φ by rows (mode j at `j n`); the fixed-size cubic
+/// ([`crate::System3::undamped_polynomial`]) polishes its modes here too.
+pub(crate) fn polish_graded(mass: &[f64], stiffness: &[f64], lambda: &mut [f64], phi: &mut [f64]) {
     let n = lambda.len();
     let Some(&largest) = lambda.last() else {
         return;
     };
-    if phi.len() != n * n || lambda[0] >= GRADED * largest {
+    if phi.len() != n * n
+        || mass.len() != n * n
+        || stiffness.len() != n * n
+        || lambda[0] >= GRADED * largest
+    {
         return;
     }
-    let (m, k) = (system.mass(), system.stiffness());
+    let m = DMatrix::from_column_slice(n, n, mass);
+    let k = DMatrix::from_column_slice(n, n, stiffness);
     for j in 0..n {
         if lambda[j] >= GRADED * largest {
             break;
@@ -178,12 +190,12 @@ fn polish_graded(system: &LinearSystem, lambda: &mut [f64], phi: &mut [f64]) {
             continue;
         }
         let old = DVector::from_column_slice(&phi[j * n..(j + 1) * n]);
-        let Some(x) = (k - m * lambda[j]).lu().solve(&(m * &old)) else {
+        let Some(x) = (&k - &m * lambda[j]).lu().solve(&(&m * &old)) else {
             continue;
         };
-        let (kx, mx) = ((k * &x).dot(&x), (m * &x).dot(&x));
+        let (kx, mx) = ((&k * &x).dot(&x), (&m * &x).dot(&x));
         let value = kx / mx;
-        let sign = if x.dot(&(m * &old)) < 0.0 { -1.0 } else { 1.0 };
+        let sign = if x.dot(&(&m * &old)) < 0.0 { -1.0 } else { 1.0 };
         let shape = x * (sign / mx.sqrt());
         if value.is_finite() && value > 0.0 && shape.iter().all(|v| v.is_finite()) {
             lambda[j] = value;

@@ -4,8 +4,12 @@
 //! cubic once lost the two small roots in every digit (ω₁ = 0.42 for 30.15 rad/s at a body
 //! mass of 6.4e-7 kg), the eigen route up to 2e-7 of them (its error is about ε λ_max).
 
+use nalgebra::Complex;
 use roverdyn_linear::LinearSystem;
-use roverdyn_modal::{ModalOptions, System3, undamped_modes_eigen, undamped_modes_polynomial};
+use roverdyn_modal::{
+    ModalBasis, ModalOptions, Route, Spectrum, System3, damped_modes_eigen, undamped_modes_eigen,
+    undamped_modes_polynomial,
+};
 use roverdyn_model::{Param, Platform};
 
 /// (key, value, ω₁..₃ \[rad/s\]) printed by `python3 scripts/graded_modes.py`.
@@ -88,6 +92,111 @@ fn every_route_keeps_the_digits_of_modes_decades_apart() {
                     );
                 }
             }
+        }
+    }
+}
+
+/// `PAIRED` of `scripts/graded_modes.py`: a 0.02 kg body under a 1e8 kg m² roll inertia —
+/// frequencies five decades apart, the roll mode's damping ratio 1.8e-5 — (ω₁..₃, ζ₁..₃).
+const LIGHT_BODY_HEAVY_ROLL: ([f64; 3], [f64; 3]) = (
+    [0.02116601048849556, 30.153804548654023, 3741.6600986131525],
+    [
+        1.8142294704424764e-05,
+        0.0275206575758819,
+        3.207168963511775,
+    ],
+);
+
+/// ζ₁..₃ from one eigenvalue per pair or real root, ascending |s|: a complex one's −Re s/|s|,
+/// two real roots a ≤ b (the overdamped third mode) as (a + b)/(2√(ab)).
+fn ratios(eigenvalues: &[Complex<f64>]) -> Vec<f64> {
+    let mut zeta: Vec<f64> = eigenvalues
+        .iter()
+        .filter(|s| s.im > 0.0)
+        .map(|s| -s.re / s.norm())
+        .collect();
+    let mut real: Vec<f64> = eigenvalues
+        .iter()
+        .filter(|s| s.im == 0.0)
+        .map(|s| s.re.abs())
+        .collect();
+    real.sort_by(f64::total_cmp);
+    zeta.extend(
+        real.chunks_exact(2)
+            .map(|p| (p[0] + p[1]) / (2.0 * (p[0] * p[1]).sqrt())),
+    );
+    zeta
+}
+
+/// Issue 18 (found by the fuzz generator's `sweep_routes` class): the fixed-size analysis
+/// (the sweep's 3-DOF fast route) gave ζ₁ 3.9e-9 off for this model while the general route
+/// kept every digit. Its Newton route declines here and its Schur fallback did not polish the
+/// lightly damped root as the general Schur route does; now every route holds ω to 1e-12 and ζ
+/// to 1e-11 of the 50-digit reference.
+#[test]
+fn every_route_keeps_the_damping_ratio_of_a_light_mode_beside_a_stiff_one() {
+    let platform = Platform::paper()
+        .with(&"body.mass".parse::<Param>().unwrap(), 2e-2)
+        .and_then(|p| p.with(&"body.roll_inertia".parse::<Param>().unwrap(), 1e8))
+        .expect("a valid model");
+    let system = LinearSystem::from_platform(&platform).expect("valid equations");
+    let (omega_ref, zeta_ref) = LIGHT_BODY_HEAVY_ROLL;
+    let newton = ModalOptions {
+        route: Route::Newton,
+        ..ModalOptions::default()
+    };
+    let fixed = System3::from_linear(&system).expect("3 DOF");
+    let analysed = fixed.analyze(&newton).unwrap();
+    assert_close(
+        "fixed-size analysis",
+        "light body",
+        &analysed.undamped.map(|m| m.omega),
+        &omega_ref,
+    );
+    let basis = ModalBasis::of(&system).unwrap();
+    assert_close("modal basis", "light body", &basis.omega(), &omega_ref);
+    for (route, values) in [
+        (
+            "fixed-size analysis",
+            analysed
+                .damped
+                .as_slice()
+                .iter()
+                .map(|m| m.eigenvalue)
+                .collect(),
+        ),
+        (
+            "fixed-size Schur",
+            fixed
+                .damped_eigen(&newton)
+                .unwrap()
+                .as_slice()
+                .iter()
+                .map(|m| m.eigenvalue)
+                .collect(),
+        ),
+        (
+            "Schur",
+            damped_modes_eigen(&system, &newton)
+                .unwrap()
+                .iter()
+                .map(|m| m.eigenvalue)
+                .collect(),
+        ),
+        (
+            "Newton spectrum",
+            Spectrum::of(&system, &newton).unwrap().eigenvalues,
+        ),
+    ] {
+        let zeta = ratios(&values);
+        assert_eq!(zeta.len(), 3, "{route}: {values:?}");
+        for (j, (a, b)) in zeta.iter().zip(&zeta_ref).enumerate() {
+            assert!(
+                (a - b).abs() <= 1e-11 * b,
+                "{route}: zeta_{} = {a}, the reference {b} ({:.1e} relative)",
+                j + 1,
+                (a - b).abs() / b
+            );
         }
     }
 }
