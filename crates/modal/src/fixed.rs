@@ -157,7 +157,7 @@ impl System3 {
     }
 
     /// Route (b) of analysis I: the cubic det(K − λM) = c0 + c1 λ + c2 λ² + c3 λ³ in closed
-    /// form, its three real roots ([`cubic_positive_roots`]: the largest by the trigonometric
+    /// form, its three real roots (`cubic_positive_roots`: the largest by the trigonometric
     /// formula, the smallest by the same formula on the reversed cubic, the middle one by
     /// Vieta's product, so that each is accurate relative to itself however far apart they
     /// are), each polished by one Newton step on det(K − λM) evaluated from the matrices
