@@ -1227,6 +1227,11 @@ fn agree(a: &str, b: &str) -> Result<(), String> {
     Ok(())
 }
 
+/// The check task's limits in most of [`sweep_files`]' check sweeps: two ride speeds and a
+/// coarse tower envelope.
+const QUICK_LIMITS: &str =
+    "[ride]\nspeed = [1.0, 2.0]\npoints = 2\n[tower_envelope]\nstep_deg = 90.0\n";
+
 /// A sweep's files resumed or merged: a small sweep A written whole (`ref.csv`, the
 /// reference) and as a file or shards, damaged or not (cut anywhere, a row deleted, repeated,
 /// renumbered, given a field or an open quote, a description swapped), then resumed by A or by
@@ -1276,7 +1281,15 @@ fn sweep_files(c: &mut Choices<'_>) -> Case {
     }
     match c.below(6) {
         0 => spec.extend(["--what", "comfort", "--class", "C", "--speed", "2"].map(String::from)),
-        1 => spec.extend(["--what", "check"].map(String::from)),
+        1 => {
+            spec.extend(["--what", "check"].map(String::from));
+            // Mostly a quick ride grid and envelope: the files are judged here, not the
+            // checks, and the default limits cost 0.4 s a variant on a tower model.
+            if c.chance(80) {
+                files.push(("quick.toml".to_string(), QUICK_LIMITS.to_string()));
+                spec.extend(["--limits", "@/quick.toml"].map(String::from));
+            }
+        }
         _ => {}
     }
     spec.extend(["--jobs".to_string(), (1 + c.below(2)).to_string()]);
@@ -1301,6 +1314,7 @@ fn sweep_files(c: &mut Choices<'_>) -> Case {
             Some(at) => foreign[at + 1] = "D".into(),
             None => {
                 without(&mut foreign, "--what");
+                without(&mut foreign, "--limits");
                 foreign.extend(
                     ["--what", "comfort", "--class", "B", "--speed", "3"].map(String::from),
                 );
@@ -1308,7 +1322,7 @@ fn sweep_files(c: &mut Choices<'_>) -> Case {
         },
         3 => {
             if foreign.iter().any(|a| a == "--what") {
-                for flag in ["--what", "--class", "--speed"] {
+                for flag in ["--what", "--class", "--speed", "--limits"] {
                     without(&mut foreign, flag);
                 }
             } else {
