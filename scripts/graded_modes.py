@@ -10,7 +10,7 @@ K = sum k_i g_i g_i^T and C = sum c_i g_i g_i^T with g_i = (1, x_i, z_i) (a coor
 sign does not change the eigenvalues).
 
 Usage: python3 scripts/graded_modes.py   (needs mpmath: pip install mpmath)
-Prints, per case (one parameter, then PAIRED: two at once; as the nearest doubles, shortest digits), omega_1..3 [rad/s] of analysis I and zeta_1..3 as roverdyn's sweep reports
+Prints, per case (one parameter, then PAIRED and HEAVY: several at once; as the nearest doubles, shortest digits), omega_1..3 [rad/s] of analysis I and zeta_1..3 as roverdyn's sweep reports
 them (a complex pair: -Re s / |s|; two real roots a <= b paired: (a + b) / (2 sqrt(a b))).
 """
 import mpmath as mp
@@ -24,15 +24,23 @@ CASES = [("body.mass", 6.4e-7), ("body.roll_inertia", 1e-8),
 # Two parameters at once: a light body under a huge roll inertia, frequencies five decades
 # apart and the roll mode's damping ratio 1.8e-5 (the Schur route once lost 4e-9 of it).
 PAIRED = [(("body.mass", 2e-2), ("body.roll_inertia", 1e8))]
+# Overdamped far beyond the paper (every damping 1e9 N s/m; with suspension 2's stiffness
+# 4 N/m too): six real roots from 4e-5 (or 2e-9) to 5e7 1/s (the Schur route once lost 5e-8 of
+# zeta_1, or refused the model).
+HEAVY = [(("suspension.*.damping", 1e9),),
+         (("suspension.*.damping", 1e9), ("suspension.2.stiffness", 4.0))]
 
 
-def matrices(mass=144.0, roll=35.0, pitch=110.0):
+def matrices(mass=144.0, roll=35.0, pitch=110.0, damping=DAMPING, stiffness2=None):
+    """M, C, K; `damping` of every suspension, `stiffness2` that of suspension 2 if given."""
     m = mp.diag([mp.mpf(mass), mp.mpf(pitch), mp.mpf(roll)])
     k, c = mp.zeros(3), mp.zeros(3)
-    for x, z, stiffness in SUSPENSIONS:
+    for i, (x, z, stiffness) in enumerate(SUSPENSIONS):
+        if i == 1 and stiffness2 is not None:
+            stiffness = stiffness2
         g = mp.matrix([1, mp.mpf(x), mp.mpf(z)])
         k += mp.mpf(stiffness) * g * g.T
-        c += mp.mpf(DAMPING) * g * g.T
+        c += mp.mpf(damping) * g * g.T
     return m, c, k
 
 
@@ -61,12 +69,13 @@ def modes(m, c, k):
 
 
 if __name__ == "__main__":
-    keys = {"body.mass": "mass", "body.roll_inertia": "roll", "body.pitch_inertia": "pitch"}
+    keys = {"body.mass": "mass", "body.roll_inertia": "roll", "body.pitch_inertia": "pitch",
+            "suspension.*.damping": "damping", "suspension.2.stiffness": "stiffness2"}
     for key, value in CASES:
         omega, zeta = modes(*matrices(**{keys[key]: value}))
         print(f'("{key}", {value!r}, [{", ".join(repr(float(w)) for w in omega)}], '
               f'[{", ".join(repr(float(z)) for z in zeta)}]),')
-    for pairs in PAIRED:
+    for pairs in PAIRED + HEAVY:
         omega, zeta = modes(*matrices(**{keys[key]: value for key, value in pairs}))
         named = ", ".join(f'("{key}", {value!r})' for key, value in pairs)
         print(f'([{named}], [{", ".join(repr(float(w)) for w in omega)}], '

@@ -112,6 +112,7 @@ pub fn damped_modes_eigen(
         system.mass(),
         system.damping(),
         system.stiffness(),
+        true,
         options,
     )?;
     vieta(
@@ -158,7 +159,7 @@ pub fn damped_modes_gyroscopic(
     let l = system.mass_cholesky_factor();
     let (k, c) = (reduce_general(l, &stiffness), reduce_general(l, &damping));
     let (trace, log_det) = (-c.trace(), k.determinant().abs().ln());
-    let modes = eigen_route((k, c), system.mass(), &damping, &stiffness, options)?;
+    let modes = eigen_route((k, c), system.mass(), &damping, &stiffness, false, options)?;
     // Terms far larger than K (a huge slew rate) leave the small roots without digits; say so.
     vieta(
         &modes,
@@ -214,20 +215,36 @@ pub const DIGITS_TOLERANCE: f64 = 1e-6;
 pub const VIETA_TOLERANCE: f64 = 1e-8;
 
 /// The Schur route with the reduced K̃ = L⁻¹KL⁻ᵀ, C̃ = L⁻¹CL⁻ᵀ (M = L Lᵀ), and the
-/// unreduced M, C, K for the null vectors.
+/// unreduced M, C, K for the null vectors; `symmetric` when K and C are (not for the
+/// gyroscopic terms), so that a graded spectrum's small eigenvalues can be taken from the
+/// reversed pencil ([`refine_graded`]).
 fn eigen_route(
     (k, c): (DMatrix<f64>, DMatrix<f64>),
     mass: &DMatrix<f64>,
     damping: &DMatrix<f64>,
     stiffness: &DMatrix<f64>,
+    symmetric: bool,
     options: &ModalOptions,
 ) -> Result<Vec<DampedMode>, ModalError> {
-    let n = mass.nrows();
+    let mut eigenvalues = state_eigenvalues(&k, &c)?;
+    if symmetric {
+        refine_graded(&mut eigenvalues, mass, damping, stiffness);
+    }
+    let quadratic = MatrixPolynomial::damped(mass, damping, stiffness)?;
+    polish_light_damping(|s| quadratic.newton_ratio(s), &mut eigenvalues);
+    modes_from_eigenvalues(&quadratic, eigenvalues, "state-space eigenproblem", options)
+}
+
+/// The 2n eigenvalues of M̃ s² + C̃ s + K̃ with M̃ = I (reduced matrices): the real Schur
+/// decomposition of the balanced state matrix `[[0, ρ I], [−K̃/ρ, −C̃]]`, ρ = √(tr K̃ / n), whose
+/// entries are of one scale.
+fn state_eigenvalues(k: &DMatrix<f64>, c: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, ModalError> {
+    let n = k.nrows();
     let rho = (k.trace() / n as f64).sqrt();
     let mut a = DMatrix::zeros(2 * n, 2 * n);
     a.view_mut((0, n), (n, n)).fill_with_identity();
     a.view_mut((0, n), (n, n)).scale_mut(rho);
-    a.view_mut((n, 0), (n, n)).copy_from(&(-&k / rho));
+    a.view_mut((n, 0), (n, n)).copy_from(&(-k / rho));
     a.view_mut((n, n), (n, n)).copy_from(&-c);
     let iterations = 200 * n;
     let schur = Schur::try_new(a, f64::EPSILON, iterations).ok_or(ModalError::NoConvergence {
@@ -235,10 +252,59 @@ fn eigen_route(
         iterations,
         last_correction: f64::NAN,
     })?;
-    let mut eigenvalues: Vec<Complex<f64>> = schur.complex_eigenvalues().iter().copied().collect();
-    let quadratic = MatrixPolynomial::damped(mass, damping, stiffness)?;
-    polish_light_damping(|s| quadratic.newton_ratio(s), &mut eigenvalues);
-    modes_from_eigenvalues(&quadratic, eigenvalues, "state-space eigenproblem", options)
+    Ok(schur.complex_eigenvalues().iter().copied().collect())
+}
+
+/// A spectrum is graded, and [`refine_graded`] takes its small eigenvalues from the reversed
+/// pencil, when its smallest |s| is below this fraction of its largest.
+pub(crate) const GRADED_SPECTRUM: f64 = 1e-4;
+
+/// The Schur decomposition's eigenvalues carry an absolute error of about ε max|s|: on a
+/// spectrum decades wide (dampings of 1e9 N s/m on the paper's platform put six real roots
+/// between 4e-5 and 5e7 1/s) that is the small ones' leading digits (ζ₁ 5e-8 off). Their
+/// reciprocals μ = 1/s are the large eigenvalues of the reversed pencil K μ² + C μ + M, which
+/// the same route gives to ε relative: with K = L_K L_Kᵀ, the state matrix of
+/// (L_K⁻¹ M L_K⁻ᵀ, L_K⁻¹ C L_K⁻ᵀ). Every eigenvalue below the geometric mean of the extremes
+/// is taken from there, the others are kept; each keeps about ε √(max|s| / min|s|) relative
+/// at worst (at the mean). Nothing changes when the spectrum spans less than
+/// [`GRADED_SPECTRUM`], K has no Cholesky factor, or the two routes do not make up 2n
+/// eigenvalues (a root at the mean counted twice or not at all).
+pub(crate) fn refine_graded(
+    eigenvalues: &mut [Complex<f64>],
+    mass: &DMatrix<f64>,
+    damping: &DMatrix<f64>,
+    stiffness: &DMatrix<f64>,
+) {
+    let magnitudes = eigenvalues.iter().map(|s| s.norm());
+    let (lo, hi) = magnitudes.fold((f64::INFINITY, 0.0_f64), |(lo, hi), m| {
+        (lo.min(m), hi.max(m))
+    });
+    if !(lo > 0.0 && hi.is_finite() && lo < GRADED_SPECTRUM * hi) {
+        return;
+    }
+    let Some(factor) = stiffness.clone().cholesky() else {
+        return;
+    };
+    let l = factor.l();
+    let Ok(reversed) = state_eigenvalues(&reduce(&l, mass), &reduce(&l, damping)) else {
+        return;
+    };
+    let split = (lo * hi).sqrt();
+    let mut merged: Vec<Complex<f64>> = eigenvalues
+        .iter()
+        .copied()
+        .filter(|s| s.norm() >= split)
+        .collect();
+    merged.extend(
+        reversed
+            .iter()
+            .filter(|mu| mu.norm() * split > 1.0)
+            .map(|mu| mu.inv()),
+    );
+    let finite = merged.iter().all(|s| s.re.is_finite() && s.im.is_finite());
+    if finite && merged.len() == eigenvalues.len() {
+        eigenvalues.copy_from_slice(&merged);
+    }
 }
 
 /// An eigenvalue is polished by [`polish_light_damping`] when its |Re s| is below this

@@ -239,6 +239,23 @@ impl System3 {
         })?;
         let eig = schur.complex_eigenvalues();
         let mut eigenvalues: [Complex<f64>; 6] = std::array::from_fn(|i| eig[i]);
+        // A spectrum decades wide: the small eigenvalues from the reversed pencil, as the
+        // general route takes them (rare: the matrices are copied only then).
+        let (lo, hi) = eigenvalues
+            .iter()
+            .fold((f64::INFINITY, 0.0_f64), |(lo, hi), s| {
+                (lo.min(s.norm()), hi.max(s.norm()))
+            });
+        if lo < crate::damped::GRADED_SPECTRUM * hi {
+            let dynamic =
+                |m: &Matrix3<f64>| nalgebra::DMatrix::from_column_slice(3, 3, m.as_slice());
+            crate::damped::refine_graded(
+                &mut eigenvalues,
+                &dynamic(&self.mass),
+                &dynamic(&self.damping),
+                &dynamic(&self.stiffness),
+            );
+        }
         // A lightly damped mode's Re s, polished on the determinant as the general route's.
         crate::damped::polish_light_damping(
             |s| {

@@ -96,16 +96,35 @@ fn every_route_keeps_the_digits_of_modes_decades_apart() {
     }
 }
 
-/// `PAIRED` of `scripts/graded_modes.py`: a 0.02 kg body under a 1e8 kg m² roll inertia —
-/// frequencies five decades apart, the roll mode's damping ratio 1.8e-5 — (ω₁..₃, ζ₁..₃).
-const LIGHT_BODY_HEAVY_ROLL: ([f64; 3], [f64; 3]) = (
-    [0.02116601048849556, 30.153804548654023, 3741.6600986131525],
-    [
-        1.8142294704424764e-05,
-        0.0275206575758819,
-        3.207168963511775,
-    ],
-);
+/// `PAIRED` and `HEAVY` of `scripts/graded_modes.py`: (parameters, ω₁..₃, ζ₁..₃). A 0.02 kg
+/// body under a 1e8 kg m² roll inertia (frequencies five decades apart, ζ₁ = 1.8e-5), and
+/// every damping at 1e9 N s/m (six real roots from 4e-5 to 5e7 1/s; suspension 2 at 4 N/m
+/// besides: from 2e-9).
+type DampedCase = (&'static [(&'static str, f64)], [f64; 3], [f64; 3]);
+const DAMPED_CASES: [DampedCase; 3] = [
+    (
+        &[("body.mass", 2e-2), ("body.roll_inertia", 1e8)],
+        [0.02116601048849556, 30.153804548654023, 3741.6600986131525],
+        [
+            1.8142294704424764e-05,
+            0.0275206575758819,
+            3.207168963511775,
+        ],
+    ),
+    (
+        &[("suspension.*.damping", 1e9)],
+        [29.809824512624242, 34.22690998691157, 46.62491709659438],
+        [1.0019075362195606, 320145.12973811, 1.0473550326792533],
+    ),
+    (
+        &[
+            ("suspension.*.damping", 1e9),
+            ("suspension.2.stiffness", 4.0),
+        ],
+        [20.418667577360072, 33.21260244011989, 46.139669432786896],
+        [1.1043529357690993, 320145.1297382129, 1.0473550326792034],
+    ),
+];
 
 /// ζ₁..₃ from one eigenvalue per pair or real root, ascending |s|: a complex one's −Re s/|s|,
 /// two real roots a ≤ b (the overdamped third mode) as (a + b)/(2√(ab)).
@@ -128,75 +147,81 @@ fn ratios(eigenvalues: &[Complex<f64>]) -> Vec<f64> {
     zeta
 }
 
-/// Issue 18 (found by the fuzz generator's `sweep_routes` class): the fixed-size analysis
-/// (the sweep's 3-DOF fast route) gave ζ₁ 3.9e-9 off for this model while the general route
-/// kept every digit. Its Newton route declines here and its Schur fallback did not polish the
-/// lightly damped root as the general Schur route does; now every route holds ω to 1e-12 and ζ
-/// to 1e-11 of the 50-digit reference.
+/// Issue 18 (found by the fuzz generator's `sweep_routes` class and its campaign): the
+/// fixed-size analysis (the sweep's 3-DOF fast route) gave ζ₁ 3.9e-9 off for the light body
+/// while the general route kept every digit (its Schur fallback did not polish the lightly
+/// damped root as the general one does), and on the overdamped platform both Schur routes lost
+/// the small real roots' digits to the large ones (ζ₁ 5e-8 and 2e-7 off; with a 4 N/m spring
+/// the general route refused the model). Now every route holds ω to 1e-12 and ζ to 1e-11 of
+/// the 50-digit reference.
 #[test]
-fn every_route_keeps_the_damping_ratio_of_a_light_mode_beside_a_stiff_one() {
-    let platform = Platform::paper()
-        .with(&"body.mass".parse::<Param>().unwrap(), 2e-2)
-        .and_then(|p| p.with(&"body.roll_inertia".parse::<Param>().unwrap(), 1e8))
-        .expect("a valid model");
-    let system = LinearSystem::from_platform(&platform).expect("valid equations");
-    let (omega_ref, zeta_ref) = LIGHT_BODY_HEAVY_ROLL;
+fn every_route_keeps_the_damping_ratios_of_a_spectrum_decades_wide() {
     let newton = ModalOptions {
         route: Route::Newton,
         ..ModalOptions::default()
     };
-    let fixed = System3::from_linear(&system).expect("3 DOF");
-    let analysed = fixed.analyze(&newton).unwrap();
-    assert_close(
-        "fixed-size analysis",
-        "light body",
-        &analysed.undamped.map(|m| m.omega),
-        &omega_ref,
-    );
-    let basis = ModalBasis::of(&system).unwrap();
-    assert_close("modal basis", "light body", &basis.omega(), &omega_ref);
-    for (route, values) in [
-        (
+    for (values, omega_ref, zeta_ref) in &DAMPED_CASES {
+        let mut platform = Platform::paper();
+        for (key, value) in *values {
+            let pattern = platform.params(key).expect("a key of the paper's platform");
+            let settings: Vec<(Param, f64)> = pattern.into_iter().map(|p| (p, *value)).collect();
+            platform = platform.with_values(&settings).expect("a valid model");
+        }
+        let name = format!("{values:?}");
+        let system = LinearSystem::from_platform(&platform).expect("valid equations");
+        let fixed = System3::from_linear(&system).expect("3 DOF");
+        let analysed = fixed.analyze(&newton).unwrap();
+        assert_close(
             "fixed-size analysis",
-            analysed
-                .damped
-                .as_slice()
-                .iter()
-                .map(|m| m.eigenvalue)
-                .collect(),
-        ),
-        (
-            "fixed-size Schur",
-            fixed
-                .damped_eigen(&newton)
-                .unwrap()
-                .as_slice()
-                .iter()
-                .map(|m| m.eigenvalue)
-                .collect(),
-        ),
-        (
-            "Schur",
-            damped_modes_eigen(&system, &newton)
-                .unwrap()
-                .iter()
-                .map(|m| m.eigenvalue)
-                .collect(),
-        ),
-        (
-            "Newton spectrum",
-            Spectrum::of(&system, &newton).unwrap().eigenvalues,
-        ),
-    ] {
-        let zeta = ratios(&values);
-        assert_eq!(zeta.len(), 3, "{route}: {values:?}");
-        for (j, (a, b)) in zeta.iter().zip(&zeta_ref).enumerate() {
-            assert!(
-                (a - b).abs() <= 1e-11 * b,
-                "{route}: zeta_{} = {a}, the reference {b} ({:.1e} relative)",
-                j + 1,
-                (a - b).abs() / b
-            );
+            &name,
+            &analysed.undamped.map(|m| m.omega),
+            omega_ref,
+        );
+        let basis = ModalBasis::of(&system).unwrap();
+        assert_close("modal basis", &name, &basis.omega(), omega_ref);
+        for (route, values) in [
+            (
+                "fixed-size analysis",
+                analysed
+                    .damped
+                    .as_slice()
+                    .iter()
+                    .map(|m| m.eigenvalue)
+                    .collect(),
+            ),
+            (
+                "fixed-size Schur",
+                fixed
+                    .damped_eigen(&newton)
+                    .unwrap()
+                    .as_slice()
+                    .iter()
+                    .map(|m| m.eigenvalue)
+                    .collect(),
+            ),
+            (
+                "Schur",
+                damped_modes_eigen(&system, &newton)
+                    .unwrap()
+                    .iter()
+                    .map(|m| m.eigenvalue)
+                    .collect(),
+            ),
+            (
+                "Newton spectrum",
+                Spectrum::of(&system, &newton).unwrap().eigenvalues,
+            ),
+        ] {
+            let zeta = ratios(&values);
+            assert_eq!(zeta.len(), 3, "{route}, {name}: {values:?}");
+            for (j, (a, b)) in zeta.iter().zip(zeta_ref).enumerate() {
+                assert!(
+                    (a - b).abs() <= 1e-11 * b,
+                    "{route}, {name}: zeta_{} = {a}, the reference {b} ({:.1e} relative)",
+                    j + 1,
+                    (a - b).abs() / b
+                );
+            }
         }
     }
 }
