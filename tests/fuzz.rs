@@ -1403,8 +1403,14 @@ fn sweep_files(c: &mut Choices<'_>) -> Case {
             });
             names.push(name);
         }
-        let target = names[c.below(n)].clone();
+        let at = c.below(n);
+        let target = names[at].clone();
         hurt(c, &target, &mut damage);
+        if shard_of_b == Some(at) {
+            // A's description copied over B's shard forges it: the rows cannot show which
+            // model computed them (docs/cli.md, sweep-merge), so that is not generated.
+            damage.retain(|op| op[0] != "copy");
+        }
         let mut merged: Vec<String> = names.iter().map(|n| format!("@/{n}")).collect();
         match c.below(8) {
             7 => {
