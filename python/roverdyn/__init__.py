@@ -1,17 +1,23 @@
-"""roverdyn from Python: models, modal analysis, time responses, FRFs, random-road comfort,
-the state space and design sweeps, with numpy arrays.
+"""roverdyn from Python: models as values in memory, their parameters and matrices, modal
+analysis, time responses, FRFs, random-road comfort, the state space and design sweeps, with
+numpy arrays.
 
-Every call runs the ``roverdyn`` command in-process (the native module, with the GIL
-released), so results equal the CLI's JSON and CSV; errors raise :class:`RoverdynError` (a
-``ValueError``) with the CLI's message, naming the file, key and value.
+A :class:`Model` is a validated, immutable value (the library's typed model): read it from a
+file or a dict, change parameters by key path (``with_values`` returns a new model), and ask it
+for its matrices and modes in memory. Errors raise :class:`RoverdynError` (a ``ValueError``)
+with the CLI's message, naming the file (or "the model dict"), the key and the value.
 
 >>> import roverdyn
 >>> model = roverdyn.Model.from_toml("examples/paper.toml")
 >>> round(model.modal()["undamped"][0]["omega"], 6)
 29.809825
+>>> softer = model.with_values({"suspension.*.damping": 40.0})
+>>> model.get("suspension.1.damping"), softer.get("suspension.1.damping")
+(80.0, 40.0)
 """
 
 import csv
+import html
 import io
 import json
 import os
@@ -19,7 +25,8 @@ import tempfile
 
 import numpy as np
 
-from ._roverdyn import RoverdynError, json_to_toml as _json_to_toml
+from ._roverdyn import NativeModel as _NativeModel
+from ._roverdyn import RoverdynError
 from ._roverdyn import parse_numeric_csv as _parse_numeric_csv
 from ._roverdyn import run as _run
 
@@ -86,66 +93,141 @@ def _arrays(node):
 
 
 class Model:
-    """A model file (``from_toml``) or the same tables as a dict (``from_dict``)."""
+    """A validated model, immutable: ``Model.from_toml(path)`` or ``Model.from_dict(tables)``.
 
-    def __init__(self, path, keep=None):
-        self._path = os.fspath(path)
-        self._keep = keep  # the temporary folder of a model given as a dict
+    ``with_values`` returns a changed copy (validated as loading the edited file would be);
+    ``dof`` names the coordinates of every vector and matrix.
+    """
+
+    __slots__ = ("_native", "_copy")
+
+    def __init__(self, native):
+        if not isinstance(native, _NativeModel):
+            raise TypeError("use Model.from_toml(path) or Model.from_dict(tables)")
+        object.__setattr__(self, "_native", native)
+        object.__setattr__(self, "_copy", None)  # a temporary file for the CLI-backed calls
+
+    def __setattr__(self, name, value):
+        raise AttributeError("a roverdyn.Model is immutable: with_values returns a changed copy")
 
     @classmethod
     def from_toml(cls, path):
-        """The model file at ``path`` (read at every call, as the CLI reads it)."""
-        path = os.path.abspath(os.fspath(path))
-        if not os.path.isfile(path):
-            raise RoverdynError(f"{path}: cannot read the model file: no such file")
-        return cls(path)
+        """The model file at ``path``, read and validated now."""
+        return cls(_NativeModel.from_toml(os.fspath(path)))
 
     @classmethod
-    def from_dict(cls, model):
+    def from_dict(cls, tables):
         """A model from a dict with the model file's tables and keys, e.g.
-        ``{"body": {...}, "suspension": [{...}, ...]}``; checked now."""
-        text = _json_to_toml(json.dumps(model))
-        folder = tempfile.TemporaryDirectory(prefix="roverdyn-model-")
-        path = os.path.join(folder.name, "model.toml")
-        with open(path, "w", encoding="utf-8") as f:
+        ``{"body": {...}, "suspension": [{...}, ...]}``; validated now (messages name it
+        "the model dict")."""
+        if not isinstance(tables, dict):
+            raise RoverdynError(f"the model dict: expected a dict of tables, got {type(tables).__name__}")
+        return cls(_NativeModel.from_dict(tables))
+
+    def to_dict(self):
+        """The model's tables as a dict (every key written out); ``from_dict`` of it is this
+        model."""
+        return self._native.to_dict()
+
+    def to_toml(self, path):
+        """Writes the model file (every key written out; comments are not kept)."""
+        text = self._native.to_toml_string()
+        with open(os.fspath(path), "w", encoding="utf-8") as f:
             f.write(text)
-        built = cls(path, keep=folder)
-        built.modal()  # the model's own checks, with its messages
-        return built
+
+    @property
+    def dof(self):
+        """The coordinates' names (``y``, ``theta``, ``phi``, then the tower's, wheels' and
+        payloads'), in the order of every vector and matrix."""
+        return self._native.dof
+
+    def get(self, key):
+        """The value of the parameter at key path ``key`` (``"suspension.3.damping"``), in the
+        unit of the key (N s/m there; degrees for ``*_deg``)."""
+        return self._native.get(key)
+
+    def params(self, pattern):
+        """The key paths ``pattern`` names (``"suspension.*.damping"``: ``*`` is any one
+        segment), in the model's order."""
+        return self._native.params(pattern)
+
+    def parameters(self):
+        """Every parameter of the model: a dict of key path -> value, in the model's order."""
+        return self._native.parameters()
+
+    def with_values(self, values):
+        """A new model with each key path or pattern of ``values`` set
+        (``{"suspension.*.damping": 200.0, "tower.azimuth_deg": 30.0}``), validated; this
+        model is unchanged. A parameter named by two keys is refused."""
+        return Model(self._native.with_values(dict(values)))
+
+    def matrices(self, azimuth_deg=None, elevation_deg=None):
+        """The equations of motion M q'' + C q' + K q = B_u u + B_v u' + f_g about the static
+        equilibrium's reference, as numpy arrays: ``M, C, K`` (n x n), ``B_u, B_v`` (n x road
+        inputs) and ``f_g`` (n), at the tower's angles [deg] when given."""
+        return self._native.matrices(azimuth_deg, elevation_deg)
 
     @property
     def path(self):
-        """The model file the commands read."""
-        return self._path
+        """A model file holding exactly this model: the file it was read from while
+        unchanged, else a temporary copy (written once)."""
+        if self._native.file is not None:
+            return os.fspath(self._native.file)
+        if self._copy is None:
+            folder = tempfile.TemporaryDirectory(prefix="roverdyn-model-")
+            path = os.path.join(folder.name, "model.toml")
+            self.to_toml(path)
+            object.__setattr__(self, "_copy", (folder, path))
+        return self._copy[1]
+
+    def __eq__(self, other):
+        return isinstance(other, Model) and self._native == other._native
+
+    __hash__ = None
+
+    def __repr__(self):
+        return repr(self._native)
+
+    def _repr_html_(self):
+        rows = []
+        for key, value in self.parameters().items():
+            rows.append(f"<tr><td><code>{html.escape(key)}</code></td><td>{value!r}</td></tr>")
+        caption = html.escape(f"{self._native.label}: {len(self.dof)} DOF ({', '.join(self.dof)})")
+        return ("<table><caption>" + caption + "</caption><thead><tr><th>parameter</th>"
+                "<th>value</th></tr></thead><tbody>" + "".join(rows) + "</tbody></table>")
 
     def _call(self, args):
-        """Runs the command; a model given as a dict is named so in messages, not by its
-        temporary file."""
+        """Runs the command (the calls not yet bound to the library); a model made in memory
+        is named as it is in messages, not by its temporary file."""
         try:
             return _run(args)[1]
         except RoverdynError as e:
-            if self._keep is None:
+            if self._copy is None:
                 raise
-            raise RoverdynError(str(e).replace(self._path, "the model dict")) from None
+            raise RoverdynError(str(e).replace(self._copy[1], self._native.label)) from None
 
     def _angles(self, azimuth_deg, elevation_deg):
         return _options({"azimuth": azimuth_deg, "elevation": elevation_deg})
 
     def modal(self, azimuth_deg=None, elevation_deg=None, azimuth_rate=None):
-        """``roverdyn modal --format json`` as a dict; lists of numbers as numpy arrays."""
-        args = ["modal", self._path, "--format", "json"]
-        args += self._angles(azimuth_deg, elevation_deg)
-        args += _options({"azimuth_rate": azimuth_rate})
-        return _arrays(json.loads(self._call(args)))
+        """Analyses I and II: ``roverdyn modal --format json``'s document as a dict
+        (``dof``, ``static_equilibrium`` [m, rad], ``undamped`` (``omega`` [rad/s],
+        ``frequency_hz``, ``shape``, ...), ``damped`` (``re``, ``im`` [1/s], ``zeta``, ...),
+        ``tower``), lists of numbers as numpy arrays; at the tower's angles [deg] and its
+        azimuth slew rate [rad/s] when given."""
+        return self._native.modal(azimuth_deg, elevation_deg, azimuth_rate)
 
-    def simulate(self, duration, dt, method="exact", initial=None, initial_velocity=None,
+    def simulate(self, duration, dt, method=None, initial=None, initial_velocity=None,
                  road=None, **road_options):
-        """``roverdyn simulate``: (column names, 2-D array of the CSV's rows). ``initial`` and
-        ``initial_velocity`` are dicts such as ``{"y": 0.02}``; ``road`` is ``"harmonic"``,
-        ``"bump"``, ``"iso8608"``, … with its options as keywords (``amplitude=0.01``,
-        ``omega=30``, ``road_class="C"``, ``speed=2``, ``point=(0, 0.4, 0)``, ``energy=True``)."""
-        args = ["simulate", self._path, "--duration", _number(duration), "--dt", _number(dt),
-                "--method", method]
+        """``roverdyn simulate``: (column names, 2-D array of the CSV's rows). ``method`` is
+        ``"exact"``, ``"rk4"``, ``"dopri5"`` or ``"newmark"`` (default: the CLI's — exact, or
+        dopri5 while the tower slews); ``initial`` and ``initial_velocity`` are dicts such as
+        ``{"y": 0.02}``; ``road`` is ``"harmonic"``, ``"bump"``, ``"iso8608"``, … with its
+        options as keywords (``amplitude=0.01``, ``omega=30``, ``road_class="C"``,
+        ``speed=2``, ``point=(0, 0.4, 0)``, ``energy=True``)."""
+        args = ["simulate", self.path, "--duration", _number(duration), "--dt", _number(dt)]
+        if method is not None:
+            args += ["--method", method]
         if initial:
             args += ["--initial", _assignments(initial)]
         if initial_velocity:
@@ -158,18 +240,18 @@ class Model:
     def frf(self, **options):
         """``roverdyn frf``: (column names, 2-D array); options as its flags (``points=500``,
         ``suspension=1``, ``azimuth=30``)."""
-        return _numeric_table(self._call(["frf", self._path] + _options(options)))
+        return _numeric_table(self._call(["frf", self.path] + _options(options)))
 
     def comfort(self, road_class, speed, **options):
         """``roverdyn comfort --format json`` as a dict; the spectrum as numpy arrays."""
-        args = ["comfort", self._path, "--class", road_class, "--speed", _number(speed),
+        args = ["comfort", self.path, "--class", road_class, "--speed", _number(speed),
                 "--format", "json"] + _options(options)
         return _arrays(json.loads(self._call(args)))
 
     def state_space(self, azimuth_deg=None, elevation_deg=None, **options):
         """``roverdyn export``: dict with ``A, B, C, D`` (numpy) and ``states, inputs,
         outputs`` (names), so that ``control.ss(**{k: d[k] for k in "ABCD"})`` is the model."""
-        args = ["export", self._path] + self._angles(azimuth_deg, elevation_deg) + _options(options)
+        args = ["export", self.path] + self._angles(azimuth_deg, elevation_deg) + _options(options)
         doc = json.loads(self._call(args))
         for key in "ABCD":
             doc[key] = np.asarray(doc[key], dtype=float)

@@ -1,10 +1,16 @@
-//! `roverdyn._roverdyn`: the native half of the Python package. Every computation is the
-//! `roverdyn` command itself, run in-process (`roverdyn_cli::invoke`) with the GIL released,
-//! so a Python result is the CLI's JSON or CSV by construction; the Python half
-//! (`roverdyn/__init__.py`) builds the arguments and turns the documents into dicts of numpy
-//! arrays. A command's error (exit code 2) raises `RoverdynError` (a `ValueError`) with the
-//! CLI's one-line message; a panic, which no input should reach, is caught here and raised the
-//! same way rather than crossing into the interpreter.
+//! `roverdyn._roverdyn`: the native half of the Python package. Models are values in memory
+//! ([`model::NativeModel`]: the typed `roverdyn_model::Platform`, validated when made, its
+//! parameters by key path, its matrices and modal analysis as numpy arrays, with the CLI's
+//! messages); documents cross as Python objects, not text ([`convert`]). The calls not yet
+//! bound to the library (simulate, frf, comfort, export, sweep) still run the `roverdyn`
+//! command in-process ([`run`], `roverdyn_cli::invoke`) with the GIL released, on the model's
+//! file (or a temporary copy of a model made in memory). A command's error (exit code 2)
+//! raises `RoverdynError` (a `ValueError`) with the CLI's one-line message; a panic, which no
+//! input should reach, is caught here and raised the same way rather than crossing into the
+//! interpreter.
+
+mod convert;
+mod model;
 
 use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
@@ -37,18 +43,6 @@ fn run(py: Python<'_>, args: Vec<String>) -> PyResult<(u8, String)> {
             "internal error: the computation panicked (please report it with its input)",
         )),
     }
-}
-
-/// A model given as JSON (the model file's tables and keys) written as the TOML text of a
-/// model file.
-#[pyfunction]
-fn json_to_toml(json: &str) -> PyResult<String> {
-    let value: serde_json::Value = serde_json::from_str(json)
-        .map_err(|e| RoverdynError::new_err(format!("the model dict: {e}")))?;
-    let table: toml::Table = serde_json::from_value(value).map_err(|e| {
-        RoverdynError::new_err(format!("the model dict is not a model file's tables: {e}"))
-    })?;
-    Ok(table.to_string())
 }
 
 /// A CSV of numbers (a `simulate` or `frf` output): (column names, values by rows, rows).
@@ -90,7 +84,7 @@ fn parse_numeric_csv(text: &str) -> PyResult<(Vec<String>, Vec<f64>, usize)> {
 fn _roverdyn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("RoverdynError", m.py().get_type::<RoverdynError>())?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
-    m.add_function(wrap_pyfunction!(json_to_toml, m)?)?;
+    m.add_class::<model::NativeModel>()?;
     m.add_function(wrap_pyfunction!(parse_numeric_csv, m)?)?;
     Ok(())
 }

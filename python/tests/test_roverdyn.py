@@ -138,7 +138,7 @@ def test_an_error_arrives_with_the_cli_message(tmp_path):
     bad.write_text(PAPER.read_text().replace("stiffness = 50000.0", "stiffness = -5000.0", 1))
     code, stdout, stderr = cli("modal", bad)
     with pytest.raises(roverdyn.RoverdynError) as from_file:
-        roverdyn.Model.from_toml(bad).modal()
+        roverdyn.Model.from_toml(bad)  # at once, not at the first analysis
     assert code == 2 and stdout == ""
     assert stderr.strip() == "error: " + str(from_file.value)
     with pytest.raises(roverdyn.RoverdynError, match="duration"):
@@ -194,3 +194,72 @@ def test_check_and_comfort_sweeps():
     assert np.all(np.diff(checks["damping"]) > 0)
     ride = roverdyn.sweep(PAPER, vary, what="comfort", road_class="C", speed=2)
     assert np.all(np.diff(ride["weighted_rms_total"]) < 0)
+
+
+def test_a_model_is_an_immutable_value(tmp_path):
+    model = roverdyn.Model.from_toml(PAPER)
+    softer = model.with_values({"suspension.*.damping": 200.0, "body.mass": 150.0})
+    assert model.get("suspension.3.damping") == 80.0 and model.get("body.mass") == 144.0
+    assert softer.get("suspension.3.damping") == 200.0 and softer.get("body.mass") == 150.0
+    assert softer != model and model == roverdyn.Model.from_toml(PAPER)
+    with pytest.raises(AttributeError):
+        model.path = "elsewhere.toml"
+    # The changed model is the edited file: the same modes as the CLI's of its text.
+    written = tmp_path / "softer.toml"
+    softer.to_toml(written)
+    code, stdout, _ = cli("modal", written, "--format", "json")
+    assert code == 0
+    assert as_lists(softer.modal()) == json.loads(stdout)
+    assert roverdyn.Model.from_toml(written) == softer
+    assert roverdyn.Model.from_dict(softer.to_dict()) == softer
+
+
+def test_parameters_by_key_path():
+    model = roverdyn.Model.from_toml(TOWER)
+    assert model.dof[:3] == ["y", "theta", "phi"] and len(model.dof) == len(model.modal()["dof"])
+    keys = model.params("suspension.*.damping")
+    assert len(keys) == 6 and all(k.endswith(".damping") for k in keys)
+    assert model.parameters()["body.mass"] == model.get("body.mass")
+    turned = model.with_values({"tower.azimuth_deg": 30.0})
+    assert turned.get("tower.azimuth_deg") == 30.0
+    assert as_lists(turned.modal()) == as_lists(model.modal(azimuth_deg=30.0))
+
+
+def test_bad_values_are_refused_when_made():
+    model = roverdyn.Model.from_toml(PAPER)
+    with pytest.raises(roverdyn.RoverdynError, match="body: `mass` must be > 0") as caught:
+        model.with_values({"body.mass": -1.0})
+    assert str(PAPER) in str(caught.value)
+    with pytest.raises(roverdyn.RoverdynError, match="no parameter of the model matches"):
+        model.with_values({"suspension.*.dampng": 1.0})
+    with pytest.raises(roverdyn.RoverdynError, match="named by two keys"):
+        model.with_values({"suspension.*.damping": 1.0, "suspension.2.damping": 2.0})
+    with pytest.raises(roverdyn.RoverdynError, match="expected a number"):
+        model.with_values({"body.mass": "heavy"})
+    tables = paper_tables()
+    tables["body"]["mass"] = -3.0
+    with pytest.raises(roverdyn.RoverdynError, match="the model dict"):
+        roverdyn.Model.from_dict(tables)
+    tables["body"]["mass"] = object()
+    with pytest.raises(roverdyn.RoverdynError, match="body.mass"):
+        roverdyn.Model.from_dict(tables)
+
+
+@pytest.mark.parametrize("model", [PAPER, TOWER])
+def test_matrices_are_the_state_space_and_the_static_load(model):
+    m = roverdyn.Model.from_toml(model)
+    mats = m.matrices()
+    n = len(m.dof)
+    for key in ("M", "C", "K"):
+        assert mats[key].shape == (n, n) and np.array_equal(mats[key], mats[key].T)
+    assert mats["B_u"].shape[0] == mats["B_v"].shape[0] == n and mats["f_g"].shape == (n,)
+    # The exported state space's lower blocks are -M^-1 K and -M^-1 C.
+    ss = m.state_space()
+    a = ss["A"]
+    scale = np.max(np.abs(a))
+    assert np.allclose(a[n:, :n], -np.linalg.solve(mats["M"], mats["K"]), rtol=0, atol=1e-12 * scale)
+    assert np.allclose(a[n:, n:], -np.linalg.solve(mats["M"], mats["C"]), rtol=0, atol=1e-12 * scale)
+    # K q_st = f_g at the static equilibrium the modal analysis reports.
+    q_st = m.modal()["static_equilibrium"]
+    load = mats["K"] @ q_st
+    assert np.allclose(load, mats["f_g"], rtol=1e-12, atol=1e-12 * np.max(np.abs(mats["f_g"])))

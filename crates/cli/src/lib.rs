@@ -368,18 +368,9 @@ fn run(
             let platform = roverdyn_scenario::load_platform(model, *azimuth, *elevation)
                 .map_err(|e| e.to_string())?;
             let layout = Layout::of(&platform);
-            let mut analysis = platform
-                .modal()
-                .map_err(|e| format!("{}: {e}", model.display()))?;
+            let analysis = roverdyn_scenario::modal_analysis(&platform, model, *azimuth_rate)
+                .map_err(|e| e.to_string())?;
             let rate = azimuth_rate.unwrap_or(0.0);
-            if !rate.is_finite() {
-                return Err(format!("--azimuth-rate must be finite, got {rate}"));
-            }
-            if azimuth_rate.is_some() {
-                analysis.damped = slewing_modes(&platform, rate)
-                    .map_err(|e| format!("{}: {e}", model.display()))?;
-            }
-            roverdyn_scenario::check_finite(model, &analysis).map_err(|e| e.to_string())?;
             let mut out = match format {
                 Format::Text => roverdyn_scenario::text(model, &platform, &layout, &analysis, rate),
                 Format::Json => {
@@ -613,30 +604,4 @@ fn tune(
     files.commit()?;
     report.push_str(&format!("wrote {}\n", output.display()));
     Ok((report, 0))
-}
-
-/// Analysis II with the tower slewing in azimuth at `rate` \[rad/s\] at its frozen angles.
-fn slewing_modes(
-    platform: &Platform,
-    rate: f64,
-) -> Result<Vec<roverdyn::modal::DampedMode>, String> {
-    use roverdyn::lagrange::{SlewState, TurningTower};
-    let (Some(tower), Some(turning)) = (platform.tower(), TurningTower::new(platform)) else {
-        return Err("--azimuth-rate needs a [tower] table in the model".into());
-    };
-    let terms = turning.terms(&SlewState {
-        azimuth: [tower.azimuth(), rate, 0.0],
-        elevation: [tower.elevation(), 0.0, 0.0],
-    });
-    let system = platform
-        .linear_system()
-        .and_then(|s| Ok(s.with_mass(terms.mass)?))
-        .map_err(|e| e.to_string())?;
-    roverdyn::modal::damped_modes_gyroscopic(
-        &system,
-        &(terms.mass_rate + terms.gyroscopic),
-        &terms.stiffness_correction,
-        &roverdyn::modal::ModalOptions::default(),
-    )
-    .map_err(|e| e.to_string())
 }

@@ -74,8 +74,11 @@ pub use file::{
     SlewTable, Track,
 };
 pub use frf::{FrfRequest, FrfRun};
-pub use modal::{DampedEntry, ModalReport, TowerEntry, UndampedEntry, check_finite, text};
-pub use plan::{Overrides, Scenario, load_platform, parse_coordinates, parse_point};
+pub use modal::{
+    DampedEntry, ModalReport, TowerEntry, UndampedEntry, analyse as modal_analysis, check_finite,
+    text,
+};
+pub use plan::{Overrides, Scenario, at_angles, load_platform, parse_coordinates, parse_point};
 #[cfg(feature = "figures")]
 pub use report::html_report;
 pub use road::{RoadSpec, describe_road};

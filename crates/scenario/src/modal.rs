@@ -10,6 +10,63 @@ use serde::Serialize;
 
 use crate::error::ScenarioError;
 
+/// `roverdyn modal`'s analysis of `platform` (`path` names it in messages): analyses I and II
+/// ([`Platform::modal`]), analysis II with the tower slewing in azimuth at `azimuth_rate`
+/// \[rad/s\] at its frozen angles when given (the gyroscopic and rate terms of
+/// `TurningTower::terms`), every value checked finite ([`check_finite`]).
+///
+/// # Errors
+/// [`ScenarioError::Range`] naming `path` for an analysis that fails, a rate without a tower;
+/// [`ScenarioError::NotFinite`] for a non-finite rate; [`ScenarioError::NotFiniteResult`].
+pub fn analyse(
+    platform: &Platform,
+    path: &Path,
+    azimuth_rate: Option<f64>,
+) -> Result<ModalAnalysis, ScenarioError> {
+    let failed = |message: String| ScenarioError::Range {
+        place: path.display().to_string(),
+        message,
+    };
+    let mut analysis = platform.modal().map_err(|e| failed(e.to_string()))?;
+    if let Some(rate) = azimuth_rate {
+        if !rate.is_finite() {
+            return Err(ScenarioError::NotFinite {
+                place: "--azimuth-rate".into(),
+                value: rate,
+            });
+        }
+        analysis.damped = slewing_modes(platform, rate).map_err(failed)?;
+    }
+    check_finite(path, &analysis)?;
+    Ok(analysis)
+}
+
+/// Analysis II with the tower slewing in azimuth at `rate` \[rad/s\] at its frozen angles.
+fn slewing_modes(
+    platform: &Platform,
+    rate: f64,
+) -> Result<Vec<roverdyn::modal::DampedMode>, String> {
+    use roverdyn::lagrange::{SlewState, TurningTower};
+    let (Some(tower), Some(turning)) = (platform.tower(), TurningTower::new(platform)) else {
+        return Err("--azimuth-rate needs a [tower] table in the model".into());
+    };
+    let terms = turning.terms(&SlewState {
+        azimuth: [tower.azimuth(), rate, 0.0],
+        elevation: [tower.elevation(), 0.0, 0.0],
+    });
+    let system = platform
+        .linear_system()
+        .and_then(|s| Ok(s.with_mass(terms.mass)?))
+        .map_err(|e| e.to_string())?;
+    roverdyn::modal::damped_modes_gyroscopic(
+        &system,
+        &(terms.mass_rate + terms.gyroscopic),
+        &terms.stiffness_correction,
+        &roverdyn::modal::ModalOptions::default(),
+    )
+    .map_err(|e| e.to_string())
+}
+
 /// Every number about to be printed is finite (JSON cannot carry NaN; text must not show it).
 ///
 /// # Errors

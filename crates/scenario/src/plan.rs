@@ -190,7 +190,21 @@ pub fn load_platform(
     azimuth: Option<f64>,
     elevation: Option<f64>,
 ) -> Result<Platform, ScenarioError> {
-    let platform = Platform::from_toml_file(path)?;
+    at_angles(Platform::from_toml_file(path)?, path, azimuth, elevation)
+}
+
+/// `platform` with its tower at `azimuth`/`elevation` \[deg\] where given (`--azimuth`,
+/// `--elevation`); `path` names the model in messages.
+///
+/// # Errors
+/// [`ScenarioError::NoTower`] for angles without a tower, [`ScenarioError::NotFinite`] for a
+/// non-finite angle, [`ScenarioError::System`] for a tower the angles make invalid.
+pub fn at_angles(
+    platform: Platform,
+    path: &Path,
+    azimuth: Option<f64>,
+    elevation: Option<f64>,
+) -> Result<Platform, ScenarioError> {
     if azimuth.is_none() && elevation.is_none() {
         return Ok(platform);
     }

@@ -49,6 +49,24 @@ impl LoadedModel {
         })
     }
 
+    /// A model from a model file's text; `path` names it in messages (the file's path, or a
+    /// description such as `the model dict`).
+    ///
+    /// # Errors
+    /// The model's own [`ScenarioError::Model`].
+    pub fn from_toml_str(text: &str, path: &Path) -> Result<Self, ScenarioError> {
+        Ok(Self {
+            platform: Platform::from_toml_str(text, path)?,
+            path: path.to_path_buf(),
+        })
+    }
+
+    /// The validated platform.
+    #[must_use]
+    pub fn as_platform(&self) -> &Platform {
+        &self.platform
+    }
+
     /// The model file's path.
     #[must_use]
     pub fn path(&self) -> &Path {

@@ -1,0 +1,242 @@
+//! `roverdyn._roverdyn.NativeModel`: a validated model in memory (the typed
+//! `roverdyn_model::Platform` and how messages name it), its parameters by key path, its
+//! matrices and its modal analysis — the library's values, with the CLI's messages.
+
+use std::path::{Path, PathBuf};
+
+use numpy::{PyArray1, PyArray2};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use roverdyn::kinematics::Layout;
+use roverdyn::prelude::*;
+use roverdyn_scenario::{LoadedModel, ModalReport, ScenarioError};
+
+use crate::RoverdynError;
+use crate::convert::{document, py_to_toml, toml_to_py};
+
+/// How a model given as a dict is named in messages.
+pub const DICT: &str = "the model dict";
+
+fn error(e: impl std::fmt::Display) -> PyErr {
+    RoverdynError::new_err(e.to_string())
+}
+
+/// A validated model (immutable): the platform, the file it was read from while unchanged, and
+/// how messages name it (the file's path, or "the model dict").
+#[pyclass(frozen, module = "roverdyn._roverdyn")]
+#[derive(Debug, Clone)]
+pub struct NativeModel {
+    pub(crate) model: LoadedModel,
+    /// The file holding exactly this model, if any (read by the CLI-backed calls).
+    pub(crate) file: Option<PathBuf>,
+}
+
+impl NativeModel {
+    pub(crate) fn platform(&self) -> &Platform {
+        self.model.as_platform()
+    }
+
+    pub(crate) fn named(&self) -> &Path {
+        self.model.path()
+    }
+
+    /// The platform with the tower at the given angles \[deg\] (`None`: the model's).
+    fn at_angles(&self, azimuth: Option<f64>, elevation: Option<f64>) -> PyResult<Platform> {
+        roverdyn_scenario::at_angles(self.platform().clone(), self.named(), azimuth, elevation)
+            .map_err(error)
+    }
+}
+
+/// An n × m matrix (column-major in nalgebra) as a C-ordered float64 array.
+fn matrix<'py>(py: Python<'py>, m: &nalgebra::DMatrix<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let rows: Vec<Vec<f64>> = (0..m.nrows())
+        .map(|i| (0..m.ncols()).map(|j| m[(i, j)]).collect())
+        .collect();
+    if m.nrows() == 0 {
+        return Ok(PyArray2::zeros(py, [0, m.ncols()], false));
+    }
+    PyArray2::from_vec2(py, &rows).map_err(error)
+}
+
+#[pymethods]
+impl NativeModel {
+    /// The model file at `path`, validated now.
+    #[staticmethod]
+    fn from_toml(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        let model = py.detach(|| LoadedModel::read(&path)).map_err(error)?;
+        Ok(Self {
+            model,
+            file: Some(path),
+        })
+    }
+
+    /// A model from a dict of the model file's tables, validated now; messages name it
+    /// "the model dict".
+    #[staticmethod]
+    fn from_dict(tables: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let toml::Value::Table(table) = py_to_toml(tables.as_any(), "")? else {
+            return Err(error(format!("{DICT}: expected a dict of tables")));
+        };
+        let model =
+            LoadedModel::from_toml_str(&table.to_string(), Path::new(DICT)).map_err(error)?;
+        Ok(Self { model, file: None })
+    }
+
+    /// The model's tables as a dict (every key written out, as `to_toml` writes them).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let text = self.platform().to_toml_string();
+        let table: toml::Table = text.parse().map_err(error)?;
+        toml_to_py(py, &toml::Value::Table(table))
+    }
+
+    /// The model file's text (every key written out; comments are not kept).
+    fn to_toml_string(&self) -> String {
+        self.platform().to_toml_string()
+    }
+
+    /// The file the model was read from while it is unchanged, else `None`.
+    #[getter]
+    fn file(&self) -> Option<PathBuf> {
+        self.file.clone()
+    }
+
+    /// How messages name the model: the file's path or "the model dict".
+    #[getter]
+    fn label(&self) -> String {
+        self.named().display().to_string()
+    }
+
+    /// The coordinates' names, in the order of every vector and matrix (`y`, `theta`, `phi`,
+    /// then the tower's, wheels' and payloads').
+    #[getter]
+    fn dof(&self) -> Vec<String> {
+        Layout::of(self.platform())
+            .names()
+            .into_iter()
+            .map(String::from)
+            .collect()
+    }
+
+    /// The value of one parameter by its key path, in the unit of the key (degrees for
+    /// `*_deg`).
+    fn get(&self, key: &str) -> PyResult<f64> {
+        let matches = self.model.matching(key).map_err(error)?;
+        match matches.as_slice() {
+            [one] if !key.contains('*') => Ok(one.value),
+            _ => Err(error(format!(
+                "{key}: names {} parameters; get takes one key path (params lists a pattern's)",
+                matches.len()
+            ))),
+        }
+    }
+
+    /// The key paths a pattern names (`*` for any one segment), in the model's order.
+    fn params(&self, pattern: &str) -> PyResult<Vec<String>> {
+        Ok(self
+            .model
+            .matching(pattern)
+            .map_err(error)?
+            .into_iter()
+            .map(|p| p.key)
+            .collect())
+    }
+
+    /// Every parameter as a dict of key path → value, in the model's order.
+    fn parameters<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let dict = PyDict::new(py);
+        for p in self.model.parameters() {
+            dict.set_item(p.key, p.value)?;
+        }
+        Ok(dict)
+    }
+
+    /// A new model with every key (or pattern) of `values` set, validated as loading the
+    /// edited file would be; this one is unchanged. A parameter named by two keys is refused.
+    fn with_values(&self, values: &Bound<'_, PyDict>) -> PyResult<Self> {
+        let mut settings = Vec::new();
+        let mut named: Vec<(String, String)> = Vec::new();
+        for (key, value) in values.iter() {
+            let key: String = key
+                .extract()
+                .map_err(|_| error(format!("with_values: a key must be a string, got {key}")))?;
+            let value: f64 = value.extract().map_err(|_| {
+                error(format!(
+                    "with_values: {key}: expected a number, got {value}"
+                ))
+            })?;
+            for p in self.model.matching(&key).map_err(error)? {
+                if let Some((_, first)) = named.iter().find(|(k, _)| *k == p.key) {
+                    return Err(error(format!(
+                        "with_values: {} is named by two keys (`{first}` and `{key}`)",
+                        p.key
+                    )));
+                }
+                named.push((p.key.clone(), key.clone()));
+                settings.push((p, value));
+            }
+        }
+        let model = self
+            .model
+            .with_values(settings.iter().map(|(p, v)| (p, *v)))
+            .map_err(error)?;
+        Ok(Self { model, file: None })
+    }
+
+    /// M, C, K (n × n), the road inputs B_u, B_v (n × inputs: M q'' + C q' + K q = B_u u +
+    /// B_v u' + f_g) and the gravity load f_g (n), at the tower's angles \[deg\] when given.
+    #[pyo3(signature = (azimuth_deg=None, elevation_deg=None))]
+    fn matrices<'py>(
+        &self,
+        py: Python<'py>,
+        azimuth_deg: Option<f64>,
+        elevation_deg: Option<f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let platform = self.at_angles(azimuth_deg, elevation_deg)?;
+        let system = LinearSystem::from_platform(&platform).map_err(|e| {
+            error(ScenarioError::System {
+                path: self.named().to_path_buf(),
+                source: Box::new(e.into()),
+            })
+        })?;
+        let dict = PyDict::new(py);
+        dict.set_item("M", matrix(py, system.mass())?)?;
+        dict.set_item("C", matrix(py, system.damping())?)?;
+        dict.set_item("K", matrix(py, system.stiffness())?)?;
+        dict.set_item("B_u", matrix(py, system.road_displacement_input())?)?;
+        dict.set_item("B_v", matrix(py, system.road_velocity_input())?)?;
+        let load: Vec<f64> = system.gravity_load().iter().copied().collect();
+        dict.set_item("f_g", PyArray1::from_vec(py, load))?;
+        Ok(dict)
+    }
+
+    /// `roverdyn modal --format json`'s document as Python objects.
+    #[pyo3(signature = (azimuth_deg=None, elevation_deg=None, azimuth_rate=None))]
+    fn modal<'py>(
+        &self,
+        py: Python<'py>,
+        azimuth_deg: Option<f64>,
+        elevation_deg: Option<f64>,
+        azimuth_rate: Option<f64>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let platform = self.at_angles(azimuth_deg, elevation_deg)?;
+        let analysis = roverdyn_scenario::modal_analysis(&platform, self.named(), azimuth_rate)
+            .map_err(error)?;
+        let layout = Layout::of(&platform);
+        let report = ModalReport::new(&platform, &layout, &analysis, azimuth_rate.unwrap_or(0.0));
+        let value = serde_json::to_value(&report).map_err(error)?;
+        document(py, &value)
+    }
+
+    /// Two models are equal when their values are (not how they are named).
+    fn __eq__(&self, other: &Self) -> bool {
+        self.platform() == other.platform()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "<roverdyn.Model {} ({} DOF)>",
+            self.named().display(),
+            Layout::of(self.platform()).dof()
+        )
+    }
+}
