@@ -1181,7 +1181,7 @@ fn sweep_routes(c: &mut Choices<'_>) -> Case {
 }
 
 /// Whether two sweeps' CSVs `a` and `b` of the same variants agree: row for row, both an
-/// error (a quoted message) or both results, every `omega_*` and `zeta_*` column of both
+/// error (a message in the last field) or both results, every `omega_*` and `zeta_*` column of both
 /// within 1e-9 relative.
 fn agree(a: &str, b: &str) -> Result<(), String> {
     let table = |text: &str| -> (Vec<String>, Vec<String>) {
@@ -1204,8 +1204,11 @@ fn agree(a: &str, b: &str) -> Result<(), String> {
         .filter(|(_, name)| name.starts_with("omega_") || name.starts_with("zeta_"))
         .filter_map(|(i, name)| Some((i, hb.iter().position(|n| n == name)?, name)))
         .collect();
+    // An error row: a quoted message, or one CSV leaves unquoted (no comma or quote in it),
+    // the last field then.
+    let error = |row: &str| row.contains('"') || !row.rsplit(',').next().unwrap_or("").is_empty();
     for (row, (x, y)) in ra.iter().zip(&rb).enumerate() {
-        match (x.contains('"'), y.contains('"')) {
+        match (error(x), error(y)) {
             (true, true) => continue,
             (false, false) => {}
             _ => return Err(format!("row {row}: an error against results: {x} | {y}")),
