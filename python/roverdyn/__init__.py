@@ -26,11 +26,11 @@ import tempfile
 import numpy as np
 
 from ._roverdyn import NativeModel as _NativeModel
-from ._roverdyn import RoverdynError
+from ._roverdyn import RoverdynError, RoverdynWarning
 from ._roverdyn import parse_numeric_csv as _parse_numeric_csv
 from ._roverdyn import run as _run
 
-__all__ = ["Model", "RoverdynError", "sweep"]
+__all__ = ["Model", "RoverdynError", "RoverdynWarning", "sweep"]
 
 
 def _number(value):
@@ -63,11 +63,6 @@ def _options(options):
         else:
             args += [flag, _number(value)]
     return args
-
-
-def _assignments(values):
-    """``{"y": 0.02}`` -> ``"y=0.02"``."""
-    return ",".join(f"{k}={_number(v)}" for k, v in values.items())
 
 
 def _numeric_table(text):
@@ -218,24 +213,27 @@ class Model:
         return self._native.modal(azimuth_deg, elevation_deg, azimuth_rate)
 
     def simulate(self, duration, dt, method=None, initial=None, initial_velocity=None,
-                 road=None, **road_options):
-        """``roverdyn simulate``: (column names, 2-D array of the CSV's rows). ``method`` is
-        ``"exact"``, ``"rk4"``, ``"dopri5"`` or ``"newmark"`` (default: the CLI's — exact, or
-        dopri5 while the tower slews); ``initial`` and ``initial_velocity`` are dicts such as
-        ``{"y": 0.02}``; ``road`` is ``"harmonic"``, ``"bump"``, ``"iso8608"``, … with its
-        options as keywords (``amplitude=0.01``, ``omega=30``, ``road_class="C"``,
-        ``speed=2``, ``point=(0, 0.4, 0)``, ``energy=True``)."""
-        args = ["simulate", self.path, "--duration", _number(duration), "--dt", _number(dt)]
-        if method is not None:
-            args += ["--method", method]
-        if initial:
-            args += ["--initial", _assignments(initial)]
-        if initial_velocity:
-            args += ["--initial-velocity", _assignments(initial_velocity)]
-        if road is not None:
-            args += ["--road", road]
-        args += _options(road_options)
-        return _numeric_table(self._call(args))
+                 road=None, output=None, **options):
+        """``roverdyn simulate``: (column names, a samples x columns float64 array), the CSV's
+        columns and numbers, computed in the extension (no text; ``output=`` writes the CSV
+        too and still returns the data).
+
+        duration, dt: [s]. method: ``"exact"``, ``"rk4"``, ``"dopri5"`` or ``"newmark"``
+        (default: exact, or dopri5 while the tower slews), with ``rtol``, ``atol`` for dopri5.
+        initial, initial_velocity: dicts such as ``{"y": 0.02, "phi": 0.01}`` [m, rad, m/s,
+        rad/s]. road: ``"harmonic"`` (``amplitude`` [m], ``omega`` [rad/s], ``phase`` [rad]),
+        ``"bump"``, ``"curb"`` (``height``, ``length`` [m]), ``"iso8608"`` (``road_class``,
+        ``seed``), ``"profile"`` (``profile``: a CSV path), with ``speed`` [m/s], ``start``
+        [m], ``track`` (``"both"``, ``"left"``, ``"right"``). ``energy=True`` adds the energy
+        columns, ``absolute=True`` includes the static equilibrium, ``point=(x, y, z)`` [m]
+        adds a point's accelerations (``body``, ``weighted=True``: its ISO 2631 weighted
+        ones). ``slew={"azimuth_deg": (0, 90)}`` (or ``"azimuth_deg=0:90"``) with
+        ``slew_duration``, ``slew_start`` [s] turns the tower; ``azimuth``, ``elevation``
+        [deg] set its angles. A CLI warning is a :class:`RoverdynWarning`; Ctrl-C stops the
+        run (``KeyboardInterrupt``)."""
+        return self._native.simulate(
+            duration, dt, output=None if output is None else os.fspath(output), method=method,
+            initial=initial, initial_velocity=initial_velocity, road=road, **options)
 
     def frf(self, **options):
         """``roverdyn frf``: (column names, 2-D array); options as its flags (``points=500``,

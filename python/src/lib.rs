@@ -11,9 +11,10 @@
 
 mod convert;
 mod model;
+mod simulate;
 
 use pyo3::create_exception;
-use pyo3::exceptions::PyValueError;
+use pyo3::exceptions::{PyUserWarning, PyValueError};
 use pyo3::prelude::*;
 
 create_exception!(
@@ -22,6 +23,28 @@ create_exception!(
     PyValueError,
     "A roverdyn input or computation error; the message is the CLI's."
 );
+
+create_exception!(
+    _roverdyn,
+    RoverdynWarning,
+    PyUserWarning,
+    "A roverdyn warning (the CLI's warning line): the call went on."
+);
+
+/// Writes `bytes` to `path` all or nothing (a temporary sibling renamed into place); `what`
+/// names the argument in the message.
+pub(crate) fn write_file(path: &std::path::Path, bytes: &[u8], what: &str) -> PyResult<()> {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let temporary = path.with_file_name(format!(".{name}.roverdyn-{}.tmp", std::process::id()));
+    let result = std::fs::write(&temporary, bytes).and_then(|()| std::fs::rename(&temporary, path));
+    result.map_err(|e| {
+        let _ = std::fs::remove_file(&temporary);
+        RoverdynError::new_err(format!("{what} {}: {e}", path.display()))
+    })
+}
 
 /// Runs `roverdyn ARGS…`; returns (exit code, stdout). Exit code 2 raises `RoverdynError`
 /// with the message (without the CLI's `error: ` prefix).
@@ -83,6 +106,7 @@ fn parse_numeric_csv(text: &str) -> PyResult<(Vec<String>, Vec<f64>, usize)> {
 #[pymodule]
 fn _roverdyn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("RoverdynError", m.py().get_type::<RoverdynError>())?;
+    m.add("RoverdynWarning", m.py().get_type::<RoverdynWarning>())?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_class::<model::NativeModel>()?;
     m.add_function(wrap_pyfunction!(parse_numeric_csv, m)?)?;

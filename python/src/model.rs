@@ -227,6 +227,21 @@ impl NativeModel {
         document(py, &value)
     }
 
+    /// `roverdyn simulate`'s run: (the CSV's column names, a samples × columns float64
+    /// array), the options as `simulate`'s keywords; the CSV written to `output` too.
+    #[pyo3(signature = (duration, dt, output=None, **options))]
+    fn simulate<'py>(
+        &self,
+        py: Python<'py>,
+        duration: f64,
+        dt: f64,
+        output: Option<PathBuf>,
+        options: Option<&Bound<'py, PyDict>>,
+    ) -> PyResult<(Vec<String>, Bound<'py, PyAny>)> {
+        let flags = crate::simulate::overrides(duration, dt, options)?;
+        crate::simulate::run(py, self, &flags, output)
+    }
+
     /// Two models are equal when their values are (not how they are named).
     fn __eq__(&self, other: &Self) -> bool {
         self.platform() == other.platform()

@@ -263,3 +263,47 @@ def test_matrices_are_the_state_space_and_the_static_load(model):
     q_st = m.modal()["static_equilibrium"]
     load = mats["K"] @ q_st
     assert np.allclose(load, mats["f_g"], rtol=1e-12, atol=1e-12 * np.max(np.abs(mats["f_g"])))
+
+
+def test_simulate_writes_output_and_returns_the_data(tmp_path):
+    model = roverdyn.Model.from_toml(PAPER)
+    mine = tmp_path / "mine.csv"
+    names, data = model.simulate(0.3, 0.001, road="bump", height=0.02, length=0.3, speed=1.0,
+                                 energy=True, output=mine)
+    theirs = tmp_path / "theirs.csv"
+    code, _, _ = cli("simulate", PAPER, "--duration", "0.3", "--dt", "0.001", "--road", "bump",
+                     "--height", "0.02", "--length", "0.3", "--speed", "1", "--energy",
+                     "--output", theirs)
+    assert code == 0
+    assert mine.read_bytes() == theirs.read_bytes()
+    lines = theirs.read_text().splitlines()
+    assert names == lines[0].split(",") and data.shape == (301, len(names))
+    assert np.array_equal(data, np.array([[float(v) for v in l.split(",")] for l in lines[1:]]))
+
+
+def test_a_slew_runs_by_default_as_the_cli_runs_it():
+    model = roverdyn.Model.from_toml(TOWER)
+    names, data = model.simulate(0.5, 0.001, slew={"azimuth_deg": (0, 90)}, slew_duration=0.3,
+                                 energy=True)
+    code, stdout, _ = cli("simulate", TOWER, "--duration", "0.5", "--dt", "0.001", "--slew",
+                          "azimuth_deg=0:90", "--slew-duration", "0.3", "--energy")
+    assert code == 0
+    lines = stdout.splitlines()
+    assert names == lines[0].split(",")
+    assert np.array_equal(data, np.array([[float(v) for v in l.split(",")] for l in lines[1:]]))
+    assert data[-1, names.index("azimuth_deg")] == 90.0
+
+
+def test_simulate_warns_and_refuses_as_the_cli():
+    model = roverdyn.Model.from_toml(TOWER)
+    with pytest.warns(roverdyn.RoverdynWarning, match="newmark with dt"):
+        model.simulate(0.01, 0.005, method="newmark")
+    with pytest.raises(roverdyn.RoverdynError, match="unknown option `amplitud`"):
+        model.simulate(0.1, 0.001, road="harmonic", amplitud=0.01)
+    with pytest.raises(roverdyn.RoverdynError, match="method"):
+        model.simulate(0.1, 0.001, method="euler")
+    with pytest.raises(roverdyn.RoverdynError, match="`dt` must be finite and > 0"):
+        model.simulate(0.1, -0.001)
+    softer = roverdyn.Model.from_dict(paper_tables()).with_values({"suspension.*.damping": 0.0})
+    names, data = softer.simulate(0.05, 0.001, initial={"y": 0.01})
+    assert data[0, names.index("y")] == 0.01

@@ -50,6 +50,55 @@ pub struct SimulateCsv<'a> {
 /// The digital weightings of the point's three accelerations, with their state.
 type PointFilters = Option<[roverdyn::comfort::DigitalWeighting; 3]>;
 
+/// Where [`SimulateCsv`]'s rows go, field by field: the CSV's text ([`Text`]) or an array's
+/// numbers (a `Vec<f64>`, row after row), the same values either way.
+trait Fields {
+    /// The row's first field (t).
+    fn first(&mut self, v: f64);
+    /// Each further field.
+    fn next(&mut self, v: f64);
+    /// The row's end.
+    fn end(&mut self);
+}
+
+/// The CSV's text, every number in shortest round-trip digits ([`push`]).
+struct Text {
+    out: String,
+    buffer: zmij::Buffer,
+}
+
+impl Text {
+    fn new(out: String) -> Self {
+        Self {
+            out,
+            buffer: zmij::Buffer::new(),
+        }
+    }
+}
+
+impl Fields for Text {
+    fn first(&mut self, v: f64) {
+        push(&mut self.out, &mut self.buffer, v);
+    }
+    fn next(&mut self, v: f64) {
+        self.out.push(',');
+        push(&mut self.out, &mut self.buffer, v);
+    }
+    fn end(&mut self) {
+        self.out.push('\n');
+    }
+}
+
+impl Fields for Vec<f64> {
+    fn first(&mut self, v: f64) {
+        self.push(v);
+    }
+    fn next(&mut self, v: f64) {
+        self.push(v);
+    }
+    fn end(&mut self) {}
+}
+
 /// The energy columns of a block of a streamed run: its account, and what came before it —
 /// the integrals up to the block's first sample (dissipated, road work, drive work) and the
 /// run's E(0).
@@ -73,47 +122,60 @@ impl BlockEnergies<'_> {
 }
 
 impl SimulateCsv<'_> {
-    /// The header row (with its newline).
+    /// The columns' names, in order (docs/cli.md, "simulate").
     #[must_use]
-    pub fn header(&self) -> String {
+    pub fn columns(&self) -> Vec<String> {
         let names = self.layout.names();
         let (own, further) = names.split_at(3);
-        let mut out = String::from("t");
-        for name in own {
-            let _ = write!(out, ",{name}");
-        }
-        for name in own {
-            let _ = write!(out, ",{name}_dot");
-        }
+        let mut out = vec!["t".to_string()];
+        out.extend(own.iter().map(|name| (*name).to_string()));
+        out.extend(own.iter().map(|name| format!("{name}_dot")));
         for name in further {
-            let _ = write!(out, ",{name},{name}_dot");
+            out.extend([(*name).to_string(), format!("{name}_dot")]);
         }
-        for name in &names {
-            let _ = write!(out, ",{name}_ddot");
-        }
+        out.extend(names.iter().map(|name| format!("{name}_ddot")));
         for e in self.layout.elements() {
             let (deflection, force) = e.columns();
-            let _ = write!(out, ",{deflection},{force}");
+            out.extend([deflection.to_string(), force.to_string()]);
         }
         let tower = self.platform.tower();
         if tower.is_some() {
-            out.push_str(",azimuth_deg,elevation_deg");
+            out.extend(["azimuth_deg", "elevation_deg"].map(String::from));
         }
         if self.energy {
-            out.push_str(",kinetic,elastic,dissipated,road_work");
+            out.extend(["kinetic", "elastic", "dissipated", "road_work"].map(String::from));
             if tower.is_some() {
-                out.push_str(",drive_work");
+                out.push("drive_work".into());
             }
-            out.push_str(",energy_balance");
+            out.push("energy_balance".into());
         }
         if let Some((_, weighted)) = self.point {
-            out.push_str(",point_acc_vertical,point_acc_longitudinal,point_acc_lateral");
+            out.extend(
+                [
+                    "point_acc_vertical",
+                    "point_acc_longitudinal",
+                    "point_acc_lateral",
+                ]
+                .map(String::from),
+            );
             if weighted {
-                out.push_str(
-                    ",point_acc_vertical_wk,point_acc_longitudinal_wd,point_acc_lateral_wd",
+                out.extend(
+                    [
+                        "point_acc_vertical_wk",
+                        "point_acc_longitudinal_wd",
+                        "point_acc_lateral_wd",
+                    ]
+                    .map(String::from),
                 );
             }
         }
+        out
+    }
+
+    /// The header row (with its newline).
+    #[must_use]
+    pub fn header(&self) -> String {
+        let mut out = self.columns().join(",");
         out.push('\n');
         out
     }
@@ -176,8 +238,8 @@ impl SimulateCsv<'_> {
             before: [0.0; 3],
             initial: [account.kinetic[0], account.elastic[0]],
         });
-        let mut csv = self.header();
-        csv.reserve(response.len() * 300);
+        let mut csv = Text::new(self.header());
+        csv.out.reserve(response.len() * 300);
         let dt = if response.len() > 1 {
             response.t[1] - response.t[0]
         } else {
@@ -192,7 +254,7 @@ impl SimulateCsv<'_> {
             energies.as_ref(),
             &mut filters,
         )?;
-        Ok(csv)
+        Ok(csv.out)
     }
 
     /// Runs the simulation block by block ([`simulate_blocks`], or
@@ -214,10 +276,53 @@ impl SimulateCsv<'_> {
         observe: &mut dyn FnMut(&Response, usize),
     ) -> Result<StreamedRun, ScenarioError> {
         sink(&self.header()).map_err(ResponseError::Sink)?;
+        let mut text = Text::new(String::new());
+        let mut flush = |text: &mut Text| {
+            sink(&text.out)?;
+            text.out.clear();
+            Ok(())
+        };
+        self.stream_into(road, options, slewing, &mut text, &mut flush, observe)
+    }
+
+    /// [`SimulateCsv::stream`]'s run with each block's rows handed to `sink` as numbers
+    /// (row after row, [`SimulateCsv::columns`] per row) instead of text: the same values the
+    /// CSV prints, for an array filled without text (the Python package).
+    ///
+    /// # Errors
+    /// As [`SimulateCsv::stream`].
+    pub fn stream_values(
+        &self,
+        road: &dyn RoadInput,
+        options: &SimulationOptions,
+        slewing: Option<&Slewing<'_>>,
+        sink: &mut dyn FnMut(&[f64]) -> Result<(), String>,
+        observe: &mut dyn FnMut(&Response, usize),
+    ) -> Result<StreamedRun, ScenarioError> {
+        let mut values: Vec<f64> = Vec::new();
+        let mut flush = |values: &mut Vec<f64>| {
+            sink(values)?;
+            values.clear();
+            Ok(())
+        };
+        self.stream_into(road, options, slewing, &mut values, &mut flush, observe)
+    }
+
+    /// The run of [`SimulateCsv::stream`] with the rows of each block written to `out` and
+    /// handed on by `flush`.
+    fn stream_into<F: Fields>(
+        &self,
+        road: &dyn RoadInput,
+        options: &SimulationOptions,
+        slewing: Option<&Slewing<'_>>,
+        out: &mut F,
+        flush: &mut dyn FnMut(&mut F) -> Result<(), String>,
+        observe: &mut dyn FnMut(&Response, usize),
+    ) -> Result<StreamedRun, ScenarioError> {
         // What came before the block: the integrals at its first sample and the run's E(0).
         let mut before = [0.0; 3];
         let mut initial: Option<[f64; 2]> = None;
-        let (mut text, mut first, mut last_t) = (String::new(), true, 0.0);
+        let (mut first, mut last_t) = (true, 0.0);
         let mut overflow = None;
         let mut filters = self.filters(options.dt);
         let mut each = |block: &Response| {
@@ -235,12 +340,11 @@ impl SimulateCsv<'_> {
                 before,
                 initial: *initial.get_or_insert([account.kinetic[0], account.elastic[0]]),
             });
-            text.clear();
             // Later blocks begin with the previous block's last sample, written already.
             let from = usize::from(!std::mem::replace(&mut first, false));
             observe(block, from);
             match self.rows(
-                &mut text,
+                &mut *out,
                 slewing,
                 block,
                 from,
@@ -255,7 +359,7 @@ impl SimulateCsv<'_> {
                     return Err(ResponseError::Sink(message));
                 }
             }
-            sink(&text).map_err(ResponseError::Sink)?;
+            flush(&mut *out).map_err(ResponseError::Sink)?;
             if let (Some(e), None) = (&energies, slewing) {
                 let [d, r, w, _] = e.at(block.len() - 1);
                 before = [d, r, w];
@@ -291,11 +395,27 @@ impl SimulateCsv<'_> {
         }
     }
 
+    /// The CSV (header and rows) of the values [`SimulateCsv::stream_values`] handed on, row
+    /// after row: the text [`SimulateCsv::stream`] writes for the same run.
+    #[must_use]
+    pub fn text_of(&self, values: &[f64]) -> String {
+        let width = self.columns().len();
+        let mut text = Text::new(self.header());
+        text.out.reserve(values.len() * 20);
+        for row in values.chunks_exact(width.max(1)) {
+            let (first, rest) = row.split_first().unwrap_or((&0.0, &[]));
+            text.first(*first);
+            rest.iter().for_each(|v| text.next(*v));
+            text.end();
+        }
+        text.out
+    }
+
     /// The rows of samples `from..` of `r` into `out`; `energies` for the energy columns (of a
     /// whole run: its own account; of a block: see [`BlockEnergies`]).
     fn rows(
         &self,
-        out: &mut String,
+        out: &mut impl Fields,
         slewing: Option<&Slewing<'_>>,
         r: &Response,
         from: usize,
@@ -308,20 +428,17 @@ impl SimulateCsv<'_> {
         let elements = element_outputs(self.layout, r, static_equilibrium)?;
         let zeros = vec![0.0; self.layout.dof()];
         let offset = static_equilibrium.unwrap_or(&zeros);
-        let mut buffer = zmij::Buffer::new();
         // The solvers refuse a non-finite state, but a finite one can still overflow what is
         // derived from it (an energy of k u² with u = 1e300): the first such value is an error.
         let overflow: std::cell::Cell<Option<f64>> = std::cell::Cell::new(None);
-        let mut field = |out: &mut String, v: f64| {
-            out.push(',');
+        let field = |out: &mut dyn Fields, v: f64| {
             if !v.is_finite() && overflow.get().is_none() {
                 overflow.set(Some(v));
             }
-            push(out, &mut buffer, v);
+            out.next(v);
         };
-        let mut time = zmij::Buffer::new();
         for k in from..r.len() {
-            push(out, &mut time, r.t[k]);
+            out.first(r.t[k]);
             let (q, q_dot) = (r.q(k), r.q_dot(k));
             for i in 0..3 {
                 field(out, q[i] + offset[i]);
@@ -375,7 +492,7 @@ impl SimulateCsv<'_> {
                     }
                 }
             }
-            out.push('\n');
+            out.end();
             if let Some(value) = overflow.get() {
                 return Err(ScenarioError::Overflow { t: r.t[k], value });
             }

@@ -252,15 +252,39 @@ impl Scenario {
         flags: &Overrides,
         warnings: &mut Vec<String>,
     ) -> Result<Self, ScenarioError> {
+        Self::resolve_with(file, file_path, flags, None, warnings)
+    }
+
+    /// [`Scenario::resolve`] for a model already in memory when `given` (the name messages
+    /// use for it, and the platform; `flags.model` and the file's `model` are then not read).
+    ///
+    /// # Errors
+    /// As [`Scenario::resolve`].
+    pub fn resolve_with(
+        file: &ScenarioFile,
+        file_path: Option<&Path>,
+        flags: &Overrides,
+        given: Option<(&Path, &Platform)>,
+        warnings: &mut Vec<String>,
+    ) -> Result<Self, ScenarioError> {
         let scenario_name =
             file_path.map_or_else(|| "--scenario".to_string(), |p| p.display().to_string());
         let (sim, exc) = (&file.simulation, &file.excitation);
-        let model = match (&flags.model, &sim.model) {
-            (Some(m), _) => m.clone(),
-            (None, Some(m)) => relative_to(file_path, m),
-            (None, None) => return Err(ScenarioError::NoModel),
+        let (model, platform) = match given {
+            Some((name, platform)) => (
+                name.to_path_buf(),
+                at_angles(platform.clone(), name, flags.azimuth, flags.elevation)?,
+            ),
+            None => {
+                let model = match (&flags.model, &sim.model) {
+                    (Some(m), _) => m.clone(),
+                    (None, Some(m)) => relative_to(file_path, m),
+                    (None, None) => return Err(ScenarioError::NoModel),
+                };
+                let platform = load_platform(&model, flags.azimuth, flags.elevation)?;
+                (model, platform)
+            }
         };
-        let platform = load_platform(&model, flags.azimuth, flags.elevation)?;
         let layout = Layout::of(&platform);
         let system = platform
             .linear_system()

@@ -1,0 +1,300 @@
+//! `Model.simulate`: the keywords as `roverdyn_scenario::Overrides` (the CLI's `simulate`
+//! flags, typed), the run streamed block by block straight into one float64 array (no text),
+//! the CLI's warnings as `RoverdynWarning`s, Ctrl-C checked at every block.
+
+use std::path::PathBuf;
+
+use numpy::{PyArray1, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyString};
+use roverdyn_scenario::{Overrides, Scenario, ScenarioFile, SimulateCsv};
+
+use crate::model::NativeModel;
+use crate::{RoverdynError, RoverdynWarning};
+
+fn error(e: impl std::fmt::Display) -> PyErr {
+    RoverdynError::new_err(e.to_string())
+}
+
+/// The keywords `simulate` takes besides duration and dt (their CLI flags with `_` for `-`;
+/// `road_class` is `--class`).
+pub const OPTIONS: [&str; 27] = [
+    "method",
+    "rtol",
+    "atol",
+    "initial",
+    "initial_velocity",
+    "road",
+    "amplitude",
+    "omega",
+    "phase",
+    "height",
+    "length",
+    "speed",
+    "start",
+    "track",
+    "road_class",
+    "seed",
+    "profile",
+    "energy",
+    "absolute",
+    "point",
+    "body",
+    "weighted",
+    "slew",
+    "slew_duration",
+    "slew_start",
+    "azimuth",
+    "elevation",
+];
+
+/// One of the CLI's named values (`method`, `road`, `track`) from its name.
+fn named<T: serde::de::DeserializeOwned>(key: &str, value: &Bound<'_, PyAny>) -> PyResult<T> {
+    let text: String = value
+        .extract()
+        .map_err(|_| error(format!("simulate: {key}: expected a string, got {value}")))?;
+    serde_json::from_value(serde_json::Value::String(text))
+        .map_err(|e| error(format!("simulate: {key}: {e}")))
+}
+
+fn number(key: &str, value: &Bound<'_, PyAny>) -> PyResult<f64> {
+    if value.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(error(format!(
+            "simulate: {key}: expected a number, got {value}"
+        )));
+    }
+    value
+        .extract()
+        .map_err(|_| error(format!("simulate: {key}: expected a number, got {value}")))
+}
+
+/// Shortest round-trip text of a number, as the CLI reads it back.
+fn text(v: f64) -> String {
+    format!("{v:?}")
+}
+
+/// `{"y": 0.02, "phi": 0.1}` as the flag's `y=0.02,phi=0.1`.
+fn assignments(key: &str, value: &Bound<'_, PyAny>) -> PyResult<String> {
+    let dict = value.cast::<PyDict>().map_err(|_| {
+        error(format!(
+            "simulate: {key}: expected a dict such as {{\"y\": 0.02}}"
+        ))
+    })?;
+    let mut parts = Vec::new();
+    for (name, v) in dict.iter() {
+        let name: String = name
+            .extract()
+            .map_err(|_| error(format!("simulate: {key}: a coordinate must be a string")))?;
+        parts.push(format!(
+            "{name}={}",
+            text(number(&format!("{key}.{name}"), &v)?)
+        ));
+    }
+    Ok(parts.join(","))
+}
+
+/// A slew as the flag's `azimuth_deg=0:90[,elevation_deg=0:30]`: that text, or a dict of
+/// angle → (from, to).
+fn slew(value: &Bound<'_, PyAny>) -> PyResult<String> {
+    if let Ok(s) = value.cast::<PyString>() {
+        return Ok(s.to_string());
+    }
+    let dict = value.cast::<PyDict>().map_err(|_| {
+        error("simulate: slew: expected {\"azimuth_deg\": (from, to)} or \"azimuth_deg=0:90\"")
+    })?;
+    let mut parts = Vec::new();
+    for (name, ends) in dict.iter() {
+        let name: String = name
+            .extract()
+            .map_err(|_| error("simulate: slew: an angle's name must be a string"))?;
+        let (from, to): (f64, f64) = ends.extract().map_err(|_| {
+            error(format!(
+                "simulate: slew: {name}: expected (from, to) in degrees"
+            ))
+        })?;
+        parts.push(format!("{name}={}:{}", text(from), text(to)));
+    }
+    Ok(parts.join(","))
+}
+
+fn switch(key: &str, value: &Bound<'_, PyAny>) -> PyResult<bool> {
+    if !value.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(error(format!(
+            "simulate: {key}: expected True or False, got {value}"
+        )));
+    }
+    value.extract()
+}
+
+/// The keywords as the `simulate` command's flags.
+pub fn overrides(
+    duration: f64,
+    dt: f64,
+    options: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Overrides> {
+    let mut flags = Overrides {
+        duration: Some(duration),
+        dt: Some(dt),
+        ..Overrides::default()
+    };
+    let Some(options) = options else {
+        return Ok(flags);
+    };
+    for (key, value) in options.iter() {
+        let key: String = key.extract()?;
+        if value.is_none() {
+            continue;
+        }
+        let k = key.as_str();
+        match k {
+            "method" => flags.method = Some(named(k, &value)?),
+            "rtol" => flags.rtol = Some(number(k, &value)?),
+            "atol" => flags.atol = Some(number(k, &value)?),
+            "initial" => flags.initial = Some(assignments(k, &value)?),
+            "initial_velocity" => flags.initial_velocity = Some(assignments(k, &value)?),
+            "road" => flags.road = Some(named(k, &value)?),
+            "amplitude" => flags.amplitude = Some(number(k, &value)?),
+            "omega" => flags.omega = Some(number(k, &value)?),
+            "phase" => flags.phase = Some(number(k, &value)?),
+            "height" => flags.height = Some(number(k, &value)?),
+            "length" => flags.length = Some(number(k, &value)?),
+            "speed" => flags.speed = Some(number(k, &value)?),
+            "start" => flags.start = Some(number(k, &value)?),
+            "track" => flags.track = Some(named(k, &value)?),
+            "road_class" | "class_" => {
+                flags.class = Some(value.extract().map_err(|_| {
+                    error(format!(
+                        "simulate: {k}: expected an ISO 8608 class letter, got {value}"
+                    ))
+                })?);
+            }
+            "seed" => {
+                flags.seed = Some(value.extract().map_err(|_| {
+                    error(format!(
+                        "simulate: seed: expected a whole number >= 0, got {value}"
+                    ))
+                })?);
+            }
+            "profile" => {
+                let path: PathBuf = value.extract().map_err(|_| {
+                    error(format!("simulate: profile: expected a path, got {value}"))
+                })?;
+                flags.profile = Some(path);
+            }
+            "energy" => flags.energy = switch(k, &value)?,
+            "absolute" => flags.absolute = switch(k, &value)?,
+            "weighted" => flags.weighted = switch(k, &value)?,
+            "point" => {
+                let point: (f64, f64, f64) = value.extract().map_err(|_| {
+                    error(format!(
+                        "simulate: point: expected (x, y, z) in metres, got {value}"
+                    ))
+                })?;
+                flags.point = Some([point.0, point.1, point.2]);
+            }
+            "body" => {
+                let name: String = value
+                    .extract()
+                    .map_err(|_| error(format!("simulate: body: expected a name, got {value}")))?;
+                flags.body = Some(
+                    name.parse()
+                        .map_err(|e: String| error(format!("simulate: body: {e}")))?,
+                );
+            }
+            "slew" => flags.slew = Some(slew(&value)?),
+            "slew_duration" => flags.slew_duration = Some(number(k, &value)?),
+            "slew_start" => flags.slew_start = Some(number(k, &value)?),
+            "azimuth" | "azimuth_deg" => flags.azimuth = Some(number(k, &value)?),
+            "elevation" | "elevation_deg" => flags.elevation = Some(number(k, &value)?),
+            _ => {
+                return Err(error(format!(
+                    "simulate: unknown option `{key}` (the options: duration, dt, output, {})",
+                    OPTIONS.join(", ")
+                )));
+            }
+        }
+    }
+    Ok(flags)
+}
+
+/// Runs `model` with `flags`: (the CSV's column names, a samples × columns array); the CSV
+/// written to `output` too when given (the text `roverdyn simulate --output` writes).
+pub fn run<'py>(
+    py: Python<'py>,
+    model: &NativeModel,
+    flags: &Overrides,
+    output: Option<PathBuf>,
+) -> PyResult<(Vec<String>, Bound<'py, PyAny>)> {
+    let mut warnings = Vec::new();
+    let scenario = Scenario::resolve_with(
+        &ScenarioFile::default(),
+        None,
+        flags,
+        Some((model.named(), model.platform())),
+        &mut warnings,
+    )
+    .map_err(error)?;
+    warnings.extend(scenario.newmark_warning());
+    for warning in &warnings {
+        PyErr::warn(
+            py,
+            &py.get_type::<RoverdynWarning>(),
+            &std::ffi::CString::new(warning.as_str()).unwrap_or_default(),
+            1,
+        )?;
+    }
+    let csv = SimulateCsv {
+        platform: &scenario.platform,
+        layout: &scenario.layout,
+        system: &scenario.system,
+        absolute: scenario.absolute,
+        energy: scenario.energy,
+        point: scenario.point,
+    };
+    let columns = csv.columns();
+    let width = columns.len();
+    let samples = ((scenario.options.duration / scenario.options.dt).round() + 1.0).max(1.0);
+    let bytes = samples * width as f64 * 8.0;
+    let budget = roverdyn::response::MEMORY_BUDGET_BYTES;
+    if bytes > budget {
+        return Err(error(roverdyn::response::ResponseError::TooManySamples {
+            samples,
+            bytes,
+            budget,
+        }));
+    }
+    let slewing = scenario.slewing();
+    let mut values: Vec<f64> = Vec::with_capacity(samples as usize * width);
+    let interrupted = std::sync::atomic::AtomicBool::new(false);
+    let result = py.detach(|| {
+        let mut sink = |block: &[f64]| -> Result<(), String> {
+            values.extend_from_slice(block);
+            // Ctrl-C: the interpreter's signal handlers run at each block.
+            let stop = Python::attach(|py| py.check_signals().is_err());
+            if stop {
+                interrupted.store(true, std::sync::atomic::Ordering::Relaxed);
+                return Err("interrupted".into());
+            }
+            Ok(())
+        };
+        csv.stream_values(
+            scenario.road.as_ref(),
+            &scenario.options,
+            slewing.as_ref(),
+            &mut sink,
+            &mut |_, _| {},
+        )
+    });
+    if interrupted.load(std::sync::atomic::Ordering::Relaxed) {
+        return Err(pyo3::exceptions::PyKeyboardInterrupt::new_err(
+            "simulate interrupted",
+        ));
+    }
+    result.map_err(error)?;
+    if let Some(path) = &output {
+        crate::write_file(path, csv.text_of(&values).as_bytes(), "output")?;
+    }
+    let rows = values.len() / width.max(1);
+    let array = PyArray1::from_vec(py, values).reshape([rows, width])?;
+    Ok((columns, array.into_any()))
+}
