@@ -17,8 +17,8 @@ mod weighting;
 
 pub use error::ComfortError;
 pub use spectra::{
-    DEFAULT_FREQUENCIES, Point, RandomRoad, Ride, SuspensionSpectra, largest_log_step,
-    minimum_frequencies, ride,
+    BASE_LOG_STEP, DEFAULT_FREQUENCIES, Point, RandomRoad, Ride, SuspensionSpectra,
+    largest_log_step, minimum_frequencies, resolving_grid, ride, ride_on,
 };
 pub use weighting::{DigitalWeighting, WD, WK, Weighting};
 

@@ -47,6 +47,82 @@ pub fn minimum_frequencies((lo, hi): (f64, f64), zeta_min: f64) -> Option<usize>
     (intervals.is_finite() && intervals < 1e6).then(|| (intervals as usize + 1).max(2))
 }
 
+/// The largest log step of [`resolving_grid`]'s uniform part: the spectra between and
+/// beyond the modes (the road's slope, the weightings' corners, a resonance's tail at the
+/// band's edge) within 1 % at a least count of 2 (0.05 left 1.1 % on the paper's platform at
+/// 0.5 m/s).
+pub const BASE_LOG_STEP: f64 = 0.01;
+
+/// The frequencies \[Hz\] of a log grid over `band` that resolves every `peaks` entry (its
+/// frequency \[Hz\] and damping ratio ζ): the uniform log grid of `frequencies` points (more
+/// if its step would exceed [`BASE_LOG_STEP`]), and around each peak the
+/// grid does not resolve (its step above ζ/2) points of log step ζ/2 within ±8ζ of it, then
+/// steps growing by a tenth each (at most a tenth of the distance to the peak) up to the
+/// uniform step — about 150 points a peak however light its damping, where a uniform grid of
+/// step ζ/2 over the band needed 400,000 for ζ = 3e-5 (a payload on undamped mounts), and a
+/// `check` of 26 speeds took 74 s. Where the uniform grid resolves every peak, it is the grid.
+///
+/// # Errors
+/// [`ComfortError::Grid`] for fewer than two frequencies or a grid of more than 10⁶;
+/// [`ComfortError::Road`] for a peak whose damping ratio is not positive (an undamped mode:
+/// its response is unbounded).
+pub fn resolving_grid(
+    (lo, hi): (f64, f64),
+    frequencies: usize,
+    peaks: &[(f64, f64)],
+) -> Result<Vec<f64>, ComfortError> {
+    if !(2..=1_000_000).contains(&frequencies) {
+        return Err(ComfortError::Grid(frequencies));
+    }
+    let span = (hi / lo).ln();
+    let uniform = frequencies.max((span / BASE_LOG_STEP).ceil() as usize + 1);
+    let step = span / (uniform - 1) as f64;
+    // Positions as fractions of the log span: the uniform ones exactly as `ride` makes its.
+    let mut x: Vec<f64> = (0..uniform)
+        .map(|k| k as f64 / (uniform - 1) as f64)
+        .collect();
+    for &(f, zeta) in peaks {
+        if zeta.is_nan() || zeta <= 0.0 {
+            return Err(ComfortError::Road(format!(
+                "a mode at {f} Hz has damping ratio {zeta}: its response to the road is unbounded"
+            )));
+        }
+        let fine = 0.5 * zeta;
+        let centre = (f / lo).ln();
+        if fine >= step || !(centre > -span * 0.01 && centre < span * 1.01) {
+            continue;
+        }
+        let mut offsets = Vec::new();
+        let mut d = 0.0;
+        while d < 8.0 * zeta {
+            offsets.push(d);
+            d += fine;
+        }
+        let mut h = fine;
+        while h < step {
+            h = (1.1 * h).min(0.1 * d).max(fine).min(step);
+            d += h;
+            offsets.push(d);
+            if h >= step {
+                break;
+            }
+        }
+        for o in offsets {
+            for v in [centre - o, centre + o] {
+                if v > 0.0 && v < span {
+                    x.push(v / span);
+                }
+            }
+        }
+        if x.len() > 1_000_000 {
+            return Err(ComfortError::Grid(x.len()));
+        }
+    }
+    x.sort_by(f64::total_cmp);
+    x.dedup_by(|a, b| (*a - *b).abs() <= 1e-12);
+    Ok(x.into_iter().map(|t| lo * (hi / lo).powf(t)).collect())
+}
+
 /// A random road driven over at a speed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RandomRoad {
@@ -160,6 +236,30 @@ pub fn ride(
     point: &Point,
     frequencies: usize,
 ) -> Result<Ride, ComfortError> {
+    if !(2..=1_000_000).contains(&frequencies) {
+        return Err(ComfortError::Grid(frequencies));
+    }
+    let (lo, hi) = road.band_hz();
+    let frequency_hz: Vec<f64> = (0..frequencies)
+        .map(|k| lo * (hi / lo).powf(k as f64 / (frequencies - 1) as f64))
+        .collect();
+    ride_on(system, layout, platform, road, point, frequency_hz)
+}
+
+/// [`ride`] on the given frequencies \[Hz\] (ascending, within the road's band: a
+/// [`resolving_grid`]); the mean squares are trapezoid sums on them.
+///
+/// # Errors
+/// As [`ride`].
+pub fn ride_on(
+    system: &LinearSystem,
+    layout: &Layout,
+    platform: &Platform,
+    road: &RandomRoad,
+    point: &Point,
+    frequency_hz: Vec<f64>,
+) -> Result<Ride, ComfortError> {
+    let frequencies = frequency_hz.len();
     let v = road.speed;
     let rho = road.iso.correlation;
     if !(v.is_finite() && v > 0.0) {
@@ -177,10 +277,6 @@ pub fn ride(
     }
     let n = system.dof();
     let inputs = platform.suspensions().len();
-    let (lo, hi) = road.band_hz();
-    let frequency_hz: Vec<f64> = (0..frequencies)
-        .map(|k| lo * (hi / lo).powf(k as f64 / (frequencies - 1) as f64))
-        .collect();
     // Track weights of each input: left (z < 0), right (z > 0), the mean on the centre line.
     let tracks: Vec<[f64; 2]> = platform
         .suspensions()

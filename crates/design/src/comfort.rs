@@ -2,7 +2,7 @@
 //! bodies: response spectra (`roverdyn_comfort::ride`), the point's unweighted and ISO 2631-1
 //! weighted r.m.s. accelerations and the suspensions' lift ratios.
 
-use roverdyn_comfort::{Point, RandomRoad, Ride, WD, WK, ride};
+use roverdyn_comfort::{Point, RandomRoad, Ride, WD, WK};
 use roverdyn_excitation::Iso8608;
 use roverdyn_kinematics::{BodyFrame, Layout};
 use roverdyn_linear::LinearSystem;
@@ -24,8 +24,8 @@ pub struct ComfortRequest {
     /// Its body (`platform`, `tower` or a payload's name); `None`: the tower with a tower,
     /// else the platform.
     pub body: Option<String>,
-    /// Frequencies of the grid, at least: raised to what the model's least damped mode needs
-    /// (`roverdyn_comfort::minimum_frequencies`), so every result is within 1 % of the
+    /// Frequencies of the log grid, at least: refined around every damped mode it does not
+    /// resolve (`roverdyn_comfort::resolving_grid`), so every result is within 1 % of the
     /// converged one.
     pub frequencies: usize,
 }
@@ -181,26 +181,23 @@ pub fn comfort(platform: &Platform, request: &ComfortRequest) -> Result<Comfort,
         iso,
         speed: request.speed,
     };
-    // The grid must resolve the least damped mode: refine a coarser request.
-    let (_, zeta) = crate::map::frequencies(&system).map_err(DesignError::Analysis)?;
-    let zeta_min = zeta.iter().copied().fold(f64::INFINITY, f64::min);
-    let needed = roverdyn_comfort::minimum_frequencies(road.band_hz(), zeta_min).ok_or_else(|| {
-        bad(
-            "frequencies",
-            format!(
-                "the least damped mode (zeta = {}) needs a log step of at most {} over the road's band, more than the 1000000 frequencies a grid holds",
-                roverdyn_num::num(&zeta_min),
-                roverdyn_num::num(&roverdyn_comfort::largest_log_step(zeta_min))
-            ),
-        )
-    })?;
-    // (A request of fewer than two is refused by the grid itself.)
-    let frequencies = if request.frequencies >= 2 {
-        request.frequencies.max(needed)
-    } else {
-        request.frequencies
+    // The grid must resolve every lightly damped mode: the requested log grid, refined around
+    // each peak it does not resolve (its damped frequency, ζ = −Re s/|s|).
+    let options = roverdyn_modal::ModalOptions {
+        route: roverdyn_modal::Route::Newton,
+        ..roverdyn_modal::ModalOptions::default()
     };
-    let ride = ride(
+    let spectrum = roverdyn_modal::Spectrum::of(&system, &options)
+        .map_err(|e| DesignError::Analysis(e.to_string()))?;
+    let peaks: Vec<(f64, f64)> = spectrum
+        .eigenvalues
+        .iter()
+        .filter(|s| s.im > 0.0)
+        .map(|s| (s.im / (2.0 * std::f64::consts::PI), -s.re / s.norm()))
+        .collect();
+    let grid = roverdyn_comfort::resolving_grid(road.band_hz(), request.frequencies, &peaks)
+        .map_err(|e| bad("frequencies", e.to_string()))?;
+    let ride = roverdyn_comfort::ride_on(
         &system,
         &layout,
         platform,
@@ -209,7 +206,7 @@ pub fn comfort(platform: &Platform, request: &ComfortRequest) -> Result<Comfort,
             frame,
             position: point,
         },
-        frequencies,
+        grid,
     )
     .map_err(|e| DesignError::Analysis(e.to_string()))?;
     let comfort = Comfort {
