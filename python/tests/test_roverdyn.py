@@ -307,3 +307,19 @@ def test_simulate_warns_and_refuses_as_the_cli():
     softer = roverdyn.Model.from_dict(paper_tables()).with_values({"suspension.*.damping": 0.0})
     names, data = softer.simulate(0.05, 0.001, initial={"y": 0.01})
     assert data[0, names.index("y")] == 0.01
+
+
+def test_the_type_stubs_cover_the_api():
+    import ast
+    package = pathlib.Path(roverdyn.__file__).parent
+    assert (package / "py.typed").exists()
+    stubs = ast.parse((package / "__init__.pyi").read_text())
+    declared = {node.name: node for node in stubs.body
+                if isinstance(node, (ast.ClassDef, ast.FunctionDef))}
+    assert set(roverdyn.__all__) <= set(declared)
+    methods = {n.name for n in declared["Model"].body if isinstance(n, ast.FunctionDef)}
+    public = {name for name in dir(roverdyn.Model) if not name.startswith("_")}
+    assert public <= methods, public - methods
+    # Every public call documents itself (help() shows it).
+    for name in public:
+        assert getattr(roverdyn.Model, name).__doc__, name
