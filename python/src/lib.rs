@@ -31,19 +31,59 @@ create_exception!(
     "A roverdyn warning (the CLI's warning line): the call went on."
 );
 
-/// Writes `bytes` to `path` all or nothing (a temporary sibling renamed into place); `what`
-/// names the argument in the message.
-pub(crate) fn write_file(path: &std::path::Path, bytes: &[u8], what: &str) -> PyResult<()> {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let temporary = path.with_file_name(format!(".{name}.roverdyn-{}.tmp", std::process::id()));
-    let result = std::fs::write(&temporary, bytes).and_then(|()| std::fs::rename(&temporary, path));
-    result.map_err(|e| {
-        let _ = std::fs::remove_file(&temporary);
-        RoverdynError::new_err(format!("{what} {}: {e}", path.display()))
-    })
+/// An output file written all or nothing: a temporary sibling, renamed into place by
+/// [`Temporary::commit`], removed when dropped uncommitted (a failed or interrupted run).
+pub(crate) struct Temporary {
+    path: std::path::PathBuf,
+    temporary: std::path::PathBuf,
+    file: Option<std::io::BufWriter<std::fs::File>>,
+    what: &'static str,
+}
+
+impl Temporary {
+    pub(crate) fn create(path: &std::path::Path, what: &'static str) -> PyResult<Self> {
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let temporary = path.with_file_name(format!(".{name}.roverdyn-{}.tmp", std::process::id()));
+        let file = std::fs::File::create(&temporary)
+            .map_err(|e| RoverdynError::new_err(format!("{what} {}: {e}", path.display())))?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            temporary,
+            file: Some(std::io::BufWriter::new(file)),
+            what,
+        })
+    }
+
+    fn failed(&self, e: &std::io::Error) -> PyErr {
+        RoverdynError::new_err(format!("{} {}: {e}", self.what, self.path.display()))
+    }
+
+    pub(crate) fn write(&mut self, bytes: &[u8]) -> PyResult<()> {
+        use std::io::Write as _;
+        match self.file.as_mut() {
+            Some(f) => f.write_all(bytes).map_err(|e| self.failed(&e)),
+            None => Ok(()),
+        }
+    }
+
+    pub(crate) fn commit(mut self) -> PyResult<()> {
+        use std::io::Write as _;
+        if let Some(mut f) = self.file.take() {
+            f.flush().map_err(|e| self.failed(&e))?;
+        }
+        std::fs::rename(&self.temporary, &self.path).map_err(|e| self.failed(&e))
+    }
+}
+
+impl Drop for Temporary {
+    fn drop(&mut self) {
+        // After a commit the temporary is gone; otherwise it must not stay behind.
+        self.file.take();
+        let _ = std::fs::remove_file(&self.temporary);
+    }
 }
 
 /// Runs `roverdyn ARGS…`; returns (exit code, stdout). Exit code 2 raises `RoverdynError`

@@ -264,15 +264,50 @@ pub fn run<'py>(
         }));
     }
     let slewing = scenario.slewing();
-    let mut values: Vec<f64> = Vec::with_capacity(samples as usize * width);
-    let interrupted = std::sync::atomic::AtomicBool::new(false);
+    // The CSV file, if asked for: refused up front when it is one of the run's inputs, then
+    // written block by block to a temporary sibling and renamed at the end (all or nothing).
+    let mut file = match &output {
+        Some(path) => {
+            let mut inputs = Vec::new();
+            if let Some(model) = &model.file {
+                inputs.push((model.as_path(), "model file"));
+            }
+            if let roverdyn_scenario::RoadSpec::Profile { path: profile, .. } = &scenario.road_spec
+            {
+                inputs.push((profile.as_path(), "road profile"));
+            }
+            roverdyn_scenario::paths::refuse_inputs(path, "output", &inputs).map_err(error)?;
+            Some(crate::Temporary::create(path, "output")?)
+        }
+        None => None,
+    };
+    if let Some(f) = file.as_mut() {
+        f.write(csv.header().as_bytes())?;
+    }
+    let mut values: Vec<f64> = Vec::new();
+    values
+        .try_reserve_exact(samples as usize * width)
+        .map_err(|_| {
+            error(format!(
+                "simulate: {} samples of {width} columns do not fit in memory",
+                samples
+            ))
+        })?;
+    let mut signal: Option<PyErr> = None;
+    let mut written: Option<PyErr> = None;
     let result = py.detach(|| {
         let mut sink = |block: &[f64]| -> Result<(), String> {
             values.extend_from_slice(block);
-            // Ctrl-C: the interpreter's signal handlers run at each block.
-            let stop = Python::attach(|py| py.check_signals().is_err());
-            if stop {
-                interrupted.store(true, std::sync::atomic::Ordering::Relaxed);
+            if let Some(f) = file.as_mut() {
+                if let Err(e) = f.write(csv.rows_text(block).as_bytes()) {
+                    written = Some(e);
+                    return Err("the output file".into());
+                }
+            }
+            // Ctrl-C (or any signal handler's exception): the interpreter's handlers run at
+            // each block, and their exception ends the run.
+            if let Err(e) = Python::attach(|py| py.check_signals()) {
+                signal = Some(e);
                 return Err("interrupted".into());
             }
             Ok(())
@@ -285,14 +320,12 @@ pub fn run<'py>(
             &mut |_, _| {},
         )
     });
-    if interrupted.load(std::sync::atomic::Ordering::Relaxed) {
-        return Err(pyo3::exceptions::PyKeyboardInterrupt::new_err(
-            "simulate interrupted",
-        ));
+    if let Some(e) = signal.or(written) {
+        return Err(e);
     }
     result.map_err(error)?;
-    if let Some(path) = &output {
-        crate::write_file(path, csv.text_of(&values).as_bytes(), "output")?;
+    if let Some(f) = file {
+        f.commit()?;
     }
     let rows = values.len() / width.max(1);
     let array = PyArray1::from_vec(py, values).reshape([rows, width])?;

@@ -323,3 +323,16 @@ def test_the_type_stubs_cover_the_api():
     # Every public call documents itself (help() shows it).
     for name in public:
         assert getattr(roverdyn.Model, name).__doc__, name
+
+
+def test_simulate_output_is_all_or_nothing_and_never_an_input(tmp_path):
+    copy = tmp_path / "model.toml"
+    copy.write_text(PAPER.read_text())
+    model = roverdyn.Model.from_toml(copy)
+    with pytest.raises(roverdyn.RoverdynError, match="is the model file this run reads"):
+        model.simulate(0.1, 0.001, output=copy)
+    assert copy.read_text() == PAPER.read_text()
+    target = tmp_path / "out.csv"
+    with pytest.raises(roverdyn.RoverdynError):
+        model.simulate(0.1, 0.001, road="bump", height=0.01, output=target)  # no --length
+    assert not target.exists() and list(tmp_path.iterdir()) == [copy]

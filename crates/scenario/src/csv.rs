@@ -395,17 +395,18 @@ impl SimulateCsv<'_> {
         }
     }
 
-    /// The CSV (header and rows) of the values [`SimulateCsv::stream_values`] handed on, row
-    /// after row: the text [`SimulateCsv::stream`] writes for the same run.
+    /// The CSV rows (no header) of values [`SimulateCsv::stream_values`] handed on, row after
+    /// row: the text [`SimulateCsv::stream`] writes for them.
     #[must_use]
-    pub fn text_of(&self, values: &[f64]) -> String {
-        let width = self.columns().len();
-        let mut text = Text::new(self.header());
-        text.out.reserve(values.len() * 20);
-        for row in values.chunks_exact(width.max(1)) {
-            let (first, rest) = row.split_first().unwrap_or((&0.0, &[]));
-            text.first(*first);
-            rest.iter().for_each(|v| text.next(*v));
+    pub fn rows_text(&self, values: &[f64]) -> String {
+        let width = self.columns().len().max(1);
+        let mut text = Text::new(String::with_capacity(values.len() * 20));
+        for row in values.chunks_exact(width) {
+            let mut fields = row.iter();
+            if let Some(t) = fields.next() {
+                text.first(*t);
+            }
+            fields.for_each(|v| text.next(*v));
             text.end();
         }
         text.out

@@ -56,6 +56,7 @@ mod frf;
 pub mod map;
 mod modal;
 pub mod numbers;
+pub mod paths;
 mod plan;
 #[cfg(feature = "figures")]
 mod report;
