@@ -253,7 +253,7 @@ pub fn run<'py>(
     };
     let columns = csv.columns();
     let width = columns.len();
-    let samples = ((scenario.options.duration / scenario.options.dt).round() + 1.0).max(1.0);
+    let samples = scenario.options.samples().max(1.0);
     let bytes = samples * width as f64 * 8.0;
     let budget = roverdyn::response::MEMORY_BUDGET_BYTES;
     if bytes > budget {

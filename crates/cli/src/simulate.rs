@@ -53,7 +53,7 @@ pub fn run(args: &SimulateArgs, warnings: &mut Vec<String>) -> Result<String, St
     };
     let method = scenario.options.method.as_str();
     let slewing = scenario.slewing();
-    let samples = ((scenario.options.duration / scenario.options.dt).round() + 1.0).max(0.0);
+    let samples = scenario.options.samples().max(0.0);
     let q_st: Vec<f64> = scenario
         .system
         .static_equilibrium()

@@ -141,6 +141,16 @@ pub struct SimulationOptions {
     pub initial_velocity: Vec<f64>,
 }
 
+impl SimulationOptions {
+    /// The samples of a run, at k Δt for k = 0..=round(duration/Δt) (the last at the duration
+    /// itself): round(duration/Δt) + 1, as a float (a typo's 1e15 stays countable); NaN for
+    /// a duration or step that is not finite.
+    #[must_use]
+    pub fn samples(&self) -> f64 {
+        (self.duration / self.dt).round() + 1.0
+    }
+}
+
 impl Default for SimulationOptions {
     fn default() -> Self {
         Self {
@@ -520,10 +530,10 @@ fn check_steps(
     let x0: Vec<f64> = q0.into_iter().chain(v0).collect();
     // Samples at k Δt, k = 0..=steps, the last one at the duration itself.
     let ratio = options.duration / options.dt;
-    let steps = ratio.round();
+    let steps = options.samples() - 1.0;
     // t, q, q', q'' and, for a road that moves, u and u' of every sample.
     let per_sample = 8.0 * (1 + 3 * n + 2 * inputs) as f64;
-    let bytes = (steps + 1.0) * per_sample;
+    let bytes = options.samples() * per_sample;
     // Streamed, a run keeps one block, but what it hands on must still end somewhere sane:
     // at most MAX_STREAMED_SAMPLES (a typo such as --duration 1e9 would fill a disk).
     let limit = if budget {
@@ -533,7 +543,7 @@ fn check_steps(
     };
     if bytes.is_nan() || bytes > limit {
         return Err(ResponseError::TooManySamples {
-            samples: steps + 1.0,
+            samples: options.samples(),
             bytes,
             budget: limit,
         });

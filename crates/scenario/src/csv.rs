@@ -191,10 +191,10 @@ impl SimulateCsv<'_> {
         if !(duration.is_finite() && dt.is_finite() && duration > 0.0 && dt > 0.0) {
             return None;
         }
-        let samples = (duration / dt).round() + 1.0;
+        let samples = options.samples();
         let (n, m) = (self.layout.dof() as f64, self.layout.inputs() as f64);
         let elements = self.layout.elements().len() as f64;
-        let fields = (self.header().matches(',').count() + 1) as f64;
+        let fields = self.columns().len() as f64;
         let integrals = if slewing && self.energy { 3.0 } else { 0.0 };
         // kinetic, elastic, the rates, the running integrals and their work vectors.
         let account = if self.energy { 10.0 } else { 0.0 };
