@@ -19,7 +19,6 @@ with the CLI's message, naming the file (or "the model dict"), the key and the v
 import csv
 import html
 import io
-import json
 import os
 import tempfile
 
@@ -27,7 +26,6 @@ import numpy as np
 
 from ._roverdyn import NativeModel as _NativeModel
 from ._roverdyn import RoverdynError, RoverdynWarning
-from ._roverdyn import parse_numeric_csv as _parse_numeric_csv
 from ._roverdyn import run as _run
 
 __all__ = ["Model", "RoverdynError", "RoverdynWarning", "sweep"]
@@ -65,26 +63,14 @@ def _options(options):
     return args
 
 
-def _numeric_table(text):
-    names, values, rows = _parse_numeric_csv(text)
-    return names, np.asarray(values, dtype=float).reshape(rows, len(names))
+def _point(point):
+    """A point as (x, y, z) floats, or None."""
+    if point is None:
+        return None
+    x, y, z = point
+    return float(x), float(y), float(z)
 
 
-def _arrays(node):
-    """Lists of numbers (and lists of them) become numpy arrays; dicts and other lists are
-    walked."""
-    if isinstance(node, dict):
-        return {k: _arrays(v) for k, v in node.items()}
-    if isinstance(node, list):
-        if node and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in node):
-            return np.asarray(node, dtype=float)
-        if node and all(isinstance(v, list) for v in node):
-            try:
-                return np.asarray(node, dtype=float)
-            except (TypeError, ValueError):
-                pass
-        return [_arrays(v) for v in node]
-    return node
 
 
 class Model:
@@ -201,9 +187,6 @@ class Model:
                 raise
             raise RoverdynError(str(e).replace(self._copy[1], self._native.label)) from None
 
-    def _angles(self, azimuth_deg, elevation_deg):
-        return _options({"azimuth": azimuth_deg, "elevation": elevation_deg})
-
     def modal(self, azimuth_deg=None, elevation_deg=None, azimuth_rate=None):
         """Analyses I and II: ``roverdyn modal --format json``'s document as a dict
         (``dof``, ``static_equilibrium`` [m, rad], ``undamped`` (``omega`` [rad/s],
@@ -235,26 +218,33 @@ class Model:
             duration, dt, output=None if output is None else os.fspath(output), method=method,
             initial=initial, initial_velocity=initial_velocity, road=road, **options)
 
-    def frf(self, **options):
-        """``roverdyn frf``: (column names, 2-D array); options as its flags (``points=500``,
-        ``suspension=1``, ``azimuth=30``)."""
-        return _numeric_table(self._call(["frf", self.path] + _options(options)))
+    def frf(self, from_=0.1, to=100.0, points=2000, suspension=1, azimuth=None,
+            elevation=None):
+        """``roverdyn frf``'s table, computed in the extension: (column names, a frequencies x
+        columns float64 array) — ``omega`` [rad/s], ``frequency_hz``, then per input pattern
+        and coordinate the magnitude and phase [rad] of H(i omega). from_, to: [rad/s];
+        points: log-spaced frequencies; suspension: the single-suspension pattern's (1-based);
+        azimuth, elevation [deg]: the tower's angles."""
+        return self._native.frf(from_, to, points, suspension, azimuth, elevation)
 
-    def comfort(self, road_class, speed, **options):
-        """``roverdyn comfort --format json`` as a dict; the spectrum as numpy arrays."""
-        args = ["comfort", self.path, "--class", road_class, "--speed", _number(speed),
-                "--format", "json"] + _options(options)
-        return _arrays(json.loads(self._call(args)))
+    def comfort(self, road_class, speed, correlation=0.0, point=None, body=None,
+                frequencies=2000, azimuth=None, elevation=None):
+        """The ride on an ISO 8608 road: ``roverdyn comfort --format json``'s document as a
+        dict, computed in the extension (the spectrum as numpy arrays).
 
-    def state_space(self, azimuth_deg=None, elevation_deg=None, **options):
-        """``roverdyn export``: dict with ``A, B, C, D`` (numpy) and ``states, inputs,
-        outputs`` (names), so that ``control.ss(**{k: d[k] for k in "ABCD"})`` is the model."""
-        args = ["export", self.path] + self._angles(azimuth_deg, elevation_deg) + _options(options)
-        doc = json.loads(self._call(args))
-        for key in "ABCD":
-            doc[key] = np.asarray(doc[key], dtype=float)
-        return doc
+        road_class: ``"A"`` .. ``"H"``; speed [m/s]; correlation of the two tracks in [0, 1];
+        point ``(x, y, z)`` [m, platform axes from S] on ``body`` (``"platform"``,
+        ``"tower"`` or a payload's name; default the tower's or the platform's centre of
+        mass); frequencies: the least count of the log grid (refined around light modes);
+        azimuth, elevation [deg]: the tower's angles."""
+        return self._native.comfort(road_class, speed, correlation, _point(point), body,
+                                    frequencies, azimuth, elevation)
 
+    def state_space(self, azimuth_deg=None, elevation_deg=None, point=None, body=None):
+        """``roverdyn export``'s document: ``A, B, C, D`` (numpy arrays) and ``states, inputs,
+        outputs`` (names), so that ``control.ss(d["A"], d["B"], d["C"], d["D"])`` is the
+        model; the outputs include the acceleration of ``point`` [m] on ``body``."""
+        return self._native.state_space(azimuth_deg, elevation_deg, _point(point), body)
 
 def _sweep_columns(text):
     reader = csv.reader(io.StringIO(text))

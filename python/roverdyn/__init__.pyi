@@ -49,13 +49,32 @@ class Model:
         output: Optional[PathLike] = None,
         **options: Any,
     ) -> Tuple[list[str], Array]: ...
-    def frf(self, **options: Any) -> Tuple[list[str], Array]: ...
-    def comfort(self, road_class: str, speed: float, **options: Any) -> dict[str, Any]: ...
+    def frf(
+        self,
+        from_: float = 0.1,
+        to: float = 100.0,
+        points: int = 2000,
+        suspension: int = 1,
+        azimuth: Optional[float] = None,
+        elevation: Optional[float] = None,
+    ) -> Tuple[list[str], Array]: ...
+    def comfort(
+        self,
+        road_class: str,
+        speed: float,
+        correlation: float = 0.0,
+        point: Optional[Sequence[float]] = None,
+        body: Optional[str] = None,
+        frequencies: int = 2000,
+        azimuth: Optional[float] = None,
+        elevation: Optional[float] = None,
+    ) -> dict[str, Any]: ...
     def state_space(
         self,
         azimuth_deg: Optional[float] = None,
         elevation_deg: Optional[float] = None,
-        **options: Any,
+        point: Optional[Sequence[float]] = None,
+        body: Optional[str] = None,
     ) -> dict[str, Any]: ...
     def __eq__(self, other: object) -> bool: ...
     def _repr_html_(self) -> str: ...

@@ -1,13 +1,12 @@
 //! `roverdyn._roverdyn`: the native half of the Python package. Models are values in memory
 //! ([`model::NativeModel`]: the typed `roverdyn_model::Platform`, validated when made, its
-//! parameters by key path, its matrices and modal analysis as numpy arrays, with the CLI's
-//! messages); documents cross as Python objects, not text ([`convert`]). The calls not yet
-//! bound to the library (simulate, frf, comfort, export, sweep) still run the `roverdyn`
-//! command in-process ([`run`], `roverdyn_cli::invoke`) with the GIL released, on the model's
-//! file (or a temporary copy of a model made in memory). A command's error (exit code 2)
-//! raises `RoverdynError` (a `ValueError`) with the CLI's one-line message; a panic, which no
-//! input should reach, is caught here and raised the same way rather than crossing into the
-//! interpreter.
+//! parameters by key path, with the CLI's messages); their matrices, modal analysis, time
+//! responses, FRFs, comfort and state space are computed here and cross as Python objects and
+//! numpy arrays, not text ([`convert`]). `sweep`, not yet bound to the library, still runs the
+//! `roverdyn` command in-process ([`run`], `roverdyn_cli::invoke`) with the GIL released, on
+//! the model's file (or a temporary copy of a model made in memory). An error raises
+//! `RoverdynError` (a `ValueError`) with the CLI's one-line message; a panic, which no input
+//! should reach, is caught and raised the same way rather than crossing into the interpreter.
 
 mod convert;
 mod model;
@@ -108,40 +107,6 @@ fn run(py: Python<'_>, args: Vec<String>) -> PyResult<(u8, String)> {
     }
 }
 
-/// A CSV of numbers (a `simulate` or `frf` output): (column names, values by rows, rows).
-/// A field that is not a number raises `RoverdynError` naming its line and column.
-#[pyfunction]
-fn parse_numeric_csv(text: &str) -> PyResult<(Vec<String>, Vec<f64>, usize)> {
-    let mut lines = text.lines();
-    let names: Vec<String> = lines
-        .next()
-        .unwrap_or_default()
-        .split(',')
-        .map(str::to_string)
-        .collect();
-    let mut values = Vec::with_capacity(text.len() / 12);
-    let mut rows = 0;
-    for (index, line) in lines.enumerate() {
-        for (column, field) in line.split(',').enumerate() {
-            let v = field.parse::<f64>().map_err(|_| {
-                RoverdynError::new_err(format!(
-                    "CSV line {}, column {}: `{field}` is not a number",
-                    index + 2,
-                    column + 1
-                ))
-            })?;
-            values.push(v);
-        }
-        rows += 1;
-    }
-    if values.len() != rows * names.len() {
-        return Err(RoverdynError::new_err(
-            "the CSV rows do not all have the header's columns",
-        ));
-    }
-    Ok((names, values, rows))
-}
-
 /// The native module.
 #[pymodule]
 fn _roverdyn(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -149,6 +114,5 @@ fn _roverdyn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("RoverdynWarning", m.py().get_type::<RoverdynWarning>())?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_class::<model::NativeModel>()?;
-    m.add_function(wrap_pyfunction!(parse_numeric_csv, m)?)?;
     Ok(())
 }

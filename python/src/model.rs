@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use numpy::{PyArray1, PyArray2};
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use roverdyn::kinematics::Layout;
@@ -240,6 +240,101 @@ impl NativeModel {
     ) -> PyResult<(Vec<String>, Bound<'py, PyAny>)> {
         let flags = crate::simulate::overrides(duration, dt, options)?;
         crate::simulate::run(py, self, &flags, output)
+    }
+
+    /// `roverdyn comfort --format json`'s document: the ride on an ISO 8608 road at a speed.
+    #[pyo3(signature = (road_class, speed, correlation=0.0, point=None, body=None, frequencies=roverdyn::comfort::DEFAULT_FREQUENCIES, azimuth=None, elevation=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn comfort<'py>(
+        &self,
+        py: Python<'py>,
+        road_class: String,
+        speed: f64,
+        correlation: f64,
+        point: Option<(f64, f64, f64)>,
+        body: Option<String>,
+        frequencies: usize,
+        azimuth: Option<f64>,
+        elevation: Option<f64>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let platform = self.at_angles(azimuth, elevation)?;
+        let request = roverdyn_scenario::ComfortRequest {
+            class: road_class,
+            speed,
+            correlation,
+            point: point.map(|(x, y, z)| [x, y, z]),
+            body,
+            frequencies,
+        };
+        let named = self.named().display().to_string();
+        let report = py
+            .detach(|| roverdyn_scenario::ComfortReport::compute(&platform, &request))
+            .map_err(|e| error(format!("{named}: {e}")))?;
+        document(py, &report.document())
+    }
+
+    /// `roverdyn export`'s state space: `A, B, C, D` (numpy) and `states, inputs, outputs`
+    /// (names), `point` (the comfort point's body and position).
+    #[pyo3(signature = (azimuth_deg=None, elevation_deg=None, point=None, body=None))]
+    fn state_space<'py>(
+        &self,
+        py: Python<'py>,
+        azimuth_deg: Option<f64>,
+        elevation_deg: Option<f64>,
+        point: Option<(f64, f64, f64)>,
+        body: Option<String>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let platform = self.at_angles(azimuth_deg, elevation_deg)?;
+        let body = body
+            .map(|b| b.parse::<roverdyn_scenario::BodyName>())
+            .transpose()
+            .map_err(|e| error(format!("body: {e}")))?;
+        let export = roverdyn_scenario::StateSpaceExport::of(
+            &platform,
+            point.map(|(x, y, z)| [x, y, z]),
+            body,
+        )
+        .map_err(|e| error(format!("{}: {e}", self.named().display())))?;
+        let value = serde_json::to_value(&export).map_err(error)?;
+        document(py, &value)
+    }
+
+    /// `roverdyn frf`'s table: (column names, frequencies × columns float64 array).
+    #[pyo3(signature = (from_=0.1, to=100.0, points=2000, suspension=1, azimuth=None, elevation=None))]
+    #[allow(clippy::too_many_arguments)]
+    fn frf<'py>(
+        &self,
+        py: Python<'py>,
+        from_: f64,
+        to: f64,
+        points: usize,
+        suspension: usize,
+        azimuth: Option<f64>,
+        elevation: Option<f64>,
+    ) -> PyResult<(Vec<String>, Bound<'py, PyAny>)> {
+        let platform = self.at_angles(azimuth, elevation)?;
+        let request = roverdyn_scenario::FrfRequest {
+            from: from_,
+            to,
+            points,
+            suspension,
+        };
+        let named = self.named().to_path_buf();
+        let (columns, values) = py
+            .detach(|| {
+                let run = roverdyn_scenario::FrfRun::compute(platform, &named, &request)?;
+                roverdyn_scenario::frf_table(
+                    &named,
+                    &run.layout,
+                    &run.patterns,
+                    &run.omegas,
+                    &run.h,
+                )
+            })
+            .map_err(error)?;
+        let rows = values.len() / columns.len().max(1);
+        let array = PyArray1::from_vec(py, values).reshape([rows, columns.len()])?;
+        Ok((columns, array.into_any()))
     }
 
     /// Two models are equal when their values are (not how they are named).

@@ -336,3 +336,32 @@ def test_simulate_output_is_all_or_nothing_and_never_an_input(tmp_path):
     with pytest.raises(roverdyn.RoverdynError):
         model.simulate(0.1, 0.001, road="bump", height=0.01, output=target)  # no --length
     assert not target.exists() and list(tmp_path.iterdir()) == [copy]
+
+
+def test_comfort_and_state_space_of_a_model_in_memory(tmp_path):
+    stiffer = roverdyn.Model.from_toml(TOWER).with_values({"tower.mount.*.stiffness": 3.0e5})
+    written = tmp_path / "stiffer.toml"
+    stiffer.to_toml(written)
+    code, stdout, _ = cli("comfort", written, "--class", "B", "--speed", "3", "--format", "json",
+                          "--point", "0.1,0.5,0", "--body", "tower")
+    assert code == 0
+    ours = stiffer.comfort("B", 3, point=(0.1, 0.5, 0), body="tower")
+    assert as_lists(ours) == json.loads(stdout)
+    code, stdout, _ = cli("export", written, "--azimuth", "40")
+    assert code == 0
+    assert as_lists(stiffer.state_space(azimuth_deg=40)) == json.loads(stdout)
+    with pytest.raises(roverdyn.RoverdynError, match="class"):
+        stiffer.comfort("Z", 3)
+
+
+def test_frf_is_the_cli_table():
+    model = roverdyn.Model.from_toml(TOWER)
+    code, stdout, _ = cli("frf", TOWER, "--from", "1", "--to", "300", "--points", "120",
+                          "--suspension", "4", "--azimuth", "60")
+    assert code == 0
+    names, data = model.frf(from_=1, to=300, points=120, suspension=4, azimuth=60)
+    lines = stdout.splitlines()
+    assert names == lines[0].split(",")
+    assert np.array_equal(data, np.array([[float(v) for v in l.split(",")] for l in lines[1:]]))
+    with pytest.raises(roverdyn.RoverdynError, match="--suspension"):
+        model.frf(suspension=9)

@@ -139,6 +139,14 @@ impl ComfortReport {
     /// The JSON document (keys exact), pretty-printed with a final newline.
     #[must_use]
     pub fn to_json(&self) -> String {
+        let mut out = serde_json::to_string_pretty(&self.document()).unwrap_or_default();
+        out.push('\n');
+        out
+    }
+
+    /// The JSON document as a value (what [`ComfortReport::to_json`] prints).
+    #[must_use]
+    pub fn document(&self) -> Value {
         let r = &self.comfort.ride;
         let [av, ax, ay] = self.acceleration_rms();
         let [wv, wx, wy, total] = self.weighted_rms();
@@ -164,7 +172,7 @@ impl ComfortReport {
                 }),
             );
         }
-        let doc = json!({
+        json!({
             "speed": self.request.speed,
             "class": self.request.class.trim().to_ascii_uppercase(),
             "point": { "body": self.comfort.body, "position": self.comfort.point },
@@ -177,10 +185,7 @@ impl ComfortReport {
                 "frequency_hz": r.frequency_hz,
                 "vertical_acceleration_psd": r.point[0],
             },
-        });
-        let mut out = serde_json::to_string_pretty(&doc).unwrap_or_default();
-        out.push('\n');
-        out
+        })
     }
 
     /// The readable summary.

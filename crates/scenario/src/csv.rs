@@ -1,8 +1,6 @@
 //! The CSV schemas (docs/cli.md): `simulate` (whole or streamed block by block) and
 //! `frf`. Every number is written by [`crate::numbers::push`].
 
-use std::fmt::Write as _;
-
 use roverdyn::excitation::RoadInput;
 use roverdyn::kinematics::Layout;
 use roverdyn::prelude::*;
@@ -399,17 +397,7 @@ impl SimulateCsv<'_> {
     /// row: the text [`SimulateCsv::stream`] writes for them.
     #[must_use]
     pub fn rows_text(&self, values: &[f64]) -> String {
-        let width = self.columns().len().max(1);
-        let mut text = Text::new(String::with_capacity(values.len() * 20));
-        for row in values.chunks_exact(width) {
-            let mut fields = row.iter();
-            if let Some(t) = fields.next() {
-                text.first(*t);
-            }
-            fields.for_each(|v| text.next(*v));
-            text.end();
-        }
-        text.out
+        rows_text(values, self.columns().len())
     }
 
     /// The rows of samples `from..` of `r` into `out`; `energies` for the energy columns (of a
@@ -502,6 +490,47 @@ impl SimulateCsv<'_> {
     }
 }
 
+/// The `frf` table — its columns and its values row after row, what [`frf_csv`] prints: `omega,frequency_hz`, then per pattern and coordinate
+/// `<pattern>_<dof>_mag,<pattern>_<dof>_phase`; `h[p][k·n + i]` is H of pattern p at
+/// frequency k for coordinate i.
+///
+/// # Errors
+/// [`ScenarioError::NotFiniteResult`] naming ω where H is not finite (`model` names the file).
+pub fn frf_table(
+    model: &std::path::Path,
+    layout: &Layout,
+    patterns: &[InputPattern],
+    omegas: &[f64],
+    h: &[Vec<nalgebra::Complex<f64>>],
+) -> Result<(Vec<String>, Vec<f64>), ScenarioError> {
+    let n = layout.dof();
+    let mut columns = vec!["omega".to_string(), "frequency_hz".to_string()];
+    for p in patterns {
+        for dof in layout.names() {
+            columns.push(format!("{}_{dof}_mag", p.name()));
+            columns.push(format!("{}_{dof}_phase", p.name()));
+        }
+    }
+    let mut values = Vec::with_capacity(omegas.len() * columns.len());
+    for (k, w) in omegas.iter().enumerate() {
+        values.extend([*w, w / std::f64::consts::TAU]);
+        for hp in h {
+            for z in &hp[k * n..(k + 1) * n] {
+                if !(z.re.is_finite() && z.im.is_finite() && z.norm().is_finite()) {
+                    return Err(ScenarioError::NotFiniteResult {
+                        path: model.to_path_buf(),
+                        what: format!(
+                            "the frequency response is not finite at omega = {w} rad/s (singular, or beyond floating-point range)"
+                        ),
+                    });
+                }
+                values.extend([z.norm(), z.arg()]);
+            }
+        }
+    }
+    Ok((columns, values))
+}
+
 /// The `frf` CSV: `omega,frequency_hz`, then per pattern and coordinate
 /// `<pattern>_<dof>_mag,<pattern>_<dof>_phase`; `h[p][k·n + i]` is H of pattern p at
 /// frequency k for coordinate i.
@@ -515,36 +544,23 @@ pub fn frf_csv(
     omegas: &[f64],
     h: &[Vec<nalgebra::Complex<f64>>],
 ) -> Result<String, ScenarioError> {
-    let n = layout.dof();
-    let mut csv = String::from("omega,frequency_hz");
-    for p in patterns {
-        for dof in layout.names() {
-            let _ = write!(csv, ",{0}_{dof}_mag,{0}_{dof}_phase", p.name());
-        }
-    }
+    let (columns, values) = frf_table(model, layout, patterns, omegas, h)?;
+    let mut csv = columns.join(",");
     csv.push('\n');
-    let mut buffer = zmij::Buffer::new();
-    for (k, w) in omegas.iter().enumerate() {
-        push(&mut csv, &mut buffer, *w);
-        csv.push(',');
-        push(&mut csv, &mut buffer, w / std::f64::consts::TAU);
-        for hp in h {
-            for z in &hp[k * n..(k + 1) * n] {
-                if !(z.re.is_finite() && z.im.is_finite() && z.norm().is_finite()) {
-                    return Err(ScenarioError::NotFiniteResult {
-                        path: model.to_path_buf(),
-                        what: format!(
-                            "the frequency response is not finite at omega = {w} rad/s (singular, or beyond floating-point range)"
-                        ),
-                    });
-                }
-                for v in [z.norm(), z.arg()] {
-                    csv.push(',');
-                    push(&mut csv, &mut buffer, v);
-                }
-            }
-        }
-        csv.push('\n');
-    }
+    csv.push_str(&rows_text(&values, columns.len()));
     Ok(csv)
+}
+
+/// Rows of `width` numbers as CSV lines (shortest round-trip digits, [`push`]).
+fn rows_text(values: &[f64], width: usize) -> String {
+    let mut text = Text::new(String::with_capacity(values.len() * 20));
+    for row in values.chunks_exact(width.max(1)) {
+        let mut fields = row.iter();
+        if let Some(first) = fields.next() {
+            text.first(*first);
+        }
+        fields.for_each(|v| text.next(*v));
+        text.end();
+    }
+    text.out
 }

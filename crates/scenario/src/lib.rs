@@ -67,7 +67,7 @@ mod tune;
 
 pub use check::{LimitsFile, check, check_json, check_text};
 pub use comfort::{BodyName, ComfortReport, ComfortRequest};
-pub use csv::{STREAM_BLOCK, SimulateCsv, StreamedRun, frf_csv};
+pub use csv::{STREAM_BLOCK, SimulateCsv, StreamedRun, frf_csv, frf_table};
 pub use error::{Place, ScenarioError};
 pub use export::{ExportPoint, StateSpaceExport};
 pub use file::{
