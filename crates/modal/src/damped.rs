@@ -247,12 +247,58 @@ fn state_eigenvalues(k: &DMatrix<f64>, c: &DMatrix<f64>) -> Result<Vec<Complex<f
     a.view_mut((n, 0), (n, n)).copy_from(&(-k / rho));
     a.view_mut((n, n), (n, n)).copy_from(&-c);
     let iterations = 200 * n;
-    let schur = Schur::try_new(a, f64::EPSILON, iterations).ok_or(ModalError::NoConvergence {
-        solver: "real Schur decomposition",
-        iterations,
-        last_correction: f64::NAN,
-    })?;
+    // A state matrix whose entries span many decades (dampings of 5e7 N s/m beside the
+    // tower's springs, three real roots equal to nine digits) can keep the QR iteration from
+    // converging, bit-sensitively: then its transpose, then its balanced form (the same
+    // eigenvalues; tried only then, their last bits differ from the plain matrix's).
+    let schur = Schur::try_new(a.clone(), f64::EPSILON, iterations)
+        .or_else(|| Schur::try_new(a.transpose(), f64::EPSILON, iterations))
+        .or_else(|| Schur::try_new(balanced(a), f64::EPSILON, iterations))
+        .ok_or(ModalError::NoConvergence {
+            solver: "real Schur decomposition",
+            iterations,
+            last_correction: f64::NAN,
+        })?;
     Ok(schur.complex_eigenvalues().iter().copied().collect())
+}
+
+/// D⁻¹ A D for a diagonal D of powers of two (exact: the eigenvalues are A's) that brings each
+/// row's and column's off-diagonal 1-norms within a factor of two of each other, sweeping
+/// until no scaling shrinks their sum by 5 % (Parlett and Reinsch's balancing, radix 2).
+fn balanced(mut a: DMatrix<f64>) -> DMatrix<f64> {
+    let n = a.nrows();
+    for _ in 0..100 {
+        let mut changed = false;
+        for i in 0..n {
+            let (mut column, mut row) = (0.0, 0.0);
+            for j in (0..n).filter(|&j| j != i) {
+                column += a[(j, i)].abs();
+                row += a[(i, j)].abs();
+            }
+            if column == 0.0 || row == 0.0 || !(column + row).is_finite() {
+                continue;
+            }
+            let total = column + row;
+            let mut f = 1.0;
+            while column < row / 2.0 {
+                f *= 2.0;
+                column *= 4.0;
+            }
+            while column > row * 2.0 {
+                f /= 2.0;
+                column /= 4.0;
+            }
+            if (column + row) / f < 0.95 * total {
+                changed = true;
+                a.row_mut(i).scale_mut(1.0 / f);
+                a.column_mut(i).scale_mut(f);
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    a
 }
 
 /// A spectrum is graded, and [`refine_graded`] takes its small eigenvalues from the reversed
@@ -513,5 +559,57 @@ mod tests {
                 lower: 0
             }
         );
+    }
+}
+
+#[cfg(test)]
+mod balancing {
+    use super::*;
+
+    /// A = S B S⁻¹ with S = diag(10^{3i}): B's eigenvalues, entries over twelve decades. The
+    /// balanced A gives them to rounding (D of powers of two is exact) and has rows and
+    /// columns within a factor of four of each other.
+    #[test]
+    fn balancing_keeps_the_eigenvalues_and_evens_the_norms() {
+        let n = 5;
+        let b = DMatrix::from_fn(n, n, |i, j| 1.0 + ((i * 7 + j * 3) % 5) as f64 - i as f64);
+        let s = |i: usize| 10f64.powi(3 * i as i32);
+        let a = DMatrix::from_fn(n, n, |i, j| s(i) * b[(i, j)] / s(j));
+        let balanced_a = balanced(a);
+        let eig = |m: &DMatrix<f64>| {
+            let v: Vec<Complex<f64>> = Schur::try_new(m.clone(), f64::EPSILON, 1000)
+                .expect("converges")
+                .complex_eigenvalues()
+                .iter()
+                .copied()
+                .collect();
+            v
+        };
+        let (expected, found) = (eig(&b), eig(&balanced_a));
+        let largest = expected.iter().map(|z| z.norm()).fold(0.0, f64::max);
+        for x in &expected {
+            let nearest = found
+                .iter()
+                .map(|y| (x - y).norm())
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                nearest <= 1e-12 * largest,
+                "{x}: nearest {nearest:e} away in {found:?}"
+            );
+        }
+        for i in 0..n {
+            let row: f64 = (0..n)
+                .filter(|&j| j != i)
+                .map(|j| balanced_a[(i, j)].abs())
+                .sum();
+            let column: f64 = (0..n)
+                .filter(|&j| j != i)
+                .map(|j| balanced_a[(j, i)].abs())
+                .sum();
+            assert!(
+                row / column < 4.0 && column / row < 4.0,
+                "row {i}: {row} against {column}"
+            );
+        }
     }
 }

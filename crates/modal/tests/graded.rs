@@ -225,3 +225,44 @@ fn every_route_keeps_the_damping_ratios_of_a_spectrum_decades_wide() {
         }
     }
 }
+
+/// Issue 18 (a fuzz campaign): the tower model with its mounts damped at 5e7 N s/m and a
+/// 3 kg m² roll inertia — three real roots equal to nine digits at 0.003 1/s, three near
+/// 1e7 1/s — kept the plain QR iteration of the state matrix from converging (the Schur route
+/// failed with `NoConvergence` while the Newton route answered). The route retries on the
+/// transpose and on the balanced matrix; its damping ratios must equal the Newton route's.
+#[test]
+fn the_schur_route_converges_on_a_tower_damped_beyond_reason() {
+    let path = format!("{}/../../examples/tower.toml", env!("CARGO_MANIFEST_DIR"));
+    let mut platform = Platform::from_toml_file(path).expect("the tower example");
+    for (key, value) in [("tower.mount.*.damping", 5e7), ("body.roll_inertia", 3.0)] {
+        let settings: Vec<(Param, f64)> = platform
+            .params(key)
+            .unwrap()
+            .into_iter()
+            .map(|p| (p, value))
+            .collect();
+        platform = platform.with_values(&settings).unwrap();
+    }
+    let system = LinearSystem::from_platform(&platform).unwrap();
+    let options = ModalOptions::default();
+    let schur: Vec<Complex<f64>> = damped_modes_eigen(&system, &options)
+        .expect("the Schur route converges")
+        .iter()
+        .map(|m| m.eigenvalue)
+        .collect();
+    let newton = Spectrum::of(
+        &system,
+        &ModalOptions {
+            route: Route::Newton,
+            ..ModalOptions::default()
+        },
+    )
+    .unwrap()
+    .eigenvalues;
+    let (a, b) = (ratios(&schur), ratios(&newton));
+    assert_eq!(a.len(), 6);
+    for (j, (x, y)) in a.iter().zip(&b).enumerate() {
+        assert!((x - y).abs() <= 1e-9 * y, "zeta_{}: {x} against {y}", j + 1);
+    }
+}
