@@ -377,9 +377,26 @@ fn payload_names(text: &str) -> Vec<String> {
 /// or collinear mounts, a mount name used twice, a bad mount value, a missing or unknown key).
 /// A run-out choice sequence gives one valid payload on the platform. Returns the tables and
 /// whether the model must be refused (a fault no model may pass).
+/// The key-path label of the base model's first suspension: its `name`, or "1" without one
+/// (a payload mount of that label is refused; "1" is free beside a suspension named "front").
+fn first_suspension_label(base: &str) -> String {
+    base.split("[[suspension]]")
+        .nth(1)
+        .and_then(|table| table.split("\n[").next())
+        .and_then(|table| {
+            table.lines().find_map(|line| {
+                let value = line.split('#').next()?.trim().strip_prefix("name")?;
+                let value = value.trim_start().strip_prefix('=')?.trim();
+                Some(value.trim_matches('"').to_string())
+            })
+        })
+        .unwrap_or_else(|| "1".into())
+}
+
 fn payloads(c: &mut Choices<'_>, base: &str) -> (String, bool) {
     let tower = base.lines().any(|l| l.trim() == "[tower]");
     let existing = payload_names(base);
+    let suspension_one = first_suspension_label(base);
     let count = 1 + c.below(3);
     let words = ["cam", "box", "mast", "head", "lidar_2"];
     let mut names: Vec<String> = (0..count)
@@ -592,7 +609,7 @@ fn payloads(c: &mut Choices<'_>, base: &str) -> (String, bool) {
                 4 if !first_labels.is_empty() => {
                     labels[count - 1] = Some(first_labels[c.below(first_labels.len())].clone());
                 }
-                _ => labels[count - 1] = Some("1".into()),
+                _ => labels[count - 1] = Some(suspension_one.clone()),
             }
             invalid = true;
         }

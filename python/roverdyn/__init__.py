@@ -161,6 +161,22 @@ class Model:
             object.__setattr__(self, "_copy", (folder, path))
         return self._copy[1]
 
+    def check(self, limits=None):
+        """The design checks: ``roverdyn check --format json``'s document as a dict — ``pass``
+        (bool) and ``checks`` (each ``name``, ``value``, ``limit``, ``pass``, ``detail``).
+        ``limits``: a limits file's path, a dict of its tables, or None for the documented
+        defaults (docs/cli.md, "check")."""
+        if limits is not None and not isinstance(limits, dict):
+            limits = os.fspath(limits)
+        return self._native.check(limits)
+
+    def sensitivity(self):
+        """First-order sensitivities of every mode to every parameter: ``parameters`` (key
+        paths) and ``d_omega`` [rad/s per unit], ``d_zeta``, ``d_re``, ``d_im`` [1/s per unit]
+        as modes x parameters arrays (per unit of the key as written; per degree for
+        ``*_deg``)."""
+        return self._native.sensitivity()
+
     def __eq__(self, other):
         return isinstance(other, Model) and self._native == other._native
 

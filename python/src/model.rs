@@ -337,6 +337,52 @@ impl NativeModel {
         Ok((columns, array.into_any()))
     }
 
+    /// `roverdyn check --format json`'s document (`pass`, `checks`) against `limits`: a limits
+    /// file's path, a dict of its tables (named "the limits dict" in messages) or `None` (the
+    /// documented defaults).
+    #[pyo3(signature = (limits=None))]
+    fn check<'py>(
+        &self,
+        py: Python<'py>,
+        limits: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let limits = match limits {
+            None => roverdyn::design::Limits::default(),
+            Some(given) => match given.cast::<PyDict>() {
+                Ok(tables) => {
+                    let toml::Value::Table(table) = py_to_toml(tables.as_any(), "")? else {
+                        return Err(error("the limits dict: expected a dict of tables"));
+                    };
+                    roverdyn_scenario::LimitsFile::from_toml_str(
+                        &table.to_string(),
+                        Path::new("the limits dict"),
+                    )
+                    .map_err(error)?
+                }
+                Err(_) => {
+                    let path: PathBuf = given.extract().map_err(|_| {
+                        error("limits: expected a limits file's path or a dict of its tables")
+                    })?;
+                    roverdyn_scenario::LimitsFile::from_toml_file(&path).map_err(error)?
+                }
+            },
+        };
+        let platform = self.platform().clone();
+        let report = py
+            .detach(|| roverdyn_scenario::check(&platform, &limits))
+            .map_err(|e| error(format!("{}: {e}", self.named().display())))?;
+        document(py, &roverdyn_scenario::check_document(&report))
+    }
+
+    /// `roverdyn sensitivity --format json`'s document: `parameters` (key paths) and the
+    /// derivatives `d_omega`, `d_zeta`, `d_re`, `d_im` (modes × parameters arrays).
+    fn sensitivity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let s = py
+            .detach(|| roverdyn_scenario::sensitivity(&self.model))
+            .map_err(error)?;
+        document(py, &roverdyn_scenario::sensitivity_document(&s))
+    }
+
     /// Two models are equal when their values are (not how they are named).
     fn __eq__(&self, other: &Self) -> bool {
         self.platform() == other.platform()

@@ -365,3 +365,24 @@ def test_frf_is_the_cli_table():
     assert np.array_equal(data, np.array([[float(v) for v in l.split(",")] for l in lines[1:]]))
     with pytest.raises(roverdyn.RoverdynError, match="--suspension"):
         model.frf(suspension=9)
+
+
+def test_check_and_sensitivity_are_the_cli_documents():
+    limits = ROOT / "examples" / "limits.toml"
+    model = roverdyn.Model.from_toml(TOWER)
+    code, stdout, _ = cli("check", TOWER, "--limits", limits, "--format", "json")
+    document = json.loads(stdout)
+    assert code == (0 if document["pass"] else 1)
+    assert as_lists(model.check(limits)) == document
+    tomllib = pytest.importorskip("tomllib")
+    with open(limits, "rb") as f:
+        assert as_lists(model.check(tomllib.load(f))) == document
+    code, stdout, _ = cli("check", PAPER, "--format", "json")
+    assert as_lists(roverdyn.Model.from_toml(PAPER).check()) == json.loads(stdout)
+    with pytest.raises(roverdyn.RoverdynError, match="the limits dict: ride.class"):
+        model.check({"ride": {"class": "Q"}})
+    code, stdout, _ = cli("sensitivity", PAPER, "--format", "json")
+    assert code == 0
+    s = roverdyn.Model.from_toml(PAPER).sensitivity()
+    assert s["d_omega"].shape == (3, len(s["parameters"]))  # modes x parameters
+    assert as_lists(s) == json.loads(stdout)

@@ -485,12 +485,6 @@ fn run(
         Command::Sensitivity { model, format } => {
             let text = roverdyn_scenario::LoadedModel::read(model).map_err(|e| e.to_string())?;
             let s = roverdyn_scenario::sensitivity(&text).map_err(|e| e.to_string())?;
-            if !s.is_finite() {
-                return Err(format!(
-                    "{}: a sensitivity is not finite; the model is too ill-conditioned",
-                    model.display()
-                ));
-            }
             Ok(match format {
                 Format::Text => roverdyn_scenario::sensitivity_text(model, &s),
                 Format::Json => roverdyn_scenario::sensitivity_json(&s),

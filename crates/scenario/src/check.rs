@@ -143,6 +143,14 @@ pub fn check(platform: &Platform, limits: &Limits) -> Result<CheckReport, Scenar
 /// The JSON document: `checks` = list of {`name`, `value`, `limit`, `pass`, `detail`}, `pass`.
 #[must_use]
 pub fn check_json(report: &CheckReport) -> String {
+    let mut out = serde_json::to_string_pretty(&check_document(report)).unwrap_or_default();
+    out.push('\n');
+    out
+}
+
+/// The document of [`check_json`] as a value.
+#[must_use]
+pub fn check_document(report: &CheckReport) -> serde_json::Value {
     let checks: Vec<_> = report
         .results
         .iter()
@@ -156,10 +164,7 @@ pub fn check_json(report: &CheckReport) -> String {
             })
         })
         .collect();
-    let doc = json!({ "checks": checks, "pass": report.passed() });
-    let mut out = serde_json::to_string_pretty(&doc).unwrap_or_default();
-    out.push('\n');
-    out
+    json!({ "checks": checks, "pass": report.passed() })
 }
 
 /// One line per check: name, value, limit, PASS/FAIL, detail; then the verdict.

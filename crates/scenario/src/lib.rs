@@ -65,7 +65,7 @@ mod sensitivity;
 pub mod sweep;
 mod tune;
 
-pub use check::{LimitsFile, check, check_json, check_text};
+pub use check::{LimitsFile, check, check_document, check_json, check_text};
 pub use comfort::{BodyName, ComfortReport, ComfortRequest};
 pub use csv::{STREAM_BLOCK, SimulateCsv, StreamedRun, frf_csv, frf_table};
 pub use error::{Place, ScenarioError};
@@ -84,5 +84,7 @@ pub use plan::{Overrides, Scenario, at_angles, load_platform, parse_coordinates,
 pub use report::html_report;
 pub use road::{RoadSpec, describe_road};
 pub use roverdyn::design::Sensitivity;
-pub use sensitivity::{LoadedModel, Parameter, sensitivity, sensitivity_json, sensitivity_text};
+pub use sensitivity::{
+    LoadedModel, Parameter, sensitivity, sensitivity_document, sensitivity_json, sensitivity_text,
+};
 pub use tune::{FreeFile, FreeGroup, tune, tune_text};

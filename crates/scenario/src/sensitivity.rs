@@ -177,7 +177,7 @@ impl LoadedModel {
 /// the model's own errors.
 pub fn sensitivity(text: &LoadedModel) -> Result<Sensitivity, ScenarioError> {
     use roverdyn::design::DesignError;
-    roverdyn::design::sensitivity(&text.platform).map_err(|e| match e {
+    let s = roverdyn::design::sensitivity(&text.platform).map_err(|e| match e {
         DesignError::Model(e) => ScenarioError::Model(e),
         DesignError::Neighbourhood { key, value, reason } => ScenarioError::Range {
             place: key,
@@ -187,7 +187,14 @@ pub fn sensitivity(text: &LoadedModel) -> Result<Sensitivity, ScenarioError> {
             place: text.path.display().to_string(),
             message: other.to_string(),
         },
-    })
+    })?;
+    if !s.is_finite() {
+        return Err(ScenarioError::Range {
+            place: text.path.display().to_string(),
+            message: "a sensitivity is not finite; the model is too ill-conditioned".into(),
+        });
+    }
+    Ok(s)
 }
 
 /// The document of `sensitivity --format json` (keys exact: `parameters` by key path,
@@ -195,16 +202,21 @@ pub fn sensitivity(text: &LoadedModel) -> Result<Sensitivity, ScenarioError> {
 /// newline.
 #[must_use]
 pub fn sensitivity_json(s: &Sensitivity) -> String {
-    let doc = serde_json::json!({
+    let mut out = serde_json::to_string_pretty(&sensitivity_document(s)).unwrap_or_default();
+    out.push('\n');
+    out
+}
+
+/// The document of [`sensitivity_json`] as a value.
+#[must_use]
+pub fn sensitivity_document(s: &Sensitivity) -> serde_json::Value {
+    serde_json::json!({
         "parameters": s.parameters.iter().map(ToString::to_string).collect::<Vec<_>>(),
         "d_omega": s.d_omega,
         "d_zeta": s.d_zeta,
         "d_re": s.d_re,
         "d_im": s.d_im,
-    });
-    let mut out = serde_json::to_string_pretty(&doc).unwrap_or_default();
-    out.push('\n');
-    out
+    })
 }
 
 /// The readable table: per parameter, ∂ω_j/∂p of every mode, and ∂ζ_j/∂p.
