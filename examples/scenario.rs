@@ -6,7 +6,7 @@
 use std::io::Write;
 use std::path::Path;
 
-use roverdyn_scenario::{Overrides, Scenario, ScenarioFile, SimulateCsv};
+use roverdyn_scenario::{Overrides, Scenario, ScenarioFile};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/resonance.toml");
@@ -21,14 +21,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for w in &warnings {
         eprintln!("warning: {w}");
     }
-    let csv = SimulateCsv {
-        platform: &scenario.platform,
-        layout: &scenario.layout,
-        system: &scenario.system,
-        absolute: scenario.absolute,
-        energy: scenario.energy,
-        point: scenario.point,
-    };
+    let csv = scenario.csv();
     let out = scenario
         .output
         .as_ref()

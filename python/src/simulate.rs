@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
-use roverdyn_scenario::{Overrides, Scenario, ScenarioFile, SimulateCsv};
+use roverdyn_scenario::{Overrides, Scenario, ScenarioFile};
 
 use crate::model::NativeModel;
 use crate::{RoverdynError, RoverdynWarning};
@@ -243,14 +243,7 @@ pub fn run<'py>(
             1,
         )?;
     }
-    let csv = SimulateCsv {
-        platform: &scenario.platform,
-        layout: &scenario.layout,
-        system: &scenario.system,
-        absolute: scenario.absolute,
-        energy: scenario.energy,
-        point: scenario.point,
-    };
+    let csv = scenario.csv();
     let columns = csv.columns();
     let width = columns.len();
     let samples = scenario.options.samples().max(1.0);

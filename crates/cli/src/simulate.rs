@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 use roverdyn::response::ResponseError;
-use roverdyn_scenario::{Overrides, Scenario, ScenarioFile, SimulateCsv};
+use roverdyn_scenario::{Overrides, Scenario, ScenarioFile};
 
 use roverdyn_scenario::figures as plot;
 
@@ -43,14 +43,7 @@ pub fn run(args: &SimulateArgs, warnings: &mut Vec<String>) -> Result<String, St
         }
     }
     warnings.extend(scenario.newmark_warning());
-    let csv = SimulateCsv {
-        platform: &scenario.platform,
-        layout: &scenario.layout,
-        system: &scenario.system,
-        absolute: scenario.absolute,
-        energy: scenario.energy,
-        point: scenario.point,
-    };
+    let csv = scenario.csv();
     let method = scenario.options.method.as_str();
     let slewing = scenario.slewing();
     let samples = scenario.options.samples().max(0.0);

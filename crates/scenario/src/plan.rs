@@ -503,6 +503,19 @@ impl Scenario {
         }
     }
 
+    /// The run's `simulate` CSV (its columns and how values are referred).
+    #[must_use]
+    pub fn csv(&self) -> crate::SimulateCsv<'_> {
+        crate::SimulateCsv {
+            platform: &self.platform,
+            layout: &self.layout,
+            system: &self.system,
+            absolute: self.absolute,
+            energy: self.energy,
+            point: self.point,
+        }
+    }
+
     /// A warning when Newmark's step is coarse for the stiffest mode (fewer than
     /// [`roverdyn::response::NEWMARK_MIN_STEPS_PER_PERIOD`] steps per period).
     #[must_use]
