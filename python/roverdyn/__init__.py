@@ -16,9 +16,7 @@ with the CLI's message, naming the file (or "the model dict"), the key and the v
 (80.0, 40.0)
 """
 
-import csv
 import html
-import io
 import os
 import tempfile
 
@@ -26,7 +24,7 @@ import numpy as np
 
 from ._roverdyn import NativeModel as _NativeModel
 from ._roverdyn import RoverdynError, RoverdynWarning
-from ._roverdyn import run as _run
+from ._roverdyn import sweep as _sweep
 
 __all__ = ["Model", "RoverdynError", "RoverdynWarning", "sweep"]
 
@@ -86,7 +84,7 @@ class Model:
         if not isinstance(native, _NativeModel):
             raise TypeError("use Model.from_toml(path) or Model.from_dict(tables)")
         object.__setattr__(self, "_native", native)
-        object.__setattr__(self, "_copy", None)  # a temporary file for the CLI-backed calls
+        object.__setattr__(self, "_copy", None)  # the temporary file of `path`, once asked for
 
     def __setattr__(self, name, value):
         raise AttributeError("a roverdyn.Model is immutable: with_values returns a changed copy")
@@ -193,16 +191,6 @@ class Model:
         return ("<table><caption>" + caption + "</caption><thead><tr><th>parameter</th>"
                 "<th>value</th></tr></thead><tbody>" + "".join(rows) + "</tbody></table>")
 
-    def _call(self, args):
-        """Runs the command (the calls not yet bound to the library); a model made in memory
-        is named as it is in messages, not by its temporary file."""
-        try:
-            return _run(args)[1]
-        except RoverdynError as e:
-            if self._copy is None:
-                raise
-            raise RoverdynError(str(e).replace(self._copy[1], self._native.label)) from None
-
     def modal(self, azimuth_deg=None, elevation_deg=None, azimuth_rate=None):
         """Analyses I and II: ``roverdyn modal --format json``'s document as a dict
         (``dof``, ``static_equilibrium`` [m, rad], ``undamped`` (``omega`` [rad/s],
@@ -262,39 +250,35 @@ class Model:
         model; the outputs include the acceleration of ``point`` [m] on ``body``."""
         return self._native.state_space(azimuth_deg, elevation_deg, _point(point), body)
 
-def _sweep_columns(text):
-    reader = csv.reader(io.StringIO(text))
-    header = next(reader)
-    columns = list(zip(*reader)) or [()] * len(header)
-    out = {}
-    for name, values in zip(header, columns):
-        if name == "variant":
-            out[name] = np.asarray([int(v) for v in values], dtype=np.int64)
-        elif name == "error":
-            out[name] = np.asarray(values, dtype=object)
-        elif name == "pass":
-            out[name] = np.asarray([v == "true" for v in values], dtype=bool)
-        else:
-            # An invalid variant's numbers are empty in the CSV: NaN here, with its error set.
-            out[name] = np.asarray([float(v) if v else np.nan for v in values], dtype=float)
-    return out
-
-
 def sweep(path_or_model, vary, what="modal", shard=None, design="grid", samples=None,
-          seed=None, jobs=None, **options):
-    """``roverdyn sweep``: the design's CSV as a dict of numpy columns (``variant``, one per
-    key, then ``omega_j``, ``zeta_j`` for ``what="modal"``, the r.m.s. accelerations for
-    ``"comfort"`` (with ``road_class="C", speed=2``), ``pass`` (bool) and each check's value
-    for ``"check"`` (``limits="limits.toml"``), and ``error``). ``vary`` maps a key path to
-    ``(from, to, step)`` (``{"suspension.*.damping": (200, 800, 100)}``); ``shard=(k, n)``
-    computes the variants v with v mod n = k - 1. Runs on every core (or ``jobs``) inside this
-    one call."""
+          seed=None, jobs=None, road_class=None, speed=None, limits=None):
+    """``roverdyn sweep``: the design's table as a dict of numpy columns, computed in the
+    extension (the CLI's routes and thread pool, no CSV): ``variant`` (int64), one column per
+    key, then ``omega_j`` [rad/s], ``zeta_j`` for ``what="modal"``; the weighted and
+    unweighted r.m.s. accelerations [m/s²] for ``"comfort"`` (with ``road_class="C"`` and
+    ``speed`` [m/s]); ``pass`` (bool) and each check's value for ``"check"`` (``limits``: a
+    limits file's path or a dict of its tables; default the built-in limits); and ``error``
+    (object: "" for a valid variant, else why it has no numbers, which are then NaN).
+
+    vary: a key path (``*`` for any one segment) to ``(from, to, step)`` or one value
+    (``{"suspension.*.damping": (200, 800, 100)}``), both ends inclusive. design: ``"grid"``,
+    ``"lhs"`` or ``"sobol"`` (``samples`` points, ``seed`` default 1). shard: ``(k, n)``
+    computes only the variants v with v mod n = k - 1. jobs: threads (default every core).
+    Releases the GIL; Ctrl-C stops it (``KeyboardInterrupt``)."""
     model = path_or_model if isinstance(path_or_model, Model) else Model.from_toml(path_or_model)
-    args = ["sweep", model.path, "--what", what, "--design", design]
-    for key, (start, stop, step) in vary.items():
-        args += ["--vary", f"{key}={_number(start)}:{_number(stop)}:{_number(step)}"]
+    axes = []
+    for key, values in vary.items():
+        if isinstance(values, (tuple, list)):
+            if len(values) != 3:
+                raise RoverdynError(f"--vary {key}: expected (from, to, step) or one value, "
+                                    f"got {values!r}")
+            axes.append((str(key), ":".join(_number(v) for v in values)))
+        else:
+            axes.append((str(key), _number(values)))
     if shard is not None:
         k, n = shard
-        args += ["--shard", f"{int(k)}/{int(n)}"]
-    args += _options({"samples": samples, "seed": seed, "jobs": jobs, **options})
-    return _sweep_columns(model._call(args))
+        shard = (int(k), int(n))
+    if isinstance(limits, os.PathLike):
+        limits = os.fspath(limits)
+    return _sweep(model._native, axes, what, shard, design, samples, seed, jobs, road_class,
+                  speed, limits)

@@ -83,12 +83,14 @@ class Model:
 
 def sweep(
     path_or_model: Union[PathLike, Model],
-    vary: Mapping[str, Sequence[float]],
+    vary: Mapping[str, Union[Sequence[float], float]],
     what: str = "modal",
     shard: Optional[Tuple[int, int]] = None,
     design: str = "grid",
     samples: Optional[int] = None,
     seed: Optional[int] = None,
     jobs: Optional[int] = None,
-    **options: Any,
+    road_class: Optional[str] = None,
+    speed: Optional[float] = None,
+    limits: Union[PathLike, Mapping[str, Any], None] = None,
 ) -> dict[str, npt.NDArray[Any]]: ...

@@ -2,15 +2,15 @@
 //! ([`model::NativeModel`]: the typed `roverdyn_model::Platform`, validated when made, its
 //! parameters by key path, with the CLI's messages); their matrices, modal analysis, time
 //! responses, FRFs, comfort and state space are computed here and cross as Python objects and
-//! numpy arrays, not text ([`convert`]). `sweep`, not yet bound to the library, still runs the
-//! `roverdyn` command in-process ([`run`], `roverdyn_cli::invoke`) with the GIL released, on
-//! the model's file (or a temporary copy of a model made in memory). An error raises
+//! numpy arrays, not text ([`convert`]); sweeps keep their rows as numbers ([`sweep`]). Long
+//! calls release the GIL and stop at Ctrl-C. An error raises
 //! `RoverdynError` (a `ValueError`) with the CLI's one-line message; a panic, which no input
 //! should reach, is caught and raised the same way rather than crossing into the interpreter.
 
 mod convert;
 mod model;
 mod simulate;
+mod sweep;
 
 use pyo3::create_exception;
 use pyo3::exceptions::{PyUserWarning, PyValueError};
@@ -85,34 +85,12 @@ impl Drop for Temporary {
     }
 }
 
-/// Runs `roverdyn ARGS…`; returns (exit code, stdout). Exit code 2 raises `RoverdynError`
-/// with the message (without the CLI's `error: ` prefix).
-#[pyfunction]
-fn run(py: Python<'_>, args: Vec<String>) -> PyResult<(u8, String)> {
-    let outcome = py.detach(move || {
-        std::panic::catch_unwind(move || {
-            roverdyn_cli::invoke(std::iter::once("roverdyn".to_string()).chain(args))
-        })
-    });
-    match outcome {
-        Ok(o) if o.code == 2 => {
-            let message = o.stderr.trim_end();
-            let message = message.strip_prefix("error: ").unwrap_or(message);
-            Err(RoverdynError::new_err(message.to_string()))
-        }
-        Ok(o) => Ok((o.code, o.stdout)),
-        Err(_) => Err(RoverdynError::new_err(
-            "internal error: the computation panicked (please report it with its input)",
-        )),
-    }
-}
-
 /// The native module.
 #[pymodule]
 fn _roverdyn(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("RoverdynError", m.py().get_type::<RoverdynError>())?;
     m.add("RoverdynWarning", m.py().get_type::<RoverdynWarning>())?;
-    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;
     m.add_class::<model::NativeModel>()?;
     Ok(())
 }

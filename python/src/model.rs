@@ -47,6 +47,35 @@ impl NativeModel {
     }
 }
 
+/// Limits given as a limits file's path or a dict of its tables (named "the limits dict" in
+/// messages); `None` when not given.
+pub(crate) fn limits_of(
+    given: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Option<roverdyn::design::Limits>> {
+    let Some(given) = given else {
+        return Ok(None);
+    };
+    let limits = match given.cast::<PyDict>() {
+        Ok(tables) => {
+            let toml::Value::Table(table) = py_to_toml(tables.as_any(), "")? else {
+                return Err(error("the limits dict: expected a dict of tables"));
+            };
+            roverdyn_scenario::LimitsFile::from_toml_str(
+                &table.to_string(),
+                Path::new("the limits dict"),
+            )
+            .map_err(error)?
+        }
+        Err(_) => {
+            let path: PathBuf = given.extract().map_err(|_| {
+                error("limits: expected a limits file's path or a dict of its tables")
+            })?;
+            roverdyn_scenario::LimitsFile::from_toml_file(&path).map_err(error)?
+        }
+    };
+    Ok(Some(limits))
+}
+
 /// An n × m matrix (column-major in nalgebra) as a C-ordered float64 array.
 fn matrix<'py>(py: Python<'py>, m: &nalgebra::DMatrix<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let rows: Vec<Vec<f64>> = (0..m.nrows())
@@ -346,27 +375,7 @@ impl NativeModel {
         py: Python<'py>,
         limits: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let limits = match limits {
-            None => roverdyn::design::Limits::default(),
-            Some(given) => match given.cast::<PyDict>() {
-                Ok(tables) => {
-                    let toml::Value::Table(table) = py_to_toml(tables.as_any(), "")? else {
-                        return Err(error("the limits dict: expected a dict of tables"));
-                    };
-                    roverdyn_scenario::LimitsFile::from_toml_str(
-                        &table.to_string(),
-                        Path::new("the limits dict"),
-                    )
-                    .map_err(error)?
-                }
-                Err(_) => {
-                    let path: PathBuf = given.extract().map_err(|_| {
-                        error("limits: expected a limits file's path or a dict of its tables")
-                    })?;
-                    roverdyn_scenario::LimitsFile::from_toml_file(&path).map_err(error)?
-                }
-            },
-        };
+        let limits = limits_of(limits)?.unwrap_or_default();
         let platform = self.platform().clone();
         let report = py
             .detach(|| roverdyn_scenario::check(&platform, &limits))

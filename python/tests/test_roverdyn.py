@@ -165,6 +165,116 @@ def test_sweep_shards_make_the_whole_design():
             assert np.array_equal(joined[order], column)
 
 
+def csv_columns(text):
+    """The CLI's sweep CSV as columns typed as ``roverdyn.sweep`` gives them."""
+    import csv
+    import io
+    reader = csv.reader(io.StringIO(text))
+    header = next(reader)
+    columns = list(zip(*reader)) or [()] * len(header)
+    out = {}
+    for name, values in zip(header, columns):
+        if name == "variant":
+            out[name] = np.asarray([int(v) for v in values], dtype=np.int64)
+        elif name == "error":
+            out[name] = np.asarray(values, dtype=object)
+        elif name == "pass":
+            out[name] = np.asarray([v == "true" for v in values], dtype=bool)
+        else:
+            out[name] = np.asarray([float(v) if v else np.nan for v in values], dtype=float)
+    return out
+
+
+SWEEPS = [
+    ({"suspension.*.damping": (50, 800, 5), "body.mass": (100, 400, 50)}, {}, []),
+    ({"suspension.1.stiffness": (-1000, 1000, 500)}, {}, []),
+    ({"body.mass": (100, 400, 1)}, {"design": "lhs", "samples": 500, "seed": 5},
+     ["--design", "lhs", "--samples", "500", "--seed", "5"]),
+    ({"body.mass": (100, 400, 1), "suspension.*.stiffness": (1e4, 3e4, 1)},
+     {"design": "sobol", "samples": 300}, ["--design", "sobol", "--samples", "300"]),
+    ({"suspension.*.damping": (0, 800, 100)}, {"what": "comfort", "road_class": "C", "speed": 2},
+     ["--what", "comfort", "--class", "C", "--speed", "2"]),
+    ({"suspension.*.damping": (0, 800, 100)},
+     {"what": "check", "limits": ROOT / "examples" / "limits.toml", "shard": (2, 3)},
+     ["--what", "check", "--limits", ROOT / "examples" / "limits.toml", "--shard", "2/3"]),
+]
+
+
+@pytest.mark.parametrize("vary, options, flags", SWEEPS)
+def test_sweep_is_the_cli_csv_to_the_bit(vary, options, flags):
+    ours = roverdyn.sweep(PAPER, vary, **options)
+    args = []
+    for key, (start, stop, step) in vary.items():
+        args += ["--vary", f"{key}={start}:{stop}:{step}"]
+    code, stdout, stderr = cli("sweep", PAPER, *args, *flags)
+    assert code == 0, stderr
+    theirs = csv_columns(stdout)
+    assert list(ours) == list(theirs)
+    for name, column in theirs.items():
+        assert ours[name].dtype == column.dtype, name
+        if column.dtype == float:
+            # Bit for bit: the CSV's shortest digits read back to the same doubles.
+            assert np.array_equal(ours[name], column, equal_nan=True), name
+        else:
+            assert list(ours[name]) == list(column), name
+
+
+def test_sweep_of_a_model_in_memory_names_it_and_takes_limits_as_a_dict():
+    model = roverdyn.Model.from_dict(roverdyn.Model.from_toml(PAPER).to_dict())
+    out = roverdyn.sweep(model, {"suspension.2.stiffness": (-1, 1, 2)})
+    assert out["error"][0].startswith("the model dict: ") and out["error"][1] == ""
+    assert np.array_equal(out["suspension.2.stiffness"], [-1.0, 1.0])
+    limits = {"min_damping": 0.99}
+    checks = roverdyn.sweep(model, {"body.mass": 250.0}, what="check", limits=limits)
+    assert checks["pass"].tolist() == [False]
+    with pytest.raises(roverdyn.RoverdynError, match="the limits dict"):
+        roverdyn.sweep(model, {"body.mass": 250.0}, what="check", limits={"min_dampng": 1})
+
+
+@pytest.mark.parametrize("options, message", [
+    ({"what": "modes"}, "what: expected"),
+    ({"design": "random"}, "design: expected"),
+    ({"design": "lhs"}, "--design lhs needs --samples"),
+    ({"what": "comfort", "speed": 2}, "--what comfort needs --class"),
+    ({"limits": {}}, "--limits applies to --what check"),
+    ({"shard": (4, 3)}, "--shard: expected K/N"),
+    ({"jobs": 0}, "--jobs must be at least 1"),
+])
+def test_sweep_refuses_bad_options(options, message):
+    with pytest.raises(roverdyn.RoverdynError, match=message):
+        roverdyn.sweep(PAPER, {"body.mass": (100, 200, 50)}, **options)
+    with pytest.raises(roverdyn.RoverdynError, match=r"expected \(from, to, step\)"):
+        roverdyn.sweep(PAPER, {"body.mass": (100, 200)})
+
+
+def test_ctrl_c_stops_a_long_sweep_within_a_second():
+    import signal
+    import sys
+    import time
+    script = (
+        "import sys, roverdyn\n"
+        "print('start', flush=True)\n"
+        "try:\n"
+        f"    roverdyn.sweep({str(PAPER)!r}, {{'suspension.*.damping': (1, 1e5, 1)}},\n"
+        "                   what='comfort', road_class='C', speed=2)\n"
+        "except KeyboardInterrupt:\n"
+        "    print('interrupted', flush=True)\n"
+        "    sys.exit(0)\n"
+        "print('finished', flush=True)\n"
+    )
+    child = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True)
+    assert child.stdout.readline().strip() == "start"
+    time.sleep(1.5)  # well into the sweep (10^5 ride variants take minutes)
+    sent = time.monotonic()
+    child.send_signal(signal.SIGINT)
+    out, err = child.communicate(timeout=30)
+    elapsed = time.monotonic() - sent
+    assert child.returncode == 0, err
+    assert out.strip() == "interrupted"
+    assert elapsed < 1.0, f"{elapsed:.2f} s after the signal"
+
+
 def test_an_invalid_variant_is_a_nan_row_with_its_error():
     out = roverdyn.sweep(PAPER, {"suspension.1.stiffness": (-1000, 1000, 1000)})
     assert np.isnan(out["omega_1"][0]) and "`stiffness` must be > 0" in out["error"][0]

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
 use roverdyn_scenario::LoadedModel;
-use roverdyn_scenario::sweep::{Design, Sweep, Task, Vary};
+use roverdyn_scenario::sweep::{self, Sweep, Task, Vary};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum DesignName {
@@ -91,28 +91,16 @@ fn parse_shard(text: &str) -> Result<(u64, u64), String> {
 
 /// The task of `--what` with its own flags (and no flag of another task).
 fn task(args: &SweepArgs) -> Result<Task, String> {
-    let comfort_flags = args.class.is_some() || args.speed.is_some();
-    match args.what {
-        What::Modal | What::Check if comfort_flags => {
-            Err("--class and --speed apply to --what comfort".into())
-        }
-        What::Modal | What::Comfort if args.limits.is_some() => {
-            Err("--limits applies to --what check".into())
-        }
-        What::Modal => Ok(Task::Modal),
-        What::Comfort => Ok(Task::Comfort(roverdyn_scenario::ComfortRequest {
-            class: args
-                .class
-                .clone()
-                .ok_or("--what comfort needs --class A..H")?,
-            speed: args.speed.ok_or("--what comfort needs --speed V (m/s)")?,
-            correlation: 0.0,
-            point: None,
-            body: None,
-            frequencies: roverdyn::comfort::DEFAULT_FREQUENCIES,
-        })),
-        What::Check => crate::load_limits(args.limits.as_deref()).map(Task::Check),
-    }
+    let what = match args.what {
+        What::Modal => sweep::What::Modal,
+        What::Comfort => sweep::What::Comfort,
+        What::Check => sweep::What::Check,
+    };
+    let limits = args
+        .limits
+        .as_deref()
+        .map(|path| crate::load_limits(Some(path)));
+    sweep::task(what, args.class.clone(), args.speed, limits)
 }
 
 /// Runs the sweep: rows to `--output` (in place, block by block, with the sweep's description
@@ -120,38 +108,14 @@ fn task(args: &SweepArgs) -> Result<Task, String> {
 /// else into the returned text (`invoke`, the Python bindings).
 pub fn run(args: &SweepArgs, stdout: Option<&mut (dyn Write + Send)>) -> Result<String, String> {
     let task = task(args)?;
-    let design = match args.design {
-        DesignName::Grid => {
-            if args.samples.is_some() || args.seed.is_some() {
-                return Err("--samples and --seed apply to --design lhs or sobol, not grid".into());
-            }
-            Design::Grid
-        }
-        DesignName::Lhs => Design::Lhs {
-            samples: args
-                .samples
-                .ok_or("--design lhs needs --samples N (the number of points)")?,
-            seed: args.seed.unwrap_or(1),
-        },
-        DesignName::Sobol => Design::Sobol {
-            samples: args
-                .samples
-                .ok_or("--design sobol needs --samples N (the number of points)")?,
-            seed: args.seed.unwrap_or(1),
-        },
+    let kind = match args.design {
+        DesignName::Grid => sweep::DesignKind::Grid,
+        DesignName::Lhs => sweep::DesignKind::Lhs,
+        DesignName::Sobol => sweep::DesignKind::Sobol,
     };
+    let design = sweep::design(kind, args.samples, args.seed)?;
     let shard = args.shard.as_deref().map_or(Ok((1, 1)), parse_shard)?;
-    let jobs = match args.jobs {
-        Some(0) => return Err("--jobs must be at least 1".into()),
-        Some(j) if j > roverdyn_scenario::sweep::MAX_JOBS => {
-            return Err(format!(
-                "--jobs: at most {} threads, got {j}",
-                roverdyn_scenario::sweep::MAX_JOBS
-            ));
-        }
-        Some(j) => j,
-        None => std::thread::available_parallelism().map_or(1, usize::from),
-    };
+    let jobs = sweep::jobs(args.jobs)?;
     if args.resume && args.output.is_none() {
         return Err("--resume continues an --output file".into());
     }

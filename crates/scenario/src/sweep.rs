@@ -16,6 +16,7 @@ mod files;
 
 use std::fmt::Write as _;
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use roverdyn::design::DesignError;
 use roverdyn::design::sweep as typed;
@@ -95,6 +96,96 @@ impl Vary {
             ),
             None => format!("{}={}", self.key, Num(self.from)),
         }
+    }
+}
+
+/// What each variant computes, by name (`--what`): the request before its options are checked.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum What {
+    /// ω and ζ.
+    Modal,
+    /// The random-road ride (needs a road class and a speed).
+    Comfort,
+    /// The design checks of the limits (or the defaults).
+    Check,
+}
+
+/// The task `what` with its options (`--class`, `--speed`, `--limits`: the limits as loaded),
+/// refusing an option of another task; the messages name the CLI's flags.
+///
+/// # Errors
+/// An option of another task, a comfort task without its class or speed, the limits' error.
+pub fn task(
+    what: What,
+    class: Option<String>,
+    speed: Option<f64>,
+    limits: Option<Result<roverdyn::design::Limits, String>>,
+) -> Result<Task, String> {
+    let comfort_options = class.is_some() || speed.is_some();
+    match what {
+        What::Modal | What::Check if comfort_options => {
+            Err("--class and --speed apply to --what comfort".into())
+        }
+        What::Modal | What::Comfort if limits.is_some() => {
+            Err("--limits applies to --what check".into())
+        }
+        What::Modal => Ok(Task::Modal),
+        What::Comfort => Ok(Task::Comfort(crate::comfort::ComfortRequest {
+            class: class.ok_or("--what comfort needs --class A..H")?,
+            speed: speed.ok_or("--what comfort needs --speed V (m/s)")?,
+            correlation: 0.0,
+            point: None,
+            body: None,
+            frequencies: roverdyn::comfort::DEFAULT_FREQUENCIES,
+        })),
+        What::Check => limits
+            .unwrap_or_else(|| Ok(roverdyn::design::Limits::default()))
+            .map(Task::Check),
+    }
+}
+
+/// The design space by name (`--design`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DesignKind {
+    /// The Cartesian product of the ranges.
+    Grid,
+    /// A Latin hypercube of `samples` points.
+    Lhs,
+    /// The first `samples` points of a seeded Owen-scrambled Sobol sequence.
+    Sobol,
+}
+
+/// The design of `kind` with its options (`--samples`, `--seed`, default seed 1).
+///
+/// # Errors
+/// Samples or a seed for a grid; a drawn design without samples.
+pub fn design(kind: DesignKind, samples: Option<u64>, seed: Option<u64>) -> Result<Design, String> {
+    match kind {
+        DesignKind::Grid if samples.is_some() || seed.is_some() => {
+            Err("--samples and --seed apply to --design lhs or sobol, not grid".into())
+        }
+        DesignKind::Grid => Ok(Design::Grid),
+        DesignKind::Lhs => Ok(Design::Lhs {
+            samples: samples.ok_or("--design lhs needs --samples N (the number of points)")?,
+            seed: seed.unwrap_or(1),
+        }),
+        DesignKind::Sobol => Ok(Design::Sobol {
+            samples: samples.ok_or("--design sobol needs --samples N (the number of points)")?,
+            seed: seed.unwrap_or(1),
+        }),
+    }
+}
+
+/// The number of threads for `--jobs` (default: every core).
+///
+/// # Errors
+/// 0 or more than [`MAX_JOBS`].
+pub fn jobs(jobs: Option<usize>) -> Result<usize, String> {
+    match jobs {
+        Some(0) => Err("--jobs must be at least 1".into()),
+        Some(j) if j > MAX_JOBS => Err(format!("--jobs: at most {MAX_JOBS} threads, got {j}")),
+        Some(j) => Ok(j),
+        None => Ok(std::thread::available_parallelism().map_or(1, usize::from)),
     }
 }
 
@@ -259,6 +350,18 @@ impl Sweep {
     #[must_use]
     pub fn variants(&self) -> u64 {
         self.sweep.variants()
+    }
+
+    /// The task's result columns (`omega_1…`, the ride's, or `pass` and the checks).
+    #[must_use]
+    pub fn columns(&self) -> &[String] {
+        &self.columns
+    }
+
+    /// Whether the first result column is `pass` (a check task).
+    #[must_use]
+    pub fn is_check(&self) -> bool {
+        matches!(self.task, Task::Check(_))
     }
 
     /// The keys as written, in `--vary` order.
@@ -463,42 +566,80 @@ impl Sweep {
         }
     }
 
-    /// The CSV rows of the variants `ids` and how many of them are invalid.
-    fn rows(&self, ids: &[u64]) -> (String, u64) {
-        let mut text =
-            String::with_capacity(ids.len() * 24 * (1 + self.keys.len() + 2 * self.sweep.dof()));
-        let mut buffer = zmij::Buffer::new();
-        let mut bad = 0;
-        if matches!(self.task, Task::Modal) {
-            // Consecutive variants share the undamped basis of their M and K.
-            for variant in self.sweep.evaluate(ids.iter().copied()) {
-                let values = &variant.values;
-                match &variant.modes {
-                    Ok(m) => {
-                        let numbers = m.omega.iter().chain(&m.zeta).copied();
-                        self.row(&mut text, &mut buffer, variant.index, values, Ok(numbers));
-                    }
-                    Err(e) => {
-                        bad += 1;
-                        let message = self.message(e);
-                        let none = Err::<std::iter::Empty<f64>, _>(message.as_str());
-                        self.row(&mut text, &mut buffer, variant.index, values, none);
-                    }
+    /// The rows of the variants `ids`, computed: their values, the task's numbers and the
+    /// invalid rows' messages. Stops early (fewer rows) once `stop` is set.
+    fn compute(&self, ids: &[u64], stop: Option<&AtomicBool>) -> Rows {
+        let keys = self.keys.len();
+        let width = self.columns.len();
+        let mut rows = Rows {
+            keys,
+            width,
+            variants: Vec::with_capacity(ids.len()),
+            values: Vec::with_capacity(ids.len() * keys),
+            numbers: Vec::with_capacity(ids.len() * width),
+            errors: Vec::new(),
+        };
+        let stopped = || stop.is_some_and(|s| s.load(Ordering::Relaxed));
+        let push = |rows: &mut Rows, v: u64, values: &[f64], outcome: Result<&[f64], String>| {
+            rows.variants.push(v);
+            rows.values.extend_from_slice(values);
+            match outcome {
+                Ok(numbers) => rows.numbers.extend_from_slice(numbers),
+                Err(message) => {
+                    rows.errors
+                        .push((rows.variants.len() - 1, one_line(&message).into_owned()));
+                    rows.numbers.extend(std::iter::repeat_n(f64::NAN, width));
                 }
             }
-            return (text, bad);
+        };
+        if matches!(self.task, Task::Modal) {
+            // Consecutive variants share the undamped basis of their M and K.
+            let mut numbers = Vec::with_capacity(width);
+            for variant in self.sweep.evaluate(ids.iter().copied()) {
+                if stopped() {
+                    break;
+                }
+                let outcome = match &variant.modes {
+                    Ok(m) => {
+                        numbers.clear();
+                        numbers.extend(m.omega.iter().chain(&m.zeta));
+                        Ok(numbers.as_slice())
+                    }
+                    Err(e) => Err(self.message(e)),
+                };
+                push(&mut rows, variant.index, &variant.values, outcome);
+            }
+            return rows;
         }
         for &v in ids {
+            if stopped() {
+                break;
+            }
             let values = self.sweep.values(v).unwrap_or_default();
             let outcome = self.task_numbers(&values);
-            bad += u64::from(outcome.is_err());
-            let outcome = match &outcome {
-                Ok(numbers) => Ok(numbers.iter().copied()),
-                Err(message) => Err(message.as_str()),
-            };
-            self.row(&mut text, &mut buffer, v, &values, outcome);
+            push(
+                &mut rows,
+                v,
+                &values,
+                outcome.as_deref().map_err(Clone::clone),
+            );
         }
-        (text, bad)
+        rows
+    }
+
+    /// The CSV text of computed rows.
+    fn text(&self, rows: &Rows) -> String {
+        let mut text = String::with_capacity(rows.len() * 24 * (1 + rows.keys + rows.width));
+        let mut buffer = zmij::Buffer::new();
+        let mut errors = rows.errors.iter().peekable();
+        for r in 0..rows.len() {
+            let values = &rows.values[r * rows.keys..(r + 1) * rows.keys];
+            let error = errors.next_if(|(at, _)| *at == r).map(|(_, m)| m.as_str());
+            let numbers = &rows.numbers[r * rows.width..(r + 1) * rows.width];
+            let outcome = error.map_or(Ok(numbers.iter().copied()), Err);
+            self.row(&mut text, &mut buffer, rows.variants[r], values, outcome);
+        }
+        text
     }
 
     /// How many variants shard (K, N) computes from `start` on (for a progress bar; 0 for a
@@ -533,6 +674,70 @@ impl Sweep {
         jobs: usize,
         sink: &mut (dyn FnMut(&str, u64) -> Result<(), ScenarioError> + Send),
     ) -> Result<(u64, u64), ScenarioError> {
+        self.drive(
+            shard,
+            start,
+            jobs,
+            &|ids| {
+                let rows = self.compute(ids, None);
+                let bad = rows.errors.len() as u64;
+                (self.text(&rows), bad, ids.len() as u64)
+            },
+            &mut |text: String, lines| sink(&text, lines),
+        )
+    }
+
+    /// As [`Sweep::run`], the rows as numbers ([`Rows`], in variant order) instead of CSV
+    /// text, for a caller that keeps them in memory (the Python package). Setting `stop` ends
+    /// the run within a row per thread: it returns [`ScenarioError::Range`] placed at
+    /// `sweep`, "interrupted", without handing on the rows of the unfinished block.
+    ///
+    /// # Errors
+    /// As [`Sweep::run`]; the interruption.
+    pub fn run_rows(
+        &self,
+        shard: (u64, u64),
+        jobs: usize,
+        stop: &AtomicBool,
+        sink: &mut (dyn FnMut(Rows) -> Result<(), ScenarioError> + Send),
+    ) -> Result<(u64, u64), ScenarioError> {
+        let interrupted = || ScenarioError::Range {
+            place: "sweep".into(),
+            message: "interrupted".into(),
+        };
+        let outcome = self.drive(
+            shard,
+            0,
+            jobs,
+            &|ids| {
+                let rows = self.compute(ids, Some(stop));
+                let bad = rows.errors.len() as u64;
+                let lines = rows.len() as u64;
+                (rows, bad, lines)
+            },
+            &mut |rows: Rows, _| {
+                if stop.load(Ordering::Relaxed) {
+                    return Err(interrupted());
+                }
+                sink(rows)
+            },
+        );
+        if stop.load(Ordering::Relaxed) {
+            return Err(interrupted());
+        }
+        outcome
+    }
+
+    /// The loop of [`Sweep::run`] and [`Sweep::run_rows`]: `piece` computes a thread's part
+    /// of a block ((its output, invalid rows, rows)), `sink` takes the parts in order.
+    fn drive<T: Send>(
+        &self,
+        shard: (u64, u64),
+        start: u64,
+        jobs: usize,
+        piece: &(dyn Fn(&[u64]) -> Piece<T> + Sync),
+        sink: &mut (dyn FnMut(T, u64) -> Result<(), ScenarioError> + Send),
+    ) -> Result<(u64, u64), ScenarioError> {
         use rayon::prelude::*;
         let (index, count) = shard;
         if count == 0 || index == 0 || index > count {
@@ -559,13 +764,13 @@ impl Sweep {
         let variants = self.variants();
         // The whole loop runs on the pool (a thread outside it would compete for the cores
         // with the workers waiting between blocks): blocks of 1024 rows per thread, one piece
-        // per thread, the previous block written by one thread while the others compute.
+        // per thread, the previous block handed on by one thread while the others compute.
         pool.install(|| {
             let (mut rows, mut invalid) = (0u64, 0u64);
             let block = 1024 * jobs as u64;
             let mut next = first;
-            // (text, invalid rows, rows) of the previous block's pieces.
-            let mut pending: Vec<(String, u64, u64)> = Vec::new();
+            // (output, invalid rows, rows) of the previous block's pieces.
+            let mut pending: Vec<Piece<T>> = Vec::new();
             while next < variants || !pending.is_empty() {
                 let ids: Vec<u64> = (0..block)
                     .map(|k| next + k * count)
@@ -576,8 +781,8 @@ impl Sweep {
                 let (written, computed) = rayon::join(
                     || -> Result<(u64, u64), ScenarioError> {
                         let (mut lines_done, mut bad_done) = (0, 0);
-                        for (text, bad, lines) in previous {
-                            sink(&text, lines)?;
+                        for (output, bad, lines) in previous {
+                            sink(output, lines)?;
                             lines_done += lines;
                             bad_done += bad;
                         }
@@ -585,10 +790,7 @@ impl Sweep {
                     },
                     || {
                         ids.par_chunks(ids.len().div_ceil(jobs).max(1))
-                            .map(|part| {
-                                let (text, bad) = self.rows(part);
-                                (text, bad, part.len() as u64)
-                            })
+                            .map(piece)
                             .collect::<Vec<_>>()
                     },
                 );
@@ -599,6 +801,43 @@ impl Sweep {
             }
             Ok((rows, invalid))
         })
+    }
+}
+
+/// A thread's part of a block of rows: its output, its invalid rows, its rows.
+type Piece<T> = (T, u64, u64);
+
+/// Computed rows of a sweep, in variant order ([`Sweep::run_rows`]): per row its variant, its
+/// values (one per key) and the task's numbers (NaN for an invalid row, `pass` as 1 or 0),
+/// row-major, and the invalid rows' messages.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Rows {
+    /// Values per row (the keys).
+    pub keys: usize,
+    /// Numbers per row (the task's columns).
+    pub width: usize,
+    /// Each row's variant number.
+    pub variants: Vec<u64>,
+    /// `keys` values per row.
+    pub values: Vec<f64>,
+    /// `width` numbers per row.
+    pub numbers: Vec<f64>,
+    /// (row within these rows, message) of each invalid row, in row order; the message on
+    /// one line, as the CSV's `error` field holds it.
+    pub errors: Vec<(usize, String)>,
+}
+
+impl Rows {
+    /// The number of rows.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.variants.len()
+    }
+
+    /// Whether there are no rows.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        self.variants.is_empty()
     }
 }
 
