@@ -2863,6 +2863,79 @@ fn sensitivity_json_keeps_its_keys() {
 /// smallest change; the written model passes `check`; an impossible limit exits 1 and writes
 /// nothing; a free key that matches nothing exits 2.
 #[test]
+fn tune_json_is_the_text_reports_numbers_and_names_the_file_it_wrote() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let tuned = dir.join("tuned-json.toml");
+    let _ = std::fs::remove_file(&tuned);
+    let args = |format: &str, output: &Path| {
+        roverdyn(&[
+            "tune",
+            "examples/paper.toml",
+            "--limits",
+            "examples/damping.toml",
+            "--free",
+            "examples/free.toml",
+            "--output",
+            output.to_str().unwrap(),
+            "--format",
+            format,
+        ])
+    };
+    let out = args("json", &tuned);
+    assert_eq!(out.status.code(), Some(0));
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["pass"], true);
+    assert_eq!(doc["output"], tuned.to_str().unwrap());
+    assert!(tuned.exists());
+    let parameters = doc["parameters"].as_array().unwrap();
+    assert_eq!(parameters.len(), 6, "every suspension's damping");
+    for (i, p) in parameters.iter().enumerate() {
+        assert_eq!(p["key"], format!("suspension.{}.damping", i + 1));
+        assert_eq!(p["group"], 1);
+        assert_eq!(p["before"], 80.0);
+        assert_eq!(p["after"], parameters[0]["after"]);
+    }
+    // The document's numbers are the text report's (six digits there).
+    let text =
+        String::from_utf8_lossy(&args("text", &dir.join("tuned-text.toml")).stdout).into_owned();
+    let after = parameters[0]["after"].as_f64().unwrap();
+    assert!(text.contains(&format!("-> {after:>14.6}")), "{text}");
+    assert_eq!(doc["before"]["pass"], false);
+    assert_eq!(doc["after"]["pass"], true);
+    let evaluations = doc["evaluations"].as_u64().unwrap();
+    assert!(
+        text.contains(&format!("({evaluations} evaluations)")),
+        "{text}"
+    );
+    // A failed tune writes nothing, says so with `output` null, and exits 1.
+    let impossible = dir.join("impossible-json.toml");
+    std::fs::write(
+        &impossible,
+        "min_damping = 0.99\n[ride]\npoints = 2\nspeed = [0.5, 1.0]\n",
+    )
+    .unwrap();
+    let missing = dir.join("not-written-json.toml");
+    let _ = std::fs::remove_file(&missing);
+    let out = roverdyn(&[
+        "tune",
+        "examples/paper.toml",
+        "--limits",
+        impossible.to_str().unwrap(),
+        "--free",
+        "examples/free.toml",
+        "--output",
+        missing.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(doc["pass"], false);
+    assert!(doc["output"].is_null());
+    assert!(!missing.exists());
+}
+
+#[test]
 fn tune_meets_the_limits_with_the_smallest_change() {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
     let tuned = dir.join("tuned.toml");

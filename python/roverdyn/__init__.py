@@ -168,6 +168,22 @@ class Model:
             limits = os.fspath(limits)
         return self._native.check(limits)
 
+    def tune(self, limits, free):
+        """``roverdyn tune``: re-tunes the free parameters until the checks pass, preferring
+        the least change. ``limits`` as for :meth:`check` (None: the defaults); ``free``: a
+        free-parameter file's path or a dict of its tables (``{"free": [{"keys":
+        ["suspension.*.damping"], "min": 10.0, "max": 5000.0}]}``). Returns ``(tuned Model,
+        report)``: the best design the search found (check ``report["pass"]``: it may not
+        pass) and ``tune --format json``'s document — ``pass``, ``evaluations``,
+        ``parameters`` (``key``, ``group``, ``before``, ``after``) and the check documents
+        ``before`` and ``after``. This model is unchanged."""
+        if limits is not None and not isinstance(limits, dict):
+            limits = os.fspath(limits)
+        if not isinstance(free, dict):
+            free = os.fspath(free)
+        native, report = self._native.tune(limits, free)
+        return Model(native), report
+
     def sensitivity(self):
         """First-order sensitivities of every mode to every parameter: ``parameters`` (key
         paths) and ``d_omega`` [rad/s per unit], ``d_zeta``, ``d_re``, ``d_im`` [1/s per unit]

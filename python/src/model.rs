@@ -383,6 +383,47 @@ impl NativeModel {
         document(py, &roverdyn_scenario::check_document(&report))
     }
 
+    /// `roverdyn tune --format json`'s document (`pass`, `evaluations`, `parameters`,
+    /// `before`, `after`; `output` None) and the tuned model (the best design the search
+    /// found, whether or not it passes), against `limits` (as for `check`) with the free
+    /// parameters `free`: a free-parameter file's path or a dict of its tables.
+    #[pyo3(signature = (limits, free))]
+    fn tune<'py>(
+        &self,
+        py: Python<'py>,
+        limits: Option<&Bound<'py, PyAny>>,
+        free: &Bound<'py, PyAny>,
+    ) -> PyResult<(Self, Bound<'py, PyAny>)> {
+        let limits = limits_of(limits)?.unwrap_or_default();
+        let free = match free.cast::<PyDict>() {
+            Ok(tables) => {
+                let toml::Value::Table(table) = py_to_toml(tables.as_any(), "")? else {
+                    return Err(error("the free dict: expected a dict of tables"));
+                };
+                roverdyn_scenario::FreeFile::from_toml_str(
+                    &table.to_string(),
+                    Path::new("the free dict"),
+                )
+                .map_err(error)?
+            }
+            Err(_) => {
+                let path: PathBuf = free.extract().map_err(|_| {
+                    error("free: expected a free-parameter file's path or a dict of its tables")
+                })?;
+                roverdyn_scenario::FreeFile::from_toml_file(&path).map_err(error)?
+            }
+        };
+        let tuned = py
+            .detach(|| roverdyn_scenario::tune(&self.model, &limits, &free))
+            .map_err(error)?;
+        let document = document(py, &roverdyn_scenario::tune_document(&tuned, None))?;
+        let model = Self {
+            model: self.model.with_platform(tuned.platform),
+            file: None,
+        };
+        Ok((model, document))
+    }
+
     /// `roverdyn sensitivity --format json`'s document: `parameters` (key paths) and the
     /// derivatives `d_omega`, `d_zeta`, `d_re`, `d_im` (modes × parameters arrays).
     fn sensitivity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {

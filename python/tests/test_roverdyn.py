@@ -496,3 +496,39 @@ def test_check_and_sensitivity_are_the_cli_documents():
     s = roverdyn.Model.from_toml(PAPER).sensitivity()
     assert s["d_omega"].shape == (3, len(s["parameters"]))  # modes x parameters
     assert as_lists(s) == json.loads(stdout)
+
+
+def test_tune_is_the_cli_document_and_returns_the_tuned_model(tmp_path):
+    model = roverdyn.Model.from_toml(PAPER)
+    limits, free = ROOT / "examples" / "damping.toml", ROOT / "examples" / "free.toml"
+    tuned, report = model.tune(limits, free)
+    written = tmp_path / "tuned.toml"
+    code, stdout, stderr = cli("tune", PAPER, "--limits", limits, "--free", free, "--output",
+                               written, "--format", "json")
+    assert code == 0, stderr
+    theirs = json.loads(stdout)
+    assert theirs.pop("output") == str(written) and report.pop("output") is None
+    assert as_lists(report) == theirs
+    assert tuned == roverdyn.Model.from_toml(written)
+    assert tuned.check(limits)["pass"] and not model.check(limits)["pass"]
+    assert model.get("suspension.1.damping") == 80.0  # unchanged
+    after = report["parameters"][0]["after"]
+    assert tuned.get("suspension.6.damping") == after
+    # The free parameters as a dict of the file's tables: the same search.
+    groups = {"free": [{"keys": ["suspension.*.damping"], "min": 10.0, "max": 5000.0}]}
+    again, same = model.tune(str(limits), groups)
+    assert again == tuned and same["evaluations"] == theirs["evaluations"]
+
+
+def test_a_tune_that_cannot_pass_says_so_and_bad_free_groups_are_refused(tmp_path):
+    model = roverdyn.Model.from_toml(PAPER)
+    limits = {"min_damping": 0.99, "ride": {"points": 2, "speed": [0.5, 1.0]}}
+    best, report = model.tune(limits, ROOT / "examples" / "free.toml")
+    assert report["pass"] is False and report["after"]["pass"] is False
+    assert best != model  # the best design found, returned for inspection
+    with pytest.raises(roverdyn.RoverdynError, match="the free dict: free 1: `suspension.*.springiness`"):
+        model.tune(None, {"free": [{"keys": ["suspension.*.springiness"], "min": 1.0, "max": 2.0}]})
+    with pytest.raises(roverdyn.RoverdynError, match="the free dict"):
+        model.tune(None, {"free": [{"keys": ["suspension.*.damping"], "min": 2.0, "max": 1.0}]})
+    with pytest.raises(roverdyn.RoverdynError, match="cannot read the file"):
+        model.tune(None, tmp_path / "missing.toml")

@@ -170,6 +170,9 @@ enum Command {
         /// Where the tuned model file goes.
         #[arg(long)]
         output: PathBuf,
+        /// Output format (json: the before/after document, with `output`).
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
     },
     /// One self-contained HTML page: the model, its layout, static equilibrium, analyses I and
     /// II, mode shapes, frequency response, modal map, comfort against speed, the check table.
@@ -307,7 +310,8 @@ where
             limits,
             free,
             output,
-        } => tune(model, limits.as_deref(), free, output),
+            format,
+        } => tune(model, limits.as_deref(), free, output, *format),
         _ => run(&cli, &mut warnings, stdout).map(|stdout| (stdout, 0)),
     };
     let mut stderr: String = warnings
@@ -578,24 +582,33 @@ fn tune(
     limits: Option<&std::path::Path>,
     free: &std::path::Path,
     output: &std::path::Path,
+    format: Format,
 ) -> Result<(String, u8), String> {
     let limits = load_limits(limits)?;
     let free = roverdyn_scenario::FreeFile::from_toml_file(free).map_err(|e| e.to_string())?;
     let text = roverdyn_scenario::LoadedModel::read(model).map_err(|e| e.to_string())?;
     // The errors name their file: the model, or the free-parameter file and its group.
     let tuned = roverdyn_scenario::tune(&text, &limits, &free).map_err(|e| e.to_string())?;
-    let mut report = roverdyn_scenario::tune_text(model, &tuned);
-    if !tuned.passes() {
-        return Ok((report, 1));
+    let passes = tuned.passes();
+    if passes {
+        let mut files = output::Outputs::default();
+        let body = format!(
+            "# Tuned by `roverdyn tune` from {} (comments of the original are not kept).\n{}",
+            model.display(),
+            tuned.platform.to_toml_string()
+        );
+        files.add(output, body.into_bytes(), "tuned model");
+        files.commit()?;
     }
-    let mut files = output::Outputs::default();
-    let body = format!(
-        "# Tuned by `roverdyn tune` from {} (comments of the original are not kept).\n{}",
-        model.display(),
-        tuned.platform.to_toml_string()
-    );
-    files.add(output, body.into_bytes(), "tuned model");
-    files.commit()?;
-    report.push_str(&format!("wrote {}\n", output.display()));
-    Ok((report, 0))
+    let report = match format {
+        Format::Text => {
+            let mut report = roverdyn_scenario::tune_text(model, &tuned);
+            if passes {
+                report.push_str(&format!("wrote {}\n", output.display()));
+            }
+            report
+        }
+        Format::Json => roverdyn_scenario::tune_json(&tuned, passes.then_some(output)),
+    };
+    Ok((report, if passes { 0 } else { 1 }))
 }

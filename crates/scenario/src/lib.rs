@@ -87,4 +87,4 @@ pub use roverdyn::design::Sensitivity;
 pub use sensitivity::{
     LoadedModel, Parameter, sensitivity, sensitivity_document, sensitivity_json, sensitivity_text,
 };
-pub use tune::{FreeFile, FreeGroup, tune, tune_text};
+pub use tune::{FreeFile, FreeGroup, tune, tune_document, tune_json, tune_text};

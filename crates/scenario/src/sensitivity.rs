@@ -160,6 +160,15 @@ impl LoadedModel {
         })
     }
 
+    /// The model `platform` (a validated value, such as a tuned model), named as this one.
+    #[must_use]
+    pub fn with_platform(&self, platform: Platform) -> Self {
+        Self {
+            platform,
+            path: self.path.clone(),
+        }
+    }
+
     /// A copy with `parameter` set to `value`.
     ///
     /// # Errors

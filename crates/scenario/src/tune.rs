@@ -47,7 +47,16 @@ impl FreeFile {
             path: path.to_path_buf(),
             source,
         })?;
-        let mut file: Self = crate::file::parse_toml(&text, path)?;
+        Self::from_toml_str(&text, path)
+    }
+
+    /// A free-parameter file's text, checked as [`FreeFile::from_toml_file`] checks the file;
+    /// `path` names it in messages.
+    ///
+    /// # Errors
+    /// As [`FreeFile::from_toml_file`], without the read.
+    pub fn from_toml_str(text: &str, path: &Path) -> Result<Self, ScenarioError> {
+        let mut file: Self = crate::file::parse_toml(text, path)?;
         file.path = path.to_path_buf();
         let bad = |place: String, message: String| ScenarioError::Range { place, message };
         if file.free.is_empty() {
@@ -131,6 +140,45 @@ pub fn tune(model: &LoadedModel, limits: &Limits, free: &FreeFile) -> Result<Tun
             message: design_error(other).to_string(),
         },
     })
+}
+
+/// `tune --format json`'s document: `pass` (every check passes after), `evaluations`,
+/// `parameters` (per free parameter its `key`, its `group` (1-based), `before` and `after`),
+/// the check documents `before` and `after` ([`crate::check_document`]), and `output`: the
+/// tuned model file written (null when none was: the tune failed, or nothing was asked).
+#[must_use]
+pub fn tune_document(tuned: &Tuned, output: Option<&Path>) -> serde_json::Value {
+    let parameters: Vec<_> = tuned
+        .groups
+        .iter()
+        .enumerate()
+        .flat_map(|(i, g)| {
+            g.params.iter().zip(&g.before).map(move |(param, before)| {
+                serde_json::json!({
+                    "key": param.to_string(),
+                    "group": i + 1,
+                    "before": before,
+                    "after": g.after,
+                })
+            })
+        })
+        .collect();
+    serde_json::json!({
+        "pass": tuned.passes(),
+        "evaluations": tuned.evaluations,
+        "parameters": parameters,
+        "before": crate::check_document(&tuned.before),
+        "after": crate::check_document(&tuned.after),
+        "output": output.map(|p| p.display().to_string()),
+    })
+}
+
+/// [`tune_document`] as pretty-printed JSON with a final newline.
+#[must_use]
+pub fn tune_json(tuned: &Tuned, output: Option<&Path>) -> String {
+    let mut out = serde_json::to_string_pretty(&tune_document(tuned, output)).unwrap_or_default();
+    out.push('\n');
+    out
 }
 
 /// Before and after of every free parameter and every check, and the verdict.
