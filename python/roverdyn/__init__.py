@@ -61,6 +61,17 @@ def _options(options):
     return args
 
 
+def _grid(name, values):
+    """A grid ``(from, to, step)`` or one value as the CLI's ``FROM:TO:STEP`` text."""
+    if values is None:
+        return None
+    if isinstance(values, (tuple, list)):
+        if len(values) != 3:
+            raise RoverdynError(f"{name}: expected (from, to, step) or one value, got {values!r}")
+        return ":".join(_number(v) for v in values)
+    return _number(values)
+
+
 def _point(point):
     """A point as (x, y, z) floats, or None."""
     if point is None:
@@ -167,6 +178,15 @@ class Model:
         if limits is not None and not isinstance(limits, dict):
             limits = os.fspath(limits)
         return self._native.check(limits)
+
+    def map(self, azimuth=None, elevation=None):
+        """``roverdyn map``: analyses I and II of the frozen tower over a grid of angles, as a
+        dict of numpy columns — ``azimuth_deg``, ``elevation_deg``, ``omega_1``... [rad/s],
+        ``zeta_1``... — one entry per point, elevation outermost (``reshape(len(elevations),
+        len(azimuths))`` gives a grid). ``azimuth``, ``elevation``: ``(from, to, step)`` [deg]
+        (both ends inclusive) or one value; None for the model's own angle. Needs a tower; on
+        every core with the GIL released; Ctrl-C stops it (``KeyboardInterrupt``)."""
+        return self._native.map(_grid("azimuth", azimuth), _grid("elevation", elevation))
 
     def tune(self, limits, free):
         """``roverdyn tune``: re-tunes the free parameters until the checks pass, preferring
@@ -284,13 +304,7 @@ def sweep(path_or_model, vary, what="modal", shard=None, design="grid", samples=
     model = path_or_model if isinstance(path_or_model, Model) else Model.from_toml(path_or_model)
     axes = []
     for key, values in vary.items():
-        if isinstance(values, (tuple, list)):
-            if len(values) != 3:
-                raise RoverdynError(f"--vary {key}: expected (from, to, step) or one value, "
-                                    f"got {values!r}")
-            axes.append((str(key), ":".join(_number(v) for v in values)))
-        else:
-            axes.append((str(key), _number(values)))
+        axes.append((str(key), _grid(f"--vary {key}", values)))
     if shard is not None:
         k, n = shard
         shard = (int(k), int(n))

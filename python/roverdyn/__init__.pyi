@@ -77,6 +77,11 @@ class Model:
         body: Optional[str] = None,
     ) -> dict[str, Any]: ...
     def check(self, limits: Union[None, PathLike, Mapping[str, Any]] = None) -> dict[str, Any]: ...
+    def map(
+        self,
+        azimuth: Union[Sequence[float], float, None] = None,
+        elevation: Union[Sequence[float], float, None] = None,
+    ) -> dict[str, Array]: ...
     def tune(
         self,
         limits: Union[PathLike, Mapping[str, Any], None],

@@ -383,6 +383,64 @@ impl NativeModel {
         document(py, &roverdyn_scenario::check_document(&report))
     }
 
+    /// `roverdyn map`'s table over the grids `azimuth` and `elevation` (`FROM:TO:STEP` or one
+    /// value \[deg\], as the flags; `None`: the model's angle) as numpy columns:
+    /// `azimuth_deg`, `elevation_deg`, `omega_1…` \[rad/s\], `zeta_1…`, one row per point,
+    /// elevation outermost. On every core with the GIL released; Ctrl-C ends it between
+    /// blocks of points.
+    #[pyo3(signature = (azimuth=None, elevation=None))]
+    fn map<'py>(
+        &self,
+        py: Python<'py>,
+        azimuth: Option<String>,
+        elevation: Option<String>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let mut signal: Option<PyErr> = None;
+        let run = py.detach(|| {
+            roverdyn_scenario::map::MapRun::compute_until(
+                self.named(),
+                self.platform(),
+                azimuth.as_deref(),
+                elevation.as_deref(),
+                &mut || match Python::attach(|py| py.check_signals()) {
+                    Ok(()) => Ok(()),
+                    Err(e) => {
+                        signal = Some(e);
+                        Err(ScenarioError::Range {
+                            place: "map".into(),
+                            message: "interrupted".into(),
+                        })
+                    }
+                },
+            )
+        });
+        if let Some(e) = signal {
+            return Err(e);
+        }
+        let run = run.map_err(error)?;
+        let out = PyDict::new(py);
+        let column = |f: &dyn Fn(&roverdyn_scenario::map::Point) -> f64| -> Vec<f64> {
+            run.points.iter().map(f).collect()
+        };
+        out.set_item(
+            "azimuth_deg",
+            PyArray1::from_vec(py, column(&|p| p.azimuth)),
+        )?;
+        out.set_item(
+            "elevation_deg",
+            PyArray1::from_vec(py, column(&|p| p.elevation)),
+        )?;
+        for j in 0..run.dof {
+            let omega = column(&|p| p.omega[j]);
+            out.set_item(format!("omega_{}", j + 1), PyArray1::from_vec(py, omega))?;
+        }
+        for j in 0..run.dof {
+            let zeta = column(&|p| p.zeta[j]);
+            out.set_item(format!("zeta_{}", j + 1), PyArray1::from_vec(py, zeta))?;
+        }
+        Ok(out)
+    }
+
     /// `roverdyn tune --format json`'s document (`pass`, `evaluations`, `parameters`,
     /// `before`, `after`; `output` None) and the tuned model (the best design the search
     /// found, whether or not it passes), against `limits` (as for `check`) with the free

@@ -247,7 +247,18 @@ def test_sweep_refuses_bad_options(options, message):
         roverdyn.sweep(PAPER, {"body.mass": (100, 200)})
 
 
-def test_ctrl_c_stops_a_long_sweep_within_a_second():
+LONG_CALLS = {
+    # 10^5 ride variants take minutes.
+    "sweep": f"roverdyn.sweep({str(PAPER)!r}, {{'suspension.*.damping': (1, 1e5, 1)}}, "
+             "what='comfort', road_class='C', speed=2)",
+    # 10^6 points of the 12-DOF tower take about a minute.
+    "map": f"roverdyn.Model.from_toml({str(TOWER)!r}).map(azimuth=(0, 359.9, 0.1), "
+           "elevation=(0, 55.2, 0.2))",
+}
+
+
+@pytest.mark.parametrize("call", sorted(LONG_CALLS))
+def test_ctrl_c_stops_a_long_call_within_a_second(call):
     import signal
     import sys
     import time
@@ -255,8 +266,7 @@ def test_ctrl_c_stops_a_long_sweep_within_a_second():
         "import sys, roverdyn\n"
         "print('start', flush=True)\n"
         "try:\n"
-        f"    roverdyn.sweep({str(PAPER)!r}, {{'suspension.*.damping': (1, 1e5, 1)}},\n"
-        "                   what='comfort', road_class='C', speed=2)\n"
+        f"    {LONG_CALLS[call]}\n"
         "except KeyboardInterrupt:\n"
         "    print('interrupted', flush=True)\n"
         "    sys.exit(0)\n"
@@ -265,7 +275,7 @@ def test_ctrl_c_stops_a_long_sweep_within_a_second():
     child = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE,
                              stderr=subprocess.PIPE, text=True)
     assert child.stdout.readline().strip() == "start"
-    time.sleep(1.5)  # well into the sweep (10^5 ride variants take minutes)
+    time.sleep(1.5)  # well into the call
     sent = time.monotonic()
     child.send_signal(signal.SIGINT)
     out, err = child.communicate(timeout=30)
@@ -532,3 +542,30 @@ def test_a_tune_that_cannot_pass_says_so_and_bad_free_groups_are_refused(tmp_pat
         model.tune(None, {"free": [{"keys": ["suspension.*.damping"], "min": 2.0, "max": 1.0}]})
     with pytest.raises(roverdyn.RoverdynError, match="cannot read the file"):
         model.tune(None, tmp_path / "missing.toml")
+
+
+def test_map_is_the_cli_csv_to_the_bit():
+    model = roverdyn.Model.from_toml(TOWER)
+    ours = model.map(azimuth=(0, 180, 5), elevation=(0, 60, 15))
+    code, stdout, stderr = cli("map", TOWER, "--azimuth", "0:180:5", "--elevation", "0:60:15")
+    assert code == 0, stderr
+    theirs = csv_columns(stdout)
+    assert list(ours) == list(theirs) and len(ours["azimuth_deg"]) == 37 * 5
+    for name, column in theirs.items():
+        assert np.array_equal(ours[name], column), name
+    grid = ours["omega_1"].reshape(5, 37)
+    assert np.array_equal(grid[:, 0], ours["omega_1"][::37])
+    # One value, and the model's own angles by default.
+    one = model.map(azimuth=30.0)
+    assert one["azimuth_deg"].tolist() == [30.0] and len(one["elevation_deg"]) == 1
+    assert model.map()["omega_1"][0] == model.modal()["undamped"][0]["omega"]
+
+
+def test_map_refuses_what_the_cli_refuses():
+    with pytest.raises(roverdyn.RoverdynError, match="roverdyn map needs a .tower. table"):
+        roverdyn.Model.from_toml(PAPER).map(azimuth=(0, 10, 5))
+    model = roverdyn.Model.from_toml(TOWER)
+    for bad, message in [((0, 360, 1e300), "--azimuth"), ((0, 1), "azimuth: expected"),
+                         ((0, 1e7, 1e-3), "more than")]:
+        with pytest.raises(roverdyn.RoverdynError, match=message):
+            model.map(azimuth=bad)

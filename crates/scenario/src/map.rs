@@ -157,6 +157,10 @@ fn grid_point(e: roverdyn::design::DesignError) -> ScenarioError {
     }
 }
 
+/// Points a map computes between two of [`MapRun::compute_until`]'s questions (about 0.1 s
+/// of the 12-DOF tower on wheels on two cores).
+pub const MAP_BLOCK: usize = 4096;
+
 /// A `roverdyn map` run: the grids (the model file's angles where a grid is not given), the
 /// analyses at every point and at the file's own angles.
 #[derive(Debug, Clone, PartialEq)]
@@ -188,6 +192,21 @@ impl MapRun {
         platform: &Platform,
         azimuth: Option<&str>,
         elevation: Option<&str>,
+    ) -> Result<Self, ScenarioError> {
+        Self::compute_until(model, platform, azimuth, elevation, &mut || Ok(()))
+    }
+
+    /// As [`MapRun::compute`], asking `go_on` between blocks of [`MAP_BLOCK`] points whether
+    /// to go on (a caller that watches for an interruption); its error ends the run.
+    ///
+    /// # Errors
+    /// As [`MapRun::compute`]; `go_on`'s.
+    pub fn compute_until(
+        model: &std::path::Path,
+        platform: &Platform,
+        azimuth: Option<&str>,
+        elevation: Option<&str>,
+        go_on: &mut dyn FnMut() -> Result<(), ScenarioError>,
     ) -> Result<Self, ScenarioError> {
         let Some(tower) = platform.tower() else {
             return Err(ScenarioError::NoTower {
@@ -225,7 +244,11 @@ impl MapRun {
             .iter()
             .flat_map(|&el| azimuths.iter().map(move |&az| (az, el)))
             .collect();
-        let points = compute(&turning, &system, &angles).map_err(|e| in_model(e.to_string()))?;
+        let mut points = Vec::with_capacity(angles.len());
+        for block in angles.chunks(MAP_BLOCK) {
+            go_on()?;
+            points.extend(compute(&turning, &system, block).map_err(|e| in_model(e.to_string()))?);
+        }
         let at_file = analyse(&turning, &system, file_angles.0, file_angles.1)
             .map_err(|e| in_model(e.to_string()))?;
         Ok(Self {
