@@ -26,7 +26,7 @@ from ._roverdyn import NativeModel as _NativeModel
 from ._roverdyn import RoverdynError, RoverdynWarning
 from ._roverdyn import sweep as _sweep
 
-__all__ = ["Model", "RoverdynError", "RoverdynWarning", "sweep"]
+__all__ = ["Modal", "Model", "RoverdynError", "RoverdynWarning", "sweep"]
 
 
 def _number(value):
@@ -59,6 +59,36 @@ def _options(options):
         else:
             args += [flag, _number(value)]
     return args
+
+
+class Modal(dict):
+    """The ``modal --format json`` document (a dict: equal to the CLI's document, keys and
+    values unchanged) that a notebook shows as its table of modes."""
+
+    __slots__ = ()
+
+    def _repr_html_(self):
+        dof = list(self["dof"])
+        cell = "<td style='text-align:right'>{}</td>".format
+        rows = []
+        for j, mode in enumerate(self["undamped"], 1):
+            shape = np.abs(np.asarray(mode["shape"], dtype=float))
+            dominant = dof[int(np.argmax(shape))] if shape.size else ""
+            rows.append("<tr>" + cell(j) + cell(f"{mode['omega']:.6f}")
+                        + cell(f"{mode['frequency_hz']:.6f}")
+                        + f"<td><code>{html.escape(dominant)}</code></td></tr>")
+        undamped = ("<table><caption>analysis I: undamped modes</caption><thead><tr><th>j</th>"
+                    "<th>&omega; [rad/s]</th><th>f [Hz]</th><th>largest in</th></tr></thead>"
+                    "<tbody>" + "".join(rows) + "</tbody></table>")
+        rows = []
+        for j, mode in enumerate(self["damped"], 1):
+            rows.append("<tr>" + cell(j) + cell(f"{mode['re']:.6f}") + cell(f"{mode['im']:.6f}")
+                        + cell(f"{mode['zeta']:.6f}") + f"<td>{html.escape(str(mode['regime']))}"
+                        "</td></tr>")
+        damped = ("<table><caption>analysis II: damped eigenvalues</caption><thead><tr>"
+                  "<th>j</th><th>Re s [1/s]</th><th>Im s [1/s]</th><th>&zeta;</th>"
+                  "<th>regime</th></tr></thead><tbody>" + "".join(rows) + "</tbody></table>")
+        return undamped + damped
 
 
 def _grid(name, values):
@@ -232,8 +262,8 @@ class Model:
         (``dof``, ``static_equilibrium`` [m, rad], ``undamped`` (``omega`` [rad/s],
         ``frequency_hz``, ``shape``, ...), ``damped`` (``re``, ``im`` [1/s], ``zeta``, ...),
         ``tower``), lists of numbers as numpy arrays; at the tower's angles [deg] and its
-        azimuth slew rate [rad/s] when given."""
-        return self._native.modal(azimuth_deg, elevation_deg, azimuth_rate)
+        azimuth slew rate [rad/s] when given. In a notebook it shows as the table of modes."""
+        return Modal(self._native.modal(azimuth_deg, elevation_deg, azimuth_rate))
 
     def simulate(self, duration, dt, method=None, initial=None, initial_velocity=None,
                  road=None, output=None, **options):

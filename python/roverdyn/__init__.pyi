@@ -6,13 +6,16 @@ from typing import Any, Mapping, Optional, Sequence, Tuple, Union
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["Model", "RoverdynError", "RoverdynWarning", "sweep"]
+__all__ = ["Modal", "Model", "RoverdynError", "RoverdynWarning", "sweep"]
 
 PathLike = Union[str, "os.PathLike[str]"]
 Array = npt.NDArray[np.float64]
 
 class RoverdynError(ValueError): ...
 class RoverdynWarning(UserWarning): ...
+
+class Modal(dict[str, Any]):
+    def _repr_html_(self) -> str: ...
 
 class Model:
     @classmethod
@@ -37,7 +40,7 @@ class Model:
         azimuth_deg: Optional[float] = None,
         elevation_deg: Optional[float] = None,
         azimuth_rate: Optional[float] = None,
-    ) -> dict[str, Any]: ...
+    ) -> Modal: ...
     def simulate(
         self,
         duration: float,

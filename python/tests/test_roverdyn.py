@@ -569,3 +569,13 @@ def test_map_refuses_what_the_cli_refuses():
                          ((0, 1e7, 1e-3), "more than")]:
         with pytest.raises(roverdyn.RoverdynError, match=message):
             model.map(azimuth=bad)
+
+
+def test_a_modal_result_is_the_document_and_shows_its_table():
+    modes = roverdyn.Model.from_toml(TOWER).modal()
+    assert isinstance(modes, dict) and isinstance(modes, roverdyn.Modal)
+    page = modes._repr_html_()
+    assert page.count("<tr>") == 1 + len(modes["undamped"]) + 1 + len(modes["damped"])
+    assert f"{modes['undamped'][0]['omega']:.6f}" in page
+    assert f"{modes['damped'][-1]['zeta']:.6f}" in page
+    assert "<code>theta_w</code>" in page or "<code>phi_w</code>" in page
