@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use numpy::{PyArray1, PyArrayMethods};
+use numpy::{PyArray2, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use roverdyn_scenario::{Overrides, Scenario, ScenarioFile};
@@ -277,50 +277,68 @@ pub fn run<'py>(
     if let Some(f) = file.as_mut() {
         f.write(csv.header().as_bytes())?;
     }
-    let mut values: Vec<f64> = Vec::new();
-    values
-        .try_reserve_exact(samples as usize * width)
-        .map_err(|_| {
-            error(format!(
-                "simulate: {} samples of {width} columns do not fit in memory",
-                samples
-            ))
-        })?;
+    // The array is numpy's own (numpy.empty: its allocator asks for huge pages, so that
+    // first touching 10⁶ rows costs tens of page faults, not tens of thousands; a failed
+    // allocation is its MemoryError), filled in place block by block with the GIL released.
+    let rows = samples as usize;
+    let array = py
+        .import("numpy")?
+        .getattr("empty")?
+        .call1(((rows, width),))?
+        .cast_into::<PyArray2<f64>>()
+        .map_err(PyErr::from)?;
+    let mut filled = 0usize;
     let mut signal: Option<PyErr> = None;
     let mut written: Option<PyErr> = None;
-    let result = py.detach(|| {
-        let mut sink = |block: &[f64]| -> Result<(), String> {
-            values.extend_from_slice(block);
-            if let Some(f) = file.as_mut() {
-                if let Err(e) = f.write(csv.rows_text(block).as_bytes()) {
-                    written = Some(e);
-                    return Err("the output file".into());
+    {
+        // numpy's borrow check: the array was just made here, so nothing else holds it.
+        let mut access = array.try_readwrite().map_err(PyErr::from)?;
+        let values = access.as_slice_mut().map_err(PyErr::from)?;
+        let result = py.detach(|| {
+            let mut sink = |block: &[f64]| -> Result<(), String> {
+                let end = filled + block.len();
+                let Some(place) = values.get_mut(filled..end) else {
+                    return Err(format!(
+                        "internal error: the run gave more than its {rows} samples"
+                    ));
+                };
+                place.copy_from_slice(block);
+                filled = end;
+                if let Some(f) = file.as_mut() {
+                    if let Err(e) = f.write(csv.rows_text(block).as_bytes()) {
+                        written = Some(e);
+                        return Err("the output file".into());
+                    }
                 }
-            }
-            // Ctrl-C (or any signal handler's exception): the interpreter's handlers run at
-            // each block, and their exception ends the run.
-            if let Err(e) = Python::attach(|py| py.check_signals()) {
-                signal = Some(e);
-                return Err("interrupted".into());
-            }
-            Ok(())
-        };
-        csv.stream_values(
-            scenario.road.as_ref(),
-            &scenario.options,
-            slewing.as_ref(),
-            &mut sink,
-            &mut |_, _| {},
-        )
-    });
-    if let Some(e) = signal.or(written) {
-        return Err(e);
+                // Ctrl-C (or any signal handler's exception): the interpreter's handlers run
+                // at each block, and their exception ends the run.
+                if let Err(e) = Python::attach(|py| py.check_signals()) {
+                    signal = Some(e);
+                    return Err("interrupted".into());
+                }
+                Ok(())
+            };
+            csv.stream_values(
+                scenario.road.as_ref(),
+                &scenario.options,
+                slewing.as_ref(),
+                &mut sink,
+                &mut |_, _| {},
+            )
+        });
+        if let Some(e) = signal.or(written) {
+            return Err(e);
+        }
+        result.map_err(error)?;
     }
-    result.map_err(error)?;
+    if filled != rows * width {
+        return Err(error(format!(
+            "internal error: the run gave {} of its {rows} samples",
+            filled / width.max(1)
+        )));
+    }
     if let Some(f) = file {
         f.commit()?;
     }
-    let rows = values.len() / width.max(1);
-    let array = PyArray1::from_vec(py, values).reshape([rows, width])?;
     Ok((columns, array.into_any()))
 }

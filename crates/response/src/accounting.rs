@@ -72,6 +72,11 @@ pub fn element_outputs(
     let zeros = vec![0.0; layout.dof().max(layout.inputs())];
     let q_st = static_equilibrium.unwrap_or(&zeros);
     let r = Rotation::SmallAngle;
+    // The ends' static displacements, the same at every sample.
+    let statics: Vec<(f64, f64)> = elements
+        .iter()
+        .map(|e| e.end_displacements(q_st, &zeros, r))
+        .collect();
     for k in 0..response.len() {
         let (q, qd, u, ud) = (
             response.q(k),
@@ -79,9 +84,8 @@ pub fn element_outputs(
             response.u(k),
             response.u_dot(k),
         );
-        for e in elements {
+        for (e, &(upper_st, lower_st)) in elements.iter().zip(&statics) {
             let (upper, lower) = e.end_displacements(q, u, r);
-            let (upper_st, lower_st) = e.end_displacements(q_st, &zeros, r);
             let d = (upper + upper_st) - (lower + lower_st);
             let rate = e.deflection_rate(q, qd, ud, r);
             deflection.push(d);
