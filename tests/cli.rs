@@ -3489,3 +3489,31 @@ fn messages_are_one_line_with_the_shortest_digits_and_refuse_what_they_cannot_me
     }
     assert!(!Path::new(same).exists());
 }
+
+/// A Newmark step so long that dt² K overflows has no step matrix: the message says so (it
+/// said "`dt` must be finite and > 0, got 1e300", which 1e300 is), exit 2, nothing on stdout.
+#[test]
+fn a_newmark_step_whose_matrix_overflows_is_refused_for_what_it_is() {
+    let out = roverdyn(&[
+        "simulate",
+        "examples/paper.toml",
+        "--method",
+        "newmark",
+        "--dt",
+        "1e300",
+        "--duration",
+        "1e300",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("error: `dt` = 1e300 s: the implicit step's matrix M + gamma dt C + beta dt^2 K is not positive definite"),
+        "{stderr}"
+    );
+    // The coarse-step warning names the step in shortest digits, not 301 of them.
+    assert!(
+        stderr.contains("warning: newmark with dt = 1e300 s takes"),
+        "{stderr}"
+    );
+}

@@ -172,10 +172,7 @@ impl RightHandSide for ConstantSystem<'_> {
             self.implicit = matrix.cholesky().map(|factor| (key, factor));
         }
         let Some((_, factor)) = &self.implicit else {
-            return Err(ResponseError::NotPositive {
-                key: "dt",
-                value: h,
-            });
+            return Err(ResponseError::ImplicitMatrix { h });
         };
         Ok(factor.solve(&rhs))
     }

@@ -12,6 +12,15 @@ pub enum ResponseError {
         /// Its value.
         value: f64,
     },
+    /// The implicit (Newmark) step's matrix M + γ h C + β h² K has no Cholesky factor at the
+    /// step h: its entries overflow (a step so long that h² K is infinite) or cancel.
+    #[error(
+        "`dt` = {h} s: the implicit step's matrix M + gamma dt C + beta dt^2 K is not positive definite in double precision (its entries overflow); use a smaller `dt`", h = roverdyn_num::num(.h)
+    )]
+    ImplicitMatrix {
+        /// The step \[s\].
+        h: f64,
+    },
     /// The duration is not a whole number of output intervals.
     #[error(
         "`duration` = {duration} s must be a whole multiple of `dt` = {dt} s (samples run from 0 to the duration)", duration = roverdyn_num::num(.duration), dt = roverdyn_num::num(.dt)

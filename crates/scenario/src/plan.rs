@@ -527,9 +527,10 @@ impl Scenario {
         let (steps, omega) = roverdyn::response::steps_per_period(&self.system, dt);
         (steps < roverdyn::response::NEWMARK_MIN_STEPS_PER_PERIOD).then(|| {
             format!(
-                "newmark with dt = {dt} s takes {steps:.2} steps per period of the stiffest \
+                "newmark with dt = {} s takes {steps:.2} steps per period of the stiffest \
                  mode ({omega:.4} rad/s); below {} its period and amplitude errors grow \
                  (≈ (omega dt)²/12): use a smaller --dt or another method",
+                roverdyn_num::Num(dt),
                 roverdyn::response::NEWMARK_MIN_STEPS_PER_PERIOD
             )
         })

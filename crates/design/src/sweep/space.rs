@@ -28,7 +28,7 @@ impl Sweep {
                     let stratum = permute(v, samples, key);
                     let jitter = unit(mix(key ^ mix(v.wrapping_add(0x5bd1_e995))));
                     let fraction = (stratum as f64 + jitter) / samples as f64;
-                    from + (to - from) * fraction
+                    within(from, to, fraction)
                 })
                 .collect(),
             Design::Sobol { seed, .. } => {
@@ -41,11 +41,24 @@ impl Sweep {
                     .map(|(axis, a)| {
                         let (from, to) = a.vary.range();
                         let u = sobol_burley::sample(index as u32, axis as u32, scramble);
-                        from + (to - from) * f64::from(u)
+                        within(from, to, f64::from(u))
                     })
                     .collect()
             }
         }
+    }
+}
+
+/// The point at `fraction` ∈ [0, 1) of the way from `from` to `to`: from + (to − from)·fraction,
+/// or, where the width overflows (a range from −1e308 to 1e308), the weighted mean
+/// from·(1 − fraction) + to·fraction, which stays finite. The first form is kept wherever it is
+/// finite, so that a design's values do not change between versions (`--resume` checks them).
+fn within(from: f64, to: f64, fraction: f64) -> f64 {
+    let width = to - from;
+    if width.is_finite() {
+        from + width * fraction
+    } else {
+        from * (1.0 - fraction) + to * fraction
     }
 }
 
@@ -102,6 +115,21 @@ mod tests {
                 seen[p as usize] = true;
             }
         }
+    }
+
+    /// A range whose width overflows (−1e308..1e308) gave values of ±inf, printed in a sweep's
+    /// CSV with exit 0 (a fuzz campaign, seed 9002): the points stay inside the range.
+    #[test]
+    fn a_range_wider_than_double_precision_gives_points_inside_it() {
+        let (from, to) = (-1e308, f64::MAX);
+        for fraction in [0.0, 1e-300, 0.25, 0.5, 0.75, 1.0 - f64::EPSILON] {
+            let x = within(from, to, fraction);
+            assert!(x.is_finite() && (from..=to).contains(&x), "{fraction}: {x}");
+        }
+        assert_eq!(within(from, to, 0.0), from);
+        // An ordinary range keeps the first form, bit for bit.
+        let (a, b, f) = (50.0, 800.0, 0.123_456_789);
+        assert_eq!(within(a, b, f).to_bits(), (a + (b - a) * f).to_bits());
     }
 
     #[test]
