@@ -126,7 +126,7 @@ mod tests {
             let x = within(from, to, fraction);
             assert!(x.is_finite() && (from..=to).contains(&x), "{fraction}: {x}");
         }
-        assert_eq!(within(from, to, 0.0), from);
+        assert_eq!(within(from, to, 0.0).to_bits(), from.to_bits());
         // An ordinary range keeps the first form, bit for bit.
         let (a, b, f) = (50.0, 800.0, 0.123_456_789);
         assert_eq!(within(a, b, f).to_bits(), (a + (b - a) * f).to_bits());
