@@ -124,7 +124,10 @@ def test_simulate_refuses_or_answers_finitely(model, duration, dt, method, road)
     if road == "iso8608":
         options = {"road_class": "C", "speed": 2.0}
     try:
-        # Keep the generated runs short: a long but valid run is not what is tested here.
+        # Keep the generated runs short: a long but valid run (10⁹ s of dopri5 takes its
+        # stability-limited steps for hours, as asked) is not what is tested here.
+        if isinstance(duration, float) and math.isfinite(duration) and duration > 20.0:
+            duration = 20.0
         if isinstance(duration, float) and isinstance(dt, float) and math.isfinite(duration) \
                 and math.isfinite(dt) and dt > 0 and duration / dt > 2e4:
             dt = duration / 2e4

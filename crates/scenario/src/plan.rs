@@ -524,6 +524,10 @@ impl Scenario {
             return None;
         }
         let dt = self.options.dt;
+        // A step the run refuses gets its error, not a warning about its accuracy too.
+        if !(dt.is_finite() && dt > 0.0) {
+            return None;
+        }
         let (steps, omega) = roverdyn::response::steps_per_period(&self.system, dt);
         (steps < roverdyn::response::NEWMARK_MIN_STEPS_PER_PERIOD).then(|| {
             format!(
