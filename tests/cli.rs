@@ -3516,4 +3516,18 @@ fn a_newmark_step_whose_matrix_overflows_is_refused_for_what_it_is() {
         stderr.contains("warning: newmark with dt = 1e300 s takes"),
         "{stderr}"
     );
+    // A step the run refuses gets its error alone, no accuracy warning beside it.
+    let out = roverdyn(&[
+        "simulate",
+        "examples/paper.toml",
+        "--method",
+        "newmark",
+        "--dt",
+        "inf",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(
+        String::from_utf8_lossy(&out.stderr),
+        "error: `dt` must be finite and > 0, got inf\n"
+    );
 }
