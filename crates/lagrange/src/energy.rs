@@ -226,6 +226,82 @@ pub fn potential_energy<D: Scalar>(
     v
 }
 
+/// The generalized forces of a manoeuvre per unit frame acceleration (docs/conventions.md,
+/// "Fundamental motion"): `Q = a_x per_a_x + a_z per_a_z` \[N, N m, … per m/s²\].
+#[derive(Debug, Clone, PartialEq)]
+pub struct ManoeuvreLoads {
+    /// Per unit forward acceleration a_x.
+    pub per_a_x: nalgebra::DVector<f64>,
+    /// Per unit lateral acceleration a_z (towards +z, a right turn).
+    pub per_a_z: nalgebra::DVector<f64>,
+    /// m_s, the sprung bodies' total mass \[kg\] (platform, tower, payloads).
+    pub sprung_mass: f64,
+}
+
+/// The d'Alembert loads of a frame acceleration (a_x, 0, a_z) as generalized forces, from the
+/// virtual work of each sprung body's −m_b a at its centre of mass and of the suspensions'
+/// reactions m_s a on the platform at the pitch centre (for a_x) and the roll centre (for
+/// a_z), each point's displacement by [`BodyFrame::point_velocity`]'s rule. Unsprung wheels'
+/// inertial forces act at the road and load nothing. `None` without `[body] ground_height`.
+///
+/// On the bare platform `Q_θ = m a_x (h_g − h_p)`, `Q_φ = −m a_z (h_g − h_r)`.
+#[must_use]
+pub fn manoeuvre_loads(platform: &Platform, layout: &Layout) -> Option<ManoeuvreLoads> {
+    let heights = platform.body().heights()?;
+    let n = layout.dof();
+    let mut per_a_x = nalgebra::DVector::zeros(n);
+    let mut per_a_z = nalgebra::DVector::zeros(n);
+    // Adds the virtual work of the force (f_x, 0, f_z) per unit a_x (resp. a_z) at `r`.
+    let mut unit = vec![0.0; n];
+    let mut add = |frame: &BodyFrame, r: [f64; 3], f_x: f64, f_z: f64| {
+        for j in 0..n {
+            unit[j] = 1.0;
+            let v = frame.point_velocity(&unit, r);
+            unit[j] = 0.0;
+            per_a_x[j] += f_x * v[0];
+            per_a_z[j] += f_z * v[2];
+        }
+    };
+    let mut sprung_mass = 0.0;
+    for body in layout.bodies() {
+        let Motion::Rigid(frame) = body.motion else {
+            continue;
+        };
+        let (mass, centre) = match body.kind {
+            BodyKind::Platform => (platform.body().mass(), [0.0; 3]),
+            BodyKind::Tower => match platform.tower() {
+                Some(t) => (t.mass(), t.centre_of_mass()),
+                None => continue,
+            },
+            BodyKind::Payload(i) => {
+                let p = &platform.payloads()[i];
+                (p.mass(), p.centre_of_mass())
+            }
+            BodyKind::Wheel(_) => continue,
+        };
+        sprung_mass += mass;
+        add(&frame, centre, -mass, -mass);
+    }
+    let below = |centre: f64| [0.0, -(heights.ground() - centre), 0.0];
+    add(
+        &BodyFrame::PLATFORM,
+        below(heights.pitch_centre()),
+        sprung_mass,
+        0.0,
+    );
+    add(
+        &BodyFrame::PLATFORM,
+        below(heights.roll_centre()),
+        0.0,
+        sprung_mass,
+    );
+    Some(ManoeuvreLoads {
+        per_a_x,
+        per_a_z,
+        sprung_mass,
+    })
+}
+
 /// m g Δy(G) \[J\]: the weight m g of a body times the linear vertical displacement of its
 /// centre of mass.
 fn gravity_energy<D: Scalar>(
@@ -306,6 +382,65 @@ mod tests {
         assert_relative_eq!(t([2.0, 0.0, 0.0]), 0.5 * 144.0 * 4.0);
         assert_relative_eq!(t([0.0, 1.0, 0.0]), 55.0);
         assert_relative_eq!(t([0.0, 0.0, 1.0]), 17.5);
+    }
+
+    /// docs/conventions.md's closed forms: `Q_θ = m a_x (h_g − h_p)`, `Q_φ = −m a_z (h_g − h_r)`
+    /// on the bare platform, and with a tower `Q_θ += m_w a_x y_b`, `Q_θw = m_w a_x d_y`,
+    /// `Q_φ += −m_w a_z y_b`, `Q_φw = −m_w a_z d_y` (y_b the base's height above S, d_y the
+    /// centre of mass's above the base); nothing on bounce.
+    #[test]
+    fn manoeuvre_loads_are_the_conventions_closed_forms() {
+        let paper = Platform::paper();
+        let layout = Layout::of(&paper);
+        assert!(
+            manoeuvre_loads(&paper, &layout).is_none(),
+            "no ground_height"
+        );
+        let (hg, hp, hr) = (0.4, 0.1, 0.05);
+        let riding = |text: String| {
+            let text = text.replacen(
+                "[body]\n",
+                "[body]\nground_height = 0.4\npitch_centre_height = 0.1\nroll_centre_height = 0.05\n",
+                1,
+            );
+            Platform::from_toml_str(&text, std::path::Path::new("m.toml")).unwrap()
+        };
+        let bare = riding(paper.to_toml_string());
+        let loads = manoeuvre_loads(&bare, &Layout::of(&bare)).unwrap();
+        let m = 144.0;
+        assert_relative_eq!(loads.sprung_mass, m);
+        assert_relative_eq!(loads.per_a_x[1], m * (hg - hp), epsilon = 1e-12);
+        assert_relative_eq!(loads.per_a_z[2], -m * (hg - hr), epsilon = 1e-12);
+        for q in [0, 2] {
+            assert!(loads.per_a_x[q].abs() < f64::MIN_POSITIVE);
+        }
+        for q in [0, 1] {
+            assert!(loads.per_a_z[q].abs() < f64::MIN_POSITIVE);
+        }
+        let toml = std::fs::read_to_string(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../examples/tower.toml"
+        ))
+        .unwrap();
+        let tower = riding(toml);
+        let t = tower.tower().unwrap();
+        let (m_w, y_b, d_y) = (t.mass(), t.base()[1], t.centre_of_mass()[1] - t.base()[1]);
+        let loads = manoeuvre_loads(&tower, &Layout::of(&tower)).unwrap();
+        let m_s = m + m_w;
+        assert_relative_eq!(loads.sprung_mass, m_s);
+        assert_relative_eq!(
+            loads.per_a_x[1],
+            m_s * (hg - hp) + m_w * y_b,
+            epsilon = 1e-12
+        );
+        assert_relative_eq!(loads.per_a_x[4], m_w * d_y, epsilon = 1e-12);
+        assert_relative_eq!(
+            loads.per_a_z[2],
+            -m_s * (hg - hr) - m_w * y_b,
+            epsilon = 1e-12
+        );
+        assert_relative_eq!(loads.per_a_z[5], -m_w * d_y, epsilon = 1e-12);
+        assert!(loads.per_a_x[0].abs() + loads.per_a_x[3].abs() < f64::MIN_POSITIVE);
     }
 
     #[test]

@@ -45,7 +45,8 @@ mod turning;
 pub use assembled::assemble_equations;
 pub use derive::{DerivationOptions, EquationsOfMotion, derive_equations, derive_mass_matrix};
 pub use energy::{
-    TowerAngles, dissipation, element_dissipation, element_potential, kinetic_energy,
-    kinetic_energy_turning, potential_energy, road_generalized_forces, tower_rotational_energy,
+    ManoeuvreLoads, TowerAngles, dissipation, element_dissipation, element_potential,
+    kinetic_energy, kinetic_energy_turning, manoeuvre_loads, potential_energy,
+    road_generalized_forces, tower_rotational_energy,
 };
 pub use turning::{SlewState, TimeVaryingTerms, TurningTower};

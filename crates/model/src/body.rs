@@ -21,6 +21,72 @@ pub struct Body {
     roll_inertia: f64,
     pitch_inertia: f64,
     roll_pitch_product: f64,
+    heights: Option<Heights>,
+}
+
+/// How high the platform rides (docs/conventions.md, "Fundamental motion"): S above the road at
+/// rest, and the pitch and roll centres at which the suspensions' horizontal reactions act
+/// during a manoeuvre. A `Heights` that exists has 0 < `ground` and 0 ≤ each centre < `ground`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Heights {
+    ground: f64,
+    pitch_centre: f64,
+    roll_centre: f64,
+}
+
+impl Heights {
+    /// S at `ground` \[m\] above the road, the pitch centre at `pitch_centre` and the roll
+    /// centre at `roll_centre` \[m above the road\] (0: at the road, no anti-dive or anti-roll
+    /// geometry).
+    ///
+    /// # Errors
+    /// [`ModelError::NotFinite`], [`ModelError::NotPositive`] for `ground_height` ≤ 0,
+    /// [`ModelError::Negative`] for a centre below the road,
+    /// [`ModelError::CentreAboveGround`] for a centre at or above S.
+    pub fn new(ground: f64, pitch_centre: f64, roll_centre: f64) -> Result<Self, ModelError> {
+        let part = Part::Body;
+        positive(&part, "ground_height", ground, "m")?;
+        for (key, value) in [
+            ("pitch_centre_height", pitch_centre),
+            ("roll_centre_height", roll_centre),
+        ] {
+            finite(&part, key, value)?;
+            if value < 0.0 {
+                return Err(ModelError::Negative {
+                    part: part.clone(),
+                    key,
+                    value,
+                    unit: "m",
+                });
+            }
+            if value >= ground {
+                return Err(ModelError::CentreAboveGround { key, value, ground });
+            }
+        }
+        Ok(Self {
+            ground,
+            pitch_centre,
+            roll_centre,
+        })
+    }
+
+    /// h_g: the height of S above the road at rest \[m\].
+    #[must_use]
+    pub fn ground(&self) -> f64 {
+        self.ground
+    }
+
+    /// h_p: the pitch centre's height above the road \[m\].
+    #[must_use]
+    pub fn pitch_centre(&self) -> f64 {
+        self.pitch_centre
+    }
+
+    /// h_r: the roll centre's height above the road \[m\].
+    #[must_use]
+    pub fn roll_centre(&self) -> f64 {
+        self.roll_centre
+    }
 }
 
 impl Body {
@@ -62,7 +128,21 @@ impl Body {
             roll_inertia,
             pitch_inertia,
             roll_pitch_product,
+            heights: None,
         })
+    }
+
+    /// The same body riding at `heights` (a manoeuvre needs them).
+    #[must_use]
+    pub fn with_heights(mut self, heights: Heights) -> Self {
+        self.heights = Some(heights);
+        self
+    }
+
+    /// How high it rides, when the model says (`[body] ground_height`).
+    #[must_use]
+    pub fn heights(&self) -> Option<Heights> {
+        self.heights
     }
 
     /// Mass m \[kg\].
@@ -107,6 +187,32 @@ mod tests {
             err,
             ModelError::MassMatrixNotPositiveDefinite { .. }
         ));
+    }
+
+    #[test]
+    fn heights_keep_the_centres_between_the_road_and_s() {
+        let h = Heights::new(0.4, 0.1, 0.0).unwrap();
+        assert_eq!(
+            (h.ground(), h.pitch_centre(), h.roll_centre()),
+            (0.4, 0.1, 0.0)
+        );
+        let message = |g, p, r| Heights::new(g, p, r).unwrap_err().to_string();
+        assert_eq!(
+            message(0.0, 0.0, 0.0),
+            "body: `ground_height` must be > 0, got 0 m"
+        );
+        assert_eq!(
+            message(0.4, 0.4, 0.0),
+            "body: `pitch_centre_height` = 0.4 m must be below `ground_height` = 0.4 m (a centre is between the road and S)"
+        );
+        assert_eq!(
+            message(0.4, 0.0, -0.1),
+            "body: `roll_centre_height` must be >= 0, got -0.1 m"
+        );
+        assert_eq!(
+            message(0.4, f64::NAN, 0.0),
+            "body: `pitch_centre_height` must be finite, got NaN"
+        );
     }
 
     #[test]

@@ -153,6 +153,16 @@ pub enum ModelError {
         /// The free motion, e.g. `"roll is unrestrained"`.
         freedom: &'static str,
     },
+    /// A pitch or roll centre at or above the centre of mass S.
+    #[error("body: `{key}` = {value} m must be below `ground_height` = {ground} m (a centre is between the road and S)", value = roverdyn_num::num(.value), ground = roverdyn_num::num(.ground))]
+    CentreAboveGround {
+        /// `pitch_centre_height` or `roll_centre_height`.
+        key: &'static str,
+        /// Its value \[m\].
+        value: f64,
+        /// `ground_height` \[m\].
+        ground: f64,
+    },
     /// A suspension has tire data but no unsprung mass, or an unsprung mass but no tire.
     #[error("{part}: `{key}` is required with `{with}`")]
     Requires {

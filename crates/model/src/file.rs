@@ -6,7 +6,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
-use crate::body::Body;
+use crate::body::{Body, Heights};
 use crate::error::{ModelError, Part};
 use crate::payload::{Carrier, Payload};
 use crate::platform::{DEFAULT_GRAVITY, Platform};
@@ -83,6 +83,12 @@ pub(crate) struct BodyTable {
     pub(crate) pitch_inertia: f64,
     #[serde(default)]
     pub(crate) roll_pitch_product: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) ground_height: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) pitch_centre_height: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) roll_centre_height: Option<f64>,
 }
 
 #[derive(Debug, Clone, Deserialize, Serialize)]
@@ -212,6 +218,9 @@ impl Platform {
             roll_inertia: b.roll_inertia(),
             pitch_inertia: b.pitch_inertia(),
             roll_pitch_product: b.roll_pitch_product(),
+            ground_height: b.heights().map(|h| h.ground()),
+            pitch_centre_height: b.heights().map(|h| h.pitch_centre()),
+            roll_centre_height: b.heights().map(|h| h.roll_centre()),
         };
         let suspension = self
             .suspensions()
@@ -302,12 +311,36 @@ impl ModelSpec {
     /// The platform these values describe, validated part by part.
     pub(crate) fn build(self) -> Result<Platform, ModelError> {
         let b = self.body;
-        let body = Body::new(
+        let mut body = Body::new(
             b.mass,
             b.roll_inertia,
             b.pitch_inertia,
             b.roll_pitch_product,
         )?;
+        match b.ground_height {
+            Some(ground) => {
+                body = body.with_heights(Heights::new(
+                    ground,
+                    b.pitch_centre_height.unwrap_or(0.0),
+                    b.roll_centre_height.unwrap_or(0.0),
+                )?);
+            }
+            None => {
+                // A centre's height is measured from the road: without S's own it means nothing.
+                for (key, given) in [
+                    ("pitch_centre_height", b.pitch_centre_height),
+                    ("roll_centre_height", b.roll_centre_height),
+                ] {
+                    if given.is_some() {
+                        return Err(ModelError::Requires {
+                            part: Part::Body,
+                            key: "ground_height",
+                            with: key,
+                        });
+                    }
+                }
+            }
+        }
         let suspensions = self
             .suspension
             .into_iter()

@@ -30,7 +30,7 @@ mod platform;
 mod suspension;
 mod tower;
 
-pub use body::Body;
+pub use body::{Body, Heights};
 pub use error::{ModelError, Part};
 pub use param::{Axis, Mounted, Param, PrincipalAxis, TowerPartName};
 pub use payload::{Carrier, Payload, RESERVED_NAMES};
