@@ -473,7 +473,10 @@ struct SpeedRide {
     lift: Option<(f64, String)>,
 }
 
-fn ride_checks(platform: &Platform, ride: &RideLimits) -> Result<Vec<CheckResult>, DesignError> {
+pub(crate) fn ride_checks(
+    platform: &Platform,
+    ride: &RideLimits,
+) -> Result<Vec<CheckResult>, DesignError> {
     let [lo, hi] = ride.speed;
     let speeds: Vec<f64> = (0..ride.points)
         .map(|k| {

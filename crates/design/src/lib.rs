@@ -14,6 +14,9 @@
 //! - [`check`]: design [`Limits`] (frequency separation, damping, bands, the ride over a speed
 //!   grid, static sag and tilt) with a verdict ([`CheckReport::passed`]);
 //! - [`tune`]: free parameter groups changed, least, until `check` passes (Nelder–Mead);
+//! - [`load_transfer`] and [`ride_speed_limit`]: how hard the platform may brake, accelerate
+//!   and turn before a contact unloads (quasi-static), and how fast it may drive before a ride
+//!   check fails;
 //! - [`state_space`]: A, B, C, D with named states, road inputs and the accelerations of a
 //!   point as outputs;
 //! - [`sweep`]: a design space over typed parameters (grid, Latin hypercube, Sobol) and the
@@ -39,6 +42,7 @@
 mod check;
 mod comfort;
 mod error;
+mod limits;
 mod map;
 mod parallel;
 mod sensitivity;
@@ -51,6 +55,10 @@ pub use check::{
 };
 pub use comfort::{Comfort, ComfortRequest, body_frame, comfort, default_body};
 pub use error::DesignError;
+pub use limits::{
+    ContactLoad, LoadTransfer, RIDE_SCAN_MAX, RideSpeedLimit, Unloading, load_transfer,
+    ride_speed_limit,
+};
 pub use map::{MAX_POINTS, Point, analyse, damping_ratios, frequencies, map, ratios_of};
 pub use sensitivity::{
     Sensitivity, closed_form_derivatives, derivatives, matrix_derivatives, sensitivity,
