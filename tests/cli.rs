@@ -3531,3 +3531,90 @@ fn a_newmark_step_whose_matrix_overflows_is_refused_for_what_it_is() {
         "error: `dt` must be finite and > 0, got inf\n"
     );
 }
+
+/// `limits`: the JSON and the text carry the same numbers; the ride speed limit only with a
+/// `[ride]` table; a model without `ground_height` and a centre above S are refused.
+#[test]
+fn limits_reports_the_unloading_accelerations_and_refuses_what_it_cannot_answer() {
+    let json = |args: &[&str]| -> serde_json::Value {
+        let out = roverdyn(args);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let doc = json(&["limits", "examples/paper.toml", "--format", "json"]);
+    assert!(
+        doc["ride_speed_limit"].is_null(),
+        "no [ride] without a limits file"
+    );
+    let loads = doc["loads"].as_array().unwrap();
+    assert_eq!(loads.len(), 6);
+    let weight: f64 = loads.iter().map(|l| l["static"].as_f64().unwrap()).sum();
+    assert!((weight - 144.0 * 9.81).abs() < 1e-9, "{weight}");
+    let braking = doc["braking"]["limit"].as_f64().unwrap();
+    let turns = doc["turns"].as_array().unwrap();
+    assert_eq!(turns.len(), 4, "the default radii 5, 10, 20, 50 m");
+    let lateral = doc["turning_right"]["limit"]
+        .as_f64()
+        .unwrap()
+        .min(doc["turning_left"]["limit"].as_f64().unwrap());
+    assert_eq!(turns[1]["radius"], 10.0);
+    assert!((turns[1]["speed"].as_f64().unwrap() - (lateral * 10.0).sqrt()).abs() < 1e-12);
+    let text = roverdyn(&["limits", "examples/paper.toml"]);
+    let text = String::from_utf8_lossy(&text.stdout);
+    assert!(
+        text.contains(&format!("braking        {braking:>9.4} m/s²")),
+        "{text}"
+    );
+    let with_ride = json(&[
+        "limits",
+        "examples/tower.toml",
+        "--limits",
+        "examples/damping.toml",
+        "--format",
+        "json",
+    ]);
+    let ride = &with_ride["ride_speed_limit"];
+    assert_eq!(ride["class"], "C");
+    let speed = ride["speed"].as_f64().unwrap();
+    assert!(speed > 0.1 && speed < 20.0, "{ride}");
+    assert!(ride["check"].as_str().unwrap().starts_with("ride "));
+
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let refused = |model: &str, extra: &[&str]| {
+        let path = dir.join("limits-model.toml");
+        std::fs::write(&path, model).unwrap();
+        let mut args = vec!["limits", path.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        let out = roverdyn(&args);
+        assert_eq!(out.status.code(), Some(2));
+        assert!(out.stdout.is_empty());
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    let paper = std::fs::read_to_string(root().join("examples/paper.toml")).unwrap();
+    let bare = paper.replace("ground_height = 0.45", "");
+    assert!(refused(&bare, &[]).contains("ground_height: the model has no [body] ground_height"));
+    let high = paper.replace(
+        "ground_height = 0.45",
+        "ground_height = 0.45\nroll_centre_height = 0.5",
+    );
+    assert!(
+        refused(&high, &[])
+            .contains("`roll_centre_height` = 0.5 m must be below `ground_height` = 0.45 m"),
+    );
+    let orphan = bare.replace("[body]\n", "[body]\npitch_centre_height = 0.1\n");
+    assert!(
+        refused(&orphan, &[]).contains("`ground_height` is required with `pitch_centre_height`")
+    );
+    let limits = dir.join("limits-radius.toml");
+    std::fs::write(&limits, "[manoeuvre]\nradius = [10.0, -5.0]\n").unwrap();
+    let message = refused(&paper, &["--limits", limits.to_str().unwrap()]);
+    assert!(
+        message.contains("manoeuvre.radius 2: must be finite and > 0 m, got -5"),
+        "{message}"
+    );
+}

@@ -186,6 +186,20 @@ enum Command {
         #[arg(long)]
         output: PathBuf,
     },
+    /// How hard the robot may brake, accelerate and turn before a wheel unloads (quasi-static
+    /// load transfer; needs [body] ground_height), the speed of each steady turn, and how fast
+    /// it may drive before a [ride] check of the limits fails.
+    Limits {
+        /// The TOML model file.
+        model: PathBuf,
+        /// The limits file (its [manoeuvre] radius and [ride]; defaults when omitted, and no
+        /// ride speed limit without [ride]).
+        #[arg(long)]
+        limits: Option<PathBuf>,
+        /// Output format.
+        #[arg(long, value_enum, default_value_t = Format::Text)]
+        format: Format,
+    },
     /// Sensitivities of the natural frequencies, damping ratios and damped eigenvalues to every
     /// parameter of the model file (key paths as in the file, per unit as written).
     Sensitivity {
@@ -485,6 +499,24 @@ fn run(
             files.add(output, html.into_bytes(), "report");
             files.commit()?;
             Ok(format!("wrote {}\n", output.display()))
+        }
+        Command::Limits {
+            model,
+            limits,
+            format,
+        } => {
+            let ride = limits
+                .as_deref()
+                .is_some_and(|path| roverdyn_scenario::LimitsFile::has_table(path, "ride"));
+            let limits = load_limits(limits.as_deref())?;
+            let platform =
+                roverdyn_scenario::load_platform(model, None, None).map_err(|e| e.to_string())?;
+            let report = roverdyn_scenario::LimitsReport::compute(&platform, &limits, ride)
+                .map_err(|e| format!("{}: {e}", model.display()))?;
+            Ok(match format {
+                Format::Text => report.text(model, platform.gravity()),
+                Format::Json => report.json(),
+            })
         }
         Command::Sensitivity { model, format } => {
             let text = roverdyn_scenario::LoadedModel::read(model).map_err(|e| e.to_string())?;

@@ -44,6 +44,24 @@ pub struct Limits {
     pub statics: StaticLimits,
     /// The tower's angles the modal checks cover.
     pub tower_envelope: Envelope,
+    /// The manoeuvres `limits` reports.
+    pub manoeuvre: ManoeuvreLimits,
+}
+
+/// The manoeuvres `roverdyn limits` reports (issue 20; `check` does not read them yet).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ManoeuvreLimits {
+    /// The radii \[m\] of the steady turns whose speed limit is reported (default 5, 10, 20,
+    /// 50).
+    pub radius: Vec<f64>,
+}
+
+impl Default for ManoeuvreLimits {
+    fn default() -> Self {
+        Self {
+            radius: vec![5.0, 10.0, 20.0, 50.0],
+        }
+    }
 }
 
 /// A band to keep free of natural frequencies \[Hz\].
@@ -135,6 +153,7 @@ impl Default for Limits {
             ride: RideLimits::default(),
             statics: StaticLimits::default(),
             tower_envelope: Envelope::default(),
+            manoeuvre: ManoeuvreLimits::default(),
         }
     }
 }
@@ -224,6 +243,14 @@ impl Limits {
                 "ride.points",
                 format!("must be 1..=1000, got {}", self.ride.points),
             ));
+        }
+        for (i, r) in self.manoeuvre.radius.iter().enumerate() {
+            if !(r.is_finite() && *r > 0.0) {
+                return Err(bad(
+                    &format!("manoeuvre.radius {}", i + 1),
+                    format!("must be finite and > 0 m, got {}", num(r)),
+                ));
+            }
         }
         let e = &self.tower_envelope;
         for (key, [a, b]) in [

@@ -51,7 +51,8 @@ pub mod sweep;
 mod tune;
 
 pub use check::{
-    Band, CheckReport, CheckResult, Envelope, Limits, Relation, RideLimits, StaticLimits, check,
+    Band, CheckReport, CheckResult, Envelope, Limits, ManoeuvreLimits, Relation, RideLimits,
+    StaticLimits, check,
 };
 pub use comfort::{Comfort, ComfortRequest, body_frame, comfort, default_body};
 pub use error::DesignError;

@@ -152,7 +152,10 @@ fn the_ride_speed_limit_brackets_the_change_from_pass_to_fail() {
     };
     assert!(limit.speed > 0.1 && limit.speed < 20.0, "{limit:?}");
     let defaults = ride_speed_limit(&p, &RideLimits::default()).unwrap();
-    assert!(defaults.speed.abs() < f64::MIN_POSITIVE, "fails at the first speed already");
+    assert!(
+        defaults.speed.abs() < f64::MIN_POSITIVE,
+        "fails at the first speed already"
+    );
     assert_eq!(defaults.check.as_deref(), Some("ride lift_ratio"));
     assert_eq!(verdict(limit.speed), None, "the limit passes");
     assert_eq!(verdict(limit.speed + 1e-3).as_deref(), Some(check.as_str()));

@@ -5,7 +5,9 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use roverdyn::design::{Band, CheckReport, Envelope, Limits, RideLimits, StaticLimits};
+use roverdyn::design::{
+    Band, CheckReport, Envelope, Limits, ManoeuvreLimits, RideLimits, StaticLimits,
+};
 use roverdyn::prelude::*;
 use serde::Deserialize;
 use serde_json::json;
@@ -15,7 +17,7 @@ use crate::error::{ScenarioError, design_error};
 /// The limits file's schema: `roverdyn_design::Limits` field for field (serde's remote derive
 /// checks the names), a missing key taking the default.
 mod schema {
-    use super::{Band, Envelope, Limits, RideLimits, StaticLimits};
+    use super::{Band, Envelope, Limits, ManoeuvreLimits, RideLimits, StaticLimits};
     use serde::{Deserialize, Deserializer};
 
     #[derive(Deserialize)]
@@ -31,6 +33,18 @@ mod schema {
         statics: StaticLimits,
         #[serde(with = "EnvelopeTable")]
         tower_envelope: Envelope,
+        #[serde(with = "ManoeuvreTable")]
+        manoeuvre: ManoeuvreLimits,
+    }
+
+    #[derive(Deserialize)]
+    #[serde(
+        remote = "ManoeuvreLimits",
+        deny_unknown_fields,
+        default = "ManoeuvreLimits::default"
+    )]
+    struct ManoeuvreTable {
+        radius: Vec<f64>,
     }
 
     #[derive(Deserialize)]
@@ -127,6 +141,19 @@ impl LimitsFile {
             source,
         })?;
         Self::from_toml_str(&text, path)
+    }
+}
+
+impl LimitsFile {
+    /// Whether the limits file at `path` has the table `name` (`ride`: a [`LimitsFile`]
+    /// fills a missing table with its defaults, which `limits` must tell from a given one).
+    /// `false` for a file that cannot be read or parsed (its reader reports why).
+    #[must_use]
+    pub fn has_table(path: &Path, name: &str) -> bool {
+        std::fs::read_to_string(path)
+            .ok()
+            .and_then(|text| text.parse::<toml::Table>().ok())
+            .is_some_and(|t| t.contains_key(name))
     }
 }
 

@@ -53,6 +53,7 @@ mod export;
 pub mod figures;
 mod file;
 mod frf;
+pub mod limits;
 pub mod map;
 mod modal;
 pub mod numbers;
@@ -75,6 +76,7 @@ pub use file::{
     SlewTable, Track,
 };
 pub use frf::{FrfRequest, FrfRun};
+pub use limits::LimitsReport;
 pub use modal::{
     DampedEntry, ModalReport, TowerEntry, UndampedEntry, analyse as modal_analysis, check_finite,
     text,
