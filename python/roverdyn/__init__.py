@@ -29,41 +29,18 @@ from ._roverdyn import sweep as _sweep
 __all__ = ["Modal", "Model", "RoverdynError", "RoverdynWarning", "sweep"]
 
 
-def _number(value):
-    """A number as the CLI reads it (shortest round-trip text)."""
+def _number(value, name):
+    """A number as the CLI reads it (shortest round-trip text); ``name`` names it in messages."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise RoverdynError(f"expected a number, got {value!r}")
+        raise RoverdynError(f"{name}: expected a number, got {value!r}")
     if isinstance(value, (int, np.integer)):
         return str(int(value))
     return repr(float(value))
 
 
-def _flag(name):
-    return "--" + name.replace("_", "-")
-
-
-def _options(options):
-    """Keyword options as CLI flags: ``amplitude=0.01`` -> ``--amplitude 0.01``; ``True`` is
-    a bare flag, ``None`` and ``False`` are left out; ``road_class`` is ``--class``."""
-    args = []
-    for key, value in options.items():
-        if value is None or value is False:
-            continue
-        flag = "--class" if key in ("road_class", "class_") else _flag(key)
-        if value is True:
-            args.append(flag)
-        elif isinstance(value, str):
-            args += [flag, value]
-        elif isinstance(value, (list, tuple)):
-            args += [flag, ",".join(_number(v) for v in value)]
-        else:
-            args += [flag, _number(value)]
-    return args
-
-
 class Modal(dict):
-    """The ``modal --format json`` document (a dict: equal to the CLI's document, keys and
-    values unchanged) that a notebook shows as its table of modes."""
+    """The ``modal --format json`` document as a dict (the CLI's keys and numbers; its lists of
+    numbers as numpy arrays) that a notebook shows as its table of modes."""
 
     __slots__ = ()
 
@@ -98,8 +75,8 @@ def _grid(name, values):
     if isinstance(values, (tuple, list)):
         if len(values) != 3:
             raise RoverdynError(f"{name}: expected (from, to, step) or one value, got {values!r}")
-        return ":".join(_number(v) for v in values)
-    return _number(values)
+        return ":".join(_number(v, name) for v in values)
+    return _number(values, name)
 
 
 def _point(point):
@@ -336,8 +313,11 @@ def sweep(path_or_model, vary, what="modal", shard=None, design="grid", samples=
     for key, values in vary.items():
         axes.append((str(key), _grid(f"--vary {key}", values)))
     if shard is not None:
-        k, n = shard
-        shard = (int(k), int(n))
+        if not (isinstance(shard, (tuple, list)) and len(shard) == 2
+                and all(isinstance(v, (int, np.integer)) and not isinstance(v, bool)
+                        for v in shard)):
+            raise RoverdynError(f"shard: expected (k, n), two whole numbers, got {shard!r}")
+        shard = (int(shard[0]), int(shard[1]))
     if isinstance(limits, os.PathLike):
         limits = os.fspath(limits)
     return _sweep(model._native, axes, what, shard, design, samples, seed, jobs, road_class,

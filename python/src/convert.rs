@@ -96,14 +96,25 @@ pub fn toml_to_py<'py>(py: Python<'py>, value: &toml::Value) -> PyResult<Bound<'
     })
 }
 
-/// A Python value of a model dict as TOML: dicts with string keys, lists and tuples, bools,
-/// ints, floats (numpy scalars and arrays too, through `tolist`) and strings; `key` names the
-/// place in messages (`suspension[2].stiffness`). Errors are `RoverdynError`s naming the key.
-pub fn py_to_toml(value: &Bound<'_, PyAny>, key: &str) -> PyResult<toml::Value> {
+/// A dict of a file's tables (a model's, limits', free parameters') as TOML: dicts with string
+/// keys, lists and tuples, bools, ints, floats (numpy scalars and arrays too, through `tolist`)
+/// and strings. Errors are `RoverdynError`s naming the dict (`what`: "the limits dict") and the
+/// key (`suspension[2].stiffness`).
+pub fn dict_to_toml(tables: &Bound<'_, PyDict>, what: &str) -> PyResult<toml::Table> {
+    match value_to_toml(tables.as_any(), "", what)? {
+        toml::Value::Table(table) => Ok(table),
+        _ => Err(crate::RoverdynError::new_err(format!(
+            "{what}: expected a dict of tables"
+        ))),
+    }
+}
+
+/// One value of a dict named `what` in messages, at `key` (its path of keys and indices).
+fn value_to_toml(value: &Bound<'_, PyAny>, key: &str, what: &str) -> PyResult<toml::Value> {
     let place = if key.is_empty() {
-        "the model dict"
+        what.to_string()
     } else {
-        key
+        format!("{what}: {key}")
     };
     if value.is_instance_of::<PyBool>() {
         return Ok(toml::Value::Boolean(value.extract()?));
@@ -136,14 +147,14 @@ pub fn py_to_toml(value: &Bound<'_, PyAny>, key: &str) -> PyResult<toml::Value> 
             } else {
                 format!("{key}.{name}")
             };
-            table.insert(name, py_to_toml(&v, &inner)?);
+            table.insert(name, value_to_toml(&v, &inner, what)?);
         }
         return Ok(toml::Value::Table(table));
     }
     if value.is_instance_of::<PyList>() || value.is_instance_of::<PyTuple>() {
         let mut items = Vec::new();
         for (i, item) in value.try_iter()?.enumerate() {
-            items.push(py_to_toml(&item?, &format!("{place}[{i}]"))?);
+            items.push(value_to_toml(&item?, &format!("{key}[{i}]"), what)?);
         }
         return Ok(toml::Value::Array(items));
     }
@@ -151,11 +162,11 @@ pub fn py_to_toml(value: &Bound<'_, PyAny>, key: &str) -> PyResult<toml::Value> 
     if value.hasattr("tolist")? {
         let plain = value.call_method0("tolist")?;
         if !plain.is(value) {
-            return py_to_toml(&plain, key);
+            return value_to_toml(&plain, key, what);
         }
     }
     Err(crate::RoverdynError::new_err(format!(
-        "{place}: a {} is not a model file's value (a number, string, bool, list or dict)",
+        "{place}: a {} is not a file's value (a number, string, bool, list or dict)",
         value.get_type().name()?
     )))
 }

@@ -2,10 +2,11 @@
 //! ([`model::NativeModel`]: the typed `roverdyn_model::Platform`, validated when made, its
 //! parameters by key path, with the CLI's messages); their matrices, modal analysis, time
 //! responses, FRFs, comfort and state space are computed here and cross as Python objects and
-//! numpy arrays, not text ([`convert`]); sweeps keep their rows as numbers ([`sweep`]). Long
-//! calls release the GIL and stop at Ctrl-C. An error raises
-//! `RoverdynError` (a `ValueError`) with the CLI's one-line message; a panic, which no input
-//! should reach, is caught and raised the same way rather than crossing into the interpreter.
+//! numpy arrays, not text ([`convert`]); sweeps keep their rows as numbers ([`sweep`]). Every
+//! computation runs with the GIL released ([`guarded`]); `simulate`, `sweep` and `map` stop at
+//! Ctrl-C. An error raises `RoverdynError` (a `ValueError`) with the CLI's one-line message; a
+//! panic, which no input should reach, is caught and raised the same way rather than crossing
+//! into the interpreter.
 
 mod convert;
 mod model;
@@ -45,7 +46,14 @@ impl Temporary {
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
-        let temporary = path.with_file_name(format!(".{name}.roverdyn-{}.tmp", std::process::id()));
+        // Unique per call, not only per process: two threads writing the same output must not
+        // share (and remove) one temporary.
+        static CALLS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+        let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+        let temporary = path.with_file_name(format!(
+            ".{name}.roverdyn-{}-{call}.tmp",
+            std::process::id()
+        ));
         let file = std::fs::File::create(&temporary)
             .map_err(|e| RoverdynError::new_err(format!("{what} {}: {e}", path.display())))?;
         Ok(Self {
@@ -85,9 +93,26 @@ impl Drop for Temporary {
     }
 }
 
+/// `f` run with the GIL released; a panic in it (which no input should reach) is caught and
+/// raised as `RoverdynError` rather than crossing into the interpreter.
+pub(crate) fn guarded<T: Send>(py: Python<'_>, f: impl FnOnce() -> T + Send) -> PyResult<T> {
+    py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)))
+        .map_err(|_| internal())
+}
+
+/// The error of a caught panic.
+pub(crate) fn internal() -> PyErr {
+    RoverdynError::new_err(
+        "internal error: the computation panicked (please report it with its input)",
+    )
+}
+
 /// The native module.
 #[pymodule]
 fn _roverdyn(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    // numpy's API is loaded on the first array a process makes; loading it runs Python code,
+    // where a pending Ctrl-C would make the numpy crate panic. Load it now, at import.
+    let _ = numpy::PyArray1::<f64>::zeros(m.py(), 0, false);
     m.add("RoverdynError", m.py().get_type::<RoverdynError>())?;
     m.add("RoverdynWarning", m.py().get_type::<RoverdynWarning>())?;
     m.add_function(wrap_pyfunction!(sweep::sweep, m)?)?;

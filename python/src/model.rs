@@ -12,7 +12,7 @@ use roverdyn::prelude::*;
 use roverdyn_scenario::{LoadedModel, ModalReport, ScenarioError};
 
 use crate::RoverdynError;
-use crate::convert::{document, py_to_toml, toml_to_py};
+use crate::convert::{dict_to_toml, document, toml_to_py};
 
 /// How a model given as a dict is named in messages.
 pub const DICT: &str = "the model dict";
@@ -57,9 +57,7 @@ pub(crate) fn limits_of(
     };
     let limits = match given.cast::<PyDict>() {
         Ok(tables) => {
-            let toml::Value::Table(table) = py_to_toml(tables.as_any(), "")? else {
-                return Err(error("the limits dict: expected a dict of tables"));
-            };
+            let table = dict_to_toml(tables, "the limits dict")?;
             roverdyn_scenario::LimitsFile::from_toml_str(
                 &table.to_string(),
                 Path::new("the limits dict"),
@@ -92,7 +90,7 @@ impl NativeModel {
     /// The model file at `path`, validated now.
     #[staticmethod]
     fn from_toml(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let model = py.detach(|| LoadedModel::read(&path)).map_err(error)?;
+        let model = crate::guarded(py, || LoadedModel::read(&path))?.map_err(error)?;
         Ok(Self {
             model,
             file: Some(path),
@@ -103,9 +101,7 @@ impl NativeModel {
     /// "the model dict".
     #[staticmethod]
     fn from_dict(tables: &Bound<'_, PyDict>) -> PyResult<Self> {
-        let toml::Value::Table(table) = py_to_toml(tables.as_any(), "")? else {
-            return Err(error(format!("{DICT}: expected a dict of tables")));
-        };
+        let table = dict_to_toml(tables, DICT)?;
         let model =
             LoadedModel::from_toml_str(&table.to_string(), Path::new(DICT)).map_err(error)?;
         Ok(Self { model, file: None })
@@ -248,8 +244,10 @@ impl NativeModel {
         azimuth_rate: Option<f64>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let platform = self.at_angles(azimuth_deg, elevation_deg)?;
-        let analysis = roverdyn_scenario::modal_analysis(&platform, self.named(), azimuth_rate)
-            .map_err(error)?;
+        let analysis = crate::guarded(py, || {
+            roverdyn_scenario::modal_analysis(&platform, self.named(), azimuth_rate)
+        })?
+        .map_err(error)?;
         let layout = Layout::of(&platform);
         let report = ModalReport::new(&platform, &layout, &analysis, azimuth_rate.unwrap_or(0.0));
         let value = serde_json::to_value(&report).map_err(error)?;
@@ -296,9 +294,10 @@ impl NativeModel {
             frequencies,
         };
         let named = self.named().display().to_string();
-        let report = py
-            .detach(|| roverdyn_scenario::ComfortReport::compute(&platform, &request))
-            .map_err(|e| error(format!("{named}: {e}")))?;
+        let report = crate::guarded(py, || {
+            roverdyn_scenario::ComfortReport::compute(&platform, &request)
+        })?
+        .map_err(|e| error(format!("{named}: {e}")))?;
         document(py, &report.document())
     }
 
@@ -349,18 +348,11 @@ impl NativeModel {
             suspension,
         };
         let named = self.named().to_path_buf();
-        let (columns, values) = py
-            .detach(|| {
-                let run = roverdyn_scenario::FrfRun::compute(platform, &named, &request)?;
-                roverdyn_scenario::frf_table(
-                    &named,
-                    &run.layout,
-                    &run.patterns,
-                    &run.omegas,
-                    &run.h,
-                )
-            })
-            .map_err(error)?;
+        let (columns, values) = crate::guarded(py, || {
+            let run = roverdyn_scenario::FrfRun::compute(platform, &named, &request)?;
+            roverdyn_scenario::frf_table(&named, &run.layout, &run.patterns, &run.omegas, &run.h)
+        })?
+        .map_err(error)?;
         let rows = values.len() / columns.len().max(1);
         let array = PyArray1::from_vec(py, values).reshape([rows, columns.len()])?;
         Ok((columns, array.into_any()))
@@ -377,8 +369,7 @@ impl NativeModel {
     ) -> PyResult<Bound<'py, PyAny>> {
         let limits = limits_of(limits)?.unwrap_or_default();
         let platform = self.platform().clone();
-        let report = py
-            .detach(|| roverdyn_scenario::check(&platform, &limits))
+        let report = crate::guarded(py, || roverdyn_scenario::check(&platform, &limits))?
             .map_err(|e| error(format!("{}: {e}", self.named().display())))?;
         document(py, &roverdyn_scenario::check_document(&report))
     }
@@ -396,7 +387,7 @@ impl NativeModel {
         elevation: Option<String>,
     ) -> PyResult<Bound<'py, PyDict>> {
         let mut signal: Option<PyErr> = None;
-        let run = py.detach(|| {
+        let run = crate::guarded(py, || {
             roverdyn_scenario::map::MapRun::compute_until(
                 self.named(),
                 self.platform(),
@@ -417,7 +408,7 @@ impl NativeModel {
         if let Some(e) = signal {
             return Err(e);
         }
-        let run = run.map_err(error)?;
+        let run = run?.map_err(error)?;
         let out = PyDict::new(py);
         let column = |f: &dyn Fn(&roverdyn_scenario::map::Point) -> f64| -> Vec<f64> {
             run.points.iter().map(f).collect()
@@ -455,9 +446,7 @@ impl NativeModel {
         let limits = limits_of(limits)?.unwrap_or_default();
         let free = match free.cast::<PyDict>() {
             Ok(tables) => {
-                let toml::Value::Table(table) = py_to_toml(tables.as_any(), "")? else {
-                    return Err(error("the free dict: expected a dict of tables"));
-                };
+                let table = dict_to_toml(tables, "the free dict")?;
                 roverdyn_scenario::FreeFile::from_toml_str(
                     &table.to_string(),
                     Path::new("the free dict"),
@@ -471,8 +460,7 @@ impl NativeModel {
                 roverdyn_scenario::FreeFile::from_toml_file(&path).map_err(error)?
             }
         };
-        let tuned = py
-            .detach(|| roverdyn_scenario::tune(&self.model, &limits, &free))
+        let tuned = crate::guarded(py, || roverdyn_scenario::tune(&self.model, &limits, &free))?
             .map_err(error)?;
         let document = document(py, &roverdyn_scenario::tune_document(&tuned, None))?;
         let model = Self {
@@ -485,9 +473,8 @@ impl NativeModel {
     /// `roverdyn sensitivity --format json`'s document: `parameters` (key paths) and the
     /// derivatives `d_omega`, `d_zeta`, `d_re`, `d_im` (modes × parameters arrays).
     fn sensitivity<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let s = py
-            .detach(|| roverdyn_scenario::sensitivity(&self.model))
-            .map_err(error)?;
+        let s =
+            crate::guarded(py, || roverdyn_scenario::sensitivity(&self.model))?.map_err(error)?;
         document(py, &roverdyn_scenario::sensitivity_document(&s))
     }
 

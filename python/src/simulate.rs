@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use numpy::{PyArray2, PyArrayMethods};
+use numpy::{PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use roverdyn_scenario::{Overrides, Scenario, ScenarioFile};
@@ -73,6 +73,17 @@ fn text(v: f64) -> String {
     format!("{v:?}")
 }
 
+/// A dict key that becomes part of a flag's `NAME=VALUE,…` text: a name without `=`, `,` or
+/// `:`, which would splice other assignments into it.
+fn plain_name(key: &str, name: String) -> PyResult<String> {
+    if name.contains(['=', ',', ':']) {
+        return Err(error(format!(
+            "simulate: {key}: `{name}` is not a name (it holds `=`, `,` or `:`)"
+        )));
+    }
+    Ok(name)
+}
+
 /// `{"y": 0.02, "phi": 0.1}` as the flag's `y=0.02,phi=0.1`.
 fn assignments(key: &str, value: &Bound<'_, PyAny>) -> PyResult<String> {
     let dict = value.cast::<PyDict>().map_err(|_| {
@@ -85,6 +96,7 @@ fn assignments(key: &str, value: &Bound<'_, PyAny>) -> PyResult<String> {
         let name: String = name
             .extract()
             .map_err(|_| error(format!("simulate: {key}: a coordinate must be a string")))?;
+        let name = plain_name(key, name)?;
         parts.push(format!(
             "{name}={}",
             text(number(&format!("{key}.{name}"), &v)?)
@@ -107,6 +119,7 @@ fn slew(value: &Bound<'_, PyAny>) -> PyResult<String> {
         let name: String = name
             .extract()
             .map_err(|_| error("simulate: slew: an angle's name must be a string"))?;
+        let name = plain_name("slew", name)?;
         let (from, to): (f64, f64) = ends.extract().map_err(|_| {
             error(format!(
                 "simulate: slew: {name}: expected (from, to) in degrees"
@@ -246,6 +259,10 @@ pub fn run<'py>(
     let csv = scenario.csv();
     let columns = csv.columns();
     let width = columns.len();
+    // The run's own checks first, so that a bad step gets the CLI's message, not the memory
+    // budget's.
+    roverdyn::response::check_run(&scenario.system, scenario.road.as_ref(), &scenario.options)
+        .map_err(error)?;
     let samples = scenario.options.samples().max(1.0);
     let bytes = samples * width as f64 * 8.0;
     let budget = roverdyn::response::MEMORY_BUDGET_BYTES;
@@ -287,6 +304,11 @@ pub fn run<'py>(
         .call1(((rows, width),))?
         .cast_into::<PyArray2<f64>>()
         .map_err(PyErr::from)?;
+    if !array.is_c_contiguous() {
+        return Err(error(
+            "internal error: numpy.empty gave an array that is not C-ordered",
+        ));
+    }
     let mut filled = 0usize;
     let mut signal: Option<PyErr> = None;
     let mut written: Option<PyErr> = None;
@@ -294,7 +316,7 @@ pub fn run<'py>(
         // numpy's borrow check: the array was just made here, so nothing else holds it.
         let mut access = array.try_readwrite().map_err(PyErr::from)?;
         let values = access.as_slice_mut().map_err(PyErr::from)?;
-        let result = py.detach(|| {
+        let result = crate::guarded(py, || {
             let mut sink = |block: &[f64]| -> Result<(), String> {
                 let end = filled + block.len();
                 let Some(place) = values.get_mut(filled..end) else {
@@ -329,7 +351,7 @@ pub fn run<'py>(
         if let Some(e) = signal.or(written) {
             return Err(e);
         }
-        result.map_err(error)?;
+        result?.map_err(error)?;
     }
     if filled != rows * width {
         return Err(error(format!(

@@ -118,12 +118,17 @@ pub fn sweep<'py>(
     let limits = limits.map(|given| {
         limits_of(Some(given))
             .map(Option::unwrap_or_default)
-            .map_err(|e| e.to_string())
+            .map_err(|e| e.value(py).to_string())
     });
     let task = typed::task(what, road_class, speed, limits).map_err(error)?;
     let design = typed::design(kind, samples, seed).map_err(error)?;
     let shard = shard.unwrap_or((1, 1));
     let jobs = typed::jobs(jobs).map_err(error)?;
+    if let Some((key, _)) = vary.iter().find(|(key, _)| key.contains('=')) {
+        return Err(error(format!(
+            "vary: a key is a key path without `=`, got `{key}` (the range is the value)"
+        )));
+    }
     let axes = vary
         .iter()
         .map(|(key, range)| Vary::parse(&format!("{key}={range}")))
@@ -141,6 +146,18 @@ pub fn sweep<'py>(
     if bytes > budget {
         return Err(error(format!(
             "sweep: {rows} rows of {width} columns need {bytes:.3e} bytes, more than the memory budget of {budget:.3e} (compute it in shards, shard=(k, n))"
+        )));
+    }
+    // A dict holds each name once: two columns of one name (two bands named alike) would lose
+    // one silently.
+    let names: Vec<&String> = keys.iter().chain(prepared.columns()).collect();
+    if let Some((_, name)) = names
+        .iter()
+        .enumerate()
+        .find(|(i, name)| names[..*i].contains(name))
+    {
+        return Err(error(format!(
+            "sweep: two columns are named `{name}` (name the checks, bands or keys apart)"
         )));
     }
     let mut columns = Columns::new(width, rows)?;

@@ -579,3 +579,78 @@ def test_a_modal_result_is_the_document_and_shows_its_table():
     assert f"{modes['undamped'][0]['omega']:.6f}" in page
     assert f"{modes['damped'][-1]['zeta']:.6f}" in page
     assert "<code>theta_w</code>" in page or "<code>phi_w</code>" in page
+
+
+def test_ctrl_c_around_the_first_array_is_a_keyboard_interrupt():
+    # numpy's API is loaded at import: a signal pending when the first array is made used to
+    # make the numpy crate panic (pyo3's PanicException, not KeyboardInterrupt).
+    import sys
+    script = (
+        "import os, signal, sys, threading, roverdyn\n"
+        f"m = roverdyn.Model.from_toml({str(TOWER)!r})\n"
+        "threading.Timer(0.2, lambda: os.kill(os.getpid(), signal.SIGINT)).start()\n"
+        "try:\n"
+        "    m.frf(0.1, 100.0, 200000)\n"
+        "    m.frf(0.1, 100.0, 200000)\n"
+        "except KeyboardInterrupt:\n"
+        "    print('interrupted')\n"
+        "    sys.exit(0)\n"
+        "print('finished')\n"
+    )
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                         timeout=120)
+    assert out.returncode == 0 and "PanicException" not in out.stderr, out.stderr
+    assert out.stdout.strip() in ("interrupted", "finished")
+
+
+def test_dicts_are_named_as_what_they_are_and_names_cannot_splice_flags(tmp_path):
+    model = roverdyn.Model.from_toml(PAPER)
+    with pytest.raises(roverdyn.RoverdynError, match=r"^the limits dict: a key must be a string"):
+        model.check({2: 1})
+    with pytest.raises(roverdyn.RoverdynError, match=r"^the free dict: a key must be a string"):
+        model.tune(None, {1: 2})
+    with pytest.raises(roverdyn.RoverdynError, match=r"^the limits dict: a: a object is not"):
+        model.check({"a": object()})
+    with pytest.raises(roverdyn.RoverdynError, match=r"^the limits dict: line") as e:
+        roverdyn.sweep(model, {"body.mass": 200.0}, what="check", limits={"bogus": 1})
+    assert "RoverdynError" not in str(e.value)
+    with pytest.raises(roverdyn.RoverdynError, match="is not a name"):
+        model.simulate(1.0, 0.01, initial={"y=1,phi": 1.0})
+    with pytest.raises(roverdyn.RoverdynError, match="without `=`"):
+        roverdyn.sweep(model, {"suspension.*.damping=100:200:100": 5.0})
+    for shard in [(1.5, 2), ("1", "2"), (1,), (True, 2)]:
+        with pytest.raises(roverdyn.RoverdynError, match="shard: expected"):
+            roverdyn.sweep(model, {"body.mass": 200.0}, shard=shard)
+    # The run's own message for a bad step, as the CLI's, not the memory budget's.
+    code, _, stderr = cli("simulate", PAPER, "--duration", "1", "--dt", "0")
+    with pytest.raises(roverdyn.RoverdynError) as e:
+        model.simulate(1.0, 0.0)
+    assert code == 2 and stderr.strip() == "error: " + str(e.value)
+    # Two bands of one name would be one column twice: refused by the limits themselves.
+    bands = {"band": [{"name": "x", "from_hz": 1.0, "to_hz": 2.0},
+                      {"name": "x", "from_hz": 3.0, "to_hz": 4.0}]}
+    with pytest.raises(roverdyn.RoverdynError, match='band 2: name "x" is already used by band 1'):
+        model.check(bands)
+
+
+def test_threads_writing_one_output_each_leave_a_whole_file(tmp_path):
+    model = roverdyn.Model.from_toml(TOWER)
+    target = tmp_path / "same.csv"
+    errors = []
+
+    def work():
+        try:
+            for _ in range(3):
+                model.simulate(2.0, 0.001, output=str(target))
+        except Exception as e:  # noqa: BLE001 - any failure is the test's
+            errors.append(e)
+
+    threads = [threading.Thread(target=work) for _ in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert errors == []
+    code, stdout, _ = cli("simulate", TOWER, "--duration", "2")
+    assert code == 0 and target.read_text() == stdout
+    assert [p.name for p in tmp_path.iterdir()] == ["same.csv"], "no temporary left behind"

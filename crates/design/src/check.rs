@@ -215,6 +215,13 @@ impl Limits {
             ));
         }
         for (i, b) in self.band.iter().enumerate() {
+            // A band's check is named after it: two of one name would be one column twice.
+            if let Some(j) = self.band[..i].iter().position(|o| o.name == b.name) {
+                return Err(bad(
+                    &format!("band {}", i + 1),
+                    format!("name \"{}\" is already used by band {}", b.name, j + 1),
+                ));
+            }
             if !(b.from_hz.is_finite()
                 && b.to_hz.is_finite()
                 && 0.0 <= b.from_hz

@@ -474,6 +474,20 @@ pub fn shortest_slew(start: f64, dt: f64) -> f64 {
 /// [`ResponseError::SlewTooShort`]).
 pub const SHORTEST_SLEW_RELATIVE: f64 = 1e-6;
 
+/// The checks a run of `options` makes before its first step (positive duration and step,
+/// tolerances for dopri5, the road's input count, the initial conditions, a whole number of
+/// steps), without running it: for a caller that allocates for the run first.
+///
+/// # Errors
+/// The run's own [`ResponseError`] for its settings (the memory budget aside).
+pub fn check_run(
+    system: &LinearSystem,
+    road: &dyn RoadInput,
+    options: &SimulationOptions,
+) -> Result<(), ResponseError> {
+    check_steps(system, road, options, false).map(|_| ())
+}
+
 /// The checks every run makes: positive duration and step (and tolerances for dopri5), the
 /// road's input count, the initial conditions and a duration that is a whole number of steps.
 /// Returns the initial state and the number of steps.
