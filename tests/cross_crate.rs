@@ -81,7 +81,16 @@ fn every_model_matches_the_independent_reference() {
 #[test]
 fn example_file_is_the_papers_platform() {
     let from_file = Platform::from_toml_file(root().join("examples/paper.toml")).unwrap();
-    assert_eq!(from_file, Platform::paper());
+    // The file adds a ride height the paper does not give (for `limits` and manoeuvres).
+    let paper = Platform::paper();
+    let riding = roverdyn::model::Heights::new(0.45, 0.0, 0.0).unwrap();
+    let expected = Platform::new(
+        paper.body().clone().with_heights(riding),
+        paper.suspensions().to_vec(),
+        paper.gravity(),
+    )
+    .unwrap();
+    assert_eq!(from_file, expected);
 }
 
 #[test]

@@ -50,8 +50,16 @@ fn validate(root: &Path) -> Result<bool, roverdyn::Error> {
     let path = root.join("examples/paper.toml");
     let platform = Platform::from_toml_file(&path)?;
     let mut ok = true;
-    if platform != Platform::paper() {
-        println!("examples/paper.toml differs from Platform::paper()");
+    // The file adds a ride height the paper does not give (0.45 m, for `limits`).
+    let paper = Platform::paper();
+    let riding = roverdyn::model::Heights::new(0.45, 0.0, 0.0)?;
+    let expected = Platform::new(
+        paper.body().clone().with_heights(riding),
+        paper.suspensions().to_vec(),
+        paper.gravity(),
+    )?;
+    if platform != expected {
+        println!("examples/paper.toml differs from Platform::paper() at a ride height of 0.45 m");
         ok = false;
     }
     let system = platform.linear_system()?;

@@ -18,6 +18,12 @@ fn riding(file: &str) -> Platform {
         .join("../..")
         .join(file);
     let text = std::fs::read_to_string(&path).unwrap();
+    // The example's own ground_height replaced by these heights.
+    let text: String = text
+        .lines()
+        .filter(|l| !l.starts_with("ground_height"))
+        .map(|l| format!("{l}\n"))
+        .collect();
     let text = text.replacen("[body]\n", &format!("[body]\n{HEIGHTS}"), 1);
     Platform::from_toml_str(&text, &path).unwrap()
 }

@@ -398,6 +398,12 @@ mod tests {
         );
         let (hg, hp, hr) = (0.4, 0.1, 0.05);
         let riding = |text: String| {
+            // A file's own ground_height replaced by these heights.
+            let text: String = text
+                .lines()
+                .filter(|l| !l.starts_with("ground_height"))
+                .map(|l| format!("{l}\n"))
+                .collect();
             let text = text.replacen(
                 "[body]\n",
                 "[body]\nground_height = 0.4\npitch_centre_height = 0.1\nroll_centre_height = 0.05\n",

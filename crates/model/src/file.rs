@@ -145,7 +145,9 @@ impl Platform {
     /// ```
     /// let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../examples/paper.toml"))?;
     /// let platform = roverdyn_model::Platform::from_toml_str(&text, "paper.toml".as_ref())?;
-    /// assert_eq!(platform, roverdyn_model::Platform::paper());
+    /// // The paper's platform, riding at a height the paper does not give:
+    /// assert_eq!(platform.suspensions(), roverdyn_model::Platform::paper().suspensions());
+    /// assert_eq!(platform.body().heights().map(|h| h.ground()), Some(0.45));
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn from_toml_str(text: &str, path: &Path) -> Result<Self, ModelError> {
