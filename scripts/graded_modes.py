@@ -10,7 +10,7 @@ K = sum k_i g_i g_i^T and C = sum c_i g_i g_i^T with g_i = (1, x_i, z_i) (a coor
 sign does not change the eigenvalues).
 
 Usage: python3 scripts/graded_modes.py   (needs mpmath: pip install mpmath)
-Prints, per case (one parameter, then PAIRED and HEAVY: several at once; as the nearest doubles, shortest digits), omega_1..3 [rad/s] of analysis I and zeta_1..3 as roverdyn's sweep reports
+Prints, per case (one parameter, then PAIRED, HEAVY and STIFF: several at once; as the nearest doubles, shortest digits), omega_1..3 [rad/s] of analysis I and zeta_1..3 as roverdyn's sweep reports
 them (a complex pair: -Re s / |s|; two real roots a <= b paired: (a + b) / (2 sqrt(a b))).
 """
 import mpmath as mp
@@ -29,6 +29,10 @@ PAIRED = [(("body.mass", 2e-2), ("body.roll_inertia", 1e8))]
 # zeta_1, or refused the model).
 HEAVY = [(("suspension.*.damping", 1e9),),
          (("suspension.*.damping", 1e9), ("suspension.2.stiffness", 4.0))]
+# Every damping 1e7 N s/m under a stiff suspension 2 (2e9, 4e9 N/m): real roots from 4.5e-3
+# to 4.6e5 1/s; the sweep's 3-DOF fast route (Newton) once lost 1.8e-9 of zeta_1 there.
+STIFF = [(("suspension.*.damping", 1e7), ("suspension.2.stiffness", 2e9)),
+         (("suspension.*.damping", 1e7), ("suspension.2.stiffness", 4e9))]
 
 
 def matrices(mass=144.0, roll=35.0, pitch=110.0, damping=DAMPING, stiffness2=None):
@@ -75,7 +79,7 @@ if __name__ == "__main__":
         omega, zeta = modes(*matrices(**{keys[key]: value}))
         print(f'("{key}", {value!r}, [{", ".join(repr(float(w)) for w in omega)}], '
               f'[{", ".join(repr(float(z)) for z in zeta)}]),')
-    for pairs in PAIRED + HEAVY:
+    for pairs in PAIRED + HEAVY + STIFF:
         omega, zeta = modes(*matrices(**{keys[key]: value for key, value in pairs}))
         named = ", ".join(f'("{key}", {value!r})' for key, value in pairs)
         print(f'([{named}], [{", ".join(repr(float(w)) for w in omega)}], '

@@ -141,6 +141,36 @@ fn variants_decades_from_the_model_equal_a_reanalysis() {
         assert!(sweep.is_fast());
         every_variant_equals_a_reanalysis(&paper, &sweep, key);
     }
+    // Every damping 1e7 N s/m under a stiff suspension 2: real roots from 4.5e-3 to 4.6e5 1/s,
+    // where the 3-DOF fast route's Newton iterations lost 1.8e-9 of ζ₁ (a fuzz campaign,
+    // seed 10002); ζ printed by `python3 scripts/graded_modes.py` (STIFF).
+    let stiff = Sweep::new(
+        &paper,
+        vec![
+            Vary::new(
+                paper.params("suspension.2.stiffness").unwrap(),
+                vec![2e9, 4e9],
+            ),
+            Vary::new(paper.params("suspension.*.damping").unwrap(), vec![1e7]),
+        ],
+        Design::Grid,
+    )
+    .unwrap();
+    let zeta = [
+        [1.0012894574917384, 20.592464671813993, 1.0473800129709243],
+        [1.0012894561262056, 14.5635487473585, 1.0474049513139265],
+    ];
+    for (variant, zeta) in stiff.evaluate(0..2).zip(zeta) {
+        let modes = variant.modes.unwrap();
+        for (j, (a, b)) in modes.zeta.iter().zip(zeta).enumerate() {
+            assert!(
+                (a - b).abs() <= 1e-11 * b,
+                "{:?}: zeta_{} = {a}, the reference {b}",
+                variant.values,
+                j + 1
+            );
+        }
+    }
     // (key, value, ω, ζ) printed by `python3 scripts/graded_modes.py`.
     let reference: [(&str, f64, [f64; 3], [f64; 3]); 5] = [
         (

@@ -13,6 +13,27 @@ use roverdyn_model::{Param, Platform};
 use super::{Modes, Sweep};
 use crate::{DesignError, closed_form_derivatives, frequencies, ratios_of};
 
+/// The widest spectrum the fast routes answer: max |s| / min |s| of the damped eigenvalues.
+/// Beyond it the Newton iterations from the undamped modes leave the small eigenvalues a
+/// relative error of about eps times the ratio (every damping 1e7 N s/m under a 4e9 N/m
+/// suspension, roots 4.5e-3 to 4.6e5 1/s: ζ₁ 1.8e-9 off), and the variant is rebuilt: the
+/// reference route refines such eigenvalues on the reversed pencil.
+const WIDEST_SPECTRUM: f64 = 1e5;
+
+/// Whether eigenvalues span more than [`WIDEST_SPECTRUM`] (a zero one spans without bound).
+fn decades_wide(eigenvalues: impl Iterator<Item = nalgebra::Complex<f64>>) -> bool {
+    let (mut low, mut high) = (f64::INFINITY, 0.0_f64);
+    for s in eigenvalues {
+        let size = s.norm();
+        low = low.min(size);
+        high = high.max(size);
+    }
+    // A zero eigenvalue makes the bound 0 (wide); NaN ones are skipped by min and max and left
+    // to the callers' finiteness checks.
+    high.partial_cmp(&(WIDEST_SPECTRUM * low))
+        .is_none_or(|order| order == std::cmp::Ordering::Greater)
+}
+
 /// ∂M, ∂C, ∂K of one parameter; `None` for a zero matrix (∂M of a stiffness).
 type Derivatives = [Option<DMatrix<f64>>; 3];
 
@@ -193,6 +214,9 @@ impl Sweep {
             ..ModalOptions::default()
         };
         let a = system.analyze(&options).ok()?;
+        if decades_wide(a.damped.as_slice().iter().map(|m| m.eigenvalue)) {
+            return None;
+        }
         let omega: Vec<f64> = a.undamped.iter().map(|m| m.omega).collect();
         let zeta = ratios_of(a.damped.as_slice().iter().map(|m| m.eigenvalue));
         let finite = omega.iter().chain(&zeta).all(|v| v.is_finite());
@@ -256,6 +280,9 @@ impl Sweep {
                 Spectrum::of(&whole, &options).ok()?
             }
         };
+        if decades_wide(spectrum.eigenvalues.iter().copied()) {
+            return None;
+        }
         let zeta = ratios_of(spectrum.eigenvalues.iter().copied());
         let finite = spectrum.omega.iter().chain(&zeta).all(|v| v.is_finite());
         (finite && zeta.len() == spectrum.omega.len()).then_some((spectrum.omega, zeta))
