@@ -19,6 +19,7 @@ with the CLI's message, naming the file (or "the model dict"), the key and the v
 import html
 import os
 import tempfile
+from collections.abc import Mapping
 
 import numpy as np
 
@@ -72,7 +73,8 @@ def _grid(name, values):
     """A grid ``(from, to, step)`` or one value as the CLI's ``FROM:TO:STEP`` text."""
     if values is None:
         return None
-    if isinstance(values, (tuple, list)):
+    if isinstance(values, (tuple, list, range, np.ndarray)):
+        values = list(np.asarray(values).ravel()) if isinstance(values, np.ndarray) else list(values)
         if len(values) != 3:
             raise RoverdynError(f"{name}: expected (from, to, step) or one value, got {values!r}")
         return ":".join(_number(v, name) for v in values)
@@ -221,6 +223,17 @@ class Model:
     def __eq__(self, other):
         return isinstance(other, Model) and self._native == other._native
 
+    # An immutable value: a copy is the value itself, and a pickle carries its tables (a
+    # model read from a file comes back as one made from a dict, named "the model dict").
+    def __copy__(self):
+        return self
+
+    def __deepcopy__(self, memo):
+        return self
+
+    def __reduce__(self):
+        return (Model.from_dict, (self.to_dict(),))
+
     __hash__ = None
 
     def __repr__(self):
@@ -309,6 +322,16 @@ def sweep(path_or_model, vary, what="modal", shard=None, design="grid", samples=
     computes only the variants v with v mod n = k - 1. jobs: threads (default every core).
     Releases the GIL; Ctrl-C stops it (``KeyboardInterrupt``)."""
     model = path_or_model if isinstance(path_or_model, Model) else Model.from_toml(path_or_model)
+    if not isinstance(vary, Mapping):
+        raise RoverdynError("vary: expected a dict of key path -> (from, to, step) or one value, "
+                            f"got {type(vary).__name__}")
+    for name, value in (("samples", samples), ("seed", seed), ("jobs", jobs)):
+        if value is not None and (isinstance(value, bool)
+                                  or not isinstance(value, (int, np.integer))):
+            raise RoverdynError(f"{name}: expected a whole number, got {value!r}")
+    if speed is not None and (isinstance(speed, bool)
+                              or not isinstance(speed, (int, float, np.integer, np.floating))):
+        raise RoverdynError(f"speed: expected a number [m/s], got {speed!r}")
     axes = []
     for key, values in vary.items():
         axes.append((str(key), _grid(f"--vary {key}", values)))

@@ -654,3 +654,26 @@ def test_threads_writing_one_output_each_leave_a_whole_file(tmp_path):
     code, stdout, _ = cli("simulate", TOWER, "--duration", "2")
     assert code == 0 and target.read_text() == stdout
     assert [p.name for p in tmp_path.iterdir()] == ["same.csv"], "no temporary left behind"
+
+
+def test_a_model_copies_and_pickles_as_the_value_it_is():
+    import copy
+    import pickle
+    model = roverdyn.Model.from_toml(TOWER).with_values({"tower.mount.*.damping": 300.0})
+    assert copy.copy(model) is model and copy.deepcopy(model) is model
+    again = pickle.loads(pickle.dumps(model))
+    assert again == model and again.get("tower.mount.w2.damping") == 300.0
+
+
+def test_sweep_arguments_are_checked_by_type():
+    with pytest.raises(roverdyn.RoverdynError, match="vary: expected a dict"):
+        roverdyn.sweep(PAPER, [("body.mass", (100, 200, 50))])
+    for bad in [{"samples": True, "design": "lhs"}, {"jobs": 1.5}, {"seed": "1", "design": "lhs",
+                                                                   "samples": 3}]:
+        with pytest.raises(roverdyn.RoverdynError, match="expected a whole number"):
+            roverdyn.sweep(PAPER, {"body.mass": (100, 200, 50)}, **bad)
+    with pytest.raises(roverdyn.RoverdynError, match=r"speed: expected a number"):
+        roverdyn.sweep(PAPER, {"body.mass": 150.0}, what="comfort", road_class="C", speed=True)
+    # A grid as a numpy array of (from, to, step), as a tuple.
+    a = roverdyn.sweep(PAPER, {"body.mass": np.array([100.0, 200.0, 50.0])})
+    assert np.array_equal(a["body.mass"], [100.0, 150.0, 200.0])
