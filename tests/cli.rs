@@ -3618,3 +3618,65 @@ fn limits_reports_the_unloading_accelerations_and_refuses_what_it_cannot_answer(
         "{message}"
     );
 }
+
+/// `check`'s `[manoeuvre]` limits hold the model to `limits`' own numbers, and need the model's
+/// ride height.
+#[test]
+fn check_holds_the_manoeuvre_limits_to_the_load_transfer() {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    let limits = dir.join("manoeuvre-limits.toml");
+    std::fs::write(
+        &limits,
+        "[manoeuvre]\nmin_braking = 6.0\nmin_lateral = 4.0\n",
+    )
+    .unwrap();
+    let out = roverdyn(&[
+        "check",
+        "examples/tower.toml",
+        "--limits",
+        limits.to_str().unwrap(),
+        "--format",
+        "json",
+    ]);
+    assert_eq!(out.status.code(), Some(1), "the braking limit fails");
+    let check: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let value = |name: &str| {
+        check["checks"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|c| c["name"] == name)
+            .unwrap()
+            .clone()
+    };
+    let out = roverdyn(&["limits", "examples/tower.toml", "--format", "json"]);
+    let limits_doc: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let braking = value("manoeuvre braking");
+    assert_eq!(braking["value"], limits_doc["braking"]["limit"]);
+    assert_eq!(braking["pass"], false);
+    let lateral = value("manoeuvre lateral");
+    let right = limits_doc["turning_right"]["limit"].as_f64().unwrap();
+    let left = limits_doc["turning_left"]["limit"].as_f64().unwrap();
+    assert_eq!(lateral["value"].as_f64().unwrap(), right.min(left));
+    assert_eq!(lateral["pass"], true);
+    // Without ground_height the model cannot answer: refused, naming the key.
+    let model = dir.join("no-height.toml");
+    let text = std::fs::read_to_string(root().join("examples/paper.toml"))
+        .unwrap()
+        .replace("ground_height = 0.45", "");
+    std::fs::write(&model, text).unwrap();
+    let out = roverdyn(&[
+        "check",
+        model.to_str().unwrap(),
+        "--limits",
+        limits.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    assert!(
+        String::from_utf8_lossy(&out.stderr)
+            .contains("ground_height: the model has no [body] ground_height"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}

@@ -48,18 +48,26 @@ pub struct Limits {
     pub manoeuvre: ManoeuvreLimits,
 }
 
-/// The manoeuvres `roverdyn limits` reports (issue 20; `check` does not read them yet).
+/// Manoeuvres: the turns `roverdyn limits` reports, and the load-transfer limits `check`
+/// holds the model to (none by default; they need `[body] ground_height`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ManoeuvreLimits {
     /// The radii \[m\] of the steady turns whose speed limit is reported (default 5, 10, 20,
     /// 50).
     pub radius: Vec<f64>,
+    /// The least deceleration \[m/s²\] the robot must brake at before a contact unloads
+    /// ([`crate::load_transfer`]'s braking limit).
+    pub min_braking: Option<f64>,
+    /// The least lateral acceleration \[m/s²\] of a turn either way before a contact unloads.
+    pub min_lateral: Option<f64>,
 }
 
 impl Default for ManoeuvreLimits {
     fn default() -> Self {
         Self {
             radius: vec![5.0, 10.0, 20.0, 50.0],
+            min_braking: None,
+            min_lateral: None,
         }
     }
 }
@@ -250,6 +258,17 @@ impl Limits {
                 "ride.points",
                 format!("must be 1..=1000, got {}", self.ride.points),
             ));
+        }
+        for (key, v) in [
+            ("manoeuvre.min_braking", self.manoeuvre.min_braking),
+            ("manoeuvre.min_lateral", self.manoeuvre.min_lateral),
+        ] {
+            if let Some(v) = v.filter(|v| !(v.is_finite() && *v >= 0.0)) {
+                return Err(bad(
+                    key,
+                    format!("must be finite and >= 0 m/s^2, got {}", num(&v)),
+                ));
+            }
         }
         for (i, r) in self.manoeuvre.radius.iter().enumerate() {
             if !(r.is_finite() && *r > 0.0) {
@@ -467,6 +486,7 @@ pub fn check(platform: &Platform, limits: &Limits) -> Result<CheckReport, Design
     }
     results.extend(ride_checks(platform, &limits.ride)?);
     results.extend(static_checks(platform, &system, &limits.statics));
+    results.extend(manoeuvre_checks(platform, &limits.manoeuvre)?);
     if let Some(r) = results
         .iter()
         .find(|r| !(r.value.is_finite() && r.limit.is_finite()))
@@ -477,6 +497,57 @@ pub fn check(platform: &Platform, limits: &Limits) -> Result<CheckReport, Design
         });
     }
     Ok(CheckReport { results })
+}
+
+/// `manoeuvre braking` and `manoeuvre lateral` when their limits are set: the acceleration at
+/// which the first contact unloads ([`crate::load_transfer`]) against the least allowed.
+fn manoeuvre_checks(
+    platform: &Platform,
+    limits: &ManoeuvreLimits,
+) -> Result<Vec<CheckResult>, DesignError> {
+    if limits.min_braking.is_none() && limits.min_lateral.is_none() {
+        return Ok(Vec::new());
+    }
+    let transfer = crate::load_transfer(platform)?;
+    let unloading = |u: Option<&crate::Unloading>, what: &str| {
+        // Σ N x_i carries the pitch moment m_s a_x (h_g − h_p) > 0 (the roll likewise), and
+        // Σ ∂N/∂a = 0: some contact unloads either way in a valid model.
+        u.cloned().ok_or_else(|| {
+            DesignError::Analysis(format!(
+                "no contact unloads {what}: the load transfer is zero"
+            ))
+        })
+    };
+    let mut out = Vec::new();
+    if let Some(min) = limits.min_braking {
+        let u = unloading(transfer.braking.as_ref(), "braking")?;
+        out.push(CheckResult {
+            name: "manoeuvre braking".into(),
+            value: u.limit,
+            limit: min,
+            relation: Relation::AtLeast,
+            pass: u.limit >= min,
+            detail: format!("suspension {} unloads first", u.suspension),
+        });
+    }
+    if let Some(min) = limits.min_lateral {
+        let right = unloading(transfer.turning_right.as_ref(), "turning right")?;
+        let left = unloading(transfer.turning_left.as_ref(), "turning left")?;
+        let (u, side) = if right.limit <= left.limit {
+            (right, "right")
+        } else {
+            (left, "left")
+        };
+        out.push(CheckResult {
+            name: "manoeuvre lateral".into(),
+            value: u.limit,
+            limit: min,
+            relation: Relation::AtLeast,
+            pass: u.limit >= min,
+            detail: format!("turning {side}: suspension {} unloads first", u.suspension),
+        });
+    }
+    Ok(out)
 }
 
 /// The undamped frequencies and damping ratios at every point of the tower's envelope, or of

@@ -45,6 +45,8 @@ mod schema {
     )]
     struct ManoeuvreTable {
         radius: Vec<f64>,
+        min_braking: Option<f64>,
+        min_lateral: Option<f64>,
     }
 
     #[derive(Deserialize)]
