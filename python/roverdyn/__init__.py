@@ -197,6 +197,19 @@ class Model:
         every core with the GIL released; Ctrl-C stops it (``KeyboardInterrupt``)."""
         return self._native.map(_grid("azimuth", azimuth), _grid("elevation", elevation))
 
+    def limits(self, limits=None):
+        """``roverdyn limits``: how hard the robot may brake, accelerate and turn before a
+        contact unloads (quasi-static load transfer; needs ``[body] ground_height``), as
+        ``limits --format json``'s document — ``loads`` (per contact ``suspension``,
+        ``static`` [N], ``per_a_x``, ``per_a_z`` [N per m/s²]), ``braking``, ``accelerating``,
+        ``turning_right``, ``turning_left`` (``limit`` [m/s²], ``suspension``, or None),
+        ``turns`` (``radius`` [m], ``speed`` [m/s]) and ``ride_speed_limit`` (``speed``,
+        ``check``, ``class``; None without a ``[ride]`` table). ``limits`` as for
+        :meth:`check`."""
+        if limits is not None and not isinstance(limits, dict):
+            limits = os.fspath(limits)
+        return self._native.limits(limits)
+
     def tune(self, limits, free):
         """``roverdyn tune``: re-tunes the free parameters until the checks pass, preferring
         the least change. ``limits`` as for :meth:`check` (None: the defaults); ``free``: a

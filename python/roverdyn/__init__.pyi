@@ -85,6 +85,9 @@ class Model:
         azimuth: Union[Sequence[float], float, None] = None,
         elevation: Union[Sequence[float], float, None] = None,
     ) -> dict[str, Array]: ...
+    def limits(
+        self, limits: Union[PathLike, Mapping[str, Any], None] = None
+    ) -> dict[str, Any]: ...
     def tune(
         self,
         limits: Union[PathLike, Mapping[str, Any], None],

@@ -432,6 +432,33 @@ impl NativeModel {
         Ok(out)
     }
 
+    /// `roverdyn limits --format json`'s document (`loads`, `braking`, `accelerating`,
+    /// `turning_right`, `turning_left`, `turns`, `ride_speed_limit`) against `limits` (as for
+    /// `check`; the ride speed limit only when they have a `[ride]` table).
+    #[pyo3(signature = (limits=None))]
+    fn limits<'py>(
+        &self,
+        py: Python<'py>,
+        limits: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let ride = match limits {
+            None => false,
+            Some(given) => match given.cast::<PyDict>() {
+                Ok(tables) => tables.contains("ride")?,
+                Err(_) => given
+                    .extract::<PathBuf>()
+                    .is_ok_and(|p| roverdyn_scenario::LimitsFile::has_table(&p, "ride")),
+            },
+        };
+        let limits = limits_of(limits)?.unwrap_or_default();
+        let platform = self.platform().clone();
+        let report = crate::guarded(py, || {
+            roverdyn_scenario::LimitsReport::compute(&platform, &limits, ride)
+        })?
+        .map_err(|e| error(format!("{}: {e}", self.named().display())))?;
+        document(py, &report.document())
+    }
+
     /// `roverdyn tune --format json`'s document (`pass`, `evaluations`, `parameters`,
     /// `before`, `after`; `output` None) and the tuned model (the best design the search
     /// found, whether or not it passes), against `limits` (as for `check`) with the free

@@ -677,3 +677,21 @@ def test_sweep_arguments_are_checked_by_type():
     # A grid as a numpy array of (from, to, step), as a tuple.
     a = roverdyn.sweep(PAPER, {"body.mass": np.array([100.0, 200.0, 50.0])})
     assert np.array_equal(a["body.mass"], [100.0, 150.0, 200.0])
+
+
+def test_limits_is_the_cli_document():
+    model = roverdyn.Model.from_toml(TOWER)
+    damping = ROOT / "examples" / "damping.toml"
+    for ours, args in [(model.limits(), []), (model.limits(damping), ["--limits", damping])]:
+        code, stdout, stderr = cli("limits", TOWER, *args, "--format", "json")
+        assert code == 0, stderr
+        assert as_lists(ours) == json.loads(stdout)
+    assert model.limits()["ride_speed_limit"] is None
+    with_ride = model.limits({"ride": {"max_weighted_rms": 1.25, "max_lift_ratio": 1.1}})
+    # damping.toml's ride limits (its speed grid is not the scan's): the same speed limit.
+    assert with_ride["ride_speed_limit"] == model.limits(damping)["ride_speed_limit"]
+    bare = roverdyn.Model.from_toml(PAPER).to_dict()
+    for key in ("ground_height", "pitch_centre_height", "roll_centre_height"):
+        del bare["body"][key]
+    with pytest.raises(roverdyn.RoverdynError, match="ground_height: the model has no"):
+        roverdyn.Model.from_dict(bare).limits()
