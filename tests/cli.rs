@@ -3123,6 +3123,12 @@ fn report_is_one_self_contained_page() {
             map,
             "{model}"
         );
+        // Both examples ride at a height: the load transfer's tables, limits' numbers.
+        assert!(html.contains("10. Manoeuvres: load transfer"), "{model}");
+        let limits = roverdyn(&["limits", model, "--format", "json"]);
+        let limits: serde_json::Value = serde_json::from_slice(&limits.stdout).unwrap();
+        let braking = limits["braking"]["limit"].as_f64().unwrap();
+        assert!(html.contains(&format!("<td>{braking:.4}</td>")), "{model}");
         assert_eq!(html.matches("<svg ").count(), svgs, "{model}");
         // Nothing is loaded from elsewhere (the SVG namespace is a name, not a load).
         let page = html.replace("xmlns=\"http://www.w3.org/2000/svg\"", "");

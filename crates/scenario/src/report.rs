@@ -350,8 +350,85 @@ pub fn html_report(
 
     out.push_str("<h2>9. Design check</h2>\n");
     check_rows(&mut out, &results);
+    if platform.body().heights().is_some() {
+        manoeuvre_section(&mut out, platform, limits)?;
+    }
     out.push_str("</body></html>\n");
     Ok(out)
+}
+
+/// The quasi-static load transfer (`limits`, without its ride scan): the contacts' loads, the
+/// accelerations at which the first unloads, the steady turns' speeds.
+fn manoeuvre_section(
+    out: &mut String,
+    platform: &Platform,
+    limits: &Limits,
+) -> Result<(), ScenarioError> {
+    let report = crate::LimitsReport::compute(platform, limits, false)?;
+    out.push_str("<h2>10. Manoeuvres: load transfer (quasi-static)</h2>\n");
+    let t = &report.transfer;
+    let rows: Vec<Vec<String>> = t
+        .loads
+        .iter()
+        .map(|l| {
+            vec![
+                l.suspension.clone(),
+                format!("{:.3}", l.static_load),
+                format!("{:.4}", l.per_a_x),
+                format!("{:.4}", l.per_a_z),
+            ]
+        })
+        .collect();
+    table(
+        out,
+        &[
+            "suspension",
+            "static contact load [N]",
+            "per a_x [N per m/s²]",
+            "per a_z [N per m/s²]",
+        ],
+        &rows,
+    );
+    let g = platform.gravity();
+    let rows: Vec<Vec<String>> = [
+        ("braking", &t.braking),
+        ("accelerating", &t.accelerating),
+        ("turning right", &t.turning_right),
+        ("turning left", &t.turning_left),
+    ]
+    .into_iter()
+    .map(|(name, u)| match u {
+        Some(u) => vec![
+            name.to_string(),
+            format!("{:.4}", u.limit),
+            format!("{:.3}", u.limit / g),
+            u.suspension.clone(),
+        ],
+        None => vec![name.to_string(), "none".into(), "".into(), "".into()],
+    })
+    .collect();
+    table(
+        out,
+        &[
+            "manoeuvre",
+            "first contact unloads at [m/s²]",
+            "[g]",
+            "suspension",
+        ],
+        &rows,
+    );
+    let rows: Vec<Vec<String>> = report
+        .turns
+        .iter()
+        .map(|(r, v)| {
+            vec![
+                roverdyn_num::Num(*r).to_string(),
+                v.map_or("no limit".into(), |v| format!("{v:.3}")),
+            ]
+        })
+        .collect();
+    table(out, &["turn radius [m]", "speed limit [m/s]"], &rows);
+    Ok(())
 }
 
 /// A mounted body's mounts: label, position, stiffness and damping.
