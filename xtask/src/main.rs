@@ -11,6 +11,7 @@
 mod comfort;
 mod design;
 mod figures;
+mod manoeuvres;
 mod multibody;
 mod payloads;
 mod roads;

@@ -266,6 +266,7 @@ fn validate(root: &Path) -> Result<bool, roverdyn::Error> {
         }
     }
     ok &= crate::payloads::run(root)?;
+    ok &= crate::manoeuvres::run(root)?;
     if ok {
         println!("\nvalidate: all checks passed");
     }
