@@ -3663,7 +3663,10 @@ fn check_holds_the_manoeuvre_limits_to_the_load_transfer() {
     let lateral = value("manoeuvre lateral");
     let right = limits_doc["turning_right"]["limit"].as_f64().unwrap();
     let left = limits_doc["turning_left"]["limit"].as_f64().unwrap();
-    assert_eq!(lateral["value"].as_f64().unwrap(), right.min(left));
+    assert_eq!(
+        lateral["value"].as_f64().unwrap().to_bits(),
+        right.min(left).to_bits()
+    );
     assert_eq!(lateral["pass"], true);
     // Without ground_height the model cannot answer: refused, naming the key.
     let model = dir.join("no-height.toml");
