@@ -68,7 +68,8 @@ impl LoadTransfer {
             .flatten()
             .map(|u| u.limit)
             .min_by(f64::total_cmp)?;
-        Some((limit * radius).sqrt())
+        // √a √R, not √(a R): a radius of 1e308 m has a finite speed.
+        Some(limit.sqrt() * radius.sqrt())
     }
 }
 
@@ -108,12 +109,23 @@ pub fn load_transfer(platform: &Platform) -> Result<LoadTransfer, DesignError> {
                 DesignError::Analysis(format!("suspension {label} has no element on the road"))
             })?;
         let k = elements[e].stiffness;
-        contacts.push(ContactLoad {
+        let contact = ContactLoad {
             suspension: label,
             static_load: -k * at_rest[e],
             per_a_x: -k * along_x[e],
             per_a_z: -k * along_z[e],
-        });
+        };
+        // A NaN slope would read as "never unloads": an answer, and a wrong one.
+        if ![contact.static_load, contact.per_a_x, contact.per_a_z]
+            .iter()
+            .all(|v| v.is_finite())
+        {
+            return Err(DesignError::Analysis(format!(
+                "suspension {}'s contact load is not finite (static {}, per a_x {}, per a_z {}): the model's heights or loads overflow double precision",
+                contact.suspension, contact.static_load, contact.per_a_x, contact.per_a_z
+            )));
+        }
+        contacts.push(contact);
     }
     // The first contact whose load N_st + a ∂N/∂a reaches zero as |a| grows in the direction
     // `sign`: a contact unloads in that direction where sign·∂N/∂a < 0.

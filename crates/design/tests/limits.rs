@@ -166,3 +166,19 @@ fn the_ride_speed_limit_brackets_the_change_from_pass_to_fail() {
     assert_eq!(verdict(limit.speed), None, "the limit passes");
     assert_eq!(verdict(limit.speed + 1e-3).as_deref(), Some(check.as_str()));
 }
+
+/// A ride height so large that the loads overflow is an error, not "no contact unloads"; a
+/// radius so large that a·R overflows still has a finite speed.
+#[test]
+fn overflowing_heights_are_refused_and_huge_radii_have_speeds() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/tower.toml");
+    let text = std::fs::read_to_string(&path)
+        .unwrap()
+        .replace("ground_height = 0.45", "ground_height = 1e308");
+    let p = Platform::from_toml_str(&text, &path).unwrap();
+    let e = load_transfer(&p).unwrap_err().to_string();
+    assert!(e.contains("contact load is not finite"), "{e}");
+    let t = load_transfer(&riding("examples/tower.toml")).unwrap();
+    let v = t.turn_speed(1e308).unwrap();
+    assert!(v.is_finite() && v > 1e153, "{v}");
+}
