@@ -94,6 +94,15 @@ def test_a_model_with_one_hostile_number_is_refused_or_analysed(base, data, valu
         assert str(e)
         return
     assert finite(modes), (path, value)
+    # The load transfer of the same model (its ground_height among the numbers mutated).
+    try:
+        limits = model.limits()
+    except roverdyn.RoverdynError as e:
+        assert str(e)
+        return
+    # A limit may be None (no contact unloads) only where the moment arm vanishes in double
+    # precision: S at the road, ground_height 5e-324.
+    assert finite(limits), (path, value)
 
 
 @SETTINGS
