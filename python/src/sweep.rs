@@ -135,9 +135,10 @@ pub fn sweep<'py>(
         .collect::<Result<Vec<_>, _>>()
         .map_err(error)?;
     let named = model.named().display().to_string();
-    let prepared = py
-        .detach(|| Sweep::new(model.model.clone(), axes, design).and_then(|s| s.with_task(task)))
-        .map_err(|e| error(format!("{named}: {e}")))?;
+    let prepared = crate::guarded(py, || {
+        Sweep::new(model.model.clone(), axes, design).and_then(|s| s.with_task(task))
+    })?
+    .map_err(|e| error(format!("{named}: {e}")))?;
     let rows = prepared.shard_rows(shard, 0);
     let keys: Vec<String> = prepared.keys().map(String::from).collect();
     let width = keys.len() + prepared.columns().len();
