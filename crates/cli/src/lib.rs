@@ -514,7 +514,7 @@ fn run(
             let report = roverdyn_scenario::LimitsReport::compute(&platform, &limits, ride)
                 .map_err(|e| format!("{}: {e}", model.display()))?;
             Ok(match format {
-                Format::Text => report.text(model, platform.gravity()),
+                Format::Text => report.text(model, platform.gravity(), platform.body().heights()),
                 Format::Json => report.json(),
             })
         }

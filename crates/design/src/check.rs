@@ -270,6 +270,9 @@ impl Limits {
                 ));
             }
         }
+        if self.manoeuvre.radius.is_empty() {
+            return Err(bad("manoeuvre.radius", "needs at least one radius".into()));
+        }
         for (i, r) in self.manoeuvre.radius.iter().enumerate() {
             if !(r.is_finite() && *r > 0.0) {
                 return Err(bad(
@@ -510,11 +513,11 @@ fn manoeuvre_checks(
     }
     let transfer = crate::load_transfer(platform)?;
     let unloading = |u: Option<&crate::Unloading>, what: &str| {
-        // Σ N x_i carries the pitch moment m_s a_x (h_g − h_p) > 0 (the roll likewise), and
-        // Σ ∂N/∂a = 0: some contact unloads either way in a valid model.
+        // Σ ∂N/∂a = 0, so a contact unloads either way unless the springs carry no transfer
+        // at all (the sprung mass's centre at the pitch or roll centre: full anti-dive).
         u.cloned().ok_or_else(|| {
             DesignError::Analysis(format!(
-                "no contact unloads {what}: the load transfer is zero"
+                "no contact unloads {what} (the springs carry no load transfer), so the check has no value"
             ))
         })
     };

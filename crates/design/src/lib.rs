@@ -57,8 +57,8 @@ pub use check::{
 pub use comfort::{Comfort, ComfortRequest, body_frame, comfort, default_body};
 pub use error::DesignError;
 pub use limits::{
-    ContactLoad, LoadTransfer, RIDE_SCAN_MAX, RideSpeedLimit, Unloading, load_transfer,
-    ride_speed_limit,
+    ContactLoad, LoadTransfer, RIDE_SCAN_MAX, RideSpeedLimit, Unloading, ZERO_TRANSFER,
+    load_transfer, ride_speed_limit,
 };
 pub use map::{MAX_POINTS, Point, analyse, damping_ratios, frequencies, map, ratios_of};
 pub use sensitivity::{

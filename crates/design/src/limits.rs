@@ -73,12 +73,14 @@ impl LoadTransfer {
     }
 }
 
-/// The load transfer of `platform` (module docs).
+/// The load transfer of `platform` (module docs). A slope within [`ZERO_TRANSFER`] of the
+/// sprung mass is zero (no contact unloads that way: `None`).
 ///
 /// # Errors
 /// [`DesignError::Request`] naming `ground_height` when the model has none; the model's
 /// equations' errors ([`DesignError::Equations`]), a stiffness matrix without a Cholesky
-/// factor, or a suspension without a road element ([`DesignError::Analysis`]).
+/// factor, a suspension without a road element, a contact that pulls at rest, or a transfer
+/// that overflows ([`DesignError::Analysis`]).
 pub fn load_transfer(platform: &Platform) -> Result<LoadTransfer, DesignError> {
     let layout = Layout::of(platform);
     let loads = roverdyn_lagrange::manoeuvre_loads(platform, &layout).ok_or_else(|| {
@@ -121,11 +123,34 @@ pub fn load_transfer(platform: &Platform) -> Result<LoadTransfer, DesignError> {
             .all(|v| v.is_finite())
         {
             return Err(DesignError::Analysis(format!(
-                "suspension {}'s contact load is not finite (static {}, per a_x {}, per a_z {}): the model's heights or loads overflow double precision",
-                contact.suspension, contact.static_load, contact.per_a_x, contact.per_a_z
+                "the load transfer overflows double precision (ground_height = {} m): suspension {}'s contact load is static {}, per a_x {}, per a_z {}",
+                roverdyn_num::num(&loads_height(platform)),
+                contact.suspension,
+                contact.static_load,
+                contact.per_a_x,
+                contact.per_a_z
+            )));
+        }
+        // A contact that pulls at rest (S outside the contacts' support) has no unloading
+        // limit to report: the model stands only because the linear element pulls.
+        if contact.static_load < 0.0 {
+            return Err(DesignError::Analysis(format!(
+                "suspension {}'s contact pulls at rest (static load {} N): the centre of mass is outside the contacts' support, so no manoeuvre limit means anything",
+                contact.suspension,
+                roverdyn_num::num(&contact.static_load)
             )));
         }
         contacts.push(contact);
+    }
+    // A transfer within rounding of zero (the sprung mass's centre at the pitch or roll
+    // centre's height: full anti-dive) is zero: its quotient would be a limit of 1e17 m/s².
+    let scale = ZERO_TRANSFER * loads.sprung_mass;
+    for c in &mut contacts {
+        for slope in [&mut c.per_a_x, &mut c.per_a_z] {
+            if slope.abs() <= scale {
+                *slope = 0.0;
+            }
+        }
     }
     // The first contact whose load N_st + a ∂N/∂a reaches zero as |a| grows in the direction
     // `sign`: a contact unloads in that direction where sign·∂N/∂a < 0.
@@ -139,13 +164,23 @@ pub fn load_transfer(platform: &Platform) -> Result<LoadTransfer, DesignError> {
             })
             .min_by(|a, b| a.limit.total_cmp(&b.limit))
     };
-    Ok(LoadTransfer {
+    let transfer = LoadTransfer {
         braking: first(|c| c.per_a_x, -1.0),
         accelerating: first(|c| c.per_a_x, 1.0),
         turning_right: first(|c| c.per_a_z, 1.0),
         turning_left: first(|c| c.per_a_z, -1.0),
         loads: contacts,
-    })
+    };
+    Ok(transfer)
+}
+
+/// A slope ∂N/∂a within this fraction of the sprung mass \[N per m/s² per kg\] is rounding:
+/// the transfer is m_s times a height ratio, computed to about 1e-15 of it.
+pub const ZERO_TRANSFER: f64 = 1e-9;
+
+/// The model's `ground_height` \[m\] (NaN without one), for messages.
+fn loads_height(platform: &Platform) -> f64 {
+    platform.body().heights().map_or(f64::NAN, |h| h.ground())
 }
 
 /// The speeds [`ride_speed_limit`] scans: 0.1 m/s steps up to this, then a bisection.
@@ -178,10 +213,14 @@ pub fn ride_speed_limit(
             points: 1,
             ..ride.clone()
         };
-        Ok(ride_checks(platform, &at)?
-            .into_iter()
-            .find(|r| !r.pass)
-            .map(|r| r.name))
+        let results = ride_checks(platform, &at)?;
+        if let Some(r) = results.iter().find(|r| !r.value.is_finite()) {
+            return Err(DesignError::NotFiniteCheck {
+                check: r.name.clone(),
+                value: r.value,
+            });
+        }
+        Ok(results.into_iter().find(|r| !r.pass).map(|r| r.name))
     };
     let steps = (RIDE_SCAN_MAX / 0.1).round() as u32;
     let mut passing = 0.0;

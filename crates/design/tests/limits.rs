@@ -177,8 +177,51 @@ fn overflowing_heights_are_refused_and_huge_radii_have_speeds() {
         .replace("ground_height = 0.45", "ground_height = 1e308");
     let p = Platform::from_toml_str(&text, &path).unwrap();
     let e = load_transfer(&p).unwrap_err().to_string();
-    assert!(e.contains("contact load is not finite"), "{e}");
+    assert!(
+        e.contains("the load transfer overflows double precision (ground_height = 1e308 m)"),
+        "{e}"
+    );
     let t = load_transfer(&riding("examples/tower.toml")).unwrap();
     let v = t.turn_speed(1e308).unwrap();
     assert!(v.is_finite() && v > 1e153, "{v}");
+}
+
+/// The review's cases: a contact that pulls at rest is refused; a transfer within rounding of
+/// zero (the sprung centre of mass at the centres' height, full anti-dive) unloads nothing
+/// (it gave 2.7e17 m/s²); a vanishing moment arm (ground_height 1e-310) likewise, not inf.
+#[test]
+fn degenerate_transfers_are_refused_or_unload_nothing() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/paper.toml");
+    let paper = std::fs::read_to_string(&path).unwrap();
+    let with =
+        |from: &str, to: &str| Platform::from_toml_str(&paper.replace(from, to), &path).unwrap();
+    let forward = paper
+        .replace("x = -0.10", "x = 0.30")
+        .replace("x = -0.75", "x = 0.50");
+    let e = load_transfer(&Platform::from_toml_str(&forward, &path).unwrap())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("contact pulls at rest"), "{e}");
+    // 144 kg at S, 0.05 m above the centres, balanced by a ballast 0.4 m below S:
+    // (144 + m) 0.05 = 0.4 m → m = 7.2 / 0.35.
+    let ballast = format!(
+        "{}\n[[payload]]\nname = \"ballast\"\non = \"platform\"\nmass = {}\ninertia = [[0.1, 0.0, 0.0], [0.0, 0.1, 0.0], [0.0, 0.0, 0.1]]\nbase = {{ x = 0.0, y = -0.3, z = 0.0 }}\ncentre_of_mass = {{ x = 0.0, y = -0.4, z = 0.0 }}\n{}",
+        paper.replace(
+            "ground_height = 0.45",
+            "ground_height = 0.45\npitch_centre_height = 0.4\nroll_centre_height = 0.4"
+        ),
+        7.2 / 0.35,
+        (1..=3)
+            .map(|k| format!(
+                "[[payload.mount]]\nname = \"b{k}\"\nx = {}\nz = {}\nstiffness = 1e6\ndamping = 100.0\n",
+                [0.2, -0.2, 0.0][k - 1],
+                [0.1, 0.1, -0.2][k - 1]
+            ))
+            .collect::<String>()
+    );
+    let balanced = Platform::from_toml_str(&ballast, &path);
+    let t = load_transfer(&balanced.unwrap()).unwrap();
+    assert!(t.braking.is_none() && t.turning_left.is_none(), "{t:?}");
+    let t = load_transfer(&with("ground_height = 0.45", "ground_height = 1e-310")).unwrap();
+    assert!(t.braking.is_none() && t.turning_right.is_none(), "{t:?}");
 }

@@ -96,10 +96,16 @@ impl LimitsReport {
         out
     }
 
-    /// The table a designer reads: the contacts' loads, the limits in m/s² and g, the turns'
+    /// The table a designer reads: the contacts' loads, the limits in m/s² and g (with a note
+    /// when a centre above the road takes part of the transfer past the springs), the turns'
     /// speeds, the ride speed limit.
     #[must_use]
-    pub fn text(&self, model: &Path, gravity: f64) -> String {
+    pub fn text(
+        &self,
+        model: &Path,
+        gravity: f64,
+        heights: Option<roverdyn::model::Heights>,
+    ) -> String {
         let t = &self.transfer;
         let mut out = format!("roverdyn limits: {}\n\n", model.display());
         let _ = writeln!(
@@ -129,8 +135,21 @@ impl LimitsReport {
                     u.limit / gravity,
                     u.suspension
                 ),
-                None => writeln!(out, "  {name:<14} no contact ever unloads"),
+                None => writeln!(
+                    out,
+                    "  {name:<14} no contact ever unloads (the springs carry no load transfer)"
+                ),
             };
+        }
+        if let Some(h) = heights.filter(|h| h.pitch_centre() > 0.0 || h.roll_centre() > 0.0) {
+            let _ = writeln!(
+                out,
+                "  (pitch centre {} m, roll centre {} m above the road: the linkages carry m_s a h \
+                 of the transfer directly, outside these springs' loads, so a wheel's whole \
+                 load changes more than shown)",
+                roverdyn_num::Num(h.pitch_centre()),
+                roverdyn_num::Num(h.roll_centre())
+            );
         }
         let _ = writeln!(out, "\nSteady turns (the smaller of left and right)");
         for (r, v) in &self.turns {
