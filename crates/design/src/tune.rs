@@ -150,6 +150,9 @@ pub struct Tuned {
     pub after: CheckReport,
     /// Cost evaluations (model changes and checks) spent.
     pub evaluations: usize,
+    /// A failing check the free parameters do not move (its value the same at every vertex of
+    /// the starting simplex), when the search was skipped for it; the design is the start.
+    pub unreachable: Option<String>,
 }
 
 impl Tuned {
@@ -236,6 +239,39 @@ impl CostFunction for Search<'_> {
         }
         Ok(cost)
     }
+}
+
+/// The name of a check that fails at every vertex of `simplex` with one and the same value
+/// (bit for bit), if any: it does not depend on the free parameters. Each vertex costs an
+/// evaluation; a vertex the model rejects ends the test (`None`).
+fn unreachable(
+    platform: &Platform,
+    limits: &Limits,
+    variables: &[Variable],
+    simplex: &[Vec<f64>],
+    evaluations: &AtomicUsize,
+) -> Option<String> {
+    let mut fixed: Option<Vec<CheckResult>> = None;
+    for vertex in simplex {
+        evaluations.fetch_add(1, Ordering::Relaxed);
+        let candidate = design(platform, variables, vertex).ok()?;
+        let report = check(&candidate, limits).ok()?;
+        fixed = Some(match fixed {
+            None => report.results.into_iter().filter(|r| !r.pass).collect(),
+            Some(failing) => failing
+                .into_iter()
+                .filter(|f| {
+                    report.results.iter().any(|r| {
+                        r.name == f.name && !r.pass && r.value.to_bits() == f.value.to_bits()
+                    })
+                })
+                .collect(),
+        });
+        if fixed.as_ref().is_some_and(Vec::is_empty) {
+            return None;
+        }
+    }
+    fixed?.into_iter().next().map(|r| r.name)
 }
 
 /// Tunes the `free` groups of `platform` against `limits`.
@@ -350,6 +386,30 @@ pub fn tune_with(
         };
         simplex.push(vertex);
     }
+    // A check failing at the start whose value moves at no vertex of the simplex does not
+    // depend on the free parameters (a static sag against dampers): no design within the
+    // bounds passes, and the search would spend its whole budget finding that out.
+    if let Some(fixed) = unreachable(platform, limits, &variables, &simplex, &evaluations) {
+        let tuned = design(platform, &variables, &origin)?;
+        let after = check(&tuned, limits)?;
+        let groups = variables
+            .iter()
+            .zip(&origin)
+            .map(|(v, t)| TunedGroup {
+                params: v.params.iter().map(|(p, _)| p.clone()).collect(),
+                before: v.params.iter().map(|(_, value)| *value).collect(),
+                after: v.value(*t),
+            })
+            .collect();
+        return Ok(Tuned {
+            platform: tuned,
+            groups,
+            before,
+            after,
+            evaluations: evaluations.load(Ordering::Relaxed),
+            unreachable: Some(fixed),
+        });
+    }
     let search_failed = |e: argmin::core::Error| DesignError::Search(e.to_string());
     let solver = NelderMead::new(simplex)
         .with_sd_tolerance(1e-9)
@@ -385,5 +445,6 @@ pub fn tune_with(
         before,
         after,
         evaluations: evaluations.load(Ordering::Relaxed),
+        unreachable: None,
     })
 }

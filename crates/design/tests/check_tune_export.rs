@@ -308,6 +308,33 @@ fn tune_against_a_zero_limit_stays_finite_and_within_its_budget() {
 }
 
 #[test]
+fn tune_does_not_search_for_a_check_the_free_parameters_cannot_move() {
+    // A fuzz campaign (seed 11001): a sag limit of 1e-300 against the dampers of a 12-DOF
+    // model spent the whole budget, over two minutes, on a check no damping changes.
+    let paper = Platform::paper();
+    let mut limits = quick_limits();
+    limits.ride.points = 1;
+    limits.statics.max_sag = 1e-300;
+    let free = [FreeGroup {
+        params: paper.params("suspension.*.damping").unwrap(),
+        min: 10.0,
+        max: 5000.0,
+    }];
+    let tuned = tune(&paper, &limits, &free).unwrap();
+    assert!(!tuned.passes());
+    assert_eq!(tuned.unreachable.as_deref(), Some("static sag"));
+    assert_eq!(tuned.evaluations, 2, "the start and one vertex");
+    // A check the dampers do move keeps the search: ζ against a reachable limit.
+    let mut reachable = quick_limits();
+    reachable.ride.points = 1;
+    reachable.min_damping = 0.1;
+    reachable.ride.max_weighted_rms = 1e3;
+    reachable.ride.max_lift_ratio = 1e3;
+    let tuned = tune(&paper, &reachable, &free).unwrap();
+    assert!(tuned.unreachable.is_none() && tuned.passes(), "{tuned:?}");
+}
+
+#[test]
 fn tune_stops_at_its_evaluation_budget_with_the_best_design_seen() {
     let paper = Platform::paper();
     let mut limits = quick_limits();

@@ -144,8 +144,10 @@ pub fn tune(model: &LoadedModel, limits: &Limits, free: &FreeFile) -> Result<Tun
 
 /// `tune --format json`'s document: `pass` (every check passes after), `evaluations`,
 /// `parameters` (per free parameter its `key`, its `group` (1-based), `before` and `after`),
-/// the check documents `before` and `after` ([`crate::check_document`]), and `output`: the
-/// tuned model file written (null when none was: the tune failed, or nothing was asked).
+/// the check documents `before` and `after` ([`crate::check_document`]), `output`: the
+/// tuned model file written (null when none was: the tune failed, or nothing was asked), and
+/// `unreachable`: the failing check the free parameters do not move, for which the search was
+/// not run (null when it ran).
 #[must_use]
 pub fn tune_document(tuned: &Tuned, output: Option<&Path>) -> serde_json::Value {
     let parameters: Vec<_> = tuned
@@ -170,6 +172,7 @@ pub fn tune_document(tuned: &Tuned, output: Option<&Path>) -> serde_json::Value 
         "before": crate::check_document(&tuned.before),
         "after": crate::check_document(&tuned.after),
         "output": output.map(|p| p.display().to_string()),
+        "unreachable": tuned.unreachable,
     })
 }
 
@@ -228,6 +231,11 @@ pub fn tune_text(model: &Path, tuned: &Tuned) -> String {
         "\n{}",
         if failing.is_empty() {
             "the tuned model passes every check".to_string()
+        } else if let Some(fixed) = &tuned.unreachable {
+            format!(
+                "no design within the bounds passes: `{fixed}` does not depend on the free parameters (its value is the same at every vertex of the starting simplex), so the search was not run; failing at the start: {}",
+                failing.join("; ")
+            )
         } else {
             format!("no design within the bounds passes: {}", failing.join("; "))
         }
