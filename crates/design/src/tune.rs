@@ -390,25 +390,16 @@ pub fn tune_with(
     // depend on the free parameters (a static sag against dampers): no design within the
     // bounds passes, and the search would spend its whole budget finding that out.
     if let Some(fixed) = unreachable(platform, limits, &variables, &simplex, &evaluations) {
-        let tuned = design(platform, &variables, &origin)?;
-        let after = check(&tuned, limits)?;
-        let groups = variables
-            .iter()
-            .zip(&origin)
-            .map(|(v, t)| TunedGroup {
-                params: v.params.iter().map(|(p, _)| p.clone()).collect(),
-                before: v.params.iter().map(|(_, value)| *value).collect(),
-                after: v.value(*t),
-            })
-            .collect();
-        return Ok(Tuned {
-            platform: tuned,
-            groups,
+        let spent = evaluations.load(Ordering::Relaxed);
+        return finished(
+            platform,
+            limits,
+            &variables,
+            &origin,
             before,
-            after,
-            evaluations: evaluations.load(Ordering::Relaxed),
-            unreachable: Some(fixed),
-        });
+            spent,
+            Some(fixed),
+        );
     }
     let search_failed = |e: argmin::core::Error| DesignError::Search(e.to_string());
     let solver = NelderMead::new(simplex)
@@ -428,11 +419,25 @@ pub fn tune_with(
         Err(e) => return Err(search_failed(e)),
     };
     let best: Vec<f64> = best.iter().map(|t| t.clamp(0.0, 1.0)).collect();
-    let tuned = design(platform, &variables, &best)?;
+    let spent = evaluations.load(Ordering::Relaxed);
+    finished(platform, limits, &variables, &best, before, spent, None)
+}
+
+/// The outcome at the unit coordinates `units`: the model there, its checks, the groups' values.
+fn finished(
+    platform: &Platform,
+    limits: &Limits,
+    variables: &[Variable],
+    units: &[f64],
+    before: CheckReport,
+    evaluations: usize,
+    unreachable: Option<String>,
+) -> Result<Tuned, DesignError> {
+    let tuned = design(platform, variables, units)?;
     let after = check(&tuned, limits)?;
     let groups = variables
         .iter()
-        .zip(&best)
+        .zip(units)
         .map(|(v, t)| TunedGroup {
             params: v.params.iter().map(|(p, _)| p.clone()).collect(),
             before: v.params.iter().map(|(_, value)| *value).collect(),
@@ -444,7 +449,7 @@ pub fn tune_with(
         groups,
         before,
         after,
-        evaluations: evaluations.load(Ordering::Relaxed),
-        unreachable: None,
+        evaluations,
+        unreachable,
     })
 }
