@@ -1474,7 +1474,7 @@ fn without(args: &mut Vec<String>, flag: &str) {
 /// Damages the case's files in `dir` by `ops`: `["cut", FILE, PERMILLE]` keeps that share of
 /// its bytes (at least one: an empty file is a fresh start, not another sweep's),
 /// `["delete" | "duplicate" | "field" | "quote", FILE, K]` removes, repeats, extends by a
-/// field or opens a quote in line 1 + K mod (lines − 1) (a row, not the header),
+/// field or leaves a quote open in line 1 + K mod (lines − 1) (a row, not the header),
 /// `["renumber", FILE, K, V]` sets that row's variant to V, `["copy", FROM, TO]` copies a file.
 fn damage(dir: &Path, ops: &[Vec<String>]) {
     for op in ops {
@@ -1507,7 +1507,11 @@ fn damage(dir: &Path, ops: &[Vec<String>]) {
             }
             "duplicate" => lines.insert(at, format!("{line}\n")),
             "field" => lines[at] = format!("{line},1{end}"),
-            "quote" => lines[at] = format!("{line}\"{end}"),
+            // Leaves a quote open: a second one on the same line would close the first and
+            // make a valid row whose message merely differs (which no merge can tell).
+            "quote" if line.matches('"').count() % 2 == 0 => {
+                lines[at] = format!("{line}\"{end}");
+            }
             "renumber" => {
                 let rest = line.split_once(',').map_or("", |(_, r)| r);
                 lines[at] = format!("{},{rest}{end}", arg(3));
