@@ -47,31 +47,44 @@ impl NativeModel {
     }
 }
 
+/// A file's value given as its path or a dict of its tables (named `dict` in messages):
+/// `from_str` reads the dict's TOML text, `from_file` the path; `expected` is the message for
+/// anything else.
+fn file_or_dict<T>(
+    given: &Bound<'_, PyAny>,
+    dict: &str,
+    expected: &str,
+    from_str: impl FnOnce(&str, &Path) -> Result<T, ScenarioError>,
+    from_file: impl FnOnce(&Path) -> Result<T, ScenarioError>,
+) -> PyResult<T> {
+    match given.cast::<PyDict>() {
+        Ok(tables) => {
+            let table = dict_to_toml(tables, dict)?;
+            from_str(&table.to_string(), Path::new(dict)).map_err(error)
+        }
+        Err(_) => {
+            let path: PathBuf = given.extract().map_err(|_| error(expected))?;
+            from_file(&path).map_err(error)
+        }
+    }
+}
+
 /// Limits given as a limits file's path or a dict of its tables (named "the limits dict" in
 /// messages); `None` when not given.
 pub(crate) fn limits_of(
     given: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Option<roverdyn::design::Limits>> {
-    let Some(given) = given else {
-        return Ok(None);
-    };
-    let limits = match given.cast::<PyDict>() {
-        Ok(tables) => {
-            let table = dict_to_toml(tables, "the limits dict")?;
-            roverdyn_scenario::LimitsFile::from_toml_str(
-                &table.to_string(),
-                Path::new("the limits dict"),
+    given
+        .map(|given| {
+            file_or_dict(
+                given,
+                "the limits dict",
+                "limits: expected a limits file's path or a dict of its tables",
+                roverdyn_scenario::LimitsFile::from_toml_str,
+                roverdyn_scenario::LimitsFile::from_toml_file,
             )
-            .map_err(error)?
-        }
-        Err(_) => {
-            let path: PathBuf = given.extract().map_err(|_| {
-                error("limits: expected a limits file's path or a dict of its tables")
-            })?;
-            roverdyn_scenario::LimitsFile::from_toml_file(&path).map_err(error)?
-        }
-    };
-    Ok(Some(limits))
+        })
+        .transpose()
 }
 
 /// An n × m matrix (column-major in nalgebra) as a C-ordered float64 array.
@@ -471,22 +484,13 @@ impl NativeModel {
         free: &Bound<'py, PyAny>,
     ) -> PyResult<(Self, Bound<'py, PyAny>)> {
         let limits = limits_of(limits)?.unwrap_or_default();
-        let free = match free.cast::<PyDict>() {
-            Ok(tables) => {
-                let table = dict_to_toml(tables, "the free dict")?;
-                roverdyn_scenario::FreeFile::from_toml_str(
-                    &table.to_string(),
-                    Path::new("the free dict"),
-                )
-                .map_err(error)?
-            }
-            Err(_) => {
-                let path: PathBuf = free.extract().map_err(|_| {
-                    error("free: expected a free-parameter file's path or a dict of its tables")
-                })?;
-                roverdyn_scenario::FreeFile::from_toml_file(&path).map_err(error)?
-            }
-        };
+        let free = file_or_dict(
+            free,
+            "the free dict",
+            "free: expected a free-parameter file's path or a dict of its tables",
+            roverdyn_scenario::FreeFile::from_toml_str,
+            roverdyn_scenario::FreeFile::from_toml_file,
+        )?;
         let tuned = crate::guarded(py, || roverdyn_scenario::tune(&self.model, &limits, &free))?
             .map_err(error)?;
         let document = document(py, &roverdyn_scenario::tune_document(&tuned, None))?;

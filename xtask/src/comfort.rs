@@ -9,14 +9,7 @@ use roverdyn::kinematics::{BodyFrame, Layout};
 use roverdyn::prelude::*;
 use roverdyn_suite::ride::{KEPT, SEEDS, TOLERANCE, ride_against_time_domain};
 
-fn check(ok: &mut bool, what: &str, value: f64, bound: f64) {
-    let pass = value <= bound;
-    *ok &= pass;
-    println!(
-        "  {what:<78} {value:>10.2e} <= {bound:.0e}  {}",
-        if pass { "ok" } else { "FAIL" }
-    );
-}
+use crate::validate::line as check;
 
 pub fn run(root: &Path) -> Result<bool, roverdyn::Error> {
     println!("\n9. Ride and comfort: ISO 2631-1 weightings, random-road spectra vs time domain");

@@ -7,14 +7,7 @@ use std::path::Path;
 use roverdyn_scenario::{FreeFile, LimitsFile, LoadedModel, check, tune};
 use roverdyn_suite::design::sensitivity_deviation;
 
-fn line(ok: &mut bool, what: &str, value: f64, bound: f64) {
-    let pass = value <= bound;
-    *ok &= pass;
-    println!(
-        "  {what:<78} {value:>10.2e} <= {bound:.0e}  {}",
-        if pass { "ok" } else { "FAIL" }
-    );
-}
+use crate::validate::line;
 
 pub fn run(root: &Path) -> Result<bool, roverdyn_scenario::ScenarioError> {
     println!("\n10. Design commands: sensitivities, tune and check");

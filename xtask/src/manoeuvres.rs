@@ -10,14 +10,7 @@ use std::path::Path;
 use roverdyn::design::load_transfer;
 use roverdyn::model::Platform;
 
-fn line(ok: &mut bool, what: &str, value: f64, bound: f64) {
-    let pass = value <= bound;
-    *ok &= pass;
-    println!(
-        "  {what:<78} {value:>10.2e} <= {bound:.0e}  {}",
-        if pass { "ok" } else { "FAIL" }
-    );
-}
+use crate::validate::line;
 
 pub fn run(root: &Path) -> Result<bool, roverdyn::Error> {
     println!("\n12. Manoeuvres: quasi-static load transfer (roverdyn limits)");

@@ -273,6 +273,16 @@ fn validate(root: &Path) -> Result<bool, roverdyn::Error> {
     Ok(ok)
 }
 
+/// One bounded check of a validate section: what, the value, `<= bound`, ok or FAIL.
+pub(crate) fn line(ok: &mut bool, what: &str, value: f64, bound: f64) {
+    let pass = value <= bound;
+    *ok &= pass;
+    println!(
+        "  {what:<78} {value:>10.2e} <= {bound:.0e}  {}",
+        if pass { "ok" } else { "FAIL" }
+    );
+}
+
 fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / a.abs().max(b.abs())
 }
