@@ -2392,6 +2392,7 @@ fn the_scenario_library_writes_the_commands_csv() {
         absolute: scenario.absolute,
         energy: scenario.energy,
         point: scenario.point,
+        manoeuvre: scenario.manoeuvre.as_ref(),
     }
     .stream(
         scenario.road.as_ref(),

@@ -62,6 +62,7 @@ pub fn run(args: &SimulateArgs, warnings: &mut Vec<String>) -> Result<String, St
             inputs,
             samples as usize,
         )
+        .with_manoeuvre(scenario.manoeuvre.as_ref(), samples as usize)
     });
     let figure_bytes = |figure: &plot::TimeHistoryData| -> Result<Option<Vec<u8>>, String> {
         let Some(path) = &scenario.plot else {

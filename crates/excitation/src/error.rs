@@ -67,6 +67,21 @@ pub enum ExcitationError {
         /// What is wrong, with the point and values.
         reason: String,
     },
+    /// A point of a driving manoeuvre's speed or curvature profile is not usable.
+    #[error("`{key}` point {point}: {requirement}, got {value}", value = roverdyn_num::num(.value))]
+    ManoeuvrePoint {
+        /// The list: `speed` (t, v) or `curvature` (s, κ).
+        key: &'static str,
+        /// 1-based point.
+        point: usize,
+        /// What it must be.
+        requirement: &'static str,
+        /// The offending number.
+        value: f64,
+    },
+    /// A driving manoeuvre without a speed point.
+    #[error("`speed` needs at least one (t, v) point")]
+    NoSpeedPoints,
     /// The inputs of a superposition drive different numbers of suspensions.
     #[error("superposed excitations must drive the same suspensions: {expected} and {got}")]
     SuspensionCount {

@@ -33,11 +33,13 @@
 
 mod error;
 mod harmonic;
+mod manoeuvre;
 mod profile;
 mod slew;
 
 pub use error::ExcitationError;
 pub use harmonic::{Harmonic, HarmonicInput};
+pub use manoeuvre::Manoeuvre;
 pub use profile::{
     Flat, HarmonicProfile, ISO8608_N0, Iso8608, MeasuredProfile, MovingRoad, Obstacle,
     ObstacleShape, Profile, SPECTRAL_NODES_PER_WAVE, STEPS_PER_BUMP, SpectralProfile,

@@ -6,8 +6,8 @@ use std::path::Path;
 
 use rustfft::num_complex::Complex64;
 
-use crate::RoadInput;
 use crate::error::ExcitationError;
+use crate::{Manoeuvre, RoadInput};
 
 /// A road height h(s) \[m\] along one wheel track, with its slope dh/ds.
 pub trait Profile: std::fmt::Debug + Send + Sync {
@@ -724,20 +724,22 @@ fn parse_profile_csv(
     ))
 }
 
-/// The platform moving at speed v over two tracks: suspension i at (x_i, z_i) reads ground
-/// point s = x_i + v t of the left track (z_i < 0), the right track (z_i > 0), or their mean
-/// (z_i = 0), so rear suspensions follow the front ones with delay (x_front − x_i)/v:
-/// u_i = h(x_i + v t), u_i' = v h'(x_i + v t).
+/// The platform moving along its path over two tracks: suspension i at (x_i, z_i) reads
+/// ground point s(t) + x_i of the left track (z_i < 0), the right track (z_i > 0), or their
+/// mean (z_i = 0), so rear suspensions follow the front ones:
+/// u_i = h(s(t) + x_i), u_i' = v(t) h'(s(t) + x_i). At a constant speed s = v t, and the rear
+/// follow with delay (x_front − x_i)/v; under a [`Manoeuvre`] s(t) is its distance, and a
+/// profile's kinks are breakpoints at the roots of s(t) + x_i = s_k.
 #[derive(Debug)]
 pub struct MovingRoad {
     points: Vec<(f64, f64)>,
-    speed: f64,
+    path: Manoeuvre,
     left: Box<dyn Profile>,
     right: Box<dyn Profile>,
 }
 
 impl MovingRoad {
-    /// `points` are the suspensions' (x, z) \[m\]; `speed` v \[m/s\] (≥ 0).
+    /// `points` are the suspensions' (x, z) \[m\]; `speed` v \[m/s\] (≥ 0), constant.
     ///
     /// # Errors
     /// [`ExcitationError::OutOfRange`] for a negative or non-finite speed.
@@ -754,12 +756,28 @@ impl MovingRoad {
                 value: speed,
             });
         }
-        Ok(Self {
+        Ok(Self::along(
             points,
-            speed,
+            Manoeuvre::constant(speed)?,
             left,
             right,
-        })
+        ))
+    }
+
+    /// As [`MovingRoad::new`], the platform travelling along `path` (its distance s(t)).
+    #[must_use]
+    pub fn along(
+        points: Vec<(f64, f64)>,
+        path: Manoeuvre,
+        left: Box<dyn Profile>,
+        right: Box<dyn Profile>,
+    ) -> Self {
+        Self {
+            points,
+            path,
+            left,
+            right,
+        }
     }
 
     /// The ground interval \[m\] the suspensions read during `duration` \[s\].
@@ -775,7 +793,12 @@ impl MovingRoad {
             .iter()
             .map(|p| p.0)
             .fold(f64::NEG_INFINITY, f64::max);
-        (lo, hi + self.speed * duration)
+        (lo, hi + self.path.distance(duration))
+    }
+
+    /// The ground suspension at x reads over the times `[from, to]`.
+    fn ground(&self, x: f64, (from, to): (f64, f64)) -> (f64, f64) {
+        (x + self.path.distance(from), x + self.path.distance(to))
     }
 }
 
@@ -785,22 +808,23 @@ impl RoadInput for MovingRoad {
     }
 
     fn inputs(&self, t: f64, u: &mut [f64], u_dot: &mut [f64]) {
-        self.read(t, u, u_dot, |profile, s, _| profile.height(s));
+        self.read(t, (t, t), u, u_dot, |profile, s, _| profile.height(s));
     }
 
     fn breakpoints(&self, from: f64, to: f64) -> Vec<f64> {
-        if self.speed == 0.0 {
+        if self.path.top_speed(from, to) == 0.0 {
             return Vec::new();
         }
         let mut times = Vec::new();
         for &(x, z) in &self.points {
-            let (a, b) = (x + self.speed * from, x + self.speed * to);
+            let (a, b) = self.ground(x, (from, to));
             for profile in self.tracks(z) {
                 times.extend(
                     profile
                         .breakpoints(a, b)
                         .into_iter()
-                        .map(|s| ((s - x) / self.speed).clamp(from, to)),
+                        .filter_map(|s| self.path.time_at(s - x))
+                        .map(|t| t.clamp(from, to)),
                 );
             }
         }
@@ -809,7 +833,7 @@ impl RoadInput for MovingRoad {
 
     fn covers(&self, from: f64, to: f64) -> Result<(), ExcitationError> {
         for &(x, z) in &self.points {
-            let needed = (x + self.speed * from, x + self.speed * to);
+            let needed = self.ground(x, (from, to));
             for profile in self.tracks(z) {
                 if let Some((start, end)) = profile.extent() {
                     if needed.0 < start || needed.1 > end {
@@ -827,23 +851,23 @@ impl RoadInput for MovingRoad {
     }
 
     fn max_step(&self, from: f64, to: f64) -> f64 {
-        if self.speed == 0.0 {
+        let speed = self.path.top_speed(from, to);
+        if speed == 0.0 {
             return f64::INFINITY;
         }
         let mut limit = f64::INFINITY;
         for &(x, z) in &self.points {
-            let (a, b) = (x + self.speed * from, x + self.speed * to);
+            let (a, b) = self.ground(x, (from, to));
             for profile in self.tracks(z) {
-                limit = limit.min(profile.max_step(a, b) / self.speed);
+                limit = limit.min(profile.max_step(a, b) / speed);
             }
         }
         limit
     }
 
     fn inputs_within(&self, t: f64, span: (f64, f64), u: &mut [f64], u_dot: &mut [f64]) {
-        self.read(t, u, u_dot, |profile, s, x| {
-            let ground = (x + self.speed * span.0, x + self.speed * span.1);
-            profile.height_within(s, ground)
+        self.read(t, span, u, u_dot, |profile, s, x| {
+            profile.height_within(s, self.ground(x, span))
         });
     }
 }
@@ -857,17 +881,19 @@ impl MovingRoad {
             .filter_map(|(on, p)| on.then_some(p))
     }
 
-    /// u_i = h(s_i), u_i' = v h'(s_i) at s_i = x_i + v t, h read by `height(profile, s, x_i)`
-    /// (the mean of both tracks for z_i = 0).
+    /// u_i = h(s_i), u_i' = v h'(s_i) at s_i = x_i + s(t), h read by `height(profile, s, x_i)`
+    /// (the mean of both tracks for z_i = 0), v(t) taken within `span`.
     fn read(
         &self,
         t: f64,
+        span: (f64, f64),
         u: &mut [f64],
         u_dot: &mut [f64],
         height: impl Fn(&dyn Profile, f64, f64) -> (f64, f64),
     ) {
+        let (travelled, speed) = (self.path.distance(t), self.path.speed_within(t, span));
         for ((&(x, z), ui), vi) in self.points.iter().zip(u.iter_mut()).zip(u_dot.iter_mut()) {
-            let s = x + self.speed * t;
+            let s = x + travelled;
             let (h, slope) = if z < 0.0 {
                 height(self.left.as_ref(), s, x)
             } else if z > 0.0 {
@@ -880,7 +906,7 @@ impl MovingRoad {
                 (0.5 * (a.0 + b.0), 0.5 * (a.1 + b.1))
             };
             *ui = h;
-            *vi = self.speed * slope;
+            *vi = speed * slope;
         }
     }
 }

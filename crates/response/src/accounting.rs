@@ -119,16 +119,21 @@ pub struct Energies {
     /// The work of the slewing drives (zero unless the tower turns; see
     /// [`crate::energy_slewing`]).
     pub drive_work: Vec<f64>,
+    /// ∫ q'ᵀ (a_x Q_x + a_z Q_z) dt, the work of a manoeuvre's d'Alembert loads (zero without
+    /// one; see [`crate::Drive`]).
+    pub manoeuvre_work: Vec<f64>,
 }
 
 impl Energies {
-    /// kinetic + elastic + dissipated − road_work − drive_work − E(0) at sample k: zero for
+    /// kinetic + elastic + dissipated − road_work − drive_work − manoeuvre_work − E(0) at
+    /// sample k: zero for
     /// an exact solution, up to the quadrature error.
     #[must_use]
     pub fn balance(&self, k: usize) -> f64 {
         self.kinetic[k] + self.elastic[k] + self.dissipated[k]
             - self.road_work[k]
             - self.drive_work[k]
+            - self.manoeuvre_work[k]
             - self.kinetic[0]
             - self.elastic[0]
     }
@@ -188,19 +193,43 @@ pub fn energy(
     }
     // At a breakpoint the rates jump: their limits from both sides.
     let (mut dissipation_knots, mut power_knots) = (Vec::new(), Vec::new());
+    let mut manoeuvre_knots = Vec::new();
     for knot in response.knots() {
         let side = |s: usize| rates(&knot.q, &knot.q_dot, &knot.u[s], &knot.u_dot[s]);
         let (before, after) = (side(0), side(1));
         dissipation_knots.push((knot.t, before.1, after.1));
         power_knots.push((knot.t, before.2, after.2));
+        let load = |s: usize| manoeuvre_power(&response.frame_loads, &knot.q_dot, &knot.u[s]);
+        manoeuvre_knots.push((knot.t, load(0), load(1)));
     }
+    let manoeuvre_rate: Vec<f64> = (0..samples)
+        .map(|k| {
+            let u = response.stored(&response.u, k);
+            manoeuvre_power(&response.frame_loads, response.q_dot(k), u)
+        })
+        .collect();
     Ok(Energies {
         kinetic: kinetic_energy,
         elastic,
         dissipated: cumulative_across(&response.t, &dissipation_rate, &dissipation_knots),
         road_work: cumulative_across(&response.t, &road_power, &power_knots),
         drive_work: vec![0.0; samples],
+        manoeuvre_work: cumulative_across(&response.t, &manoeuvre_rate, &manoeuvre_knots),
     })
+}
+
+/// The power q'ᵀ(a_x Q_x + a_z Q_z) \[W\] of a manoeuvre's loads `frame_loads` (row-major
+/// n × 2; empty: none) at velocity `q_dot`, a_x and a_z the last two of `inputs`.
+pub(crate) fn manoeuvre_power(frame_loads: &[f64], q_dot: &[f64], inputs: &[f64]) -> f64 {
+    if frame_loads.is_empty() {
+        return 0.0;
+    }
+    let a = &inputs[inputs.len() - 2..];
+    frame_loads
+        .chunks_exact(2)
+        .zip(q_dot)
+        .map(|(q, v)| v * (q[0] * a[0] + q[1] * a[1]))
+        .sum()
 }
 
 /// The road input each element stands on, if any.
@@ -236,15 +265,20 @@ pub(crate) struct ElementAudit<'l> {
     elements: &'l [Element],
     on_road: Vec<Option<usize>>,
     zeros: Vec<f64>,
+    /// A manoeuvre's loads per unit a_x and a_z, row-major n × 2 (empty: none).
+    frame_loads: Vec<f64>,
 }
 
 impl<'l> ElementAudit<'l> {
-    /// The audit of `layout`'s elements (which must fit the run: [`fits`]).
-    pub fn new(layout: &'l Layout) -> Self {
+    /// The audit of `layout`'s elements (which must fit the run: [`fits`]) and of a
+    /// manoeuvre's `frame_loads` (see [`manoeuvre_power`]; empty: none).
+    pub fn new(layout: &'l Layout, frame_loads: Vec<f64>) -> Self {
+        let frame = if frame_loads.is_empty() { 0 } else { 2 };
         Self {
             elements: layout.elements(),
             on_road: road_inputs(layout),
-            zeros: vec![0.0; layout.inputs()],
+            zeros: vec![0.0; layout.inputs() + frame],
+            frame_loads,
         }
     }
 }
@@ -252,11 +286,17 @@ impl<'l> ElementAudit<'l> {
 impl Audit for ElementAudit<'_> {
     const ACTIVE: bool = true;
 
-    fn rates<E: RightHandSide>(&self, equations: &E, x: &[f64], road: RoadInputs<'_>) -> [f64; 3] {
+    fn rates<E: RightHandSide>(
+        &self,
+        equations: &E,
+        x: &[f64],
+        road: RoadInputs<'_>,
+    ) -> [f64; INTEGRALS] {
         let (q, qd) = x.split_at(x.len() / 2);
         let inputs = road.unwrap_or((&self.zeros, &self.zeros));
         let (_, rate, power) = element_rates(self.elements, &self.on_road, (q, qd), inputs);
-        [rate, power, equations.drive_power(x)]
+        let manoeuvre = manoeuvre_power(&self.frame_loads, qd, inputs.0);
+        [rate, power, equations.drive_power(x), manoeuvre]
     }
 }
 
@@ -355,10 +395,10 @@ pub(crate) fn cumulative(t: &[f64], f: &[f64]) -> Vec<f64> {
 ///
 /// `drive_work = ∫ [x'ᵀ r(t) − ½ x'ᵀ Ṁ x' − x'ᵀ (Ṅ − P) x] dt`, r = (b − ȧ) − (Ṅ − P) q_st,
 ///
-/// so that kinetic + elastic + dissipated − road_work − drive_work = E(0) (the gyroscopic
-/// term does no work).
+/// so that kinetic + elastic + dissipated − road_work − drive_work − manoeuvre_work = E(0)
+/// (the gyroscopic term does no work).
 ///
-/// The integrals (dissipated, road work, drive work) are the ones the run took along its own
+/// The integrals (dissipated, road work, drive work, manoeuvre work) are the ones the run took along its own
 /// steps ([`crate::simulate_slewing_with_energy`], [`crate::simulate_slewing_blocks`] with a
 /// layout): a slew can be over between two samples, and the samples alone would miss its work.
 /// They run from t = 0, for a block of a streamed run too (unlike [`energy`]'s, which start
@@ -425,5 +465,6 @@ pub fn energy_slewing(
         dissipated: integral(0),
         road_work: integral(1),
         drive_work: integral(2),
+        manoeuvre_work: integral(3),
     })
 }

@@ -21,6 +21,12 @@ pub enum ResponseError {
         /// The step \[s\].
         h: f64,
     },
+    /// The exact method under a manoeuvre whose frame accelerations are not piecewise linear in
+    /// time (a changing speed on a curved path): its first-order hold would not be exact.
+    #[error(
+        "`method` = exact needs loads piecewise linear in time: a straight path, or a constant speed on any curvature; this manoeuvre changes speed on a curved path (a_z = v^2 kappa(s)): use rk4, dopri5 or newmark"
+    )]
+    ExactManoeuvre,
     /// The duration is not a whole number of output intervals.
     #[error(
         "`duration` = {duration} s must be a whole multiple of `dt` = {dt} s (samples run from 0 to the duration)", duration = roverdyn_num::num(.duration), dt = roverdyn_num::num(.dt)

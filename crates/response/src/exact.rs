@@ -254,14 +254,14 @@ mod tests {
     fn fixed_and_dynamic_loops_agree() {
         let system = LinearSystem::from_platform(&Platform::paper()).unwrap();
         let road = Harmonic::uniform(6, 0.01, 31.0, 0.2).unwrap();
-        let mut p = Problem::new(ConstantSystem::new(&system), &road, 0.5);
+        let mut p = Problem::new(ConstantSystem::new(&system), &road, None, 0.5);
         let x0 = [0.01, 0.0, 0.002, 0.0, 0.1, 0.0];
         let d = discretize(&p.equations.a, 6, 1e-3);
         let mut a = Response::default();
-        a.set_equations(&p.equations, None);
+        a.set_equations(&p.equations, None, &[]);
         run_fixed::<6, 3>(&mut p, &mut a, &d, &x0, 1e-3, 500).unwrap();
         let mut b = Response::default();
-        b.set_equations(&p.equations, None);
+        b.set_equations(&p.equations, None, &[]);
         run_dynamic(&mut p, &mut b, &d, &x0, 1e-3, 500).unwrap();
         for k in 0..a.len() {
             for i in 0..3 {

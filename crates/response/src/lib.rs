@@ -78,9 +78,10 @@ pub use slewing::Slewing;
 
 use std::cell::RefCell;
 
-use nalgebra::DVector;
-use roverdyn_excitation::RoadInput;
+use nalgebra::{DMatrix, DVector};
+use roverdyn_excitation::{Manoeuvre, RoadInput};
 use roverdyn_kinematics::Layout;
+use roverdyn_lagrange::ManoeuvreLoads;
 use roverdyn_linear::LinearSystem;
 
 use accounting::ElementAudit;
@@ -139,6 +140,89 @@ pub struct SimulationOptions {
     pub initial: Vec<f64>,
     /// Initial q' \[m/s, rad/s, …\]; empty means zero.
     pub initial_velocity: Vec<f64>,
+    /// A driving manoeuvre's loads (`None`: the frame does not accelerate). The road must be
+    /// read along the same path ([`roverdyn_excitation::MovingRoad::along`]).
+    pub drive: Option<Drive>,
+}
+
+/// A driving manoeuvre as the equations take it (docs/conventions.md, "Fundamental
+/// motion"): the frame accelerations a_x(t), a_z(t) of `manoeuvre` load the model with
+/// `Q(t) = a_x Q_x + a_z Q_z` (`loads`, from [`roverdyn_lagrange::manoeuvre_loads`]), M, C and
+/// K unchanged. The solvers take a_x and a_z as two more inputs after the road's (first-order
+/// hold in the exact method, which is therefore offered only where they are piecewise linear
+/// in time: [`Manoeuvre::loads_piecewise_linear`]), with the manoeuvre's knots as breakpoints.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Drive {
+    /// The speed and curvature profiles.
+    pub manoeuvre: Manoeuvre,
+    /// The generalized forces per unit a_x and a_z.
+    pub loads: ManoeuvreLoads,
+}
+
+impl Drive {
+    /// The loads per unit a_x and a_z as rows (n × 2, row-major).
+    fn frame_loads(&self) -> Vec<f64> {
+        let (x, z) = (&self.loads.per_a_x, &self.loads.per_a_z);
+        x.iter().zip(z.iter()).flat_map(|(a, b)| [*a, *b]).collect()
+    }
+
+    /// `system` with the loads as two more input columns: B_u = \[B_u Q_x Q_z\], B_v gains
+    /// two zero columns.
+    fn augment(&self, system: &LinearSystem) -> Result<LinearSystem, ResponseError> {
+        let n = system.dof();
+        let (x, z) = (&self.loads.per_a_x, &self.loads.per_a_z);
+        if (x.len(), z.len()) != (n, n) {
+            return Err(ResponseError::Mismatch {
+                what: "the manoeuvre's loads",
+                expected_dof: x.len(),
+                expected_inputs: system.road_displacement_input().ncols(),
+                dof: n,
+                inputs: system.road_displacement_input().ncols(),
+            });
+        }
+        let widen = |m: &DMatrix<f64>, extra: [&DVector<f64>; 2]| {
+            let mut out = m.clone().resize_horizontally(m.ncols() + 2, 0.0);
+            for (c, column) in extra.iter().enumerate() {
+                out.set_column(m.ncols() + c, column);
+            }
+            out
+        };
+        let zero = DVector::zeros(n);
+        LinearSystem::new(
+            system.mass().clone(),
+            system.damping().clone(),
+            system.stiffness().clone(),
+            widen(system.road_displacement_input(), [x, z]),
+            widen(system.road_velocity_input(), [&zero, &zero]),
+            system.gravity_load().clone(),
+        )
+        .map_err(|_| ResponseError::NonFinite { t: 0.0 })
+    }
+}
+
+/// A drive's loads as rows (empty without one).
+fn frame_loads(options: &SimulationOptions) -> Vec<f64> {
+    options
+        .drive
+        .as_ref()
+        .map_or_else(Vec::new, Drive::frame_loads)
+}
+
+/// The system and manoeuvre a run integrates: `system` itself without a drive, else the
+/// system with the drive's loads as two more inputs.
+fn driven<'s, 'o>(
+    system: &'s LinearSystem,
+    options: &'o SimulationOptions,
+    widened: &'s mut Option<LinearSystem>,
+) -> Result<(&'s LinearSystem, Option<&'o Manoeuvre>, Vec<f64>), ResponseError> {
+    let Some(drive) = &options.drive else {
+        return Ok((system, None, Vec::new()));
+    };
+    if options.method == Method::Exact && !drive.manoeuvre.loads_piecewise_linear() {
+        return Err(ResponseError::ExactManoeuvre);
+    }
+    let augmented = widened.insert(drive.augment(system)?);
+    Ok((augmented, Some(&drive.manoeuvre), drive.frame_loads()))
 }
 
 impl SimulationOptions {
@@ -161,6 +245,7 @@ impl Default for SimulationOptions {
             atol: DEFAULT_ATOL,
             initial: Vec::new(),
             initial_velocity: Vec::new(),
+            drive: None,
         }
     }
 }
@@ -173,7 +258,9 @@ impl Default for SimulationOptions {
 /// when a measured profile does not cover the ground the run reads,
 /// [`ResponseError::BadInitialCondition`],
 /// [`ResponseError::InputCount`], [`ResponseError::StabilityLimit`] (rk4),
-/// [`ResponseError::StepTooSmall`] (dopri5), [`ResponseError::NonFinite`].
+/// [`ResponseError::StepTooSmall`] (dopri5), [`ResponseError::NonFinite`];
+/// [`ResponseError::ExactManoeuvre`] for the exact method under a manoeuvre whose loads are
+/// not piecewise linear in time.
 pub fn simulate(
     system: &LinearSystem,
     road: &dyn RoadInput,
@@ -195,9 +282,20 @@ pub fn simulate_into(
     options: &SimulationOptions,
     response: &mut Response,
 ) -> Result<(), ResponseError> {
-    let (x0, steps) = check(system, road, options)?;
-    let mut problem = Problem::new(ConstantSystem::new(system), road, steps as f64 * options.dt);
-    run_constant(&mut problem, system, options, &x0, steps, response)
+    let mut widened = None;
+    let (system, manoeuvre, frame_loads) = driven(system, options, &mut widened)?;
+    let (x0, steps) = check(system, road, manoeuvre, options)?;
+    let t_end = steps as f64 * options.dt;
+    let mut problem = Problem::new(ConstantSystem::new(system), road, manoeuvre, t_end);
+    run_constant(
+        &mut problem,
+        system,
+        options,
+        &x0,
+        steps,
+        &frame_loads,
+        response,
+    )
 }
 
 /// Runs the chosen method on the constant system.
@@ -207,10 +305,11 @@ fn run_constant(
     options: &SimulationOptions,
     x0: &[f64],
     steps: usize,
+    frame_loads: &[f64],
     out: &mut Response,
 ) -> Result<(), ResponseError> {
     let dt = options.dt;
-    out.set_equations(&problem.equations, None);
+    out.set_equations(&problem.equations, None, frame_loads);
     match options.method {
         Method::Exact => exact::run(problem, out, x0, dt, steps),
         Method::Rk4 => {
@@ -252,8 +351,11 @@ pub fn simulate_blocks(
     block: usize,
     each: &mut dyn FnMut(&Response) -> Result<(), ResponseError>,
 ) -> Result<BlockRun, ResponseError> {
-    let (x0, steps) = check_steps(system, road, options, false)?;
-    let mut problem = Problem::new(ConstantSystem::new(system), road, steps as f64 * options.dt);
+    let mut widened = None;
+    let (system, manoeuvre, frame_loads) = driven(system, options, &mut widened)?;
+    let (x0, steps) = check_steps(system, road, manoeuvre, options, false)?;
+    let t_end = steps as f64 * options.dt;
+    let mut problem = Problem::new(ConstantSystem::new(system), road, manoeuvre, t_end);
     let mut delivered = 0;
     let mut counting = |r: &Response| {
         delivered += r.len() - usize::from(delivered > 0);
@@ -264,7 +366,15 @@ pub fn simulate_blocks(
         each: &mut counting,
     }));
     let mut out = Response::default();
-    run_constant(&mut problem, system, options, &x0, steps, &mut out)?;
+    run_constant(
+        &mut problem,
+        system,
+        options,
+        &x0,
+        steps,
+        &frame_loads,
+        &mut out,
+    )?;
     let evaluations = out.evaluations;
     drop(problem);
     Ok(BlockRun {
@@ -320,7 +430,7 @@ pub fn simulate_slewing_with_energy(
 ) -> Result<Response, ResponseError> {
     layout_fits(system, layout)?;
     let mut out = Response::default();
-    let audit = ElementAudit::new(layout);
+    let audit = ElementAudit::new(layout, frame_loads(options));
     run_slewing(system, slewing, road, options, audit, None, &mut out)?;
     Ok(out)
 }
@@ -355,7 +465,7 @@ pub fn simulate_slewing_blocks(
     match layout {
         Some(layout) => {
             layout_fits(system, layout)?;
-            let audit = ElementAudit::new(layout);
+            let audit = ElementAudit::new(layout, frame_loads(options));
             run_slewing(system, slewing, road, options, audit, Some(sink), &mut out)?;
         }
         None => run_slewing(
@@ -396,7 +506,7 @@ fn run_slewing<'a, Q: Audit>(
     system: &LinearSystem,
     slewing: &Slewing<'_>,
     road: &'a dyn RoadInput,
-    options: &SimulationOptions,
+    options: &'a SimulationOptions,
     audit: Q,
     sink: Option<Sink<'a>>,
     out: &mut Response,
@@ -404,7 +514,9 @@ fn run_slewing<'a, Q: Audit>(
     if options.method == Method::Exact {
         return Err(ResponseError::ExactWhileSlewing);
     }
-    let (x0, steps) = check_steps(system, road, options, sink.is_none())?;
+    let mut widened = None;
+    let (system, manoeuvre, frame_loads) = driven(system, options, &mut widened)?;
+    let (x0, steps) = check_steps(system, road, manoeuvre, options, sink.is_none())?;
     let [start, end] = slewing.slew.breakpoints();
     let shortest = shortest_slew(start, options.dt);
     if slewing.slew.duration() < shortest {
@@ -424,8 +536,13 @@ fn run_slewing<'a, Q: Audit>(
     let equations = SlewingSystem::new(system, *slewing);
     // q'' of the samples from the time-varying equations (the frozen system's matrices kept
     // beside them, as in every response).
-    out.set_equations(&ConstantSystem::new(system), Some(equations.equations()));
-    let mut problem = Problem::audited(equations, road, steps as f64 * options.dt, audit);
+    out.set_equations(
+        &ConstantSystem::new(system),
+        Some(equations.equations()),
+        &frame_loads,
+    );
+    let t_end = steps as f64 * options.dt;
+    let mut problem = Problem::audited(equations, road, manoeuvre, t_end, audit);
     problem.sink = sink.map(RefCell::new);
     let dt = options.dt;
     match options.method {
@@ -485,7 +602,9 @@ pub fn check_run(
     road: &dyn RoadInput,
     options: &SimulationOptions,
 ) -> Result<(), ResponseError> {
-    check_steps(system, road, options, false).map(|_| ())
+    let mut widened = None;
+    let (system, manoeuvre, _) = driven(system, options, &mut widened)?;
+    check_steps(system, road, manoeuvre, options, false).map(|_| ())
 }
 
 /// The checks every run makes: positive duration and step (and tolerances for dopri5), the
@@ -494,15 +613,17 @@ pub fn check_run(
 fn check(
     system: &LinearSystem,
     road: &dyn RoadInput,
+    manoeuvre: Option<&Manoeuvre>,
     options: &SimulationOptions,
 ) -> Result<(Vec<f64>, usize), ResponseError> {
-    check_steps(system, road, options, true)
+    check_steps(system, road, manoeuvre, options, true)
 }
 
 /// [`check`], with the memory budget applied or not (a streamed run keeps one block).
 fn check_steps(
     system: &LinearSystem,
     road: &dyn RoadInput,
+    manoeuvre: Option<&Manoeuvre>,
     options: &SimulationOptions,
     budget: bool,
 ) -> Result<(Vec<f64>, usize), ResponseError> {
@@ -520,9 +641,11 @@ fn check_steps(
     }
     let n = system.dof();
     let inputs = system.road_displacement_input().ncols();
-    if road.suspensions() != inputs {
+    // With a manoeuvre, the system's last two inputs are its frame accelerations.
+    let frame = if manoeuvre.is_some() { 2 } else { 0 };
+    if road.suspensions() + frame != inputs {
         return Err(ResponseError::InputCount {
-            expected: inputs,
+            expected: inputs - frame,
             got: road.suspensions(),
         });
     }

@@ -3,7 +3,7 @@
 
 use std::cell::RefCell;
 
-use roverdyn_excitation::RoadInput;
+use roverdyn_excitation::{Manoeuvre, RoadInput};
 
 use crate::audit::{Audit, NoAudit};
 use crate::grid::{Pieces, next_breakpoint};
@@ -26,18 +26,30 @@ pub(crate) struct Problem<'a, E, A = NoAudit> {
 }
 
 impl<'a, E: RightHandSide> Problem<'a, E> {
-    /// `equations` under `road` over a run ending at `t_end`.
-    pub fn new(equations: E, road: &'a dyn RoadInput, t_end: f64) -> Self {
-        Self::audited(equations, road, t_end, NoAudit)
+    /// `equations` under `road` (and the frame accelerations of `manoeuvre`, if any, as the
+    /// equations' last two inputs) over a run ending at `t_end`.
+    pub fn new(
+        equations: E,
+        road: &'a dyn RoadInput,
+        manoeuvre: Option<&'a Manoeuvre>,
+        t_end: f64,
+    ) -> Self {
+        Self::audited(equations, road, manoeuvre, t_end, NoAudit)
     }
 }
 
 impl<'a, E: RightHandSide, A: Audit> Problem<'a, E, A> {
     /// As [`Problem::new`], with the energy account `audit` integrated along the steps.
-    pub fn audited(equations: E, road: &'a dyn RoadInput, t_end: f64, audit: A) -> Self {
+    pub fn audited(
+        equations: E,
+        road: &'a dyn RoadInput,
+        manoeuvre: Option<&'a Manoeuvre>,
+        t_end: f64,
+        audit: A,
+    ) -> Self {
         Self {
             equations,
-            road: Excitation::new(road, t_end),
+            road: Excitation::new(road, manoeuvre, t_end),
             sink: None,
             audit,
         }
@@ -78,10 +90,14 @@ impl<'a, E: RightHandSide, A: Audit> Problem<'a, E, A> {
 }
 
 /// The road as the integrators read it: its inputs, whether it ever moves, and its
-/// breakpoints inside the run.
+/// breakpoints inside the run; with a manoeuvre, its frame accelerations (a_x, a_z) follow
+/// the road's inputs as two more (their rates zero: the equations take no B_v for them), and
+/// its knots are breakpoints too (a_x jumps at a knot of the speed).
 pub(crate) struct Excitation<'a> {
     /// The excitation.
     road: &'a dyn RoadInput,
+    /// The manoeuvre whose frame accelerations load the equations.
+    manoeuvre: Option<&'a Manoeuvre>,
     /// The road never moves (its inputs are zero at all times).
     pub silent: bool,
     /// The road's breakpoints strictly inside (0, t_end), ascending: no step crosses one.
@@ -91,27 +107,47 @@ pub(crate) struct Excitation<'a> {
 }
 
 impl<'a> Excitation<'a> {
-    fn new(road: &'a dyn RoadInput, t_end: f64) -> Self {
-        let silent = road.is_silent();
-        let breakpoints = if silent {
+    fn new(road: &'a dyn RoadInput, manoeuvre: Option<&'a Manoeuvre>, t_end: f64) -> Self {
+        let silent = road.is_silent() && manoeuvre.is_none();
+        let mut breakpoints = if road.is_silent() {
             Vec::new()
         } else {
             road.breakpoints(0.0, t_end)
-                .into_iter()
-                .filter(|&b| b > 0.0 && b < t_end)
-                .collect()
         };
+        if let Some(m) = manoeuvre {
+            breakpoints.extend(m.breakpoints(0.0, t_end));
+            breakpoints = roverdyn_excitation::sorted_breakpoints(breakpoints);
+        }
+        breakpoints.retain(|&b| b > 0.0 && b < t_end);
         Self {
             road,
+            manoeuvre,
             silent,
             breakpoints,
             t_end,
         }
     }
 
-    /// Number of road inputs N.
+    /// Number of inputs the equations read: the road's N, and a manoeuvre's two.
     pub fn inputs(&self) -> usize {
-        self.road.suspensions()
+        self.road.suspensions() + self.frame()
+    }
+
+    /// Number of frame-acceleration inputs after the road's (2 with a manoeuvre, else 0).
+    pub fn frame(&self) -> usize {
+        if self.manoeuvre.is_some() { 2 } else { 0 }
+    }
+
+    /// The road's inputs at t within `span` and the frame accelerations after them.
+    fn inputs_within(&self, t: f64, span: (f64, f64), u: &mut [f64], u_dot: &mut [f64]) {
+        let n = self.road.suspensions();
+        self.road
+            .inputs_within(t, span, &mut u[..n], &mut u_dot[..n]);
+        if let Some(m) = self.manoeuvre {
+            let (a_x, a_z) = m.accelerations_within(t, span);
+            u[n..].copy_from_slice(&[a_x, a_z]);
+            u_dot[n..].fill(0.0);
+        }
     }
 
     /// The longest step the road allows between `from` and `to` ([`RoadInput::max_step`]).
@@ -147,7 +183,7 @@ impl<'a> Excitation<'a> {
         if self.silent {
             return None;
         }
-        self.road.inputs_within(t, span, u, u_dot);
+        self.inputs_within(t, span, u, u_dot);
         Some((u, u_dot))
     }
 
@@ -166,8 +202,15 @@ impl<'a> Excitation<'a> {
     /// The road inputs at t alone (for recording a sample): `u`, `u_dot` are left as they are
     /// for a road that never moves.
     pub fn sample_inputs(&self, t: f64, u: &mut [f64], u_dot: &mut [f64]) {
-        if !self.silent {
-            self.road.inputs(t, u, u_dot);
+        if self.silent {
+            return;
+        }
+        let n = self.road.suspensions();
+        self.road.inputs(t, &mut u[..n], &mut u_dot[..n]);
+        if let Some(m) = self.manoeuvre {
+            let (a_x, a_z) = m.accelerations(t);
+            u[n..].copy_from_slice(&[a_x, a_z]);
+            u_dot[n..].fill(0.0);
         }
     }
 
@@ -176,9 +219,8 @@ impl<'a> Excitation<'a> {
         let m = self.inputs();
         let (mut u0, mut v0, mut u1, mut v1) =
             (vec![0.0; m], vec![0.0; m], vec![0.0; m], vec![0.0; m]);
-        self.road.inputs_within(t, before, &mut u0, &mut v0);
-        self.road
-            .inputs_within(t, self.span_after(t), &mut u1, &mut v1);
+        self.inputs_within(t, before, &mut u0, &mut v0);
+        self.inputs_within(t, self.span_after(t), &mut u1, &mut v1);
         rec.knot(t, x, (&u0, &v0), (&u1, &v1));
     }
 }

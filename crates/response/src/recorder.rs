@@ -203,7 +203,7 @@ impl<'r, 's> Recorder<'r, 's> {
 
     /// The energy integrals (dissipated, road work, drive work from t = 0) of the next sample,
     /// to be called before its [`Recorder::push`] (a run with an audit only).
-    pub fn integrals(&mut self, w: &[f64; 3]) {
+    pub fn integrals(&mut self, w: &[f64; INTEGRALS]) {
         if self.failed.is_some() {
             return;
         }

@@ -11,7 +11,11 @@ use crate::slewing::{Equations, SlewingSystem};
 #[derive(Debug, Clone, Default)]
 pub struct Response {
     pub(crate) dof: usize,
+    /// The inputs stored per sample: the road's, then a manoeuvre's (a_x, a_z).
     pub(crate) inputs: usize,
+    /// A manoeuvre's loads per unit a_x and a_z, row-major n × 2 (empty without one): the
+    /// last two stored inputs are then its frame accelerations.
+    pub(crate) frame_loads: Vec<f64>,
     /// Sample times \[s\].
     pub t: Vec<f64>,
     pub(crate) q: Vec<f64>,
@@ -33,7 +37,7 @@ pub struct Response {
     /// The state at every road breakpoint the solver stepped onto, ascending in t.
     pub(crate) knots: Vec<Knot>,
     /// A run whose energy account was taken along its steps: per sample the integrals
-    /// dissipated, road work and drive work from t = 0 (empty otherwise).
+    /// dissipated, road work, drive work and manoeuvre work from t = 0 (empty otherwise).
     pub(crate) integrals: Vec<f64>,
 }
 
@@ -48,7 +52,8 @@ pub struct Knot {
     pub q: Vec<f64>,
     /// q'.
     pub q_dot: Vec<f64>,
-    /// u: the limit from before \[0\] and after \[1\] the breakpoint.
+    /// u: the limit from before \[0\] and after \[1\] the breakpoint (under a manoeuvre the
+    /// frame accelerations a_x, a_z follow the road's inputs).
     pub u: [Vec<f64>; 2],
     /// u': the limit from before \[0\] and after \[1\].
     pub u_dot: [Vec<f64>; 2],
@@ -67,6 +72,7 @@ impl PartialEq for Response {
             && self.lower == other.lower
             && self.bu == other.bu
             && self.bv == other.bv
+            && self.frame_loads == other.frame_loads
             && self.time_varying == other.time_varying
             && self.knots == other.knots
             && self.integrals == other.integrals
@@ -81,10 +87,12 @@ impl Response {
         &mut self,
         constant: &ConstantSystem<'_>,
         time_varying: Option<Arc<Equations>>,
+        frame_loads: &[f64],
     ) {
         self.q_ddot = OnceLock::new();
         self.time_varying = time_varying;
         for (to, from) in [
+            (&mut self.frame_loads, frame_loads),
             (&mut self.lower, constant.lower()),
             (&mut self.bu, &constant.bu),
             (&mut self.bv, &constant.bv),
@@ -115,7 +123,7 @@ impl Response {
     /// Number of road inputs (suspensions the excitation drives).
     #[must_use]
     pub fn inputs(&self) -> usize {
-        self.inputs
+        self.inputs - self.frame()
     }
 
     /// q at sample k (relative to static equilibrium).
@@ -150,7 +158,8 @@ impl Response {
             let (n, m) = (self.dof, self.inputs);
             let mut out = Vec::with_capacity(self.t.len() * n);
             for k in 0..self.t.len() {
-                let (q, qd, u, ud) = (self.q(k), self.q_dot(k), self.u(k), self.u_dot(k));
+                let (q, qd) = (self.q(k), self.q_dot(k));
+                let (u, ud) = (self.stored(&self.u, k), self.stored(&self.u_dot, k));
                 for i in 0..n {
                     let row = &self.lower[i * 2 * n..(i + 1) * 2 * n];
                     let mut a: f64 = row[..n].iter().zip(q).map(|(r, x)| r * x).sum::<f64>()
@@ -180,18 +189,34 @@ impl Response {
         &self.knots
     }
 
-    /// Road inputs u at sample k.
+    /// Road inputs u at sample k (one per suspension).
     #[must_use]
     pub fn u(&self, k: usize) -> &[f64] {
-        self.u
-            .get(k * self.inputs..(k + 1) * self.inputs)
-            .unwrap_or(&self.zeros)
+        &self.stored(&self.u, k)[..self.inputs()]
     }
 
     /// Road input rates u' at sample k.
     #[must_use]
     pub fn u_dot(&self, k: usize) -> &[f64] {
-        self.u_dot
+        &self.stored(&self.u_dot, k)[..self.inputs()]
+    }
+
+    /// A manoeuvre's frame accelerations (a_x, a_z) \[m/s²\] at sample k (`None` without one).
+    #[must_use]
+    pub fn frame_accelerations(&self, k: usize) -> Option<(f64, f64)> {
+        let row = self.stored(&self.u, k);
+        (self.frame() > 0).then(|| (row[row.len() - 2], row[row.len() - 1]))
+    }
+
+    /// Number of frame-acceleration inputs after the road's (2 under a manoeuvre, else 0).
+    pub(crate) fn frame(&self) -> usize {
+        if self.frame_loads.is_empty() { 0 } else { 2 }
+    }
+
+    /// The stored inputs of sample k in `buffer` (the road's and a manoeuvre's), zeros when
+    /// none are stored.
+    pub(crate) fn stored<'s>(&'s self, buffer: &'s [f64], k: usize) -> &'s [f64] {
+        buffer
             .get(k * self.inputs..(k + 1) * self.inputs)
             .unwrap_or(&self.zeros)
     }
@@ -205,7 +230,11 @@ fn sampled_accelerations<E: RightHandSide>(equations: &mut E, response: &Respons
     let mut out = vec![0.0; 2 * n];
     let mut all = Vec::with_capacity(response.len() * n);
     for k in 0..response.len() {
-        equations.prepare(response.t[k], Some((response.u(k), response.u_dot(k))));
+        let inputs = (
+            response.stored(&response.u, k),
+            response.stored(&response.u_dot, k),
+        );
+        equations.prepare(response.t[k], Some(inputs));
         x[..n].copy_from_slice(response.q(k));
         x[n..].copy_from_slice(response.q_dot(k));
         equations.derivative(&x, &mut out);

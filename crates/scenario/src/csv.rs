@@ -1,7 +1,7 @@
 //! The CSV schemas (docs/cli.md): `simulate` (whole or streamed block by block) and
 //! `frf`. Every number is written by [`crate::numbers::push`].
 
-use roverdyn::excitation::RoadInput;
+use roverdyn::excitation::{Manoeuvre, RoadInput};
 use roverdyn::kinematics::Layout;
 use roverdyn::prelude::*;
 use roverdyn::response::frf::InputPattern;
@@ -43,6 +43,8 @@ pub struct SimulateCsv<'a> {
     /// A point whose accelerations get columns (vertical, longitudinal, lateral), and whether
     /// their ISO 2631-1 weighted values too (Wk, Wd, Wd realised at the output rate 1/dt).
     pub point: Option<(roverdyn::comfort::Point, bool)>,
+    /// A driving manoeuvre: its columns `s,v,a_x,a_z` (and `manoeuvre_work` with the energy).
+    pub manoeuvre: Option<&'a Manoeuvre>,
 }
 
 /// The digital weightings of the point's three accelerations, with their state.
@@ -98,24 +100,32 @@ impl Fields for Vec<f64> {
 }
 
 /// The energy columns of a block of a streamed run: its account, and what came before it —
-/// the integrals up to the block's first sample (dissipated, road work, drive work) and the
-/// run's E(0).
+/// the integrals up to the block's first sample (dissipated, road work, drive work, manoeuvre
+/// work) and the run's E(0).
 #[derive(Debug)]
 struct BlockEnergies<'e> {
     account: &'e Energies,
-    before: [f64; 3],
+    before: [f64; 4],
     /// The run's kinetic and elastic energy at t = 0.
     initial: [f64; 2],
 }
 
 impl BlockEnergies<'_> {
-    /// (dissipated, road_work, drive_work, energy_balance) at sample k of the block.
-    fn at(&self, k: usize) -> [f64; 4] {
+    /// (dissipated, road_work, drive_work, manoeuvre_work, energy_balance) at sample k of the
+    /// block.
+    fn at(&self, k: usize) -> [f64; 5] {
         let e = self.account;
-        let [d, r, w] = self.before;
-        let (d, r, w) = (e.dissipated[k] + d, e.road_work[k] + r, e.drive_work[k] + w);
+        let [d, r, w, m] = self.before;
+        let (d, r) = (e.dissipated[k] + d, e.road_work[k] + r);
+        let (w, m) = (e.drive_work[k] + w, e.manoeuvre_work[k] + m);
         let [k0, v0] = self.initial;
-        [d, r, w, e.kinetic[k] + e.elastic[k] + d - r - w - k0 - v0]
+        [
+            d,
+            r,
+            w,
+            m,
+            e.kinetic[k] + e.elastic[k] + d - r - w - m - k0 - v0,
+        ]
     }
 }
 
@@ -167,6 +177,12 @@ impl SimulateCsv<'_> {
                 );
             }
         }
+        if self.manoeuvre.is_some() {
+            out.extend(["s", "v", "a_x", "a_z"].map(String::from));
+            if self.energy {
+                out.push("manoeuvre_work".into());
+            }
+        }
         out
     }
 
@@ -190,10 +206,15 @@ impl SimulateCsv<'_> {
             return None;
         }
         let samples = options.samples();
-        let (n, m) = (self.layout.dof() as f64, self.layout.inputs() as f64);
+        // A manoeuvre's frame accelerations are stored as two more inputs.
+        let frame = if options.drive.is_some() { 2 } else { 0 };
+        let (n, m) = (
+            self.layout.dof() as f64,
+            (self.layout.inputs() + frame) as f64,
+        );
         let elements = self.layout.elements().len() as f64;
         let fields = self.columns().len() as f64;
-        let integrals = if slewing && self.energy { 3.0 } else { 0.0 };
+        let integrals = if slewing && self.energy { 4.0 } else { 0.0 };
         // kinetic, elastic, the rates, the running integrals and their work vectors.
         let account = if self.energy { 10.0 } else { 0.0 };
         let doubles = 1.0 + 3.0 * n + 2.0 * m + integrals + 2.0 * elements + account;
@@ -233,7 +254,7 @@ impl SimulateCsv<'_> {
             .transpose()?;
         let energies = account.as_ref().map(|account| BlockEnergies {
             account,
-            before: [0.0; 3],
+            before: [0.0; 4],
             initial: [account.kinetic[0], account.elastic[0]],
         });
         let mut csv = Text::new(self.header());
@@ -318,7 +339,7 @@ impl SimulateCsv<'_> {
         observe: &mut dyn FnMut(&Response, usize),
     ) -> Result<StreamedRun, ScenarioError> {
         // What came before the block: the integrals at its first sample and the run's E(0).
-        let mut before = [0.0; 3];
+        let mut before = [0.0; 4];
         let mut initial: Option<[f64; 2]> = None;
         let (mut first, mut last_t) = (true, 0.0);
         let mut overflow = None;
@@ -359,8 +380,8 @@ impl SimulateCsv<'_> {
             }
             flush(&mut *out).map_err(ResponseError::Sink)?;
             if let (Some(e), None) = (&energies, slewing) {
-                let [d, r, w, _] = e.at(block.len() - 1);
-                before = [d, r, w];
+                let [d, r, w, m, _] = e.at(block.len() - 1);
+                before = [d, r, w, m];
             }
             last_t = block.t[block.len() - 1];
             Ok(())
@@ -460,7 +481,7 @@ impl SimulateCsv<'_> {
             }
             if let Some(block) = energies {
                 let e = block.account;
-                let [dissipated, road_work, drive_work, balance] = block.at(k);
+                let [dissipated, road_work, drive_work, _, balance] = block.at(k);
                 for v in [e.kinetic[k], e.elastic[k], dissipated, road_work] {
                     field(out, v);
                 }
@@ -479,6 +500,16 @@ impl SimulateCsv<'_> {
                     for (filter, v) in filters.iter_mut().zip(axes) {
                         field(out, filter.step(v));
                     }
+                }
+            }
+            if let Some(m) = self.manoeuvre {
+                let t = r.t[k];
+                let (a_x, a_z) = m.accelerations(t);
+                for v in [m.distance(t), m.speed(t), a_x, a_z] {
+                    field(out, v);
+                }
+                if let Some(block) = energies {
+                    field(out, block.at(k)[3]);
                 }
             }
             out.end();

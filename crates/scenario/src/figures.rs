@@ -110,6 +110,11 @@ pub struct TimeHistoryData {
     moving: bool,
     /// The first and the last sample's times.
     span: Vec<f64>,
+    /// A driving manoeuvre and the envelopes of its v, a_x, s, a_z.
+    manoeuvre: Option<(
+        roverdyn::excitation::Manoeuvre,
+        [roverdyn_plot::Envelope; 4],
+    )>,
 }
 
 impl TimeHistoryData {
@@ -137,7 +142,22 @@ impl TimeHistoryData {
             equal: (0..inputs).map(|i| vec![true; i]).collect(),
             moving: false,
             span: Vec::new(),
+            manoeuvre: None,
         }
+    }
+
+    /// Draws `manoeuvre`'s speed and forward acceleration (and, on a curved path, the distance
+    /// and the lateral acceleration) in a row above the coordinates, for a run of `samples`.
+    #[must_use]
+    pub fn with_manoeuvre(
+        mut self,
+        manoeuvre: Option<&roverdyn::excitation::Manoeuvre>,
+        samples: usize,
+    ) -> Self {
+        let envelope = || roverdyn_plot::Envelope::drawn(samples);
+        self.manoeuvre =
+            manoeuvre.map(|m| (m.clone(), [envelope(), envelope(), envelope(), envelope()]));
+        self
     }
 
     /// Samples `from..` of `block` (a later block of a streamed run begins with the previous
@@ -160,6 +180,13 @@ impl TimeHistoryData {
                     *same &= u[i].partial_cmp(&u[j]) == Some(std::cmp::Ordering::Equal);
                 }
             }
+            if let Some((m, [v, a_x, distance, a_z])) = &mut self.manoeuvre {
+                let (forward, lateral) = m.accelerations(t);
+                v.push(t, m.speed(t));
+                a_x.push(t, forward);
+                distance.push(t, m.distance(t));
+                a_z.push(t, lateral);
+            }
             match self.span.len() {
                 0 | 1 => self.span.push(t),
                 _ => self.span[1] = t,
@@ -173,29 +200,47 @@ impl TimeHistoryData {
         let split = |e: &roverdyn_plot::Envelope| -> (Vec<f64>, Vec<f64>) {
             e.points().into_iter().unzip()
         };
-        let rows = self
-            .coordinates
-            .iter()
-            .map(|c| {
-                let (name, s) = symbol(&c.name);
-                let [value, rate] = &c.envelopes;
-                let ((t, values), (t_rate, rates)) = (split(value), split(rate));
-                (
-                    Trace {
-                        title: name.clone(),
-                        unit: format!("{s} [{}]", c.units[0]),
-                        values,
-                        times: Some(t),
-                    },
-                    Trace {
-                        title: format!("d{s}/dt"),
-                        unit: format!("{s}' [{}]", c.units[1]),
-                        values: rates,
-                        times: Some(t_rate),
-                    },
-                )
-            })
-            .collect();
+        let trace = |title: &str, unit: &str, e: &roverdyn_plot::Envelope| {
+            let (t, values) = split(e);
+            Trace {
+                title: title.into(),
+                unit: unit.into(),
+                values,
+                times: Some(t),
+            }
+        };
+        let mut rows: Vec<(Trace, Trace)> = Vec::new();
+        if let Some((m, [v, a_x, distance, a_z])) = &self.manoeuvre {
+            rows.push((
+                trace("speed (manoeuvre)", "v [m/s]", v),
+                trace("forward acceleration of the frame", "a_x [m/s²]", a_x),
+            ));
+            if !m.is_straight() {
+                rows.push((
+                    trace("distance along the path", "s [m]", distance),
+                    trace("lateral acceleration (+ right)", "a_z [m/s²]", a_z),
+                ));
+            }
+        }
+        rows.extend(self.coordinates.iter().map(|c| {
+            let (name, s) = symbol(&c.name);
+            let [value, rate] = &c.envelopes;
+            let ((t, values), (t_rate, rates)) = (split(value), split(rate));
+            (
+                Trace {
+                    title: name.clone(),
+                    unit: format!("{s} [{}]", c.units[0]),
+                    values,
+                    times: Some(t),
+                },
+                Trace {
+                    title: format!("d{s}/dt"),
+                    unit: format!("{s}' [{}]", c.units[1]),
+                    values: rates,
+                    times: Some(t_rate),
+                },
+            )
+        }));
         // One curve per distinct input, named by every suspension that shares it.
         let mut curves: Vec<Curve> = Vec::new();
         let mut members: Vec<usize> = Vec::new();

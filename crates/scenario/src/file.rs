@@ -151,6 +151,20 @@ pub struct ScenarioFile {
     pub excitation: ExcitationTable,
     /// `[slew]`, when the tower turns.
     pub slew: Option<SlewTable>,
+    /// `[manoeuvre]`, when the robot brakes, accelerates or turns.
+    pub manoeuvre: Option<ManoeuvreTable>,
+}
+
+/// `[manoeuvre]`: the fundamental motion (docs/conventions.md, "Fundamental motion").
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ManoeuvreTable {
+    /// Speed points `[[t, v], …]` \[s, m/s\]: first t = 0, times increasing, v ≥ 0; linear
+    /// between them, constant after the last.
+    pub speed: Option<Vec<[f64; 2]>>,
+    /// Curvature points `[[s, kappa], …]` \[m, 1/m\] (+ turning right): first s = 0,
+    /// distances increasing; linear between them, constant after the last. Default straight.
+    pub curvature: Option<Vec<[f64; 2]>>,
 }
 
 /// `[simulation]`: the model, the run and its outputs. Paths are relative to the scenario
@@ -361,6 +375,10 @@ mod tests {
                 ..ExcitationTable::default()
             },
             slew: None,
+            manoeuvre: Some(ManoeuvreTable {
+                speed: Some(vec![[0.0, 2.0], [1.0, 0.0]]),
+                curvature: None,
+            }),
         };
         let text = toml::to_string(&file).unwrap();
         assert_eq!(

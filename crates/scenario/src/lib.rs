@@ -36,7 +36,7 @@
 //! let scenario = Scenario::resolve(&file, None, &flags, &mut Vec::new())?;
 //! assert_eq!(scenario.road_spec.kind(), RoadKind::Harmonic);
 //! let response = roverdyn::response::simulate(&scenario.system, scenario.road.as_ref(), &scenario.options)?;
-//! let csv = SimulateCsv { platform: &scenario.platform, layout: &scenario.layout, system: &scenario.system, absolute: false, energy: false, point: None }
+//! let csv = SimulateCsv { platform: &scenario.platform, layout: &scenario.layout, system: &scenario.system, absolute: false, energy: false, point: None, manoeuvre: None }
 //!     .whole(&response, None)?;
 //! assert!(csv.starts_with("t,y,theta,phi,y_dot,theta_dot,phi_dot,"));
 //! assert_eq!(csv.lines().count(), 1 + 501);

@@ -8,14 +8,14 @@
 
 use std::path::{Path, PathBuf};
 
-use roverdyn::excitation::{RoadInput, Slew};
+use roverdyn::excitation::{Manoeuvre, RoadInput, Slew};
 use roverdyn::kinematics::Layout;
 use roverdyn::lagrange::TurningTower;
 use roverdyn::prelude::*;
-use roverdyn::response::{Method, Response, ResponseError, SimulationOptions, Slewing};
+use roverdyn::response::{Drive, Method, Response, ResponseError, SimulationOptions, Slewing};
 
 use crate::error::ScenarioError;
-use crate::file::{MethodName, RoadKind, ScenarioFile, SlewEnds, SlewTable, Track};
+use crate::file::{ManoeuvreTable, MethodName, RoadKind, ScenarioFile, SlewEnds, SlewTable, Track};
 use crate::road::{RoadSpec, describe_road};
 
 /// The run's settings as the command line gives them, each optional: given, they win over
@@ -121,6 +121,14 @@ pub struct Overrides {
     /// Start of the slew [s] (default 0).
     #[cfg_attr(feature = "clap", arg(long = "slew-start"))]
     pub slew_start: Option<f64>,
+    /// Drive a speed profile instead of a constant --speed: T:V,T:V,... [s:m/s], first T = 0,
+    /// times increasing, V >= 0; linear between the points, constant after the last.
+    #[cfg_attr(feature = "clap", arg(long = "speed-profile"))]
+    pub speed_profile: Option<String>,
+    /// With --speed-profile, the path's curvature: S:K,S:K,... [m:1/m, + turning right], first
+    /// S = 0, distances increasing; linear between the points, constant after (default straight).
+    #[cfg_attr(feature = "clap", arg(long, allow_hyphen_values = true))]
+    pub curvature: Option<String>,
     /// Tower azimuth [deg] (overrides the model's tower.azimuth_deg).
     #[cfg_attr(feature = "clap", arg(long))]
     pub azimuth: Option<f64>,
@@ -168,6 +176,9 @@ pub struct Scenario {
     pub slew: Option<Slew>,
     /// The turning tower's time-varying terms, when the tower turns.
     pub turning: Option<TurningTower>,
+    /// The driving manoeuvre, when the speed follows a profile (its loads, unless it is
+    /// steady, are in `options.drive`).
+    pub manoeuvre: Option<Manoeuvre>,
     /// The CSV file (else stdout).
     pub output: Option<PathBuf>,
     /// The figure.
@@ -293,7 +304,12 @@ impl Scenario {
                 source: Box::new(source),
             })?;
         let slewing = flags.slew.is_some() || file.slew.is_some();
-        let default_method = if slewing {
+        let manoeuvre = build_manoeuvre(flags, file.manoeuvre.as_ref(), &scenario_name)?;
+        // The exact method's hold is exact only for loads piecewise linear in time.
+        let curved_change = manoeuvre
+            .as_ref()
+            .is_some_and(|m| !m.loads_piecewise_linear());
+        let default_method = if slewing || curved_change {
             MethodName::Dopri5
         } else {
             MethodName::Exact
@@ -362,6 +378,7 @@ impl Scenario {
                 .unwrap_or(roverdyn::response::DEFAULT_ATOL),
             initial,
             initial_velocity,
+            drive: None,
         };
         let road_spec = RoadSpec::merge(
             flags,
@@ -369,8 +386,30 @@ impl Scenario {
             &scenario_name,
             file_path,
             platform.suspensions().len(),
+            manoeuvre.as_ref(),
         )?;
-        let road = road_spec.build(&platform, options.duration)?;
+        let road = road_spec.build(&platform, options.duration, manoeuvre.as_ref())?;
+        let mut options = options;
+        if let Some(m) = &manoeuvre {
+            let Some(loads) = roverdyn::lagrange::manoeuvre_loads(&platform, &layout) else {
+                return Err(ScenarioError::Range {
+                    place: format!("{}: [body]", model.display()),
+                    message: format!(
+                        "a manoeuvre ({}) needs `ground_height`, the height of S above the road \
+                         at rest [m]",
+                        manoeuvre_source(flags)
+                    ),
+                });
+            };
+            // A steady manoeuvre (a constant speed on a straight path) loads nothing: the run
+            // is the constant-speed run, to the bit.
+            if !m.is_steady() {
+                options.drive = Some(Drive {
+                    manoeuvre: m.clone(),
+                    loads,
+                });
+            }
+        }
         let slew = build_slew(flags, file.slew.as_ref(), &scenario_name, &platform)?;
         if let Some(slew) = &slew {
             // Refused here with the flag's or the key's name; the response refuses it too.
@@ -433,6 +472,7 @@ impl Scenario {
             road,
             slew,
             turning,
+            manoeuvre,
             output,
             plot,
             energy: flags.energy || sim.energy.unwrap_or(false),
@@ -478,7 +518,32 @@ impl Scenario {
         } else {
             ""
         };
-        format!("{}{slewing}", describe_road(&self.road_spec))
+        let road = describe_road(&self.road_spec);
+        match &self.manoeuvre {
+            None => format!("{road}{slewing}"),
+            Some(m) => {
+                // The road's "at v m/s" is the profile's start: say what the speed does.
+                let road = match self.road_spec {
+                    crate::road::RoadSpec::Smooth => "smooth road".to_string(),
+                    _ => road.replacen(&format!(" at {} m/s", m.speed(0.0)), "", 1),
+                };
+                let points = |p: Vec<(f64, f64)>| {
+                    p.iter()
+                        .map(|(a, b)| format!("{}:{}", roverdyn_num::num(a), roverdyn_num::num(b)))
+                        .collect::<Vec<_>>()
+                        .join(",")
+                };
+                let curve = if m.is_straight() {
+                    String::new()
+                } else {
+                    format!(", curvature {} 1/m", points(m.curvature_points()))
+                };
+                format!(
+                    "{road}; speed {} m/s{curve}{slewing}",
+                    points(m.speed_points())
+                )
+            }
+        }
     }
 
     /// How the run starts, for a figure's subtitle: from rest at static equilibrium, or the
@@ -513,6 +578,7 @@ impl Scenario {
             absolute: self.absolute,
             energy: self.energy,
             point: self.point,
+            manoeuvre: self.manoeuvre.as_ref(),
         }
     }
 
@@ -642,6 +708,112 @@ fn slew_ends(place: &str, text: &str) -> Result<(f64, f64), ScenarioError> {
             text: text.into(),
         }),
     }
+}
+
+/// Where the manoeuvre comes from, for messages: the flag or the file's table.
+fn manoeuvre_source(flags: &Overrides) -> &'static str {
+    if flags.speed_profile.is_some() {
+        "--speed-profile"
+    } else {
+        "[manoeuvre]"
+    }
+}
+
+/// A manoeuvre's points and where they were given (the flag, or the file and key).
+type Points = (Vec<(f64, f64)>, String);
+
+/// The manoeuvre from `--speed-profile` and `--curvature` over a scenario's `[manoeuvre]`
+/// (each flag wins over its key); `None` without a speed profile.
+///
+/// # Errors
+/// [`ScenarioError::Needs`] for a curvature without a speed profile, [`ScenarioError::Form`]
+/// for a flag's text that is not `A:B,A:B,...`, [`ScenarioError::Range`] naming the flag or
+/// key and the point for the manoeuvre's own refusals.
+fn build_manoeuvre(
+    flags: &Overrides,
+    file: Option<&ManoeuvreTable>,
+    scenario: &str,
+) -> Result<Option<Manoeuvre>, ScenarioError> {
+    let file = file.cloned().unwrap_or_default();
+    let points = |flag: &Option<String>,
+                  name: &'static str,
+                  key: &str,
+                  table: &Option<Vec<[f64; 2]>>|
+     -> Result<Option<Points>, ScenarioError> {
+        match (flag, table) {
+            (Some(text), _) => Ok(Some((parse_pairs(name, text)?, name.to_string()))),
+            (None, Some(list)) => Ok(Some((
+                list.iter().map(|p| (p[0], p[1])).collect(),
+                format!("{scenario}: [manoeuvre] {key}"),
+            ))),
+            (None, None) => Ok(None),
+        }
+    };
+    let speed = points(
+        &flags.speed_profile,
+        "--speed-profile",
+        "speed",
+        &file.speed,
+    )?;
+    let curvature = points(
+        &flags.curvature,
+        "--curvature",
+        "curvature",
+        &file.curvature,
+    )?;
+    let Some((speed, speed_place)) = speed else {
+        if let Some((_, place)) = curvature {
+            return Err(ScenarioError::Range {
+                place,
+                message: "a curvature needs a speed profile (--speed-profile, or `speed` in \
+                          [manoeuvre])"
+                    .into(),
+            });
+        }
+        return Ok(None);
+    };
+    let (curvature, curvature_place) = curvature.unwrap_or((Vec::new(), String::new()));
+    Manoeuvre::new(&speed, &curvature).map(Some).map_err(|e| {
+        let place = match &e {
+            roverdyn::excitation::ExcitationError::ManoeuvrePoint {
+                key: "curvature", ..
+            } => curvature_place,
+            _ => speed_place,
+        };
+        ScenarioError::Range {
+            place,
+            message: e.to_string(),
+        }
+    })
+}
+
+/// `A:B,A:B,...` pairs of finite numbers (`flag` names the text in messages).
+fn parse_pairs(flag: &'static str, text: &str) -> Result<Vec<(f64, f64)>, ScenarioError> {
+    let form = || ScenarioError::Form {
+        place: flag.into(),
+        expected: "A:B,A:B,... pairs of numbers",
+        text: text.into(),
+    };
+    let mut out = Vec::new();
+    for pair in text.split(',') {
+        let (a, b) = pair.split_once(':').ok_or_else(form)?;
+        let number = |s: &str| -> Result<f64, ScenarioError> {
+            let v: f64 = s.trim().parse().map_err(|_| ScenarioError::NotANumber {
+                place: flag.into(),
+                text: s.trim().into(),
+            })?;
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err(ScenarioError::NotFinite {
+                    place: flag.into(),
+                    value: v,
+                })
+            }
+        };
+        out.push((number(a)?, number(b)?));
+    }
+    Ok(out)
 }
 
 /// The slew from `--slew`, `--slew-duration`, `--slew-start` over a scenario's `[slew]`; angles

@@ -4,8 +4,8 @@
 use std::path::{Path, PathBuf};
 
 use roverdyn::excitation::{
-    Flat, Harmonic, HarmonicInput, Iso8608, MovingRoad, Obstacle, ObstacleShape, Profile,
-    RoadInput, SmoothRoad, check_coverage, read_profile_csv,
+    Flat, Harmonic, HarmonicInput, Iso8608, Manoeuvre, MovingRoad, Obstacle, ObstacleShape,
+    Profile, RoadInput, SmoothRoad, check_coverage, read_profile_csv,
 };
 use roverdyn::prelude::*;
 
@@ -91,8 +91,33 @@ impl RoadSpec {
         scenario: &str,
         file_path: Option<&Path>,
         n: usize,
+        manoeuvre: Option<&Manoeuvre>,
     ) -> Result<Self, ScenarioError> {
         let kind = flags.road.or(exc.road).unwrap_or(RoadKind::Smooth);
+        if manoeuvre.is_some() {
+            // The manoeuvre gives the speed: a constant one beside it would contradict it.
+            let place = if flags.speed.is_some() {
+                Some("--speed".to_string())
+            } else {
+                exc.speed.map(|_| format!("{scenario}: [excitation] speed"))
+            };
+            if let Some(place) = place {
+                return Err(ScenarioError::Range {
+                    place,
+                    message: "a constant speed cannot be given with a speed profile \
+                              (--speed-profile or [manoeuvre] speed): drop one"
+                        .into(),
+                });
+            }
+            if kind == RoadKind::Harmonic {
+                return Err(ScenarioError::Range {
+                    place: "--road harmonic".into(),
+                    message: "the harmonic road shakes the platform standing still; a \
+                              manoeuvre drives it: use smooth, bump, curb, iso8608 or profile"
+                        .into(),
+                });
+            }
+        }
         let road = kind.name();
         let harmonic = kind == RoadKind::Harmonic;
         let obstacle = matches!(kind, RoadKind::Bump | RoadKind::Curb);
@@ -171,7 +196,11 @@ impl RoadSpec {
         let need = |option: &'static str, value: Option<f64>| {
             value.ok_or(ScenarioError::Missing { road, option })
         };
-        let speed = || need("speed", flags.speed.or(exc.speed));
+        // Under a manoeuvre the road is read along its path; `speed` is then its start.
+        let speed = || match manoeuvre {
+            Some(m) => Ok(m.speed(0.0)),
+            None => need("speed", flags.speed.or(exc.speed)),
+        };
         Ok(match kind {
             RoadKind::Smooth => Self::Smooth,
             RoadKind::Harmonic => {
@@ -242,7 +271,8 @@ impl RoadSpec {
     }
 
     /// The road input for `platform`'s suspensions over a run of `duration` \[s\] (a measured
-    /// profile must cover the ground every suspension passes).
+    /// profile must cover the ground every suspension passes), read along `manoeuvre`'s path
+    /// when given (else at the constant speed).
     ///
     /// # Errors
     /// [`ScenarioError::Road`] for invalid parameters, [`ScenarioError::Profile`] for a profile
@@ -251,6 +281,7 @@ impl RoadSpec {
         &self,
         platform: &Platform,
         duration: f64,
+        manoeuvre: Option<&Manoeuvre>,
     ) -> Result<Box<dyn RoadInput>, ScenarioError> {
         let road = self.kind().name();
         let map = |source| ScenarioError::Road { road, source };
@@ -259,6 +290,10 @@ impl RoadSpec {
             .iter()
             .map(|s| (s.x(), s.z()))
             .collect();
+        let moving = |points, speed: f64, left, right| match manoeuvre {
+            Some(path) => Ok(MovingRoad::along(points, path.clone(), left, right)),
+            None => MovingRoad::new(points, speed, left, right).map_err(map),
+        };
         Ok(match self {
             Self::Smooth => Box::new(SmoothRoad {
                 suspensions: points.len(),
@@ -296,10 +331,7 @@ impl RoadSpec {
                         Box::new(Flat)
                     }
                 };
-                Box::new(
-                    MovingRoad::new(points, *speed, on(Track::Left), on(Track::Right))
-                        .map_err(map)?,
-                )
+                Box::new(moving(points, *speed, on(Track::Left), on(Track::Right))?)
             }
             Self::Iso8608 {
                 class,
@@ -312,10 +344,7 @@ impl RoadSpec {
                     iso.correlation = *rho;
                 }
                 let (left, right) = iso.spectral_tracks().map_err(map)?;
-                Box::new(
-                    MovingRoad::new(points, *speed, Box::new(left), Box::new(right))
-                        .map_err(map)?,
-                )
+                Box::new(moving(points, *speed, Box::new(left), Box::new(right))?)
             }
             Self::Profile { path, speed } => {
                 let profile_error = |message: String| ScenarioError::Profile {
@@ -324,8 +353,7 @@ impl RoadSpec {
                 };
                 let (left, right) =
                     read_profile_csv(path).map_err(|e| profile_error(e.to_string()))?;
-                let road = MovingRoad::new(points, *speed, Box::new(left.clone()), Box::new(right))
-                    .map_err(map)?;
+                let road = moving(points, *speed, Box::new(left.clone()), Box::new(right))?;
                 check_coverage(&left, road.ground_span(duration))
                     .map_err(|e| profile_error(format!("{}: {e}", path.display())))?;
                 Box::new(road)

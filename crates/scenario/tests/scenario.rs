@@ -74,6 +74,7 @@ fn per_suspension_values_and_their_count() {
             ..ExcitationTable::default()
         },
         slew: None,
+        manoeuvre: None,
     };
     let many = vec![0.01, 0.0, 0.02, 0.0, 0.03, 0.0];
     let s = resolve(
@@ -199,9 +200,9 @@ fn the_library_enforces_a_profiles_coverage() {
         speed: 1.0,
     };
     let platform = roverdyn::model::Platform::paper();
-    assert!(spec.build(&platform, 1.0).is_ok());
+    assert!(spec.build(&platform, 1.0, None).is_ok());
     // Ten seconds at 1 m/s take the front suspension to 10.75 m: beyond the profile's end.
-    let Err(e) = spec.build(&platform, 10.0) else {
+    let Err(e) = spec.build(&platform, 10.0, None) else {
         panic!("a profile too short for the run was accepted")
     };
     assert!(matches!(e, ScenarioError::Profile { .. }), "{e:?}");
@@ -256,6 +257,7 @@ fn streamed_and_whole_csv_are_the_same_text() {
         absolute: s.absolute,
         energy: s.energy,
         point: None,
+        manoeuvre: None,
     };
     let response = roverdyn::response::simulate(&s.system, s.road.as_ref(), &s.options).unwrap();
     let whole = csv.whole(&response, None).unwrap();

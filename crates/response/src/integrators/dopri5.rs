@@ -86,7 +86,7 @@ fn weighted_sum(k: &[f64], w: &[f64; 7], out: &mut [f64]) {
 /// Dormand–Prince 5(4) with dense output; `tolerances` = (rtol, atol). The step is shortened to
 /// land on every breakpoint of the road and of the equations, so no step crosses one.
 ///
-/// With an audit, the energy integrals are carried as three more components of the state
+/// With an audit, the energy integrals are carried as four more components of the state
 /// that the error control does not see: their rates at every stage, the 5th-order weights for
 /// each accepted step, and the same dense output at the samples inside it.
 pub(crate) fn dopri5<E: RightHandSide, Q: Audit>(
