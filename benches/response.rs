@@ -2,14 +2,19 @@
 //! paper's platform (group `response`): 10 s of free vibration from y0 = 0.02 m with 1 kHz
 //! output, a 10 s ISO 8608 class C run at 2 m/s, and the transmissibility at 10,000
 //! frequencies. Before timing, each method's largest
-//! state error against the exact solution is printed (BENCHMARKS.md).
+//! state error against the exact solution is printed (BENCHMARKS.md). Group `manoeuvre`: 10 s
+//! over a 3 cm bump on `examples/paper.toml`, at a constant 2 m/s and braking from 2 to 1 m/s
+//! on the bump (`--speed-profile 0:2,0.4:2,0.9:1`), side by side, exact and dopri5.
 //! Run: `cargo bench --bench response`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use roverdyn::excitation::{Iso8608, MovingRoad, SmoothRoad};
+use roverdyn::excitation::{Iso8608, Manoeuvre, MovingRoad, Obstacle, ObstacleShape, SmoothRoad};
+use roverdyn::kinematics::Layout;
 use roverdyn::prelude::*;
 use roverdyn::response::frf::{InputPattern, frequency_response, log_frequencies};
-use roverdyn::response::{Method, Response, SimulationOptions, simulate, simulate_into, state};
+use roverdyn::response::{
+    Drive, Method, Response, SimulationOptions, simulate, simulate_into, state,
+};
 use std::hint::black_box;
 
 fn response(c: &mut Criterion) {
@@ -83,5 +88,48 @@ fn response(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, response);
+/// A manoeuvre over a bump against the same run at constant speed: what the frame
+/// accelerations' two inputs, the path's distance and its knots cost.
+fn manoeuvre(c: &mut Criterion) {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/paper.toml");
+    let platform = Platform::from_toml_file(path).expect("the example loads");
+    let system = platform.linear_system().expect("valid");
+    let layout = Layout::of(&platform);
+    let points: Vec<(f64, f64)> = platform
+        .suspensions()
+        .iter()
+        .map(|s| (s.x(), s.z()))
+        .collect();
+    let bump = || Box::new(Obstacle::new(ObstacleShape::HalfSine, 0.03, 0.3, 1.5).expect("valid"));
+    let braking = Manoeuvre::new(&[(0.0, 2.0), (0.4, 2.0), (0.9, 1.0)], &[]).expect("valid");
+    let constant = MovingRoad::new(points.clone(), 2.0, bump(), bump()).expect("valid");
+    let along = MovingRoad::along(points, braking.clone(), bump(), bump());
+    let drive = Drive {
+        manoeuvre: braking,
+        loads: roverdyn::lagrange::manoeuvre_loads(&platform, &layout).expect("ground_height"),
+    };
+    let mut group = c.benchmark_group("manoeuvre");
+    for method in [Method::Exact, Method::Dopri5] {
+        let options = SimulationOptions {
+            duration: 10.0,
+            dt: 1e-3,
+            method,
+            ..SimulationOptions::default()
+        };
+        let driven = SimulationOptions {
+            drive: Some(drive.clone()),
+            ..options.clone()
+        };
+        let mut out = Response::default();
+        group.bench_function(format!("bump_10s_constant/{}", method.as_str()), |b| {
+            b.iter(|| simulate_into(black_box(&system), &constant, black_box(&options), &mut out))
+        });
+        group.bench_function(format!("bump_10s_braking/{}", method.as_str()), |b| {
+            b.iter(|| simulate_into(black_box(&system), &along, black_box(&driven), &mut out))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, response, manoeuvre);
 criterion_main!(benches);

@@ -322,6 +322,18 @@ fn model(
         text.push_str(&tables);
         invalid = bad;
     }
+    if c.chance(10) {
+        // The heights a manoeuvre needs (a second ground_height is a duplicate key).
+        let line = c.pick(&[
+            "ground_height = 0.45",
+            "ground_height = -1.0",
+            "ground_height = 1e300",
+            "pitch_centre_height = 0.2",
+            "roll_centre_height = 10.0",
+            "pitch_centre_height = 0.44\nroll_centre_height = 0.0",
+        ]);
+        text = text.replacen("[body]\n", &format!("[body]\n{line}\n"), 1);
+    }
     if c.chance(40) {
         text = mutate(&text, c);
     } else {
@@ -676,6 +688,16 @@ fn limits(c: &mut Choices<'_>) -> String {
             "elevation_deg = [0.0, 60.0]\nstep_deg = 1e-3\n",
         ]));
     }
+    if c.chance(30) {
+        text.push_str("[manoeuvre]\n");
+        text.push_str(c.pick(&[
+            "min_braking = 3.0\nmin_lateral = 2.0\n",
+            "radius = [5.0, 1e-300, 1e300]\n",
+            "radius = []\n",
+            "min_braking = 1e300\n",
+            "min_lateral = -1.0\nradius = [0.0]\n",
+        ]));
+    }
     if c.chance(60) { mutate(&text, c) } else { text }
 }
 
@@ -1012,7 +1034,30 @@ fn build(c: &mut Choices<'_>) -> Case {
                 }
             }
             for _ in 0..c.below(6) {
-                match c.below(16) {
+                match c.below(18) {
+                    16 => push(
+                        &mut args,
+                        "--speed-profile",
+                        c.pick(&[
+                            "0:2,0.5:2,1.5:0",
+                            "0:2",
+                            "0:0.5,2:3",
+                            "0:-1",
+                            "0:2,0:1",
+                            "1:2",
+                            "0:1e300",
+                            "0:1e-300,1e-300:1e300",
+                            "bogus",
+                            "0:2,",
+                        ])
+                        .into(),
+                    ),
+                    17 => push(
+                        &mut args,
+                        "--curvature",
+                        c.pick(&["0:0,5:0.2", "0:-0.3", "0:1e300", "0:0.1,-1:0", "0:nan"])
+                            .into(),
+                    ),
                     0 => push(
                         &mut args,
                         "--method",
@@ -1105,6 +1150,21 @@ fn build(c: &mut Choices<'_>) -> Case {
                         c.pick(&["@/frf.svg", "@/frf.png"]).into(),
                     ),
                 }
+            }
+        }
+        _ if c.chance(40) => {
+            args.push("limits".into());
+            args.push(model(c, &mut files, &mut refuse, false, 25));
+            if c.chance(60) {
+                files.push(("limits.toml".into(), limits(c)));
+                push(&mut args, "--limits", "@/limits.toml".into());
+            }
+            if c.chance(50) {
+                push(
+                    &mut args,
+                    "--format",
+                    c.pick(&["text", "json", "xml"]).into(),
+                );
             }
         }
         _ => {
@@ -1523,9 +1583,10 @@ fn damage(dir: &Path, ops: &[Vec<String>]) {
 }
 
 /// Outcomes of the campaign by subcommand (modal, simulate, frf, map, comfort, check,
-/// sensitivity, sweep, export, tune, report, other) and exit code
+/// sensitivity, sweep, export, tune, report, limits, other) and exit code
 /// (0, 2), for the summary line.
-static COUNTS: [[AtomicUsize; 2]; 12] = [
+static COUNTS: [[AtomicUsize; 2]; 13] = [
+    [AtomicUsize::new(0), AtomicUsize::new(0)],
     [AtomicUsize::new(0), AtomicUsize::new(0)],
     [AtomicUsize::new(0), AtomicUsize::new(0)],
     [AtomicUsize::new(0), AtomicUsize::new(0)],
@@ -1571,10 +1632,11 @@ fn count(case: &Case, code: u8) {
         "export",
         "tune",
         "report",
+        "limits",
     ]
     .iter()
     .position(|c| case.args.first().is_some_and(|a| a == c))
-    .unwrap_or(11);
+    .unwrap_or(12);
     COUNTS[command][usize::from(code == 2)].fetch_add(1, Ordering::Relaxed);
 }
 
@@ -1846,6 +1908,7 @@ fn generated_inputs_keep_the_contract() {
         "export",
         "tune",
         "report",
+        "limits",
         "other",
     ]
     .iter()

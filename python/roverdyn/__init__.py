@@ -285,7 +285,10 @@ class Model:
         adds a point's accelerations (``body``, ``weighted=True``: its ISO 2631 weighted
         ones). ``slew={"azimuth_deg": (0, 90)}`` (or ``"azimuth_deg=0:90"``) with
         ``slew_duration``, ``slew_start`` [s] turns the tower; ``azimuth``, ``elevation``
-        [deg] set its angles. A CLI warning is a :class:`RoverdynWarning`; Ctrl-C stops the
+        [deg] set its angles. ``speed_profile=[(0, 2), (0.5, 2), (1.5, 0)]`` ([s, m/s], instead
+        of ``speed``) drives a manoeuvre, with ``curvature=[(0, 0), (10, 0.1)]`` ([m, 1/m], +
+        turning right): the model needs ``[body] ground_height``, and the columns gain ``s``,
+        ``v``, ``a_x``, ``a_z`` (and ``manoeuvre_work`` with ``energy``). A CLI warning is a :class:`RoverdynWarning`; Ctrl-C stops the
         run (``KeyboardInterrupt``)."""
         return self._native.simulate(
             duration, dt, output=None if output is None else os.fspath(output), method=method,

@@ -18,7 +18,7 @@ fn error(e: impl std::fmt::Display) -> PyErr {
 
 /// The keywords `simulate` takes besides duration and dt (their CLI flags with `_` for `-`;
 /// `road_class` is `--class`).
-pub const OPTIONS: [&str; 27] = [
+pub const OPTIONS: [&str; 29] = [
     "method",
     "rtol",
     "atol",
@@ -44,6 +44,8 @@ pub const OPTIONS: [&str; 27] = [
     "slew",
     "slew_duration",
     "slew_start",
+    "speed_profile",
+    "curvature",
     "azimuth",
     "elevation",
 ];
@@ -127,6 +129,29 @@ fn slew(value: &Bound<'_, PyAny>) -> PyResult<String> {
         })?;
         parts.push(format!("{name}={}:{}", text(from), text(to)));
     }
+    Ok(parts.join(","))
+}
+
+/// A manoeuvre's points as the flag's `A:B,A:B,...`: that text, or a sequence of (a, b) pairs
+/// (`[(0, 2), (1, 0)]`, numpy's n × 2 array too).
+fn pairs(key: &str, value: &Bound<'_, PyAny>) -> PyResult<String> {
+    if let Ok(s) = value.cast::<PyString>() {
+        return Ok(s.to_string());
+    }
+    let points: Vec<(f64, f64)> = value.extract().map_err(|_| {
+        error(format!(
+            "simulate: {key}: expected [(a, b), ...] pairs of numbers or \"a:b,a:b\", got {value}"
+        ))
+    })?;
+    if points.is_empty() {
+        return Err(error(format!(
+            "simulate: {key}: expected at least one (a, b) point"
+        )));
+    }
+    let parts: Vec<String> = points
+        .iter()
+        .map(|(a, b)| format!("{}:{}", text(*a), text(*b)))
+        .collect();
     Ok(parts.join(","))
 }
 
@@ -217,6 +242,8 @@ pub fn overrides(
             "slew" => flags.slew = Some(slew(&value)?),
             "slew_duration" => flags.slew_duration = Some(number(k, &value)?),
             "slew_start" => flags.slew_start = Some(number(k, &value)?),
+            "speed_profile" => flags.speed_profile = Some(pairs(k, &value)?),
+            "curvature" => flags.curvature = Some(pairs(k, &value)?),
             "azimuth" | "azimuth_deg" => flags.azimuth = Some(number(k, &value)?),
             "elevation" | "elevation_deg" => flags.elevation = Some(number(k, &value)?),
             _ => {

@@ -78,6 +78,27 @@ def test_simulate_is_the_cli_csv():
     assert np.array_equal(data, expected)
 
 
+def test_a_manoeuvre_is_the_cli_csv():
+    code, stdout, _ = cli("simulate", TOWER, "--duration", "1", "--road", "bump", "--height",
+                          "0.03", "--length", "0.3", "--start", "1.2", "--method", "dopri5",
+                          "--energy", "--speed-profile", "0:2,0.3:2,1:0.6", "--curvature",
+                          "0:0,1:0.1")
+    assert code == 0
+    names, data = roverdyn.Model.from_toml(TOWER).simulate(
+        1.0, 0.001, method="dopri5", road="bump", height=0.03, length=0.3, start=1.2,
+        energy=True, speed_profile=[(0, 2), (0.3, 2), (1, 0.6)],
+        curvature=np.array([[0.0, 0.0], [1.0, 0.1]]))
+    lines = stdout.splitlines()
+    assert names == lines[0].split(",")
+    assert names[-5:] == ["s", "v", "a_x", "a_z", "manoeuvre_work"]
+    expected = np.array([[float(v) for v in line.split(",")] for line in lines[1:]])
+    assert np.array_equal(data, expected)
+    with pytest.raises(roverdyn.RoverdynError, match="--speed-profile: `speed` point 1"):
+        roverdyn.Model.from_toml(TOWER).simulate(1.0, 0.001, speed_profile=[(0, -1)])
+    with pytest.raises(roverdyn.RoverdynError, match="speed_profile: expected"):
+        roverdyn.Model.from_toml(TOWER).simulate(1.0, 0.001, speed_profile=[1, 2])
+
+
 def test_initial_conditions_and_frf():
     model = roverdyn.Model.from_toml(PAPER)
     names, data = model.simulate(0.01, 0.001, initial={"y": 0.02}, initial_velocity={"phi": 0.1})

@@ -10,6 +10,7 @@
 
 mod comfort;
 mod design;
+mod driving;
 mod figures;
 mod manoeuvres;
 mod multibody;

@@ -267,6 +267,7 @@ fn validate(root: &Path) -> Result<bool, roverdyn::Error> {
     }
     ok &= crate::payloads::run(root)?;
     ok &= crate::manoeuvres::run(root)?;
+    ok &= crate::driving::run(root)?;
     if ok {
         println!("\nvalidate: all checks passed");
     }

@@ -31,6 +31,11 @@
 //! breakpoints (a slew's start and end) are honoured too: dopri5 lands on them, the fixed-step
 //! methods split their step there. A slew shorter than [`shortest_slew`] is refused.
 //!
+//! A driving manoeuvre ([`SimulationOptions::drive`], a [`Drive`]) loads the equations with
+//! `Q(t) = a_x(t) Q_x + a_z(t) Q_z`, its frame accelerations taken as two more inputs after the
+//! road's in every method (the exact method only where they are piecewise linear in time); the
+//! road is then read along the same path ([`roverdyn_excitation::MovingRoad::along`]).
+//!
 //! [`energy`] gives the energy account (kinetic + elastic, dissipated, work of the road) from a
 //! response's samples; a slewing run takes its integrals — with the drives' work — along the
 //! integrator's own steps instead ([`simulate_slewing_with_energy`], read by
