@@ -138,11 +138,24 @@ fn pairs(key: &str, value: &Bound<'_, PyAny>) -> PyResult<String> {
     if let Ok(s) = value.cast::<PyString>() {
         return Ok(s.to_string());
     }
-    let points: Vec<(f64, f64)> = value.extract().map_err(|_| {
+    // A numpy array as its nested list; each point a 2-sequence (a tuple or a list).
+    let listed = match value.hasattr("tolist") {
+        Ok(true) => value.call_method0("tolist")?,
+        _ => value.clone(),
+    };
+    let expected = || {
         error(format!(
             "simulate: {key}: expected [(a, b), ...] pairs of numbers or \"a:b,a:b\", got {value}"
         ))
-    })?;
+    };
+    let rows: Vec<Vec<f64>> = listed.extract().map_err(|_| expected())?;
+    let points: Vec<(f64, f64)> = rows
+        .iter()
+        .map(|r| match r.as_slice() {
+            [a, b] => Ok((*a, *b)),
+            _ => Err(expected()),
+        })
+        .collect::<PyResult<_>>()?;
     if points.is_empty() {
         return Err(error(format!(
             "simulate: {key}: expected at least one (a, b) point"
