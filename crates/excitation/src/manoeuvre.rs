@@ -231,12 +231,12 @@ impl Manoeuvre {
         if a == 0.0 {
             return (vk > 0.0).then(|| tk + d / vk);
         }
-        // s_k + v_k τ + ½ a τ² = s, the root where the speed is still ≥ 0 (stable form).
-        let disc = vk * vk + 2.0 * a * d;
-        if disc < 0.0 {
-            return None;
-        }
-        let tau = 2.0 * d / (vk + disc.sqrt());
+        // s_k + v_k τ + ½ a τ² = s, the root where the speed is still ≥ 0 (stable form). The
+        // piece reaches s (s ≤ s_{k+1}: a = 0 after the last knot), so a discriminant below
+        // zero is rounding at a stop that ends exactly at s.
+        let disc = (vk * vk + 2.0 * a * d).max(0.0);
+        let length = self.times[k + 1] - tk;
+        let tau = (2.0 * d / (vk + disc.sqrt())).min(length);
         tau.is_finite().then_some(tk + tau)
     }
 
@@ -355,6 +355,8 @@ mod tests {
             assert_relative_eq!(m.time_at(m.distance(t)).unwrap(), t, epsilon = 1e-12);
         }
         assert_eq!(m.time_at(8.76), None);
+        // A kink exactly where the robot stops is reached, at the stop.
+        assert_relative_eq!(m.time_at(8.75).unwrap(), 4.0, epsilon = 1e-12);
         // Breakpoints: the speed knots, and the curvature knots in time (s = 2 m is reached
         // at the speed knot t = 1 s; s = 6 m at 1 + 4/3 s).
         let b = m.breakpoints(0.0, 10.0);

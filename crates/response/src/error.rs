@@ -164,6 +164,13 @@ pub enum ResponseError {
         /// The response's road inputs.
         inputs: usize,
     },
+    /// A manoeuvre's loads cannot enter the equations (their length is not the system's, or
+    /// they are not finite: a height so large that m a h overflows).
+    #[error("the manoeuvre's loads cannot enter the equations: {reason}")]
+    ManoeuvreLoads {
+        /// What is wrong, with the numbers.
+        reason: String,
+    },
     /// The excitation does not cover the run (a measured profile that ends too soon).
     #[error(transparent)]
     Road(#[from] roverdyn_excitation::ExcitationError),

@@ -177,12 +177,12 @@ impl Drive {
         let n = system.dof();
         let (x, z) = (&self.loads.per_a_x, &self.loads.per_a_z);
         if (x.len(), z.len()) != (n, n) {
-            return Err(ResponseError::Mismatch {
-                what: "the manoeuvre's loads",
-                expected_dof: x.len(),
-                expected_inputs: system.road_displacement_input().ncols(),
-                dof: n,
-                inputs: system.road_displacement_input().ncols(),
+            return Err(ResponseError::ManoeuvreLoads {
+                reason: format!(
+                    "{} and {} loads per unit acceleration for {n} coordinates",
+                    x.len(),
+                    z.len()
+                ),
             });
         }
         let widen = |m: &DMatrix<f64>, extra: [&DVector<f64>; 2]| {
@@ -201,7 +201,9 @@ impl Drive {
             widen(system.road_velocity_input(), [&zero, &zero]),
             system.gravity_load().clone(),
         )
-        .map_err(|_| ResponseError::NonFinite { t: 0.0 })
+        .map_err(|e| ResponseError::ManoeuvreLoads {
+            reason: e.to_string(),
+        })
     }
 }
 
