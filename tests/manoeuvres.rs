@@ -103,6 +103,42 @@ fn braking_dives_the_nose_and_the_energy_account_closes() {
     );
 }
 
+/// Knots closer than 10 output intervals: the exact method's energy account (from its samples)
+/// cannot resolve them, and says so; dopri5 does not need to.
+#[test]
+fn close_knots_warn_where_the_energy_account_cannot_resolve_them() {
+    let profile: Vec<String> = (0..100)
+        .map(|k| {
+            format!(
+                "{}:{}",
+                k as f64 * 0.005,
+                if k % 2 == 1 { 2.5 } else { 2.0 }
+            )
+        })
+        .collect();
+    let profile = profile.join(",");
+    for (method, warns) in [("exact", true), ("newmark", true), ("dopri5", false)] {
+        let out = roverdyn(&[
+            "simulate",
+            "examples/paper.toml",
+            "--duration",
+            "1",
+            "--energy",
+            "--method",
+            method,
+            "--speed-profile",
+            &profile,
+        ]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{stderr}");
+        assert_eq!(
+            stderr.contains("warning: the manoeuvre's knots come as close as"),
+            warns,
+            "{method}: {stderr}"
+        );
+    }
+}
+
 /// A scenario file's `[manoeuvre]` is the flags' equal.
 #[test]
 fn a_scenario_files_manoeuvre_equals_the_flags() {
@@ -234,6 +270,38 @@ fn bad_manoeuvres_exit_2_naming_the_flag_and_the_value() {
         assert!(stderr.contains(expected), "{extra:?}: {stderr}");
         assert_eq!(stderr.lines().count(), 1, "{extra:?}: {stderr}");
     }
+    let long_point = dir.join("long_point.toml");
+    std::fs::write(
+        &long_point,
+        format!(
+            "[simulation]\nmodel = {:?}\nduration = 0.1\n[manoeuvre]\nspeed = [[0.0, 2.0], [0.05, 1.0, 99.0]]\n",
+            root().join("examples/paper.toml").display().to_string()
+        ),
+    )
+    .unwrap();
+    let out = roverdyn(&["simulate", "--scenario", long_point.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("[manoeuvre] speed: point 2: expected two numbers [t, v], got 3"),
+        "{stderr}"
+    );
+    let out = roverdyn(&[
+        "simulate",
+        "examples/paper.toml",
+        "--speed-profile",
+        "0:1e308",
+        "--duration",
+        "10",
+        "--dt",
+        "1",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("--speed-profile: the distance travelled by t = 10 s overflows"),
+        "{stderr}"
+    );
     let out = roverdyn(&["simulate", no_height, "--speed-profile", "0:1"]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2));

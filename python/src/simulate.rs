@@ -287,7 +287,7 @@ pub fn run<'py>(
         &mut warnings,
     )
     .map_err(error)?;
-    warnings.extend(scenario.newmark_warning());
+    warnings.extend(scenario.warnings());
     for warning in &warnings {
         PyErr::warn(
             py,

@@ -42,7 +42,7 @@ pub fn run(args: &SimulateArgs, warnings: &mut Vec<String>) -> Result<String, St
             crate::output::refuse_inputs(path, flag, &inputs)?;
         }
     }
-    warnings.extend(scenario.newmark_warning());
+    warnings.extend(scenario.warnings());
     let csv = scenario.csv();
     let method = scenario.options.method.as_str();
     let slewing = scenario.slewing();

@@ -93,8 +93,9 @@ impl Manoeuvre {
         if let Some(i) = speed.iter().position(|p| p.1 < 0.0) {
             return Err(bad("speed", i, "the speed must be >= 0 m/s", speed[i].1));
         }
-        let times: Vec<f64> = speed.iter().map(|p| p.0).collect();
-        let speeds: Vec<f64> = speed.iter().map(|p| p.1).collect();
+        // (+ 0.0: a −0 prints as 0.)
+        let times: Vec<f64> = speed.iter().map(|p| p.0 + 0.0).collect();
+        let speeds: Vec<f64> = speed.iter().map(|p| p.1 + 0.0).collect();
         let slopes: Vec<f64> = speed
             .windows(2)
             .map(|w| (w[1].1 - w[0].1) / (w[1].0 - w[0].0))
@@ -124,7 +125,7 @@ impl Manoeuvre {
         let peak = speeds.iter().fold(0.0f64, |m, v| m.max(*v));
         if let Some(j) = curvature
             .iter()
-            .position(|p| !(peak * peak * p.1).is_finite())
+            .position(|p| !(peak * (peak * p.1)).is_finite())
         {
             return Err(bad(
                 "curvature",
@@ -138,8 +139,8 @@ impl Manoeuvre {
             speeds,
             distances,
             slopes,
-            bends: curvature.iter().map(|p| p.0).collect(),
-            curvature: curvature.iter().map(|p| p.1).collect(),
+            bends: curvature.iter().map(|p| p.0 + 0.0).collect(),
+            curvature: curvature.iter().map(|p| p.1 + 0.0).collect(),
         })
     }
 
@@ -214,7 +215,10 @@ impl Manoeuvre {
         }
         let v = (vk + a_x * (t - tk)).max(0.0);
         let ground = (self.distance(span.0), self.distance(span.1));
-        (a_x, v * v * self.curvature_within(self.distance(t), ground))
+        (
+            a_x,
+            v * (v * self.curvature_within(self.distance(t), ground)),
+        )
     }
 
     /// The first time \[s\] at which the path reaches distance `s` (≥ 0), or `None` if it never
@@ -346,6 +350,7 @@ mod tests {
             let s = m.distance(t);
             let kappa = m.curvature_within(s, (s, s));
             assert_relative_eq!(a_z, m.speed(t).powi(2) * kappa, epsilon = 1e-12);
+            assert_relative_eq!(a_z, m.speed(t) * (m.speed(t) * kappa), epsilon = 1e-15);
         }
         // Stopped after t = 4: s is the area under v(t), 2 + 4.5 + 2.25 m.
         assert_relative_eq!(m.distance(9.0), 2.0 + 4.5 + 2.25, epsilon = 1e-12);
@@ -386,6 +391,12 @@ mod tests {
         assert!(err(&[(0.0, f64::NAN)], &[]).contains("finite"));
         assert!(err(&[], &[]).contains("at least one"));
         assert!(err(&[(0.0, 1e200)], &[(0.0, 1e200)]).contains("v² κ"));
+        // v² κ = 1e300 is finite though v² is not.
+        let fast = Manoeuvre::new(&[(0.0, 1e200)], &[(0.0, 1e-100)]).unwrap();
+        assert_relative_eq!(fast.accelerations(1.0).1, 1e300, max_relative = 1e-15);
+        // −0 is 0.
+        let zero = Manoeuvre::new(&[(0.0, -0.0)], &[(0.0, -0.0)]).unwrap();
+        assert!(zero.accelerations(1.0).1.is_sign_positive() && zero.speed(0.0).is_sign_positive());
         assert!(err(&[(0.0, 0.0), (1e-300, 1e300)], &[]).contains("overflows"));
     }
 }

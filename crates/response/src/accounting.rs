@@ -154,7 +154,8 @@ fn kinetic(mass: &nalgebra::DMatrix<f64>, v: &[f64]) -> f64 {
 }
 
 /// The energy account of `response` of `system`, whose elements `layout` lists (see
-/// [`Energies`]).
+/// [`Energies`]): the integrals by Simpson's rule on the samples, piece by piece across the
+/// knots, or those the run took along its steps ([`crate::simulate_with_energy`]: from t = 0).
 ///
 /// # Errors
 /// [`ResponseError::Mismatch`] if the system or the layout is not the response's.
@@ -208,6 +209,18 @@ pub fn energy(
             manoeuvre_power(&response.frame_loads, response.q_dot(k), u)
         })
         .collect();
+    if response.has_step_integrals() {
+        // Taken along the steps (a manoeuvre with knots between the samples): from t = 0.
+        let integral = |c: usize| step_integral(response, c);
+        return Ok(Energies {
+            kinetic: kinetic_energy,
+            elastic,
+            dissipated: integral(0),
+            road_work: integral(1),
+            drive_work: integral(2),
+            manoeuvre_work: integral(3),
+        });
+    }
     Ok(Energies {
         kinetic: kinetic_energy,
         elastic,
@@ -301,6 +314,16 @@ impl Audit for ElementAudit<'_> {
 }
 
 /// A knot of a piecewise-smooth integrand: (t, limit from before, limit from after).
+/// Integral `c` (dissipated, road work, drive work, manoeuvre work) at every sample of a run
+/// that took them along its steps.
+fn step_integral(response: &Response, c: usize) -> Vec<f64> {
+    response
+        .integrals
+        .chunks_exact(INTEGRALS)
+        .map(|w| w[c])
+        .collect()
+}
+
 type KnotValue = (f64, f64, f64);
 
 /// Running integral of samples `f` at times `t` that jump at `knots` (ascending): the
@@ -452,13 +475,7 @@ pub fn energy_slewing(
         );
         elastic.push(element_rates(layout.elements(), &on_road, (q, qd), (u, ud)).0);
     }
-    let integral = |c: usize| -> Vec<f64> {
-        response
-            .integrals
-            .chunks_exact(INTEGRALS)
-            .map(|w| w[c])
-            .collect()
-    };
+    let integral = |c: usize| step_integral(response, c);
     Ok(Energies {
         kinetic,
         elastic,

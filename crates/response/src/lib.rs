@@ -330,6 +330,96 @@ fn run_constant(
     }
 }
 
+/// As [`simulate`], with the energy account of `layout`'s elements (and a manoeuvre's work)
+/// taken along the integrator's own steps, as [`simulate_slewing_with_energy`] does, so that
+/// [`energy`] integrates what happens between two samples (a speed profile with knots every
+/// few samples) instead of the samples: rk4, dopri5 and newmark; the exact method keeps its
+/// samples' account (its steps are the output intervals, split at the knots).
+///
+/// # Errors
+/// As [`simulate`], and [`ResponseError::Mismatch`] if `layout` is not the system's.
+pub fn simulate_with_energy(
+    system: &LinearSystem,
+    layout: &Layout,
+    road: &dyn RoadInput,
+    options: &SimulationOptions,
+) -> Result<Response, ResponseError> {
+    layout_fits(system, layout)?;
+    let mut out = Response::default();
+    let audit = ElementAudit::new(layout, frame_loads(options));
+    run_audited(system, road, options, audit, None, &mut out)?;
+    Ok(out)
+}
+
+/// As [`simulate_blocks`], with the energy integrals of [`simulate_with_energy`] in every
+/// block (from t = 0).
+///
+/// # Errors
+/// As [`simulate_with_energy`], and whatever `each` returns.
+pub fn simulate_blocks_with_energy(
+    system: &LinearSystem,
+    layout: &Layout,
+    road: &dyn RoadInput,
+    options: &SimulationOptions,
+    block: usize,
+    each: &mut dyn FnMut(&Response) -> Result<(), ResponseError>,
+) -> Result<BlockRun, ResponseError> {
+    layout_fits(system, layout)?;
+    let mut delivered = 0;
+    let mut counting = |r: &Response| {
+        delivered += r.len() - usize::from(delivered > 0);
+        each(r)
+    };
+    let sink = Sink {
+        block: block.max(1),
+        each: &mut counting,
+    };
+    let mut out = Response::default();
+    let audit = ElementAudit::new(layout, frame_loads(options));
+    run_audited(system, road, options, audit, Some(sink), &mut out)?;
+    Ok(BlockRun {
+        samples: delivered,
+        evaluations: out.evaluations,
+    })
+}
+
+/// The constant system's run with `audit` along the steps (none for the exact method), into
+/// `out` or block by block into `sink`.
+fn run_audited<'a, Q: Audit>(
+    system: &LinearSystem,
+    road: &'a dyn RoadInput,
+    options: &'a SimulationOptions,
+    audit: Q,
+    sink: Option<Sink<'a>>,
+    out: &mut Response,
+) -> Result<(), ResponseError> {
+    let mut widened = None;
+    let (system, manoeuvre, frame_loads) = driven(system, options, &mut widened)?;
+    let (x0, steps) = check_steps(system, road, manoeuvre, options, sink.is_none())?;
+    let t_end = steps as f64 * options.dt;
+    if options.method == Method::Exact {
+        let mut problem = Problem::new(ConstantSystem::new(system), road, manoeuvre, t_end);
+        problem.sink = sink.map(RefCell::new);
+        return run_constant(&mut problem, system, options, &x0, steps, &frame_loads, out);
+    }
+    let mut problem = Problem::audited(ConstantSystem::new(system), road, manoeuvre, t_end, audit);
+    problem.sink = sink.map(RefCell::new);
+    out.set_equations(&problem.equations, None, &frame_loads);
+    let dt = options.dt;
+    match options.method {
+        Method::Rk4 => {
+            integrators::check_rk4_step(system, dt)?;
+            integrators::rk4(&mut problem, out, &x0, dt, steps)
+        }
+        Method::Dopri5 => {
+            let tolerances = (options.rtol, options.atol);
+            integrators::dopri5(&mut problem, out, &x0, dt, steps, tolerances)
+        }
+        // (The exact method returned above.)
+        Method::Newmark | Method::Exact => integrators::newmark(&mut problem, out, &x0, dt, steps),
+    }
+}
+
 /// What [`simulate_blocks`] did.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct BlockRun {

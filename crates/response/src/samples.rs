@@ -208,6 +208,14 @@ impl Response {
         (self.frame() > 0).then(|| (row[row.len() - 2], row[row.len() - 1]))
     }
 
+    /// Whether the run took its energy integrals along its steps
+    /// ([`crate::simulate_with_energy`], [`crate::simulate_slewing_with_energy`]): they then
+    /// run from t = 0 in every block of a streamed run.
+    #[must_use]
+    pub fn has_step_integrals(&self) -> bool {
+        !self.integrals.is_empty() && self.integrals.len() == self.len() * crate::audit::INTEGRALS
+    }
+
     /// Number of frame-acceleration inputs after the road's (2 under a manoeuvre, else 0).
     pub(crate) fn frame(&self) -> usize {
         if self.frame_loads.is_empty() { 0 } else { 2 }

@@ -256,6 +256,49 @@ fn the_energy_account_includes_the_manoeuvres_work() {
     }
 }
 
+/// A speed that jumps between 2 and 2.5 m/s at every millisecond (a knot at every sample):
+/// the energy integrals taken along the steps close the account (dopri5 to 1e-7 of the work,
+/// rk4 to its own order), where Simpson's rule on the samples cannot see the motion between
+/// them; the same run with the account from the samples (`simulate`) is far off.
+#[test]
+fn knots_at_every_sample_are_accounted_along_the_steps() {
+    let (platform, layout, system) = example("paper");
+    let points: Vec<(f64, f64)> = (0..3000)
+        .map(|k| (k as f64 * 1e-3, if k % 2 == 1 { 2.5 } else { 2.0 }))
+        .collect();
+    let jerky = Manoeuvre::new(&points, &[]).unwrap();
+    let road = SmoothRoad { suspensions: 6 };
+    let balance = |r: &Response| {
+        let e = energy(&system, &layout, r).unwrap();
+        let work = e.manoeuvre_work.iter().fold(0.0f64, |m, w| m.max(w.abs()));
+        let worst = (0..r.len()).map(|k| e.balance(k).abs()).fold(0.0, f64::max);
+        worst / work
+    };
+    for (method, tolerance) in [(Method::Dopri5, 1e-7), (Method::Rk4, 1e-4)] {
+        let options = SimulationOptions {
+            duration: 3.0,
+            dt: 1e-3,
+            method,
+            rtol: 1e-11,
+            atol: 1e-15,
+            drive: drive(&platform, &layout, &jerky),
+            ..SimulationOptions::default()
+        };
+        let along = simulate_with_energy(&system, &layout, &road, &options).unwrap();
+        assert!(along.has_step_integrals());
+        let relative = balance(&along);
+        assert!(relative < tolerance, "{method:?}: {relative:e}");
+        let sampled = simulate(&system, &road, &options).unwrap();
+        assert!(!sampled.has_step_integrals());
+        assert!(
+            balance(&sampled) > 0.1,
+            "{method:?}: the samples alone miss it"
+        );
+        // The same trajectory either way.
+        assert_eq!(along.q(2999), sampled.q(2999));
+    }
+}
+
 /// The exact method needs loads piecewise linear in time: refused for a change of speed on a
 /// curved path, accepted for a straight path or a constant speed on any curvature.
 #[test]

@@ -7,7 +7,7 @@ use roverdyn::prelude::*;
 use roverdyn::response::frf::InputPattern;
 use roverdyn::response::{
     Energies, Response, ResponseError, SimulationOptions, Slewing, element_outputs, energy,
-    energy_slewing, simulate_blocks, simulate_slewing_blocks,
+    energy_slewing, simulate_blocks, simulate_blocks_with_energy, simulate_slewing_blocks,
 };
 
 use crate::error::ScenarioError;
@@ -214,7 +214,8 @@ impl SimulateCsv<'_> {
         );
         let elements = self.layout.elements().len() as f64;
         let fields = self.columns().len() as f64;
-        let integrals = if slewing && self.energy { 4.0 } else { 0.0 };
+        let along_steps = slewing || options.drive.is_some();
+        let integrals = if along_steps && self.energy { 4.0 } else { 0.0 };
         // kinetic, elastic, the rates, the running integrals and their work vectors.
         let account = if self.energy { 10.0 } else { 0.0 };
         let doubles = 1.0 + 3.0 * n + 2.0 * m + integrals + 2.0 * elements + account;
@@ -345,8 +346,9 @@ impl SimulateCsv<'_> {
         let mut overflow = None;
         let mut filters = self.filters(options.dt);
         let mut each = |block: &Response| {
-            // A slewing run's integrals run from t = 0 in every block; a frozen run's start at
-            // the block's first sample, and `before` carries them over.
+            // A run's integrals taken along its steps (slewing, or under a manoeuvre) run from
+            // t = 0 in every block; from the samples they start at the block's first sample,
+            // and `before` carries them over.
             let account = self
                 .energy
                 .then(|| match slewing {
@@ -379,7 +381,8 @@ impl SimulateCsv<'_> {
                 }
             }
             flush(&mut *out).map_err(ResponseError::Sink)?;
-            if let (Some(e), None) = (&energies, slewing) {
+            // Integrals taken along the steps run from t = 0 already.
+            if let Some(e) = energies.as_ref().filter(|_| !block.has_step_integrals()) {
                 let [d, r, w, m, _] = e.at(block.len() - 1);
                 before = [d, r, w, m];
             }
@@ -399,6 +402,15 @@ impl SimulateCsv<'_> {
                     &mut each,
                 )
             }
+            // A manoeuvre's account is taken along the steps too (knots between the samples).
+            None if self.energy && options.drive.is_some() => simulate_blocks_with_energy(
+                self.system,
+                self.layout,
+                road,
+                options,
+                STREAM_BLOCK,
+                &mut each,
+            ),
             None => simulate_blocks(self.system, road, options, STREAM_BLOCK, &mut each),
         };
         match (run, overflow) {

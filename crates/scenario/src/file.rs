@@ -161,10 +161,10 @@ pub struct ScenarioFile {
 pub struct ManoeuvreTable {
     /// Speed points `[[t, v], …]` \[s, m/s\]: first t = 0, times increasing, v ≥ 0; linear
     /// between them, constant after the last.
-    pub speed: Option<Vec<[f64; 2]>>,
+    pub speed: Option<Vec<Vec<f64>>>,
     /// Curvature points `[[s, kappa], …]` \[m, 1/m\] (+ turning right): first s = 0,
     /// distances increasing; linear between them, constant after the last. Default straight.
-    pub curvature: Option<Vec<[f64; 2]>>,
+    pub curvature: Option<Vec<Vec<f64>>>,
 }
 
 /// `[simulation]`: the model, the run and its outputs. Paths are relative to the scenario
@@ -376,7 +376,7 @@ mod tests {
             },
             slew: None,
             manoeuvre: Some(ManoeuvreTable {
-                speed: Some(vec![[0.0, 2.0], [1.0, 0.0]]),
+                speed: Some(vec![vec![0.0, 2.0], vec![1.0, 0.0]]),
                 curvature: None,
             }),
         };

@@ -388,6 +388,20 @@ impl Scenario {
             platform.suspensions().len(),
             manoeuvre.as_ref(),
         )?;
+        if let Some(m) = &manoeuvre {
+            let travelled = m.distance(options.duration);
+            if options.duration.is_finite() && !travelled.is_finite() {
+                return Err(ScenarioError::Range {
+                    place: manoeuvre_source(flags).into(),
+                    message: format!(
+                        "the distance travelled by t = {} s overflows double precision (the \
+                         last speed {} m/s)",
+                        roverdyn_num::num(&options.duration),
+                        roverdyn_num::num(&m.speed(options.duration))
+                    ),
+                });
+            }
+        }
         let road = road_spec.build(&platform, options.duration, manoeuvre.as_ref())?;
         let mut options = options;
         if let Some(m) = &manoeuvre {
@@ -506,6 +520,10 @@ impl Scenario {
                 options,
             ),
             Some(s) => roverdyn::response::simulate_slewing(system, &s, road, options),
+            // So is a manoeuvre's (its knots can fall between the samples).
+            None if self.energy && options.drive.is_some() => {
+                roverdyn::response::simulate_with_energy(system, &self.layout, road, options)
+            }
             None => roverdyn::response::simulate(system, road, options),
         }
     }
@@ -580,6 +598,50 @@ impl Scenario {
             point: self.point,
             manoeuvre: self.manoeuvre.as_ref(),
         }
+    }
+
+    /// The run's warnings: Newmark's coarse step ([`Scenario::newmark_warning`]), and an energy
+    /// account that cannot resolve a speed profile's knots.
+    #[must_use]
+    pub fn warnings(&self) -> Vec<String> {
+        let mut out: Vec<String> = self.newmark_warning().into_iter().collect();
+        out.extend(self.manoeuvre_warning());
+        out
+    }
+
+    /// With `--energy`, a manoeuvre whose knots (of the speed, or where the path reaches a
+    /// curvature knot) come closer than 10 output intervals: the exact method's account comes
+    /// from its samples, Newmark's from its trapezoid steps, and neither resolves the motion a
+    /// jump of a_x starts between them (dopri5 and rk4 take it along their stages).
+    fn manoeuvre_warning(&self) -> Option<String> {
+        let m = self.manoeuvre.as_ref()?;
+        let method = self.options.method;
+        if !self.energy || !matches!(method, Method::Exact | Method::Newmark) {
+            return None;
+        }
+        let (dt, duration) = (self.options.dt, self.options.duration);
+        let mut knots = vec![0.0];
+        knots.extend(m.breakpoints(0.0, duration));
+        let closest = knots
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .fold(f64::INFINITY, f64::min);
+        if closest >= 10.0 * dt {
+            return None;
+        }
+        let from = if method == Method::Exact {
+            "comes from its samples"
+        } else {
+            "comes from its trapezoid steps"
+        };
+        Some(format!(
+            "the manoeuvre's knots come as close as {} s, under 10 output intervals of {} s: \
+             the {} method's energy account {from} and does not resolve the motion between \
+             them (use --method dopri5 for the energy columns)",
+            roverdyn_num::num(&closest),
+            roverdyn_num::num(&dt),
+            method.as_str()
+        ))
     }
 
     /// A warning when Newmark's step is coarse for the stiffest mode (fewer than
@@ -738,14 +800,30 @@ fn build_manoeuvre(
     let points = |flag: &Option<String>,
                   name: &'static str,
                   key: &str,
-                  table: &Option<Vec<[f64; 2]>>|
+                  table: &Option<Vec<Vec<f64>>>|
      -> Result<Option<Points>, ScenarioError> {
         match (flag, table) {
             (Some(text), _) => Ok(Some((parse_pairs(name, text)?, name.to_string()))),
-            (None, Some(list)) => Ok(Some((
-                list.iter().map(|p| (p[0], p[1])).collect(),
-                format!("{scenario}: [manoeuvre] {key}"),
-            ))),
+            (None, Some(list)) => {
+                let place = format!("{scenario}: [manoeuvre] {key}");
+                let pairs = list
+                    .iter()
+                    .enumerate()
+                    .map(|(i, p)| match p.as_slice() {
+                        [a, b] => Ok((*a, *b)),
+                        _ => Err(ScenarioError::Range {
+                            place: place.clone(),
+                            message: format!(
+                                "point {}: expected two numbers [{}], got {}",
+                                i + 1,
+                                if key == "speed" { "t, v" } else { "s, kappa" },
+                                p.len()
+                            ),
+                        }),
+                    })
+                    .collect::<Result<Vec<_>, _>>()?;
+                Ok(Some((pairs, place)))
+            }
             (None, None) => Ok(None),
         }
     };
