@@ -117,6 +117,23 @@ fn close_knots_warn_where_the_energy_account_cannot_resolve_them() {
         })
         .collect();
     let profile = profile.join(",");
+    // One knot, or a steady profile of many points, does not warn.
+    for quiet in ["0:2,0.005:1", "0:2,0.001:2,0.002:2"] {
+        let out = roverdyn(&[
+            "simulate",
+            "examples/paper.toml",
+            "--duration",
+            "0.1",
+            "--energy",
+            "--speed-profile",
+            quiet,
+        ]);
+        assert!(
+            out.status.success() && out.stderr.is_empty(),
+            "{quiet}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
     for (method, warns) in [("exact", true), ("newmark", true), ("dopri5", false)] {
         let out = roverdyn(&[
             "simulate",
@@ -256,8 +273,12 @@ fn bad_manoeuvres_exit_2_naming_the_flag_and_the_value() {
             "--road harmonic: the harmonic road shakes the platform standing still",
         ),
         (
-            vec!["--speed-profile", "0:1e300", "--curvature", "0:1e300"],
+            vec!["--speed-profile", "0:1e150", "--curvature", "0:1e300"],
             "v² κ must stay finite",
+        ),
+        (
+            vec!["--speed-profile", "0:1e300"],
+            "`speed` point 1: the speed must be at most 1e150 m/s",
         ),
     ];
     for (extra, expected) in cases {
@@ -290,16 +311,31 @@ fn bad_manoeuvres_exit_2_naming_the_flag_and_the_value() {
         "simulate",
         "examples/paper.toml",
         "--speed-profile",
-        "0:1e308",
+        "0:1e150",
         "--duration",
-        "10",
+        "1e160",
         "--dt",
-        "1",
+        "1e159",
     ]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(
-        stderr.contains("--speed-profile: the distance travelled by t = 10 s overflows"),
+        stderr.contains("--speed-profile: the distance travelled by t = 1e160 s overflows"),
+        "{stderr}"
+    );
+    let harmonic = dir.join("harmonic_manoeuvre.toml");
+    std::fs::write(
+        &harmonic,
+        format!(
+            "[simulation]\nmodel = {:?}\nduration = 0.1\n[excitation]\nroad = \"harmonic\"\namplitude = 0.01\nomega = 3.0\n[manoeuvre]\nspeed = [[0.0, 2.0]]\n",
+            root().join("examples/paper.toml").display().to_string()
+        ),
+    )
+    .unwrap();
+    let out = roverdyn(&["simulate", "--scenario", harmonic.to_str().unwrap()]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("[excitation] road = \"harmonic\": the harmonic road shakes"),
         "{stderr}"
     );
     let out = roverdyn(&["simulate", no_height, "--speed-profile", "0:1"]);

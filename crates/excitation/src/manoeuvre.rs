@@ -5,6 +5,9 @@
 
 use crate::ExcitationError;
 
+/// The fastest speed a manoeuvre takes \[m/s\] (v² and the roots of s(t) = s stay finite).
+pub const MAX_SPEED: f64 = 1e150;
+
 /// A driving manoeuvre: speed through the points (t_k, v_k) (t_0 = 0, times increasing,
 /// v ≥ 0), linear between them and constant after the last; curvature through (s_j, κ_j)
 /// \[m, 1/m\] (s_0 = 0, distances increasing; + turning right), linear between them and
@@ -92,6 +95,16 @@ impl Manoeuvre {
         }
         if let Some(i) = speed.iter().position(|p| p.1 < 0.0) {
             return Err(bad("speed", i, "the speed must be >= 0 m/s", speed[i].1));
+        }
+        // v² enters a_z and the times a distance is reached (v_k² + 2 a d ≤ the piece's largest
+        // v², twice): at most 1e150 m/s keeps both far from overflow.
+        if let Some(i) = speed.iter().position(|p| p.1 > MAX_SPEED) {
+            return Err(bad(
+                "speed",
+                i,
+                "the speed must be at most 1e150 m/s (its square must stay finite)",
+                speed[i].1,
+            ));
         }
         // (+ 0.0: a −0 prints as 0.)
         let times: Vec<f64> = speed.iter().map(|p| p.0 + 0.0).collect();
@@ -215,10 +228,9 @@ impl Manoeuvre {
         }
         let v = (vk + a_x * (t - tk)).max(0.0);
         let ground = (self.distance(span.0), self.distance(span.1));
-        (
-            a_x,
-            v * (v * self.curvature_within(self.distance(t), ground)),
-        )
+        // (+ 0.0: at v = 0 on a left-hand curve the product is −0, which prints as −0.)
+        let a_z = v * (v * self.curvature_within(self.distance(t), ground)) + 0.0;
+        (a_x, a_z)
     }
 
     /// The first time \[s\] at which the path reaches distance `s` (≥ 0), or `None` if it never
@@ -390,13 +402,20 @@ mod tests {
         assert!(err(&[(0.0, 1.0)], &[(0.0, 0.1), (-1.0, 0.0)]).contains("`curvature` point 2"));
         assert!(err(&[(0.0, f64::NAN)], &[]).contains("finite"));
         assert!(err(&[], &[]).contains("at least one"));
-        assert!(err(&[(0.0, 1e200)], &[(0.0, 1e200)]).contains("v² κ"));
+        assert!(err(&[(0.0, 1e150)], &[(0.0, 1e200)]).contains("v² κ"));
+        assert!(err(&[(0.0, 2e150)], &[]).contains("at most 1e150 m/s"));
         // v² κ = 1e300 is finite though v² is not.
-        let fast = Manoeuvre::new(&[(0.0, 1e200)], &[(0.0, 1e-100)]).unwrap();
-        assert_relative_eq!(fast.accelerations(1.0).1, 1e300, max_relative = 1e-15);
+        let fast = Manoeuvre::new(&[(0.0, 1e150)], &[(0.0, 1e-2)]).unwrap();
+        assert_relative_eq!(fast.accelerations(1.0).1, 1e298, max_relative = 1e-15);
         // −0 is 0.
         let zero = Manoeuvre::new(&[(0.0, -0.0)], &[(0.0, -0.0)]).unwrap();
         assert!(zero.accelerations(1.0).1.is_sign_positive() && zero.speed(0.0).is_sign_positive());
-        assert!(err(&[(0.0, 0.0), (1e-300, 1e300)], &[]).contains("overflows"));
+        let stopped_left = Manoeuvre::new(&[(0.0, 2.0), (1.0, 0.0)], &[(0.0, -0.1)]).unwrap();
+        assert!(stopped_left.accelerations(2.0).1.is_sign_positive());
+        // The fastest speed allowed still finds its roots: v² + 2 a d stays finite.
+        let fastest = Manoeuvre::new(&[(0.0, 0.0), (1.0, 1e150)], &[]).unwrap();
+        let t = fastest.time_at(0.25e150).unwrap();
+        assert_relative_eq!(t, 0.5f64.sqrt(), max_relative = 1e-12);
+        assert!(err(&[(0.0, 0.0), (1e-300, 1e100)], &[]).contains("overflows"));
     }
 }

@@ -234,10 +234,13 @@ pub fn energy(
 /// The power q'ᵀ(a_x Q_x + a_z Q_z) \[W\] of a manoeuvre's loads `frame_loads` (row-major
 /// n × 2; empty: none) at velocity `q_dot`, a_x and a_z the last two of `inputs`.
 pub(crate) fn manoeuvre_power(frame_loads: &[f64], q_dot: &[f64], inputs: &[f64]) -> f64 {
+    let [.., a_x, a_z] = inputs else {
+        return 0.0;
+    };
     if frame_loads.is_empty() {
         return 0.0;
     }
-    let a = &inputs[inputs.len() - 2..];
+    let a = [*a_x, *a_z];
     frame_loads
         .chunks_exact(2)
         .zip(q_dot)

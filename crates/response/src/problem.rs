@@ -208,7 +208,13 @@ impl<'a> Excitation<'a> {
         let n = self.road.suspensions();
         self.road.inputs(t, &mut u[..n], &mut u_dot[..n]);
         if let Some(m) = self.manoeuvre {
-            let (a_x, a_z) = m.accelerations(t);
+            // At a knot the later piece's, except at the run's end, which has no later piece.
+            let (a_x, a_z) = if t < self.t_end {
+                m.accelerations(t)
+            } else {
+                let before = self.breakpoints.last().map_or(0.0, |&b| b.min(t));
+                m.accelerations_within(t, (before, t))
+            };
             u[n..].copy_from_slice(&[a_x, a_z]);
             u_dot[n..].fill(0.0);
         }

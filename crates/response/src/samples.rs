@@ -123,7 +123,8 @@ impl Response {
     /// Number of road inputs (suspensions the excitation drives).
     #[must_use]
     pub fn inputs(&self) -> usize {
-        self.inputs - self.frame()
+        // (Saturating: a run refused before its first sample leaves no inputs stored.)
+        self.inputs.saturating_sub(self.frame())
     }
 
     /// q at sample k (relative to static equilibrium).
@@ -205,7 +206,10 @@ impl Response {
     #[must_use]
     pub fn frame_accelerations(&self, k: usize) -> Option<(f64, f64)> {
         let row = self.stored(&self.u, k);
-        (self.frame() > 0).then(|| (row[row.len() - 2], row[row.len() - 1]))
+        match row {
+            [.., a_x, a_z] if self.frame() > 0 => Some((*a_x, *a_z)),
+            _ => None,
+        }
     }
 
     /// Whether the run took its energy integrals along its steps

@@ -299,6 +299,38 @@ fn knots_at_every_sample_are_accounted_along_the_steps() {
     }
 }
 
+/// The sample at the run's end on a knot of the speed takes the piece before it (there is no
+/// piece after it in the run), in every method; a response refused before its first sample
+/// reports no inputs rather than underflowing.
+#[test]
+fn the_last_sample_on_a_knot_takes_the_piece_before() {
+    let (platform, layout, system) = example("paper");
+    let stop = Manoeuvre::new(&[(0.0, 2.0), (1.0, 0.0)], &[]).unwrap();
+    let road = SmoothRoad { suspensions: 6 };
+    for method in METHODS {
+        let options = SimulationOptions {
+            duration: 1.0,
+            dt: 1e-3,
+            method,
+            drive: drive(&platform, &layout, &stop),
+            ..SimulationOptions::default()
+        };
+        let r = simulate(&system, &road, &options).unwrap();
+        let (a_x, _) = r.frame_accelerations(r.len() - 1).unwrap();
+        assert_eq!(a_x.to_bits(), (-2f64).to_bits(), "{method:?}");
+    }
+    let refused = SimulationOptions {
+        duration: 1.0,
+        dt: 1.0,
+        method: Method::Rk4,
+        drive: drive(&platform, &layout, &stop),
+        ..SimulationOptions::default()
+    };
+    let mut out = Response::default();
+    assert!(simulate_into(&system, &road, &refused, &mut out).is_err());
+    assert_eq!(out.inputs(), 0);
+}
+
 /// The exact method needs loads piecewise linear in time: refused for a change of speed on a
 /// curved path, accepted for a straight path or a constant speed on any curvature.
 #[test]

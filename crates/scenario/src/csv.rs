@@ -516,7 +516,11 @@ impl SimulateCsv<'_> {
             }
             if let Some(m) = self.manoeuvre {
                 let t = r.t[k];
-                let (a_x, a_z) = m.accelerations(t);
+                // The accelerations the equations took at this sample (at a knot: one side's,
+                // as its q''), or the manoeuvre's own where they took none (a steady one).
+                let (a_x, a_z) = r
+                    .frame_accelerations(k)
+                    .unwrap_or_else(|| m.accelerations(t));
                 for v in [m.distance(t), m.speed(t), a_x, a_z] {
                     field(out, v);
                 }

@@ -616,12 +616,13 @@ impl Scenario {
     fn manoeuvre_warning(&self) -> Option<String> {
         let m = self.manoeuvre.as_ref()?;
         let method = self.options.method;
-        if !self.energy || !matches!(method, Method::Exact | Method::Newmark) {
+        // (A steady manoeuvre loads nothing: its account is the constant-speed run's.)
+        let loaded = self.options.drive.is_some();
+        if !(self.energy && loaded && matches!(method, Method::Exact | Method::Newmark)) {
             return None;
         }
         let (dt, duration) = (self.options.dt, self.options.duration);
-        let mut knots = vec![0.0];
-        knots.extend(m.breakpoints(0.0, duration));
+        let knots = m.breakpoints(0.0, duration);
         let closest = knots
             .windows(2)
             .map(|w| w[1] - w[0])

@@ -111,7 +111,11 @@ impl RoadSpec {
             }
             if kind == RoadKind::Harmonic {
                 return Err(ScenarioError::Range {
-                    place: "--road harmonic".into(),
+                    place: if flags.road.is_some() {
+                        "--road harmonic".into()
+                    } else {
+                        format!("{scenario}: [excitation] road = \"harmonic\"")
+                    },
                     message: "the harmonic road shakes the platform standing still; a \
                               manoeuvre drives it: use smooth, bump, curb, iso8608 or profile"
                         .into(),
