@@ -2443,6 +2443,7 @@ fn comfort_json_keeps_its_keys_and_agrees_with_the_library() {
             "acceleration_rms",
             "weighted_rms",
             "comfort",
+            "linear_valid",
             "coordinates",
             "suspensions",
             "spectrum"
@@ -2708,7 +2709,15 @@ fn check_exit_codes_and_values() {
     let checks = doc["checks"].as_array().unwrap();
     for c in checks {
         let keys: Vec<&str> = c.as_object().unwrap().keys().map(String::as_str).collect();
-        assert_eq!(keys, ["name", "value", "limit", "pass", "detail"]);
+        // The ride checks add whether they are inside the linear range.
+        if c["name"].as_str().unwrap().starts_with("ride ") {
+            assert_eq!(
+                keys,
+                ["name", "value", "limit", "pass", "detail", "linear_valid"]
+            );
+        } else {
+            assert_eq!(keys, ["name", "value", "limit", "pass", "detail"]);
+        }
     }
     let value = |name: &str| {
         checks

@@ -183,7 +183,8 @@ class Model:
         """The design checks: ``roverdyn check --format json``'s document as a dict — ``pass``
         (bool) and ``checks`` (each ``name``, ``value``, ``limit``, ``pass``, ``detail``).
         ``limits``: a limits file's path, a dict of its tables, or None for the documented
-        defaults (docs/cli.md, "check")."""
+        defaults (docs/cli.md, "check"). A ride outside the linear range is a
+        :class:`RoverdynWarning`; the ride checks carry ``linear_valid``."""
         if limits is not None and not isinstance(limits, dict):
             limits = os.fspath(limits)
         return self._native.check(limits)
@@ -312,7 +313,9 @@ class Model:
         point ``(x, y, z)`` [m, platform axes from S] on ``body`` (``"platform"``,
         ``"tower"`` or a payload's name; default the tower's or the platform's centre of
         mass); frequencies: the least count of the log grid (refined around light modes);
-        azimuth, elevation [deg]: the tower's angles."""
+        azimuth, elevation [deg]: the tower's angles. A ride outside the linear range (a contact's lift ratio
+        above 1/3: the wheel leaves the road) is a :class:`RoverdynWarning`, and the document's
+        ``linear_valid`` is ``False``."""
         return self._native.comfort(road_class, speed, correlation, _point(point), body,
                                     frequencies, azimuth, elevation)
 

@@ -101,6 +101,19 @@ pub(crate) fn guarded<T: Send>(py: Python<'_>, f: impl FnOnce() -> T + Send) -> 
 }
 
 /// The error of a caught panic.
+/// Each of the CLI's warning lines as a [`RoverdynWarning`] (the call goes on).
+pub(crate) fn warn_all(py: Python<'_>, warnings: &[String]) -> PyResult<()> {
+    for warning in warnings {
+        PyErr::warn(
+            py,
+            &py.get_type::<RoverdynWarning>(),
+            &std::ffi::CString::new(warning.as_str()).unwrap_or_default(),
+            1,
+        )?;
+    }
+    Ok(())
+}
+
 pub(crate) fn internal() -> PyErr {
     RoverdynError::new_err(
         "internal error: the computation panicked (please report it with its input)",

@@ -311,6 +311,7 @@ impl NativeModel {
             roverdyn_scenario::ComfortReport::compute(&platform, &request)
         })?
         .map_err(|e| error(format!("{named}: {e}")))?;
+        crate::warn_all(py, &report.linear_warning().into_iter().collect::<Vec<_>>())?;
         document(py, &report.document())
     }
 
@@ -384,6 +385,10 @@ impl NativeModel {
         let platform = self.platform().clone();
         let report = crate::guarded(py, || roverdyn_scenario::check(&platform, &limits))?
             .map_err(|e| error(format!("{}: {e}", self.named().display())))?;
+        let warnings: Vec<String> = roverdyn_scenario::check_warning(&report)
+            .into_iter()
+            .collect();
+        crate::warn_all(py, &warnings)?;
         document(py, &roverdyn_scenario::check_document(&report))
     }
 

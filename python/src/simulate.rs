@@ -10,7 +10,7 @@ use pyo3::types::{PyDict, PyString};
 use roverdyn_scenario::{Overrides, Scenario, ScenarioFile};
 
 use crate::model::NativeModel;
-use crate::{RoverdynError, RoverdynWarning};
+use crate::RoverdynError;
 
 fn error(e: impl std::fmt::Display) -> PyErr {
     RoverdynError::new_err(e.to_string())
@@ -288,14 +288,7 @@ pub fn run<'py>(
     )
     .map_err(error)?;
     warnings.extend(scenario.warnings());
-    for warning in &warnings {
-        PyErr::warn(
-            py,
-            &py.get_type::<RoverdynWarning>(),
-            &std::ffi::CString::new(warning.as_str()).unwrap_or_default(),
-            1,
-        )?;
-    }
+    crate::warn_all(py, &warnings)?;
     let csv = scenario.csv();
     let columns = csv.columns();
     let width = columns.len();

@@ -114,9 +114,14 @@ def test_initial_conditions_and_frf():
 def test_comfort_is_the_cli_document():
     code, stdout, _ = cli("comfort", TOWER, "--class", "C", "--speed", "2", "--format", "json")
     assert code == 0
-    ours = roverdyn.Model.from_toml(TOWER).comfort("C", 2)
+    with pytest.warns(roverdyn.RoverdynWarning, match="suspension 5 at 2 m/s: lift ratio"):
+        ours = roverdyn.Model.from_toml(TOWER).comfort("C", 2)
     assert isinstance(ours["spectrum"]["frequency_hz"], np.ndarray)
     assert as_lists(ours) == json.loads(stdout)
+    assert ours["linear_valid"] is False
+    with pytest.warns(roverdyn.RoverdynWarning, match=r"\[ride\]: suspension 5"):
+        verdict = roverdyn.Model.from_toml(PAPER).check(ROOT / "examples" / "limits.toml")
+    assert all(c["linear_valid"] is False for c in verdict["checks"] if c["name"].startswith("ride "))
 
 
 @pytest.mark.parametrize("model", [PAPER, TOWER])

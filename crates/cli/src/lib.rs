@@ -318,7 +318,7 @@ where
             model,
             limits,
             format,
-        } => check(model, limits.as_deref(), *format),
+        } => check(model, limits.as_deref(), *format, &mut warnings),
         Command::Tune {
             model,
             limits,
@@ -449,6 +449,7 @@ fn run(
             };
             let report = roverdyn_scenario::ComfortReport::compute(&platform, &request)
                 .map_err(|e| format!("{}: {e}", model.display()))?;
+            warnings.extend(report.linear_warning());
             let mut out = match format {
                 Format::Text => report.text(model),
                 Format::Json => report.to_json(),
@@ -593,12 +594,14 @@ fn check(
     model: &std::path::Path,
     limits: Option<&std::path::Path>,
     format: Format,
+    warnings: &mut Vec<String>,
 ) -> Result<(String, u8), String> {
     let limits = load_limits(limits)?;
     let platform =
         roverdyn_scenario::load_platform(model, None, None).map_err(|e| e.to_string())?;
     let report = roverdyn_scenario::check(&platform, &limits)
         .map_err(|e| format!("{}: {e}", model.display()))?;
+    warnings.extend(roverdyn_scenario::check_warning(&report));
     let code = u8::from(!report.passed());
     let out = match format {
         Format::Text => roverdyn_scenario::check_text(model, &report),

@@ -360,6 +360,30 @@ pub struct CheckResult {
 pub struct CheckReport {
     /// The checks.
     pub results: Vec<CheckResult>,
+    /// The largest lift ratio over the `[ride]` speeds (none without a contact that carries
+    /// load): whether the ride checks are inside the linear range.
+    pub ride_lift: Option<RideLift>,
+}
+
+/// The largest ratio of dynamic (r.m.s.) to static contact load over a ride's speeds, at which
+/// speed and on which suspension.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RideLift {
+    /// The ratio.
+    pub ratio: f64,
+    /// The speed \[m/s\].
+    pub speed: f64,
+    /// The suspension's label.
+    pub suspension: String,
+}
+
+impl RideLift {
+    /// Whether the ride is inside the linear range (ratio ≤
+    /// [`crate::LINEAR_LIFT_RATIO`]: contact kept within three standard deviations).
+    #[must_use]
+    pub fn linear_valid(&self) -> bool {
+        self.ratio <= crate::LINEAR_LIFT_RATIO
+    }
 }
 
 impl CheckReport {
@@ -487,7 +511,8 @@ pub fn check(platform: &Platform, limits: &Limits) -> Result<CheckReport, Design
             });
         }
     }
-    results.extend(ride_checks(platform, &limits.ride)?);
+    let (ride, ride_lift) = ride_checks(platform, &limits.ride)?;
+    results.extend(ride);
     results.extend(static_checks(platform, &system, &limits.statics));
     results.extend(manoeuvre_checks(platform, &limits.manoeuvre)?);
     if let Some(r) = results
@@ -499,7 +524,7 @@ pub fn check(platform: &Platform, limits: &Limits) -> Result<CheckReport, Design
             value: r.value,
         });
     }
-    Ok(CheckReport { results })
+    Ok(CheckReport { results, ride_lift })
 }
 
 /// `manoeuvre braking` and `manoeuvre lateral` when their limits are set: the acceleration at
@@ -584,7 +609,7 @@ struct SpeedRide {
 pub(crate) fn ride_checks(
     platform: &Platform,
     ride: &RideLimits,
-) -> Result<Vec<CheckResult>, DesignError> {
+) -> Result<(Vec<CheckResult>, Option<RideLift>), DesignError> {
     let [lo, hi] = ride.speed;
     let speeds: Vec<f64> = (0..ride.points)
         .map(|k| {
@@ -647,6 +672,11 @@ pub(crate) fn ride_checks(
             ),
         });
     }
+    let ride_lift = lift.as_ref().map(|(ratio, speed, label)| RideLift {
+        ratio: *ratio,
+        speed: *speed,
+        suspension: label.clone(),
+    });
     if let Some((value, speed, label)) = lift {
         out.push(CheckResult {
             name: "ride lift_ratio".into(),
@@ -659,7 +689,7 @@ pub(crate) fn ride_checks(
             ),
         });
     }
-    Ok(out)
+    Ok((out, ride_lift))
 }
 
 fn static_checks(

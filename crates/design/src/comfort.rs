@@ -81,7 +81,21 @@ pub struct Comfort {
     pub ride: Ride,
 }
 
+/// The largest lift ratio (r.m.s. of the dynamic contact load over the static one) at which a
+/// ride stays inside the linear model's range: above 1/3 a Gaussian contact load reaches zero
+/// beyond three standard deviations, so the wheel leaves the road, and the bilateral model —
+/// a road that pulls the robot down as readily as it pushes — no longer describes it.
+pub const LINEAR_LIFT_RATIO: f64 = 1.0 / 3.0;
+
 impl Comfort {
+    /// Whether every contact's lift ratio is at most [`LINEAR_LIFT_RATIO`] (the ride's numbers
+    /// then describe a robot that keeps its wheels on the road).
+    #[must_use]
+    pub fn linear_valid(&self) -> bool {
+        self.largest_lift_ratio()
+            .is_none_or(|(ratio, _)| ratio <= LINEAR_LIFT_RATIO)
+    }
+
     /// Unweighted r.m.s. of the point's acceleration: vertical, longitudinal, lateral \[m/s²\].
     #[must_use]
     pub fn acceleration_rms(&self) -> [f64; 3] {

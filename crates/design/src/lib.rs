@@ -51,10 +51,10 @@ pub mod sweep;
 mod tune;
 
 pub use check::{
-    Band, CheckReport, CheckResult, Envelope, Limits, ManoeuvreLimits, Relation, RideLimits,
-    StaticLimits, check,
+    Band, CheckReport, CheckResult, Envelope, Limits, ManoeuvreLimits, Relation, RideLift,
+    RideLimits, StaticLimits, check,
 };
-pub use comfort::{Comfort, ComfortRequest, body_frame, comfort, default_body};
+pub use comfort::{Comfort, ComfortRequest, LINEAR_LIFT_RATIO, body_frame, comfort, default_body};
 pub use error::DesignError;
 pub use limits::{
     ContactLoad, LoadTransfer, RIDE_SCAN_MAX, RideSpeedLimit, Unloading, ZERO_TRANSFER,

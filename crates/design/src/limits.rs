@@ -213,7 +213,7 @@ pub fn ride_speed_limit(
             points: 1,
             ..ride.clone()
         };
-        let results = ride_checks(platform, &at)?;
+        let (results, _) = ride_checks(platform, &at)?;
         if let Some(r) = results.iter().find(|r| !r.value.is_finite()) {
             return Err(DesignError::NotFiniteCheck {
                 check: r.name.clone(),

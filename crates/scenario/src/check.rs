@@ -180,20 +180,37 @@ pub fn check_json(report: &CheckReport) -> String {
 /// The document of [`check_json`] as a value.
 #[must_use]
 pub fn check_document(report: &CheckReport) -> serde_json::Value {
+    let linear = report.ride_lift.as_ref().map(|l| l.linear_valid());
     let checks: Vec<_> = report
         .results
         .iter()
         .map(|r| {
-            json!({
+            let mut entry = json!({
                 "name": r.name,
                 "value": r.value,
                 "limit": r.limit,
                 "pass": r.pass,
                 "detail": r.detail,
-            })
+            });
+            // Beside every frequency-domain ride result: whether it is inside the linear range.
+            if let (Some(valid), true) = (linear, r.name.starts_with("ride ")) {
+                entry["linear_valid"] = json!(valid);
+            }
+            entry
         })
         .collect();
     json!({ "checks": checks, "pass": report.passed() })
+}
+
+/// The warning a check's ride gets when its largest lift ratio is above 1/3 (see
+/// [`crate::linear_range_warning`]).
+#[must_use]
+pub fn check_warning(report: &CheckReport) -> Option<String> {
+    let lift = report.ride_lift.as_ref().filter(|l| !l.linear_valid())?;
+    Some(format!(
+        "[ride]: {}",
+        crate::comfort::linear_range_warning(lift.ratio, lift.speed, &lift.suspension)
+    ))
 }
 
 /// One line per check: name, value, limit, PASS/FAIL, detail; then the verdict.

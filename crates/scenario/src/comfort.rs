@@ -136,6 +136,20 @@ impl ComfortReport {
         self.comfort.largest_lift_ratio()
     }
 
+    /// Whether the ride is inside the linear range (every lift ratio ≤ 1/3, see
+    /// [`roverdyn::design::LINEAR_LIFT_RATIO`]).
+    #[must_use]
+    pub fn linear_valid(&self) -> bool {
+        self.comfort.linear_valid()
+    }
+
+    /// The warning a ride outside the linear range gets (naming the suspension and speed).
+    #[must_use]
+    pub fn linear_warning(&self) -> Option<String> {
+        let (ratio, label) = self.largest_lift_ratio()?;
+        (!self.linear_valid()).then(|| linear_range_warning(ratio, self.request.speed, label))
+    }
+
     /// The JSON document (keys exact), pretty-printed with a final newline.
     #[must_use]
     pub fn to_json(&self) -> String {
@@ -179,6 +193,7 @@ impl ComfortReport {
             "acceleration_rms": { "vertical": av, "longitudinal": ax, "lateral": ay },
             "weighted_rms": { "vertical": wv, "longitudinal": wx, "lateral": wy, "total": total },
             "comfort": comfort_label(total),
+            "linear_valid": self.linear_valid(),
             "coordinates": Value::Object(coordinates),
             "suspensions": Value::Object(suspensions),
             "spectrum": {
@@ -268,4 +283,18 @@ impl ComfortReport {
         }
         out
     }
+}
+
+/// The warning for a ride whose largest lift ratio `ratio` (on suspension `label` at `speed`
+/// m/s) is above 1/3: its numbers come from a linear model whose road pulls as readily as it
+/// pushes, and that wheel leaves the road.
+#[must_use]
+pub fn linear_range_warning(ratio: f64, speed: f64, label: &str) -> String {
+    format!(
+        "suspension {label} at {} m/s: lift ratio {ratio:.3} > 1/3 (its contact load's r.m.s. \
+         is more than a third of the static load: the wheel leaves the road beyond three \
+         standard deviations); the ride's numbers, from the linear model whose road also \
+         pulls, are outside their range (linear_valid: false)",
+        roverdyn_num::num(&speed)
+    )
 }

@@ -66,8 +66,8 @@ mod sensitivity;
 pub mod sweep;
 mod tune;
 
-pub use check::{LimitsFile, check, check_document, check_json, check_text};
-pub use comfort::{BodyName, ComfortReport, ComfortRequest};
+pub use check::{LimitsFile, check, check_document, check_json, check_text, check_warning};
+pub use comfort::{BodyName, ComfortReport, ComfortRequest, linear_range_warning};
 pub use csv::{STREAM_BLOCK, SimulateCsv, StreamedRun, frf_csv, frf_table};
 pub use error::{Place, ScenarioError};
 pub use export::{ExportPoint, StateSpaceExport};

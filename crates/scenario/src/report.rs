@@ -309,6 +309,8 @@ pub fn html_report(
     let [lo, hi] = ride.speed;
     let count = ride.points.clamp(2, 12);
     let mut rows = Vec::with_capacity(count);
+    // The speeds whose ride is outside the linear range (a wheel leaves the road).
+    let mut beyond: Vec<String> = Vec::new();
     for k in 0..count {
         let speed = lo + (hi - lo) * k as f64 / (count - 1) as f64;
         let report = ComfortReport::compute(
@@ -324,6 +326,9 @@ pub fn html_report(
         )?;
         let [v, x, y, total] = report.weighted_rms();
         let lift = report.largest_lift_ratio().map_or(0.0, |(ratio, _)| ratio);
+        if let Some(warning) = report.linear_warning() {
+            beyond.push(warning);
+        }
         rows.push(vec![
             format!("{speed:.3}"),
             format!("{v:.4}"),
@@ -332,6 +337,7 @@ pub fn html_report(
             format!("{total:.4}"),
             roverdyn::comfort::comfort_label(total).into(),
             format!("{lift:.3}"),
+            if report.linear_valid() { "yes" } else { "NO" }.into(),
         ]);
     }
     table(
@@ -344,9 +350,13 @@ pub fn html_report(
             "total [m/s²]",
             "ISO 2631-1 Annex C",
             "largest lift ratio",
+            "linear range (lift ratio ≤ 1/3)",
         ],
         &rows,
     );
+    for warning in &beyond {
+        let _ = writeln!(out, "<p class=\"fail\">Warning: {}</p>", escape(warning));
+    }
 
     out.push_str("<h2>9. Design check</h2>\n");
     check_rows(&mut out, &results);
