@@ -1640,6 +1640,34 @@ fn count(case: &Case, code: u8) {
     COUNTS[command][usize::from(code == 2)].fetch_add(1, Ordering::Relaxed);
 }
 
+/// The first null in `limits`' JSON document `v` (at key path `at`) that its contract does
+/// not name: `braking`, `accelerating`, `turning_right`, `turning_left` (no contact unloads),
+/// `ride_speed_limit` (no `[ride]`) and its `check` (the ride never fails).
+fn undocumented_null(v: &Value, at: &str) -> Option<String> {
+    const MAY_BE_NULL: [&str; 6] = [
+        "braking",
+        "accelerating",
+        "turning_right",
+        "turning_left",
+        "ride_speed_limit",
+        "check",
+    ];
+    match v {
+        Value::Null => {
+            let key = at.rsplit('.').next().unwrap_or(at);
+            (!MAY_BE_NULL.contains(&key)).then(|| at.to_string())
+        }
+        Value::Object(map) => map
+            .iter()
+            .find_map(|(k, x)| undocumented_null(x, &format!("{at}.{k}"))),
+        Value::Array(items) => items
+            .iter()
+            .enumerate()
+            .find_map(|(i, x)| undocumented_null(x, &format!("{at}[{i}]"))),
+        _ => None,
+    }
+}
+
 /// Runs a case in a fresh directory and checks the contract; `Err` says what broke.
 fn check(case: &Case, dir: &Path) -> Result<(), String> {
     let _ = std::fs::remove_dir_all(dir);
@@ -1738,13 +1766,23 @@ fn check(case: &Case, dir: &Path) -> Result<(), String> {
             } else {
                 outcome.stdout.clone()
             };
+            // `limits`' JSON writes null where its contract says so (no contact unloads, no
+            // `[ride]`, a ride that never fails); anywhere else a null is a NaN serde wrote.
+            let documented = case.args.first().is_some_and(|a| a == "limits");
+            if let Some(doc) = documented
+                .then(|| serde_json::from_str::<Value>(&numbers).ok())
+                .flatten()
+            {
+                if let Some(place) = undocumented_null(&doc, "") {
+                    return Err(format!("exit 0 printed `null` at {place}"));
+                }
+            }
             let bad = numbers
                 .split(|ch: char| !(ch.is_ascii_alphanumeric() || ch == '-' || ch == '.'))
                 .find(|t| {
-                    matches!(
-                        t.to_ascii_lowercase().as_str(),
-                        "nan" | "inf" | "-inf" | "infinity" | "null"
-                    )
+                    let t = t.to_ascii_lowercase();
+                    matches!(t.as_str(), "nan" | "inf" | "-inf" | "infinity")
+                        || (t == "null" && !documented)
                 });
             if let Some(token) = bad {
                 return Err(format!("exit 0 printed `{token}`"));

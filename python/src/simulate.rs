@@ -9,8 +9,8 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use roverdyn_scenario::{Overrides, Scenario, ScenarioFile};
 
-use crate::model::NativeModel;
 use crate::RoverdynError;
+use crate::model::NativeModel;
 
 fn error(e: impl std::fmt::Display) -> PyErr {
     RoverdynError::new_err(e.to_string())
