@@ -2,6 +2,8 @@
 //! element's deflection is written once, here; energies, matrices, forces, the energy account
 //! and the output columns all follow from it.
 
+use roverdyn_model::TravelLimit;
+
 use crate::coordinates::Scalar;
 use crate::frame::{BodyFrame, Rotation};
 
@@ -82,6 +84,12 @@ pub struct Element {
     pub upper: Attachment,
     /// The end below (a body point, a wheel or the road).
     pub lower: Attachment,
+    /// Whether it stands on the road and can only push on it (docs/conventions.md, "Contact
+    /// and travel limits"): false for a bilateral road element and for every element that
+    /// does not touch the road. The linear system takes every element as bilateral.
+    pub unilateral: bool,
+    /// Its bump and rebound stops, if any (not in the linear system: free at static).
+    pub travel: Option<TravelLimit>,
 }
 
 impl Element {

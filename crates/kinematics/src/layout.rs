@@ -1,7 +1,7 @@
 //! The layout of a platform model: its bodies, its generalized coordinates in their fixed
 //! order, and its elements.
 
-use roverdyn_model::{Carrier, Platform};
+use roverdyn_model::{Carrier, Contact, Platform};
 
 use crate::coordinates::{Coordinate, DOF_NAMES, Quantity, TOWER_DOF_NAMES};
 use crate::elements::{Attachment, Element, ElementKind};
@@ -209,34 +209,47 @@ impl Layout {
                 x: s.x(),
                 z: s.z(),
             };
+            // The stops act on the suspension's spring; the road element (the tire with a
+            // wheel, else the suspension itself) meets the road by the suspension's contact.
+            let unilateral = platform.contact_of(i) == Contact::Unilateral;
+            let travel = s.travel().copied();
             match (s.wheel(), wheels[i]) {
                 (Some(wheel), Some(index)) => {
                     let hub = Attachment::Wheel { index };
-                    elements.push(element(
+                    let mut spring = element(
                         &label,
                         ElementKind::Suspension,
                         s.stiffness(),
                         s.damping(),
                         point,
                         hub,
-                    ));
-                    elements.push(element(
+                    );
+                    spring.travel = travel;
+                    elements.push(spring);
+                    let mut tire = element(
                         &label,
                         ElementKind::Tire,
                         wheel.tire_stiffness(),
                         wheel.tire_damping(),
                         hub,
                         road,
-                    ));
+                    );
+                    tire.unilateral = unilateral;
+                    elements.push(tire);
                 }
-                _ => elements.push(element(
-                    &label,
-                    ElementKind::Suspension,
-                    s.stiffness(),
-                    s.damping(),
-                    point,
-                    road,
-                )),
+                _ => {
+                    let mut spring = element(
+                        &label,
+                        ElementKind::Suspension,
+                        s.stiffness(),
+                        s.damping(),
+                        point,
+                        road,
+                    );
+                    spring.travel = travel;
+                    spring.unilateral = unilateral;
+                    elements.push(spring);
+                }
             }
         }
         // Mounts: between each mounted body and its carrier, at the mount's (x, z).
@@ -272,14 +285,16 @@ impl Layout {
                     x: m.x(),
                     z: m.z(),
                 };
-                elements.push(element(
+                let mut mount = element(
                     &label,
                     ElementKind::Mount,
                     m.stiffness(),
                     m.damping(),
                     on(frame),
                     on(below),
-                ));
+                );
+                mount.travel = m.travel().copied();
+                elements.push(mount);
             }
         }
         Self {
@@ -398,5 +413,7 @@ fn element(
         damping,
         upper,
         lower,
+        unilateral: false,
+        travel: None,
     }
 }

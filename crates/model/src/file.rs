@@ -7,6 +7,7 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use crate::body::{Body, Heights};
+use crate::contact::{Contact, TravelLimit};
 use crate::error::{ModelError, Part};
 use crate::payload::{Carrier, Payload};
 use crate::platform::{DEFAULT_GRAVITY, Platform};
@@ -73,6 +74,12 @@ pub(crate) struct MountTable {
     pub(crate) z: f64,
     pub(crate) stiffness: f64,
     pub(crate) damping: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(crate) travel_extension: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(crate) travel_compression: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(crate) stop_stiffness: Option<f64>,
 }
 
 #[derive(Debug, Clone, Deserialize, Serialize)]
@@ -96,6 +103,8 @@ pub(crate) struct BodyTable {
 pub(crate) struct EnvironmentTable {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(crate) gravity: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) contact: Option<Contact>,
 }
 
 #[derive(Debug, Clone, Deserialize, Serialize)]
@@ -113,6 +122,14 @@ pub(crate) struct SuspensionTable {
     pub(crate) tire_stiffness: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub(crate) tire_damping: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub(crate) contact: Option<Contact>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(crate) travel_extension: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(crate) travel_compression: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(crate) stop_stiffness: Option<f64>,
 }
 
 #[derive(Debug, Clone, Deserialize, Serialize)]
@@ -236,6 +253,10 @@ impl Platform {
                 unsprung_mass: s.wheel().map(Wheel::mass),
                 tire_stiffness: s.wheel().map(Wheel::tire_stiffness),
                 tire_damping: s.wheel().map(Wheel::tire_damping),
+                contact: s.contact(),
+                travel_extension: s.travel().map(TravelLimit::extension),
+                travel_compression: s.travel().map(TravelLimit::compression),
+                stop_stiffness: s.travel().map(TravelLimit::stop_stiffness),
             })
             .collect();
         let point = |p: [f64; 3]| PointTable {
@@ -252,6 +273,9 @@ impl Platform {
                     z: m.z(),
                     stiffness: m.stiffness(),
                     damping: m.damping(),
+                    travel_extension: m.travel().map(TravelLimit::extension),
+                    travel_compression: m.travel().map(TravelLimit::compression),
+                    stop_stiffness: m.travel().map(TravelLimit::stop_stiffness),
                 })
                 .collect()
         };
@@ -301,6 +325,7 @@ impl Platform {
             body,
             environment: Some(EnvironmentTable {
                 gravity: Some(self.gravity()),
+                contact: (self.contact() != Contact::Bilateral).then_some(self.contact()),
             }),
             suspension,
             tower,
@@ -351,9 +376,11 @@ impl ModelSpec {
             .collect::<Result<Vec<_>, _>>()?;
         let gravity = self
             .environment
+            .as_ref()
             .and_then(|e| e.gravity)
             .unwrap_or(DEFAULT_GRAVITY);
-        let mut platform = Platform::new(body, suspensions, gravity)?;
+        let contact = self.environment.and_then(|e| e.contact).unwrap_or_default();
+        let mut platform = Platform::new(body, suspensions, gravity)?.with_contact(contact);
         if let Some(t) = self.tower {
             platform = platform.with_tower(t.into_tower()?)?;
         }
@@ -377,7 +404,14 @@ impl PayloadTable {
             .into_iter()
             .enumerate()
             .map(|(j, m)| {
+                let part = Part::PayloadMount {
+                    payload: self.name.clone(),
+                    index: j + 1,
+                    name: m.name.clone(),
+                };
+                let travel = m.travel(&part)?;
                 Mount::on_payload(&self.name, j + 1, m.name, m.x, m.z, m.stiffness, m.damping)
+                    .map(|mount| mount.with_travel(travel))
             })
             .collect::<Result<Vec<_>, _>>()?;
         let inertia = nalgebra::Matrix3::from_fn(|r, c| self.inertia[r][c]);
@@ -401,14 +435,24 @@ impl SuspensionTable {
             index,
             name: self.name.clone(),
         };
-        let suspension = Suspension::new(
+        let travel = TravelLimit::from_keys(
+            &part,
+            self.travel_extension,
+            self.travel_compression,
+            self.stop_stiffness,
+        )?;
+        let mut suspension = Suspension::new(
             index,
             self.name,
             self.x,
             self.z,
             self.stiffness,
             self.damping,
-        )?;
+        )?
+        .with_travel(travel);
+        if let Some(contact) = self.contact {
+            suspension = suspension.with_contact(contact);
+        }
         let requires = |key, with| ModelError::Requires {
             part: part.clone(),
             key,
@@ -429,6 +473,18 @@ impl SuspensionTable {
     }
 }
 
+impl MountTable {
+    /// The mount's stops, its errors naming `part`.
+    fn travel(&self, part: &Part) -> Result<Option<TravelLimit>, ModelError> {
+        TravelLimit::from_keys(
+            part,
+            self.travel_extension,
+            self.travel_compression,
+            self.stop_stiffness,
+        )
+    }
+}
+
 impl TowerTable {
     fn into_tower(self) -> Result<Tower, ModelError> {
         let part = |which, t: PartTable| {
@@ -439,7 +495,15 @@ impl TowerTable {
             .mount
             .into_iter()
             .enumerate()
-            .map(|(j, m)| Mount::new(j + 1, m.name, m.x, m.z, m.stiffness, m.damping))
+            .map(|(j, m)| {
+                let part = Part::Mount {
+                    index: j + 1,
+                    name: m.name.clone(),
+                };
+                let travel = m.travel(&part)?;
+                Mount::new(j + 1, m.name, m.x, m.z, m.stiffness, m.damping)
+                    .map(|mount| mount.with_travel(travel))
+            })
             .collect::<Result<Vec<_>, _>>()?;
         let point = |p: PointTable| [p.x, p.y, p.z];
         let tower = Tower::new(

@@ -22,6 +22,7 @@
 #![deny(missing_docs)]
 
 mod body;
+mod contact;
 mod error;
 mod file;
 mod param;
@@ -31,6 +32,7 @@ mod suspension;
 mod tower;
 
 pub use body::{Body, Heights};
+pub use contact::{Contact, TravelLimit, UnknownContact};
 pub use error::{ModelError, Part};
 pub use param::{Axis, Mounted, Param, PrincipalAxis, TowerPartName};
 pub use payload::{Carrier, Payload, RESERVED_NAMES};

@@ -439,7 +439,10 @@ impl ModelSpec {
             P::Gravity => {
                 let env = self
                     .environment
-                    .get_or_insert(crate::file::EnvironmentTable { gravity: None });
+                    .get_or_insert(crate::file::EnvironmentTable {
+                        gravity: None,
+                        contact: None,
+                    });
                 Ok(env.gravity.get_or_insert(crate::DEFAULT_GRAVITY))
             }
             P::SuspensionX(l)

@@ -1,6 +1,7 @@
 //! The platform: one rigid body on N ≥ 3 suspensions in a homogeneous gravity field.
 
 use crate::body::Body;
+use crate::contact::Contact;
 use crate::error::{ModelError, Part, non_negative};
 use crate::payload::{Carrier, Payload};
 use crate::suspension::Suspension;
@@ -29,6 +30,7 @@ pub struct Platform {
     body: Body,
     suspensions: Vec<Suspension>,
     gravity: f64,
+    contact: Contact,
     tower: Option<Tower>,
     payloads: Vec<Payload>,
 }
@@ -65,6 +67,7 @@ impl Platform {
             body,
             suspensions,
             gravity,
+            contact: Contact::Bilateral,
             tower: None,
             payloads: Vec::new(),
         };
@@ -96,6 +99,54 @@ impl Platform {
         self.check_carriers()?;
         self.check_labels()?;
         Ok(self)
+    }
+
+    /// The same platform whose road elements meet the road by `contact` (the model file's
+    /// `[environment] contact`), unless a suspension sets its own.
+    #[must_use]
+    pub fn with_contact(mut self, contact: Contact) -> Self {
+        self.contact = contact;
+        self
+    }
+
+    /// The same platform with every road element meeting the road by `contact`, the
+    /// suspensions' own settings replaced (the CLI's `--contact`).
+    #[must_use]
+    pub fn with_contact_everywhere(mut self, contact: Contact) -> Self {
+        self.contact = contact;
+        for s in &mut self.suspensions {
+            *s = s.clone().with_contact(contact);
+        }
+        self
+    }
+
+    /// The model's contact (`[environment] contact`; default bilateral).
+    #[must_use]
+    pub fn contact(&self) -> Contact {
+        self.contact
+    }
+
+    /// How the road element of suspension `index` (0-based) meets the road: its own setting,
+    /// else the model's.
+    #[must_use]
+    pub fn contact_of(&self, index: usize) -> Contact {
+        self.suspensions
+            .get(index)
+            .and_then(Suspension::contact)
+            .unwrap_or(self.contact)
+    }
+
+    /// Whether any element is non-linear: a unilateral contact or a travel limit anywhere.
+    #[must_use]
+    pub fn is_nonlinear(&self) -> bool {
+        let mounts = self
+            .tower
+            .iter()
+            .flat_map(|t| t.mounts())
+            .chain(self.payloads.iter().flat_map(|p| p.mounts()));
+        (0..self.suspensions.len()).any(|i| self.contact_of(i) == Contact::Unilateral)
+            || self.suspensions.iter().any(|s| s.travel().is_some())
+            || mounts.into_iter().any(|m| m.travel().is_some())
     }
 
     /// The payloads, in input order (their coordinates follow the tower's in this order).

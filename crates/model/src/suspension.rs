@@ -1,6 +1,7 @@
 //! One Kelvin–Voigt suspension: a vertical spring and dashpot in parallel between the
 //! body point (x, z) and the road contact point.
 
+use crate::contact::{Contact, TravelLimit};
 use crate::error::{ModelError, Part, finite, non_negative, positive};
 
 /// A vertical Kelvin–Voigt suspension at body point (x, z) relative to S.
@@ -16,6 +17,8 @@ pub struct Suspension {
     stiffness: f64,
     damping: f64,
     wheel: Option<Wheel>,
+    contact: Option<Contact>,
+    travel: Option<TravelLimit>,
 }
 
 /// An unsprung wheel under a suspension: mass m_u on a tire (k_t, c_t) that reaches the road.
@@ -137,6 +140,8 @@ impl Suspension {
             stiffness,
             damping,
             wheel: None,
+            contact: None,
+            travel: None,
         })
     }
 
@@ -145,6 +150,33 @@ impl Suspension {
     pub fn with_wheel(mut self, wheel: Wheel) -> Self {
         self.wheel = Some(wheel);
         self
+    }
+
+    /// The same suspension meeting the road by `contact` whatever the model's
+    /// `[environment] contact` says (its road element: the tire with a wheel, else itself).
+    #[must_use]
+    pub fn with_contact(mut self, contact: Contact) -> Self {
+        self.contact = Some(contact);
+        self
+    }
+
+    /// The contact this suspension sets for itself (`None`: the model's).
+    #[must_use]
+    pub fn contact(&self) -> Option<Contact> {
+        self.contact
+    }
+
+    /// The same suspension with bump and rebound stops on its spring (`None`: none).
+    #[must_use]
+    pub fn with_travel(mut self, travel: Option<TravelLimit>) -> Self {
+        self.travel = travel;
+        self
+    }
+
+    /// The stops on its spring, if any.
+    #[must_use]
+    pub fn travel(&self) -> Option<&TravelLimit> {
+        self.travel.as_ref()
     }
 
     /// The unsprung wheel, when the suspension has one.

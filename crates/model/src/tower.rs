@@ -4,6 +4,7 @@
 
 use nalgebra::Matrix3;
 
+use crate::contact::TravelLimit;
 use crate::error::{ModelError, Part, finite, positive};
 use crate::platform::collinear_freedom;
 use crate::suspension::check_element;
@@ -162,6 +163,7 @@ pub struct Mount {
     z: f64,
     stiffness: f64,
     damping: f64,
+    travel: Option<TravelLimit>,
 }
 
 impl Mount {
@@ -224,7 +226,21 @@ impl Mount {
             z,
             stiffness,
             damping,
+            travel: None,
         })
+    }
+
+    /// The same mount with bump and rebound stops (`None`: none).
+    #[must_use]
+    pub fn with_travel(mut self, travel: Option<TravelLimit>) -> Self {
+        self.travel = travel;
+        self
+    }
+
+    /// Its stops, if any.
+    #[must_use]
+    pub fn travel(&self) -> Option<&TravelLimit> {
+        self.travel.as_ref()
     }
 
     /// The optional name given in the model file.
