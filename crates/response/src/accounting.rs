@@ -44,6 +44,12 @@ pub struct ElementOutputs {
     pub force: Vec<f64>,
     /// Number of elements per sample.
     pub elements: usize,
+    /// The unilateral road elements' indices among the layout's elements (empty for a run
+    /// without unilateral contact).
+    pub contact_elements: Vec<usize>,
+    /// Per sample and unilateral road element (in `contact_elements`' order): whether it is
+    /// compressed against the road (p > 0), even while its force is clipped to zero.
+    pub contact: Vec<bool>,
 }
 
 /// Deflections and forces of `layout`'s elements along `response`. With
@@ -77,6 +83,19 @@ pub fn element_outputs(
         .iter()
         .map(|e| e.end_displacements(q_st, &zeros, r))
         .collect();
+    // A run with non-linear elements: their whole forces (clipped contacts, stops).
+    let contacts = response.contacts.as_ref().map(|t| t.contacts.elements());
+    let mut nonlinear = vec![None; elements.len()];
+    for c in contacts.unwrap_or_default() {
+        nonlinear[c.index] = Some(c);
+    }
+    let contact_elements: Vec<usize> = contacts
+        .unwrap_or_default()
+        .iter()
+        .filter(|c| c.unilateral)
+        .map(|c| c.index)
+        .collect();
+    let mut contact = Vec::with_capacity(response.len() * contact_elements.len());
     for k in 0..response.len() {
         let (q, qd, u, ud) = (
             response.q(k),
@@ -84,18 +103,35 @@ pub fn element_outputs(
             response.u(k),
             response.u_dot(k),
         );
-        for (e, &(upper_st, lower_st)) in elements.iter().zip(&statics) {
+        for ((e, &(upper_st, lower_st)), c) in elements.iter().zip(&statics).zip(&nonlinear) {
             let (upper, lower) = e.end_displacements(q, u, r);
             let d = (upper + upper_st) - (lower + lower_st);
             let rate = e.deflection_rate(q, qd, ud, r);
             deflection.push(d);
-            force.push(-(e.stiffness * d + e.damping * rate));
+            force.push(match c {
+                // The whole tension, less its static part unless the values are absolute.
+                Some(c) => {
+                    let dynamic = c.deflection(q, u);
+                    let preload = if static_equilibrium.is_some() {
+                        0.0
+                    } else {
+                        c.stiffness * c.static_deflection
+                    };
+                    -(c.tension(dynamic, c.deflection_rate(qd, ud)) - preload)
+                }
+                None => -(e.stiffness * d + e.damping * rate),
+            });
+            if let Some(c) = c.filter(|c| c.unilateral) {
+                contact.push(c.in_contact(c.deflection(q, u)));
+            }
         }
     }
     Ok(ElementOutputs {
         deflection,
         force,
         elements: elements.len(),
+        contact_elements,
+        contact,
     })
 }
 

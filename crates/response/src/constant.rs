@@ -164,8 +164,21 @@ impl RightHandSide for ConstantSystem<'_> {
         step: ImplicitStep<'_>,
     ) -> Result<DVector<f64>, ResponseError> {
         let s = self.system;
-        let (h, beta, gamma) = (step.h, step.beta, step.gamma);
         let rhs = self.load(road) - s.damping() * step.q_dot - s.stiffness() * step.q;
+        self.implicit_solve(step, &rhs)
+    }
+}
+
+impl ConstantSystem<'_> {
+    /// The solution a of (M + γh C + βh² K) a = `rhs` for the step's (h, β, γ); the matrix's
+    /// factor is kept for the next step of the same length.
+    pub(crate) fn implicit_solve(
+        &mut self,
+        step: ImplicitStep<'_>,
+        rhs: &DVector<f64>,
+    ) -> Result<DVector<f64>, ResponseError> {
+        let s = self.system;
+        let (h, beta, gamma) = (step.h, step.beta, step.gamma);
         let key = [h.to_bits(), beta.to_bits(), gamma.to_bits()];
         if !matches!(&self.implicit, Some((k, _)) if *k == key) {
             let matrix = s.mass() + s.damping() * (gamma * h) + s.stiffness() * (beta * h * h);
@@ -174,6 +187,17 @@ impl RightHandSide for ConstantSystem<'_> {
         let Some((_, factor)) = &self.implicit else {
             return Err(ResponseError::ImplicitMatrix { h });
         };
-        Ok(factor.solve(&rhs))
+        Ok(factor.solve(rhs))
+    }
+
+    /// M⁻¹ v, by the Cholesky factor of M (NaN when M does not factor).
+    pub(crate) fn solve_mass(&mut self, v: &DVector<f64>) -> DVector<f64> {
+        if self.mass_factor.is_none() {
+            self.mass_factor = self.system.mass().clone().cholesky();
+        }
+        match &self.mass_factor {
+            Some(factor) => factor.solve(v),
+            None => DVector::from_element(v.len(), f64::NAN),
+        }
     }
 }

@@ -27,6 +27,33 @@ pub enum ResponseError {
         "`method` = exact needs loads piecewise linear in time: a straight path, or a constant speed on any curvature; this manoeuvre changes speed on a curved path (a_z = v^2 kappa(s)): use rk4, dopri5 or newmark"
     )]
     ExactManoeuvre,
+    /// The exact method on a model with non-linear elements (a unilateral contact or a travel
+    /// limit): the matrix exponential needs a linear system.
+    #[error(
+        "`method` = exact needs a linear system: this model has a unilateral contact or a travel limit; use dopri5, rk4 or newmark"
+    )]
+    ExactContact,
+    /// Non-linear elements while the tower slews (not supported yet).
+    #[error(
+        "a unilateral contact or a travel limit while the tower slews is not supported yet: run the slew with bilateral contact and no travel limits, or the contact without the slew"
+    )]
+    ContactWhileSlewing,
+    /// The energy account of a run with non-linear elements (not taken yet).
+    #[error(
+        "the energy account of a run with a unilateral contact or a travel limit is not available yet: run it without `energy`, or with bilateral contact and no travel limits"
+    )]
+    ContactEnergy,
+    /// The non-linear elements switched so many times at one instant that the run could not
+    /// advance (a contact chattering on its switching surface).
+    #[error(
+        "the contacts and stops switched {events} times at t = {t} s without the run advancing (an element chattering on its switching surface); change the contact or travel settings, or the step", t = roverdyn_num::num(.t)
+    )]
+    Chattering {
+        /// The time \[s\].
+        t: f64,
+        /// The switches counted.
+        events: usize,
+    },
     /// The duration is not a whole number of output intervals.
     #[error(
         "`duration` = {duration} s must be a whole multiple of `dt` = {dt} s (samples run from 0 to the duration)", duration = roverdyn_num::num(.duration), dt = roverdyn_num::num(.dt)

@@ -64,7 +64,9 @@
 mod accounting;
 mod audit;
 mod constant;
+mod contact;
 mod error;
+mod events;
 mod exact;
 pub mod frf;
 mod grid;
@@ -76,12 +78,14 @@ mod samples;
 mod slewing;
 
 pub use accounting::{ElementOutputs, Energies, element_outputs, energy, energy_slewing};
+pub use contact::{ContactElement, Contacts};
 pub use error::ResponseError;
 pub use rhs::{ImplicitStep, RightHandSide, RoadInputs};
 pub use samples::{Knot, Response};
 pub use slewing::Slewing;
 
 use std::cell::RefCell;
+use std::sync::Arc;
 
 use nalgebra::{DMatrix, DVector};
 use roverdyn_excitation::{Manoeuvre, RoadInput};
@@ -92,6 +96,7 @@ use roverdyn_linear::LinearSystem;
 use accounting::ElementAudit;
 use audit::{Audit, NoAudit};
 use constant::ConstantSystem;
+use contact::{ContactSystem, ContactTerms};
 use problem::Problem;
 use recorder::Sink;
 use slewing::SlewingSystem;
@@ -148,6 +153,11 @@ pub struct SimulationOptions {
     /// A driving manoeuvre's loads (`None`: the frame does not accelerate). The road must be
     /// read along the same path ([`roverdyn_excitation::MovingRoad::along`]).
     pub drive: Option<Drive>,
+    /// The model's non-linear elements ([`Contacts::of`]: unilateral road contacts, travel
+    /// limits; `None` or empty: the linear system). With any, the run is piecewise linear:
+    /// rk4, dopri5 and newmark locate every event (a contact lost or made, a stop engaged or
+    /// freed) and step onto it; the exact method is refused ([`ResponseError::ExactContact`]).
+    pub contacts: Option<Contacts>,
 }
 
 /// A driving manoeuvre as the equations take it (docs/conventions.md, "Fundamental
@@ -253,6 +263,7 @@ impl Default for SimulationOptions {
             initial: Vec::new(),
             initial_velocity: Vec::new(),
             drive: None,
+            contacts: None,
         }
     }
 }
@@ -292,33 +303,88 @@ pub fn simulate_into(
     let mut widened = None;
     let (system, manoeuvre, frame_loads) = driven(system, options, &mut widened)?;
     let (x0, steps) = check(system, road, manoeuvre, options)?;
-    let t_end = steps as f64 * options.dt;
-    let mut problem = Problem::new(ConstantSystem::new(system), road, manoeuvre, t_end);
-    run_constant(
-        &mut problem,
+    let run = ConstantRun {
         system,
+        road,
+        manoeuvre,
         options,
-        &x0,
-        steps,
-        &frame_loads,
-        response,
-    )
+        frame_loads: &frame_loads,
+    };
+    run.run(&x0, steps, NoAudit, None, response)
 }
 
-/// Runs the chosen method on the constant system.
-fn run_constant(
-    problem: &mut Problem<'_, ConstantSystem<'_>>,
+/// A run of the constant system (the platform at rest, frozen tower angles), after its
+/// checks: the system with a manoeuvre's loads, the road, the manoeuvre and the options.
+struct ConstantRun<'a, 'o> {
+    system: &'o LinearSystem,
+    road: &'a dyn RoadInput,
+    manoeuvre: Option<&'a Manoeuvre>,
+    options: &'o SimulationOptions,
+    frame_loads: &'o [f64],
+}
+
+impl<'a> ConstantRun<'a, '_> {
+    /// The options' method from `x0` over `steps` intervals with `audit` along the steps
+    /// (none for the exact method), into `out` or block by block into `sink`; with
+    /// non-linear elements, on the constant system with their forces.
+    fn run<Q: Audit>(
+        &self,
+        x0: &[f64],
+        steps: usize,
+        audit: Q,
+        sink: Option<Sink<'a>>,
+        out: &mut Response,
+    ) -> Result<(), ResponseError> {
+        let (system, options) = (self.system, self.options);
+        let t_end = steps as f64 * options.dt;
+        let mut constant = ConstantSystem::new(system);
+        out.set_equations(&constant, None, self.frame_loads);
+        let contacts = options.contacts.as_ref().filter(|c| !c.is_empty());
+        if let Some(contacts) = contacts {
+            if options.method == Method::Exact {
+                return Err(ResponseError::ExactContact);
+            }
+            let (dof, inputs) = contacts.sizes();
+            if (dof, inputs) != (system.dof(), self.road.suspensions()) {
+                return Err(ResponseError::Mismatch {
+                    what: "the contacts",
+                    expected_dof: dof,
+                    expected_inputs: inputs,
+                    dof: system.dof(),
+                    inputs: self.road.suspensions(),
+                });
+            }
+            let terms = Arc::new(ContactTerms::new(&mut constant, contacts));
+            out.contacts = Some(Arc::clone(&terms));
+            let equations = ContactSystem::new(constant, terms);
+            let mut problem = Problem::audited(equations, self.road, self.manoeuvre, t_end, audit);
+            problem.sink = sink.map(RefCell::new);
+            // A fixed step must be stable with every stop engaged.
+            let stiffest = contacts.stiffest(system)?;
+            return run_method(&mut problem, &stiffest, options, x0, steps, out);
+        }
+        if options.method == Method::Exact {
+            let mut problem = Problem::new(constant, self.road, self.manoeuvre, t_end);
+            problem.sink = sink.map(RefCell::new);
+            return exact::run(&mut problem, out, x0, options.dt, steps);
+        }
+        let mut problem = Problem::audited(constant, self.road, self.manoeuvre, t_end, audit);
+        problem.sink = sink.map(RefCell::new);
+        run_method(&mut problem, system, options, x0, steps, out)
+    }
+}
+
+/// rk4 (after its stability check on `system`), dopri5 or newmark on `problem`.
+fn run_method<E: RightHandSide, Q: Audit>(
+    problem: &mut Problem<'_, E, Q>,
     system: &LinearSystem,
     options: &SimulationOptions,
     x0: &[f64],
     steps: usize,
-    frame_loads: &[f64],
     out: &mut Response,
 ) -> Result<(), ResponseError> {
     let dt = options.dt;
-    out.set_equations(&problem.equations, None, frame_loads);
     match options.method {
-        Method::Exact => exact::run(problem, out, x0, dt, steps),
         Method::Rk4 => {
             integrators::check_rk4_step(system, dt)?;
             integrators::rk4(problem, out, x0, dt, steps)
@@ -326,7 +392,8 @@ fn run_constant(
         Method::Dopri5 => {
             integrators::dopri5(problem, out, x0, dt, steps, (options.rtol, options.atol))
         }
-        Method::Newmark => integrators::newmark(problem, out, x0, dt, steps),
+        // (The exact method is the constant system's own: never here.)
+        Method::Newmark | Method::Exact => integrators::newmark(problem, out, x0, dt, steps),
     }
 }
 
@@ -345,6 +412,7 @@ pub fn simulate_with_energy(
     options: &SimulationOptions,
 ) -> Result<Response, ResponseError> {
     layout_fits(system, layout)?;
+    refuse_contact_energy(options)?;
     let mut out = Response::default();
     let audit = ElementAudit::new(layout, frame_loads(options));
     run_audited(system, road, options, audit, None, &mut out)?;
@@ -365,6 +433,7 @@ pub fn simulate_blocks_with_energy(
     each: &mut dyn FnMut(&Response) -> Result<(), ResponseError>,
 ) -> Result<BlockRun, ResponseError> {
     layout_fits(system, layout)?;
+    refuse_contact_energy(options)?;
     let mut delivered = 0;
     let mut counting = |r: &Response| {
         delivered += r.len() - usize::from(delivered > 0);
@@ -396,28 +465,14 @@ fn run_audited<'a, Q: Audit>(
     let mut widened = None;
     let (system, manoeuvre, frame_loads) = driven(system, options, &mut widened)?;
     let (x0, steps) = check_steps(system, road, manoeuvre, options, sink.is_none())?;
-    let t_end = steps as f64 * options.dt;
-    if options.method == Method::Exact {
-        let mut problem = Problem::new(ConstantSystem::new(system), road, manoeuvre, t_end);
-        problem.sink = sink.map(RefCell::new);
-        return run_constant(&mut problem, system, options, &x0, steps, &frame_loads, out);
-    }
-    let mut problem = Problem::audited(ConstantSystem::new(system), road, manoeuvre, t_end, audit);
-    problem.sink = sink.map(RefCell::new);
-    out.set_equations(&problem.equations, None, &frame_loads);
-    let dt = options.dt;
-    match options.method {
-        Method::Rk4 => {
-            integrators::check_rk4_step(system, dt)?;
-            integrators::rk4(&mut problem, out, &x0, dt, steps)
-        }
-        Method::Dopri5 => {
-            let tolerances = (options.rtol, options.atol);
-            integrators::dopri5(&mut problem, out, &x0, dt, steps, tolerances)
-        }
-        // (The exact method returned above.)
-        Method::Newmark | Method::Exact => integrators::newmark(&mut problem, out, &x0, dt, steps),
-    }
+    let run = ConstantRun {
+        system,
+        road,
+        manoeuvre,
+        options,
+        frame_loads: &frame_loads,
+    };
+    run.run(&x0, steps, audit, sink, out)
 }
 
 /// What [`simulate_blocks`] did.
@@ -451,32 +506,27 @@ pub fn simulate_blocks(
     let mut widened = None;
     let (system, manoeuvre, frame_loads) = driven(system, options, &mut widened)?;
     let (x0, steps) = check_steps(system, road, manoeuvre, options, false)?;
-    let t_end = steps as f64 * options.dt;
-    let mut problem = Problem::new(ConstantSystem::new(system), road, manoeuvre, t_end);
     let mut delivered = 0;
     let mut counting = |r: &Response| {
         delivered += r.len() - usize::from(delivered > 0);
         each(r)
     };
-    problem.sink = Some(RefCell::new(Sink {
+    let sink = Sink {
         block: block.max(1),
         each: &mut counting,
-    }));
+    };
     let mut out = Response::default();
-    run_constant(
-        &mut problem,
+    let run = ConstantRun {
         system,
+        road,
+        manoeuvre,
         options,
-        &x0,
-        steps,
-        &frame_loads,
-        &mut out,
-    )?;
-    let evaluations = out.evaluations;
-    drop(problem);
+        frame_loads: &frame_loads,
+    };
+    run.run(&x0, steps, NoAudit, Some(sink), &mut out)?;
     Ok(BlockRun {
         samples: delivered,
-        evaluations,
+        evaluations: out.evaluations,
     })
 }
 
@@ -581,6 +631,15 @@ pub fn simulate_slewing_blocks(
     })
 }
 
+/// [`ResponseError::ContactEnergy`] for a run with non-linear elements (their energy
+/// account is not taken yet).
+fn refuse_contact_energy(options: &SimulationOptions) -> Result<(), ResponseError> {
+    if options.contacts.as_ref().is_some_and(|c| !c.is_empty()) {
+        return Err(ResponseError::ContactEnergy);
+    }
+    Ok(())
+}
+
 /// [`ResponseError::Mismatch`] unless `layout` has the system's coordinates and inputs.
 fn layout_fits(system: &LinearSystem, layout: &Layout) -> Result<(), ResponseError> {
     let inputs = system.road_displacement_input().ncols();
@@ -610,6 +669,9 @@ fn run_slewing<'a, Q: Audit>(
 ) -> Result<(), ResponseError> {
     if options.method == Method::Exact {
         return Err(ResponseError::ExactWhileSlewing);
+    }
+    if options.contacts.as_ref().is_some_and(|c| !c.is_empty()) {
+        return Err(ResponseError::ContactWhileSlewing);
     }
     let mut widened = None;
     let (system, manoeuvre, frame_loads) = driven(system, options, &mut widened)?;

@@ -64,6 +64,35 @@ pub trait RightHandSide {
         0.0
     }
 
+    /// Number of switching functions: the surfaces where a non-linear element changes what
+    /// it does (a contact lost or made, a stop engaged or freed; docs/conventions.md,
+    /// "Contact and travel limits"). Default: none (smooth equations, no events). Between
+    /// events the equations are those of the current *mode* and smooth: the integrators
+    /// locate every event and step onto it, never across.
+    fn switching_functions(&self) -> usize {
+        0
+    }
+
+    /// The switching functions at the state `x` and the time and inputs of the last
+    /// [`prepare`](Self::prepare) into `out`, oriented so that each is ≥ 0 while the current
+    /// mode holds: the first time one turns negative along a step is an event.
+    fn switching(&self, _x: &[f64], _out: &mut [f64]) {}
+
+    /// Whether a switching function now reads inputs the dynamics does not (a wheel in the
+    /// air still meets the road again): the error control cannot see them, so dopri5 then
+    /// takes no step longer than the output interval or than the road resolves. Default:
+    /// false.
+    fn blind_to_switching(&self) -> bool {
+        false
+    }
+
+    /// Crosses switching function `j`: the mode changes to the one on its other side.
+    fn switch(&mut self, _j: usize) {}
+
+    /// Sets the mode from the state `x` (at the last prepared time and inputs): where each
+    /// element is at the run's start.
+    fn start_modes(&mut self, _x: &[f64]) {}
+
     /// Evaluates what depends on t alone — the coefficients at t and the load of the road's
     /// inputs `road` (`None`: zero inputs, whatever was prepared before) — for the
     /// [`derivative`](Self::derivative)s that follow.

@@ -4,6 +4,7 @@
 use std::sync::{Arc, OnceLock};
 
 use crate::constant::ConstantSystem;
+use crate::contact::ContactTerms;
 use crate::rhs::RightHandSide;
 use crate::slewing::{Equations, SlewingSystem};
 
@@ -24,6 +25,8 @@ pub struct Response {
     pub(crate) q_ddot: OnceLock<Vec<f64>>,
     /// A slewing run's time-varying equations, for q'' (instead of `lower`, `bu`, `bv`).
     time_varying: Option<Arc<Equations>>,
+    /// The non-linear elements of a run with contacts or stops, for q'' and the outputs.
+    pub(crate) contacts: Option<Arc<ContactTerms>>,
     /// The lower n rows of A (row-major), and M⁻¹B_u, M⁻¹B_v (row-major), for q''.
     lower: Vec<f64>,
     bu: Vec<f64>,
@@ -74,6 +77,7 @@ impl PartialEq for Response {
             && self.bv == other.bv
             && self.frame_loads == other.frame_loads
             && self.time_varying == other.time_varying
+            && self.contacts == other.contacts
             && self.knots == other.knots
             && self.integrals == other.integrals
     }
@@ -91,6 +95,7 @@ impl Response {
     ) {
         self.q_ddot = OnceLock::new();
         self.time_varying = time_varying;
+        self.contacts = None;
         for (to, from) in [
             (&mut self.frame_loads, frame_loads),
             (&mut self.lower, constant.lower()),
@@ -178,6 +183,10 @@ impl Response {
                                 .sum::<f64>();
                     }
                     out.push(a);
+                }
+                if let Some(terms) = &self.contacts {
+                    let start = out.len() - n;
+                    terms.add_accelerations(q, qd, u, ud, &mut out[start..]);
                 }
             }
             out

@@ -3,6 +3,7 @@
 
 use crate::audit::{Audit, INTEGRALS, add_weighted};
 use crate::error::ResponseError;
+use crate::events::Events;
 use crate::grid::next_breakpoint;
 use crate::problem::Problem;
 use crate::rhs::RightHandSide;
@@ -83,6 +84,32 @@ fn weighted_sum(k: &[f64], w: &[f64; 7], out: &mut [f64]) {
     }
 }
 
+/// The dense output at fraction θ of the step from `x` with coefficients `dense` (ydiff, bspl,
+/// r4, r5, each `x.len()` long) into `out`.
+fn dense_at(dense: &[f64], x: &[f64], theta: f64, out: &mut [f64]) {
+    let m = x.len();
+    let theta1 = 1.0 - theta;
+    let (ydiff, rest) = dense.split_at(m);
+    let (bspl, rest) = rest.split_at(m);
+    let (r4, r5) = rest.split_at(m);
+    for i in 0..m {
+        out[i] = x[i] + theta * (ydiff[i] + theta1 * (bspl[i] + theta * (r4[i] + theta1 * r5[i])));
+    }
+}
+
+/// The audit's integrals at fraction θ of the step from `w` with dense coefficients `dense`.
+fn dense_integrals(
+    dense: &[[f64; INTEGRALS]; 4],
+    w: &[f64; INTEGRALS],
+    theta: f64,
+) -> [f64; INTEGRALS] {
+    let theta1 = 1.0 - theta;
+    let [ydiff, bspl, r4, r5] = dense;
+    std::array::from_fn(|c| {
+        w[c] + theta * (ydiff[c] + theta1 * (bspl[c] + theta * (r4[c] + theta1 * r5[c])))
+    })
+}
+
 /// Dormand–Prince 5(4) with dense output; `tolerances` = (rtol, atol). The step is shortened to
 /// land on every breakpoint of the road and of the equations, so no step crosses one.
 ///
@@ -105,7 +132,6 @@ pub(crate) fn dopri5<E: RightHandSide, Q: Audit>(
     let mut rates = [[0.0; INTEGRALS]; 7];
     let (mut w, mut w_new) = ([0.0; INTEGRALS], [0.0; INTEGRALS]);
     let mut w_dense = [[0.0; INTEGRALS]; 4];
-    let mut w_sample = [0.0; INTEGRALS];
     let (mut u, mut u_dot) = (vec![0.0; road.inputs()], vec![0.0; road.inputs()]);
     // The seven stage derivatives k_j, one after the other (k_j at j m .. (j + 1) m).
     let mut k = vec![0.0; 7 * m];
@@ -124,12 +150,13 @@ pub(crate) fn dopri5<E: RightHandSide, Q: Audit>(
             .copied()
             .collect(),
     );
-    let mut f = |t: f64,
-                 span: (f64, f64),
-                 x: &[f64],
-                 out: &mut [f64],
-                 (u, ud): (&mut [f64], &mut [f64]),
-                 rate: &mut [f64; INTEGRALS]| {
+    let f = |equations: &mut E,
+             t: f64,
+             span: (f64, f64),
+             x: &[f64],
+             out: &mut [f64],
+             (u, ud): (&mut [f64], &mut [f64]),
+             rate: &mut [f64; INTEGRALS]| {
         let inputs = road.read(t, span, u, ud);
         equations.prepare(t, inputs);
         equations.derivative(x, out);
@@ -144,7 +171,15 @@ pub(crate) fn dopri5<E: RightHandSide, Q: Audit>(
             next_breakpoint(breakpoints, t).map_or(t_end, |&b| b.max(t)),
         )
     };
+    // The switching functions of a piecewise-linear system: each event is located on the
+    // dense output of the step that crosses it, and the step ends there.
+    let mut events = Events::of(equations, m);
+    if events.active() {
+        road.prepare(equations, 0.0, after(0.0), &mut u, &mut u_dot);
+        equations.start_modes(&x);
+    }
     f(
+        equations,
         0.0,
         after(0.0),
         &x,
@@ -200,6 +235,12 @@ pub(crate) fn dopri5<E: RightHandSide, Q: Audit>(
         if let Some(&b) = next_breakpoint(breakpoints, t) {
             h_step = h_step.min(b - t);
         }
+        if events.active() && equations.blind_to_switching() {
+            // The switching functions read the road where the dynamics does not (a wheel in
+            // the air): no step longer than the output interval or than the road resolves,
+            // so that the checks along it see every crossing.
+            h_step = h_step.min(dt).min(road.max_step(t, t + h_step));
+        }
         for s in 1..7 {
             // stage = x + h Σ_{j<s} A_sj k_j, accumulated in j order for every component.
             stage.copy_from_slice(&x);
@@ -212,6 +253,7 @@ pub(crate) fn dopri5<E: RightHandSide, Q: Audit>(
             }
             let span = (t, t + h_step);
             f(
+                equations,
                 t + C[s] * h_step,
                 span,
                 &stage,
@@ -236,12 +278,14 @@ pub(crate) fn dopri5<E: RightHandSide, Q: Audit>(
             return Err(ResponseError::NonFinite { t });
         }
         if err <= 1.0 {
-            let t_new = t + h_step;
+            let mut t_new = t + h_step;
             // Dense output for every sample inside (t, t_new]: the continuous extension's
-            // coefficients (ydiff, bspl, r4, r5 per component) once per step with a sample.
+            // coefficients (ydiff, bspl, r4, r5 per component) once per step with a sample
+            // (every step while events are looked for).
             let has_sample =
                 next_sample <= steps && next_sample as f64 * dt <= t_new * (1.0 + 1e-15);
-            if has_sample {
+            let dense_needed = has_sample || events.active();
+            if dense_needed {
                 let (ydiff, rest) = dense.split_at_mut(m);
                 let (bspl, rest) = rest.split_at_mut(m);
                 let (r4, r5) = rest.split_at_mut(m);
@@ -257,7 +301,7 @@ pub(crate) fn dopri5<E: RightHandSide, Q: Audit>(
             if Q::ACTIVE {
                 w_new = w;
                 add_weighted(&mut w_new, h_step, &rates, &A[6]);
-                if has_sample {
+                if dense_needed {
                     let [ydiff, bspl, r4, r5] = &mut w_dense;
                     *r5 = [0.0; INTEGRALS];
                     add_weighted(r5, h_step, &rates, &D);
@@ -268,27 +312,52 @@ pub(crate) fn dopri5<E: RightHandSide, Q: Audit>(
                     }
                 }
             }
+            // The first event along the step's dense output: the step then ends there, the
+            // state and the integrals being the dense output's at the event.
+            let mut event = false;
+            if events.active() {
+                let path = |theta: f64, out: &mut [f64]| dense_at(&dense, &x, theta, out);
+                let found = events.locate(
+                    equations,
+                    road,
+                    (t, h_step),
+                    (&mut u[..], &mut u_dot[..]),
+                    &path,
+                    &[0.25, 0.5, 0.75, 1.0],
+                );
+                if let Some(theta) = found {
+                    if Events::at_start(theta, h_step, t, dt) {
+                        // Crossed where the run stands: the mode changes, the step is
+                        // taken again in the new one.
+                        events.cross_at_once(equations, t)?;
+                        f(
+                            equations,
+                            t,
+                            after(t),
+                            &x,
+                            &mut k[..m],
+                            (&mut u[..], &mut u_dot[..]),
+                            &mut rates[0],
+                        );
+                        evaluations += 1;
+                        continue;
+                    }
+                    if theta < 1.0 {
+                        t_new = t + theta * h_step;
+                        dense_at(&dense, &x, theta, &mut x_new);
+                        if Q::ACTIVE {
+                            w_new = dense_integrals(&w_dense, &w, theta);
+                        }
+                    }
+                    event = true;
+                }
+            }
             while next_sample <= steps && next_sample as f64 * dt <= t_new * (1.0 + 1e-15) {
                 let ts = (next_sample as f64 * dt).min(t_new);
                 let theta = (ts - t) / h_step;
-                let theta1 = 1.0 - theta;
-                let (ydiff, rest) = dense.split_at(m);
-                let (bspl, rest) = rest.split_at(m);
-                let (r4, r5) = rest.split_at(m);
-                for i in 0..m {
-                    sample[i] = x[i]
-                        + theta
-                            * (ydiff[i] + theta1 * (bspl[i] + theta * (r4[i] + theta1 * r5[i])));
-                }
+                dense_at(&dense, &x, theta, &mut sample);
                 if Q::ACTIVE {
-                    let [ydiff, bspl, r4, r5] = &w_dense;
-                    for c in 0..INTEGRALS {
-                        w_sample[c] = w[c]
-                            + theta
-                                * (ydiff[c]
-                                    + theta1 * (bspl[c] + theta * (r4[c] + theta1 * r5[c])));
-                    }
-                    rec.integrals(&w_sample);
+                    rec.integrals(&dense_integrals(&w_dense, &w, theta));
                 }
                 // The inputs at the sample (q'' follows from them and the state).
                 road.sample_inputs(ts, &mut u, &mut u_dot);
@@ -308,10 +377,16 @@ pub(crate) fn dopri5<E: RightHandSide, Q: Audit>(
             if lands_on(&road.breakpoints) || road.max_step(t, t_new) < dt {
                 road.knot(&mut rec, t_new, &x, (t, t_new));
             }
-            if on_breakpoint {
-                // The inputs jump here: the first stage of the next step takes their
-                // right-hand limit, not the last stage's left-hand one.
+            if event {
+                // On the located event: the mode changes here.
+                events.cross(equations);
+            }
+            events.advanced();
+            if on_breakpoint || event {
+                // The inputs jump here (or the mode changed): the first stage of the next step
+                // takes their right-hand limit, not the last stage's left-hand one.
                 f(
+                    equations,
                     t_new,
                     after(t_new),
                     &x,

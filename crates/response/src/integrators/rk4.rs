@@ -5,6 +5,7 @@ use roverdyn_linear::LinearSystem;
 
 use crate::audit::{Audit, INTEGRALS, add_weighted};
 use crate::error::ResponseError;
+use crate::events::{Events, hermite};
 use crate::problem::Problem;
 use crate::rhs::RightHandSide;
 use crate::samples::Response;
@@ -89,7 +90,11 @@ pub(crate) fn rk4<E: RightHandSide, Q: Audit>(
     let at = |equations: &E, x: &[f64], u: &[f64], u_dot: &[f64]| {
         audit.rates(equations, x, (!silent).then_some((u, u_dot)))
     };
+    let mut events = Events::of(equations, m);
     road.prepare(equations, 0.0, road.span_after(0.0), &mut u, &mut u_dot);
+    if events.active() {
+        equations.start_modes(&x);
+    }
     equations.derivative(&x, &mut k1);
     if Q::ACTIVE {
         rates[0] = at(equations, &x, &u, &u_dot);
@@ -97,6 +102,45 @@ pub(crate) fn rk4<E: RightHandSide, Q: Audit>(
     }
     rec.push(0.0, &x, &u, &u_dot);
     let mut evaluations = 1;
+    // One RK4 step from (t, x) over h with k1 = f(t, x): x and k1 become the step's end and
+    // f there, `rates` the audit's at the four stages.
+    let step = |equations: &mut E,
+                (t, h): (f64, f64),
+                span: (f64, f64),
+                x: &mut [f64],
+                [k1, k2, k3, k4, tmp]: [&mut Vec<f64>; 5],
+                (u, u_dot): (&mut [f64], &mut [f64]),
+                rates: &mut [[f64; INTEGRALS]; 4]| {
+        for i in 0..m {
+            tmp[i] = x[i] + 0.5 * h * k1[i];
+        }
+        road.prepare(equations, t + 0.5 * h, span, u, u_dot);
+        equations.derivative(tmp, k2);
+        if Q::ACTIVE {
+            rates[1] = at(equations, tmp, u, u_dot);
+        }
+        for i in 0..m {
+            tmp[i] = x[i] + 0.5 * h * k2[i];
+        }
+        equations.derivative(tmp, k3);
+        if Q::ACTIVE {
+            rates[2] = at(equations, tmp, u, u_dot);
+        }
+        for i in 0..m {
+            tmp[i] = x[i] + h * k3[i];
+        }
+        road.prepare(equations, t + h, span, u, u_dot);
+        equations.derivative(tmp, k4);
+        if Q::ACTIVE {
+            rates[3] = at(equations, tmp, u, u_dot);
+        }
+        for i in 0..m {
+            x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+        equations.derivative(x, k1);
+    };
+    // A step's start (x, f) while events are looked for along it.
+    let (mut x_start, mut f_start) = (vec![0.0; m], vec![0.0; m]);
     for piece in road.pieces(dt, steps, &splits) {
         if rec.failed() {
             break;
@@ -110,37 +154,78 @@ pub(crate) fn rk4<E: RightHandSide, Q: Audit>(
                 rates[0] = at(equations, &x, &u, &u_dot);
             }
         }
-        // k1 holds f(t, x) from the previous step.
-        for i in 0..m {
-            tmp[i] = x[i] + 0.5 * h * k1[i];
+        // k1 holds f(t, x) from the previous step. With events, the step is split at each
+        // one located on its cubic Hermite interpolant: the part up to it taken again, the
+        // mode changed, the rest taken from there.
+        let (mut t_now, mut h_now) = (t, h);
+        loop {
+            if events.active() {
+                x_start.copy_from_slice(&x);
+                f_start.copy_from_slice(&k1);
+            }
+            let buffers = [&mut k1, &mut k2, &mut k3, &mut k4, &mut tmp];
+            step(
+                equations,
+                (t_now, h_now),
+                span,
+                &mut x,
+                buffers,
+                (&mut u, &mut u_dot),
+                &mut rates,
+            );
+            evaluations += 4;
+            if events.active() {
+                let path = |theta: f64, out: &mut [f64]| {
+                    hermite(theta, h_now, (&x_start, &f_start), (&x, &k1), out);
+                };
+                let found = events.locate(
+                    equations,
+                    road,
+                    (t_now, h_now),
+                    (&mut u[..], &mut u_dot[..]),
+                    &path,
+                    &[0.5, 1.0],
+                );
+                if let Some(theta) = found {
+                    x.copy_from_slice(&x_start);
+                    k1.copy_from_slice(&f_start);
+                    let before = theta * h_now;
+                    if Events::at_start(theta, h_now, t_now, dt) {
+                        events.cross_at_once(equations, t_now)?;
+                    } else {
+                        let buffers = [&mut k1, &mut k2, &mut k3, &mut k4, &mut tmp];
+                        step(
+                            equations,
+                            (t_now, before),
+                            span,
+                            &mut x,
+                            buffers,
+                            (&mut u, &mut u_dot),
+                            &mut rates,
+                        );
+                        evaluations += 4;
+                        if Q::ACTIVE {
+                            add_weighted(&mut w, before, &rates, &RK4_WEIGHTS);
+                        }
+                        events.cross(equations);
+                        events.advanced();
+                        t_now += before;
+                        h_now = piece.end(dt) - t_now;
+                    }
+                    road.prepare(equations, t_now, span, &mut u, &mut u_dot);
+                    equations.derivative(&x, &mut k1);
+                    evaluations += 1;
+                    if Q::ACTIVE {
+                        rates[0] = at(equations, &x, &u, &u_dot);
+                    }
+                    continue;
+                }
+                events.advanced();
+            }
+            break;
         }
-        road.prepare(equations, t + 0.5 * h, span, &mut u, &mut u_dot);
-        equations.derivative(&tmp, &mut k2);
         if Q::ACTIVE {
-            rates[1] = at(equations, &tmp, &u, &u_dot);
-        }
-        for i in 0..m {
-            tmp[i] = x[i] + 0.5 * h * k2[i];
-        }
-        equations.derivative(&tmp, &mut k3);
-        if Q::ACTIVE {
-            rates[2] = at(equations, &tmp, &u, &u_dot);
-        }
-        for i in 0..m {
-            tmp[i] = x[i] + h * k3[i];
-        }
-        road.prepare(equations, t + h, span, &mut u, &mut u_dot);
-        equations.derivative(&tmp, &mut k4);
-        if Q::ACTIVE {
-            rates[3] = at(equations, &tmp, &u, &u_dot);
-        }
-        for i in 0..m {
-            x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
-        equations.derivative(&x, &mut k1);
-        evaluations += 4;
-        if Q::ACTIVE {
-            add_weighted(&mut w, h, &rates, &RK4_WEIGHTS);
+            add_weighted(&mut w, h_now, &rates, &RK4_WEIGHTS);
             rates[0] = at(equations, &x, &u, &u_dot);
         }
         if let Some(k) = piece.sample {
