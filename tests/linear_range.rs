@@ -4,20 +4,11 @@
 //! suspension and the speed, and `linear_valid: false` beside the ride's numbers — by
 //! `comfort`, `check` and `report`; a gentle ride is not.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod cli_support;
+use cli_support::*;
+use std::path::Path;
 
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn roverdyn(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_roverdyn"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("the binary runs")
-}
+use std::process::Output;
 
 fn json(out: &Output) -> serde_json::Value {
     serde_json::from_slice(&out.stdout).expect("a JSON document")

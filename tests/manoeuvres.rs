@@ -1,36 +1,9 @@
 //! `simulate --speed-profile … [--curvature …]` and `[manoeuvre]` through the binary: the
 //! contract's columns, a constant profile equal to `--speed`, and bad input refused.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn roverdyn(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_roverdyn"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("the binary runs")
-}
-
-fn csv(args: &[&str]) -> (Vec<String>, Vec<Vec<f64>>) {
-    let out = roverdyn(args);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = String::from_utf8(out.stdout).unwrap();
-    let mut lines = text.lines();
-    let header = lines.next().unwrap().split(',').map(String::from).collect();
-    let rows = lines
-        .map(|l| l.split(',').map(|v| v.parse().unwrap()).collect())
-        .collect();
-    (header, rows)
-}
+mod cli_support;
+use cli_support::*;
+use std::path::Path;
 
 const BUMP: [&str; 8] = [
     "--road", "bump", "--height", "0.03", "--length", "0.3", "--start", "1.5",

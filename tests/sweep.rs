@@ -5,23 +5,14 @@
 //! API (fast routes against a full re-analysis, the designs' strata and nets) is tested in
 //! `crates/design/tests/sweep.rs`.
 
+mod cli_support;
+use cli_support::*;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use roverdyn_scenario::LoadedModel;
 use roverdyn_scenario::sweep::{Design, Sweep, Vary};
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
-}
-
-fn roverdyn(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_roverdyn"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("the binary runs")
-}
 
 fn text(name: &str) -> LoadedModel {
     LoadedModel::read(&root().join(name)).expect("a valid model")

@@ -97,6 +97,12 @@ pub fn run(args: &SimulateArgs, warnings: &mut Vec<String>) -> Result<String, St
             return Err(crate::output::one_file(p, "CSV", "plot"));
         }
         let mut file = crate::output::Stream::create(path)?;
+        // What the contacts and stops did, gathered block by block.
+        let mut log = scenario
+            .options
+            .contacts
+            .as_ref()
+            .map(roverdyn_scenario::ContactLog::new);
         let run = csv
             .stream(
                 scenario.road.as_ref(),
@@ -106,6 +112,9 @@ pub fn run(args: &SimulateArgs, warnings: &mut Vec<String>) -> Result<String, St
                 &mut |block, from| {
                     if let Some(f) = figure.as_mut() {
                         f.add(block, from);
+                    }
+                    if let Some(log) = log.as_mut() {
+                        log.add(block, from);
                     }
                 },
             )
@@ -118,6 +127,9 @@ pub fn run(args: &SimulateArgs, warnings: &mut Vec<String>) -> Result<String, St
             run.last_t,
             run.evaluations
         );
+        if let Some(log) = log {
+            let _ = writeln!(summary, "{}", log.finished().summary());
+        }
         if let (Some(p), Some(f)) = (&scenario.plot, &figure) {
             if let Some(bytes) = figure_bytes(f)? {
                 files.add(p, bytes, "plot");

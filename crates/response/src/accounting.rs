@@ -108,18 +108,21 @@ pub fn element_outputs(
             let d = (upper + upper_st) - (lower + lower_st);
             let rate = e.deflection_rate(q, qd, ud, r);
             deflection.push(d);
+            let linear = -(e.stiffness * d + e.damping * rate);
             force.push(match c {
-                // The whole tension, less its static part unless the values are absolute.
+                // The whole force: the linear element's while it pushes (to the bit), plus its
+                // stop's; nothing while it does not (relative to static: less the preload).
                 Some(c) => {
                     let dynamic = c.deflection(q, u);
-                    let preload = if static_equilibrium.is_some() {
+                    if c.pushes(dynamic, c.deflection_rate(qd, ud)) {
+                        linear + c.stop_force(dynamic)
+                    } else if static_equilibrium.is_some() {
                         0.0
                     } else {
                         c.stiffness * c.static_deflection
-                    };
-                    -(c.tension(dynamic, c.deflection_rate(qd, ud)) - preload)
+                    }
                 }
-                None => -(e.stiffness * d + e.damping * rate),
+                None => linear,
             });
             if let Some(c) = c.filter(|c| c.unilateral) {
                 contact.push(c.in_contact(c.deflection(q, u)));

@@ -139,6 +139,18 @@ impl ContactElement {
         }
     }
 
+    /// Whether the element pushes at δ, δ' (always for an element with bilateral contact).
+    #[must_use]
+    pub fn pushes(&self, d: f64, rate: f64) -> bool {
+        self.mode_at(d, rate).pushing
+    }
+
+    /// Its stop's force on the upper body −T_s \[N\] at δ (0 between the travels).
+    #[must_use]
+    pub fn stop_force(&self, d: f64) -> f64 {
+        -self.stop_tension(d, self.stop_at(d))
+    }
+
     /// Whether the element is compressed against the road (p > 0; for an element that does
     /// not stand on the road with unilateral contact, always).
     #[must_use]

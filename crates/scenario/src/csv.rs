@@ -183,7 +183,21 @@ impl SimulateCsv<'_> {
                 out.push("manoeuvre_work".into());
             }
         }
+        out.extend(
+            self.contact_labels()
+                .map(|label| format!("contact_{label}")),
+        );
         out
+    }
+
+    /// The labels of the unilateral road elements, whose `contact_<label>` columns end the
+    /// row.
+    fn contact_labels(&self) -> impl Iterator<Item = &str> {
+        self.layout
+            .elements()
+            .iter()
+            .filter(|e| e.unilateral)
+            .map(|e| e.label.as_str())
     }
 
     /// The header row (with its newline).
@@ -448,6 +462,17 @@ impl SimulateCsv<'_> {
         let static_equilibrium = self.absolute.then_some(q_st.as_slice());
         let tower = self.platform.tower();
         let elements = element_outputs(self.layout, r, static_equilibrium)?;
+        let contacts = self.contact_labels().count();
+        if elements.contact_elements.len() != contacts {
+            return Err(ScenarioError::Range {
+                place: "the run".into(),
+                message: format!(
+                    "the model has {contacts} unilateral road contacts but the response was run \
+                     with {} (run it with its contacts: SimulationOptions::contacts)",
+                    elements.contact_elements.len()
+                ),
+            });
+        }
         let zeros = vec![0.0; self.layout.dof()];
         let offset = static_equilibrium.unwrap_or(&zeros);
         // The solvers refuse a non-finite state, but a finite one can still overflow what is
@@ -527,6 +552,9 @@ impl SimulateCsv<'_> {
                 if let Some(block) = energies {
                     field(out, block.at(k)[3]);
                 }
+            }
+            for &c in &elements.contact[k * contacts..(k + 1) * contacts] {
+                field(out, if c { 1.0 } else { 0.0 });
             }
             out.end();
             if let Some(value) = overflow.get() {

@@ -22,6 +22,29 @@ pub enum MethodName {
     Newmark,
 }
 
+/// How the road elements meet the road, in files and flags (the model's
+/// [`roverdyn::model::Contact`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
+#[serde(rename_all = "lowercase")]
+pub enum ContactName {
+    /// The linear element: it pulls on the road too.
+    Bilateral,
+    /// The element only pushes: a wheel may leave the road.
+    Unilateral,
+}
+
+impl ContactName {
+    /// The model's contact.
+    #[must_use]
+    pub fn contact(self) -> roverdyn::model::Contact {
+        match self {
+            Self::Bilateral => roverdyn::model::Contact::Bilateral,
+            Self::Unilateral => roverdyn::model::Contact::Unilateral,
+        }
+    }
+}
+
 impl MethodName {
     /// The response crate's method.
     #[must_use]
@@ -202,6 +225,8 @@ pub struct SimulationTable {
     pub body: Option<crate::BodyName>,
     /// Add the point's ISO 2631-1 weighted accelerations.
     pub weighted: Option<bool>,
+    /// Every road element's contact, overriding the model's `contact` keys.
+    pub contact: Option<ContactName>,
 }
 
 /// `[excitation]`: the road and its options.

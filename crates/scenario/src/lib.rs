@@ -46,6 +46,7 @@
 
 mod check;
 mod comfort;
+mod contact;
 mod csv;
 mod error;
 mod export;
@@ -68,12 +69,13 @@ mod tune;
 
 pub use check::{LimitsFile, check, check_document, check_json, check_text, check_warning};
 pub use comfort::{BodyName, ComfortReport, ComfortRequest, linear_range_warning};
+pub use contact::{ContactLog, Flight, StopRecord};
 pub use csv::{STREAM_BLOCK, SimulateCsv, StreamedRun, frf_csv, frf_table};
 pub use error::{Place, ScenarioError};
 pub use export::{ExportPoint, StateSpaceExport};
 pub use file::{
-    ExcitationTable, MethodName, PerSuspension, RoadKind, ScenarioFile, SimulationTable, SlewEnds,
-    SlewTable, Track,
+    ContactName, ExcitationTable, MethodName, PerSuspension, RoadKind, ScenarioFile,
+    SimulationTable, SlewEnds, SlewTable, Track,
 };
 pub use frf::{FrfRequest, FrfRun};
 pub use limits::LimitsReport;

@@ -12,10 +12,14 @@ use roverdyn::excitation::{Manoeuvre, RoadInput, Slew};
 use roverdyn::kinematics::Layout;
 use roverdyn::lagrange::TurningTower;
 use roverdyn::prelude::*;
-use roverdyn::response::{Drive, Method, Response, ResponseError, SimulationOptions, Slewing};
+use roverdyn::response::{
+    Contacts, Drive, Method, Response, ResponseError, SimulationOptions, Slewing,
+};
 
 use crate::error::ScenarioError;
-use crate::file::{ManoeuvreTable, MethodName, RoadKind, ScenarioFile, SlewEnds, SlewTable, Track};
+use crate::file::{
+    ContactName, ManoeuvreTable, MethodName, RoadKind, ScenarioFile, SlewEnds, SlewTable, Track,
+};
 use crate::road::{RoadSpec, describe_road};
 
 /// The run's settings as the command line gives them, each optional: given, they win over
@@ -129,12 +133,66 @@ pub struct Overrides {
     /// S = 0, distances increasing; linear between the points, constant after (default straight).
     #[cfg_attr(feature = "clap", arg(long, allow_hyphen_values = true))]
     pub curvature: Option<String>,
+    /// Every road element's contact (overrides the model's [environment] and per-suspension
+    /// `contact`): unilateral lets a wheel leave the road (default: the model's, bilateral).
+    #[cfg_attr(feature = "clap", arg(long, value_enum))]
+    pub contact: Option<ContactName>,
     /// Tower azimuth [deg] (overrides the model's tower.azimuth_deg).
     #[cfg_attr(feature = "clap", arg(long))]
     pub azimuth: Option<f64>,
     /// Tower elevation [deg] (overrides the model's tower.elevation_deg).
     #[cfg_attr(feature = "clap", arg(long))]
     pub elevation: Option<f64>,
+}
+
+/// What a run with non-linear elements (a unilateral contact, a travel limit) refuses: the
+/// exact method (it needs a linear system), and for now the energy columns and a slew.
+fn refuse_with_contact(
+    flags: &Overrides,
+    sim: &crate::file::SimulationTable,
+    scenario_name: &str,
+    method: Method,
+    slewing: bool,
+) -> Result<(), ScenarioError> {
+    const WHY: &str = "the model has a unilateral contact or a travel limit";
+    if method == Method::Exact {
+        let place = if flags.method.is_some() {
+            "--method exact".to_string()
+        } else {
+            format!("{scenario_name}: [simulation] method = \"exact\"")
+        };
+        return Err(ScenarioError::Range {
+            place,
+            message: format!(
+                "the exact method needs a linear system and {WHY}: use dopri5 (the default \
+                 then), rk4 or newmark"
+            ),
+        });
+    }
+    if flags.energy || sim.energy.unwrap_or(false) {
+        let place = if flags.energy {
+            "--energy".to_string()
+        } else {
+            format!("{scenario_name}: [simulation] energy")
+        };
+        return Err(ScenarioError::Range {
+            place,
+            message: format!(
+                "the energy account with contacts and stops is not available yet and {WHY}: \
+                 drop the energy columns, or run with --contact bilateral and no travel limits"
+            ),
+        });
+    }
+    if slewing {
+        return Err(ScenarioError::Range {
+            place: "the slew".into(),
+            message: format!(
+                "a slewing tower with contacts and stops is not supported yet and {WHY}: run \
+                 the slew with --contact bilateral and no travel limits"
+            ),
+        });
+    }
+    Ok(())
 }
 
 /// `x,y,z` \[m\] of a point: three finite numbers.
@@ -296,6 +354,12 @@ impl Scenario {
                 (model, platform)
             }
         };
+        // `--contact` (or the file's) replaces the model's contact everywhere.
+        let platform = match flags.contact.or(sim.contact) {
+            Some(c) => platform.with_contact_everywhere(c.contact()),
+            None => platform,
+        };
+        let nonlinear = platform.is_nonlinear();
         let layout = Layout::of(&platform);
         let system = platform
             .linear_system()
@@ -309,7 +373,7 @@ impl Scenario {
         let curved_change = manoeuvre
             .as_ref()
             .is_some_and(|m| !m.loads_piecewise_linear());
-        let default_method = if slewing || curved_change {
+        let default_method = if slewing || curved_change || nonlinear {
             MethodName::Dopri5
         } else {
             MethodName::Exact
@@ -319,6 +383,9 @@ impl Scenario {
             .or(sim.method)
             .unwrap_or(default_method)
             .method();
+        if nonlinear {
+            refuse_with_contact(flags, sim, &scenario_name, method, slewing)?;
+        }
         if method != Method::Dopri5 {
             let given = [
                 ("--rtol", flags.rtol.is_some()),
@@ -379,6 +446,13 @@ impl Scenario {
             initial,
             initial_velocity,
             drive: None,
+            contacts: nonlinear
+                .then(|| Contacts::of(&layout, system.static_equilibrium().as_slice()))
+                .transpose()
+                .map_err(|e| ScenarioError::System {
+                    path: model.clone(),
+                    source: Box::new(e.into()),
+                })?,
         };
         let road_spec = RoadSpec::merge(
             flags,

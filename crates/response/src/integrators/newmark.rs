@@ -87,11 +87,7 @@ pub(crate) fn newmark<E: RightHandSide, Q: Audit>(
         let mut whole = true;
         loop {
             let h_now = if whole { h } else { end - t_now };
-            let t_end = if whole {
-                end
-            } else {
-                t_now + h_now
-            };
+            let t_end = if whole { end } else { t_now + h_now };
             let (q_new, v_new, a_new) = newmark_step(
                 equations,
                 road,
