@@ -289,7 +289,10 @@ class Model:
         [deg] set its angles. ``speed_profile=[(0, 2), (0.5, 2), (1.5, 0)]`` ([s, m/s], instead
         of ``speed``) drives a manoeuvre, with ``curvature=[(0, 0), (10, 0.1)]`` ([m, 1/m], +
         turning right): the model needs ``[body] ground_height``, and the columns gain ``s``,
-        ``v``, ``a_x``, ``a_z`` (and ``manoeuvre_work`` with ``energy``). A CLI warning is a :class:`RoverdynWarning`; Ctrl-C stops the
+        ``v``, ``a_x``, ``a_z`` (and ``manoeuvre_work`` with ``energy``). ``contact="unilateral"``
+        (or a model whose ``[environment]``/suspensions say so, or with travel limits) lets a
+        wheel leave the road: every event located, dopri5 by default, ``exact`` refused, a
+        ``contact_<label>`` column per road element (1 while compressed). A CLI warning is a :class:`RoverdynWarning`; Ctrl-C stops the
         run (``KeyboardInterrupt``)."""
         return self._native.simulate(
             duration, dt, output=None if output is None else os.fspath(output), method=method,

@@ -18,8 +18,9 @@ fn error(e: impl std::fmt::Display) -> PyErr {
 
 /// The keywords `simulate` takes besides duration and dt (their CLI flags with `_` for `-`;
 /// `road_class` is `--class`).
-pub const OPTIONS: [&str; 29] = [
+pub const OPTIONS: [&str; 30] = [
     "method",
+    "contact",
     "rtol",
     "atol",
     "initial",
@@ -199,6 +200,7 @@ pub fn overrides(
         let k = key.as_str();
         match k {
             "method" => flags.method = Some(named(k, &value)?),
+            "contact" => flags.contact = Some(named(k, &value)?),
             "rtol" => flags.rtol = Some(number(k, &value)?),
             "atol" => flags.atol = Some(number(k, &value)?),
             "initial" => flags.initial = Some(assignments(k, &value)?),

@@ -78,6 +78,25 @@ def test_simulate_is_the_cli_csv():
     assert np.array_equal(data, expected)
 
 
+def test_a_drop_with_contact_is_the_cli_csv():
+    code, stdout, _ = cli("simulate", PAPER, "--duration", "0.5", "--initial", "y=0.03",
+                          "--contact", "unilateral")
+    assert code == 0
+    names, data = roverdyn.Model.from_toml(PAPER).simulate(
+        0.5, 0.001, initial={"y": 0.03}, contact="unilateral")
+    lines = stdout.splitlines()
+    assert names == lines[0].split(",")
+    assert names[-6:] == [f"contact_{i}" for i in range(1, 7)]
+    expected = np.array([[float(v) for v in line.split(",")] for line in lines[1:]])
+    assert np.array_equal(data, expected)
+    # In the air at the start, on the road later.
+    assert set(data[:, -6:].ravel()) == {0.0, 1.0}
+    with pytest.raises(roverdyn.RoverdynError, match="--method exact: the exact method needs"):
+        roverdyn.Model.from_toml(PAPER).simulate(0.5, 0.001, method="exact", contact="unilateral")
+    with pytest.raises(roverdyn.RoverdynError, match="contact"):
+        roverdyn.Model.from_toml(PAPER).simulate(0.5, 0.001, contact="sticky")
+
+
 def test_a_manoeuvre_is_the_cli_csv():
     code, stdout, _ = cli("simulate", TOWER, "--duration", "1", "--road", "bump", "--height",
                           "0.03", "--length", "0.3", "--start", "1.2", "--method", "dopri5",

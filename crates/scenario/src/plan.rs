@@ -605,11 +605,19 @@ impl Scenario {
     /// The case in words for a figure's title: the road (and the slew).
     #[must_use]
     pub fn title(&self) -> String {
-        let slewing = if self.slew.is_some() {
-            "; tower slewing"
+        let mut slewing = if self.slew.is_some() {
+            "; tower slewing".to_string()
         } else {
-            ""
+            String::new()
         };
+        if let Some(c) = self.options.contacts.as_ref().filter(|c| !c.is_empty()) {
+            let stops = c.elements().iter().any(|e| e.travel.is_some());
+            slewing.push_str(match (c.has_unilateral(), stops) {
+                (true, true) => "; unilateral contact, travel limits",
+                (true, false) => "; unilateral contact",
+                _ => "; travel limits",
+            });
+        }
         let road = describe_road(&self.road_spec);
         match &self.manoeuvre {
             None => format!("{road}{slewing}"),
