@@ -218,6 +218,11 @@ pub fn energy(
     let rates = |q: &[f64], qd: &[f64], u: &[f64], ud: &[f64]| {
         element_rates(layout.elements(), &on_road, (q, qd), (u, ud))
     };
+    // A run with non-linear elements: their energies (and its integrals along the steps).
+    let contacts = response.contacts.as_ref().map(|t| t.contacts.elements());
+    if contacts.is_some() && !response.has_step_integrals() {
+        return Err(ResponseError::NoStepIntegrals);
+    }
     for k in 0..samples {
         let (q, qd, u, ud) = (
             response.q(k),
@@ -226,7 +231,11 @@ pub fn energy(
             response.u_dot(k),
         );
         kinetic_energy.push(kinetic(system.mass(), qd));
-        let (v, rate, power) = rates(q, qd, u, ud);
+        let (mut v, rate, power) = rates(q, qd, u, ud);
+        for c in contacts.unwrap_or_default() {
+            let d = c.deflection(q, u);
+            v += c.elastic_energy(d) - 0.5 * c.stiffness * d * d;
+        }
         elastic.push(v);
         dissipation_rate.push(rate);
         road_power.push(power);
@@ -351,7 +360,13 @@ impl Audit for ElementAudit<'_> {
         let inputs = road.unwrap_or((&self.zeros, &self.zeros));
         let (_, rate, power) = element_rates(self.elements, &self.on_road, (q, qd), inputs);
         let manoeuvre = manoeuvre_power(&self.frame_loads, qd, inputs.0);
-        [rate, power, equations.drive_power(x), manoeuvre]
+        let [extra_rate, extra_power] = equations.nonlinear_rates(x);
+        [
+            rate + extra_rate,
+            power + extra_power,
+            equations.drive_power(x),
+            manoeuvre,
+        ]
     }
 }
 

@@ -65,6 +65,9 @@ struct Mode {
     stop: Stop,
     /// A unilateral element pushes on the road (always true for a bilateral one).
     pushing: bool,
+    /// A unilateral element is compressed, p > 0 (always true for a bilateral one): its
+    /// spring holds energy even while its force is clipped.
+    compressed: bool,
 }
 
 impl ContactElement {
@@ -117,6 +120,7 @@ impl ContactElement {
         Mode {
             stop,
             pushing: !self.unilateral || self.push_function(d, rate, stop) > 0.0,
+            compressed: !self.unilateral || self.compression(d) > 0.0,
         }
     }
 
@@ -137,6 +141,52 @@ impl ContactElement {
         } else {
             0.0
         }
+    }
+
+    /// The elastic part of its tension at δ \[N\] (the spring's and the stop's, where δ puts
+    /// them; zero in the air for a unilateral element): the derivative of
+    /// [`elastic_energy`](Self::elastic_energy) plus k δ_st.
+    fn elastic_tension(&self, d: f64) -> f64 {
+        self.elastic_tension_in(d, self.mode_at(d, 0.0))
+    }
+
+    /// The elastic tension at δ with the element in `mode` (the equations' between events).
+    fn elastic_tension_in(&self, d: f64, mode: Mode) -> f64 {
+        if !mode.compressed {
+            return 0.0;
+        }
+        self.stiffness * (self.static_deflection + d) + self.stop_tension(d, mode.stop)
+    }
+
+    /// Its energy relative to static equilibrium at δ \[J\], Φ(δ) = ∫₀^δ (T_el(s) − k δ_st) ds
+    /// with T_el the elastic tension: ½ k δ² for the linear element; with stops + ½ k_s
+    /// (excess)²; for a unilateral element in the air −½ k δ_st² − k δ_st δ (the spring's
+    /// energy gone, the weight lifted). Piecewise quadratic: its kinks (p = 0, the travels) are
+    /// the ends of exact trapezoids.
+    #[must_use]
+    pub fn elastic_energy(&self, d: f64) -> f64 {
+        let mut kinks = vec![0.0, d];
+        let inside = |x: f64| x > d.min(0.0) && x < d.max(0.0);
+        if self.unilateral && inside(-self.static_deflection) {
+            kinks.push(-self.static_deflection);
+        }
+        if let Some(t) = self.travel {
+            for x in [t.extension(), -t.compression()] {
+                if inside(x) {
+                    kinks.push(x);
+                }
+            }
+        }
+        kinks.sort_by(f64::total_cmp);
+        if d < 0.0 {
+            kinks.reverse();
+        }
+        let preload = self.stiffness * self.static_deflection;
+        let integrand = |s: f64| self.elastic_tension(s) - preload;
+        kinks
+            .windows(2)
+            .map(|w| 0.5 * (w[1] - w[0]) * (integrand(w[0]) + integrand(w[1])))
+            .sum()
     }
 
     /// Whether the element pushes at δ, δ' (always for an element with bilateral contact).
@@ -179,9 +229,10 @@ impl ContactElement {
         }
     }
 
-    /// Number of its switching functions: two for the stops, one for a unilateral contact.
+    /// Number of its switching functions: two for the stops, two for a unilateral contact
+    /// (pushing, compressed).
     fn switching_functions(&self) -> usize {
-        2 * usize::from(self.travel.is_some()) + usize::from(self.unilateral)
+        2 * usize::from(self.travel.is_some()) + 2 * usize::from(self.unilateral)
     }
 }
 
@@ -342,7 +393,8 @@ impl ContactTerms {
 
 /// The constant system with the non-linear elements' forces in the current mode of each; its
 /// switching functions are, per element, δ − e and −(δ + r) for the stops (positive: engaged)
-/// and min(k p, −T) for a unilateral contact (positive: pushing), each oriented by the mode.
+/// and min(k p, −T) (positive: pushing) and p (positive: compressed) for a unilateral
+/// contact, each oriented by the mode.
 pub(crate) struct ContactSystem<'a> {
     inner: ConstantSystem<'a>,
     terms: Arc<ContactTerms>,
@@ -361,6 +413,7 @@ impl<'a> ContactSystem<'a> {
             .map(|_| Mode {
                 stop: Stop::Free,
                 pushing: true,
+                compressed: true,
             })
             .collect();
         Self {
@@ -415,9 +468,39 @@ impl RightHandSide for ContactSystem<'_> {
             }
             if e.unilateral {
                 out[j] = orient(mode.pushing, e.push_function(d, r, e.stop_at(d)));
-                j += 1;
+                out[j + 1] = orient(mode.compressed, e.compression(d));
+                j += 2;
             }
         }
+    }
+
+    /// Per element, with its tension T in its mode and its elastic tension T_el at the state:
+    /// dissipation (T − T_el) δ' (the damper, and the spring's energy lost while the force is
+    /// clipped) and road power −(T − k δ_st) u', less the linear element's c δ'² and
+    /// −(k δ + c δ') u'.
+    fn nonlinear_rates(&self, x: &[f64]) -> [f64; 2] {
+        let n = self.inner.n;
+        let (q, q_dot) = x.split_at(n);
+        let (mut dissipation, mut power) = (0.0, 0.0);
+        for (e, mode, _) in self.each() {
+            let (d, r) = (
+                e.deflection(q, &self.u),
+                e.deflection_rate(q_dot, &self.u_dot),
+            );
+            let tension = if mode.pushing {
+                e.linear_tension(d, r, mode.stop)
+            } else {
+                0.0
+            };
+            // (The mode's elastic tension: smooth along the step, as the equations are.)
+            dissipation += (tension - e.elastic_tension_in(d, mode)) * r - e.damping * r * r;
+            if let Some(i) = e.road {
+                let linear = e.stiffness * d + e.damping * r;
+                let actual = tension - e.stiffness * e.static_deflection;
+                power -= (actual - linear) * self.u_dot[i];
+            }
+        }
+        [dissipation, power]
     }
 
     /// A unilateral element that does not push no longer feels the road it will meet again.
@@ -440,11 +523,15 @@ impl RightHandSide for ContactSystem<'_> {
                 j -= 2;
             }
             if e.unilateral {
-                if j == 0 {
-                    mode.pushing = !mode.pushing;
-                    return;
+                match j {
+                    0 => mode.pushing = !mode.pushing,
+                    1 => mode.compressed = !mode.compressed,
+                    _ => {
+                        j -= 2;
+                        continue;
+                    }
                 }
-                j -= 1;
+                return;
             }
         }
     }

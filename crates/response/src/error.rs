@@ -38,11 +38,6 @@ pub enum ResponseError {
         "a unilateral contact or a travel limit while the tower slews is not supported yet: run the slew with bilateral contact and no travel limits, or the contact without the slew"
     )]
     ContactWhileSlewing,
-    /// The energy account of a run with non-linear elements (not taken yet).
-    #[error(
-        "the energy account of a run with a unilateral contact or a travel limit is not available yet: run it without `energy`, or with bilateral contact and no travel limits"
-    )]
-    ContactEnergy,
     /// The non-linear elements switched so many times at one instant that the run could not
     /// advance (a contact chattering on its switching surface).
     #[error(
@@ -239,7 +234,7 @@ pub enum ResponseError {
     /// [`crate::energy_slewing`] of a response whose run did not take the energy integrals
     /// along its steps.
     #[error(
-        "the slewing run took no energy integrals along its steps: run it with simulate_slewing_with_energy (or simulate_slewing_blocks with the layout)"
+        "the run took no energy integrals along its steps: run a slew with simulate_slewing_with_energy (or simulate_slewing_blocks with the layout), a run with contacts or stops with simulate_with_energy (or simulate_blocks_with_energy)"
     )]
     NoStepIntegrals,
 }

@@ -243,6 +243,14 @@ fn driven<'s, 'o>(
 }
 
 impl SimulationOptions {
+    /// Whether an energy account of a run with these options must be taken along the
+    /// integrator's steps ([`simulate_with_energy`]): under a manoeuvre (its knots may fall
+    /// between the samples) and with non-linear elements (their events do).
+    #[must_use]
+    pub fn needs_step_integrals(&self) -> bool {
+        self.drive.is_some() || self.contacts.as_ref().is_some_and(|c| !c.is_empty())
+    }
+
     /// The samples of a run, at k Δt for k = 0..=round(duration/Δt) (the last at the duration
     /// itself): round(duration/Δt) + 1, as a float (a typo's 1e15 stays countable); NaN for
     /// a duration or step that is not finite.
@@ -412,7 +420,6 @@ pub fn simulate_with_energy(
     options: &SimulationOptions,
 ) -> Result<Response, ResponseError> {
     layout_fits(system, layout)?;
-    refuse_contact_energy(options)?;
     let mut out = Response::default();
     let audit = ElementAudit::new(layout, frame_loads(options));
     run_audited(system, road, options, audit, None, &mut out)?;
@@ -433,7 +440,6 @@ pub fn simulate_blocks_with_energy(
     each: &mut dyn FnMut(&Response) -> Result<(), ResponseError>,
 ) -> Result<BlockRun, ResponseError> {
     layout_fits(system, layout)?;
-    refuse_contact_energy(options)?;
     let mut delivered = 0;
     let mut counting = |r: &Response| {
         delivered += r.len() - usize::from(delivered > 0);
@@ -629,15 +635,6 @@ pub fn simulate_slewing_blocks(
         samples: delivered,
         evaluations: out.evaluations,
     })
-}
-
-/// [`ResponseError::ContactEnergy`] for a run with non-linear elements (their energy
-/// account is not taken yet).
-fn refuse_contact_energy(options: &SimulationOptions) -> Result<(), ResponseError> {
-    if options.contacts.as_ref().is_some_and(|c| !c.is_empty()) {
-        return Err(ResponseError::ContactEnergy);
-    }
-    Ok(())
 }
 
 /// [`ResponseError::Mismatch`] unless `layout` has the system's coordinates and inputs.

@@ -93,6 +93,13 @@ pub trait RightHandSide {
     /// element is at the run's start.
     fn start_modes(&mut self, _x: &[f64]) {}
 
+    /// What the non-linear elements add to the energy account's rates at the state `x` and
+    /// the last prepared time and inputs, beyond the linear elements' formulas (Σ c δ'² and
+    /// −Σ (k δ + c δ') u'): \[dissipation, road power\] \[W\]. Default: nothing.
+    fn nonlinear_rates(&self, _x: &[f64]) -> [f64; 2] {
+        [0.0, 0.0]
+    }
+
     /// Evaluates what depends on t alone — the coefficients at t and the load of the road's
     /// inputs `road` (`None`: zero inputs, whatever was prepared before) — for the
     /// [`derivative`](Self::derivative)s that follow.

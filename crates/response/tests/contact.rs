@@ -274,3 +274,47 @@ fn no_tensile_road_force_and_the_trajectory_obeys_the_clipped_forces() {
         );
     }
 }
+
+/// The energy account through contacts and stops, its integrals along the steps: on a
+/// harmonic road past lift-off with stops, kinetic + elastic (with the weight lifted) +
+/// dissipated (the dampers, and the springs' energy lost while clipped) − road work stays
+/// within 1e-6 of the road work (dopri5, rk4; measured 2.8e-9, 4.4e-11), 1e-5 (newmark at
+/// 0.1 ms, second order; measured 2.5e-6).
+#[test]
+fn the_energy_account_closes_through_contacts_and_stops() {
+    let stops = TravelLimit::new(&roverdyn_model::Part::Environment, 0.012, 0.02, 5e5).unwrap();
+    let platform = square(Contact::Unilateral, Some(stops));
+    let layout = Layout::of(&platform);
+    let system = LinearSystem::from_platform(&platform).unwrap();
+    let road = Harmonic::uniform(4, 0.02, std::f64::consts::TAU * 5.03, 0.3).unwrap();
+    for (method, dt, bound) in [
+        (Method::Dopri5, 1e-3, 1e-6),
+        (Method::Rk4, 1e-4, 1e-6),
+        (Method::Newmark, 1e-4, 1e-5),
+    ] {
+        let o = options(&platform, method, 2.0, dt);
+        let r = simulate_with_energy(&system, &layout, &road, &o).unwrap();
+        let e = energy(&system, &layout, &r).unwrap();
+        let work = e.road_work.iter().fold(0.0_f64, |a, w| a.max(w.abs()));
+        let worst = (0..r.len()).map(|k| e.balance(k).abs()).fold(0.0, f64::max);
+        eprintln!(
+            "{}: balance {:.2e} of the road work {work:.1} J",
+            method.as_str(),
+            worst / work
+        );
+        assert!(work > 1.0, "{work} J");
+        assert!(
+            worst < bound * work,
+            "{}: {:.2e} of the road work",
+            method.as_str(),
+            worst / work
+        );
+    }
+    // A run without its integrals along the steps has no account with contacts.
+    let o = options(&platform, Method::Dopri5, 0.5, 1e-3);
+    let r = simulate(&system, &road, &o).unwrap();
+    assert_eq!(
+        energy(&system, &layout, &r).unwrap_err(),
+        ResponseError::NoStepIntegrals
+    );
+}

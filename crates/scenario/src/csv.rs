@@ -228,7 +228,7 @@ impl SimulateCsv<'_> {
         );
         let elements = self.layout.elements().len() as f64;
         let fields = self.columns().len() as f64;
-        let along_steps = slewing || options.drive.is_some();
+        let along_steps = slewing || options.needs_step_integrals();
         let integrals = if along_steps && self.energy { 4.0 } else { 0.0 };
         // kinetic, elastic, the rates, the running integrals and their work vectors.
         let account = if self.energy { 10.0 } else { 0.0 };
@@ -417,7 +417,7 @@ impl SimulateCsv<'_> {
                 )
             }
             // A manoeuvre's account is taken along the steps too (knots between the samples).
-            None if self.energy && options.drive.is_some() => simulate_blocks_with_energy(
+            None if self.energy && options.needs_step_integrals() => simulate_blocks_with_energy(
                 self.system,
                 self.layout,
                 road,

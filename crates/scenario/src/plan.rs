@@ -146,10 +146,9 @@ pub struct Overrides {
 }
 
 /// What a run with non-linear elements (a unilateral contact, a travel limit) refuses: the
-/// exact method (it needs a linear system), and for now the energy columns and a slew.
+/// exact method (it needs a linear system), and for now a slew.
 fn refuse_with_contact(
     flags: &Overrides,
-    sim: &crate::file::SimulationTable,
     scenario_name: &str,
     method: Method,
     slewing: bool,
@@ -166,20 +165,6 @@ fn refuse_with_contact(
             message: format!(
                 "the exact method needs a linear system and {WHY}: use dopri5 (the default \
                  then), rk4 or newmark"
-            ),
-        });
-    }
-    if flags.energy || sim.energy.unwrap_or(false) {
-        let place = if flags.energy {
-            "--energy".to_string()
-        } else {
-            format!("{scenario_name}: [simulation] energy")
-        };
-        return Err(ScenarioError::Range {
-            place,
-            message: format!(
-                "the energy account with contacts and stops is not available yet and {WHY}: \
-                 drop the energy columns, or run with --contact bilateral and no travel limits"
             ),
         });
     }
@@ -384,7 +369,7 @@ impl Scenario {
             .unwrap_or(default_method)
             .method();
         if nonlinear {
-            refuse_with_contact(flags, sim, &scenario_name, method, slewing)?;
+            refuse_with_contact(flags, &scenario_name, method, slewing)?;
         }
         if method != Method::Dopri5 {
             let given = [
@@ -595,7 +580,7 @@ impl Scenario {
             ),
             Some(s) => roverdyn::response::simulate_slewing(system, &s, road, options),
             // So is a manoeuvre's (its knots can fall between the samples).
-            None if self.energy && options.drive.is_some() => {
+            None if self.energy && options.needs_step_integrals() => {
                 roverdyn::response::simulate_with_energy(system, &self.layout, road, options)
             }
             None => roverdyn::response::simulate(system, road, options),
