@@ -5,6 +5,9 @@
 //! state error against the exact solution is printed (BENCHMARKS.md). Group `manoeuvre`: 10 s
 //! over a 3 cm bump on `examples/paper.toml`, at a constant 2 m/s and braking from 2 to 1 m/s
 //! on the bump (`--speed-profile 0:2,0.4:2,0.9:1`), side by side, exact and dopri5.
+//! Group `contact`: 10 s on an ISO 8608 class C road at 2 m/s on `examples/tower.toml`
+//! (seed 1), dopri5 with bilateral contact and with unilateral contact (every wheel leaves
+//! the road some 10–30 times; each event located), side by side.
 //! Run: `cargo bench --bench response`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -13,7 +16,7 @@ use roverdyn::kinematics::Layout;
 use roverdyn::prelude::*;
 use roverdyn::response::frf::{InputPattern, frequency_response, log_frequencies};
 use roverdyn::response::{
-    Drive, Method, Response, SimulationOptions, simulate, simulate_into, state,
+    Contacts, Drive, Method, Response, SimulationOptions, simulate, simulate_into, state,
 };
 use std::hint::black_box;
 
@@ -131,5 +134,52 @@ fn manoeuvre(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, response, manoeuvre);
+fn contact(c: &mut Criterion) {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/examples/tower.toml");
+    let bilateral = Platform::from_toml_file(path).expect("the example loads");
+    let unilateral = bilateral
+        .clone()
+        .with_contact(roverdyn::model::Contact::Unilateral);
+    let system = bilateral.linear_system().expect("valid");
+    let layout = Layout::of(&unilateral);
+    let contacts = Contacts::of(&layout, system.static_equilibrium().as_slice()).expect("fits");
+    let points: Vec<(f64, f64)> = bilateral
+        .suspensions()
+        .iter()
+        .map(|s| (s.x(), s.z()))
+        .collect();
+    let (left, right) = Iso8608::class("C", 1)
+        .expect("class")
+        .spectral_tracks()
+        .expect("valid");
+    let road = MovingRoad::new(points, 2.0, Box::new(left), Box::new(right)).expect("valid");
+    let linear = SimulationOptions {
+        duration: 10.0,
+        dt: 1e-3,
+        method: Method::Dopri5,
+        ..SimulationOptions::default()
+    };
+    let with_contacts = SimulationOptions {
+        contacts: Some(contacts),
+        ..linear.clone()
+    };
+    let mut group = c.benchmark_group("contact");
+    let mut out = Response::default();
+    group.bench_function("iso8608_C_10s/bilateral", |b| {
+        b.iter(|| simulate_into(black_box(&system), &road, black_box(&linear), &mut out))
+    });
+    group.bench_function("iso8608_C_10s/unilateral", |b| {
+        b.iter(|| {
+            simulate_into(
+                black_box(&system),
+                &road,
+                black_box(&with_contacts),
+                &mut out,
+            )
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, response, manoeuvre, contact);
 criterion_main!(benches);

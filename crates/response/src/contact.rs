@@ -402,6 +402,8 @@ pub(crate) struct ContactSystem<'a> {
     /// The inputs of the last prepared time (zeros for a road that never moves).
     u: Vec<f64>,
     u_dot: Vec<f64>,
+    /// Zero inputs.
+    zeros: Vec<f64>,
 }
 
 impl<'a> ContactSystem<'a> {
@@ -419,6 +421,7 @@ impl<'a> ContactSystem<'a> {
         Self {
             u: vec![0.0; inner.inputs],
             u_dot: vec![0.0; inner.inputs],
+            zeros: vec![0.0; inner.inputs],
             inner,
             terms,
             modes,
@@ -451,15 +454,13 @@ impl RightHandSide for ContactSystem<'_> {
             .sum()
     }
 
-    fn switching(&self, x: &[f64], out: &mut [f64]) {
+    fn switching(&self, x: &[f64], road: RoadInputs<'_>, out: &mut [f64]) {
         let n = self.inner.n;
         let (q, q_dot) = x.split_at(n);
+        let (u, u_dot) = road.unwrap_or((&self.zeros, &self.zeros));
         let mut j = 0;
         for (e, mode, _) in self.each() {
-            let (d, r) = (
-                e.deflection(q, &self.u),
-                e.deflection_rate(q_dot, &self.u_dot),
-            );
+            let (d, r) = (e.deflection(q, u), e.deflection_rate(q_dot, u_dot));
             let orient = |engaged: bool, value: f64| if engaged { value } else { -value };
             if let Some(t) = e.travel {
                 out[j] = orient(mode.stop == Stop::Extension, d - t.extension());

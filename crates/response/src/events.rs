@@ -50,29 +50,37 @@ impl Events {
 
     /// The first fraction θ ∈ (0, 1] of the step from t over h at which a switching function
     /// is negative along `path` (θ ↦ the state there), looked for at the fractions `checks`
-    /// (ascending) and bisected between the last clean one and the first that is not; `None`
-    /// when every check is clean. The equations are left prepared at some time in the step.
+    /// (ascending; each with the road's inputs there when the caller has them: (u, u')
+    /// one after the other, `inputs` long each) and bisected between the last clean one and
+    /// the first that is not (the road read there into `u`, `u_dot`); `None` when every check
+    /// is clean.
     #[allow(clippy::too_many_arguments)]
     pub fn locate<E: RightHandSide>(
         &mut self,
-        equations: &mut E,
+        equations: &E,
         road: &Excitation<'_>,
         (t, h): (f64, f64),
         (u, u_dot): (&mut [f64], &mut [f64]),
         path: &dyn Fn(f64, &mut [f64]),
-        checks: &[f64],
+        checks: &[(f64, Option<&[f64]>)],
     ) -> Option<f64> {
         let span = (t, t + h);
-        let mut violated = |theta: f64, this: &mut Self| {
+        let mut violated = |theta: f64, known: Option<&[f64]>, this: &mut Self| {
             path(theta, &mut this.state);
-            road.prepare(equations, t + theta * h, span, u, u_dot);
-            equations.switching(&this.state, &mut this.values);
+            let inputs = match known {
+                _ if road.silent => None,
+                Some(stored) => Some(stored.split_at(stored.len() / 2)),
+                None => road
+                    .read(t + theta * h, span, u, u_dot)
+                    .map(|(a, b)| (&*a, &*b)),
+            };
+            equations.switching(&this.state, inputs, &mut this.values);
             this.values.iter().any(|g| *g < 0.0)
         };
         let mut lo = 0.0;
         let mut hi = None;
-        for &theta in checks {
-            if violated(theta, self) {
+        for &(theta, known) in checks {
+            if violated(theta, known, self) {
                 hi = Some(theta);
                 break;
             }
@@ -85,13 +93,13 @@ impl Events {
             if mid <= lo || mid >= hi || (hi - lo) * h <= 1e-16 * (t.abs() + h) {
                 break;
             }
-            if violated(mid, self) {
+            if violated(mid, None, self) {
                 hi = mid;
             } else {
                 lo = mid;
             }
         }
-        violated(hi, self);
+        violated(hi, None, self);
         self.crossed.clear();
         self.crossed
             .extend((0..self.count).filter(|&j| self.values[j] < 0.0));

@@ -73,10 +73,10 @@ pub trait RightHandSide {
         0
     }
 
-    /// The switching functions at the state `x` and the time and inputs of the last
-    /// [`prepare`](Self::prepare) into `out`, oriented so that each is ≥ 0 while the current
-    /// mode holds: the first time one turns negative along a step is an event.
-    fn switching(&self, _x: &[f64], _out: &mut [f64]) {}
+    /// The switching functions at the state `x` and the road's inputs `road` (`None`: zero)
+    /// into `out`, oriented so that each is ≥ 0 while the current mode holds: the first time
+    /// one turns negative along a step is an event.
+    fn switching(&self, _x: &[f64], _road: RoadInputs<'_>, _out: &mut [f64]) {}
 
     /// Whether a switching function now reads inputs the dynamics does not (a wheel in the
     /// air still meets the road again): the error control cannot see them, so dopri5 then

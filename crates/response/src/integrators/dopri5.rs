@@ -174,6 +174,9 @@ pub(crate) fn dopri5<E: RightHandSide, Q: Audit>(
     // The switching functions of a piecewise-linear system: each event is located on the
     // dense output of the step that crosses it, and the step ends there.
     let mut events = Events::of(equations, m);
+    // The inputs (u, u') read for stages 1–6 of the step, for its switching functions.
+    let inputs = road.inputs();
+    let mut stage_inputs = vec![0.0; 6 * 2 * inputs];
     if events.active() {
         road.prepare(equations, 0.0, after(0.0), &mut u, &mut u_dot);
         equations.start_modes(&x);
@@ -261,6 +264,12 @@ pub(crate) fn dopri5<E: RightHandSide, Q: Audit>(
                 (&mut u[..], &mut u_dot[..]),
                 &mut rates[s],
             );
+            if events.active() && !road.silent {
+                // The stage's inputs, for the switching functions at its time.
+                let slot = &mut stage_inputs[(s - 1) * 2 * inputs..s * 2 * inputs];
+                slot[..inputs].copy_from_slice(&u);
+                slot[inputs..].copy_from_slice(&u_dot);
+            }
         }
         evaluations += 6;
         // Stage 7 was evaluated at the 5th-order solution itself (FSAL).
@@ -317,13 +326,23 @@ pub(crate) fn dopri5<E: RightHandSide, Q: Audit>(
             let mut event = false;
             if events.active() {
                 let path = |theta: f64, out: &mut [f64]| dense_at(&dense, &x, theta, out);
+                // At the stages' times, whose inputs were read for the stages (stage 6 at
+                // the step's end, as stage 7).
+                let stored = |s: usize| Some(&stage_inputs[(s - 1) * 2 * inputs..s * 2 * inputs]);
+                let checks = [
+                    (C[1], stored(1)),
+                    (C[2], stored(2)),
+                    (C[3], stored(3)),
+                    (C[4], stored(4)),
+                    (1.0, stored(6)),
+                ];
                 let found = events.locate(
                     equations,
                     road,
                     (t, h_step),
                     (&mut u[..], &mut u_dot[..]),
                     &path,
-                    &[0.25, 0.5, 0.75, 1.0],
+                    &checks,
                 );
                 if let Some(theta) = found {
                     if Events::at_start(theta, h_step, t, dt) {

@@ -111,7 +111,7 @@ pub(crate) fn newmark<E: RightHandSide, Q: Audit>(
                     (t_now, h_now),
                     (&mut u[..], &mut u_dot[..]),
                     &path,
-                    &[0.5, 1.0],
+                    &[(0.5, None), (1.0, None)],
                 );
                 if let Some(theta) = found {
                     if Events::at_start(theta, h_now, t_now, dt) {

@@ -184,7 +184,7 @@ pub(crate) fn rk4<E: RightHandSide, Q: Audit>(
                     (t_now, h_now),
                     (&mut u[..], &mut u_dot[..]),
                     &path,
-                    &[0.5, 1.0],
+                    &[(0.5, None), (1.0, None)],
                 );
                 if let Some(theta) = found {
                     x.copy_from_slice(&x_start);
