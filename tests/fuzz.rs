@@ -334,6 +334,20 @@ fn model(
         ]);
         text = text.replacen("[body]\n", &format!("[body]\n{line}\n"), 1);
     }
+    if c.chance(10) {
+        // Contact and travel limits on the first suspension (their keys all three or none).
+        let keys = c.pick(&[
+            "contact = \"unilateral\"",
+            "contact = \"bilateral\"",
+            "contact = \"sticky\"",
+            "travel_extension = 0.01\ntravel_compression = 0.01\nstop_stiffness = 1e6",
+            "travel_extension = 1e-9\ntravel_compression = 1e-9\nstop_stiffness = 1e300",
+            "travel_extension = 0.01\nstop_stiffness = 1e6",
+            "travel_extension = -0.01\ntravel_compression = 0.01\nstop_stiffness = 1e6",
+            "contact = \"unilateral\"\ntravel_extension = 0.002\ntravel_compression = 0.002\nstop_stiffness = 1e7",
+        ]);
+        text = text.replacen("[[suspension]]\n", &format!("[[suspension]]\n{keys}\n"), 1);
+    }
     if c.chance(40) {
         text = mutate(&text, c);
     } else {
@@ -1034,7 +1048,12 @@ fn build(c: &mut Choices<'_>) -> Case {
                 }
             }
             for _ in 0..c.below(6) {
-                match c.below(18) {
+                match c.below(19) {
+                    18 => push(
+                        &mut args,
+                        "--contact",
+                        c.pick(&["unilateral", "bilateral", "sticky", ""]).into(),
+                    ),
                     16 => push(
                         &mut args,
                         "--speed-profile",

@@ -9,6 +9,7 @@
 //!   (`tests/fuzz.rs` in release mode): J processes of N/J inputs each, seeds S, S+1, …
 
 mod comfort;
+mod contact;
 mod design;
 mod driving;
 mod figures;

@@ -268,6 +268,7 @@ fn validate(root: &Path) -> Result<bool, roverdyn::Error> {
     ok &= crate::payloads::run(root)?;
     ok &= crate::manoeuvres::run(root)?;
     ok &= crate::driving::run(root)?;
+    ok &= crate::contact::run(root)?;
     if ok {
         println!("\nvalidate: all checks passed");
     }

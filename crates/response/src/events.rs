@@ -70,9 +70,7 @@ impl Events {
             let inputs = match known {
                 _ if road.silent => None,
                 Some(stored) => Some(stored.split_at(stored.len() / 2)),
-                None => road
-                    .read(t + theta * h, span, u, u_dot)
-                    .map(|(a, b)| (&*a, &*b)),
+                None => road.read(t + theta * h, span, u, u_dot),
             };
             equations.switching(&this.state, inputs, &mut this.values);
             this.values.iter().any(|g| *g < 0.0)
