@@ -240,3 +240,70 @@ fn bad_contact_input_is_refused_with_one_line() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("--method exact"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `check`'s `[ride] time_domain = true`: the time-domain checks beside the frequency
+/// domain's, their JSON entries marked, and bad values refused naming the key.
+#[test]
+fn check_rides_in_the_time_domain() {
+    let dir = std::env::temp_dir().join(format!("roverdyn-check-td-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let limits = |extra: &str| {
+        let path = dir.join("limits.toml");
+        std::fs::write(
+            &path,
+            format!(
+                "[ride]\nspeed = [2.0, 2.0]\npoints = 1\ntime_domain = true\nduration = 20\n{extra}"
+            ),
+        )
+        .unwrap();
+        path.to_string_lossy().to_string()
+    };
+    let path = limits("max_airborne = 0.9\nmax_weighted_rms = 10.0\n");
+    let out = roverdyn(&[
+        "check",
+        "examples/tower.toml",
+        "--limits",
+        &path,
+        "--format",
+        "json",
+    ]);
+    let doc: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let checks = doc["checks"].as_array().unwrap();
+    let find = |name: &str| {
+        checks
+            .iter()
+            .find(|c| c["name"] == name)
+            .unwrap_or_else(|| panic!("{name}"))
+    };
+    let airborne = find("ride airborne (time domain)");
+    let fraction = airborne["value"].as_f64().unwrap();
+    assert!(fraction > 0.1 && fraction < 0.9, "{fraction}");
+    assert_eq!(airborne["pass"], true);
+    assert_eq!(airborne["time_domain"], true);
+    assert!(airborne.get("linear_valid").is_none());
+    let weighted = find("ride weighted_rms (time domain)");
+    assert!(weighted["value"].as_f64().unwrap() > 0.5);
+    assert_eq!(find("ride weighted_rms")["linear_valid"], false);
+    for (extra, key) in [
+        ("max_airborne = 2.0\n", "ride.max_airborne"),
+        ("max_airborne = -0.1\n", "ride.max_airborne"),
+    ] {
+        let path = limits(extra);
+        let out = roverdyn(&["check", "examples/tower.toml", "--limits", &path]);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{stderr}");
+        assert!(out.stdout.is_empty());
+        assert!(stderr.contains(key), "{stderr}");
+    }
+    let path = dir.join("limits.toml");
+    std::fs::write(&path, "[ride]\ntime_domain = true\nduration = 0\n").unwrap();
+    let out = roverdyn(&[
+        "check",
+        "examples/tower.toml",
+        "--limits",
+        &path.to_string_lossy(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("ride.duration"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -98,6 +98,13 @@ pub struct RideLimits {
     pub max_weighted_rms: f64,
     /// Largest dynamic/static contact load of any suspension (default 0.33).
     pub max_lift_ratio: f64,
+    /// Also ride in the time domain with unilateral contact ([`crate::time_ride`]) at the
+    /// worst speeds of the grid (default false).
+    pub time_domain: bool,
+    /// The time-domain ride's duration after its lead \[s\] (default 60).
+    pub duration: f64,
+    /// Largest fraction of the time-domain ride's time any wheel is in the air (default 0).
+    pub max_airborne: f64,
 }
 
 /// The static equilibrium.
@@ -129,6 +136,9 @@ impl Default for RideLimits {
             correlation: 0.0,
             max_weighted_rms: 0.8,
             max_lift_ratio: 0.33,
+            time_domain: false,
+            duration: 60.0,
+            max_airborne: 0.0,
         }
     }
 }
@@ -205,6 +215,7 @@ impl Limits {
             ("ride.max_weighted_rms", self.ride.max_weighted_rms),
             ("ride.max_lift_ratio", self.ride.max_lift_ratio),
             ("ride.correlation", self.ride.correlation),
+            ("ride.max_airborne", self.ride.max_airborne),
             ("static.max_sag", self.statics.max_sag),
             ("static.max_tilt_deg", self.statics.max_tilt_deg),
         ];
@@ -215,6 +226,22 @@ impl Limits {
                     format!("must be finite and >= 0, got {}", num(&v)),
                 ));
             }
+        }
+        if self.ride.max_airborne > 1.0 {
+            return Err(bad(
+                "ride.max_airborne",
+                format!(
+                    "must be in [0, 1] (a fraction of the time), got {}",
+                    num(&self.ride.max_airborne)
+                ),
+            ));
+        }
+        let duration = self.ride.duration;
+        if !(duration.is_finite() && duration > 0.0 && duration <= 3600.0) {
+            return Err(bad(
+                "ride.duration",
+                format!("must be in (0, 3600] s, got {}", num(&duration)),
+            ));
         }
         if self.ride.correlation > 1.0 {
             return Err(bad(
@@ -656,6 +683,8 @@ pub(crate) fn ride_checks(
             }
         }
     }
+    let worst_weighted = weighted.as_ref().map(|(_, speed, _)| *speed);
+    let worst_lift = lift.as_ref().map(|(_, speed, _)| *speed);
     let mut out = Vec::new();
     if let Some((value, speed, body)) = weighted {
         out.push(CheckResult {
@@ -689,7 +718,86 @@ pub(crate) fn ride_checks(
             ),
         });
     }
+    if ride.time_domain {
+        out.extend(time_domain_checks(
+            platform,
+            ride,
+            worst_weighted,
+            worst_lift,
+        )?);
+    }
     Ok((out, ride_lift))
+}
+
+/// The time-domain ride's checks ([`crate::time_ride`]): at the speed of the largest lift
+/// ratio (or, without one, of the worst weighted r.m.s.) the fraction of time any wheel is in
+/// the air against `max_airborne`, and at the speed of the worst weighted r.m.s. the weighted
+/// r.m.s. of the run against `max_weighted_rms` (one run when the speeds are the same).
+fn time_domain_checks(
+    platform: &Platform,
+    ride: &RideLimits,
+    worst_weighted: Option<f64>,
+    worst_lift: Option<f64>,
+) -> Result<Vec<CheckResult>, DesignError> {
+    let Some(weighted_speed) = worst_weighted.or(worst_lift) else {
+        return Ok(Vec::new());
+    };
+    let lift_speed = worst_lift.unwrap_or(weighted_speed);
+    let run = |speed: f64| {
+        crate::time_ride(
+            platform,
+            &ride.class,
+            ride.correlation,
+            speed,
+            ride.duration,
+        )
+    };
+    let at_lift = run(lift_speed)?;
+    let at_weighted = if lift_speed.to_bits() == weighted_speed.to_bits() {
+        at_lift.clone()
+    } else {
+        run(weighted_speed)?
+    };
+    let class = ride.class.trim().to_ascii_uppercase();
+    let mut flying: Vec<&(String, f64)> =
+        at_lift.per_wheel.iter().filter(|(_, f)| *f > 0.0).collect();
+    flying.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let wheels = if flying.is_empty() {
+        "every wheel kept the road".to_string()
+    } else {
+        flying
+            .iter()
+            .map(|(label, f)| format!("{label} {:.1} %", f * 100.0))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let total = at_weighted.weighted_rms[3];
+    Ok(vec![
+        CheckResult {
+            name: "ride airborne (time domain)".into(),
+            value: at_lift.airborne,
+            limit: ride.max_airborne,
+            relation: Relation::AtMost,
+            pass: at_lift.airborne <= ride.max_airborne,
+            detail: format!(
+                "at {lift_speed} m/s on class {class} with unilateral contact, {} s after a {} s lead: in the air {wheels}",
+                at_lift.duration,
+                crate::TIME_RIDE_LEAD
+            ),
+        },
+        CheckResult {
+            name: "ride weighted_rms (time domain)".into(),
+            value: total,
+            limit: ride.max_weighted_rms,
+            relation: Relation::AtMost,
+            pass: total <= ride.max_weighted_rms,
+            detail: format!(
+                "at {weighted_speed} m/s on class {class} with unilateral contact, at the {}'s comfort point: {}",
+                at_weighted.body,
+                comfort_label(total)
+            ),
+        },
+    ])
 }
 
 fn static_checks(

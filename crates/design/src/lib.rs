@@ -48,6 +48,7 @@ mod parallel;
 mod sensitivity;
 mod state_space;
 pub mod sweep;
+mod time_ride;
 mod tune;
 
 pub use check::{
@@ -65,4 +66,5 @@ pub use sensitivity::{
     Sensitivity, closed_form_derivatives, derivatives, matrix_derivatives, sensitivity,
 };
 pub use state_space::{StateSpace, state_space};
+pub use time_ride::{TIME_RIDE_LEAD, TimeRide, time_ride};
 pub use tune::{FreeGroup, TuneOptions, Tuned, TunedGroup, tune, tune_with};

@@ -208,9 +208,11 @@ pub fn ride_speed_limit(
 ) -> Result<RideSpeedLimit, DesignError> {
     // The name of the first failing ride check at `speed`, if any.
     let failing = |speed: f64| -> Result<Option<String>, DesignError> {
+        // (In the frequency domain: the time-domain ride is the check's, not the scan's.)
         let at = RideLimits {
             speed: [speed, speed],
             points: 1,
+            time_domain: false,
             ..ride.clone()
         };
         let (results, _) = ride_checks(platform, &at)?;

@@ -80,6 +80,9 @@ mod schema {
         correlation: f64,
         max_weighted_rms: f64,
         max_lift_ratio: f64,
+        time_domain: bool,
+        duration: f64,
+        max_airborne: f64,
     }
 
     #[derive(Deserialize)]
@@ -192,8 +195,11 @@ pub fn check_document(report: &CheckReport) -> serde_json::Value {
                 "pass": r.pass,
                 "detail": r.detail,
             });
-            // Beside every frequency-domain ride result: whether it is inside the linear range.
-            if let (Some(valid), true) = (linear, r.name.starts_with("ride ")) {
+            // Beside every frequency-domain ride result: whether it is inside the linear range;
+            // the time domain's, with unilateral contact, are not linear answers.
+            if r.name.ends_with("(time domain)") {
+                entry["time_domain"] = json!(true);
+            } else if let (Some(valid), true) = (linear, r.name.starts_with("ride ")) {
                 entry["linear_valid"] = json!(valid);
             }
             entry
