@@ -292,7 +292,10 @@ class Model:
         ``v``, ``a_x``, ``a_z`` (and ``manoeuvre_work`` with ``energy``). ``contact="unilateral"``
         (or a model whose ``[environment]``/suspensions say so, or with travel limits) lets a
         wheel leave the road: every event located, dopri5 by default, ``exact`` refused, a
-        ``contact_<label>`` column per road element (1 while compressed). A CLI warning is a :class:`RoverdynWarning`; Ctrl-C stops the
+        ``contact_<label>`` column per road element (1 while compressed); ``flights=True``
+        returns a third element, what the contacts and stops did (``None`` without any):
+        ``{"summary": the CLI's line, "elements": [{"label", "lost", "airborne", "longest"}]
+        (times in s), "stops": [{"label", "depth" (m), "side", "t"}]}``. A CLI warning is a :class:`RoverdynWarning`; Ctrl-C stops the
         run (``KeyboardInterrupt``)."""
         return self._native.simulate(
             duration, dt, output=None if output is None else os.fspath(output), method=method,

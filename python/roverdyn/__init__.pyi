@@ -51,7 +51,7 @@ class Model:
         road: Optional[str] = None,
         output: Optional[PathLike] = None,
         **options: Any,
-    ) -> Tuple[list[str], Array]: ...
+    ) -> Any: ...
     def frf(
         self,
         from_: float = 0.1,

@@ -277,9 +277,35 @@ impl NativeModel {
         dt: f64,
         output: Option<PathBuf>,
         options: Option<&Bound<'py, PyDict>>,
-    ) -> PyResult<(Vec<String>, Bound<'py, PyAny>)> {
-        let flags = crate::simulate::overrides(duration, dt, options)?;
-        crate::simulate::run(py, self, &flags, output)
+    ) -> PyResult<Bound<'py, PyAny>> {
+        // `flights=True` is the package's own option: the log of what the contacts did.
+        let mut flights = false;
+        let options = match options {
+            Some(o) if o.contains("flights")? => {
+                let copy = o.copy()?;
+                let value = copy.get_item("flights")?;
+                flights = value.map_or(Ok(false), |v| {
+                    v.extract::<bool>().map_err(|_| {
+                        crate::simulate::error(format!(
+                            "simulate: flights: expected True or False, got {v}"
+                        ))
+                    })
+                })?;
+                copy.del_item("flights")?;
+                Some(copy)
+            }
+            other => other.cloned(),
+        };
+        let flags = crate::simulate::overrides(duration, dt, options.as_ref())?;
+        let (names, data, log) = crate::simulate::run(py, self, &flags, output, flights)?;
+        if !flights {
+            return Ok((names, data).into_pyobject(py)?.into_any());
+        }
+        let log = match log {
+            Some(log) => crate::convert::document(py, &crate::simulate::flights_document(&log))?,
+            None => py.None().into_bound(py),
+        };
+        Ok((names, data, log).into_pyobject(py)?.into_any())
     }
 
     /// `roverdyn comfort --format json`'s document: the ride on an ISO 8608 road at a speed.

@@ -7,12 +7,12 @@ use std::path::PathBuf;
 use numpy::{PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
-use roverdyn_scenario::{Overrides, Scenario, ScenarioFile};
+use roverdyn_scenario::{ContactLog, Overrides, Scenario, ScenarioFile};
 
 use crate::RoverdynError;
 use crate::model::NativeModel;
 
-fn error(e: impl std::fmt::Display) -> PyErr {
+pub(crate) fn error(e: impl std::fmt::Display) -> PyErr {
     RoverdynError::new_err(e.to_string())
 }
 
@@ -279,7 +279,8 @@ pub fn run<'py>(
     model: &NativeModel,
     flags: &Overrides,
     output: Option<PathBuf>,
-) -> PyResult<(Vec<String>, Bound<'py, PyAny>)> {
+    flights: bool,
+) -> PyResult<(Vec<String>, Bound<'py, PyAny>, Option<ContactLog>)> {
     let mut warnings = Vec::new();
     let scenario = Scenario::resolve_with(
         &ScenarioFile::default(),
@@ -344,6 +345,13 @@ pub fn run<'py>(
             "internal error: numpy.empty gave an array that is not C-ordered",
         ));
     }
+    // What the contacts and stops did, when asked for (a run without any: nothing).
+    let mut log = scenario
+        .options
+        .contacts
+        .as_ref()
+        .filter(|_| flights)
+        .map(ContactLog::new);
     let mut filled = 0usize;
     let mut signal: Option<PyErr> = None;
     let mut written: Option<PyErr> = None;
@@ -380,7 +388,11 @@ pub fn run<'py>(
                 &scenario.options,
                 slewing.as_ref(),
                 &mut sink,
-                &mut |_, _| {},
+                &mut |block, from| {
+                    if let Some(log) = log.as_mut() {
+                        log.add(block, from);
+                    }
+                },
             )
         });
         if let Some(e) = signal.or(written) {
@@ -397,5 +409,26 @@ pub fn run<'py>(
     if let Some(f) = file {
         f.commit()?;
     }
-    Ok((columns, array.into_any()))
+    Ok((columns, array.into_any(), log.map(ContactLog::finished)))
+}
+
+/// A run's [`ContactLog`] as a document: `summary` (the CLI's line), `elements` (per unilateral
+/// road element `label`, `lost`, `airborne` and `longest` \[s\]) and `stops` (per element with
+/// travel limits `label`, `depth` \[m\], `side` or None, `t` \[s\]).
+pub fn flights_document(log: &ContactLog) -> serde_json::Value {
+    serde_json::json!({
+        "summary": log.summary(),
+        "elements": log.flights.iter().map(|f| serde_json::json!({
+            "label": f.label,
+            "lost": f.lost,
+            "airborne": f.airborne,
+            "longest": f.longest,
+        })).collect::<Vec<_>>(),
+        "stops": log.stops.iter().map(|s| serde_json::json!({
+            "label": s.label,
+            "depth": s.depth,
+            "side": s.side,
+            "t": s.t,
+        })).collect::<Vec<_>>(),
+    })
 }

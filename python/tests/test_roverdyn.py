@@ -95,6 +95,17 @@ def test_a_drop_with_contact_is_the_cli_csv():
         roverdyn.Model.from_toml(PAPER).simulate(0.5, 0.001, method="exact", contact="unilateral")
     with pytest.raises(roverdyn.RoverdynError, match="contact"):
         roverdyn.Model.from_toml(PAPER).simulate(0.5, 0.001, contact="sticky")
+    # What happened, as the CLI's --output summary says it.
+    names2, data2, flights = roverdyn.Model.from_toml(PAPER).simulate(
+        0.5, 0.001, initial={"y": 0.03}, contact="unilateral", flights=True)
+    assert np.array_equal(data2, data)
+    assert flights["summary"].startswith("contact: 1 lost the road ")
+    assert [e["label"] for e in flights["elements"]] == [str(i) for i in range(1, 7)]
+    assert all(e["lost"] >= 1 and 0 < e["longest"] <= e["airborne"] < 0.5
+               for e in flights["elements"])
+    assert flights["stops"] == []
+    _, _, nothing = roverdyn.Model.from_toml(PAPER).simulate(0.1, 0.001, flights=True)
+    assert nothing is None
 
 
 def test_a_manoeuvre_is_the_cli_csv():

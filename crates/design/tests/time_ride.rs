@@ -29,7 +29,11 @@ fn on_a_gentle_road_the_time_domain_is_the_frequency_domain() {
     for name in ["paper.toml", "tower.toml"] {
         let p = example(name);
         let ride = time_ride(&p, "A", 0.0, 1.0, 600.0).unwrap();
-        assert_eq!(ride.airborne.to_bits(), 0.0_f64.to_bits(), "{name}: in the air");
+        assert_eq!(
+            ride.airborne.to_bits(),
+            0.0_f64.to_bits(),
+            "{name}: in the air"
+        );
         let spectral = frequency_domain(&p, "A", 1.0);
         let ratio = ride.weighted_rms[3] / spectral;
         eprintln!(
