@@ -454,3 +454,62 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 24, ..ProptestConfig::default() })]
+
+    /// Random platforms with unilateral contact (and, half the time, stops on every
+    /// suspension), dropped from random heights onto a harmonic road of random amplitude and
+    /// frequency: no sample shows a tensile road force, and the energy account — with the
+    /// elements' energies, the clipped springs' dissipation and the road's work, along the
+    /// steps that end on every event — closes within 1e-6 of the energies involved.
+    #[test]
+    fn unilateral_contact_never_pulls_and_balances_its_energy(
+        p in support::platform(),
+        drop in 0.0..3.0f64,
+        amplitude in 0.0..2.0f64,
+        hz in 0.5..8.0f64,
+        stops in proptest::bool::ANY,
+    ) {
+        use roverdyn::excitation::Harmonic;
+        use roverdyn::model::{Contact, Part, TravelLimit};
+        use roverdyn::response::{Contacts, element_outputs, simulate_with_energy};
+        let sys = LinearSystem::from_platform(&p).unwrap();
+        let q_st = sys.static_equilibrium();
+        // Heights in units of the static sag, so that every platform flies some of the time.
+        let sag = q_st[0].abs().max(1e-6);
+        let mut model = p.clone().with_contact(Contact::Unilateral);
+        if stops {
+            let travel = TravelLimit::new(&Part::Environment, 1.5 * sag, 1.5 * sag, 1e5).unwrap();
+            let body = model.body().clone();
+            let suspensions = model.suspensions().iter().map(|s| s.clone().with_travel(Some(travel))).collect();
+            model = roverdyn::model::Platform::new(body, suspensions, model.gravity()).unwrap().with_contact(Contact::Unilateral);
+        }
+        let layout = Layout::of(&model);
+        let fastest = damped_modes_eigen(&sys, &ModalOptions::default()).unwrap().iter().map(|m| m.omega_n()).fold(0.0, f64::max);
+        let dt = (std::f64::consts::TAU / fastest / 40.0).min(1e-3);
+        let road = Harmonic::uniform(model.suspensions().len(), amplitude * sag, std::f64::consts::TAU * hz, 0.0).unwrap();
+        let options = SimulationOptions {
+            duration: 2000.0 * dt,
+            dt,
+            method: Method::Dopri5,
+            initial: vec![drop * sag, 0.0, 0.0],
+            contacts: Some(Contacts::of(&layout, q_st.as_slice()).unwrap()),
+            ..SimulationOptions::default()
+        };
+        let r = simulate_with_energy(&sys, &layout, &road, &options).unwrap();
+        let out = element_outputs(&layout, &r, Some(q_st.as_slice())).unwrap();
+        for k in 0..r.len() {
+            for &e in &out.contact_elements {
+                let force = out.force[k * out.elements + e];
+                prop_assert!(force >= 0.0, "tensile road force {force} N at {}", r.t[k]);
+            }
+        }
+        let e = energy(&sys, &layout, &r).unwrap();
+        let scale = e.road_work.iter().chain(&e.kinetic).chain(&e.elastic).chain(&e.dissipated)
+            .map(|w| w.abs()).fold(0.0, f64::max);
+        prop_assume!(scale > 1e-12);
+        let worst = (0..r.len()).map(|k| e.balance(k).abs()).fold(0.0, f64::max);
+        prop_assert!(worst <= 1e-6 * scale, "balance {:e} of {scale:e}", worst / scale);
+    }
+}

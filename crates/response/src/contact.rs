@@ -65,8 +65,8 @@ struct Mode {
     stop: Stop,
     /// A unilateral element pushes on the road (always true for a bilateral one).
     pushing: bool,
-    /// A unilateral element is compressed, p > 0 (always true for a bilateral one): its
-    /// spring holds energy even while its force is clipped.
+    /// A unilateral element's spring and stop tension is compressive (always true for a
+    /// bilateral one): it holds energy, even while its force is clipped by the damper.
     compressed: bool,
 }
 
@@ -120,7 +120,7 @@ impl ContactElement {
         Mode {
             stop,
             pushing: !self.unilateral || self.push_function(d, rate, stop) > 0.0,
-            compressed: !self.unilateral || self.compression(d) > 0.0,
+            compressed: !self.unilateral || self.spring_tension(d, stop) < 0.0,
         }
     }
 
@@ -147,29 +147,42 @@ impl ContactElement {
     /// them; zero in the air for a unilateral element): the derivative of
     /// [`elastic_energy`](Self::elastic_energy) plus k δ_st.
     fn elastic_tension(&self, d: f64) -> f64 {
-        self.elastic_tension_in(d, self.mode_at(d, 0.0))
+        let tension = self.spring_tension(d, self.stop_at(d));
+        if self.unilateral {
+            tension.min(0.0)
+        } else {
+            tension
+        }
     }
 
-    /// The elastic tension at δ with the element in `mode` (the equations' between events).
+    /// The spring's and the stop's tension k (δ_st + δ) + T_s \[N\] at δ with the stops
+    /// standing as `stop`, whatever the contact.
+    fn spring_tension(&self, d: f64, stop: Stop) -> f64 {
+        self.stiffness * (self.static_deflection + d) + self.stop_tension(d, stop)
+    }
+
+    /// The elastic tension at δ with the element in `mode` (the equations' between events):
+    /// a unilateral element holds energy only while its elastic force compresses it
+    /// (`compressed`), so that its energy is continuous — an extension stop engaged while the
+    /// spring is still compressed lets go of its energy (dissipated) as the element's force
+    /// turns tensile, not at the lift-off.
     fn elastic_tension_in(&self, d: f64, mode: Mode) -> f64 {
         if !mode.compressed {
             return 0.0;
         }
-        self.stiffness * (self.static_deflection + d) + self.stop_tension(d, mode.stop)
+        self.spring_tension(d, mode.stop)
     }
 
     /// Its energy relative to static equilibrium at δ \[J\], Φ(δ) = ∫₀^δ (T_el(s) − k δ_st) ds
-    /// with T_el the elastic tension: ½ k δ² for the linear element; with stops + ½ k_s
+    /// with T_el the elastic tension (the spring's and the stop's; for a unilateral element
+    /// only while compressive, min(0, ·)): ½ k δ² for the linear element; with stops + ½ k_s
     /// (excess)²; for a unilateral element in the air −½ k δ_st² − k δ_st δ (the spring's
-    /// energy gone, the weight lifted). Piecewise quadratic: its kinks (p = 0, the travels) are
-    /// the ends of exact trapezoids.
+    /// energy gone, the weight lifted). Piecewise quadratic and continuous: its kinks (the
+    /// travels, where the clipped tension turns zero) are the ends of exact trapezoids.
     #[must_use]
     pub fn elastic_energy(&self, d: f64) -> f64 {
         let mut kinks = vec![0.0, d];
         let inside = |x: f64| x > d.min(0.0) && x < d.max(0.0);
-        if self.unilateral && inside(-self.static_deflection) {
-            kinks.push(-self.static_deflection);
-        }
         if let Some(t) = self.travel {
             for x in [t.extension(), -t.compression()] {
                 if inside(x) {
@@ -178,6 +191,21 @@ impl ContactElement {
             }
         }
         kinks.sort_by(f64::total_cmp);
+        if self.unilateral {
+            // Where the spring-and-stop tension (linear between the travels' kinks) changes
+            // sign, the clipped integrand kinks too.
+            let mut roots = Vec::new();
+            for w in kinks.windows(2) {
+                let (a, b) = (w[0], w[1]);
+                let stop = self.stop_at(0.5 * (a + b));
+                let (fa, fb) = (self.spring_tension(a, stop), self.spring_tension(b, stop));
+                if (fa < 0.0) != (fb < 0.0) && fa != fb {
+                    roots.push(a + (b - a) * fa / (fa - fb));
+                }
+            }
+            kinks.extend(roots);
+            kinks.sort_by(f64::total_cmp);
+        }
         if d < 0.0 {
             kinks.reverse();
         }
@@ -393,8 +421,9 @@ impl ContactTerms {
 
 /// The constant system with the non-linear elements' forces in the current mode of each; its
 /// switching functions are, per element, δ − e and −(δ + r) for the stops (positive: engaged)
-/// and min(k p, −T) (positive: pushing) and p (positive: compressed) for a unilateral
-/// contact, each oriented by the mode.
+/// and min(k p, −T) (positive: pushing) and −(k (δ_st + δ) + T_s) (positive: the elastic
+/// force compressive, p > 0 without an engaged stop) for a unilateral contact, each oriented by
+/// the mode.
 pub(crate) struct ContactSystem<'a> {
     inner: ConstantSystem<'a>,
     terms: Arc<ContactTerms>,
@@ -469,7 +498,7 @@ impl RightHandSide for ContactSystem<'_> {
             }
             if e.unilateral {
                 out[j] = orient(mode.pushing, e.push_function(d, r, e.stop_at(d)));
-                out[j + 1] = orient(mode.compressed, e.compression(d));
+                out[j + 1] = orient(mode.compressed, -e.spring_tension(d, e.stop_at(d)));
                 j += 2;
             }
         }
