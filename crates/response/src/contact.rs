@@ -199,7 +199,7 @@ impl ContactElement {
                 let (a, b) = (w[0], w[1]);
                 let stop = self.stop_at(0.5 * (a + b));
                 let (fa, fb) = (self.spring_tension(a, stop), self.spring_tension(b, stop));
-                if (fa < 0.0) != (fb < 0.0) && fa != fb {
+                if (fa < 0.0) != (fb < 0.0) {
                     roots.push(a + (b - a) * fa / (fa - fb));
                 }
             }
