@@ -339,7 +339,8 @@ impl Contacts {
     /// a fixed step's stability limit.
     ///
     /// # Errors
-    /// [`ResponseError::NonFinite`] when the stiffened matrix is not a valid stiffness.
+    /// [`ResponseError::NonFinite`] when the stiffened matrix is not a valid stiffness (the
+    /// caller says which run needed it).
     pub fn stiffest(&self, system: &LinearSystem) -> Result<LinearSystem, ResponseError> {
         let mut k = system.stiffness().clone();
         for e in &self.elements {
@@ -605,6 +606,30 @@ impl RightHandSide for ContactSystem<'_> {
                 }
             }
         }
+    }
+
+    /// The constant system's q'' (its own solve by M's factor, so that a run whose contacts
+    /// all hold is the linear run to the bit) plus M⁻¹ g_e c_e of every corrected element.
+    fn acceleration(
+        &mut self,
+        t: f64,
+        road: RoadInputs<'_>,
+        q: &DVector<f64>,
+        q_dot: &DVector<f64>,
+    ) -> Result<DVector<f64>, ResponseError> {
+        self.prepare(t, road);
+        let mut a = self.inner.acceleration(t, road, q, q_dot)?;
+        for (e, mode, column) in self.each() {
+            if let Some((alpha, wk, wc)) = e.correction(mode) {
+                let c = alpha
+                    + wk * e.deflection(q.as_slice(), &self.u)
+                    + wc * e.deflection_rate(q_dot.as_slice(), &self.u_dot);
+                for (o, m) in a.iter_mut().zip(column) {
+                    *o += c * m;
+                }
+            }
+        }
+        Ok(a)
     }
 
     /// The constant system's implicit step with the corrections of the current modes, which

@@ -38,10 +38,19 @@ pub enum ResponseError {
         "a unilateral contact or a travel limit while the tower slews is not supported yet: run the slew with bilateral contact and no travel limits, or the contact without the slew"
     )]
     ContactWhileSlewing,
+    /// rk4's stability check on the stiffest configuration (every stop engaged) whose
+    /// eigenvalues overflow double precision.
+    #[error(
+        "`method` = rk4 with `dt` = {dt} s: the stiffest configuration (every stop engaged) has eigenvalues beyond double precision, so no step is stable; use dopri5 or newmark, or a smaller `stop_stiffness`", dt = roverdyn_num::num(.dt)
+    )]
+    Rk4Overflow {
+        /// The step \[s\].
+        dt: f64,
+    },
     /// The non-linear elements switched so many times at one instant that the run could not
     /// advance (a contact chattering on its switching surface).
     #[error(
-        "the contacts and stops switched {events} times at t = {t} s without the run advancing (an element chattering on its switching surface); change the contact or travel settings, or the step", t = roverdyn_num::num(.t)
+        "the contacts and stops switched {events} times at t = {t} s without the run advancing (an element chattering on its switching surface): use a smaller `dt`, or dopri5, or change the contact or travel settings", t = roverdyn_num::num(.t)
     )]
     Chattering {
         /// The time \[s\].

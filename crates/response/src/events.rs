@@ -23,11 +23,16 @@ pub(crate) struct Events {
     crossed: Vec<usize>,
     /// Events crossed where the run stood, since it last advanced.
     at_once: usize,
+    /// The road's inputs where a check reads them (its own: the integrator's stay as they
+    /// are).
+    u: Vec<f64>,
+    u_dot: Vec<f64>,
 }
 
 impl Events {
-    /// The bookkeeping of `equations`' switching functions for states of length `m`.
-    pub fn of<E: RightHandSide>(equations: &E, m: usize) -> Self {
+    /// The bookkeeping of `equations`' switching functions for states of length `m` under
+    /// `inputs` road inputs.
+    pub fn of<E: RightHandSide>(equations: &E, m: usize, inputs: usize) -> Self {
         let count = equations.switching_functions();
         Self {
             count,
@@ -35,6 +40,8 @@ impl Events {
             state: vec![0.0; m],
             crossed: Vec::new(),
             at_once: 0,
+            u: vec![0.0; inputs],
+            u_dot: vec![0.0; inputs],
         }
     }
 
@@ -52,21 +59,20 @@ impl Events {
     /// is negative along `path` (θ ↦ the state there), looked for at the fractions `checks`
     /// (ascending; each with the road's inputs there when the caller has them: (u, u')
     /// one after the other, `inputs` long each) and bisected between the last clean one and
-    /// the first that is not (the road read there into `u`, `u_dot`); `None` when every check
-    /// is clean.
+    /// the first that is not (the road read there); `None` when every check is clean.
     #[allow(clippy::too_many_arguments)]
     pub fn locate<E: RightHandSide>(
         &mut self,
         equations: &E,
         road: &Excitation<'_>,
         (t, h): (f64, f64),
-        (u, u_dot): (&mut [f64], &mut [f64]),
         path: &dyn Fn(f64, &mut [f64]),
         checks: &[(f64, Option<&[f64]>)],
     ) -> Option<f64> {
         let span = (t, t + h);
-        let mut violated = |theta: f64, known: Option<&[f64]>, this: &mut Self| {
+        let violated = |theta: f64, known: Option<&[f64]>, this: &mut Self| {
             path(theta, &mut this.state);
+            let (u, u_dot) = (&mut this.u, &mut this.u_dot);
             let inputs = match known {
                 _ if road.silent => None,
                 Some(stored) => Some(stored.split_at(stored.len() / 2)),
@@ -97,10 +103,18 @@ impl Events {
                 lo = mid;
             }
         }
+        // Which functions cross here: those negative at the event, and those on the surface
+        // to rounding (within 1e-9 of their change over the step) that are negative at the
+        // step's end — identical elements reach their surfaces at one instant, and crossing
+        // them one after another where the run stands would chatter on the rounding.
+        violated(1.0, None, self);
+        let end = self.values.clone();
         violated(hi, None, self);
         self.crossed.clear();
-        self.crossed
-            .extend((0..self.count).filter(|&j| self.values[j] < 0.0));
+        let values = &self.values;
+        self.crossed.extend((0..self.count).filter(|&j| {
+            values[j] < 0.0 || (end[j] < 0.0 && values[j] <= 1e-9 * (values[j] - end[j]))
+        }));
         Some(hi)
     }
 

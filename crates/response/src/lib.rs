@@ -367,9 +367,14 @@ impl<'a> ConstantRun<'a, '_> {
             let equations = ContactSystem::new(constant, terms);
             let mut problem = Problem::audited(equations, self.road, self.manoeuvre, t_end, audit);
             problem.sink = sink.map(RefCell::new);
-            // A fixed step must be stable with every stop engaged.
-            let stiffest = contacts.stiffest(system)?;
-            return run_method(&mut problem, &stiffest, options, x0, steps, out);
+            // rk4's step must be stable with every stop engaged.
+            if options.method == Method::Rk4 {
+                let stiffest = contacts
+                    .stiffest(system)
+                    .map_err(|_| ResponseError::Rk4Overflow { dt: options.dt })?;
+                return run_method(&mut problem, &stiffest, options, x0, steps, out);
+            }
+            return run_method(&mut problem, system, options, x0, steps, out);
         }
         if options.method == Method::Exact {
             let mut problem = Problem::new(constant, self.road, self.manoeuvre, t_end);

@@ -106,7 +106,7 @@ fn a_drop_is_free_fall_then_a_damped_oscillation_from_the_touchdown() {
 }
 
 #[test]
-fn while_every_contact_holds_unilateral_is_bilateral() {
+fn while_every_contact_holds_unilateral_is_bilateral_to_the_bit() {
     // A 1 mm bump at 1 m/s: the paper platform never comes near lifting a wheel.
     let bilateral = Platform::paper();
     let unilateral = Platform::paper().with_contact(Contact::Unilateral);
@@ -133,7 +133,17 @@ fn while_every_contact_holds_unilateral_is_bilateral() {
             }
         }
         eprintln!("{}: unilateral - bilateral {worst:e}", method.as_str());
-        assert!(worst <= 1e-12, "{}: {worst:e}", method.as_str());
+        assert_eq!(
+            worst.to_bits(),
+            0.0_f64.to_bits(),
+            "{}: {worst:e}",
+            method.as_str()
+        );
+        // And the recorded inputs and q'' too (the samples' columns), to the bit.
+        for k in 0..a.len() {
+            assert_eq!(a.u(k), b.u(k), "{}", method.as_str());
+            assert_eq!(a.q_ddot(k), b.q_ddot(k), "{}", method.as_str());
+        }
     }
 }
 

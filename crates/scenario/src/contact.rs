@@ -18,8 +18,8 @@ pub struct Flight {
     pub airborne: f64,
     /// The longest time airborne at once \[s\].
     pub longest: f64,
-    /// The element's compression p at the last sample seen, and its time, and the time it
-    /// last left the road (while airborne).
+    /// The last sample seen, (t, p) with p the element's compression, and the time it last
+    /// left the road (while airborne).
     last: Option<(f64, f64)>,
     left_at: Option<f64>,
 }
@@ -89,6 +89,7 @@ impl ContactLog {
         for k in from..r.len() {
             let t = r.t[k];
             let (q, u) = (r.q(k), r.u(k));
+            let (q_dot, u_dot) = (r.q_dot(k), r.u_dot(k));
             let (mut f, mut s) = (0, 0);
             for e in &self.elements {
                 let d = e.deflection(q, u);
@@ -97,7 +98,14 @@ impl ContactLog {
                     f += 1;
                 }
                 if let Some(travel) = e.travel {
+                    // A unilateral element that does not push carries no force, its stop
+                    // included: only engagements that act count.
+                    let acts = e.pushes(d, e.deflection_rate(q_dot, u_dot));
                     let stop = &mut self.stops[s];
+                    s += 1;
+                    if !acts {
+                        continue;
+                    }
                     for (side, depth) in [
                         ("extension", d - travel.extension()),
                         ("compression", -d - travel.compression()),
@@ -106,7 +114,6 @@ impl ContactLog {
                             (stop.depth, stop.side, stop.t) = (depth, Some(side), t);
                         }
                     }
-                    s += 1;
                 }
             }
             self.t_last = t;
@@ -139,6 +146,7 @@ impl ContactLog {
     #[must_use]
     pub fn summary(&self) -> String {
         let ms = |t: f64| format!("{:.1} ms", t * 1e3);
+        let seconds = |t: f64| roverdyn_num::num(&t).to_string();
         let mut parts = Vec::new();
         if !self.flights.is_empty() {
             let flew: Vec<String> = self
@@ -184,7 +192,7 @@ impl ContactLog {
                     s.label,
                     s.side.unwrap_or_default(),
                     s.depth * 1e3,
-                    roverdyn_num::num(&s.t)
+                    seconds((s.t * 1e9).round() / 1e9)
                 ),
                 None => "no stop engaged".to_string(),
             });

@@ -170,7 +170,7 @@ fn refuse_with_contact(
     }
     if slewing {
         return Err(ScenarioError::Range {
-            place: "the slew".into(),
+            place: "--slew (or [slew])".into(),
             message: format!(
                 "a slewing tower with contacts and stops is not supported yet and {WHY}: run \
                  the slew with --contact bilateral and no travel limits"
@@ -724,7 +724,22 @@ impl Scenario {
         if !(dt.is_finite() && dt > 0.0) {
             return None;
         }
-        let (steps, omega) = roverdyn::response::steps_per_period(&self.system, dt);
+        // With stops, the stiffest the run can be: every stop engaged.
+        let stiffest = self
+            .options
+            .contacts
+            .as_ref()
+            .filter(|c| !c.is_empty())
+            .and_then(|c| c.stiffest(&self.system).ok());
+        let system = stiffest.as_ref().unwrap_or(&self.system);
+        let (steps, omega) = roverdyn::response::steps_per_period(system, dt);
+        if !(steps.is_finite() && omega.is_finite()) {
+            return Some(format!(
+                "newmark with dt = {} s: the stiffest mode (every stop engaged) overflows double \
+                 precision; the run's answer is not to be trusted: use dopri5",
+                roverdyn_num::Num(dt)
+            ));
+        }
         (steps < roverdyn::response::NEWMARK_MIN_STEPS_PER_PERIOD).then(|| {
             format!(
                 "newmark with dt = {} s takes {steps:.2} steps per period of the stiffest \

@@ -173,7 +173,7 @@ pub(crate) fn dopri5<E: RightHandSide, Q: Audit>(
     };
     // The switching functions of a piecewise-linear system: each event is located on the
     // dense output of the step that crosses it, and the step ends there.
-    let mut events = Events::of(equations, m);
+    let mut events = Events::of(equations, m, road.inputs());
     // The inputs (u, u') read for stages 1–6 of the step, for its switching functions.
     let inputs = road.inputs();
     let mut stage_inputs = vec![0.0; 6 * 2 * inputs];
@@ -336,14 +336,7 @@ pub(crate) fn dopri5<E: RightHandSide, Q: Audit>(
                     (C[4], stored(4)),
                     (1.0, stored(6)),
                 ];
-                let found = events.locate(
-                    equations,
-                    road,
-                    (t, h_step),
-                    (&mut u[..], &mut u_dot[..]),
-                    &path,
-                    &checks,
-                );
+                let found = events.locate(equations, road, (t, h_step), &path, &checks);
                 if let Some(theta) = found {
                     if Events::at_start(theta, h_step, t, dt) {
                         // Crossed where the run stands: the mode changes, the step is

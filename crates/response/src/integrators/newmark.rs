@@ -40,7 +40,7 @@ pub(crate) fn newmark<E: RightHandSide, Q: Audit>(
     let mut q = DVector::from_column_slice(&x0[..n]);
     let mut v = DVector::from_column_slice(&x0[n..]);
     let inputs = road.read(0.0, road.span_after(0.0), &mut u, &mut u_dot);
-    let mut events = Events::of(equations, 2 * n);
+    let mut events = Events::of(equations, 2 * n, road.inputs());
     if events.active() {
         let x0: Vec<f64> = q.iter().chain(v.iter()).copied().collect();
         equations.prepare(0.0, inputs);
@@ -86,7 +86,8 @@ pub(crate) fn newmark<E: RightHandSide, Q: Audit>(
         // Whether the step is still whole (no event split it): its own h and end, bit for bit.
         let mut whole = true;
         loop {
-            let h_now = if whole { h } else { end - t_now };
+            // (Never below zero: the event may sit on the step's end.)
+            let h_now = if whole { h } else { (end - t_now).max(0.0) };
             let t_end = if whole { end } else { t_now + h_now };
             let (q_new, v_new, a_new) = newmark_step(
                 equations,
@@ -109,7 +110,6 @@ pub(crate) fn newmark<E: RightHandSide, Q: Audit>(
                     equations,
                     road,
                     (t_now, h_now),
-                    (&mut u[..], &mut u_dot[..]),
                     &path,
                     &[(0.5, None), (1.0, None)],
                 );
@@ -151,12 +151,6 @@ pub(crate) fn newmark<E: RightHandSide, Q: Audit>(
                     continue;
                 }
                 events.advanced();
-                // The equations were prepared elsewhere in the step by the search: prepare
-                // them at its end again for the audit below.
-                if Q::ACTIVE {
-                    let inputs = road.read(t_end, span, &mut u, &mut u_dot);
-                    equations.prepare(t_end, inputs);
-                }
             }
             (q, v, a) = (q_new, v_new, a_new);
             if Q::ACTIVE {

@@ -39,7 +39,16 @@ fn rk4_limit(lambda: Complex<f64>) -> f64 {
 /// Checks Δt against the RK4 stability limit of every eigenvalue of A.
 pub(crate) fn check_rk4_step(system: &LinearSystem, dt: f64) -> Result<(), ResponseError> {
     let a = system.state_space().a;
+    if a.iter().any(|v| !v.is_finite()) {
+        return Err(ResponseError::Rk4Overflow { dt });
+    }
     let eigenvalues = Schur::new(a).complex_eigenvalues();
+    if eigenvalues
+        .iter()
+        .any(|l| !(l.re.is_finite() && l.im.is_finite()))
+    {
+        return Err(ResponseError::Rk4Overflow { dt });
+    }
     let (limit, eigenvalue) = eigenvalues.iter().map(|&l| (rk4_limit(l), l.norm())).fold(
         (f64::INFINITY, 0.0),
         |acc, x| if x.0 < acc.0 { x } else { acc },
@@ -90,7 +99,7 @@ pub(crate) fn rk4<E: RightHandSide, Q: Audit>(
     let at = |equations: &E, x: &[f64], u: &[f64], u_dot: &[f64]| {
         audit.rates(equations, x, (!silent).then_some((u, u_dot)))
     };
-    let mut events = Events::of(equations, m);
+    let mut events = Events::of(equations, m, road.inputs());
     road.prepare(equations, 0.0, road.span_after(0.0), &mut u, &mut u_dot);
     if events.active() {
         equations.start_modes(&x);
@@ -182,7 +191,6 @@ pub(crate) fn rk4<E: RightHandSide, Q: Audit>(
                     equations,
                     road,
                     (t_now, h_now),
-                    (&mut u[..], &mut u_dot[..]),
                     &path,
                     &[(0.5, None), (1.0, None)],
                 );
@@ -210,7 +218,8 @@ pub(crate) fn rk4<E: RightHandSide, Q: Audit>(
                         events.cross(equations);
                         events.advanced();
                         t_now += before;
-                        h_now = piece.end(dt) - t_now;
+                        // (Never below zero: the event may sit on the step's end.)
+                        h_now = (piece.end(dt) - t_now).max(0.0);
                     }
                     road.prepare(equations, t_now, span, &mut u, &mut u_dot);
                     equations.derivative(&x, &mut k1);
