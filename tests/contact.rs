@@ -238,6 +238,22 @@ fn bad_contact_input_is_refused_with_one_line() {
     ]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--method exact"));
+    // Newmark while the tower slews takes no contacts yet.
+    let out = roverdyn(&[
+        "simulate",
+        "examples/tower.toml",
+        "--contact",
+        "unilateral",
+        "--slew",
+        "azimuth_deg=0:90",
+        "--slew-duration",
+        "0.5",
+        "--method",
+        "newmark",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--method newmark"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

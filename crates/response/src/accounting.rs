@@ -231,12 +231,8 @@ pub fn energy(
             response.u_dot(k),
         );
         kinetic_energy.push(kinetic(system.mass(), qd));
-        let (mut v, rate, power) = rates(q, qd, u, ud);
-        for c in contacts.unwrap_or_default() {
-            let d = c.deflection(q, u);
-            v += c.elastic_energy(d) - 0.5 * c.stiffness * d * d;
-        }
-        elastic.push(v);
+        let (v, rate, power) = rates(q, qd, u, ud);
+        elastic.push(v + nonlinear_elastic(response, q, u));
         dissipation_rate.push(rate);
         road_power.push(power);
     }
@@ -277,6 +273,22 @@ pub fn energy(
         drive_work: vec![0.0; samples],
         manoeuvre_work: cumulative_across(&response.t, &manoeuvre_rate, &manoeuvre_knots),
     })
+}
+
+/// What the non-linear elements' energies (their Φ) add to the linear elements' ½ k δ² at q,
+/// u of a run with contacts or stops (zero without).
+fn nonlinear_elastic(response: &Response, q: &[f64], u: &[f64]) -> f64 {
+    let elements = response
+        .contacts
+        .as_ref()
+        .map_or(&[][..], |t| t.contacts.elements());
+    elements
+        .iter()
+        .map(|c| {
+            let d = c.deflection(q, u);
+            c.elastic_energy(d) - 0.5 * c.stiffness * d * d
+        })
+        .sum()
 }
 
 /// The power q'ᵀ(a_x Q_x + a_z Q_z) \[W\] of a manoeuvre's loads `frame_loads` (row-major
@@ -530,7 +542,8 @@ pub fn energy_slewing(
             response.u(k),
             response.u_dot(k),
         );
-        elastic.push(element_rates(layout.elements(), &on_road, (q, qd), (u, ud)).0);
+        let v = element_rates(layout.elements(), &on_road, (q, qd), (u, ud)).0;
+        elastic.push(v + nonlinear_elastic(response, q, u));
     }
     let integral = |c: usize| step_integral(response, c);
     Ok(Energies {

@@ -190,6 +190,14 @@ impl ConstantSystem<'_> {
         Ok(factor.solve(rhs))
     }
 
+    /// M⁻¹ v by the kept Cholesky factor of M (NaN when it is not kept or M does not factor).
+    pub(crate) fn solve_mass_kept(&self, v: &DVector<f64>) -> DVector<f64> {
+        match &self.mass_factor {
+            Some(factor) => factor.solve(v),
+            None => DVector::from_element(v.len(), f64::NAN),
+        }
+    }
+
     /// M⁻¹ v, by the Cholesky factor of M (NaN when M does not factor).
     pub(crate) fn solve_mass(&mut self, v: &DVector<f64>) -> DVector<f64> {
         if self.mass_factor.is_none() {

@@ -14,6 +14,7 @@
 //! element, the generalized force g · c with c = −T_s while it pushes and
 //! c = k (δ_st + δ) + c δ' while it does not (the whole element cancelled).
 
+use std::cell::RefCell;
 use std::sync::Arc;
 
 use nalgebra::DVector;
@@ -389,7 +390,21 @@ impl ContactTerms {
         }
     }
 
-    /// The elements with M⁻¹ g of each.
+    /// The terms of equations whose mass matrix changes with time (a slewing tower): M⁻¹ is
+    /// applied at every evaluation instead.
+    pub fn varying(contacts: &Contacts) -> Self {
+        Self {
+            contacts: contacts.clone(),
+            columns: Vec::new(),
+        }
+    }
+
+    /// Whether M⁻¹ g of each element is kept (a constant mass matrix).
+    fn constant_mass(&self) -> bool {
+        !self.columns.is_empty() || self.contacts.elements.is_empty()
+    }
+
+    /// The elements with M⁻¹ g of each (a constant mass matrix only).
     fn each(&self) -> impl Iterator<Item = (&ContactElement, &[f64])> {
         let n = self.contacts.dof;
         self.contacts
@@ -425,8 +440,8 @@ impl ContactTerms {
 /// and min(k p, −T) (positive: pushing) and −(k (δ_st + δ) + T_s) (positive: the elastic
 /// force compressive, p > 0 without an engaged stop) for a unilateral contact, each oriented by
 /// the mode.
-pub(crate) struct ContactSystem<'a> {
-    inner: ConstantSystem<'a>,
+pub(crate) struct ContactSystem<E> {
+    inner: E,
     terms: Arc<ContactTerms>,
     modes: Vec<Mode>,
     /// The inputs of the last prepared time (zeros for a road that never moves).
@@ -434,10 +449,54 @@ pub(crate) struct ContactSystem<'a> {
     u_dot: Vec<f64>,
     /// Zero inputs.
     zeros: Vec<f64>,
+    /// The corrections' generalized load, for equations whose mass changes.
+    load: RefCell<Vec<f64>>,
 }
 
-impl<'a> ContactSystem<'a> {
-    pub fn new(inner: ConstantSystem<'a>, terms: Arc<ContactTerms>) -> Self {
+/// What [`ContactSystem`] needs of the equations it adds the non-linear elements to, beyond
+/// the right-hand side.
+pub(crate) trait Wrapped: RightHandSide {
+    /// Number of road inputs (the road's and a manoeuvre's).
+    fn road_inputs(&self) -> usize;
+
+    /// `v` := M(t)⁻¹ `v` at the last prepared time (NaN where M does not factor).
+    fn solve_mass(&self, v: &mut [f64]);
+
+    /// The solution a of the implicit step's (M + γh D + βh² S) a = `rhs` at the time of
+    /// the last [`RightHandSide::implicit_acceleration`].
+    ///
+    /// # Errors
+    /// When the step's matrix does not factor, or the equations take no implicit step
+    /// with contacts.
+    fn implicit_solve(
+        &mut self,
+        step: ImplicitStep<'_>,
+        rhs: &DVector<f64>,
+    ) -> Result<DVector<f64>, ResponseError>;
+}
+
+impl Wrapped for ConstantSystem<'_> {
+    fn road_inputs(&self) -> usize {
+        self.inputs
+    }
+
+    /// (The contact system keeps M⁻¹ g for a constant mass: this is the fallback.)
+    fn solve_mass(&self, v: &mut [f64]) {
+        let x = self.solve_mass_kept(&DVector::from_column_slice(v));
+        v.copy_from_slice(x.as_slice());
+    }
+
+    fn implicit_solve(
+        &mut self,
+        step: ImplicitStep<'_>,
+        rhs: &DVector<f64>,
+    ) -> Result<DVector<f64>, ResponseError> {
+        ConstantSystem::implicit_solve(self, step, rhs)
+    }
+}
+
+impl<E: Wrapped> ContactSystem<E> {
+    pub fn new(inner: E, terms: Arc<ContactTerms>) -> Self {
         let modes = terms
             .contacts
             .elements
@@ -448,17 +507,19 @@ impl<'a> ContactSystem<'a> {
                 compressed: true,
             })
             .collect();
+        let (n, inputs) = (inner.dof(), inner.road_inputs());
         Self {
-            u: vec![0.0; inner.inputs],
-            u_dot: vec![0.0; inner.inputs],
-            zeros: vec![0.0; inner.inputs],
+            u: vec![0.0; inputs],
+            u_dot: vec![0.0; inputs],
+            zeros: vec![0.0; inputs],
+            load: RefCell::new(vec![0.0; n]),
             inner,
             terms,
             modes,
         }
     }
 
-    /// The elements with their modes and M⁻¹ g.
+    /// The elements with their modes and M⁻¹ g (a constant mass matrix only).
     fn each(&self) -> impl Iterator<Item = (&ContactElement, Mode, &[f64])> {
         self.terms
             .each()
@@ -466,15 +527,58 @@ impl<'a> ContactSystem<'a> {
             .map(|((e, col), m)| (e, *m, col))
     }
 
+    /// The elements with their modes.
+    fn with_modes(&self) -> impl Iterator<Item = (&ContactElement, Mode)> {
+        self.elements().iter().zip(self.modes.iter().copied())
+    }
+
     /// The elements.
     fn elements(&self) -> &[ContactElement] {
         &self.terms.contacts.elements
     }
+
+    /// Adds M⁻¹ Σ g_e c_e of the corrected elements at q, q' (the prepared inputs) to the
+    /// accelerations `out` (n long): by the kept columns for a constant mass, else by one
+    /// solve with M(t) at the prepared time.
+    fn add_corrections(&self, q: &[f64], q_dot: &[f64], out: &mut [f64]) {
+        let c = |e: &ContactElement, (alpha, wk, wc): (f64, f64, f64)| {
+            alpha + wk * e.deflection(q, &self.u) + wc * e.deflection_rate(q_dot, &self.u_dot)
+        };
+        if self.terms.constant_mass() {
+            for (e, mode, column) in self.each() {
+                if let Some(k) = e.correction(mode) {
+                    let c = c(e, k);
+                    for (o, m) in out.iter_mut().zip(column) {
+                        *o += c * m;
+                    }
+                }
+            }
+            return;
+        }
+        let mut load = self.load.borrow_mut();
+        load.fill(0.0);
+        let mut any = false;
+        for (e, mode) in self.with_modes() {
+            if let Some(k) = e.correction(mode) {
+                let c = c(e, k);
+                for (l, g) in load.iter_mut().zip(&e.gradient) {
+                    *l += g * c;
+                }
+                any = true;
+            }
+        }
+        if any {
+            self.inner.solve_mass(&mut load);
+            for (o, l) in out.iter_mut().zip(load.iter()) {
+                *o += l;
+            }
+        }
+    }
 }
 
-impl RightHandSide for ContactSystem<'_> {
+impl<E: Wrapped> RightHandSide for ContactSystem<E> {
     fn dof(&self) -> usize {
-        self.inner.n
+        self.inner.dof()
     }
 
     fn switching_functions(&self) -> usize {
@@ -485,11 +589,11 @@ impl RightHandSide for ContactSystem<'_> {
     }
 
     fn switching(&self, x: &[f64], road: RoadInputs<'_>, out: &mut [f64]) {
-        let n = self.inner.n;
+        let n = self.inner.dof();
         let (q, q_dot) = x.split_at(n);
         let (u, u_dot) = road.unwrap_or((&self.zeros, &self.zeros));
         let mut j = 0;
-        for (e, mode, _) in self.each() {
+        for (e, mode) in self.with_modes() {
             let (d, r) = (e.deflection(q, u), e.deflection_rate(q_dot, u_dot));
             let orient = |engaged: bool, value: f64| if engaged { value } else { -value };
             if let Some(t) = e.travel {
@@ -510,10 +614,10 @@ impl RightHandSide for ContactSystem<'_> {
     /// clipped) and road power −(T − k δ_st) u', less the linear element's c δ'² and
     /// −(k δ + c δ') u'.
     fn nonlinear_rates(&self, x: &[f64]) -> [f64; 2] {
-        let n = self.inner.n;
+        let n = self.inner.dof();
         let (q, q_dot) = x.split_at(n);
         let (mut dissipation, mut power) = (0.0, 0.0);
-        for (e, mode, _) in self.each() {
+        for (e, mode) in self.with_modes() {
             let (d, r) = (
                 e.deflection(q, &self.u),
                 e.deflection_rate(q_dot, &self.u_dot),
@@ -568,7 +672,7 @@ impl RightHandSide for ContactSystem<'_> {
     }
 
     fn start_modes(&mut self, x: &[f64]) {
-        let n = self.inner.n;
+        let n = self.inner.dof();
         let (q, q_dot) = x.split_at(n);
         for (e, mode) in self.terms.contacts.elements.iter().zip(&mut self.modes) {
             *mode = e.mode_at(
@@ -592,24 +696,17 @@ impl RightHandSide for ContactSystem<'_> {
         }
     }
 
-    /// The constant system's x' with M⁻¹ g_e c_e of every element whose mode corrects it.
+    /// The wrapped equations' x' with M⁻¹ g_e c_e of every element whose mode corrects it.
     fn derivative(&self, x: &[f64], out: &mut [f64]) {
         self.inner.derivative(x, out);
-        let n = self.inner.n;
+        let n = self.inner.dof();
         let (q, q_dot) = x.split_at(n);
-        for (e, mode, column) in self.each() {
-            if let Some((a, wk, wc)) = e.correction(mode) {
-                let c =
-                    a + wk * e.deflection(q, &self.u) + wc * e.deflection_rate(q_dot, &self.u_dot);
-                for (o, m) in out[n..].iter_mut().zip(column) {
-                    *o += c * m;
-                }
-            }
-        }
+        self.add_corrections(q, q_dot, &mut out[n..]);
     }
 
-    /// The constant system's q'' (its own solve by M's factor, so that a run whose contacts
-    /// all hold is the linear run to the bit) plus M⁻¹ g_e c_e of every corrected element.
+    /// The wrapped equations' q'' (for the constant system its own solve by M's factor, so
+    /// that a run whose contacts all hold is the linear run to the bit) plus M⁻¹ g_e c_e of
+    /// every corrected element.
     fn acceleration(
         &mut self,
         t: f64,
@@ -619,17 +716,19 @@ impl RightHandSide for ContactSystem<'_> {
     ) -> Result<DVector<f64>, ResponseError> {
         self.prepare(t, road);
         let mut a = self.inner.acceleration(t, road, q, q_dot)?;
-        for (e, mode, column) in self.each() {
-            if let Some((alpha, wk, wc)) = e.correction(mode) {
-                let c = alpha
-                    + wk * e.deflection(q.as_slice(), &self.u)
-                    + wc * e.deflection_rate(q_dot.as_slice(), &self.u_dot);
-                for (o, m) in a.iter_mut().zip(column) {
-                    *o += c * m;
-                }
-            }
-        }
+        // (The wrapped equations' own `acceleration` prepares them at t too.)
+        self.add_corrections(q.as_slice(), q_dot.as_slice(), a.as_mut_slice());
         Ok(a)
+    }
+
+    /// The wrapped equations' breakpoints (a slew's start and end).
+    fn breakpoints(&self) -> Vec<f64> {
+        self.inner.breakpoints()
+    }
+
+    /// The wrapped equations' drives (a slewing tower's).
+    fn drive_power(&self, x: &[f64]) -> f64 {
+        self.inner.drive_power(x)
     }
 
     /// The constant system's implicit step with the corrections of the current modes, which
@@ -643,7 +742,7 @@ impl RightHandSide for ContactSystem<'_> {
         step: ImplicitStep<'_>,
     ) -> Result<DVector<f64>, ResponseError> {
         self.prepare(t, road);
-        let n = self.inner.n;
+        let n = self.inner.dof();
         let base = self.inner.implicit_acceleration(t, road, step)?;
         let (h, beta, gamma) = (step.h, step.beta, step.gamma);
         let mut load = DVector::zeros(n);

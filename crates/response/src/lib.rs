@@ -672,7 +672,9 @@ fn run_slewing<'a, Q: Audit>(
     if options.method == Method::Exact {
         return Err(ResponseError::ExactWhileSlewing);
     }
-    if options.contacts.as_ref().is_some_and(|c| !c.is_empty()) {
+    let contacts = options.contacts.as_ref().filter(|c| !c.is_empty());
+    // (Newmark's implicit step with contacts is the constant system's only.)
+    if contacts.is_some() && options.method == Method::Newmark {
         return Err(ResponseError::ContactWhileSlewing);
     }
     let mut widened = None;
@@ -694,6 +696,25 @@ fn run_slewing<'a, Q: Audit>(
             steps: MIN_STEPS_PER_SLEW,
         });
     }
+    if options.method == Method::Rk4 {
+        // Stable at the slew's start and end angles, with every stop engaged.
+        for t in slewing.slew.breakpoints() {
+            let state = slewing.state(t);
+            let mass = slewing
+                .tower
+                .mass_at_rest(state.azimuth[0], state.elevation[0]);
+            let frozen = system
+                .with_mass(mass)
+                .map_err(|_| ResponseError::NonFinite { t })?;
+            let frozen = match contacts {
+                Some(c) => c
+                    .stiffest(&frozen)
+                    .map_err(|_| ResponseError::Rk4Overflow { dt: options.dt })?,
+                None => frozen,
+            };
+            integrators::check_rk4_step(&frozen, options.dt)?;
+        }
+    }
     let equations = SlewingSystem::new(system, *slewing);
     // q'' of the samples from the time-varying equations (the frozen system's matrices kept
     // beside them, as in every response).
@@ -703,29 +724,36 @@ fn run_slewing<'a, Q: Audit>(
         &frame_loads,
     );
     let t_end = steps as f64 * options.dt;
+    if let Some(contacts) = contacts {
+        let terms = Arc::new(ContactTerms::varying(contacts));
+        out.contacts = Some(Arc::clone(&terms));
+        let equations = ContactSystem::new(equations, terms);
+        let mut problem = Problem::audited(equations, road, manoeuvre, t_end, audit);
+        problem.sink = sink.map(RefCell::new);
+        return run_slewing_method(&mut problem, options, &x0, steps, out);
+    }
     let mut problem = Problem::audited(equations, road, manoeuvre, t_end, audit);
     problem.sink = sink.map(RefCell::new);
+    run_slewing_method(&mut problem, options, &x0, steps, out)
+}
+
+/// The slewing run's method on `problem` (its checks made).
+fn run_slewing_method<E: RightHandSide, Q: Audit>(
+    problem: &mut Problem<'_, E, Q>,
+    options: &SimulationOptions,
+    x0: &[f64],
+    steps: usize,
+    out: &mut Response,
+) -> Result<(), ResponseError> {
     let dt = options.dt;
     match options.method {
         Method::Exact => Err(ResponseError::ExactWhileSlewing),
-        Method::Rk4 => {
-            for t in slewing.slew.breakpoints() {
-                let state = slewing.state(t);
-                let mass = slewing
-                    .tower
-                    .mass_at_rest(state.azimuth[0], state.elevation[0]);
-                let frozen = system
-                    .with_mass(mass)
-                    .map_err(|_| ResponseError::NonFinite { t })?;
-                integrators::check_rk4_step(&frozen, dt)?;
-            }
-            integrators::rk4(&mut problem, out, &x0, dt, steps)
-        }
+        Method::Rk4 => integrators::rk4(problem, out, x0, dt, steps),
         Method::Dopri5 => {
             let tolerances = (options.rtol, options.atol);
-            integrators::dopri5(&mut problem, out, &x0, dt, steps, tolerances)
+            integrators::dopri5(problem, out, x0, dt, steps, tolerances)
         }
-        Method::Newmark => integrators::newmark(&mut problem, out, &x0, dt, steps),
+        Method::Newmark => integrators::newmark(problem, out, x0, dt, steps),
     }
 }
 

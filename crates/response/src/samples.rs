@@ -156,10 +156,15 @@ impl Response {
     fn accelerations(&self) -> &[f64] {
         self.q_ddot.get_or_init(|| {
             if let Some(equations) = &self.time_varying {
-                return sampled_accelerations(
-                    &mut SlewingSystem::from(Arc::clone(equations)),
-                    self,
-                );
+                let slewing = SlewingSystem::from(Arc::clone(equations));
+                return match &self.contacts {
+                    // With the contacts' forces in the modes each sample's state puts them in.
+                    Some(terms) => sampled_accelerations(
+                        &mut crate::contact::ContactSystem::new(slewing, Arc::clone(terms)),
+                        self,
+                    ),
+                    None => sampled_accelerations(&mut { slewing }, self),
+                };
             }
             let (n, m) = (self.dof, self.inputs);
             let mut out = Vec::with_capacity(self.t.len() * n);
@@ -258,6 +263,8 @@ fn sampled_accelerations<E: RightHandSide>(equations: &mut E, response: &Respons
         equations.prepare(response.t[k], Some(inputs));
         x[..n].copy_from_slice(response.q(k));
         x[n..].copy_from_slice(response.q_dot(k));
+        // (Equations with modes take the ones the sample's state puts them in.)
+        equations.start_modes(&x);
         equations.derivative(&x, &mut out);
         all.extend_from_slice(&out[n..]);
     }

@@ -292,6 +292,45 @@ impl SlewingSystem {
     }
 }
 
+impl crate::contact::Wrapped for SlewingSystem {
+    fn road_inputs(&self) -> usize {
+        self.eq.inputs
+    }
+
+    /// By the factor L Lᵀ of M(t) at the prepared time (NaN where it did not factor).
+    fn solve_mass(&self, v: &mut [f64]) {
+        let n = self.eq.n;
+        let Some(at) = self.at.as_ref() else {
+            v.fill(f64::NAN);
+            return;
+        };
+        let l = &at.factor[..n * n];
+        for i in 0..n {
+            let mut sum = v[i];
+            for j in 0..i {
+                sum -= l[i * n + j] * v[j];
+            }
+            v[i] = sum / l[i * n + i];
+        }
+        for i in (0..n).rev() {
+            let mut sum = v[i];
+            for j in i + 1..n {
+                sum -= l[j * n + i] * v[j];
+            }
+            v[i] = sum / l[i * n + i];
+        }
+    }
+
+    /// Newmark with contacts while the tower slews is not offered.
+    fn implicit_solve(
+        &mut self,
+        _step: ImplicitStep<'_>,
+        _rhs: &DVector<f64>,
+    ) -> Result<DVector<f64>, ResponseError> {
+        Err(ResponseError::ContactWhileSlewing)
+    }
+}
+
 impl RightHandSide for SlewingSystem {
     fn dof(&self) -> usize {
         self.eq.n

@@ -328,3 +328,101 @@ fn the_energy_account_closes_through_contacts_and_stops() {
         ResponseError::NoStepIntegrals
     );
 }
+
+/// The tower slewing 180° in 0.3 s while the platform, dropped from 4 cm with every wheel
+/// unilateral, lands (the slewing system with the contacts' forces, M(t)⁻¹ at every
+/// evaluation): the energy account with the drives' work closes (dopri5, rk4), the two
+/// methods agree, and while every contact holds (a gentle slew at rest) the run is the
+/// bilateral slewing run to the bit.
+#[test]
+fn contacts_while_the_tower_slews() {
+    use roverdyn_excitation::Slew;
+    use roverdyn_lagrange::TurningTower;
+    let path = format!("{}/../../examples/tower.toml", env!("CARGO_MANIFEST_DIR"));
+    let tower = Platform::from_toml_file(path).unwrap();
+    let unilateral = tower.clone().with_contact(Contact::Unilateral);
+    let system = LinearSystem::from_platform(&tower).unwrap();
+    let layout = Layout::of(&unilateral);
+    let turning = TurningTower::new(&tower).unwrap();
+    let road = SmoothRoad { suspensions: 6 };
+    let fast = Slew::new((0.0, std::f64::consts::PI), (0.0, 0.0), 0.05, 0.3).unwrap();
+    let slewing = Slewing {
+        tower: &turning,
+        slew: &fast,
+    };
+    let mut runs = Vec::new();
+    for method in [Method::Dopri5, Method::Rk4] {
+        let mut o = options(&unilateral, method, 1.0, 1e-4);
+        // The tower's base moves with the platform.
+        o.initial = vec![0.04, 0.0, 0.0, 0.04, 0.0, 0.0];
+        let r = simulate_slewing_with_energy(&system, &layout, &slewing, &road, &o).unwrap();
+        let e = energy_slewing(&system, &layout, &r, &slewing).unwrap();
+        let scale = e.kinetic[0] + e.elastic[0];
+        let worst = (0..r.len()).map(|k| e.balance(k).abs()).fold(0.0, f64::max);
+        let out = element_outputs(&layout, &r, None).unwrap();
+        assert!(
+            out.contact.iter().any(|c| !c),
+            "the wheels start in the air"
+        );
+        eprintln!(
+            "slewing with contacts, {}: balance {:.2e} of E(0) {scale:.1} J",
+            method.as_str(),
+            worst / scale
+        );
+        assert!(
+            worst < 1e-6 * scale,
+            "{}: {:.2e}",
+            method.as_str(),
+            worst / scale
+        );
+        runs.push(r);
+    }
+    let peak = (0..runs[0].len())
+        .map(|k| runs[0].q(k)[0].abs())
+        .fold(0.0, f64::max);
+    let differ = (0..runs[0].len())
+        .flat_map(|k| {
+            runs[0]
+                .q(k)
+                .iter()
+                .zip(runs[1].q(k))
+                .map(|(a, b)| (a - b).abs())
+        })
+        .fold(0.0, f64::max);
+    eprintln!(
+        "slewing with contacts: rk4 vs dopri5 {:.2e} of the peak",
+        differ / peak
+    );
+    assert!(differ < 1e-6 * peak, "{:.2e}", differ / peak);
+    // A gentle slew on a smooth road: every contact holds.
+    let gentle = Slew::new((0.0, 0.3), (0.0, 0.0), 0.1, 2.0).unwrap();
+    let slewing = Slewing {
+        tower: &turning,
+        slew: &gentle,
+    };
+    for method in [Method::Dopri5, Method::Rk4] {
+        let linear = SimulationOptions {
+            duration: 3.0,
+            method,
+            ..SimulationOptions::default()
+        };
+        let a = simulate_slewing(&system, &slewing, &road, &linear).unwrap();
+        let b = simulate_slewing(
+            &system,
+            &slewing,
+            &road,
+            &options(&unilateral, method, 3.0, 1e-3),
+        )
+        .unwrap();
+        for k in 0..a.len() {
+            assert_eq!(a.q(k), b.q(k), "{}", method.as_str());
+            assert_eq!(a.q_ddot(k), b.q_ddot(k), "{}", method.as_str());
+        }
+    }
+    // Newmark's implicit step with contacts is the constant system's only.
+    let o = options(&unilateral, Method::Newmark, 1.0, 1e-3);
+    assert_eq!(
+        simulate_slewing(&system, &slewing, &road, &o).unwrap_err(),
+        ResponseError::ContactWhileSlewing
+    );
+}

@@ -146,7 +146,7 @@ pub struct Overrides {
 }
 
 /// What a run with non-linear elements (a unilateral contact, a travel limit) refuses: the
-/// exact method (it needs a linear system), and for now a slew.
+/// exact method (it needs a linear system), and for now newmark while the tower slews.
 fn refuse_with_contact(
     flags: &Overrides,
     scenario_name: &str,
@@ -168,12 +168,12 @@ fn refuse_with_contact(
             ),
         });
     }
-    if slewing {
+    if slewing && method == Method::Newmark {
         return Err(ScenarioError::Range {
-            place: "--slew (or [slew])".into(),
+            place: "--method newmark".into(),
             message: format!(
-                "a slewing tower with contacts and stops is not supported yet and {WHY}: run \
-                 the slew with --contact bilateral and no travel limits"
+                "newmark while the tower slews takes no contacts or stops yet and {WHY}: use \
+                 dopri5 (the default) or rk4"
             ),
         });
     }
