@@ -238,22 +238,31 @@ fn bad_contact_input_is_refused_with_one_line() {
     ]);
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("--method exact"));
-    // Newmark while the tower slews takes no contacts yet.
-    let out = roverdyn(&[
-        "simulate",
-        "examples/tower.toml",
-        "--contact",
-        "unilateral",
-        "--slew",
-        "azimuth_deg=0:90",
-        "--slew-duration",
-        "0.5",
-        "--method",
-        "newmark",
-    ]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(out.stdout.is_empty());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("--method newmark"));
+    // A slew with contacts, every method but exact.
+    for method in ["dopri5", "rk4", "newmark"] {
+        let out = roverdyn(&[
+            "simulate",
+            "examples/tower.toml",
+            "--contact",
+            "unilateral",
+            "--slew",
+            "azimuth_deg=0:90",
+            "--slew-duration",
+            "0.5",
+            "--duration",
+            "1",
+            "--method",
+            method,
+            "--initial",
+            "y=0.03,y_w=0.03",
+        ]);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{method}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
 

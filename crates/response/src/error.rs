@@ -33,11 +33,6 @@ pub enum ResponseError {
         "`method` = exact needs a linear system: this model has a unilateral contact or a travel limit; use dopri5, rk4 or newmark"
     )]
     ExactContact,
-    /// Non-linear elements while the tower slews (not supported yet).
-    #[error(
-        "a unilateral contact or a travel limit while the tower slews is not supported yet: run the slew with bilateral contact and no travel limits, or the contact without the slew"
-    )]
-    ContactWhileSlewing,
     /// rk4's stability check on the stiffest configuration (every stop engaged) whose
     /// eigenvalues overflow double precision.
     #[error(

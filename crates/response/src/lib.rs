@@ -673,10 +673,6 @@ fn run_slewing<'a, Q: Audit>(
         return Err(ResponseError::ExactWhileSlewing);
     }
     let contacts = options.contacts.as_ref().filter(|c| !c.is_empty());
-    // (Newmark's implicit step with contacts is the constant system's only.)
-    if contacts.is_some() && options.method == Method::Newmark {
-        return Err(ResponseError::ContactWhileSlewing);
-    }
     let mut widened = None;
     let (system, manoeuvre, frame_loads) = driven(system, options, &mut widened)?;
     let (x0, steps) = check_steps(system, road, manoeuvre, options, sink.is_none())?;

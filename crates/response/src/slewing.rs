@@ -321,13 +321,21 @@ impl crate::contact::Wrapped for SlewingSystem {
         }
     }
 
-    /// Newmark with contacts while the tower slews is not offered.
+    /// (M + γh D + βh² S) a = `rhs` with the matrices at the prepared time (the step's end,
+    /// prepared by the implicit acceleration just taken).
     fn implicit_solve(
         &mut self,
-        _step: ImplicitStep<'_>,
-        _rhs: &DVector<f64>,
+        step: ImplicitStep<'_>,
+        rhs: &DVector<f64>,
     ) -> Result<DVector<f64>, ResponseError> {
-        Err(ResponseError::ContactWhileSlewing)
+        let h = step.h;
+        let Some(at) = self.at.as_ref() else {
+            return Err(ResponseError::ImplicitMatrix { h });
+        };
+        self.effective(at, step)
+            .lu()
+            .solve(rhs)
+            .ok_or(ResponseError::ImplicitMatrix { h })
     }
 }
 
@@ -387,21 +395,30 @@ impl RightHandSide for SlewingSystem {
         step: ImplicitStep<'_>,
     ) -> Result<DVector<f64>, ResponseError> {
         self.prepare(t, road);
-        let (n, h) = (self.eq.n, step.h);
+        let n = self.eq.n;
         let Some(at) = self.at.as_ref() else {
             return Err(ResponseError::NonFinite { t });
         };
         let matrix = |a: &[f64]| DMatrix::from_row_slice(n, n, a);
-        let l = DMatrix::from_row_slice(n, n, &at.factor);
         let (damping, stiffness) = (matrix(&at.damping), matrix(&at.stiffness));
-        let effective =
-            &l * l.transpose() + &damping * (step.gamma * h) + &stiffness * (step.beta * h * h);
+        let effective = self.effective(at, step);
         let rhs =
             DVector::from_column_slice(&at.load) - &damping * step.q_dot - &stiffness * step.q;
         effective
             .lu()
             .solve(&rhs)
             .ok_or(ResponseError::NonFinite { t })
+    }
+}
+
+impl SlewingSystem {
+    /// The implicit step's matrix M + γh D + βh² S at the matrices `at`.
+    fn effective(&self, at: &At, step: ImplicitStep<'_>) -> DMatrix<f64> {
+        let (n, h) = (self.eq.n, step.h);
+        let matrix = |a: &[f64]| DMatrix::from_row_slice(n, n, a);
+        let l = DMatrix::from_row_slice(n, n, &at.factor);
+        let (damping, stiffness) = (matrix(&at.damping), matrix(&at.stiffness));
+        &l * l.transpose() + &damping * (step.gamma * h) + &stiffness * (step.beta * h * h)
     }
 }
 

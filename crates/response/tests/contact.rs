@@ -331,9 +331,9 @@ fn the_energy_account_closes_through_contacts_and_stops() {
 
 /// The tower slewing 180° in 0.3 s while the platform, dropped from 4 cm with every wheel
 /// unilateral, lands (the slewing system with the contacts' forces, M(t)⁻¹ at every
-/// evaluation): the energy account with the drives' work closes (dopri5, rk4), the two
-/// methods agree, and while every contact holds (a gentle slew at rest) the run is the
-/// bilateral slewing run to the bit.
+/// evaluation): the energy account with the drives' work closes (dopri5, rk4; newmark to its
+/// second order), the methods agree, and while every contact holds (a gentle slew at rest)
+/// the run is the bilateral slewing run to the bit.
 #[test]
 fn contacts_while_the_tower_slews() {
     use roverdyn_excitation::Slew;
@@ -419,10 +419,43 @@ fn contacts_while_the_tower_slews() {
             assert_eq!(a.q_ddot(k), b.q_ddot(k), "{}", method.as_str());
         }
     }
-    // Newmark's implicit step with contacts is the constant system's only.
-    let o = options(&unilateral, Method::Newmark, 1.0, 1e-3);
-    assert_eq!(
-        simulate_slewing(&system, &slewing, &road, &o).unwrap_err(),
-        ResponseError::ContactWhileSlewing
+    // Newmark too: bilateral to the bit while every contact holds, and through the fast
+    // slew's landing its energy within its second order.
+    let linear = SimulationOptions {
+        duration: 3.0,
+        method: Method::Newmark,
+        ..SimulationOptions::default()
+    };
+    let a = simulate_slewing(&system, &slewing, &road, &linear).unwrap();
+    let b = simulate_slewing(
+        &system,
+        &slewing,
+        &road,
+        &options(&unilateral, Method::Newmark, 3.0, 1e-3),
+    )
+    .unwrap();
+    for k in 0..a.len() {
+        assert_eq!(a.q(k), b.q(k), "newmark");
+    }
+    let slewing = Slewing {
+        tower: &turning,
+        slew: &fast,
+    };
+    let mut o = options(&unilateral, Method::Newmark, 1.0, 1e-4);
+    o.initial = vec![0.04, 0.0, 0.0, 0.04, 0.0, 0.0];
+    let r = simulate_slewing_with_energy(&system, &layout, &slewing, &road, &o).unwrap();
+    let e = energy_slewing(&system, &layout, &r, &slewing).unwrap();
+    let scale = e.kinetic[0] + e.elastic[0];
+    let worst = (0..r.len()).map(|k| e.balance(k).abs()).fold(0.0, f64::max);
+    let differ = (0..runs[0].len())
+        .map(|k| (runs[0].q(k)[0] - r.q(k)[0]).abs())
+        .fold(0.0, f64::max);
+    eprintln!(
+        "slewing with contacts, newmark: balance {:.2e} of E(0), y against dopri5 {:.2e} of the peak",
+        worst / scale,
+        differ / peak
     );
+    // (Measured 2.7e-6 and 8.5e-6.)
+    assert!(worst < 1e-5 * scale, "newmark: {:.2e}", worst / scale);
+    assert!(differ < 1e-4 * peak, "newmark: {:.2e}", differ / peak);
 }

@@ -146,12 +146,11 @@ pub struct Overrides {
 }
 
 /// What a run with non-linear elements (a unilateral contact, a travel limit) refuses: the
-/// exact method (it needs a linear system), and for now newmark while the tower slews.
+/// exact method (it needs a linear system).
 fn refuse_with_contact(
     flags: &Overrides,
     scenario_name: &str,
     method: Method,
-    slewing: bool,
 ) -> Result<(), ScenarioError> {
     const WHY: &str = "the model has a unilateral contact or a travel limit";
     if method == Method::Exact {
@@ -165,15 +164,6 @@ fn refuse_with_contact(
             message: format!(
                 "the exact method needs a linear system and {WHY}: use dopri5 (the default \
                  then), rk4 or newmark"
-            ),
-        });
-    }
-    if slewing && method == Method::Newmark {
-        return Err(ScenarioError::Range {
-            place: "--method newmark".into(),
-            message: format!(
-                "newmark while the tower slews takes no contacts or stops yet and {WHY}: use \
-                 dopri5 (the default) or rk4"
             ),
         });
     }
@@ -369,7 +359,7 @@ impl Scenario {
             .unwrap_or(default_method)
             .method();
         if nonlinear {
-            refuse_with_contact(flags, &scenario_name, method, slewing)?;
+            refuse_with_contact(flags, &scenario_name, method)?;
         }
         if method != Method::Dopri5 {
             let given = [
