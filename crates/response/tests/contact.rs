@@ -459,3 +459,68 @@ fn contacts_while_the_tower_slews() {
     assert!(worst < 1e-5 * scale, "newmark: {:.2e}", worst / scale);
     assert!(differ < 1e-4 * peak, "newmark: {:.2e}", differ / peak);
 }
+
+/// Braking over a bump with every wheel unilateral (the frame accelerations as two more
+/// inputs of the contact system): the account with the manoeuvre's and the road's work
+/// closes (dopri5, rk4; newmark to its second order) and the methods agree.
+#[test]
+fn contacts_under_a_manoeuvre() {
+    use roverdyn_excitation::Manoeuvre;
+    use roverdyn_lagrange::manoeuvre_loads;
+    let path = format!("{}/../../examples/tower.toml", env!("CARGO_MANIFEST_DIR"));
+    let tower = Platform::from_toml_file(path)
+        .unwrap()
+        .with_contact(Contact::Unilateral);
+    let system = LinearSystem::from_platform(&tower).unwrap();
+    let layout = Layout::of(&tower);
+    let points: Vec<(f64, f64)> = tower.suspensions().iter().map(|s| (s.x(), s.z())).collect();
+    let braking = Manoeuvre::new(&[(0.0, 2.0), (0.5, 2.0), (1.5, 0.0)], &[]).unwrap();
+    let bump = Obstacle::new(ObstacleShape::HalfSine, 0.05, 0.3, 1.2).unwrap();
+    let road = MovingRoad::along(points, braking.clone(), Box::new(bump), Box::new(bump));
+    let drive = Drive {
+        manoeuvre: braking,
+        loads: manoeuvre_loads(&tower, &layout).unwrap(),
+    };
+    let mut runs = Vec::new();
+    for (method, bound) in [
+        (Method::Dopri5, 1e-6),
+        (Method::Rk4, 1e-6),
+        (Method::Newmark, 1e-5),
+    ] {
+        let mut o = options(&tower, method, 3.0, 1e-4);
+        o.drive = Some(drive.clone());
+        let r = simulate_with_energy(&system, &layout, &road, &o).unwrap();
+        let e = energy(&system, &layout, &r).unwrap();
+        let out = element_outputs(&layout, &r, None).unwrap();
+        assert!(
+            out.contact.iter().any(|c| !c),
+            "{}: a wheel leaves the road",
+            method.as_str()
+        );
+        let work = (0..r.len())
+            .map(|k| e.road_work[k].abs().max(e.manoeuvre_work[k].abs()))
+            .fold(0.0, f64::max);
+        let worst = (0..r.len()).map(|k| e.balance(k).abs()).fold(0.0, f64::max);
+        eprintln!(
+            "braking with contacts, {}: balance {:.2e} of {work:.1} J",
+            method.as_str(),
+            worst / work
+        );
+        assert!(
+            worst < bound * work,
+            "{}: {:.2e}",
+            method.as_str(),
+            worst / work
+        );
+        runs.push(r);
+    }
+    let peak = (0..runs[0].len())
+        .map(|k| runs[0].q(k)[0].abs())
+        .fold(0.0, f64::max);
+    for (r, bound) in runs[1..].iter().zip([1e-6, 1e-3]) {
+        let differ = (0..r.len())
+            .map(|k| (runs[0].q(k)[0] - r.q(k)[0]).abs())
+            .fold(0.0, f64::max);
+        assert!(differ < bound * peak, "{:.2e}", differ / peak);
+    }
+}
