@@ -68,7 +68,9 @@ pub trait RightHandSide {
     /// it does (a contact lost or made, a stop engaged or freed; docs/conventions.md,
     /// "Contact and travel limits"). Default: none (smooth equations, no events). Between
     /// events the equations are those of the current *mode* and smooth: the integrators
-    /// locate every event and step onto it, never across.
+    /// locate every event their checks along a step see and step onto it, never across (an
+    /// excursion past a surface between two checks of one step, a grazing touch, is not
+    /// seen).
     fn switching_functions(&self) -> usize {
         0
     }
