@@ -82,6 +82,26 @@ fn cholesky_rows(m: &[f64], l: &mut [f64], n: usize, first: usize) -> bool {
     true
 }
 
+/// `v` := (L Lᵀ)⁻¹ `v` for the row-major lower-triangular factor `l` (n × n): L y = v, then
+/// Lᵀ x = y, in place.
+#[inline(always)]
+fn solve_factored(l: &[f64], n: usize, v: &mut [f64]) {
+    for i in 0..n {
+        let mut sum = v[i];
+        for j in 0..i {
+            sum -= l[i * n + j] * v[j];
+        }
+        v[i] = sum / l[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut sum = v[i];
+        for j in i + 1..n {
+            sum -= l[j * n + i] * v[j];
+        }
+        v[i] = sum / l[i * n + i];
+    }
+}
+
 /// Row-major copy of a matrix.
 fn rows(m: &DMatrix<f64>) -> Vec<f64> {
     (0..m.nrows() * m.ncols())
@@ -274,21 +294,7 @@ impl SlewingSystem {
                 - d.iter().zip(v).map(|(a, b)| a * b).sum::<f64>()
                 - s.iter().zip(q).map(|(a, b)| a * b).sum::<f64>();
         }
-        let l = &at.factor[..n * n];
-        for i in 0..n {
-            let mut sum = accelerations[i];
-            for j in 0..i {
-                sum -= l[i * n + j] * accelerations[j];
-            }
-            accelerations[i] = sum / l[i * n + i];
-        }
-        for i in (0..n).rev() {
-            let mut sum = accelerations[i];
-            for j in i + 1..n {
-                sum -= l[j * n + i] * accelerations[j];
-            }
-            accelerations[i] = sum / l[i * n + i];
-        }
+        solve_factored(&at.factor[..n * n], n, accelerations);
     }
 }
 
@@ -304,21 +310,7 @@ impl crate::contact::Wrapped for SlewingSystem {
             v.fill(f64::NAN);
             return;
         };
-        let l = &at.factor[..n * n];
-        for i in 0..n {
-            let mut sum = v[i];
-            for j in 0..i {
-                sum -= l[i * n + j] * v[j];
-            }
-            v[i] = sum / l[i * n + i];
-        }
-        for i in (0..n).rev() {
-            let mut sum = v[i];
-            for j in i + 1..n {
-                sum -= l[j * n + i] * v[j];
-            }
-            v[i] = sum / l[i * n + i];
-        }
+        solve_factored(&at.factor[..n * n], n, v);
     }
 
     /// (M + γh D + βh² S) a = `rhs` with the matrices at the prepared time (the step's end,
